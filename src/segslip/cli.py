@@ -1,0 +1,167 @@
+"""The ``segslip`` command line (typer).
+
+Bad input: one line on stderr naming the parameter and the valid range, exit code 2,
+no traceback. Numerical failures are results (a status and a reason), not errors.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from enum import Enum
+from typing import Annotated, Optional
+
+import typer
+
+from ._version import __version__
+
+app = typer.Typer(add_completion=False, no_args_is_help=True,
+                  help="Periodic running gaits of spring-legged robots and their energetic cost.")
+
+EXIT_BAD_INPUT = 2
+
+
+class LegKind(str, Enum):
+    straight = "straight"
+    linear_knee = "linear-knee"
+    rotational_knee = "rotational-knee"
+
+
+class Normalization(str, Enum):
+    touchdown = "touchdown"
+    knee = "knee"
+
+
+class DampingRule(str, Enum):
+    reflected = "reflected"
+    knee = "knee"
+
+
+class Storage(str, Enum):
+    lost = "lost"
+    returned = "returned"
+
+
+# ---- options shared by every command that builds a leg and a ground ----
+LegOpt = Annotated[LegKind, typer.Option("--leg", help="Leg model.")]
+StiffnessOpt = Annotated[float, typer.Option("--stiffness", help="Relative stiffness r = k l0/(m g) (knee spring constant with --normalization knee).")]
+RatioOpt = Annotated[float, typer.Option("--ratio", help="Segment ratio lambda = thigh/shank (knee legs).")]
+KneeAngleOpt = Annotated[float, typer.Option("--knee-angle", help="Rest internal knee angle phi0 [deg], in (0, 180).")]
+P1Opt = Annotated[float, typer.Option("--p1", help="Spring attachment on the thigh, fraction of l1 from the knee, in (0, 1].")]
+P2Opt = Annotated[float, typer.Option("--p2", help="Spring attachment on the shank, fraction of l2 from the knee, in (0, 1].")]
+NormalizationOpt = Annotated[Normalization, typer.Option("--normalization", help="What is held equal across designs (MODEL.md).")]
+DampingOpt = Annotated[DampingRule, typer.Option("--damping", help="How the damper is sized from --zeta (MODEL.md).")]
+ZetaOpt = Annotated[float, typer.Option("--zeta", help="Leg damping ratio zeta >= 0.")]
+GroundStiffnessOpt = Annotated[float, typer.Option("--ground-stiffness-ratio", help="Ground stiffness rg / r > 0.")]
+GroundZetaOpt = Annotated[float, typer.Option("--ground-zeta", help="Ground damping ratio zeta_g >= 0.")]
+GroundStorageOpt = Annotated[Storage, typer.Option("--ground-storage", help="Energy left in the ground at liftoff: lost or returned.")]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object.")]
+
+
+def fail(message: str) -> None:
+    """Bad input: one line on stderr, exit 2."""
+    typer.echo(f"segslip: error: {message}", err=True)
+    raise typer.Exit(EXIT_BAD_INPUT)
+
+
+def build_leg(leg: LegKind, stiffness: float, ratio: float, knee_angle: float, p1: float, p2: float,
+              normalization: Normalization, damping: DampingRule, zeta: float):
+    from .legs import LinearKneeLeg, RotationalKneeLeg, StraightLeg
+
+    if leg is LegKind.straight:
+        return StraightLeg(stiffness, damping_ratio=zeta)
+    if leg is LegKind.linear_knee:
+        return LinearKneeLeg(stiffness, ratio, knee_angle, attachment=(p1, p2), damping_ratio=zeta,
+                             normalization=normalization.value, damping=damping.value)
+    return RotationalKneeLeg(stiffness, ratio, knee_angle, damping_ratio=zeta,
+                             normalization=normalization.value, damping=damping.value)
+
+
+def build_ground(ratio: float, zeta: float, storage: Storage):
+    from .legs import Ground
+
+    return Ground(stiffness_ratio=ratio, damping_ratio=zeta, storage=storage.value)
+
+
+def _json_number(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def print_json(data: dict) -> None:
+    typer.echo(json.dumps({k: _json_number(v) for k, v in data.items()}, indent=2))
+
+
+def print_table(data: dict) -> None:
+    width = max(len(k) for k in data)
+    for key, value in data.items():
+        shown = f"{value:.10g}" if isinstance(value, float) else ("-" if value is None else str(value))
+        typer.echo(f"{key:<{width}}  {shown}")
+
+
+STRIDE_KEYS = ("status", "reason", "apex_height", "apex_speed", "stance_time", "stride_time", "stride_length",
+               "mean_speed", "peak_force", "min_knee_angle_deg", "leg_loss", "ground_loss",
+               "cost_of_locomotion")
+
+
+def _version_callback(value: bool) -> None:
+    if value:
+        typer.echo(f"segslip {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(version: Annotated[Optional[bool], typer.Option("--version", callback=_version_callback, is_eager=True,
+                                                          help="Print the version and exit.")] = None) -> None:
+    """segslip: SLIP running gaits, straight and segmented legs, cost of locomotion."""
+
+
+@app.command("stride")
+def stride_command(
+    leg: LegOpt = LegKind.straight,
+    stiffness: StiffnessOpt = 20.0,
+    ratio: RatioOpt = 1.0,
+    knee_angle: KneeAngleOpt = 110.0,
+    p1: P1Opt = 0.5,
+    p2: P2Opt = 0.5,
+    normalization: NormalizationOpt = Normalization.touchdown,
+    damping: DampingOpt = DampingRule.reflected,
+    zeta: ZetaOpt = 0.1,
+    ground_stiffness_ratio: GroundStiffnessOpt = 100.0,
+    ground_zeta: GroundZetaOpt = 0.5,
+    ground_storage: GroundStorageOpt = Storage.lost,
+    height: Annotated[float, typer.Option("--height", help="Apex height [l0], > 0.")] = 1.05,
+    speed: Annotated[float, typer.Option("--speed", help="Apex forward speed [sqrt(g l0)], >= 0.")] = 1.6,
+    angle: Annotated[float, typer.Option("--angle", help="Touchdown angle from the vertical [deg], in [0, 90).")] = 25.0,
+    as_json: JsonOpt = False,
+) -> None:
+    """One stride from an apex state: next apex, times, losses, cost of locomotion."""
+    from .stride import stride
+
+    try:
+        leg_object = build_leg(leg, stiffness, ratio, knee_angle, p1, p2, normalization, damping, zeta)
+        ground = build_ground(ground_stiffness_ratio, ground_zeta, ground_storage)
+        result = stride(leg_object, height, speed, angle, ground)
+    except ValueError as error:
+        fail(str(error))
+    data = result.to_dict()
+    shown = {key: data[key] for key in STRIDE_KEYS}
+    if as_json:
+        print_json(shown)
+    else:
+        print_table(shown)
+
+
+def main() -> None:
+    """Entry point of the ``segslip`` script."""
+    try:
+        app()
+    except KeyboardInterrupt:
+        typer.echo("segslip: interrupted", err=True)
+        sys.exit(130)
+
+
+if __name__ == "__main__":
+    main()
