@@ -154,6 +154,17 @@ def stride_command(
         print_table(shown)
 
 
+def _register_command_modules() -> None:
+    # each concept's commands live beside it; this module owns only the shared options
+    from . import _cli_cost, _cli_gaits, _cli_plots, _cli_sweep
+
+    for module in (_cli_gaits, _cli_cost, _cli_sweep, _cli_plots):
+        module.register(app)
+
+
+_register_command_modules()
+
+
 def main() -> None:
     """Entry point of the ``segslip`` script."""
     try:
