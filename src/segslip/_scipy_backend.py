@@ -110,5 +110,6 @@ def stride_reference(p: np.ndarray, height: float, speed: float, touchdown_angle
     out[st.O_GROUND_DAMPING_LOSS] = z[6]
     out[st.O_GROUND_STORED] = 0.5 * p[core.P_GROUND_STIFFNESS] * z[5] ** 2
     out[st.O_GROUND_WORK] = z[7]
+    out[st.O_MOBILITY_INTEGRAL] = z[8]
     out[st.O_STATUS] = st.OK
     return trajectory

@@ -165,7 +165,9 @@ def result_from_core(out: np.ndarray, leg, ground: Ground, inputs: dict, options
     min_knee = value(st.O_MIN_KNEE_ANGLE)
     jacobian = None
     if ok and options.get("jacobian"):
-        jacobian = out[st.O_JACOBIAN:st.O_JACOBIAN + 8].reshape(2, 4).tolist()
+        matrix = out[st.O_JACOBIAN:st.O_JACOBIAN + 8].reshape(2, 4).copy()
+        matrix[:, 3] /= leg.stiffness  # the core differentiates by ln(stiffness)
+        jacobian = matrix.tolist()
     return StrideResult(
         status=status.value,
         reason=reason,
@@ -260,7 +262,8 @@ def stride(leg, height: float, speed: float, touchdown_angle: float, ground: Gro
     trajectory : also return samples of t, x, y, leg length, knee angle, force, torque.
     backend : ``"compiled"`` (numba DOP853) or ``"scipy"`` (solve_ivp reference).
     jacobian : (compiled) also return d(next height, next speed)/d(height, speed,
-        touchdown angle [rad], stiffness) from the variational equations.
+        touchdown angle [rad], stiffness) from the variational equations, as a
+        2 x 4 nested list.
     """
     check_leg(leg)
     ground = check_ground(ground)

@@ -5,7 +5,7 @@ Cartesian coordinates about the foot with the DOP853 helpers of ``_dop853``; lif
 and the failure events located on the step's continuous extension. The loss integrals
 (MODEL.md "Losses") and the one-way ground spring-damper ride along as extra states;
 with ``P_SENSITIVITY`` set, the variational equations for the derivatives of the stance
-state with respect to (apex height, apex speed, touchdown angle, stiffness) ride along
+state with respect to (apex height, apex speed, touchdown angle, ln stiffness) ride along
 too, and the liftoff event-time correction makes the returned Jacobian of the next apex
 exact (MODEL.md "Return map and fixed points").
 
@@ -15,7 +15,8 @@ State vector during stance (foot at the origin):
     5     ground deflection lg                            (eq. 14)
     6     ground damper loss, integral of bg lg_dot^2      (eq. 15)
     7     work done on the ground, integral of F lg_dot   (a balance check)
-    8..23 d(X, Y, Xd, Yd)/d(height, speed, angle, stiffness), column-major by parameter
+    8     integral of l1 l2 |sin phi| dt (mobility, eq. 18, for its stance mean)
+    9..24 d(X, Y, Xd, Yd)/d(height, speed, angle, stiffness), column-major by parameter
 """
 
 import math
@@ -38,10 +39,12 @@ from ._legforce import (
     P_RTOL_LOSS,
     P_ATOL_LOSS,
     P_SENSITIVITY,
-    P_SPRING,
+    P_SHANK,
+    P_THIGH,
     STRAIGHT,
     force_and_slope,
     knee_angle,
+    knee_cosine,
     peak_force_on,
     spring_rate_factor,
 )
@@ -80,12 +83,13 @@ O_FOOT_X = 24
 O_STEPS = 25
 O_REJECTED = 26
 O_EVENT_TIME = 27  # stance time at which the stride ended (any status)
-O_JACOBIAN = 28  # 2 x 4: d(next height, next speed)/d(height, speed, angle, stiffness)
-O_DSTANCE_TIME = 36  # d(stance time)/d(height, speed, angle, stiffness)
-N_OUT = 40
+O_JACOBIAN = 28  # 2 x 4: d(next height, next speed)/d(height, speed, angle [rad], ln stiffness)
+O_DSTANCE_TIME = 36  # d(stance time)/d(height, speed, angle [rad], ln stiffness)
+O_MOBILITY_INTEGRAL = 40  # integral over stance of l1 l2 |sin phi| dt (leg-length units)
+N_OUT = 44
 
 N_MECH = 4
-N_BASE = 8
+N_BASE = 9
 N_PARAMS_SENS = 4
 N_WITH_SENS = N_BASE + N_MECH * N_PARAMS_SENS
 
@@ -136,6 +140,11 @@ def stance_rhs(t, z, p, out):
     out[5] = lg_dot
     out[6] = bg * lg_dot * lg_dot
     out[7] = force * lg_dot
+    if int(p[P_KIND]) != STRAIGHT:
+        cos_phi = knee_cosine(p, l)
+        out[8] = p[P_THIGH] * p[P_SHANK] * math.sqrt((1.0 - cos_phi) * (1.0 + cos_phi))
+    else:
+        out[8] = 0.0
     if p[P_SENSITIVITY] > 0.0:
         # Jacobian of the mechanical right-hand side with respect to (X, Y)
         f_over_l = force * inv_l
@@ -150,11 +159,12 @@ def stance_rhs(t, z, p, out):
             out[base + 1] = z[base + 3]
             out[base + 2] = jxx * sx + jxy * sy
             out[base + 3] = jxy * sx + jyy * sy
-        # direct dependence on the stiffness: F is proportional to the spring constant
+        # direct dependence on the stiffness scale s (F -> s F at s = 1): F is
+        # proportional to the spring constant under either normalisation, so this
+        # column is d/d(ln stiffness); the public layer divides by the stiffness.
         base = N_BASE + N_MECH * 3
-        k = p[P_SPRING]
-        out[base + 2] += force / k * ux
-        out[base + 3] += force / k * uy
+        out[base + 2] += force * ux
+        out[base + 3] += force * uy
 
 
 @jit
@@ -409,6 +419,7 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
     out[O_GROUND_DAMPING_LOSS] = z_new[6]
     out[O_GROUND_STORED] = 0.5 * p[P_GROUND_STIFFNESS] * z_new[5] * z_new[5]
     out[O_GROUND_WORK] = z_new[7]
+    out[O_MOBILITY_INTEGRAL] = z_new[8]
     if sens:
         stance_rhs(t, z_new, p, work)
         ux = x_lo / math.sqrt(x_lo * x_lo + y_lo * y_lo)
