@@ -49,11 +49,11 @@ def stride_reference(p: np.ndarray, height: float, speed: float, touchdown_angle
     p[core.P_SENSITIVITY] = 0.0
     z0 = np.zeros(st.N_BASE)
     z0[:4] = (-sin_td, cos_td, speed, -fall_time)
-    buffer = np.empty(st.N_BASE)
+    buffer = np.empty((1, st.N_BASE))
 
     def rhs(t, z):
-        st.stance_rhs(t, z, p, buffer)
-        return buffer.copy()
+        st.stance_rhs(t, z, p, buffer, 0)
+        return buffer[0].copy()
 
     events = [
         _event(st.EV_LIFTOFF, p, True),

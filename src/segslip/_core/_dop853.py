@@ -11,7 +11,7 @@ Method: E. Hairer, S. P. Norsett, G. Wanner, *Solving Ordinary Differential Equa
 """
 
 import numpy as np
-from ._jit import jit
+from ._jit import jit_inline
 from scipy.integrate._ivp import dop853_coefficients as _tableau
 
 N_STAGES = 12  # stages of one step; stage 12 is f(t + h, y_new) (first same as last)
@@ -32,7 +32,7 @@ MAX_FACTOR = 10.0
 ERROR_EXPONENT = -1.0 / 8.0
 
 
-@jit
+@jit_inline
 def stage_state(y, K, stage, h, out):
     """out = y + h * sum_j A[stage, j] K[j], the argument of stage ``stage``."""
     n = y.shape[0]
@@ -43,7 +43,7 @@ def stage_state(y, K, stage, h, out):
         out[i] = y[i] + h * acc
 
 
-@jit
+@jit_inline
 def solution_update(y, K, h, out):
     """out = y + h * sum_j B[j] K[j], the 8th-order solution."""
     n = y.shape[0]
@@ -54,7 +54,7 @@ def solution_update(y, K, h, out):
         out[i] = y[i] + h * acc
 
 
-@jit
+@jit_inline
 def error_norm(y, y_new, K, h, n_controlled, rtol, atol, n_tight):
     """Hairer's combined 5th/3rd-order error estimate, RMS-scaled over the first
     ``n_controlled`` components (later ones, the sensitivities, ride along uncontrolled).
@@ -80,7 +80,7 @@ def error_norm(y, y_new, K, h, n_controlled, rtol, atol, n_tight):
     return abs(h) * err5 / np.sqrt(denominator * n_controlled)
 
 
-@jit
+@jit_inline
 def step_factor(error):
     """Factor for the next step size after an error estimate ``error``."""
     if error == 0.0:
@@ -88,7 +88,7 @@ def step_factor(error):
     return min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * error**ERROR_EXPONENT))
 
 
-@jit
+@jit_inline
 def dense_coefficients(y_old, y_new, K, h, Q):
     """Fill Q (7 x n) with the continuous-extension coefficients of one step.
 
@@ -108,7 +108,7 @@ def dense_coefficients(y_old, y_new, K, h, Q):
             Q[3 + r, i] = h * acc
 
 
-@jit
+@jit_inline
 def dense_eval(y_old, Q, theta, out, n):
     """Interpolated state at fraction ``theta`` in [0, 1] of the step, first n components."""
     one_minus = 1.0 - theta

@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numba import prange
 
-from ._jit import jit, jit_parallel
+from ._jit import jit, jit_inline, jit_parallel
 
 from . import _dop853 as rk
 from ._legforce import (
@@ -109,11 +109,12 @@ MAX_STEPS = 100_000
 MIN_STEP = 1e-14
 
 
-@jit
-def stance_rhs(t, z, p, out):
+@jit_inline
+def stance_rhs(t, z, p, out, row):
     """Right-hand side of the stance equations (MODEL.md "Bodies and phases").
 
-    Passive dynamics: the dampers and the ground only accumulate losses (one-way)."""
+    Passive dynamics: the dampers and the ground only accumulate losses (one-way).
+    Writes ``out[row, :]`` (a row of the stage matrix: no array views in the hot loop)."""
     x = z[0]
     y = z[1]
     xd = z[2]
@@ -123,13 +124,13 @@ def stance_rhs(t, z, p, out):
     inv_l = 1.0 / l
     ux = x * inv_l
     uy = y * inv_l
-    out[0] = xd
-    out[1] = yd
-    out[2] = force * ux
-    out[3] = force * uy - 1.0
+    out[row, 0] = xd
+    out[row, 1] = yd
+    out[row, 2] = force * ux
+    out[row, 3] = force * uy - 1.0
     l_dot = ux * xd + uy * yd
     q_dot = spring_rate_factor(p, l) * l_dot
-    out[4] = p[P_DAMPER] * q_dot * q_dot
+    out[row, 4] = p[P_DAMPER] * q_dot * q_dot
     bg = p[P_GROUND_DAMPER]
     lg = z[5]
     lg_dot = 0.0
@@ -137,14 +138,14 @@ def stance_rhs(t, z, p, out):
         lg_dot = (force - p[P_GROUND_STIFFNESS] * lg) / bg
         if lg <= 0.0 and lg_dot < 0.0:
             lg_dot = 0.0  # the ground only pushes
-    out[5] = lg_dot
-    out[6] = bg * lg_dot * lg_dot
-    out[7] = force * lg_dot
+    out[row, 5] = lg_dot
+    out[row, 6] = bg * lg_dot * lg_dot
+    out[row, 7] = force * lg_dot
     if int(p[P_KIND]) != STRAIGHT:
         cos_phi = knee_cosine(p, l)
-        out[8] = p[P_THIGH] * p[P_SHANK] * math.sqrt((1.0 - cos_phi) * (1.0 + cos_phi))
+        out[row, 8] = p[P_THIGH] * p[P_SHANK] * math.sqrt((1.0 - cos_phi) * (1.0 + cos_phi))
     else:
-        out[8] = 0.0
+        out[row, 8] = 0.0
     if p[P_SENSITIVITY] > 0.0:
         # Jacobian of the mechanical right-hand side with respect to (X, Y)
         f_over_l = force * inv_l
@@ -155,19 +156,19 @@ def stance_rhs(t, z, p, out):
             base = N_BASE + N_MECH * j
             sx = z[base]
             sy = z[base + 1]
-            out[base] = z[base + 2]
-            out[base + 1] = z[base + 3]
-            out[base + 2] = jxx * sx + jxy * sy
-            out[base + 3] = jxy * sx + jyy * sy
+            out[row, base] = z[base + 2]
+            out[row, base + 1] = z[base + 3]
+            out[row, base + 2] = jxx * sx + jxy * sy
+            out[row, base + 3] = jxy * sx + jyy * sy
         # direct dependence on the stiffness scale s (F -> s F at s = 1): F is
         # proportional to the spring constant under either normalisation, so this
         # column is d/d(ln stiffness); the public layer divides by the stiffness.
         base = N_BASE + N_MECH * 3
-        out[base + 2] += force * ux
-        out[base + 3] += force * uy
+        out[row, base + 2] += force * ux
+        out[row, base + 3] += force * uy
 
 
-@jit
+@jit_inline
 def event_value(event, z, p):
     """g(z) of one stance event; the event happens where g crosses zero."""
     x = z[0]
@@ -184,14 +185,14 @@ def event_value(event, z, p):
     return l - p[P_L_MAX]
 
 
-@jit
+@jit_inline
 def event_direction(event):
     if event == EV_HIP_GROUND or event == EV_FOLD:
         return -1.0
     return 1.0
 
 
-@jit
+@jit_inline
 def _crossed(direction, g_old, g_new):
     if direction > 0.0:
         return g_old < 0.0 and g_new >= 0.0
@@ -291,7 +292,7 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
         g_old[e] = event_value(e, z, p)
     g_old[EV_LIFTOFF] = -1.0  # l = 1 at touchdown and l_dot < 0: the stance starts inside
 
-    stance_rhs(0.0, z, p, K[0])
+    stance_rhs(0.0, z, p, K, 0)
     t = 0.0
     h = _initial_step(p)
     min_length = np.inf
@@ -307,9 +308,9 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
             break
         for s in range(1, rk.N_STAGES):
             rk.stage_state(z, K, s, h, work)
-            stance_rhs(t + rk.C[s] * h, work, p, K[s])
+            stance_rhs(t + rk.C[s] * h, work, p, K, s)
         rk.solution_update(z, K, h, z_new)
-        stance_rhs(t + h, z_new, p, K[rk.N_STAGES])
+        stance_rhs(t + h, z_new, p, K, rk.N_STAGES)
         error = rk.error_norm(z, z_new, K, h, N_BASE, rtol, atol, N_MECH)
         if not (error <= 1.0):  # also catches NaN from a stage past a singularity
             rejected += 1
@@ -330,7 +331,7 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
         if any_event or samples_per_step > 0:
             for s in range(rk.N_STAGES + 1, rk.N_STAGES_EXTENDED):
                 rk.stage_state(z, K, s, h, work)
-                stance_rhs(t + rk.C[s] * h, work, p, K[s])
+                stance_rhs(t + rk.C[s] * h, work, p, K, s)
             rk.dense_coefficients(z, z_new, K, h, Q)
         terminal = -1
         event_theta = 1.0
@@ -421,7 +422,9 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
     out[O_GROUND_WORK] = z_new[7]
     out[O_MOBILITY_INTEGRAL] = z_new[8]
     if sens:
-        stance_rhs(t, z_new, p, work)
+        rate = np.empty((1, n))
+        stance_rhs(t, z_new, p, rate, 0)
+        work[:] = rate[0]
         ux = x_lo / math.sqrt(x_lo * x_lo + y_lo * y_lo)
         uy = y_lo / math.sqrt(x_lo * x_lo + y_lo * y_lo)
         g_rate = ux * work[0] + uy * work[1]  # d(l - 1)/dt at liftoff
