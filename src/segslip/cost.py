@@ -1,0 +1,426 @@
+"""Cost of locomotion, mobility, performance index and internal forces
+(MODEL.md "Losses and cost of locomotion", "Mobility and performance index"; paper
+eqs. 13-19), and the check of the passive approximation (``passive_check``).
+
+A *gait* here is anything carrying the stride fields of ``segslip.StrideResult``
+(``leg_loss``, ``ground_loss``, ``stride_length``, ...): a ``StrideResult`` or a fixed
+point from ``segslip.gaits``. Every record has ``to_dict()`` whose keys are JSON keys and
+states the options that produced it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import _validate as check
+from ._core import _legforce as core
+from ._core import _stance as st
+from .legs import Ground, LinearKneeLeg, RotationalKneeLeg, StraightLeg
+from .status import Status
+from .units import Robot
+
+OMEGA_AT = ("stance_min", "touchdown", "stance_mean")
+OMEGA_UNITS = ("reach", "leg_length")
+PI_FORMS = ("signed", "literal")
+
+
+def _field(gait: Any, name: str):
+    """A stride field of a StrideResult or of a fixed point (which may wrap a stride)."""
+    if hasattr(gait, name):
+        return getattr(gait, name)
+    inner = getattr(gait, "stride", None)
+    if inner is not None and hasattr(inner, name):
+        return getattr(inner, name)
+    raise ValueError(f"gait must carry the stride field {name!r} (a StrideResult or a FixedPoint), got {gait!r}")
+
+
+def _gait_ok(gait: Any) -> bool:
+    status = _field(gait, "status")
+    return str(status) == Status.OK.value
+
+
+def _storage_of(gait: Any) -> str | None:
+    options = getattr(gait, "options", None) or {}
+    ground = options.get("ground") if isinstance(options, dict) else None
+    if isinstance(ground, dict):
+        return ground.get("storage")
+    return None
+
+
+# --------------------------------------------------------------------------- cost
+@dataclass(frozen=True)
+class CostRecord:
+    """Energy per stride and cost of locomotion of one gait (eqs. 13-17).
+
+    ``leg_loss`` is Em* (eq. 13, the damper on the spring's own coordinate),
+    ``ground_damping_loss`` and ``ground_stored`` the two parts of Eg* (eqs. 14-15;
+    ``ground_loss`` counts the stored part when the storage option is ``lost``),
+    ``total_loss`` E* = Em* + Eg*, ``cost_of_locomotion`` e* = E*/(T* v*) (eq. 17).
+    ``si`` (with a ``Robot``) holds the SI values and the specific resistance
+    e = P/(m g v) (eq. 16) computed from them."""
+
+    status: str
+    leg_loss: float | None
+    ground_damping_loss: float | None
+    ground_stored: float | None
+    ground_loss: float | None
+    total_loss: float | None
+    stride_length: float | None
+    stride_time: float | None
+    mean_speed: float | None
+    cost_of_locomotion: float | None
+    ground_storage: str | None
+    si: dict | None = None
+
+    def to_dict(self) -> dict:
+        return {name: getattr(self, name) for name in self.__dataclass_fields__}
+
+
+def cost_of(gait: Any, robot: Robot | None = None) -> CostRecord:
+    """The cost record of a gait (MODEL.md "Losses and cost of locomotion").
+
+    A failed gait gives a record with its status and every number None."""
+    if robot is not None and not isinstance(robot, Robot):
+        raise ValueError(f"robot must be a segslip.Robot or None, got {robot!r}")
+    status = str(_field(gait, "status"))
+    storage = _storage_of(gait)
+    if status != Status.OK.value:
+        return CostRecord(status, None, None, None, None, None, None, None, None, None, storage)
+    leg_loss = float(_field(gait, "leg_loss"))
+    damping = float(_field(gait, "ground_damping_loss"))
+    stored = float(_field(gait, "ground_stored"))
+    ground_loss = float(_field(gait, "ground_loss"))
+    total = leg_loss + ground_loss
+    length = float(_field(gait, "stride_length"))
+    time = float(_field(gait, "stride_time"))
+    speed = length / time
+    cost = total / length  # = E* / (T* v*), eq. 17
+    si = None
+    if robot is not None:
+        energy_j = robot.to_si(total, "energy")
+        time_s = robot.to_si(time, "time")
+        speed_mps = robot.to_si(speed, "speed")
+        power_w = energy_j / time_s
+        si = {
+            "leg_loss_j": robot.to_si(leg_loss, "energy"),
+            "ground_loss_j": robot.to_si(ground_loss, "energy"),
+            "energy_per_stride_j": energy_j,
+            "stride_time_s": time_s,
+            "stride_length_m": robot.to_si(length, "length"),
+            "mean_speed_mps": speed_mps,
+            "mean_power_w": power_w,
+            "specific_resistance": power_w / (robot.mass * robot.gravity * speed_mps),  # eq. 16
+        }
+    return CostRecord(status, leg_loss, damping, stored, ground_loss, total, length, time, speed, cost,
+                      storage, si)
+
+
+# ----------------------------------------------------------------------- mobility
+def _apex_inputs(gait: Any) -> tuple[float, float, float]:
+    """(apex height, apex speed, touchdown angle [deg]) the gait started from."""
+    inputs = getattr(gait, "inputs", None)
+    if isinstance(inputs, dict) and {"height", "speed", "touchdown_angle_deg"} <= set(inputs):
+        return float(inputs["height"]), float(inputs["speed"]), float(inputs["touchdown_angle_deg"])
+    # a fixed point: its apex repeats
+    return (float(_field(gait, "apex_height")), float(_field(gait, "apex_speed")),
+            float(_field(gait, "touchdown_angle_deg")))
+
+
+def _stance_mobility_integral(leg, height: float, speed: float, angle_deg: float) -> tuple[float, float] | None:
+    """(integral of l1 l2 |sin phi| dt over stance, stance time) from the compiled core."""
+    from .stride import DEFAULT_TOLERANCES, core_parameters
+
+    p = core_parameters(leg, Ground(), DEFAULT_TOLERANCES)
+    out = np.empty(st.N_OUT)
+    st.stride_kernel(p, height, speed, math.radians(angle_deg), out, np.empty((0, st.N_TRAJ_COLS)), 0)
+    if int(out[st.O_STATUS]) != st.OK:
+        return None
+    return float(out[st.O_MOBILITY_INTEGRAL]), float(out[st.O_STANCE_TIME])
+
+
+def mobility_of(leg, gait: Any = None, omega_at: str = "stance_min", omega_units: str = "reach") -> float | None:
+    """Mobility omega = sqrt(det(J J^T)) = l1 l2 |sin phi| of a gait (eq. 18).
+
+    ``omega_at`` (MODEL.md choice): ``stance_min`` the worst configuration the stance
+    passes through (omega is unimodal in l, peaking at phi = 90 deg, so the minimum over
+    l in [min leg length, 1] is at an end), ``touchdown`` phi = phi0 (no gait needed),
+    ``stance_mean`` the time mean over stance. ``omega_units``: ``reach`` divides by
+    (l1 + l2)^2 / 4 (1 is the best a two-link leg can do), ``leg_length`` does not.
+    Straight legs, and failed gaits (except at touchdown), give None."""
+    check.choice("omega_at", omega_at, OMEGA_AT)
+    check.choice("omega_units", omega_units, OMEGA_UNITS)
+    if leg.segment_lengths is None:
+        return None
+    if omega_at == "touchdown":
+        return float(leg.mobility(1.0, omega_units))
+    if gait is None:
+        raise ValueError(f'omega_at={omega_at!r} needs a gait (a StrideResult or FixedPoint); got None')
+    if not _gait_ok(gait):
+        return None
+    if omega_at == "stance_min":
+        shortest = float(_field(gait, "min_leg_length"))
+        return float(min(leg.mobility(shortest, omega_units), leg.mobility(1.0, omega_units)))
+    integral = _stance_mobility_integral(leg, *_apex_inputs(gait))
+    if integral is None:
+        return None
+    mean = integral[0] / integral[1]
+    if omega_units == "reach":
+        l1, l2 = leg.segment_lengths
+        mean /= (l1 + l2) ** 2 / 4.0
+    return float(mean)
+
+
+# ------------------------------------------------------------ performance index
+@dataclass(frozen=True)
+class PerformanceIndex:
+    """PI = w_omega omega/max(omega) + w_e e*/min(e*) over a set of designs (eq. 19);
+    least is best. ``values`` has None where a design had no e* or omega."""
+
+    values: list
+    best_index: int | None
+    best_value: float | None
+    min_cost: float | None
+    max_mobility: float | None
+    options: dict
+
+    def to_dict(self) -> dict:
+        return {"values": self.values, "best_index": self.best_index, "best_value": self.best_value,
+                "min_cost": self.min_cost, "max_mobility": self.max_mobility, "options": self.options}
+
+
+def _as_values(name: str, values: Sequence) -> np.ndarray:
+    try:
+        array = np.array([np.nan if v is None else float(v) for v in np.ravel(np.asarray(values, dtype=object))])
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a sequence of numbers (None for a missing design), got {values!r}") from None
+    return array
+
+
+def performance_index(e_star_values: Sequence, omega_values: Sequence, w_e: float = 1.0,
+                      w_omega: float | None = None, form: str = "signed") -> PerformanceIndex:
+    """Performance index over a set of designs (eq. 19, MODEL.md), least is best.
+
+    ``form="signed"`` (default): weights are signed; the default ``w_omega = -1``
+    rewards mobility, as the paper's text intends. ``form="literal"``: the paper's
+    printed ``+`` form, both weights must be > 0 (``w_omega`` defaults to +1; this
+    rewards singular legs). max(omega) and min(e*) are taken over the designs that have
+    both numbers; a design missing either (None or NaN) gets None."""
+    check.choice("form", form, PI_FORMS)
+    w_e = check.real("w_e", w_e)
+    if w_omega is None:
+        w_omega = -1.0 if form == "signed" else 1.0
+    w_omega = check.real("w_omega", w_omega)
+    if form == "literal":
+        check.positive("w_e (literal form)", w_e)
+        check.positive("w_omega (literal form)", w_omega)
+    elif w_e == 0.0 and w_omega == 0.0:
+        raise ValueError("w_e and w_omega are both 0: the performance index would rank nothing")
+    cost = _as_values("e_star_values", e_star_values)
+    omega = _as_values("omega_values", omega_values)
+    if cost.size != omega.size:
+        raise ValueError(f"e_star_values and omega_values must have the same length, got {cost.size} and {omega.size}")
+    if np.any(cost[np.isfinite(cost)] <= 0.0):
+        raise ValueError("e_star_values must be > 0 (a cost of locomotion), got a value <= 0")
+    if np.any(omega[np.isfinite(omega)] < 0.0):
+        raise ValueError("omega_values must be >= 0, got a negative value")
+    usable = np.isfinite(cost) & np.isfinite(omega)
+    options = {"w_e": w_e, "w_omega": w_omega, "form": form, "least_is_best": True,
+               "formula": "PI = w_omega*omega/max(omega) + w_e*e*/min(e*)"}
+    if not np.any(usable):
+        return PerformanceIndex([None] * cost.size, None, None, None, None, options)
+    min_cost = float(np.min(cost[usable]))
+    max_omega = float(np.max(omega[usable]))
+    if max_omega <= 0.0:
+        raise ValueError("max(omega) over the designs is 0: omega/max(omega) is undefined")
+    index = np.where(usable, w_omega * omega / max_omega + w_e * cost / min_cost, np.nan)
+    best = int(np.nanargmin(index))
+    values = [float(v) if math.isfinite(v) else None for v in index]
+    return PerformanceIndex(values, best, values[best], min_cost, max_omega, options)
+
+
+# --------------------------------------------------------------- internal forces
+def internal_forces(leg, lengths) -> dict:
+    """Loads in a massless leg with a point foot at hip-foot distances ``lengths``.
+
+    The leg force F(l) acts along the hip-foot line (no hip or foot torque). For a
+    two-link leg the triangle hip-knee-foot has angles alpha1 at the hip (between thigh
+    and leg axis) and alpha2 at the foot; a section of the thigh near the hip and of the
+    shank near the foot carries F, whose components along the segment are the axial
+    forces ``F cos(alpha)`` (compression positive) and across it the shear
+    ``F sin(alpha)``; the shank shear times l2 is the knee torque. ``spring_force`` is
+    the spring's own load: the straight leg's F, the linear knee spring's compression
+    rk (lk0 - lk) [m g], the rotational spring's torque c (phi0 - phi) [m g l0].
+    ``knee_joint_force`` is the pin force at the knee: F for the rotational spring and
+    the straight leg; for the linear knee spring F plus the spring's push on the shank.
+    Returns arrays keyed by name (``leg_length``, ``leg_force``, ``knee_torque``,
+    ``thigh_axial``, ``shank_axial``, ``thigh_shear``, ``shank_shear``, ``spring_force``,
+    ``knee_joint_force``, ``knee_angle_deg``)."""
+    l = np.atleast_1d(np.asarray(lengths, dtype=float))
+    p = leg._p
+    force = np.array([core.leg_force(p, float(x)) for x in l])
+    out: dict[str, np.ndarray] = {"leg_length": l, "leg_force": force}
+    if leg.segment_lengths is None:
+        zeros = np.zeros_like(l)
+        out.update(knee_torque=zeros, thigh_axial=force.copy(), shank_axial=force.copy(), thigh_shear=zeros,
+                   shank_shear=zeros.copy(), spring_force=force.copy(), knee_joint_force=np.abs(force),
+                   knee_angle_deg=np.full_like(l, np.nan))
+        return out
+    l1, l2 = leg.segment_lengths
+    cos_phi = np.clip((l1**2 + l2**2 - l**2) / (2 * l1 * l2), -1.0, 1.0)
+    phi = np.arccos(cos_phi)
+    cos_hip = np.clip((l1**2 + l**2 - l2**2) / (2 * l1 * l), -1.0, 1.0)
+    cos_foot = np.clip((l2**2 + l**2 - l1**2) / (2 * l2 * l), -1.0, 1.0)
+    sin_hip = np.sqrt(1.0 - cos_hip**2)
+    sin_foot = np.sqrt(1.0 - cos_foot**2)
+    out["knee_angle_deg"] = np.degrees(phi)
+    out["knee_torque"] = np.array([core.knee_torque(p, float(x)) for x in l])
+    out["thigh_axial"] = force * cos_hip
+    out["shank_axial"] = force * cos_foot
+    out["thigh_shear"] = force * sin_hip
+    out["shank_shear"] = force * sin_foot
+    if isinstance(leg, RotationalKneeLeg):
+        out["spring_force"] = leg.spring_constant * (leg.rest_knee_angle - phi)
+        out["knee_joint_force"] = np.abs(force)
+        return out
+    # linear knee spring: lk^2 = A + B l^2 (MODEL.md identity)
+    a_coef, b_coef, rest = p[core.P_LK_A], p[core.P_LK_B], p[core.P_LK_REST]
+    lk = np.sqrt(np.maximum(a_coef + b_coef * l**2, 0.0))
+    compression = leg.spring_constant * (rest - lk)
+    out["spring_force"] = compression
+    # Frame: foot at the origin, hip at (0, l); knee off the axis by alpha2 at the foot.
+    knee = np.stack([l2 * sin_foot, l2 * cos_foot])
+    hip = np.stack([np.zeros_like(l), l])
+    a, c = leg.attachment_lengths
+    thigh_dir = (hip - knee) / l1
+    shank_dir = -knee / l2
+    on_thigh = knee + a * thigh_dir
+    on_shank = knee + c * shank_dir
+    spring_dir = on_shank - on_thigh
+    spring_dir = spring_dir / np.maximum(np.linalg.norm(spring_dir, axis=0), 1e-300)
+    # shank equilibrium: ground force F (0, 1) at the foot + spring push + pin force = 0
+    pin = -(np.stack([np.zeros_like(l), force]) + compression * spring_dir)
+    out["knee_joint_force"] = np.linalg.norm(pin, axis=0)
+    return out
+
+
+PEAK_KEYS = ("leg_force", "knee_torque", "thigh_axial", "shank_axial", "thigh_shear", "shank_shear",
+             "spring_force", "knee_joint_force")
+
+
+def peak_internal_forces(leg, gait: Any, samples: int = 2001) -> dict | None:
+    """Peak |load| over a stance: every internal force is a function of the leg length
+    alone (massless leg), and the stance sweeps l from 1 down to its minimum and back,
+    so the peaks are maxima over l in [min leg length, 1] (grid of ``samples`` points,
+    refined by a bounded scalar search). Keys ``peak_<name>``; None for a failed gait."""
+    from scipy.optimize import minimize_scalar
+
+    if not _gait_ok(gait):
+        return None
+    shortest = float(_field(gait, "min_leg_length"))
+    grid = np.linspace(shortest, 1.0, int(samples))
+    loads = internal_forces(leg, grid)
+    peaks = {}
+    step = grid[1] - grid[0] if grid.size > 1 else 0.0
+    for key in PEAK_KEYS:
+        values = np.abs(loads[key])
+        i = int(np.argmax(values))
+        best = float(values[i])
+        if step > 0.0 and 0 < i < grid.size - 1:
+            found = minimize_scalar(lambda x: -abs(float(internal_forces(leg, [x])[key][0])),
+                                    bounds=(grid[i - 1], grid[i + 1]), method="bounded",
+                                    options={"xatol": 1e-12})
+            best = max(best, -float(found.fun))
+        peaks[f"peak_{key}"] = best
+    return peaks
+
+
+def peak_knee_torque(leg, gait: Any) -> float | None:
+    """Peak |knee torque| over the gait's stance [m g l0] (0 for a straight leg)."""
+    peaks = peak_internal_forces(leg, gait)
+    return None if peaks is None else peaks["peak_knee_torque"]
+
+
+def gait_extras(leg, gait: Any, omega_at: str = "stance_min", omega_units: str = "reach") -> dict:
+    """The keys a fixed point adds to ``fixedpoint --json``: leg_loss, ground_loss,
+    ground_stored, cost_of_locomotion, mobility, peak_knee_torque (None where undefined)."""
+    record = cost_of(gait)
+    return {
+        "leg_loss": record.leg_loss,
+        "ground_loss": record.ground_loss,
+        "ground_stored": record.ground_stored,
+        "cost_of_locomotion": record.cost_of_locomotion,
+        "mobility": mobility_of(leg, gait, omega_at, omega_units) if record.status == Status.OK.value else None,
+        "peak_knee_torque": peak_knee_torque(leg, gait),
+    }
+
+
+# ------------------------------------------------------------------ fixed points
+def find_fixed_point(leg, speed: float, height: float, ground: Ground | None = None):
+    """A passive fixed point at apex (height, speed), solving the touchdown angle.
+
+    Uses ``segslip.gaits.fixed_point`` when that module is present; otherwise a scan
+    of touchdown angles and ``scipy.optimize.brentq`` on next height - height, keeping
+    only roots whose stride completes with next speed = +speed (MODEL.md "Return map").
+    Returns the gait (FixedPoint or StrideResult) or None when none is found."""
+    try:
+        from . import gaits  # type: ignore[attr-defined]
+    except ImportError:
+        gaits = None
+    if gaits is not None and hasattr(gaits, "fixed_point"):
+        found = gaits.fixed_point(leg, speed=speed, height=height, ground=ground)
+        return found if _gait_ok(found) else None
+    return _brentq_fixed_point(leg, speed, height, ground)
+
+
+def _brentq_fixed_point(leg, speed: float, height: float, ground: Ground | None):
+    from scipy.optimize import brentq
+
+    from .stride import stride
+
+    def residual(angle: float) -> float:
+        result = stride(leg, height, speed, angle, ground)
+        if not result.ok:
+            return math.nan
+        return result.apex_height - height
+
+    low = math.degrees(math.acos(min(height, 1.0))) + 1e-6 if height < 1.0 else 0.0
+    angles = np.linspace(max(low, 1.0), 60.0, 60)
+    values = [residual(a) for a in angles]
+    for i in range(len(angles) - 1):
+        f0, f1 = values[i], values[i + 1]
+        if math.isfinite(f0) and math.isfinite(f1) and f0 * f1 <= 0.0 and f0 != f1:
+            angle = brentq(residual, angles[i], angles[i + 1], xtol=1e-13, rtol=1e-14)
+            result = stride(leg, height, speed, angle, ground)
+            if result.ok and abs(result.apex_speed - speed) < 1e-6 * max(1.0, speed):
+                return result
+    return None
+
+
+# ------------------------------------------------- growth of the loads with phi0
+def knee_angle_load_table(kind: str = "linear-knee", stiffness: float = 20.0, segment_ratio: float = 1.0,
+                          knee_angles: Sequence[float] = (10, 20, 40, 60, 90, 110, 130, 150, 165, 175),
+                          speed: float = 1.6, height: float = 1.05, ground: Ground | None = None,
+                          **leg_options) -> list[dict]:
+    """Peak internal loads at the passive fixed point (given apex speed and height) for
+    rest knee angles phi0 approaching 0 and 180 deg: one row per phi0 with the status
+    and ``peak_*`` keys (None where no fixed point exists)."""
+    from .legs import make_leg
+
+    rows = []
+    for angle in knee_angles:
+        leg = make_leg(kind, stiffness=stiffness, segment_ratio=segment_ratio, knee_angle=float(angle),
+                       **leg_options)
+        gait = find_fixed_point(leg, speed, height, ground)
+        row: dict = {"knee_angle": float(angle)}
+        if gait is None:
+            row["status"] = Status.NO_FIXED_POINT.value
+            row.update({f"peak_{k}": None for k in PEAK_KEYS})
+        else:
+            row["status"] = Status.OK.value
+            row.update(peak_internal_forces(leg, gait))
+        rows.append(row)
+    return rows
