@@ -1,0 +1,483 @@
+"""Running gaits: fixed points of the apex return map, their stability, families, folds.
+
+MODEL.md "Return map and fixed points" (paper eqs. 11-12). A gait is an apex state
+(height, speed) and a touchdown angle that the stride maps to itself. The passive map
+conserves ``E = speed^2/2 + height``, so one condition ``next height = height`` is solved
+for one unknown, in one of the modes:
+
+* ``speed`` and ``height`` given (or either with ``energy``): solve the touchdown angle;
+* ``touchdown_angle`` and ``energy``: solve the apex height (speed = sqrt(2 (E - h)));
+* ``touchdown_angle`` and ``speed``: solve the apex height;
+* ``touchdown_angle`` and ``height``: solve the apex speed.
+
+A stride only completes with a forward liftoff speed, so ``next height = height`` with a
+completed stride means ``next speed = +speed``: bounce-back roots are never reported
+(the speed mismatch is part of the reported residual). The compiled route scans the
+unknown's feasible range and runs safeguarded Newton on the exact Jacobian
+(``segslip._core._fixedpoint``); ``backend="scipy"`` is the independent route (scipy
+strides, ``scipy.optimize.brentq``, eigenvalue by central differences).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from . import _validate as check
+from ._core import _fixedpoint as fpc
+from ._core import _legforce as core
+from ._core import _stance as st
+from .legs import Ground
+from .status import Status
+from .stride import (
+    BACKENDS,
+    DEFAULT_TOLERANCES,
+    StrideResult,
+    Tolerances,
+    check_ground,
+    check_leg,
+    core_parameters,
+    result_from_core,
+)
+
+MODE_NAMES = {
+    fpc.MODE_ANGLE: "touchdown_angle",
+    fpc.MODE_HEIGHT_AT_ENERGY: "apex_height",
+    fpc.MODE_HEIGHT_AT_SPEED: "apex_height",
+    fpc.MODE_SPEED: "apex_speed",
+}
+HEIGHT_SPAN = 4.0  # scanned apex heights above the touchdown height (mode: angle and speed)
+SPEED_MAX = 10.0  # scanned apex speeds (mode: angle and height), in sqrt(g l0)
+SCAN_POINTS = {"compiled": 181, "scipy": 41}
+BOUNDARY_STEPS = {"compiled": 40, "scipy": 20}
+SCIPY_EIGENVALUE_STEP = 1e-5  # central difference of the 1-D map at fixed energy
+_EDGE = 1e-9
+
+
+# ---------------------------------------------------------------- requests
+
+@dataclass(frozen=True)
+class GaitRequest:
+    """A resolved request: the mode, the two given numbers (a, b) of
+    ``_fixedpoint.gait_state`` and the scanned range of the unknown (internal units:
+    angles in radians)."""
+
+    mode: int
+    a: float
+    b: float
+    lower: float
+    upper: float
+    given: dict
+    infeasible: str | None = None
+
+    @property
+    def unknown(self) -> str:
+        return MODE_NAMES[self.mode]
+
+    def state(self, x: float) -> tuple[float, float, float]:
+        """(height, speed, touchdown angle [rad]) at unknown x."""
+        return fpc.gait_state(self.mode, float(x), self.a, self.b)
+
+
+def resolve_request(*, speed=None, height=None, touchdown_angle=None, energy=None) -> GaitRequest:
+    """Check the gait keywords and pick the MODEL.md mode (see the module docstring).
+
+    Bad combinations raise ValueError; a request that names an impossible gait (e.g. an
+    energy below the touchdown height) comes back with ``infeasible`` set."""
+    given = {k: v for k, v in dict(speed=speed, height=height, touchdown_angle=touchdown_angle,
+                                  energy=energy).items() if v is not None}
+    if speed is not None:
+        speed = check.non_negative("speed", speed)
+    if height is not None:
+        height = check.positive("height", height)
+    if energy is not None:
+        energy = check.positive("energy", energy)
+    if touchdown_angle is None:
+        others = [k for k in ("speed", "height", "energy") if k in given]
+        if len(others) != 2:
+            raise ValueError("without touchdown_angle give exactly two of speed, height, energy "
+                             f"(the touchdown angle is solved); got {', '.join(others) or 'none'}")
+        if energy is not None and speed is not None:
+            height = energy - 0.5 * speed * speed
+            if height <= 0.0:
+                raise ValueError(f"energy must exceed speed^2/2 = {0.5 * speed * speed:g} so that the apex "
+                                 f"height is > 0, got energy={energy!r}")
+        elif energy is not None:
+            if energy < height:
+                raise ValueError(f"energy must be >= height = {height:g} (speed^2 >= 0), got energy={energy!r}")
+            speed = math.sqrt(2.0 * (energy - height))
+        lower, upper = fpc.angle_range(height)
+        return GaitRequest(fpc.MODE_ANGLE, height, speed, lower, upper, given)
+    angle_deg = check.in_range("touchdown_angle", touchdown_angle, 0.0, 90.0, low_open=False)
+    angle = math.radians(angle_deg)
+    others = [k for k in ("speed", "height", "energy") if k in given]
+    if len(others) != 1:
+        raise ValueError("with touchdown_angle give exactly one of speed, height, energy "
+                         f"(the other apex coordinate is solved); got {', '.join(others) or 'none'}")
+    touchdown_height = math.cos(angle)
+    if energy is not None:
+        infeasible = None
+        if energy <= touchdown_height:
+            infeasible = (f"the energy {energy:g} does not exceed the touchdown height cos({angle_deg:g} deg) = "
+                          f"{touchdown_height:.6g}: every apex at this energy ends in no_touchdown")
+        return GaitRequest(fpc.MODE_HEIGHT_AT_ENERGY, angle, energy, touchdown_height + _EDGE, energy - _EDGE,
+                           given, infeasible)
+    if speed is not None:
+        return GaitRequest(fpc.MODE_HEIGHT_AT_SPEED, angle, speed, touchdown_height + _EDGE,
+                           touchdown_height + HEIGHT_SPAN, given)
+    return GaitRequest(fpc.MODE_SPEED, angle, height, 1e-6, SPEED_MAX, given,
+                       None if height > touchdown_height else
+                       f"the apex height {height:g} is not above the touchdown height cos({angle_deg:g} deg) = "
+                       f"{touchdown_height:.6g}: every stride ends in no_touchdown")
+
+
+# ---------------------------------------------------------------- results
+
+@dataclass(frozen=True)
+class FixedPoint:
+    """One gait (MODEL.md "Return map and fixed points"). Numbers are None when no fixed
+    point was found; ``status`` then names why (``no_fixed_point``, ``not_converged``)."""
+
+    status: str
+    reason: str
+    touchdown_angle_deg: float | None
+    apex_height: float | None
+    apex_speed: float | None
+    energy: float | None
+    eigenvalue: float | None
+    stable: bool | None
+    residual: float | None
+    iterations: int
+    n_solutions: int
+    stride: StrideResult | None
+    inputs: dict
+    options: dict
+    jacobian: list | None = field(default=None, repr=False)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == Status.OK.value
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: every stride key (``segslip.cli.STRIDE_KEYS``) at the fixed point,
+        then the gait's own keys and the options."""
+        from .cli import STRIDE_KEYS
+
+        stride_data = self.stride.to_dict() if self.stride is not None else {}
+        out: dict[str, Any] = {key: stride_data.get(key) for key in STRIDE_KEYS}
+        out["status"] = self.status
+        out["reason"] = self.reason
+        for key in ("touchdown_angle_deg", "apex_height", "apex_speed", "energy", "eigenvalue", "stable",
+                    "residual", "iterations", "n_solutions"):
+            out[key] = getattr(self, key)
+        out["options"] = self.options
+        return out
+
+
+def _finite(value) -> float | None:
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def _options(leg, ground: Ground, backend: str, tolerances: Tolerances, request: GaitRequest,
+             scan_points: int) -> dict:
+    return {
+        "leg": leg.to_dict(),
+        "ground": ground.to_dict(),
+        "backend": backend,
+        "tolerances": tolerances.to_dict() if backend == "compiled" else {"rtol": 1e-12, "atol": 1e-12},
+        "given": dict(request.given),
+        "solved_for": request.unknown,
+        "scan_points": scan_points,
+    }
+
+
+def _no_fixed_point_reason(request: GaitRequest, counts: np.ndarray, ok_min: float, ok_max: float) -> str:
+    """What the scan saw, in words (the CLI prints it with exit code 3)."""
+    if request.infeasible:
+        return request.infeasible
+    lower, upper = request.lower, request.upper
+    if request.mode == fpc.MODE_ANGLE:
+        scanned = f"touchdown angles {math.degrees(lower):.4g}-{math.degrees(upper):.4g} deg"
+    elif request.mode == fpc.MODE_SPEED:
+        scanned = f"apex speeds {lower:.4g}-{upper:.4g}"
+    else:
+        scanned = f"apex heights {lower:.6g}-{upper:.6g}"
+    total = int(counts.sum())
+    failures = {Status.from_code(code).value: int(n) for code, n in enumerate(counts) if n and code != st.OK}
+    n_ok = int(counts[st.OK])
+    if n_ok == 0:
+        if len(failures) == 1:
+            return f"every stride in the range ({scanned}) ends in {next(iter(failures))}"
+        listed = ", ".join(f"{n} {name}" for name, n in failures.items())
+        return f"no stride in the range ({scanned}) completes: {listed} of {total}"
+    failed = "; the others end in " + ", ".join(f"{n} {name}" for name, n in failures.items()) if failures else ""
+    return (f"next apex height minus apex height stays between {ok_min:.4g} and {ok_max:.4g} (never zero) "
+            f"over the {n_ok} of {total} strides that complete in the range ({scanned}){failed}")
+
+
+def _fixed_point_from_out(leg, ground, out: np.ndarray, request: GaitRequest, x: float, residual: float,
+                          iterations: int, eigenvalue: float, code: int, n_solutions: int,
+                          options: dict) -> FixedPoint:
+    height, speed, angle = request.state(x)
+    inputs = {"height": height, "speed": speed, "touchdown_angle_deg": math.degrees(angle)}
+    stride_result = result_from_core(out, leg, ground, inputs, {**options, "jacobian": False})
+    status = Status.from_code(int(code))
+    eig = _finite(eigenvalue)
+    if status is Status.OK:
+        reason = f"fixed point of the apex map, {request.unknown} solved (one of {n_solutions})"
+    else:
+        reason = (f"{status.message}: residual {residual:.3g} above {fpc.RESIDUAL_TOL:g} "
+                  f"after {iterations} strides")
+    jacobian = None
+    if np.all(np.isfinite(out[st.O_JACOBIAN:st.O_JACOBIAN + 8])):
+        matrix = out[st.O_JACOBIAN:st.O_JACOBIAN + 8].reshape(2, 4).copy()
+        matrix[:, 3] /= leg.stiffness
+        jacobian = matrix.tolist()
+    return FixedPoint(
+        status=status.value,
+        reason=reason,
+        touchdown_angle_deg=math.degrees(angle),
+        apex_height=height,
+        apex_speed=speed,
+        energy=0.5 * speed * speed + height,
+        eigenvalue=eig,
+        stable=None if eig is None else abs(eig) < 1.0,
+        residual=_finite(residual),
+        iterations=int(iterations),
+        n_solutions=int(n_solutions),
+        stride=stride_result,
+        inputs=dict(request.given),
+        options=options,
+        jacobian=jacobian,
+    )
+
+
+def _none_found(request: GaitRequest, reason: str, options: dict) -> FixedPoint:
+    return FixedPoint(status=Status.NO_FIXED_POINT.value, reason=f"{Status.NO_FIXED_POINT.message}: {reason}",
+                      touchdown_angle_deg=None, apex_height=None, apex_speed=None, energy=None, eigenvalue=None,
+                      stable=None, residual=None, iterations=0, n_solutions=0, stride=None,
+                      inputs=dict(request.given), options=options)
+
+
+# ---------------------------------------------------------------- solvers
+
+def _solve_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances, scan_points: int,
+                    boundary_steps: int, options: dict) -> tuple[list[FixedPoint], str]:
+    p = core_parameters(leg, ground, tolerances, sensitivity=True)
+    roots = np.empty((fpc.MAX_ROOTS, fpc.N_ROOT_COLS))
+    summary = np.empty(fpc.N_SUMMARY)
+    first_out = np.empty(st.N_OUT)
+    n = fpc.solve(p, request.mode, request.a, request.b, request.lower, request.upper, scan_points,
+                  boundary_steps, 1, roots, summary, first_out)
+    if n == 0:
+        counts = summary[fpc.S_COUNTS:fpc.S_COUNTS + fpc.N_STRIDE_CODES]
+        return [], _no_fixed_point_reason(request, counts, summary[fpc.S_OK_MIN], summary[fpc.S_OK_MAX])
+    points = []
+    out = np.empty(st.N_OUT)
+    traj = np.empty((0, st.N_TRAJ_COLS))
+    for k in range(n):
+        x = roots[k, fpc.R_X]
+        height, speed, angle = request.state(x)
+        # the same deterministic stride the Newton iteration ended on
+        st.stride_kernel(p, height, speed, angle, out, traj, 0)
+        points.append(_fixed_point_from_out(leg, ground, out, request, x, roots[k, fpc.R_RESIDUAL],
+                                            int(roots[k, fpc.R_ITERATIONS]), roots[k, fpc.R_EIGENVALUE],
+                                            int(roots[k, fpc.R_STATUS]), n, options))
+    return points, ""
+
+
+def _solve_scipy(leg, ground, request: GaitRequest, scan_points: int, boundary_steps: int,
+                 options: dict) -> tuple[list[FixedPoint], str]:
+    """The independent route: scipy strides, sign-change brackets, brentq."""
+    from scipy.optimize import brentq
+
+    from ._scipy_backend import stride_reference
+
+    p = core_parameters(leg, ground, DEFAULT_TOLERANCES, sensitivity=False)
+    out = np.empty(st.N_OUT)
+
+    def run(height, speed, angle) -> np.ndarray:
+        stride_reference(p, height, speed, angle, out)
+        return out
+
+    def residual(x) -> tuple[int, float]:
+        height, speed, angle = request.state(x)
+        o = run(height, speed, angle)
+        code = int(o[st.O_STATUS])
+        return code, (o[st.O_APEX_HEIGHT] - height) if code == st.OK else math.nan
+
+    xs = np.linspace(request.lower, request.upper, scan_points)
+    scan = [residual(x) for x in xs]
+    counts = np.zeros(fpc.N_STRIDE_CODES)
+    for code, _ in scan:
+        counts[code] += 1
+    ok_values = [r for code, r in scan if code == st.OK]
+    brackets = []
+    for i in range(scan_points - 1):
+        (c0, r0), (c1, r1) = scan[i], scan[i + 1]
+        if c0 == st.OK and c1 == st.OK:
+            if (r0 < 0) != (r1 < 0):
+                brackets.append((xs[i], xs[i + 1]))
+        elif (c0 == st.OK) != (c1 == st.OK):
+            x_ok, r_ok, x_bad = (xs[i], r0, xs[i + 1]) if c0 == st.OK else (xs[i + 1], r1, xs[i])
+            x_edge = x_ok
+            for _ in range(boundary_steps):
+                xm = 0.5 * (x_edge + x_bad)
+                code, rm = residual(xm)
+                if code == st.OK:
+                    x_edge = xm
+                    if (rm < 0) != (r_ok < 0):
+                        break
+                else:
+                    x_bad = xm
+            if x_edge != x_ok and (residual(x_edge)[1] < 0) != (r_ok < 0):
+                brackets.append((min(x_ok, x_edge), max(x_ok, x_edge)))
+    if not brackets:
+        return [], _no_fixed_point_reason(request, counts, min(ok_values, default=math.nan),
+                                          max(ok_values, default=math.nan))
+    points = []
+    for lo, hi in brackets:
+        def scalar(x):
+            code, r = residual(x)
+            return r if code == st.OK else math.nan
+
+        x, info = brentq(scalar, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200,
+                         full_output=True, disp=False)
+        height, speed, angle = request.state(x)
+        o = run(height, speed, angle).copy()
+        code = st.OK if int(o[st.O_STATUS]) == st.OK else fpc.NOT_CONVERGED
+        res = max(abs(o[st.O_APEX_HEIGHT] - height), abs(o[st.O_APEX_SPEED] - speed))
+        if not res <= fpc.RESIDUAL_TOL:
+            code = fpc.NOT_CONVERGED
+        energy = 0.5 * speed * speed + height
+        eig = _scipy_eigenvalue(run, height, energy, angle)
+        points.append((x, o, res, info.function_calls, eig, code))
+    result = []
+    for x, o, res, calls, eig, code in points:
+        result.append(_fixed_point_from_out(leg, ground, o, request, x, res, calls, eig, code, len(points),
+                                            options))
+    return result, ""
+
+
+def _scipy_eigenvalue(run: Callable, height: float, energy: float, angle: float) -> float:
+    """d h'/d h of the 1-D map on the energy level, by central differences (MODEL.md)."""
+    step = SCIPY_EIGENVALUE_STEP
+    values = []
+    for h in (height + step, height - step):
+        o = run(h, math.sqrt(max(2.0 * (energy - h), 0.0)), angle)
+        values.append(o[st.O_APEX_HEIGHT] if int(o[st.O_STATUS]) == st.OK else math.nan)
+    return (values[0] - values[1]) / (2.0 * step)
+
+
+def _prepare(leg, ground, backend, tolerances, scan_points):
+    check_leg(leg)
+    ground = check_ground(ground)
+    check.choice("backend", backend, BACKENDS)
+    tolerances = DEFAULT_TOLERANCES if tolerances is None else tolerances
+    if not isinstance(tolerances, Tolerances):
+        raise ValueError(f"tolerances must be a segslip.Tolerances, got {tolerances!r}")
+    if scan_points is None:
+        scan_points = SCAN_POINTS[backend]
+    if isinstance(scan_points, bool) or not isinstance(scan_points, (int, np.integer)) or not 3 <= scan_points <= 100_000:
+        raise ValueError(f"scan_points must be an integer in [3, 100000], got {scan_points!r}")
+    return ground, tolerances, int(scan_points)
+
+
+def fixed_points(leg, *, speed=None, height=None, touchdown_angle=None, energy=None, ground=None,
+                 backend: str = "compiled", tolerances: Tolerances | None = None,
+                 scan_points: int | None = None) -> list[FixedPoint]:
+    """Every fixed point in the feasible range of the free unknown, distinct and sorted
+    (by touchdown angle, or by the solved apex coordinate); an empty list when none.
+
+    Same keywords as ``fixed_point``; ``scan_points`` sets the scan grid (default 181
+    compiled, 41 scipy): two roots closer than a grid step are still separated when the
+    residual's valley between them dips below zero (found from the exact derivative)."""
+    return _fixed_points(leg, speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy,
+                         ground=ground, backend=backend, tolerances=tolerances, scan_points=scan_points)[0]
+
+
+def _fixed_points(leg, *, speed, height, touchdown_angle, energy, ground, backend, tolerances, scan_points):
+    ground, tolerances, scan_points = _prepare(leg, ground, backend, tolerances, scan_points)
+    request = resolve_request(speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy)
+    options = _options(leg, ground, backend, tolerances, request, scan_points)
+    if request.infeasible:
+        return [], request.infeasible, request, options
+    if backend == "compiled":
+        points, reason = _solve_compiled(leg, ground, request, tolerances, scan_points,
+                                         BOUNDARY_STEPS[backend], options)
+    else:
+        points, reason = _solve_scipy(leg, ground, request, scan_points, BOUNDARY_STEPS[backend], options)
+    return points, reason, request, options
+
+
+def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=None, ground=None,
+                backend: str = "compiled", tolerances: Tolerances | None = None,
+                scan_points: int | None = None) -> FixedPoint:
+    """The gait for one request (MODEL.md "Return map and fixed points").
+
+    Give ``speed`` and ``height`` (or one of them with ``energy``) to solve the touchdown
+    angle [deg]; or ``touchdown_angle`` [deg] with one of ``energy``, ``speed``,
+    ``height`` to solve the other apex coordinate. Where several gaits qualify the one
+    with the smallest touchdown angle (then the lowest apex, then the slowest) is
+    returned and ``n_solutions`` says how many exist. None found: status
+    ``no_fixed_point`` and a reason saying what the scan saw. Bad keywords: ValueError.
+    """
+    points, reason, request, options = _fixed_points(
+        leg, speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy, ground=ground,
+        backend=backend, tolerances=tolerances, scan_points=scan_points)
+    if not points:
+        return _none_found(request, reason, options)
+    return points[0]
+
+
+def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_points: int = 16,
+                      boundary_steps: int = 10) -> dict[str, np.ndarray]:
+    """Touchdown angle of the gait at each row's apex speed and height, compiled.
+
+    ``params`` is an (N, N_PARAMS) array of packed legs (``core_parameters(...,
+    sensitivity=True)``). Each row is solved on its own (a coarse scan of ``scan_points``
+    angles, failure boundaries bisected ``boundary_steps`` times where the residual heads
+    for zero, then safeguarded Newton on the exact Jacobian), so its result depends only
+    on that row: identical bit for bit whatever the batch size, chunking or threading.
+    The first (smallest) touchdown angle is reported; ``n_solutions`` counts the roots
+    the coarse scan resolved. Returns arrays ``status`` (codes of ``segslip.status``),
+    ``touchdown_angle`` [rad], ``eigenvalue``, ``residual``, ``iterations`` (Newton
+    strides), ``evaluations`` (all strides of the row), ``n_solutions``, ``stride_out``
+    (N, N_OUT). Numbers of rows without a fixed point are NaN, their status says why.
+    """
+    params = np.ascontiguousarray(params, dtype=float)
+    speeds = np.ascontiguousarray(speeds, dtype=float).ravel()
+    heights = np.ascontiguousarray(heights, dtype=float).ravel()
+    if params.ndim != 2 or params.shape[1] != core.N_PARAMS:
+        raise ValueError(f"params must have shape (N, {core.N_PARAMS}), got {params.shape}")
+    n = params.shape[0]
+    if speeds.shape[0] != n or heights.shape[0] != n:
+        raise ValueError(f"speeds and heights must have {n} entries (one per params row), "
+                         f"got {speeds.shape[0]} and {heights.shape[0]}")
+    if not np.all(params[:, core.P_SENSITIVITY] > 0.0):
+        raise ValueError("params rows must request the Jacobian: core_parameters(..., sensitivity=True)")
+    if not 3 <= int(scan_points) <= 100_000:
+        raise ValueError(f"scan_points must be in [3, 100000], got {scan_points!r}")
+    if not 0 <= int(boundary_steps) <= 60:
+        raise ValueError(f"boundary_steps must be in [0, 60], got {boundary_steps!r}")
+    status = np.empty(n, dtype=np.int64)
+    angle = np.full(n, np.nan)
+    eigenvalue = np.full(n, np.nan)
+    residual = np.full(n, np.nan)
+    iterations = np.zeros(n, dtype=np.int64)
+    evaluations = np.zeros(n, dtype=np.int64)
+    n_solutions = np.zeros(n, dtype=np.int64)
+    stride_out = np.empty((n, st.N_OUT))
+    kernel = fpc.fixed_point_batch_parallel if parallel else fpc.fixed_point_batch_serial
+    kernel(params, speeds, heights, int(scan_points), int(boundary_steps), status, angle, eigenvalue, residual,
+           iterations, n_solutions, evaluations, stride_out)
+    return {"status": status, "touchdown_angle": angle, "eigenvalue": eigenvalue, "residual": residual,
+            "iterations": iterations, "evaluations": evaluations, "n_solutions": n_solutions,
+            "stride_out": stride_out}
