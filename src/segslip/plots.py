@@ -472,12 +472,14 @@ def family_markers(rows: Sequence[Mapping], parameter: str) -> dict[str, list[in
     for i in range(1, len(steps)):
         if np.isfinite(steps[i - 1]) and np.isfinite(steps[i]) and steps[i - 1] * steps[i] < 0:
             folds.append(i)
-    eigen = np.array([_number_or_nan(r.get("eigenvalue")) for r in rows])
-    for i in range(1, len(eigen)):
-        a, b = eigen[i - 1], eigen[i]
-        if np.isfinite(a) and np.isfinite(b) and (a + 1.0) * (b + 1.0) < 0:
-            doublings.append(i if abs(b + 1.0) < abs(a + 1.0) else i - 1)
-    return {"fold": folds, "period_doubling": doublings}
+    # period doubling: eig + 1 changes sign; a row exactly at -1 is the point itself
+    offset = np.array([_number_or_nan(r.get("eigenvalue")) for r in rows]) + 1.0
+    signed = [i for i in range(len(offset)) if np.isfinite(offset[i]) and offset[i] != 0.0]
+    for i, j in zip(signed, signed[1:]):
+        if offset[i] * offset[j] < 0:
+            between = range(i, j + 1)
+            doublings.append(min(between, key=lambda k: abs(offset[k]) if np.isfinite(offset[k]) else math.inf))
+    return {"fold": folds, "period_doubling": sorted(set(doublings))}
 
 
 def family_stability(rows: Sequence[Mapping]) -> np.ndarray:
