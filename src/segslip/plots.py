@@ -844,6 +844,7 @@ def animate(leg, result, path, *, strides: int = 3, frames_per_stride: int = 40,
     size = (round(size[0] * dpi) / dpi, round(size[1] * dpi) / dpi)
     with _style():
         fig = _new_figure(size)
+        fig.set_dpi(dpi)  # frames are grabbed from the canvas at the figure's own dpi
         FigureCanvasAgg(fig)
         ax = fig.subplots(1, 1)
         ax.set_xlim(low, high)
