@@ -224,3 +224,17 @@ def test_performance_index_bad_options(kwargs, match):
 def test_performance_index_bad_values(e, w, match):
     with pytest.raises(ValueError, match=match):
         cost.performance_index(e, w)
+
+
+def test_fixed_point_gait_and_extras():
+    """A fixed point from segslip.gaits carries its stride: the cost record and the
+    fixedpoint --json extras agree with a brentq fixed point found here on stride()."""
+    leg = segslip.LinearKneeLeg(20.0, 1.0, 110.0, damping_ratio=0.1)
+    fixed = cost.find_fixed_point(leg, 1.6, 1.05)
+    own = cost._brentq_fixed_point(leg, 1.6, 1.05, None)
+    # both solve next height = height to ~1e-12; e* is smooth in the touchdown angle
+    assert cost.cost_of(fixed).cost_of_locomotion == pytest.approx(own.cost_of_locomotion, rel=1e-8)
+    extras = cost.gait_extras(leg, fixed)
+    assert set(extras) == {"leg_loss", "ground_loss", "ground_stored", "cost_of_locomotion", "mobility",
+                           "peak_knee_torque"}
+    assert extras["mobility"] == pytest.approx(cost.mobility_of(leg, own), rel=1e-8)  # same gait, two solvers
