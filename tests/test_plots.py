@@ -334,3 +334,23 @@ def test_cli_plot_legs_and_bad_input(tmp_path):
         assert bad.exit_code == 2, (args, bad.output)
         assert message in bad.output
         assert "Traceback" not in bad.output
+
+
+def test_family_from_segslip_gaits_table(tmp_path):
+    gaits = pytest.importorskip("segslip.gaits")
+    if not hasattr(gaits, "family"):
+        pytest.skip("segslip.gaits.family not available")
+    table = gaits.family(segslip.StraightLeg(20.0), "touchdown_angle", 15.0, 35.0, energy=2.33)
+    rows = table.to_rows()
+    fig = plots.plot_family(rows)
+    # the marked points are the rows the family flags (its "point" column), drawn at (value, apex_height)
+    for kind in ("fold", "period_doubling"):
+        flagged = [(r["value"], r["apex_height"]) for r in rows if r["point"] == kind]
+        if flagged:
+            np.testing.assert_array_equal(_line(fig, kind).get_xydata(), flagged)
+    path = tmp_path / "family.json"
+    table.to_json(path)
+    out = tmp_path / "family.png"
+    done = runner.invoke(app, ["plot", "family", str(path), "-o", str(out), "--dpi", "40"])
+    assert done.exit_code == 0, done.output
+    assert Image.open(out).size == (280, 120)  # default 7 x 3 in at 40 dpi

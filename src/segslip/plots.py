@@ -361,8 +361,9 @@ def plot_legs(legs: Sequence, labels: Sequence[str] | None = None, *, axes=None,
 _FAMILY_KNOWN = {"apex_height", "apex_speed", "touchdown_angle_deg", "eigenvalue", "stable", "status", "reason",
                  "bifurcation", "marker", "event", "kind", "point_type", "special", "fold", "period_doubling",
                  "residual", "iterations", "eigenvalue_abs", "stance_time", "stride_time", "stride_length",
-                 "mean_speed", "peak_force", "min_knee_angle_deg", "energy", "branch"}
-_MARKER_KEYS = ("bifurcation", "marker", "event", "point_type", "special", "kind")
+                 "mean_speed", "peak_force", "min_knee_angle_deg", "energy", "branch", "point", "value",
+                 "cost_of_locomotion"}
+_MARKER_KEYS = ("point", "bifurcation", "marker", "event", "point_type", "special", "kind")
 _PARAMETER_GUESSES = ("speed", "apex_speed", "energy", "stiffness", "touchdown_angle_deg", "apex_height",
                       "height")
 
@@ -427,6 +428,9 @@ def family_parameter(rows: Sequence[Mapping], parameter: str | None = None) -> s
     for key in ("parameter", "varied", "varied_parameter"):
         if key in keys and isinstance(rows[0][key], str) and rows[0][key] in keys:
             return rows[0][key]
+    # segslip.gaits.family: "parameter" names the varied parameter, "value" holds it
+    if "value" in keys and "parameter" in keys:
+        return "value"
     unknown = [k for k in keys if k not in _FAMILY_KNOWN and k not in ("parameter", "varied", "varied_parameter")]
     numeric = [k for k in unknown if np.isfinite(_number_or_nan(rows[0][k]))]
     varying = [k for k in numeric if len({_number_or_nan(r.get(k)) for r in rows}) > 1]
@@ -525,6 +529,10 @@ def plot_family(rows: Sequence[Mapping], *, parameter: str | None = None, y: str
     ``fold``, ``period_doubling``, ``eigenvalue``."""
     rows = [dict(r) for r in rows]
     name = family_parameter(rows, parameter)
+    label_name = name
+    if name == "value" and isinstance(rows[0].get("parameter"), str) and rows[0]["parameter"]:
+        label_name = rows[0]["parameter"]
+        label_name = "touchdown_angle_deg" if label_name == "touchdown_angle" else label_name
     if y not in rows[0]:
         raise ValueError(f"y {y!r} is not a column of the family (columns: {list(rows[0])})")
     xs = np.array([_number_or_nan(r.get(name)) for r in rows])
@@ -544,7 +552,12 @@ def plot_family(rows: Sequence[Mapping], *, parameter: str | None = None, y: str
             fig = main_ax.figure
         valid = np.isfinite(xs) & np.isfinite(ys)
         seen = {True: False, False: False}
-        for k, (flag, indices) in enumerate(_runs(stable, valid)):
+        branches = [r.get("branch") for r in rows]
+        runs = []
+        for branch in dict.fromkeys(branches):  # branches in order of appearance, drawn apart
+            on_branch = np.array([b == branch for b in branches])
+            runs += _runs(stable, valid & on_branch)
+        for k, (flag, indices) in enumerate(runs):
             label = None if seen[flag] else ("stable" if flag else "unstable")
             seen[flag] = True
             (line,) = main_ax.plot(xs[indices], ys[indices], color=STABLE_COLOR if flag else UNSTABLE_COLOR,
@@ -557,7 +570,7 @@ def plot_family(rows: Sequence[Mapping], *, parameter: str | None = None, y: str
                 (points,) = main_ax.plot(xs[indices], ys[indices], ls="none", ms=6, mec="white", mew=0.8,
                                          zorder=5, **style)
                 points.set_gid(kind)
-        main_ax.set_xlabel(_label(name))
+        main_ax.set_xlabel(_label(label_name))
         main_ax.set_ylabel(_label(y))
         main_ax.legend(frameon=False)
         if title:
@@ -567,9 +580,13 @@ def plot_family(rows: Sequence[Mapping], *, parameter: str | None = None, y: str
             eig_ax.axhspan(-1.0, 1.0, color="0.93", lw=0, zorder=0)
             for level in (-1.0, 1.0):
                 eig_ax.axhline(level, color="0.5", lw=0.7, ls=":")
-            (line,) = eig_ax.plot(xs, eigen, color=PALETTE[2], marker=".", ms=3)
+            (line,) = eig_ax.plot(xs, eigen, color=PALETTE[2], marker=".", ms=3, lw=0.8)
             line.set_gid("eigenvalue")
-            eig_ax.set_xlabel(_label(name))
+            finite = eigen[np.isfinite(eigen)]
+            if finite.size and np.max(np.abs(finite)) > 10.0:
+                # eigenvalues blow up near singular gaits: linear inside |eig| <= 1, log outside
+                eig_ax.set_yscale("symlog", linthresh=1.0)
+            eig_ax.set_xlabel(_label(label_name))
             eig_ax.set_ylabel("eigenvalue (real part) [-]")
             eig_ax.set_title("|eig| < 1: self-stable", fontsize=8)
     return fig
