@@ -367,13 +367,22 @@ def _solve_scipy(leg, ground, request: GaitRequest, scan_points: int, boundary_s
 
 
 def _scipy_eigenvalue(run: Callable, height: float, energy: float, angle: float) -> float:
-    """d h'/d h of the 1-D map on the energy level, by central differences (MODEL.md)."""
+    """d h'/d h of the 1-D map on the energy level, by central differences (MODEL.md);
+    one-sided (second order) next to a failure boundary."""
     step = SCIPY_EIGENVALUE_STEP
-    values = []
-    for h in (height + step, height - step):
+
+    def mapped(h):
         o = run(h, math.sqrt(max(2.0 * (energy - h), 0.0)), angle)
-        values.append(o[st.O_APEX_HEIGHT] if int(o[st.O_STATUS]) == st.OK else math.nan)
-    return (values[0] - values[1]) / (2.0 * step)
+        return o[st.O_APEX_HEIGHT] if int(o[st.O_STATUS]) == st.OK else math.nan
+
+    plus, minus = mapped(height + step), mapped(height - step)
+    if math.isfinite(plus) and math.isfinite(minus):
+        return (plus - minus) / (2.0 * step)
+    centre = mapped(height)
+    side = 1.0 if math.isfinite(plus) else -1.0
+    far = mapped(height + 2.0 * side * step)
+    near = plus if side > 0 else minus
+    return side * (-3.0 * centre + 4.0 * near - far) / (2.0 * step)
 
 
 def _prepare(leg, ground, backend, tolerances, scan_points):
