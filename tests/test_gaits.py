@@ -151,7 +151,7 @@ def test_fixed_point_returns_the_first_and_counts_them():
     from segslip.cli import STRIDE_KEYS
 
     for key in STRIDE_KEYS + ("touchdown_angle_deg", "apex_height", "apex_speed", "energy", "eigenvalue",
-                              "stable", "residual", "iterations", "n_solutions", "options"):
+                              "stable", "residual", "speed_mismatch", "iterations", "n_solutions", "options"):
         assert key in data
     assert data["status"] == "ok"
 

@@ -14,7 +14,7 @@ from segslip.cli import STRIDE_KEYS, app
 
 runner = CliRunner()
 POINT_KEYS = set(STRIDE_KEYS) | {"touchdown_angle_deg", "apex_height", "apex_speed", "energy", "eigenvalue",
-                                 "stable", "residual", "iterations", "n_solutions"}
+                                 "stable", "residual", "speed_mismatch", "iterations", "n_solutions"}
 
 
 def run(*args):

@@ -153,6 +153,7 @@ class FixedPoint:
     eigenvalue: float | None
     stable: bool | None
     residual: float | None
+    speed_mismatch: float | None
     iterations: int
     n_solutions: int
     stride: StrideResult | None
@@ -174,7 +175,7 @@ class FixedPoint:
         out["status"] = self.status
         out["reason"] = self.reason
         for key in ("touchdown_angle_deg", "apex_height", "apex_speed", "energy", "eigenvalue", "stable",
-                    "residual", "iterations", "n_solutions"):
+                    "residual", "speed_mismatch", "iterations", "n_solutions"):
             out[key] = getattr(self, key)
         out["options"] = self.options
         return out
@@ -223,7 +224,7 @@ def _no_fixed_point_reason(request: GaitRequest, counts: np.ndarray, ok_min: flo
 
 
 def _fixed_point_from_out(leg, ground, out: np.ndarray, request: GaitRequest, x: float, residual: float,
-                          iterations: int, eigenvalue: float, code: int, n_solutions: int,
+                          speed_mismatch: float, iterations: int, eigenvalue: float, code: int, n_solutions: int,
                           options: dict) -> FixedPoint:
     height, speed, angle = request.state(x)
     inputs = {"height": height, "speed": speed, "touchdown_angle_deg": math.degrees(angle)}
@@ -233,8 +234,8 @@ def _fixed_point_from_out(leg, ground, out: np.ndarray, request: GaitRequest, x:
     if status is Status.OK:
         reason = f"fixed point of the apex map, {request.unknown} solved (one of {n_solutions})"
     else:
-        reason = (f"{status.message}: residual {residual:.3g} above {fpc.RESIDUAL_TOL:g} "
-                  f"after {iterations} strides")
+        reason = (f"{status.message}: residual {residual:.3g} (bound {fpc.RESIDUAL_TOL:g}), speed mismatch "
+                  f"{speed_mismatch:.3g} (bound {fpc.SPEED_MISMATCH_TOL:g}) after {iterations} strides")
     jacobian = None
     if np.all(np.isfinite(out[st.O_JACOBIAN:st.O_JACOBIAN + 8])):
         matrix = out[st.O_JACOBIAN:st.O_JACOBIAN + 8].reshape(2, 4).copy()
@@ -250,6 +251,7 @@ def _fixed_point_from_out(leg, ground, out: np.ndarray, request: GaitRequest, x:
         eigenvalue=eig,
         stable=None if eig is None else abs(eig) < 1.0,
         residual=_finite(residual),
+        speed_mismatch=_finite(speed_mismatch),
         iterations=int(iterations),
         n_solutions=int(n_solutions),
         stride=stride_result,
@@ -262,7 +264,7 @@ def _fixed_point_from_out(leg, ground, out: np.ndarray, request: GaitRequest, x:
 def _none_found(request: GaitRequest, reason: str, options: dict) -> FixedPoint:
     return FixedPoint(status=Status.NO_FIXED_POINT.value, reason=f"{Status.NO_FIXED_POINT.message}: {reason}",
                       touchdown_angle_deg=None, apex_height=None, apex_speed=None, energy=None, eigenvalue=None,
-                      stable=None, residual=None, iterations=0, n_solutions=0, stride=None,
+                      stable=None, residual=None, speed_mismatch=None, iterations=0, n_solutions=0, stride=None,
                       inputs=dict(request.given), options=options)
 
 
@@ -288,7 +290,7 @@ def _solve_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances, s
         # the same deterministic stride the Newton iteration ended on
         st.stride_kernel(p, height, speed, angle, out, traj, 0)
         points.append(_fixed_point_from_out(leg, ground, out, request, x, roots[k, fpc.R_RESIDUAL],
-                                            int(roots[k, fpc.R_ITERATIONS]), roots[k, fpc.R_EIGENVALUE],
+                                            roots[k, fpc.R_SPEED_MISMATCH], int(roots[k, fpc.R_ITERATIONS]), roots[k, fpc.R_EIGENVALUE],
                                             int(roots[k, fpc.R_STATUS]), n, options))
     return points, ""
 
@@ -353,15 +355,16 @@ def _solve_scipy(leg, ground, request: GaitRequest, scan_points: int, boundary_s
         height, speed, angle = request.state(x)
         o = run(height, speed, angle).copy()
         code = st.OK if int(o[st.O_STATUS]) == st.OK else fpc.NOT_CONVERGED
-        res = max(abs(o[st.O_APEX_HEIGHT] - height), abs(o[st.O_APEX_SPEED] - speed))
-        if not res <= fpc.RESIDUAL_TOL:
+        res = abs(o[st.O_APEX_HEIGHT] - height)
+        mismatch = o[st.O_APEX_SPEED] - speed
+        if not (res <= fpc.RESIDUAL_TOL and abs(mismatch) <= fpc.SPEED_MISMATCH_TOL):
             code = fpc.NOT_CONVERGED
         energy = 0.5 * speed * speed + height
         eig = _scipy_eigenvalue(run, height, energy, angle)
-        points.append((x, o, res, info.function_calls, eig, code))
+        points.append((x, o, res, mismatch, info.function_calls, eig, code))
     result = []
-    for x, o, res, calls, eig, code in points:
-        result.append(_fixed_point_from_out(leg, ground, o, request, x, res, calls, eig, code, len(points),
+    for x, o, res, mismatch, calls, eig, code in points:
+        result.append(_fixed_point_from_out(leg, ground, o, request, x, res, mismatch, calls, eig, code, len(points),
                                             options))
     return result, ""
 

@@ -3,8 +3,9 @@
 One unknown is solved from one condition, ``next apex height = apex height``; energy
 conservation of the passive map then gives ``|next speed| = speed``, and a stride only
 completes (status OK) with a forward liftoff speed, so every root reported here also has
-``next speed = +speed`` (no bounce-back roots). The speed mismatch is still measured and
-folded into the reported residual.
+``next speed = +speed`` (no bounce-back roots). The residual is |next height - height|
+(<= RESIDUAL_TOL); the speed mismatch is measured too and must stay within the
+integrator's energy drift (SPEED_MISMATCH_TOL), or the root is ``not_converged``.
 
 Modes (the unknown ``x`` and the two given numbers ``a``, ``b``):
     MODE_ANGLE              x = touchdown angle [rad];  a = height, b = speed
@@ -44,7 +45,10 @@ N_STRIDE_CODES = 9  # stride status codes 0..8, counted over the scan for the re
 MAX_ROOTS = 16
 MAX_BRACKETS = 64
 
-RESIDUAL_TOL = 1e-12  # accepted |next state - state| (max of height and speed parts)
+RESIDUAL_TOL = 1e-12  # accepted |next height - height| (the solved condition)
+# accepted |next speed - speed|: energy conservation makes it the integrator's energy drift
+# (~1e-13, up to ~1e-11 for soft legs at high speed); a bounce-back root would be ~2 speed
+SPEED_MISMATCH_TOL = 1e-10
 NEWTON_TOL = 2e-14  # Newton stops on |h' - h| below this (well under RESIDUAL_TOL)
 MAX_NEWTON = 60
 EXTREMUM_STEPS = 8  # secant steps on r' looking for a hidden pair of roots
@@ -67,7 +71,8 @@ R_STATUS = 4
 R_HEIGHT = 5
 R_SPEED = 6
 R_ANGLE = 7
-N_ROOT_COLS = 8
+R_SPEED_MISMATCH = 8
+N_ROOT_COLS = 9
 
 
 @jit
@@ -301,8 +306,8 @@ def solve(p, mode, a, b, lower, upper, n_scan, n_boundary, thorough, roots, summ
         x, r, mismatch, used, code = _refine(p, mode, a, b, brackets[k, 0], brackets[k, 1], brackets[k, 2],
                                             brackets[k, 3], brackets[k, 4], brackets[k, 5], out, traj, MAX_NEWTON)
         evaluations += used
-        residual = max(abs(r), abs(mismatch))
-        if code == st.OK and not residual <= RESIDUAL_TOL:
+        residual = abs(r)
+        if code == st.OK and not (residual <= RESIDUAL_TOL and abs(mismatch) <= SPEED_MISMATCH_TOL):
             code = NOT_CONVERGED
         height, speed, angle = gait_state(mode, x, a, b)
         # brackets come in increasing x; skip a repeat of the previous root
@@ -310,6 +315,7 @@ def solve(p, mode, a, b, lower, upper, n_scan, n_boundary, thorough, roots, summ
             continue
         roots[n_roots, R_X] = x
         roots[n_roots, R_RESIDUAL] = residual
+        roots[n_roots, R_SPEED_MISMATCH] = mismatch
         roots[n_roots, R_ITERATIONS] = used
         roots[n_roots, R_EIGENVALUE] = energy_eigenvalue(out, speed) if int(out[st.O_STATUS]) == st.OK else np.nan
         roots[n_roots, R_STATUS] = code
