@@ -276,8 +276,8 @@ def _solve_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances, s
     roots = np.empty((fpc.MAX_ROOTS, fpc.N_ROOT_COLS))
     summary = np.empty(fpc.N_SUMMARY)
     first_out = np.empty(st.N_OUT)
-    n = fpc.solve(p, request.mode, request.a, request.b, request.lower, request.upper, scan_points,
-                  boundary_steps, 1, roots, summary, first_out)
+    n = fpc.solve(p, p, request.mode, request.a, request.b, request.lower, request.upper, scan_points,
+                  boundary_steps, 1, fpc.MAX_ROOTS, roots, summary, first_out)
     if n == 0:
         counts = summary[fpc.S_COUNTS:fpc.S_COUNTS + fpc.N_STRIDE_CODES]
         return [], _no_fixed_point_reason(request, counts, summary[fpc.S_OK_MIN], summary[fpc.S_OK_MAX])
@@ -454,15 +454,18 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
     """Touchdown angle of the gait at each row's apex speed and height, compiled.
 
     ``params`` is an (N, N_PARAMS) array of packed legs (``core_parameters(...,
-    sensitivity=True)``). Each row is solved on its own (a coarse scan of ``scan_points``
-    angles, failure boundaries bisected ``boundary_steps`` times where the residual heads
-    for zero, then safeguarded Newton on the exact Jacobian), so its result depends only
-    on that row: identical bit for bit whatever the batch size, chunking or threading.
-    The first (smallest) touchdown angle is reported; ``n_solutions`` counts the roots
-    the coarse scan resolved. Returns arrays ``status`` (codes of ``segslip.status``),
-    ``touchdown_angle`` [rad], ``eigenvalue``, ``residual``, ``iterations`` (Newton
-    strides), ``evaluations`` (all strides of the row), ``n_solutions``, ``stride_out``
-    (N, N_OUT). Numbers of rows without a fixed point are NaN, their status says why.
+    sensitivity=True)``). Each row is solved on its own (``_fixedpoint.solve_first``: a
+    coarse scan of ``scan_points`` angles with cheap strides, brackets from sign changes,
+    hidden pairs and failure boundaries bisected ``boundary_steps`` times where the
+    residual heads for zero; Illinois on cheap strides, then Newton on the exact
+    Jacobian at the leg's tolerances), so its result depends only on that row:
+    identical bit for bit whatever the batch size, chunking or threading. The first
+    (smallest) touchdown angle is reported; ``n_solutions`` counts the roots the coarse
+    scan resolved (``fixed_points`` finds them all). Returns arrays ``status`` (codes
+    of ``segslip.status``), ``touchdown_angle`` [rad], ``eigenvalue``, ``residual``
+    (|h' - h|), ``iterations`` (full-accuracy strides), ``evaluations`` (all strides of
+    the row), ``n_solutions``, ``stride_out`` (N, N_OUT, the stride at the fixed
+    point). Numbers of rows without a fixed point are NaN; their status says why.
     """
     params = np.ascontiguousarray(params, dtype=float)
     speeds = np.ascontiguousarray(speeds, dtype=float).ravel()

@@ -30,6 +30,7 @@ from numba import prange
 
 from ._jit import jit, jit_parallel
 from . import _stance as st
+from ._legforce import P_ATOL, P_ATOL_LOSS, P_RTOL, P_RTOL_LOSS, P_SENSITIVITY
 
 MODE_ANGLE = 0
 MODE_HEIGHT_AT_ENERGY = 1
@@ -59,8 +60,17 @@ S_N_ROOTS = 1
 S_OK_MIN = 2  # min and max of h' - h over the completing grid strides (for the reason)
 S_OK_MAX = 3
 S_EVALUATIONS = 4  # strides run for this row
-S_COUNTS = 5  # N_STRIDE_CODES counts of grid statuses
+S_N_BRACKETS = 5  # distinct sign brackets found (roots, refined or not)
+S_COUNTS = 6  # N_STRIDE_CODES counts of grid statuses
 N_SUMMARY = S_COUNTS + N_STRIDE_CODES
+
+# the design-sweep scan integrates at these tolerances (the refinement at the leg's own):
+# the scan only needs signs and slopes, and an endpoint this close to zero is re-run
+SCAN_RTOL = 1e-6
+SCAN_ATOL = 1e-8
+SCAN_LOSS_RTOL = 1e-3
+SCAN_LOSS_ATOL = 1e-6
+SCAN_TRUST = 1e-4  # |h' - h| below this at a loose scan point: recompute it at full accuracy
 
 # columns of the per-root table
 R_X = 0
@@ -119,15 +129,38 @@ def energy_eigenvalue(out, speed):
 
 
 @jit
+def _hermite_root(x0, r0, d0, x1, r1, d1):
+    """Root in (x0, x1) of the cubic Hermite interpolant (r0, r1 of opposite signs), by
+    bisection on the cubic (no strides); NaN when the slopes are not finite."""
+    width = x1 - x0
+    m0 = d0 * width
+    m1 = d1 * width
+    if not (math.isfinite(m0) and math.isfinite(m1)):
+        return np.nan
+    lo = 0.0
+    hi = 1.0
+    negative_low = r0 < 0.0
+    for _ in range(48):
+        t = 0.5 * (lo + hi)
+        t2 = t * t
+        t3 = t2 * t
+        value = ((2.0 * t3 - 3.0 * t2 + 1.0) * r0 + (t3 - 2.0 * t2 + t) * m0
+                 + (-2.0 * t3 + 3.0 * t2) * r1 + (t3 - t2) * m1)
+        if (value < 0.0) == negative_low:
+            lo = t
+        else:
+            hi = t
+    return x0 + 0.5 * (lo + hi) * width
+
+
+@jit
 def _refine(p, mode, a, b, xl, rl, dl, xh, rh, dh, out, traj, max_iter):
     """Safeguarded Newton (Newton inside a sign bracket, bisection when Newton leaves it
     or stalls). Returns (x, r, speed mismatch, evaluations, status); ``out`` holds the
     stride at the returned x."""
-    # first step: Newton from the better end, else the secant point
-    if abs(rl) < abs(rh):
-        x = xl - rl / dl
-    else:
-        x = xh - rh / dh
+    # first point: the root of the cubic Hermite interpolant of the bracket (values and
+    # exact slopes at both ends), which usually leaves two or three Newton steps
+    x = _hermite_root(xl, rl, dl, xh, rh, dh)
     lo = min(xl, xh)
     hi = max(xl, xh)
     if not (lo < x < hi):
@@ -181,8 +214,14 @@ def _put(brackets, k, xl, rl, dl, xh, rh, dh):
 
 
 @jit
-def solve(p, mode, a, b, lower, upper, n_scan, n_boundary, thorough, roots, summary, first_out):
+def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, thorough, max_refine, roots, summary,
+          first_out):
     """All fixed points of ``mode`` with the unknown in [lower, upper].
+
+    ``p_scan`` is the packed leg the scan and bracketing use (``p`` itself, or a copy at
+    looser tolerances, see ``loose_copy``); Newton always runs on ``p``. At most
+    ``max_refine`` brackets are refined (all when it is >= MAX_ROOTS); ``summary``
+    records how many brackets were found.
 
     ``roots`` (MAX_ROOTS x N_ROOT_COLS) receives the distinct roots sorted by x,
     ``summary`` (N_SUMMARY) the status, root count and what the scan saw, ``first_out``
@@ -205,7 +244,7 @@ def solve(p, mode, a, b, lower, upper, n_scan, n_boundary, thorough, roots, summ
     for i in range(n_scan):
         x = lower + (upper - lower) * i / (n_scan - 1)
         xs[i] = x
-        code, r, dr, _m = evaluate(p, mode, x, a, b, out, traj)
+        code, r, dr, _m = evaluate(p_scan, mode, x, a, b, out, traj)
         evaluations += 1
         codes[i] = code
         rs[i] = r
@@ -246,7 +285,7 @@ def solve(p, mode, a, b, lower, upper, n_scan, n_boundary, thorough, roots, summ
                 xm = lo - dlo * (hi - lo) / (dhi - dlo)
                 margin = 1e-3 * (hi - lo)
                 xm = min(max(xm, lo + margin), hi - margin)
-                code, rm, dm, _m = evaluate(p, mode, xm, a, b, out, traj)
+                code, rm, dm, _m = evaluate(p_scan, mode, xm, a, b, out, traj)
                 evaluations += 1
                 if code != st.OK:
                     break
@@ -284,7 +323,7 @@ def solve(p, mode, a, b, lower, upper, n_scan, n_boundary, thorough, roots, summ
             d_edge = d_ok
             for _k in range(n_boundary):
                 xm = 0.5 * (x_edge + x_bad)
-                code, rm, dm, _m = evaluate(p, mode, xm, a, b, out, traj)
+                code, rm, dm, _m = evaluate(p_scan, mode, xm, a, b, out, traj)
                 evaluations += 1
                 if code == st.OK:
                     x_edge = xm
@@ -300,9 +339,21 @@ def solve(p, mode, a, b, lower, upper, n_scan, n_boundary, thorough, roots, summ
 
     # ---- refine every bracket ----
     n_roots = 0
+    loose = p_scan[P_RTOL] != p[P_RTOL] or p_scan[P_ATOL] != p[P_ATOL]
     for k in range(n_brackets):
-        if n_roots >= MAX_ROOTS:
+        if n_roots >= MAX_ROOTS or k >= max_refine:
             break
+        if loose:
+            # a loose endpoint this close to zero may carry the wrong sign: recompute it
+            for end in (0, 3):
+                if abs(brackets[k, end + 1]) < SCAN_TRUST:
+                    code, r_end, d_end, _m = evaluate(p, mode, brackets[k, end], a, b, out, traj)
+                    evaluations += 1
+                    if code == st.OK:
+                        brackets[k, end + 1] = r_end
+                        brackets[k, end + 2] = d_end
+            if (brackets[k, 1] < 0.0) == (brackets[k, 4] < 0.0):
+                continue  # the accurate ends no longer bracket a root
         x, r, mismatch, used, code = _refine(p, mode, a, b, brackets[k, 0], brackets[k, 1], brackets[k, 2],
                                             brackets[k, 3], brackets[k, 4], brackets[k, 5], out, traj, MAX_NEWTON)
         evaluations += used
@@ -327,6 +378,7 @@ def solve(p, mode, a, b, lower, upper, n_scan, n_boundary, thorough, roots, summ
                 first_out[i] = out[i]
         n_roots += 1
     summary[S_N_ROOTS] = n_roots
+    summary[S_N_BRACKETS] = n_brackets
     summary[S_EVALUATIONS] = evaluations
     if n_roots == 0:
         summary[S_STATUS] = NO_FIXED_POINT
@@ -336,12 +388,226 @@ def solve(p, mode, a, b, lower, upper, n_scan, n_boundary, thorough, roots, summ
 
 
 @jit
+def loose_copy(p):
+    """``p`` at the scan tolerances (SCAN_*), for the bracketing scan of design sweeps."""
+    q = p.copy()
+    q[P_RTOL] = max(p[P_RTOL], SCAN_RTOL)
+    q[P_ATOL] = max(p[P_ATOL], SCAN_ATOL)
+    q[P_RTOL_LOSS] = max(p[P_RTOL_LOSS], SCAN_LOSS_RTOL)
+    q[P_ATOL_LOSS] = max(p[P_ATOL_LOSS], SCAN_LOSS_ATOL)
+    return q
+
+
+@jit
 def angle_range(height):
     """Feasible touchdown angles at apex height ``height``: cos(angle) < height, angle < 90 deg."""
     lower = 1e-7
     if height < 1.0:
         lower = math.acos(height) + 1e-9
     return lower, 0.5 * math.pi - 1e-7
+
+
+@jit
+def _illinois(q, mode, a, b, xl, rl, xh, rh, out, traj, tolerance, max_iter):
+    """Illinois regula falsi on the cheap stride ``q`` (no sensitivities) until
+    |h' - h| < ``tolerance``. Returns (best x, evaluations, shrunken bracket xl, rl, xh, rh)."""
+    best_x = xl if abs(rl) < abs(rh) else xh
+    best_r = min(abs(rl), abs(rh))
+    side = 0
+    used = 0
+    for _ in range(max_iter):
+        if best_r < tolerance or abs(xh - xl) <= 1e-13 * max(1.0, abs(xl)):
+            break
+        x = (xl * rh - xh * rl) / (rh - rl)
+        if not (min(xl, xh) < x < max(xl, xh)):
+            x = 0.5 * (xl + xh)
+        code, r, _d, _m = evaluate(q, mode, x, a, b, out, traj)
+        used += 1
+        if code != st.OK:
+            break  # a failure inside the bracket: leave it to the safeguarded Newton
+        if abs(r) < best_r:
+            best_r = abs(r)
+            best_x = x
+        if (r < 0.0) == (rl < 0.0):
+            xl = x
+            rl = r
+            if side == -1:
+                rh *= 0.5
+            side = -1
+        else:
+            xh = x
+            rh = r
+            if side == 1:
+                rl *= 0.5
+            side = 1
+    return best_x, used, xl, rl, xh, rh
+
+
+@jit
+def solve_first(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_out):
+    """The first (smallest-x) fixed point only, for design sweeps: a coarse scan with
+    cheap strides (scan tolerances, no sensitivities), brackets from sign changes, from a
+    parabola through three grid values whose vertex crosses zero (two close roots), and
+    next to failure boundaries where the secant heads for zero; Illinois on cheap strides
+    down to |h' - h| ~ 1e-7, then Newton on the exact Jacobian at the leg's tolerances
+    (falling back to the safeguarded Newton of ``solve`` on the bracket).
+
+    Returns (status, x, residual, speed mismatch, eigenvalue, Newton strides); ``summary``
+    as in ``solve`` (S_N_BRACKETS counts the brackets the coarse scan resolved)."""
+    traj = np.empty((0, st.N_TRAJ_COLS))
+    out = np.empty(st.N_OUT)
+    for i in range(summary.shape[0]):
+        summary[i] = 0.0
+    summary[S_OK_MIN] = np.inf
+    summary[S_OK_MAX] = -np.inf
+    for i in range(st.N_OUT):
+        first_out[i] = np.nan
+    q = loose_copy(p)
+    q[P_SENSITIVITY] = 0.0
+    xs = np.empty(n_scan)
+    codes = np.empty(n_scan, dtype=np.int64)
+    rs = np.empty(n_scan)
+    evaluations = 0
+    for i in range(n_scan):
+        x = lower + (upper - lower) * i / (n_scan - 1)
+        xs[i] = x
+        code, r, _d, _m = evaluate(q, mode, x, a, b, out, traj)
+        evaluations += 1
+        codes[i] = code
+        rs[i] = r
+        if 0 <= code < N_STRIDE_CODES:
+            summary[S_COUNTS + code] += 1.0
+        if code == st.OK:
+            summary[S_OK_MIN] = min(summary[S_OK_MIN], r)
+            summary[S_OK_MAX] = max(summary[S_OK_MAX], r)
+    brackets = np.empty((MAX_BRACKETS, 6))
+    n_brackets = 0
+    for i in range(n_scan - 1):
+        if n_brackets > MAX_BRACKETS - 2:
+            break
+        ok_left = codes[i] == st.OK
+        ok_right = codes[i + 1] == st.OK
+        if ok_left and ok_right:
+            r0 = rs[i]
+            r1 = rs[i + 1]
+            if (r0 < 0.0) != (r1 < 0.0):
+                _put(brackets, n_brackets, xs[i], r0, np.nan, xs[i + 1], r1, np.nan)
+                n_brackets += 1
+                continue
+            # a hidden pair: the parabola through (i-1, i, i+1) or (i, i+1, i+2) dips through zero
+            for j in (i - 1, i):
+                if j < 0 or j + 2 >= n_scan:
+                    continue
+                if not (codes[j] == st.OK and codes[j + 1] == st.OK and codes[j + 2] == st.OK):
+                    continue
+                ra = rs[j]
+                rb = rs[j + 1]
+                rc = rs[j + 2]
+                if (ra < 0.0) != (rb < 0.0) or (rb < 0.0) != (rc < 0.0):
+                    continue
+                curvature = ra - 2.0 * rb + rc
+                if curvature == 0.0 or (curvature > 0.0) != (rb > 0.0):
+                    continue
+                t = 0.5 * (ra - rc) / curvature  # vertex offset in grid steps from j + 1
+                vertex = rb - 0.25 * (ra - rc) * t
+                xv = xs[j + 1] + t * (xs[j + 1] - xs[j])
+                if not (xs[i] < xv < xs[i + 1]) or (vertex < 0.0) == (rb < 0.0):
+                    continue
+                code, rv, _d, _m = evaluate(q, mode, xv, a, b, out, traj)
+                evaluations += 1
+                if code == st.OK and (rv < 0.0) != (r0 < 0.0):
+                    _put(brackets, n_brackets, xs[i], r0, np.nan, xv, rv, np.nan)
+                    _put(brackets, n_brackets + 1, xv, rv, np.nan, xs[i + 1], r1, np.nan)
+                    n_brackets += 2
+                break
+        elif ok_left != ok_right:
+            if ok_left:
+                x_ok = xs[i]
+                x_bad = xs[i + 1]
+                r_ok = rs[i]
+                neighbour = i - 1
+            else:
+                x_ok = xs[i + 1]
+                x_bad = xs[i]
+                r_ok = rs[i + 1]
+                neighbour = i + 2
+            if 0 <= neighbour < n_scan and codes[neighbour] == st.OK:
+                slope = (r_ok - rs[neighbour]) / (x_ok - xs[neighbour])
+                predicted = r_ok + 2.0 * slope * (x_bad - x_ok)
+                if not ((predicted < 0.0) != (r_ok < 0.0)):
+                    continue
+            x_edge = x_ok
+            r_edge = r_ok
+            for _k in range(n_boundary):
+                xm = 0.5 * (x_edge + x_bad)
+                code, rm, _d, _m = evaluate(q, mode, xm, a, b, out, traj)
+                evaluations += 1
+                if code == st.OK:
+                    x_edge = xm
+                    r_edge = rm
+                    if (r_edge < 0.0) != (r_ok < 0.0):
+                        break
+                else:
+                    x_bad = xm
+            if x_edge != x_ok and (r_edge < 0.0) != (r_ok < 0.0):
+                if x_ok < x_edge:
+                    _put(brackets, n_brackets, x_ok, r_ok, np.nan, x_edge, r_edge, np.nan)
+                else:
+                    _put(brackets, n_brackets, x_edge, r_edge, np.nan, x_ok, r_ok, np.nan)
+                n_brackets += 1
+    summary[S_N_BRACKETS] = n_brackets
+    status = NO_FIXED_POINT
+    x = np.nan
+    r = np.nan
+    mismatch = np.nan
+    eig = np.nan
+    newton = 0
+    # brackets come in increasing x; the first that converges is the answer
+    for k in range(n_brackets):
+        xl = brackets[k, 0]
+        rl = brackets[k, 1]
+        xh = brackets[k, 3]
+        rh = brackets[k, 4]
+        x0, used, _a, _b, _c, _e = _illinois(q, mode, a, b, xl, rl, xh, rh, out, traj, 1e-7, 40)
+        evaluations += used
+        x = x0
+        code = -1
+        converged = False
+        for _n in range(6):
+            code, r, dr, mismatch = evaluate(p, mode, x, a, b, out, traj)
+            newton += 1
+            if code != st.OK:
+                break
+            if abs(r) <= NEWTON_TOL:
+                converged = True
+                break
+            x_new = x - r / dr
+            if not (xl <= x_new <= xh):
+                break
+            x = x_new
+        if not converged:
+            # the safeguarded route on the accurate bracket ends
+            cl, rl2, dl2, _m = evaluate(p, mode, xl, a, b, out, traj)
+            ch, rh2, dh2, _m = evaluate(p, mode, xh, a, b, out, traj)
+            newton += 2
+            if cl != st.OK or ch != st.OK or (rl2 < 0.0) == (rh2 < 0.0):
+                continue
+            x, r, mismatch, used, code = _refine(p, mode, a, b, xl, rl2, dl2, xh, rh2, dh2, out, traj, MAX_NEWTON)
+            newton += used
+            if code != st.OK and int(out[st.O_STATUS]) != st.OK:
+                continue
+        height, speed, angle = gait_state(mode, x, a, b)
+        eig = energy_eigenvalue(out, speed)
+        status = st.OK
+        if not (abs(r) <= RESIDUAL_TOL and abs(mismatch) <= SPEED_MISMATCH_TOL):
+            status = NOT_CONVERGED
+        for i in range(st.N_OUT):
+            first_out[i] = out[i]
+        break
+    summary[S_STATUS] = status
+    summary[S_N_ROOTS] = 1 if status != NO_FIXED_POINT else 0
+    summary[S_EVALUATIONS] = evaluations + newton
+    return status, x, abs(r), mismatch, eig, newton
 
 
 @jit
@@ -358,17 +624,16 @@ def _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, ei
             stride_out[i, j] = np.nan
         return
     lower, upper = angle_range(height)
-    n = solve(params[i], MODE_ANGLE, height, speed, lower, upper, n_scan, n_boundary, 0, roots, summary,
-              stride_out[i])
-    status[i] = int(summary[S_STATUS])
-    n_solutions[i] = n
+    code, x, res, _mismatch, eig, newton = solve_first(params[i], MODE_ANGLE, height, speed, lower, upper,
+                                                       n_scan, n_boundary, summary, stride_out[i])
+    status[i] = code
+    n_solutions[i] = int(summary[S_N_BRACKETS]) if code != NO_FIXED_POINT else 0
     evaluations[i] = int(summary[S_EVALUATIONS])
-    iterations[i] = 0
-    if n > 0:
-        angle[i] = roots[0, R_X]
-        eigenvalue[i] = roots[0, R_EIGENVALUE]
-        residual[i] = roots[0, R_RESIDUAL]
-        iterations[i] = int(roots[0, R_ITERATIONS])
+    iterations[i] = newton
+    if code != NO_FIXED_POINT:
+        angle[i] = x
+        eigenvalue[i] = eig
+        residual[i] = res
 
 
 @jit_parallel
@@ -394,5 +659,5 @@ def solve_batch(params, modes, a_values, b_values, lowers, uppers, n_scan, n_bou
                 summaries, first_outs):
     """``solve`` for many independent requests (maps, windows), rows in parallel."""
     for i in prange(a_values.shape[0]):
-        solve(params[i], modes[i], a_values[i], b_values[i], lowers[i], uppers[i], n_scan, n_boundary,
-              thorough, roots[i], summaries[i], first_outs[i])
+        solve(params[i], params[i], modes[i], a_values[i], b_values[i], lowers[i], uppers[i], n_scan,
+              n_boundary, thorough, MAX_ROOTS, roots[i], summaries[i], first_outs[i])
