@@ -276,8 +276,9 @@ def _solve_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances, s
     roots = np.empty((fpc.MAX_ROOTS, fpc.N_ROOT_COLS))
     summary = np.empty(fpc.N_SUMMARY)
     first_out = np.empty(st.N_OUT)
-    n = fpc.solve(p, p, request.mode, request.a, request.b, request.lower, request.upper, scan_points,
-                  boundary_steps, 1, fpc.MAX_ROOTS, roots, summary, first_out)
+    # the scan runs at the scan tolerances (signs and slopes), Newton at the leg's own
+    n = fpc.solve(p, fpc.loose_copy(p), request.mode, request.a, request.b, request.lower, request.upper,
+                  scan_points, boundary_steps, 1, fpc.MAX_ROOTS, roots, summary, first_out)
     if n == 0:
         counts = summary[fpc.S_COUNTS:fpc.S_COUNTS + fpc.N_STRIDE_CODES]
         return [], _no_fixed_point_reason(request, counts, summary[fpc.S_OK_MIN], summary[fpc.S_OK_MAX])

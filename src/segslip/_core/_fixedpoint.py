@@ -52,7 +52,7 @@ RESIDUAL_TOL = 1e-12  # accepted |next height - height| (the solved condition)
 SPEED_MISMATCH_TOL = 1e-10
 NEWTON_TOL = 2e-14  # Newton stops on |h' - h| below this (well under RESIDUAL_TOL)
 MAX_NEWTON = 60
-EXTREMUM_STEPS = 8  # secant steps on r' looking for a hidden pair of roots
+EXTREMUM_STEPS = 16  # secant steps on r' looking for a hidden pair of roots
 
 # slots of the per-row summary vector
 S_STATUS = 0
@@ -154,6 +154,29 @@ def _hermite_root(x0, r0, d0, x1, r1, d1):
 
 
 @jit
+def _hermite_extremum(x0, r0, d0, x1, r1, d1):
+    """Where the cubic Hermite interpolant's slope vanishes in (x0, x1) (d0, d1 of
+    opposite signs), by bisection on its quadratic slope; the midpoint if not finite."""
+    width = x1 - x0
+    m0 = d0 * width
+    m1 = d1 * width
+    if not (math.isfinite(m0) and math.isfinite(m1) and math.isfinite(r0) and math.isfinite(r1)):
+        return 0.5 * (x0 + x1)
+    c2 = 6.0 * r0 + 3.0 * m0 - 6.0 * r1 + 3.0 * m1
+    c1 = -6.0 * r0 - 4.0 * m0 + 6.0 * r1 - 2.0 * m1
+    lo = 0.0
+    hi = 1.0
+    negative_low = m0 < 0.0
+    for _ in range(48):
+        t = 0.5 * (lo + hi)
+        if ((c2 * t + c1) * t + m0 < 0.0) == negative_low:
+            lo = t
+        else:
+            hi = t
+    return x0 + 0.5 * (lo + hi) * width
+
+
+@jit
 def _refine(p, mode, a, b, xl, rl, dl, xh, rh, dh, out, traj, max_iter):
     """Safeguarded Newton (Newton inside a sign bracket, bisection when Newton leaves it
     or stalls). Returns (x, r, speed mismatch, evaluations, status); ``out`` holds the
@@ -214,6 +237,75 @@ def _put(brackets, k, xl, rl, dl, xh, rh, dh):
 
 
 @jit
+def _valley(p, mode, a, b, x0, r0, d0, x1, r1, d1, out, traj, subs):
+    """Two close roots between x0 and x1 where r has one sign at both ends? If the slopes
+    say an extremum lies between and heads for zero, locate it (extremum of the cubic
+    Hermite interpolant, a secant on r' would stall on one end) and split the interval
+    there when r changes sign. Returns (brackets written to ``subs`` (0 or 2), strides)."""
+    valley = r0 > 0.0 and d0 < 0.0 and d1 > 0.0
+    peak = r0 < 0.0 and d0 > 0.0 and d1 < 0.0
+    if not (valley or peak):
+        return 0, 0
+    lo = x0
+    hi = x1
+    rlo = r0
+    rhi = r1
+    dlo = d0
+    dhi = d1
+    used = 0
+    for _k in range(EXTREMUM_STEPS):
+        xm = _hermite_extremum(lo, rlo, dlo, hi, rhi, dhi)
+        margin = 1e-3 * (hi - lo)
+        xm = min(max(xm, lo + margin), hi - margin)
+        code, rm, dm, _m = evaluate(p, mode, xm, a, b, out, traj)
+        used += 1
+        if code != st.OK:
+            return 0, used
+        if (rm < 0.0) != (r0 < 0.0):
+            _put(subs, 0, x0, r0, d0, xm, rm, dm)
+            _put(subs, 1, xm, rm, dm, x1, r1, d1)
+            return 2, used
+        if abs(dm) * (hi - lo) < 1e-3 * abs(rm):
+            return 0, used  # the extremum is located and stays on one side of zero
+        if (dm < 0.0) == (dlo < 0.0):
+            lo = xm
+            rlo = rm
+            dlo = dm
+        else:
+            hi = xm
+            rhi = rm
+            dhi = dm
+    return 0, used
+
+
+@jit
+def _add_root(roots, n_roots, mode, a, b, x, r, mismatch, used, code, out, first_out):
+    """Record a refined root (``out`` holds its stride); skip a repeat of the previous one.
+    Brackets are refined in increasing x, so the table stays sorted."""
+    if n_roots >= MAX_ROOTS:
+        return n_roots
+    if n_roots > 0 and abs(x - roots[n_roots - 1, R_X]) <= 1e-10 * max(1.0, abs(x)):
+        return n_roots
+    residual = abs(r)
+    if code == st.OK and not (residual <= RESIDUAL_TOL and abs(mismatch) <= SPEED_MISMATCH_TOL):
+        code = NOT_CONVERGED
+    height, speed, angle = gait_state(mode, x, a, b)
+    roots[n_roots, R_X] = x
+    roots[n_roots, R_RESIDUAL] = residual
+    roots[n_roots, R_SPEED_MISMATCH] = mismatch
+    roots[n_roots, R_ITERATIONS] = used
+    roots[n_roots, R_EIGENVALUE] = energy_eigenvalue(out, speed) if int(out[st.O_STATUS]) == st.OK else np.nan
+    roots[n_roots, R_STATUS] = code
+    roots[n_roots, R_HEIGHT] = height
+    roots[n_roots, R_SPEED] = speed
+    roots[n_roots, R_ANGLE] = angle
+    if n_roots == 0:
+        for i in range(st.N_OUT):
+            first_out[i] = out[i]
+    return n_roots + 1
+
+
+@jit
 def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, thorough, max_refine, roots, summary,
           first_out):
     """All fixed points of ``mode`` with the unknown in [lower, upper].
@@ -257,6 +349,7 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, thorough, max
 
     # ---- brackets: (xl, rl, dl, xh, rh, dh) with rl, rh of opposite signs ----
     brackets = np.empty((MAX_BRACKETS, 6))
+    subs = np.empty((2, 6))
     n_brackets = 0
     for i in range(n_scan - 1):
         if n_brackets > MAX_BRACKETS - 2:
@@ -270,38 +363,12 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, thorough, max
                 _put(brackets, n_brackets, xs[i], r0, drs[i], xs[i + 1], r1, drs[i + 1])
                 n_brackets += 1
                 continue
-            d0 = drs[i]
-            d1 = drs[i + 1]
-            valley = r0 > 0.0 and d0 < 0.0 and d1 > 0.0
-            peak = r0 < 0.0 and d0 > 0.0 and d1 < 0.0
-            if not (valley or peak):
-                continue
-            # an extremum lies between: does it cross zero? (secant on r')
-            lo = xs[i]
-            hi = xs[i + 1]
-            dlo = d0
-            dhi = d1
-            for _k in range(EXTREMUM_STEPS):
-                xm = lo - dlo * (hi - lo) / (dhi - dlo)
-                margin = 1e-3 * (hi - lo)
-                xm = min(max(xm, lo + margin), hi - margin)
-                code, rm, dm, _m = evaluate(p_scan, mode, xm, a, b, out, traj)
-                evaluations += 1
-                if code != st.OK:
-                    break
-                if (rm < 0.0) != (r0 < 0.0):
-                    _put(brackets, n_brackets, xs[i], r0, d0, xm, rm, dm)
-                    _put(brackets, n_brackets + 1, xm, rm, dm, xs[i + 1], r1, d1)
-                    n_brackets += 2
-                    break
-                if abs(dm) * (hi - lo) < 0.01 * abs(rm):
-                    break  # the extremum is located and stays on one side of zero
-                if (dm < 0.0) == (dlo < 0.0):
-                    lo = xm
-                    dlo = dm
-                else:
-                    hi = xm
-                    dhi = dm
+            count, used = _valley(p_scan, mode, a, b, xs[i], r0, drs[i], xs[i + 1], r1, drs[i + 1], out, traj,
+                                  subs)
+            evaluations += used
+            for j in range(count):
+                _put(brackets, n_brackets, subs[j, 0], subs[j, 1], subs[j, 2], subs[j, 3], subs[j, 4], subs[j, 5])
+                n_brackets += 1
         elif ok_left != ok_right:
             # a failure boundary: a root may sit between the completing grid stride and it
             if ok_left:
@@ -353,30 +420,20 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, thorough, max
                         brackets[k, end + 1] = r_end
                         brackets[k, end + 2] = d_end
             if (brackets[k, 1] < 0.0) == (brackets[k, 4] < 0.0):
-                continue  # the accurate ends no longer bracket a root
+                # the accurate ends no longer bracket a root: two close roots (or none)
+                count, used = _valley(p, mode, a, b, brackets[k, 0], brackets[k, 1], brackets[k, 2],
+                                      brackets[k, 3], brackets[k, 4], brackets[k, 5], out, traj, subs)
+                evaluations += used
+                for j in range(count):
+                    x, r, mismatch, used, code = _refine(p, mode, a, b, subs[j, 0], subs[j, 1], subs[j, 2],
+                                                        subs[j, 3], subs[j, 4], subs[j, 5], out, traj, MAX_NEWTON)
+                    evaluations += used
+                    n_roots = _add_root(roots, n_roots, mode, a, b, x, r, mismatch, used, code, out, first_out)
+                continue
         x, r, mismatch, used, code = _refine(p, mode, a, b, brackets[k, 0], brackets[k, 1], brackets[k, 2],
                                             brackets[k, 3], brackets[k, 4], brackets[k, 5], out, traj, MAX_NEWTON)
         evaluations += used
-        residual = abs(r)
-        if code == st.OK and not (residual <= RESIDUAL_TOL and abs(mismatch) <= SPEED_MISMATCH_TOL):
-            code = NOT_CONVERGED
-        height, speed, angle = gait_state(mode, x, a, b)
-        # brackets come in increasing x; skip a repeat of the previous root
-        if n_roots > 0 and abs(x - roots[n_roots - 1, R_X]) <= 1e-10 * max(1.0, abs(x)):
-            continue
-        roots[n_roots, R_X] = x
-        roots[n_roots, R_RESIDUAL] = residual
-        roots[n_roots, R_SPEED_MISMATCH] = mismatch
-        roots[n_roots, R_ITERATIONS] = used
-        roots[n_roots, R_EIGENVALUE] = energy_eigenvalue(out, speed) if int(out[st.O_STATUS]) == st.OK else np.nan
-        roots[n_roots, R_STATUS] = code
-        roots[n_roots, R_HEIGHT] = height
-        roots[n_roots, R_SPEED] = speed
-        roots[n_roots, R_ANGLE] = angle
-        if n_roots == 0:
-            for i in range(st.N_OUT):
-                first_out[i] = out[i]
-        n_roots += 1
+        n_roots = _add_root(roots, n_roots, mode, a, b, x, r, mismatch, used, code, out, first_out)
     summary[S_N_ROOTS] = n_roots
     summary[S_N_BRACKETS] = n_brackets
     summary[S_EVALUATIONS] = evaluations
@@ -464,6 +521,7 @@ def solve_first(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_
         first_out[i] = np.nan
     q = loose_copy(p)
     q[P_SENSITIVITY] = 0.0
+    subs = np.empty((2, 6))
     xs = np.empty(n_scan)
     codes = np.empty(n_scan, dtype=np.int64)
     rs = np.empty(n_scan)
@@ -590,8 +648,17 @@ def solve_first(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_
             cl, rl2, dl2, _m = evaluate(p, mode, xl, a, b, out, traj)
             ch, rh2, dh2, _m = evaluate(p, mode, xh, a, b, out, traj)
             newton += 2
-            if cl != st.OK or ch != st.OK or (rl2 < 0.0) == (rh2 < 0.0):
+            if cl != st.OK or ch != st.OK:
                 continue
+            if (rl2 < 0.0) == (rh2 < 0.0):
+                # the accurate ends no longer bracket: two close roots, or none
+                count, used = _valley(p, mode, a, b, xl, rl2, dl2, xh, rh2, dh2, out, traj, subs)
+                newton += used
+                if count == 0:
+                    continue
+                xh = subs[0, 3]
+                rh2 = subs[0, 4]
+                dh2 = subs[0, 5]
             x, r, mismatch, used, code = _refine(p, mode, a, b, xl, rl2, dl2, xh, rh2, dh2, out, traj, MAX_NEWTON)
             newton += used
             if code != st.OK and int(out[st.O_STATUS]) != st.OK:
@@ -659,5 +726,5 @@ def solve_batch(params, modes, a_values, b_values, lowers, uppers, n_scan, n_bou
                 summaries, first_outs):
     """``solve`` for many independent requests (maps, windows), rows in parallel."""
     for i in prange(a_values.shape[0]):
-        solve(params[i], params[i], modes[i], a_values[i], b_values[i], lowers[i], uppers[i], n_scan,
-              n_boundary, thorough, MAX_ROOTS, roots[i], summaries[i], first_outs[i])
+        solve(params[i], loose_copy(params[i]), modes[i], a_values[i], b_values[i], lowers[i], uppers[i],
+              n_scan, n_boundary, thorough, MAX_ROOTS, roots[i], summaries[i], first_outs[i])
