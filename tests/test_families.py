@@ -118,3 +118,48 @@ def test_family_bad_input():
         gaits.family(leg, "stiffness", 20.0, 20.0, speed=1.6, height=1.05)
     empty = gaits.family(leg, "stiffness", 20.5, 21.0, touchdown_angle=ANGLE, energy=ENERGY)
     assert len(empty) == 0 and "no periodic gait" in empty.meta["reason"]
+
+
+@pytest.mark.parametrize("scan_points", [61, 121, 181])
+def test_close_pair_next_to_the_fold_is_resolved_on_any_grid(scan_points):
+    leg = StraightLeg(20.0)
+    (fold,) = gaits.family(leg, "touchdown_angle", 24.0, 30.0, energy=ENERGY).folds
+    angle = fold["value"] - 1e-4  # the two gaits are ~1e-2 apart in height, far below a grid step
+    points = gaits.fixed_points(leg, touchdown_angle=angle, energy=ENERGY, scan_points=scan_points)
+    assert len(points) == 2
+    low, high = points[0].apex_height, points[1].apex_height
+    assert low < fold["apex_height"] < high
+    # independent: the map's residual between the two roots has the other sign
+    middle = 0.5 * (low + high)
+    inside = stride(leg, middle, math.sqrt(2 * (ENERGY - middle)), angle).apex_height - middle
+    outside = stride(leg, high + 0.05, math.sqrt(2 * (ENERGY - high - 0.05)), angle).apex_height - high - 0.05
+    assert (inside < 0) != (outside < 0)
+
+
+@pytest.mark.parametrize("vary,value,given", [
+    ("stiffness", 20.0, dict(touchdown_angle=24.0, energy=ENERGY)),
+    ("energy", ENERGY, dict(touchdown_angle=24.0)),
+    ("touchdown_angle", 24.0, dict(energy=ENERGY)),
+    ("speed", 1.6, dict(height=1.05)),
+    ("height", 1.05, dict(speed=1.6)),
+])
+def test_continuation_partials_match_central_differences(vary, value, given):
+    # dG/dmu from the exact Jacobian (stiffness column: the core's d/d ln k) vs central
+    # differences of G itself; dG/dx likewise
+    from segslip.gaits import _Branch
+    from segslip.legs import Ground
+    from segslip.stride import DEFAULT_TOLERANCES
+
+    branch = _Branch(StraightLeg(20.0), Ground(), DEFAULT_TOLERANCES, vary, given)
+    request = branch.request(value)
+    x = 0.5 * (request.lower + min(request.upper, request.lower + 0.3))
+    if request.mode == 0:
+        x = math.radians(26.0)
+    code, g, g_x, g_mu, _eig, _out = branch.evaluate(x, value)
+    assert code == 0
+    step = 1e-5 * max(1.0, abs(value))
+    central_mu = (branch.residual(x, value + step)[1] - branch.residual(x, value - step)[1]) / (2 * step)
+    central_x = (branch.residual(x + 1e-6, value)[1] - branch.residual(x - 1e-6, value)[1]) / 2e-6
+    # truncation ~step^2 and integrator noise ~1e-13/step: 1e-6 relative, 1e-7 absolute
+    assert g_mu == pytest.approx(central_mu, rel=1e-6, abs=1e-7)
+    assert g_x == pytest.approx(central_x, rel=1e-6, abs=1e-7)

@@ -269,3 +269,28 @@ def test_batch_reports_no_fixed_point_as_status():
     result = gaits.fixed_point_batch(params[:2], np.array([0.2, 1.6]), np.array([0.95, -1.0]))
     assert list(result["status"]) == [fpc.NO_FIXED_POINT, fpc.NO_FIXED_POINT]
     assert np.all(np.isnan(result["touchdown_angle"]))
+
+
+def test_eigenvalue_map_matches_single_solves():
+    leg = StraightLeg(20.0)
+    angles = [20.0, 24.0, 28.0]
+    speeds = [1.4, 1.8]
+    data = gaits.eigenvalue_map(leg, angles, speeds)
+    assert data.eigenvalue.shape == (3, 2)
+    for i, angle in enumerate(angles):
+        for j, speed in enumerate(speeds):
+            points = gaits.fixed_points(leg, touchdown_angle=angle, speed=speed)
+            assert int(data.n_solutions[i, j]) == len(points)
+            if points:
+                # the same root from the same solver with another grid: Newton to |r| ~ 1e-14
+                assert float(data.eigenvalue[i, j]) == pytest.approx(points[0].eigenvalue, abs=1e-8)
+                assert bool(data.stable[i, j]) == any(p.stable for p in points)
+            else:
+                assert math.isnan(float(data.eigenvalue[i, j]))
+
+
+def test_nearly_straight_rotational_knee_has_no_gait():
+    # MODEL.md: rotational knee legs with phi0 >= 140 deg have no running fixed point at r = 20
+    point = gaits.fixed_point(RotationalKneeLeg(20.0, 1.0, 150.0), speed=1.6, height=1.05)
+    assert point.status == "no_fixed_point"
+    assert "no stride in the range" in point.reason and "hip_hits_ground" in point.reason
