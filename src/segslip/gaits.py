@@ -16,6 +16,10 @@ completed stride means ``next speed = +speed``: bounce-back roots are never repo
 unknown's feasible range and runs safeguarded Newton on the exact Jacobian
 (``segslip._core._fixedpoint``); ``backend="scipy"`` is the independent route (scipy
 strides, ``scipy.optimize.brentq``, eigenvalue by central differences).
+
+Also here: ``fixed_point_batch`` (compiled, for design sweeps), ``family``
+(pseudo-arclength continuation with folds and period doubling, a ``GaitTable``),
+``stability_windows`` (Seyfarth et al. 2002) and ``eigenvalue_map``.
 """
 
 from __future__ import annotations
