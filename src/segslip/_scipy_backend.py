@@ -62,7 +62,8 @@ def stride_reference(p: np.ndarray, height: float, speed: float, touchdown_angle
         _event(st.EV_OVEREXTEND, p, True),
         _event(st.EV_COMPRESSION, p, False),
     ]
-    solution = solve_ivp(rhs, (0.0, st.MAX_STANCE_TIME), z0, method="DOP853", rtol=REFERENCE_RTOL,
+    max_time = p[core.P_MAX_STANCE_TIME] if p[core.P_MAX_STANCE_TIME] > 0.0 else st.MAX_STANCE_TIME
+    solution = solve_ivp(rhs, (0.0, max_time), z0, method="DOP853", rtol=REFERENCE_RTOL,
                          atol=REFERENCE_ATOL, events=events, dense_output=dense_samples > 0)
     out[st.O_STEPS] = solution.t.size - 1
     ended = [i for i in range(4) if solution.t_events[i].size]

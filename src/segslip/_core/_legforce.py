@@ -32,7 +32,8 @@ P_RTOL = 14  # relative tolerance of the mechanical state
 P_ATOL = 15
 P_RTOL_LOSS = 16  # relative tolerance of the loss integrals and the ground state
 P_ATOL_LOSS = 17
-N_PARAMS = 18
+P_MAX_STANCE_TIME = 18  # time bound of a stance [sqrt(l0/g)]; <= 0 means the default
+N_PARAMS = 19
 
 # Keeps acos/sqrt finite when a trial stage overshoots a fold; the fold event fires.
 _COS_CLAMP = 1.0 - 1e-15

@@ -34,6 +34,7 @@ from ._legforce import (
     P_KIND,
     P_L_MAX,
     P_L_MIN,
+    P_MAX_STANCE_TIME,
     P_ATOL,
     P_RTOL,
     P_RTOL_LOSS,
@@ -104,7 +105,7 @@ EV_OVEREXTEND = 3
 EV_COMPRESSION = 4  # l_dot = 0 rising: deepest compression (not terminal)
 N_EVENTS = 5
 
-MAX_STANCE_TIME = 50.0  # in sqrt(l0/g); a stance is ~pi/sqrt(r)
+MAX_STANCE_TIME = 50.0  # default bound, in sqrt(l0/g); a stance is ~pi/sqrt(r)
 MAX_STEPS = 100_000
 MIN_STEP = 1e-14
 
@@ -251,6 +252,7 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
     out[O_REJECTED] = 0.0
     sens = p[P_SENSITIVITY] > 0.0
     n = N_WITH_SENS if sens else N_BASE
+    max_time = p[P_MAX_STANCE_TIME] if p[P_MAX_STANCE_TIME] > 0.0 else MAX_STANCE_TIME
     rtol = np.array((p[P_RTOL], p[P_RTOL_LOSS]))
     atol = np.array((p[P_ATOL], p[P_ATOL_LOSS]))
     cos_td = math.cos(touchdown_angle)
@@ -303,7 +305,7 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
     rejected = 0
     event_theta = 1.0
     while True:
-        if t >= MAX_STANCE_TIME or steps >= MAX_STEPS:
+        if t >= max_time or steps >= MAX_STEPS:
             status = NO_LIFTOFF
             break
         for s in range(1, rk.N_STAGES):
@@ -318,7 +320,7 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
                 h *= max(rk.MIN_FACTOR, rk.SAFETY * error**rk.ERROR_EXPONENT)
             else:
                 h *= 0.25
-            if h < MIN_STEP:
+            if not h >= MIN_STEP:  # also a NaN step from a NaN force law
                 status = STEP_SIZE_UNDERFLOW
                 break
             continue

@@ -1,0 +1,172 @@
+"""Legs: force laws against closed forms and MODEL.md identities; validation."""
+
+import math
+
+import numpy as np
+import pytest
+
+import segslip
+from segslip import LinearKneeLeg, RotationalKneeLeg, StraightLeg
+
+
+def central_difference(function, x, step=1e-6):
+    return (function(x + step) - function(x - step)) / (2.0 * step)
+
+
+# central differences at step 1e-6 carry O(step^2 F''') ~ 1e-10 truncation and
+# ~1e-10 rounding relative error; 1e-7 leaves margin for the stiffest knee springs.
+FD_RTOL = 1e-7
+
+
+@pytest.mark.parametrize(
+    "leg",
+    [
+        StraightLeg(20.0),
+        LinearKneeLeg(20.0, 1.0, 110.0, attachment=(0.3, 0.6)),
+        LinearKneeLeg(35.0, 0.5, 70.0, attachment=(1.0, 0.2)),
+        RotationalKneeLeg(20.0, 1.0, 110.0),
+        RotationalKneeLeg(12.0, 2.0, 140.0),
+    ],
+)
+def test_touchdown_normalisation_gives_stiffness_r_at_free_length(leg):
+    slope = central_difference(leg.force, 1.0)
+    assert -slope == pytest.approx(leg.stiffness, rel=FD_RTOL)
+    assert leg.touchdown_stiffness == pytest.approx(leg.stiffness, rel=1e-12)  # rounding only
+
+
+@pytest.mark.parametrize("leg", [LinearKneeLeg(20.0, 1.4, 100.0, attachment=(0.4, 0.8)), RotationalKneeLeg(20.0, 0.7, 120.0)])
+def test_stiffness_at_is_minus_dF_dl(leg):
+    for length in (0.95, 0.85, 0.75):
+        assert leg.stiffness_at(length) == pytest.approx(-central_difference(leg.force, length), rel=FD_RTOL)
+
+
+def test_rotational_knee_normalisation_closed_form():
+    # MODEL.md: touchdown stiffness -dF/dl = c / (l1 l2 sin phi0)^2
+    leg = RotationalKneeLeg(7.5, 1.3, 95.0, normalization="knee")
+    l1, l2 = leg.segment_lengths
+    expected = 7.5 / (l1 * l2 * math.sin(math.radians(95.0))) ** 2
+    assert leg.touchdown_stiffness == pytest.approx(expected, rel=1e-12)  # rounding only
+    assert -central_difference(leg.force, 1.0) == pytest.approx(expected, rel=FD_RTOL)
+
+
+@pytest.mark.parametrize("ratio,angle", [(1.0, 110.0), (0.4, 60.0), (2.5, 170.0)])
+def test_segments_reach_free_length_at_rest_angle(ratio, angle):
+    leg = RotationalKneeLeg(20.0, ratio, angle)
+    l1, l2 = leg.segment_lengths
+    assert l1 / l2 == pytest.approx(ratio, rel=1e-14)  # rounding only
+    length = math.sqrt(l1**2 + l2**2 - 2 * l1 * l2 * math.cos(math.radians(angle)))
+    assert length == pytest.approx(1.0, rel=1e-14)  # law of cosines, rounding only
+    assert leg.knee_angle_at(1.0) == pytest.approx(angle, abs=1e-6)  # acos near +-1 loses ~sqrt(eps)
+    assert leg.force(1.0) == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("p1,p2", [(0.3, 0.6), (1.0, 0.2), (0.5, 0.5)])
+def test_spring_length_identity(p1, p2):
+    # MODEL.md: lk^2 = (p1 - p2)(p1 l1^2 - p2 l2^2) + p1 p2 l^2, against the law of
+    # cosines on the attachment points a = p1 l1, c = p2 l2 at the knee angle phi(l).
+    leg = LinearKneeLeg(20.0, 1.3, 105.0, attachment=(p1, p2))
+    l1, l2 = leg.segment_lengths
+    a, c = leg.attachment_lengths
+    for length in (1.0, 0.9, 0.8, 0.7):
+        phi = math.radians(leg.knee_angle_at(length))
+        law_of_cosines = math.sqrt(a * a + c * c - 2 * a * c * math.cos(phi))
+        assert leg.spring_coordinate(length) == pytest.approx(law_of_cosines, rel=1e-9)  # acos/cos round trip
+
+
+def test_linear_knee_force_from_spring_energy():
+    # F = -dU/dl with U = rk/2 (lk - lk0)^2: finite difference of the energy
+    leg = LinearKneeLeg(20.0, 0.9, 115.0, attachment=(0.7, 0.4))
+    rest = leg.spring_coordinate(1.0)
+
+    def energy(length):
+        return 0.5 * leg.spring_constant * (leg.spring_coordinate(length) - rest) ** 2
+
+    for length in (0.95, 0.8):
+        assert leg.force(length) == pytest.approx(-central_difference(energy, length), rel=FD_RTOL)
+
+
+def test_rotational_force_from_torque_by_virtual_work():
+    # tau dphi = F dl, tau = c (phi0 - phi)
+    leg = RotationalKneeLeg(20.0, 1.1, 115.0)
+    for length in (0.97, 0.85):
+        dphi_dl = central_difference(lambda l: math.radians(leg.knee_angle_at(l)), length)
+        torque = leg.spring_constant * (leg.rest_knee_angle - math.radians(leg.knee_angle_at(length)))
+        assert leg.force(length) == pytest.approx(torque * dphi_dl, rel=FD_RTOL)
+        assert leg.knee_torque(length) == pytest.approx(torque, rel=1e-12)  # same closed form
+
+
+def test_damping_rules():
+    # MODEL.md "damping": reflected -> leg-axis damping 2 zeta sqrt(r) at touchdown
+    zeta, r = 0.2, 20.0
+    for leg in (LinearKneeLeg(r, 1.2, 100.0, attachment=(0.3, 0.8), damping_ratio=zeta),
+                RotationalKneeLeg(r, 1.2, 100.0, damping_ratio=zeta)):
+        rate = leg.spring_rate_factor(1.0)
+        assert leg.damper_coefficient * rate**2 == pytest.approx(2 * zeta * math.sqrt(r), rel=1e-12)
+    knee_rule = LinearKneeLeg(r, 1.2, 100.0, attachment=(0.3, 0.8), damping_ratio=zeta, damping="knee")
+    assert knee_rule.damper_coefficient == pytest.approx(2 * zeta * math.sqrt(knee_rule.spring_constant), rel=1e-14)
+    rot_knee = RotationalKneeLeg(r, 1.2, 100.0, damping_ratio=zeta, damping="knee")
+    assert rot_knee.damper_coefficient == pytest.approx(2 * zeta * math.sqrt(rot_knee.spring_constant), rel=1e-14)
+    straight = StraightLeg(r, damping_ratio=zeta)
+    assert straight.damper_coefficient == pytest.approx(2 * zeta * math.sqrt(r), rel=1e-14)
+    direct = RotationalKneeLeg(r, 1.2, 100.0, damping="direct", damper=0.37)
+    assert direct.damper_coefficient == 0.37
+
+
+def test_feasible_range_and_mobility_closed_forms():
+    leg = LinearKneeLeg(20.0, 1.0, 90.0)
+    l1, l2 = leg.segment_lengths
+    assert leg.feasible_range == pytest.approx((0.0, l1 + l2), abs=1e-15)
+    # equal segments at 90 deg: omega = l1 l2 = (reach/2)^2, so reach-normalised omega = 1
+    assert leg.mobility(1.0) == pytest.approx(1.0, rel=1e-12)
+    assert leg.mobility(1.0, units="leg_length") == pytest.approx(l1 * l2, rel=1e-12)
+    assert StraightLeg(20.0).mobility(1.0) is None
+
+
+def test_force_length_curve():
+    leg = RotationalKneeLeg(20.0, 1.0, 110.0)
+    lengths, forces = leg.force_length_curve(num=50)
+    assert lengths.shape == forces.shape == (50,)
+    assert forces[-1] == pytest.approx(0.0, abs=1e-9)  # l = 1 - 1e-9 ... 1
+    assert np.all(np.diff(lengths) > 0)
+
+
+BAD_LEGS = [
+    (lambda: StraightLeg(0.0), "stiffness"),
+    (lambda: StraightLeg(-3.0), "stiffness"),
+    (lambda: StraightLeg(float("nan")), "stiffness"),
+    (lambda: StraightLeg(float("inf")), "stiffness"),
+    (lambda: StraightLeg(20.0, damping_ratio=-0.1), "damping_ratio"),
+    (lambda: LinearKneeLeg(20.0, 0.0, 110.0), "segment_ratio"),
+    (lambda: LinearKneeLeg(20.0, -1.0, 110.0), "segment_ratio"),
+    (lambda: LinearKneeLeg(20.0, 1.0, 0.0), "knee_angle"),
+    (lambda: LinearKneeLeg(20.0, 1.0, 180.0), "knee_angle"),
+    (lambda: LinearKneeLeg(20.0, 1.0, 110.0, attachment=(0.0, 0.5)), "attachment p1"),
+    (lambda: LinearKneeLeg(20.0, 1.0, 110.0, attachment=(0.5, 1.2)), "attachment p2"),
+    (lambda: LinearKneeLeg(20.0, 1.0, 110.0, attachment=(0.5,)), "attachment"),
+    (lambda: LinearKneeLeg(20.0, 1.0, 110.0, normalization="mass"), "normalization"),
+    (lambda: LinearKneeLeg(20.0, 1.0, 110.0, damping="viscous"), "damping"),
+    (lambda: RotationalKneeLeg(20.0, 1.0, 200.0), "knee_angle"),
+    (lambda: RotationalKneeLeg(20.0, 1.0, 110.0, damping="direct"), "damper"),
+    (lambda: RotationalKneeLeg(20.0, 1.0, 110.0, damping="direct", damper=-1.0), "damper"),
+    (lambda: segslip.Ground(stiffness_ratio=0.0), "stiffness_ratio"),
+    (lambda: segslip.Ground(damping_ratio=-1.0), "damping_ratio"),
+    (lambda: segslip.Ground(storage="kept"), "storage"),
+    (lambda: segslip.make_leg("telescopic", stiffness=20.0), "leg kind"),
+    (lambda: segslip.make_leg("straight", stiffness=20.0, knee_angle=3.0), "straight"),
+]
+
+
+@pytest.mark.parametrize("build,name", BAD_LEGS)
+def test_bad_leg_parameters_name_the_parameter(build, name):
+    with pytest.raises(ValueError, match=name):
+        build()
+
+
+def test_legs_are_frozen_and_record_their_options():
+    leg = LinearKneeLeg(20.0, 1.0, 110.0, attachment=(0.3, 0.6))
+    with pytest.raises(AttributeError):
+        leg.stiffness = 5.0  # type: ignore[misc]
+    record = leg.to_dict()
+    assert record == {"kind": "linear-knee", "stiffness": 20.0, "segment_ratio": 1.0, "knee_angle": 110.0,
+                      "attachment": [0.3, 0.6], "damping_ratio": 0.0, "normalization": "touchdown",
+                      "damping": "reflected", "damper": None}
