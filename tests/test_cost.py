@@ -226,12 +226,33 @@ def test_performance_index_bad_values(e, w, match):
         cost.performance_index(e, w)
 
 
+def _brentq_fixed_point(leg, speed: float, height: float):
+    """An independent fixed point: a scan of touchdown angles and brentq on next
+    height - height over stride(), keeping a root whose next speed is +speed."""
+    from scipy.optimize import brentq
+
+    def residual(angle: float) -> float:
+        result = segslip.stride(leg, height, speed, angle)
+        return result.apex_height - height if result.ok else math.nan
+
+    angles = np.linspace(1.0, 60.0, 60)
+    values = [residual(a) for a in angles]
+    for i in range(len(angles) - 1):
+        f0, f1 = values[i], values[i + 1]
+        if math.isfinite(f0) and math.isfinite(f1) and f0 * f1 <= 0.0 and f0 != f1:
+            angle = brentq(residual, angles[i], angles[i + 1], xtol=1e-13, rtol=1e-14)
+            result = segslip.stride(leg, height, speed, angle)
+            if result.ok and abs(result.apex_speed - speed) < 1e-6 * max(1.0, speed):
+                return result
+    raise AssertionError("no brentq fixed point")
+
+
 def test_fixed_point_gait_and_extras():
     """A fixed point from segslip.gaits carries its stride: the cost record and the
     fixedpoint --json extras agree with a brentq fixed point found here on stride()."""
     leg = segslip.LinearKneeLeg(20.0, 1.0, 110.0, damping_ratio=0.1)
     fixed = cost.find_fixed_point(leg, 1.6, 1.05)
-    own = cost._brentq_fixed_point(leg, 1.6, 1.05, None)
+    own = _brentq_fixed_point(leg, 1.6, 1.05)
     # both solve next height = height to ~1e-12; e* is smooth in the touchdown angle
     assert cost.cost_of(fixed).cost_of_locomotion == pytest.approx(own.cost_of_locomotion, rel=1e-8)
     extras = cost.gait_extras(leg, fixed)

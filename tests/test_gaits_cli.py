@@ -14,7 +14,9 @@ from segslip.cli import STRIDE_KEYS, app
 
 runner = CliRunner()
 POINT_KEYS = set(STRIDE_KEYS) | {"touchdown_angle_deg", "apex_height", "apex_speed", "energy", "eigenvalue",
-                                 "stable", "residual", "speed_mismatch", "iterations", "n_solutions"}
+                                 "stable", "residual", "speed_mismatch", "iterations", "n_solutions",
+                                 # issue 4's cost keys
+                                 "ground_stored", "mobility", "peak_knee_torque"}
 
 
 def run(*args):

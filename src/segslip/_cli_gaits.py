@@ -23,9 +23,15 @@ def _gait_keywords(speed, height, angle, energy) -> dict:
     return keywords
 
 
-def _point_json(point) -> dict:
+def _point_json(point, leg) -> dict:
+    """A fixed point as the CLI shows it: stride and gait keys plus the cost keys of
+    issue 4 (leg and ground losses, e*, mobility at stance_min in reach units, peak
+    knee torque)."""
+    from .cost import gait_extras
+
     data = point.to_dict()
     data.pop("options", None)
+    data.update(gait_extras(leg, point))
     return data
 
 
@@ -73,7 +79,7 @@ def register(app: typer.Typer) -> None:
         except ValueError as error:
             fail(str(error))
         if all_points:
-            data = {"fixed_points": [_point_json(point) for point in points]}
+            data = {"fixed_points": [_point_json(point, leg_object) for point in points]}
             if not points:
                 none = _none_found(request, reason, options)
                 data.update(status=none.status, reason=none.reason)
@@ -82,14 +88,14 @@ def register(app: typer.Typer) -> None:
             else:
                 for k, point in enumerate(points):
                     typer.echo(f"# fixed point {k + 1} of {len(points)}")
-                    print_table(_point_json(point))
+                    print_table(_point_json(point, leg_object))
                 if not points:
                     print_table({"status": data["status"], "reason": data["reason"]})
             if not points:
                 raise typer.Exit(EXIT_NO_FIXED_POINT)
             return
         point = points[0] if points else _none_found(request, reason, options)
-        shown = _point_json(point)
+        shown = _point_json(point, leg_object)
         if as_json:
             print_json(shown)
         else:

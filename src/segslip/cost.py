@@ -120,28 +120,6 @@ def cost_of(gait: Any, robot: Robot | None = None) -> CostRecord:
 
 
 # ----------------------------------------------------------------------- mobility
-def _apex_inputs(gait: Any) -> tuple[float, float, float]:
-    """(apex height, apex speed, touchdown angle [deg]) the gait started from."""
-    inputs = getattr(gait, "inputs", None)
-    if isinstance(inputs, dict) and {"height", "speed", "touchdown_angle_deg"} <= set(inputs):
-        return float(inputs["height"]), float(inputs["speed"]), float(inputs["touchdown_angle_deg"])
-    # a fixed point: its apex repeats
-    return (float(_field(gait, "apex_height")), float(_field(gait, "apex_speed")),
-            float(_field(gait, "touchdown_angle_deg")))
-
-
-def _stance_mobility_integral(leg, height: float, speed: float, angle_deg: float) -> tuple[float, float] | None:
-    """(integral of l1 l2 |sin phi| dt over stance, stance time) from the compiled core."""
-    from .stride import DEFAULT_TOLERANCES, core_parameters
-
-    p = core_parameters(leg, Ground(), DEFAULT_TOLERANCES)
-    out = np.empty(st.N_OUT)
-    st.stride_kernel(p, height, speed, math.radians(angle_deg), out, np.empty((0, st.N_TRAJ_COLS)), 0)
-    if int(out[st.O_STATUS]) != st.OK:
-        return None
-    return float(out[st.O_MOBILITY_INTEGRAL]), float(out[st.O_STANCE_TIME])
-
-
 def mobility_of(leg, gait: Any = None, omega_at: str = "stance_min", omega_units: str = "reach") -> float | None:
     """Mobility omega = sqrt(det(J J^T)) = l1 l2 |sin phi| of a gait (eq. 18).
 
@@ -164,10 +142,8 @@ def mobility_of(leg, gait: Any = None, omega_at: str = "stance_min", omega_units
     if omega_at == "stance_min":
         shortest = float(_field(gait, "min_leg_length"))
         return float(min(leg.mobility(shortest, omega_units), leg.mobility(1.0, omega_units)))
-    integral = _stance_mobility_integral(leg, *_apex_inputs(gait))
-    if integral is None:
-        return None
-    mean = integral[0] / integral[1]
+    # the stance integral of l1 l2 |sin phi| rides along in the compiled stance
+    mean = float(_field(gait, "stance_mobility_integral")) / float(_field(gait, "stance_time"))
     if omega_units == "reach":
         l1, l2 = leg.segment_lengths
         mean /= (l1 + l2) ** 2 / 4.0
@@ -360,44 +336,12 @@ def gait_extras(leg, gait: Any, omega_at: str = "stance_min", omega_units: str =
 
 # ------------------------------------------------------------------ fixed points
 def find_fixed_point(leg, speed: float, height: float, ground: Ground | None = None):
-    """A passive fixed point at apex (height, speed), solving the touchdown angle.
+    """The passive fixed point at apex (height, speed), solving the touchdown angle
+    (``segslip.gaits.fixed_point``); None when there is none."""
+    from .gaits import fixed_point
 
-    Uses ``segslip.gaits.fixed_point`` when that module is present; otherwise a scan
-    of touchdown angles and ``scipy.optimize.brentq`` on next height - height, keeping
-    only roots whose stride completes with next speed = +speed (MODEL.md "Return map").
-    Returns the gait (FixedPoint or StrideResult) or None when none is found."""
-    try:
-        from . import gaits  # type: ignore[attr-defined]
-    except ImportError:
-        gaits = None
-    if gaits is not None and hasattr(gaits, "fixed_point"):
-        found = gaits.fixed_point(leg, speed=speed, height=height, ground=ground)
-        return found if _gait_ok(found) else None
-    return _brentq_fixed_point(leg, speed, height, ground)
-
-
-def _brentq_fixed_point(leg, speed: float, height: float, ground: Ground | None):
-    from scipy.optimize import brentq
-
-    from .stride import stride
-
-    def residual(angle: float) -> float:
-        result = stride(leg, height, speed, angle, ground)
-        if not result.ok:
-            return math.nan
-        return result.apex_height - height
-
-    low = math.degrees(math.acos(min(height, 1.0))) + 1e-6 if height < 1.0 else 0.0
-    angles = np.linspace(max(low, 1.0), 60.0, 60)
-    values = [residual(a) for a in angles]
-    for i in range(len(angles) - 1):
-        f0, f1 = values[i], values[i + 1]
-        if math.isfinite(f0) and math.isfinite(f1) and f0 * f1 <= 0.0 and f0 != f1:
-            angle = brentq(residual, angles[i], angles[i + 1], xtol=1e-13, rtol=1e-14)
-            result = stride(leg, height, speed, angle, ground)
-            if result.ok and abs(result.apex_speed - speed) < 1e-6 * max(1.0, speed):
-                return result
-    return None
+    found = fixed_point(leg, speed=speed, height=height, ground=ground)
+    return found if _gait_ok(found) else None
 
 
 # ------------------------------------------------- growth of the loads with phi0

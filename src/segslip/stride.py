@@ -112,6 +112,7 @@ class StrideResult:
     peak_force: float | None
     min_knee_angle_deg: float | None
     min_leg_length: float | None
+    stance_mobility_integral: float | None
     leg_loss: float | None
     ground_loss: float | None
     ground_damping_loss: float | None
@@ -180,6 +181,7 @@ def result_from_core(out: np.ndarray, leg, ground: Ground, inputs: dict, options
         peak_force=value(st.O_PEAK_FORCE),
         min_knee_angle_deg=math.degrees(min_knee) if min_knee is not None else None,
         min_leg_length=value(st.O_MIN_LENGTH),
+        stance_mobility_integral=value(st.O_MOBILITY_INTEGRAL) if leg.segment_lengths is not None else None,
         leg_loss=value(st.O_LEG_LOSS),
         ground_loss=ground_loss,
         ground_damping_loss=damping_loss,
