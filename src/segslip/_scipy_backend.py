@@ -1,7 +1,10 @@
 """The reference stance integration: scipy's DOP853 with terminal directed events.
 
 Same equations as the compiled core (``_stance.stance_rhs``), an independent
-integrator and event locator (``scipy.integrate.solve_ivp``, rtol = atol = 1e-12).
+integrator and event locator (``scipy.integrate.solve_ivp``, rtol = atol = 1e-12 on the
+hip state). The loss integrals and the ground deflection are small numbers (1e-6 to
+1e-3): an absolute tolerance of 1e-12 on them would bound them only to ~1e-6 of
+themselves, making the reference the least accurate party, so their atol is 1e-16.
 Fills the compiled core's output vector so both backends share one result layer.
 """
 
@@ -17,6 +20,7 @@ from ._core import _stance as st
 
 REFERENCE_RTOL = 1e-12
 REFERENCE_ATOL = 1e-12
+REFERENCE_LOSS_ATOL = 1e-16
 
 
 def _event(index: int, p: np.ndarray, terminal: bool):
@@ -63,8 +67,10 @@ def stride_reference(p: np.ndarray, height: float, speed: float, touchdown_angle
         _event(st.EV_COMPRESSION, p, False),
     ]
     max_time = p[core.P_MAX_STANCE_TIME] if p[core.P_MAX_STANCE_TIME] > 0.0 else st.MAX_STANCE_TIME
+    atol = np.full(st.N_BASE, REFERENCE_LOSS_ATOL)
+    atol[:st.N_MECH] = REFERENCE_ATOL
     solution = solve_ivp(rhs, (0.0, max_time), z0, method="DOP853", rtol=REFERENCE_RTOL,
-                         atol=REFERENCE_ATOL, events=events, dense_output=dense_samples > 0)
+                         atol=atol, events=events, dense_output=dense_samples > 0)
     out[st.O_STEPS] = solution.t.size - 1
     ended = [i for i in range(4) if solution.t_events[i].size]
     if not ended:

@@ -25,6 +25,7 @@ BACKENDS = ("compiled", "scipy")
 _LEG_TYPES = (StraightLeg, LinearKneeLeg, RotationalKneeLeg)
 _DENSE_SAMPLES_PER_STEP = 8
 _FLIGHT_SAMPLES = 25
+_REFERENCE_TOLERANCES = {"rtol": 1e-12, "atol": 1e-12, "loss_atol": 1e-16}  # _scipy_backend's
 
 
 @dataclass(frozen=True)
@@ -292,7 +293,7 @@ def stride(leg, height: float, speed: float, touchdown_angle: float, ground: Gro
         "leg": leg.to_dict(),
         "ground": ground.to_dict(),
         "backend": backend,
-        "tolerances": tolerances.to_dict() if backend == "compiled" else {"rtol": 1e-12, "atol": 1e-12},
+        "tolerances": tolerances.to_dict() if backend == "compiled" else _REFERENCE_TOLERANCES,
         "jacobian": jacobian,
     }
     inputs = {"height": height, "speed": speed, "touchdown_angle_deg": angle_deg}
