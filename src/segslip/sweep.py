@@ -572,8 +572,8 @@ def compute_block(spec: SweepSpec, slices: Sequence[slice]) -> dict[str, np.ndar
 
 
 def _limit_threads() -> None:
-    """Worker initialiser: one numba thread per worker process, so N workers use N cores."""
-    os.environ["NUMBA_NUM_THREADS"] = "1"
+    """Worker initialiser: one numba thread per worker process, so N workers use N cores
+    (the chunks run the serial kernel anyway; this also caps any parallel numba code)."""
     os.environ["OMP_NUM_THREADS"] = "1"
     try:
         import numba
@@ -930,3 +930,36 @@ def optimize(spec: SweepSpec, objective: str = "performance_index", *, workers: 
     check.choice("objective", objective, OBJECTIVES)
     run = run_sweep(spec, None, workers=workers, chunk_size=chunk_size, client=client, progress=progress)
     return refine_optimum(spec, run.dataset, objective)
+
+
+def rest_knee_angles(spec: SweepSpec, dataset) -> np.ndarray:
+    """phi0 [rad] at every grid point (from the knee_angle axis or its fixed value)."""
+    shape = spec.shape
+    if spec.kind == "straight":
+        return np.full(shape, np.nan)
+    if "knee_angle" in spec.axis_names:
+        k = spec.axis_names.index("knee_angle")
+        values = np.radians(np.asarray(spec.axes[k].values, dtype=float))
+        view = [1] * len(shape)
+        view[k] = len(values)
+        return np.broadcast_to(values.reshape(view), shape)
+    return np.full(shape, math.radians(float(spec.fixed_values["knee_angle"])))
+
+
+def with_options(spec: SweepSpec, dataset, **options) -> tuple[SweepSpec, Any]:
+    """The spec and dataset under other index options (omega_at, omega_units, w_e,
+    w_omega, form): mobility and the performance index are recomputed from the stored
+    outputs (no fixed point is solved again); the dynamics options (damping,
+    normalisation) need a new sweep."""
+    new_spec = spec.replace(options=options)
+    opts = new_spec.option_values
+    data = {name: dataset[name].values for name in ("status", "thigh_length", "shank_length", "min_leg_length",
+                                                    "stance_mobility_integral", "stance_time")}
+    mobility = mobility_from(data, rest_knee_angles(spec, dataset), opts["omega_at"], opts["omega_units"])
+    index = performance_index_array(dataset["cost_of_locomotion"].values, mobility, opts["w_e"], opts["w_omega"],
+                                    opts["form"])
+    new = dataset.copy()
+    new["mobility"] = (dataset["mobility"].dims, mobility, dataset["mobility"].attrs)
+    new["performance_index"] = (dataset["performance_index"].dims, index, dataset["performance_index"].attrs)
+    new.attrs = dataset_attributes(new_spec)
+    return new_spec, new
