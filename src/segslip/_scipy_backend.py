@@ -51,9 +51,12 @@ def stride_reference(p: np.ndarray, height: float, speed: float, touchdown_angle
     out[st.O_TOUCHDOWN:st.O_TOUCHDOWN + 4] = (speed * fall_time, cos_td, speed, -fall_time)
     p = p.copy()
     p[core.P_SENSITIVITY] = 0.0
-    z0 = np.zeros(st.N_BASE)
+    p[core.P_LOSSES] = 1.0
+    n = st.state_size(p)
+    loss = st.loss_offset(p)
+    z0 = np.zeros(n)
     z0[:4] = (-sin_td, cos_td, speed, -fall_time)
-    buffer = np.empty((1, st.N_BASE))
+    buffer = np.empty((1, n))
 
     def rhs(t, z):
         st.stance_rhs(t, z, p, buffer, 0)
@@ -67,7 +70,7 @@ def stride_reference(p: np.ndarray, height: float, speed: float, touchdown_angle
         _event(st.EV_COMPRESSION, p, False),
     ]
     max_time = p[core.P_MAX_STANCE_TIME] if p[core.P_MAX_STANCE_TIME] > 0.0 else st.MAX_STANCE_TIME
-    atol = np.full(st.N_BASE, REFERENCE_LOSS_ATOL)
+    atol = np.full(n, REFERENCE_LOSS_ATOL)
     atol[:st.N_MECH] = REFERENCE_ATOL
     solution = solve_ivp(rhs, (0.0, max_time), z0, method="DOP853", rtol=REFERENCE_RTOL,
                          atol=atol, events=events, dense_output=dense_samples > 0)
@@ -85,7 +88,8 @@ def stride_reference(p: np.ndarray, height: float, speed: float, touchdown_angle
     if dense_samples > 0:
         times = np.linspace(0.0, t_end, dense_samples)
         states = solution.sol(times)
-        trajectory = np.column_stack([times, states[0], states[1], states[2], states[3], states[5]])
+        trajectory = np.column_stack([times, states[0], states[1], states[2], states[3],
+                                      states[loss + st.LOSS_GROUND_DEFLECTION]])
     if first != st.EV_LIFTOFF:
         out[st.O_STATUS] = {st.EV_HIP_GROUND: st.HIP_HITS_GROUND, st.EV_FOLD: st.LEG_FOLDED,
                             st.EV_OVEREXTEND: st.LEG_OVEREXTENDED}[first]
@@ -113,10 +117,10 @@ def stride_reference(p: np.ndarray, height: float, speed: float, touchdown_angle
     out[st.O_PEAK_FORCE] = core.peak_force_on(p, min_length, 1.0)
     if int(p[core.P_KIND]) != core.STRAIGHT:
         out[st.O_MIN_KNEE_ANGLE] = core.knee_angle(p, min_length)
-    out[st.O_LEG_LOSS] = z[4]
-    out[st.O_GROUND_DAMPING_LOSS] = z[6]
-    out[st.O_GROUND_STORED] = 0.5 * p[core.P_GROUND_STIFFNESS] * z[5] ** 2
-    out[st.O_GROUND_WORK] = z[7]
-    out[st.O_MOBILITY_INTEGRAL] = z[8]
+    out[st.O_LEG_LOSS] = z[loss + st.LOSS_LEG]
+    out[st.O_GROUND_DAMPING_LOSS] = z[loss + st.LOSS_GROUND_DAMPING]
+    out[st.O_GROUND_STORED] = 0.5 * p[core.P_GROUND_STIFFNESS] * z[loss + st.LOSS_GROUND_DEFLECTION] ** 2
+    out[st.O_GROUND_WORK] = z[loss + st.LOSS_GROUND_WORK]
+    out[st.O_MOBILITY_INTEGRAL] = z[loss + st.LOSS_MOBILITY]
     out[st.O_STATUS] = st.OK
     return trajectory

@@ -74,9 +74,12 @@ def check_apex(height: object, speed: object, touchdown_angle: object) -> tuple[
     )
 
 
-def core_parameters(leg, ground: Ground, tolerances: Tolerances, sensitivity: bool = False) -> np.ndarray:
-    """The packed vector the compiled stride reads."""
+def core_parameters(leg, ground: Ground, tolerances: Tolerances, sensitivity: bool = False,
+                    losses: bool = True) -> np.ndarray:
+    """The packed vector the compiled stride reads (``losses=False``: the apex map only,
+    about half the steps; fixed-point iterations use it)."""
     p = leg.packed(ground)
+    p[core.P_LOSSES] = 1.0 if losses else 0.0
     p[core.P_RTOL] = tolerances.rtol
     p[core.P_ATOL] = tolerances.atol
     p[core.P_RTOL_LOSS] = tolerances.loss_rtol

@@ -55,23 +55,28 @@ def solution_update(y, K, h, out):
 
 
 @jit_inline
-def error_norm(y, y_new, K, h, n_controlled, rtol, atol, n_tight):
-    """Hairer's combined 5th/3rd-order error estimate, RMS-scaled over the first
-    ``n_controlled`` components (later ones, the sensitivities, ride along uncontrolled).
-
-    ``rtol``/``atol`` are 2-vectors: the first ``n_tight`` components use entry 0 (the
-    mechanical state), the rest entry 1 (loss integrals and the fast ground state, whose
-    own accuracy need is far looser and which would otherwise set the step size)."""
+def error_norm(y, y_new, K, h, rtol, atol, n_tight, loose_start, loose_end):
+    """Hairer's combined 5th/3rd-order error estimate, RMS-scaled over the controlled
+    components: ``[0, n_tight)`` at ``rtol[0]``/``atol[0]`` (the mechanical state) and
+    ``[loose_start, loose_end)`` at ``rtol[1]``/``atol[1]`` (loss integrals and the fast
+    ground state, whose accuracy need is looser and which would otherwise set the step
+    size). Components outside both (the sensitivities) ride along uncontrolled."""
     err5 = 0.0
     err3 = 0.0
-    for i in range(n_controlled):
-        tier = 0 if i < n_tight else 1
-        scale = atol[tier] + rtol[tier] * max(abs(y[i]), abs(y_new[i]))
+    n_controlled = n_tight + loose_end - loose_start
+    for i in range(n_tight + loose_end - loose_start):
+        if i < n_tight:
+            k = i
+            tier = 0
+        else:
+            k = loose_start + i - n_tight
+            tier = 1
+        scale = atol[tier] + rtol[tier] * max(abs(y[k]), abs(y_new[k]))
         e5 = 0.0
         e3 = 0.0
         for j in range(N_STAGES + 1):
-            e5 += E5[j] * K[j, i]
-            e3 += E3[j] * K[j, i]
+            e5 += E5[j] * K[j, k]
+            e3 += E3[j] * K[j, k]
         err5 += (e5 / scale) ** 2
         err3 += (e3 / scale) ** 2
     if err5 == 0.0 and err3 == 0.0:

@@ -30,7 +30,7 @@ from numba import prange
 
 from ._jit import jit, jit_parallel
 from . import _stance as st
-from ._legforce import P_ATOL, P_ATOL_LOSS, P_RTOL, P_RTOL_LOSS, P_SENSITIVITY
+from ._legforce import P_ATOL, P_ATOL_LOSS, P_LOSSES, P_RTOL, P_RTOL_LOSS, P_SENSITIVITY
 
 MODE_ANGLE = 0
 MODE_HEIGHT_AT_ENERGY = 1
@@ -446,8 +446,10 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, thorough, max
 
 @jit
 def loose_copy(p):
-    """``p`` at the scan tolerances (SCAN_*), for the bracketing scan of design sweeps."""
+    """``p`` at the scan tolerances (SCAN_*) and without the loss integrals, for the
+    bracketing scan: it needs signs and slopes of h' - h only (half the steps)."""
     q = p.copy()
+    q[P_LOSSES] = 0.0
     q[P_RTOL] = max(p[P_RTOL], SCAN_RTOL)
     q[P_ATOL] = max(p[P_ATOL], SCAN_ATOL)
     q[P_RTOL_LOSS] = max(p[P_RTOL_LOSS], SCAN_LOSS_RTOL)

@@ -33,7 +33,8 @@ P_ATOL = 15
 P_RTOL_LOSS = 16  # relative tolerance of the loss integrals and the ground state
 P_ATOL_LOSS = 17
 P_MAX_STANCE_TIME = 18  # time bound of a stance [sqrt(l0/g)]; <= 0 means the default
-N_PARAMS = 19
+P_LOSSES = 19  # 1.0: integrate the loss integrals and the ground (0.0: the apex map only)
+N_PARAMS = 20
 
 # Keeps acos/sqrt finite when a trial stage overshoots a fold; the fold event fires.
 _COS_CLAMP = 1.0 - 1e-15

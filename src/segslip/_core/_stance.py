@@ -9,14 +9,18 @@ state with respect to (apex height, apex speed, touchdown angle, ln stiffness) r
 too, and the liftoff event-time correction makes the returned Jacobian of the next apex
 exact (MODEL.md "Return map and fixed points").
 
-State vector during stance (foot at the origin):
-    0..3  X, Y, Xd, Yd
-    4     leg damper loss, integral of b (dq/dl l_dot)^2   (eq. 13)
-    5     ground deflection lg                            (eq. 14)
-    6     ground damper loss, integral of bg lg_dot^2      (eq. 15)
-    7     work done on the ground, integral of F lg_dot   (a balance check)
-    8     integral of l1 l2 |sin phi| dt (mobility, eq. 18, for its stance mean)
-    9..24 d(X, Y, Xd, Yd)/d(height, speed, angle, stiffness), column-major by parameter
+State vector during stance (foot at the origin), in blocks:
+    0..3        X, Y, Xd, Yd
+    4..19       (with P_SENSITIVITY) d(X, Y, Xd, Yd)/d(height, speed, angle, ln stiffness),
+                one block of four per parameter
+    L + 0..4    (with P_LOSSES; L = 4 or 20) the loss block:
+      L + 0     leg damper loss, integral of b (dq/dl l_dot)^2   (eq. 13)
+      L + 1     ground deflection lg                            (eq. 14)
+      L + 2     ground damper loss, integral of bg lg_dot^2      (eq. 15)
+      L + 3     work done on the ground, integral of F lg_dot   (a balance check)
+      L + 4     integral of l1 l2 |sin phi| dt (mobility, eq. 18, for its stance mean)
+The hip state is error-controlled at (rtol, atol), the loss block at the looser
+(loss rtol, loss atol); the sensitivities ride along on the same steps.
 """
 
 import math
@@ -34,6 +38,7 @@ from ._legforce import (
     P_KIND,
     P_L_MAX,
     P_L_MIN,
+    P_LOSSES,
     P_MAX_STANCE_TIME,
     P_ATOL,
     P_RTOL,
@@ -90,9 +95,26 @@ O_MOBILITY_INTEGRAL = 40  # integral over stance of l1 l2 |sin phi| dt (leg-leng
 N_OUT = 44
 
 N_MECH = 4
-N_BASE = 9
 N_PARAMS_SENS = 4
-N_WITH_SENS = N_BASE + N_MECH * N_PARAMS_SENS
+N_SENS = N_MECH * N_PARAMS_SENS
+N_LOSS = 5
+LOSS_LEG = 0  # offsets inside the loss block
+LOSS_GROUND_DEFLECTION = 1
+LOSS_GROUND_DAMPING = 2
+LOSS_GROUND_WORK = 3
+LOSS_MOBILITY = 4
+N_STATE_MAX = N_MECH + N_SENS + N_LOSS
+
+
+@jit_inline
+def loss_offset(p):
+    """Index of the loss block: after the sensitivities when they ride along."""
+    return N_MECH + (N_SENS if p[P_SENSITIVITY] > 0.0 else 0)
+
+
+@jit_inline
+def state_size(p):
+    return loss_offset(p) + (N_LOSS if p[P_LOSSES] > 0.0 else 0)
 
 # trajectory rows: t (stance clock), X, Y, Xd, Yd, lg
 N_TRAJ_COLS = 6
@@ -129,24 +151,26 @@ def stance_rhs(t, z, p, out, row):
     out[row, 1] = yd
     out[row, 2] = force * ux
     out[row, 3] = force * uy - 1.0
-    l_dot = ux * xd + uy * yd
-    q_dot = spring_rate_factor(p, l) * l_dot
-    out[row, 4] = p[P_DAMPER] * q_dot * q_dot
-    bg = p[P_GROUND_DAMPER]
-    lg = z[5]
-    lg_dot = 0.0
-    if bg > 0.0:
-        lg_dot = (force - p[P_GROUND_STIFFNESS] * lg) / bg
-        if lg <= 0.0 and lg_dot < 0.0:
-            lg_dot = 0.0  # the ground only pushes
-    out[row, 5] = lg_dot
-    out[row, 6] = bg * lg_dot * lg_dot
-    out[row, 7] = force * lg_dot
-    if int(p[P_KIND]) != STRAIGHT:
-        cos_phi = knee_cosine(p, l)
-        out[row, 8] = p[P_THIGH] * p[P_SHANK] * math.sqrt((1.0 - cos_phi) * (1.0 + cos_phi))
-    else:
-        out[row, 8] = 0.0
+    if p[P_LOSSES] > 0.0:
+        loss = loss_offset(p)
+        l_dot = ux * xd + uy * yd
+        q_dot = spring_rate_factor(p, l) * l_dot
+        out[row, loss + LOSS_LEG] = p[P_DAMPER] * q_dot * q_dot
+        bg = p[P_GROUND_DAMPER]
+        lg = z[loss + LOSS_GROUND_DEFLECTION]
+        lg_dot = 0.0
+        if bg > 0.0:
+            lg_dot = (force - p[P_GROUND_STIFFNESS] * lg) / bg
+            if lg <= 0.0 and lg_dot < 0.0:
+                lg_dot = 0.0  # the ground only pushes
+        out[row, loss + LOSS_GROUND_DEFLECTION] = lg_dot
+        out[row, loss + LOSS_GROUND_DAMPING] = bg * lg_dot * lg_dot
+        out[row, loss + LOSS_GROUND_WORK] = force * lg_dot
+        if int(p[P_KIND]) != STRAIGHT:
+            cos_phi = knee_cosine(p, l)
+            out[row, loss + LOSS_MOBILITY] = p[P_THIGH] * p[P_SHANK] * math.sqrt((1.0 - cos_phi) * (1.0 + cos_phi))
+        else:
+            out[row, loss + LOSS_MOBILITY] = 0.0
     if p[P_SENSITIVITY] > 0.0:
         # Jacobian of the mechanical right-hand side with respect to (X, Y)
         f_over_l = force * inv_l
@@ -154,7 +178,7 @@ def stance_rhs(t, z, p, out, row):
         jxy = (slope - f_over_l) * ux * uy
         jyy = slope * uy * uy + f_over_l * ux * ux
         for j in range(N_PARAMS_SENS):
-            base = N_BASE + N_MECH * j
+            base = N_MECH + N_MECH * j
             sx = z[base]
             sy = z[base + 1]
             out[row, base] = z[base + 2]
@@ -164,7 +188,7 @@ def stance_rhs(t, z, p, out, row):
         # direct dependence on the stiffness scale s (F -> s F at s = 1): F is
         # proportional to the spring constant under either normalisation, so this
         # column is d/d(ln stiffness); the public layer divides by the stiffness.
-        base = N_BASE + N_MECH * 3
+        base = N_MECH + N_MECH * 3
         out[row, base + 2] += force * ux
         out[row, base + 3] += force * uy
 
@@ -251,7 +275,9 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
     out[O_STEPS] = 0.0
     out[O_REJECTED] = 0.0
     sens = p[P_SENSITIVITY] > 0.0
-    n = N_WITH_SENS if sens else N_BASE
+    losses = p[P_LOSSES] > 0.0
+    n = state_size(p)
+    loss = loss_offset(p)
     max_time = p[P_MAX_STANCE_TIME] if p[P_MAX_STANCE_TIME] > 0.0 else MAX_STANCE_TIME
     rtol = np.array((p[P_RTOL], p[P_RTOL_LOSS]))
     atol = np.array((p[P_ATOL], p[P_ATOL_LOSS]))
@@ -278,11 +304,11 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
     z[3] = -fall_time
     if sens:
         # touchdown state as a closed-form function of (height, speed, angle, stiffness)
-        z[N_BASE + 3] = -1.0 / fall_time  # d yd / d height
-        z[N_BASE + N_MECH + 2] = 1.0  # d xd / d speed
-        z[N_BASE + 2 * N_MECH] = -cos_td  # d X / d angle
-        z[N_BASE + 2 * N_MECH + 1] = -sin_td  # d Y / d angle
-        z[N_BASE + 2 * N_MECH + 3] = -sin_td / fall_time  # d yd / d angle
+        z[N_MECH + 3] = -1.0 / fall_time  # d yd / d height
+        z[N_MECH + N_MECH + 2] = 1.0  # d xd / d speed
+        z[N_MECH + 2 * N_MECH] = -cos_td  # d X / d angle
+        z[N_MECH + 2 * N_MECH + 1] = -sin_td  # d Y / d angle
+        z[N_MECH + 2 * N_MECH + 3] = -sin_td / fall_time  # d yd / d angle
 
     K = np.empty((rk.N_STAGES_EXTENDED, n))
     Q = np.empty((rk.INTERPOLATOR_POWER, n))
@@ -313,7 +339,7 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
             stance_rhs(t + rk.C[s] * h, work, p, K, s)
         rk.solution_update(z, K, h, z_new)
         stance_rhs(t + h, z_new, p, K, rk.N_STAGES)
-        error = rk.error_norm(z, z_new, K, h, N_BASE, rtol, atol, N_MECH)
+        error = rk.error_norm(z, z_new, K, h, rtol, atol, N_MECH, loss, n if losses else loss)
         if not (error <= 1.0):  # also catches NaN from a stage past a singularity
             rejected += 1
             if error == error:
@@ -356,10 +382,11 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
             for j in range(samples_per_step):
                 theta = (j + 1.0) / samples_per_step * event_theta
                 if rows < max_rows:
-                    rk.dense_eval(z, Q, theta, work, N_BASE)
+                    rk.dense_eval(z, Q, theta, work, n)
                     traj[rows, 0] = t + theta * h
-                    for c in range(5):
-                        traj[rows, 1 + c] = work[c] if c < 4 else work[5]
+                    for c in range(N_MECH):
+                        traj[rows, 1 + c] = work[c]
+                    traj[rows, 5] = work[loss + LOSS_GROUND_DEFLECTION] if losses else 0.0
                     rows += 1
         if terminal >= 0:
             rk.dense_eval(z, Q, event_theta, z_new, n)
@@ -418,11 +445,13 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
     out[O_PEAK_FORCE] = peak_force_on(p, min_length, 1.0)
     if int(p[P_KIND]) != STRAIGHT:
         out[O_MIN_KNEE_ANGLE] = knee_angle(p, min_length)
-    out[O_LEG_LOSS] = z_new[4]
-    out[O_GROUND_DAMPING_LOSS] = z_new[6]
-    out[O_GROUND_STORED] = 0.5 * p[P_GROUND_STIFFNESS] * z_new[5] * z_new[5]
-    out[O_GROUND_WORK] = z_new[7]
-    out[O_MOBILITY_INTEGRAL] = z_new[8]
+    if losses:
+        out[O_LEG_LOSS] = z_new[loss + LOSS_LEG]
+        out[O_GROUND_DAMPING_LOSS] = z_new[loss + LOSS_GROUND_DAMPING]
+        lg = z_new[loss + LOSS_GROUND_DEFLECTION]
+        out[O_GROUND_STORED] = 0.5 * p[P_GROUND_STIFFNESS] * lg * lg
+        out[O_GROUND_WORK] = z_new[loss + LOSS_GROUND_WORK]
+        out[O_MOBILITY_INTEGRAL] = z_new[loss + LOSS_MOBILITY]
     if sens:
         rate = np.empty((1, n))
         stance_rhs(t, z_new, p, rate, 0)
@@ -431,7 +460,7 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
         uy = y_lo / math.sqrt(x_lo * x_lo + y_lo * y_lo)
         g_rate = ux * work[0] + uy * work[1]  # d(l - 1)/dt at liftoff
         for j in range(N_PARAMS_SENS):
-            base = N_BASE + N_MECH * j
+            base = N_MECH + N_MECH * j
             dt_dp = -(ux * z_new[base] + uy * z_new[base + 1]) / g_rate
             dy = z_new[base + 1] + work[1] * dt_dp
             dxd = z_new[base + 2] + work[2] * dt_dp

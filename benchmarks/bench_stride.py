@@ -1,0 +1,99 @@
+"""Stride benchmark: the compiled core and the scipy reference on the same 1,000 strides.
+
+Run: ``.venv/bin/python benchmarks/bench_stride.py [--strides N]``. Prints, per leg kind,
+microseconds per stride for the compiled batch kernel, the public ``stride()`` call and
+the scipy backend, their ratio, and the largest apex difference; then the cold and warm
+numba start-up (import + first stride in a fresh process with an empty / filled cache).
+Compile time is never inside a timed region.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+import segslip
+from segslip._core import _stance as st
+from segslip.stride import DEFAULT_TOLERANCES, core_parameters
+
+LEGS = {
+    "straight": segslip.StraightLeg(20.0, damping_ratio=0.1),
+    "linear-knee": segslip.LinearKneeLeg(20.0, 1.0, 110.0, attachment=(0.3, 0.6), damping_ratio=0.1),
+    "rotational-knee": segslip.RotationalKneeLeg(20.0, 1.0, 110.0, damping_ratio=0.1),
+}
+
+
+def requests(n: int, seed: int = 7):
+    """Apex states around the paper's gait that complete a stride."""
+    rng = np.random.default_rng(seed)
+    angles = rng.uniform(20.0, 30.0, n)
+    heights = np.cos(np.radians(angles)) + rng.uniform(0.08, 0.2, n)
+    speeds = rng.uniform(1.2, 2.0, n)
+    return heights, speeds, angles
+
+
+def startup(cache_dir: str) -> float:
+    code = ("import time; t = time.perf_counter(); import segslip; "
+            "segslip.stride(segslip.StraightLeg(20.0), 1.05, 1.6, 25.0); print(time.perf_counter() - t)")
+    env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    return float(out.stdout.strip())
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--strides", type=int, default=1000)
+    parser.add_argument("--scipy-strides", type=int, default=None, help="default: the same as --strides")
+    args = parser.parse_args()
+    n = args.strides
+    n_ref = args.scipy_strides or n
+    heights, speeds, angles = requests(n)
+    ground = segslip.Ground()
+    print(f"segslip {segslip.__version__}, {n} strides per leg (scipy: {n_ref}), tolerances {DEFAULT_TOLERANCES}")
+    print(f"{'leg':16} {'kernel us':>10} {'stride() us':>12} {'scipy us':>10} {'ratio':>8} "
+          f"{'max |apex diff|':>16} {'ok':>6} {'steps':>6}")
+    kernel_times = {}
+    for name, leg in LEGS.items():
+        p = core_parameters(leg, ground, DEFAULT_TOLERANCES)
+        params = np.tile(p, (n, 1))
+        out = np.empty((n, st.N_OUT))
+        radians = np.radians(angles)
+        st.stride_batch_serial(params[:2], heights[:2], speeds[:2], radians[:2], out[:2])  # compile / load
+        best = math.inf
+        for _ in range(5):
+            start = time.perf_counter()
+            st.stride_batch_serial(params, heights, speeds, radians, out)
+            best = min(best, time.perf_counter() - start)
+        kernel = best / n * 1e6
+        kernel_times[name] = kernel
+        start = time.perf_counter()
+        api = [segslip.stride(leg, heights[i], speeds[i], angles[i], ground) for i in range(n)]
+        api_us = (time.perf_counter() - start) / n * 1e6
+        segslip.stride(leg, 1.05, 1.6, 25.0, ground, backend="scipy")  # warm-up
+        start = time.perf_counter()
+        reference = [segslip.stride(leg, heights[i], speeds[i], angles[i], ground, backend="scipy") for i in range(n_ref)]
+        scipy_us = (time.perf_counter() - start) / n_ref * 1e6
+        diffs = [max(abs(api[i].apex_height - reference[i].apex_height), abs(api[i].apex_speed - reference[i].apex_speed))
+                 for i in range(n_ref) if api[i].ok and reference[i].ok]
+        ok = sum(r.ok for r in api)
+        steps = float(np.mean(out[:, st.O_STEPS]))
+        print(f"{name:16} {kernel:10.2f} {api_us:12.2f} {scipy_us:10.1f} {scipy_us / kernel:8.1f} "
+              f"{max(diffs) if diffs else float('nan'):16.2e} {ok:6d} {steps:6.1f}")
+    straight = kernel_times["straight"]
+    for name in ("linear-knee", "rotational-knee"):
+        print(f"{name} / straight kernel time: {kernel_times[name] / straight:.2f}x")
+    with tempfile.TemporaryDirectory() as cache:
+        cold = startup(cache)
+        warm = startup(cache)
+    print(f"import + first stride: cold numba cache {cold:.2f} s, warm cache {warm:.2f} s")
+
+
+if __name__ == "__main__":
+    main()
