@@ -1,8 +1,9 @@
 """Stride benchmark: the compiled core and the scipy reference on the same 1,000 strides.
 
 Run: ``.venv/bin/python benchmarks/bench_stride.py [--strides N]``. Prints, per leg kind,
-microseconds per stride for the compiled batch kernel, the public ``stride()`` call and
-the scipy backend, their ratio, and the largest apex difference; then the cold and warm
+microseconds per stride for the compiled batch kernel (with the loss integrals, and
+apex-only as the fixed-point scans use it), the public ``stride()`` call and the scipy
+backend, their ratios, and the largest apex difference; then the cold and warm
 numba start-up (import + first stride in a fresh process with an empty / filled cache).
 Compile time is never inside a timed region.
 """
@@ -28,6 +29,20 @@ LEGS = {
     "linear-knee": segslip.LinearKneeLeg(20.0, 1.0, 110.0, attachment=(0.3, 0.6), damping_ratio=0.1),
     "rotational-knee": segslip.RotationalKneeLeg(20.0, 1.0, 110.0, damping_ratio=0.1),
 }
+
+
+def kernel_time(p: np.ndarray, heights, speeds, radians, repeats: int = 5) -> tuple[float, np.ndarray]:
+    """Best-of-``repeats`` microseconds per stride of the serial batch kernel (warmed up)."""
+    n = heights.size
+    params = np.tile(p, (n, 1))
+    out = np.empty((n, st.N_OUT))
+    st.stride_batch_serial(params[:2], heights[:2], speeds[:2], radians[:2], out[:2])  # compile / load
+    best = math.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        st.stride_batch_serial(params, heights, speeds, radians, out)
+        best = min(best, time.perf_counter() - start)
+    return best / n * 1e6, out
 
 
 def requests(n: int, seed: int = 7):
@@ -57,21 +72,14 @@ def main() -> None:
     heights, speeds, angles = requests(n)
     ground = segslip.Ground()
     print(f"segslip {segslip.__version__}, {n} strides per leg (scipy: {n_ref}), tolerances {DEFAULT_TOLERANCES}")
-    print(f"{'leg':16} {'kernel us':>10} {'stride() us':>12} {'scipy us':>10} {'ratio':>8} "
-          f"{'max |apex diff|':>16} {'ok':>6} {'steps':>6}")
+    print(f"{'leg':16} {'kernel us':>10} {'apex-only us':>13} {'stride() us':>12} {'scipy us':>10} "
+          f"{'ratio':>8} {'ratio apex':>11} {'max |apex diff|':>16} {'ok':>6} {'steps':>6}")
     kernel_times = {}
+    radians = np.radians(angles)
     for name, leg in LEGS.items():
-        p = core_parameters(leg, ground, DEFAULT_TOLERANCES)
-        params = np.tile(p, (n, 1))
-        out = np.empty((n, st.N_OUT))
-        radians = np.radians(angles)
-        st.stride_batch_serial(params[:2], heights[:2], speeds[:2], radians[:2], out[:2])  # compile / load
-        best = math.inf
-        for _ in range(5):
-            start = time.perf_counter()
-            st.stride_batch_serial(params, heights, speeds, radians, out)
-            best = min(best, time.perf_counter() - start)
-        kernel = best / n * 1e6
+        kernel, out = kernel_time(core_parameters(leg, ground, DEFAULT_TOLERANCES), heights, speeds, radians)
+        apex_only, out_apex = kernel_time(core_parameters(leg, ground, DEFAULT_TOLERANCES, losses=False),
+                                          heights, speeds, radians)
         kernel_times[name] = kernel
         start = time.perf_counter()
         api = [segslip.stride(leg, heights[i], speeds[i], angles[i], ground) for i in range(n)]
@@ -82,10 +90,13 @@ def main() -> None:
         scipy_us = (time.perf_counter() - start) / n_ref * 1e6
         diffs = [max(abs(api[i].apex_height - reference[i].apex_height), abs(api[i].apex_speed - reference[i].apex_speed))
                  for i in range(n_ref) if api[i].ok and reference[i].ok]
+        diffs += [max(abs(out_apex[i, st.O_APEX_HEIGHT] - reference[i].apex_height),
+                      abs(out_apex[i, st.O_APEX_SPEED] - reference[i].apex_speed))
+                  for i in range(n_ref) if reference[i].ok and out_apex[i, st.O_STATUS] == st.OK]
         ok = sum(r.ok for r in api)
         steps = float(np.mean(out[:, st.O_STEPS]))
-        print(f"{name:16} {kernel:10.2f} {api_us:12.2f} {scipy_us:10.1f} {scipy_us / kernel:8.1f} "
-              f"{max(diffs) if diffs else float('nan'):16.2e} {ok:6d} {steps:6.1f}")
+        print(f"{name:16} {kernel:10.2f} {apex_only:13.2f} {api_us:12.2f} {scipy_us:10.1f} {scipy_us / kernel:8.1f} "
+              f"{scipy_us / apex_only:11.1f} {max(diffs) if diffs else float('nan'):16.2e} {ok:6d} {steps:6.1f}")
     straight = kernel_times["straight"]
     for name in ("linear-knee", "rotational-knee"):
         print(f"{name} / straight kernel time: {kernel_times[name] / straight:.2f}x")
