@@ -284,6 +284,13 @@ def _json_default(value):
     raise TypeError(f"not JSON serialisable: {value!r}")
 
 
+def _lambda_ticks(ax) -> None:
+    from matplotlib.ticker import NullFormatter
+
+    ax.set_xticks([0.4, 0.6, 1.0, 1.6, 2.5], labels=["0.4", "0.6", "1", "1.6", "2.5"])
+    ax.xaxis.set_minor_formatter(NullFormatter())
+
+
 def _figure_plane(out: Path, name: str, dataset, default: dict) -> list[Path]:
     from .plots import _new_figure, _style, plot_sweep, save
 
@@ -295,7 +302,7 @@ def _figure_plane(out: Path, name: str, dataset, default: dict) -> list[Path]:
             plot_sweep(dataset, var, x=x, y=y, ax=ax, title=var.replace("_", " "))
             if x == "segment_ratio":
                 ax.set_xscale("log")
-                ax.set_xticks([0.4, 0.6, 1.0, 1.6, 2.5], labels=["0.4", "0.6", "1", "1.6", "2.5"])
+                _lambda_ticks(ax)
             point = default["optimum"]
             if point:
                 (marker,) = ax.plot([point[x]], [point[y]], marker="o", ms=8, mfc="none", mec="#D55E00", mew=2.0,
@@ -322,6 +329,7 @@ def _figure_dynamics(out: Path, datasets: dict) -> list[Path]:
             plot_sweep(dataset, "cost_of_locomotion", x="segment_ratio", y="knee_angle", ax=ax,
                        title=f"e*: damping {damping}, normalization {normalization}")
             ax.set_xscale("log")
+            _lambda_ticks(ax)
     paths = []
     for suffix in ("png", "pdf"):
         paths.append(save(fig, out / f"fig_linear_cost_by_option.{suffix}"))
