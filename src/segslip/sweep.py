@@ -329,8 +329,10 @@ class SweepSpec:
         kind = kind or self.kind
         allowed = LEG_PARAMETERS[kind] + GAIT_PARAMETERS + GROUND_PARAMETERS
         new_fixed = {k: v for k, v in new_fixed.items() if k in allowed}
-        return SweepSpec.create(kind, fixed=new_fixed, axes=list(new_axes.values()),
-                                options={**self.option_values, **(options or {})})
+        merged = {**self.option_values, **(options or {})}
+        if options and "form" in options and "w_omega" not in options:
+            merged["w_omega"] = None  # the form's own default weight (signed -1, literal +1)
+        return SweepSpec.create(kind, fixed=new_fixed, axes=list(new_axes.values()), options=merged)
 
     # ---- points ----
     def point(self, index: Sequence[int]) -> dict[str, Any]:
