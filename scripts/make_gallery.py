@@ -12,7 +12,6 @@ under 150 KB (the script checks). Headless: Agg only.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 

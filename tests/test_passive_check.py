@@ -1,7 +1,6 @@
 """The check of the passive approximation (issue 4 item 5): the lossy, actuated gait
 (damper and series ground in the dynamics) against the passive estimate e*."""
 
-import math
 
 import pytest
 from scipy.integrate import quad

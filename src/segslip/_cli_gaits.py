@@ -37,24 +37,13 @@ def _point_json(point, leg) -> dict:
 
 def register(app: typer.Typer) -> None:
     """Add this module's commands to the app."""
-    from .cli import (DampingOpt, DampingRule, GroundStiffnessOpt, GroundStorageOpt, GroundZetaOpt, JsonOpt,
-                      KneeAngleOpt, LegKind, LegOpt, Normalization, NormalizationOpt, P1Opt, P2Opt, RatioOpt,
-                      StiffnessOpt, Storage, ZetaOpt)
+    from .cli import JsonOpt, LegKind, with_leg_and_ground  # noqa: F401 (LegKind: decorator defaults)
 
     @app.command("fixedpoint")
+    @with_leg_and_ground
     def fixedpoint_command(
-        leg: LegOpt = LegKind.straight,
-        stiffness: StiffnessOpt = 20.0,
-        ratio: RatioOpt = 1.0,
-        knee_angle: KneeAngleOpt = 110.0,
-        p1: P1Opt = 0.5,
-        p2: P2Opt = 0.5,
-        normalization: NormalizationOpt = Normalization.touchdown,
-        damping: DampingOpt = DampingRule.reflected,
-        zeta: ZetaOpt = 0.1,
-        ground_stiffness_ratio: GroundStiffnessOpt = 100.0,
-        ground_zeta: GroundZetaOpt = 0.5,
-        ground_storage: GroundStorageOpt = Storage.lost,
+        leg,
+        ground,
         speed: SpeedOpt = None,
         height: HeightOpt = None,
         angle: AngleOpt = None,
@@ -67,19 +56,17 @@ def register(app: typer.Typer) -> None:
         --speed 1.6 --height 1.05. Exit 3 when no fixed point exists."""
         import json
 
-        from .cli import build_ground, build_leg, fail, print_json, print_table
+        from .cli import fail, print_json, print_table
         from .gaits import _fixed_points, _none_found
 
         try:
-            leg_object = build_leg(leg, stiffness, ratio, knee_angle, p1, p2, normalization, damping, zeta)
-            ground = build_ground(ground_stiffness_ratio, ground_zeta, ground_storage)
             points, reason, request, options = _fixed_points(
-                leg_object, ground=ground, backend="compiled", tolerances=None, scan_points=None,
+                leg, ground=ground, backend="compiled", tolerances=None, scan_points=None,
                 **_gait_keywords(speed, height, angle, energy))
         except ValueError as error:
             fail(str(error))
         if all_points:
-            data = {"fixed_points": [_point_json(point, leg_object) for point in points]}
+            data = {"fixed_points": [_point_json(point, leg) for point in points]}
             if not points:
                 none = _none_found(request, reason, options)
                 data.update(status=none.status, reason=none.reason)
@@ -88,14 +75,14 @@ def register(app: typer.Typer) -> None:
             else:
                 for k, point in enumerate(points):
                     typer.echo(f"# fixed point {k + 1} of {len(points)}")
-                    print_table(_point_json(point, leg_object))
+                    print_table(_point_json(point, leg))
                 if not points:
                     print_table({"status": data["status"], "reason": data["reason"]})
             if not points:
                 raise typer.Exit(EXIT_NO_FIXED_POINT)
             return
         point = points[0] if points else _none_found(request, reason, options)
-        shown = _point_json(point, leg_object)
+        shown = _point_json(point, leg)
         if as_json:
             print_json(shown)
         else:
@@ -104,24 +91,15 @@ def register(app: typer.Typer) -> None:
             raise typer.Exit(EXIT_NO_FIXED_POINT)
 
     @app.command("family")
+    @with_leg_and_ground
     def family_command(
         vary: Annotated[str, typer.Option("--vary", help="touchdown_angle, speed, height, energy, stiffness, "
                                                          "knee_angle or segment_ratio.")],
         start: Annotated[float, typer.Option("--from", help="First value of the varied parameter.")],
         stop: Annotated[float, typer.Option("--to", help="Last value of the varied parameter.")],
         out: Annotated[str, typer.Option("--out", help="Output file: .csv or .json.")],
-        leg: LegOpt = LegKind.straight,
-        stiffness: StiffnessOpt = 20.0,
-        ratio: RatioOpt = 1.0,
-        knee_angle: KneeAngleOpt = 110.0,
-        p1: P1Opt = 0.5,
-        p2: P2Opt = 0.5,
-        normalization: NormalizationOpt = Normalization.touchdown,
-        damping: DampingOpt = DampingRule.reflected,
-        zeta: ZetaOpt = 0.1,
-        ground_stiffness_ratio: GroundStiffnessOpt = 100.0,
-        ground_zeta: GroundZetaOpt = 0.5,
-        ground_storage: GroundStorageOpt = Storage.lost,
+        leg,
+        ground,
         speed: SpeedOpt = None,
         height: HeightOpt = None,
         angle: AngleOpt = None,
@@ -132,7 +110,7 @@ def register(app: typer.Typer) -> None:
         extension of --out) and print the folds and period-doubling points found. The
         other gait options fix the request as in `segslip fixedpoint`; the varied one
         is not given as an option."""
-        from .cli import build_ground, build_leg, fail
+        from .cli import fail
         from .gaits import family
 
         if not out.lower().endswith((".csv", ".json")):
@@ -140,9 +118,7 @@ def register(app: typer.Typer) -> None:
         vary = vary.replace("-", "_")
         keywords = dict(speed=speed, height=height, touchdown_angle=angle, energy=energy)
         try:
-            leg_object = build_leg(leg, stiffness, ratio, knee_angle, p1, p2, normalization, damping, zeta)
-            ground = build_ground(ground_stiffness_ratio, ground_zeta, ground_storage)
-            table = family(leg_object, vary, start, stop, ground=ground, max_points=max_points, **keywords)
+            table = family(leg, vary, start, stop, ground=ground, max_points=max_points, **keywords)
         except ValueError as error:
             fail(str(error))
         try:
@@ -162,19 +138,10 @@ def register(app: typer.Typer) -> None:
             raise typer.Exit(EXIT_NO_FIXED_POINT)
 
     @app.command("stability")
+    @with_leg_and_ground
     def stability_command(
-        leg: LegOpt = LegKind.straight,
-        stiffness: StiffnessOpt = 20.0,
-        ratio: RatioOpt = 1.0,
-        knee_angle: KneeAngleOpt = 110.0,
-        p1: P1Opt = 0.5,
-        p2: P2Opt = 0.5,
-        normalization: NormalizationOpt = Normalization.touchdown,
-        damping: DampingOpt = DampingRule.reflected,
-        zeta: ZetaOpt = 0.1,
-        ground_stiffness_ratio: GroundStiffnessOpt = 100.0,
-        ground_zeta: GroundZetaOpt = 0.5,
-        ground_storage: GroundStorageOpt = Storage.lost,
+        leg,
+        ground,
         speed: SpeedOpt = None,
         height: HeightOpt = None,
         energy: EnergyOpt = None,
@@ -187,15 +154,13 @@ def register(app: typer.Typer) -> None:
         (--energy, or --speed and --height; default --speed 1.6 --height 1.05)."""
         import json
 
-        from .cli import build_ground, build_leg, fail
+        from .cli import fail
         from .gaits import stability_windows
 
         if energy is None and speed is None and height is None:
             speed, height = 1.6, 1.05
         try:
-            leg_object = build_leg(leg, stiffness, ratio, knee_angle, p1, p2, normalization, damping, zeta)
-            ground = build_ground(ground_stiffness_ratio, ground_zeta, ground_storage)
-            report = stability_windows(leg_object, energy=energy, speed=speed, height=height,
+            report = stability_windows(leg, energy=energy, speed=speed, height=height,
                                        angles=(angle_from, angle_to), step=step, ground=ground)
         except ValueError as error:
             fail(str(error))
@@ -204,7 +169,7 @@ def register(app: typer.Typer) -> None:
             data.pop("options")
             typer.echo(json.dumps(data, indent=2))
             return
-        typer.echo(f"# {leg.value} leg, r = {stiffness:g}, energy {report.energy:.8g}: self-stable touchdown angles")
+        typer.echo(f"# {leg.kind} leg, r = {leg.stiffness:g}, energy {report.energy:.8g}: self-stable touchdown angles")
         if not report.windows:
             typer.echo("no self-stable window in the scanned range")
         for lower, upper in report.windows:

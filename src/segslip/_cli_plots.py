@@ -11,7 +11,7 @@ from typing import Annotated, Optional
 
 import typer
 
-plot_app = typer.Typer(add_completion=False, no_args_is_help=True,
+plot_app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                        help="Figures: gaits, leg force laws, families, sweep maps.")
 
 OutputOpt = Annotated[Path, typer.Option("--output", "-o", help="Image file to write (.png, .pdf, .svg).")]
@@ -89,24 +89,14 @@ def _check_knee_side(knee_side: str) -> None:
 
 def register(app: typer.Typer) -> None:
     """Add this module's commands to the app."""
-    from .cli import (DampingOpt, DampingRule, GroundStiffnessOpt, GroundStorageOpt, GroundZetaOpt,
-                      KneeAngleOpt, LegKind, LegOpt, Normalization, NormalizationOpt, P1Opt, P2Opt, RatioOpt,
-                      StiffnessOpt, Storage, ZetaOpt, build_ground, build_leg, fail)
+    from .cli import (KneeAngleOpt, LegKind, P1Opt, P2Opt, RatioOpt, StiffnessOpt, fail,  # noqa: F401
+                      with_leg_and_ground)
 
     @plot_app.command("gait")
+    @with_leg_and_ground(leg=LegKind.linear_knee)
     def plot_gait_command(
-        leg: LegOpt = LegKind.linear_knee,
-        stiffness: StiffnessOpt = 20.0,
-        ratio: RatioOpt = 1.0,
-        knee_angle: KneeAngleOpt = 110.0,
-        p1: P1Opt = 0.5,
-        p2: P2Opt = 0.5,
-        normalization: NormalizationOpt = Normalization.touchdown,
-        damping: DampingOpt = DampingRule.reflected,
-        zeta: ZetaOpt = 0.1,
-        ground_stiffness_ratio: GroundStiffnessOpt = 100.0,
-        ground_zeta: GroundZetaOpt = 0.5,
-        ground_storage: GroundStorageOpt = Storage.lost,
+        leg,
+        ground,
         height: HeightOpt = 1.05,
         speed: SpeedOpt = 1.6,
         angle: AngleOpt = None,
@@ -124,12 +114,10 @@ def register(app: typer.Typer) -> None:
         _check_output(output)
         _check_knee_side(knee_side)
         try:
-            leg_object = build_leg(leg, stiffness, ratio, knee_angle, p1, p2, normalization, damping, zeta)
-            ground = build_ground(ground_stiffness_ratio, ground_zeta, ground_storage)
-            result = _gait_stride(leg_object, ground, height, speed, angle)
+            result = _gait_stride(leg, ground, height, speed, angle)
         except ValueError as error:
             fail(str(error))
-        _write(plot_gait(leg_object, result, knee_side=knee_side), output, width, fig_height, dpi)
+        _write(plot_gait(leg, result, knee_side=knee_side), output, width, fig_height, dpi)
 
     @plot_app.command("legs")
     def plot_legs_command(
@@ -243,19 +231,10 @@ def register(app: typer.Typer) -> None:
     app.add_typer(plot_app, name="plot")
 
     @app.command("animate")
+    @with_leg_and_ground(leg=LegKind.linear_knee)
     def animate_command(
-        leg: LegOpt = LegKind.linear_knee,
-        stiffness: StiffnessOpt = 20.0,
-        ratio: RatioOpt = 1.0,
-        knee_angle: KneeAngleOpt = 110.0,
-        p1: P1Opt = 0.5,
-        p2: P2Opt = 0.5,
-        normalization: NormalizationOpt = Normalization.touchdown,
-        damping: DampingOpt = DampingRule.reflected,
-        zeta: ZetaOpt = 0.1,
-        ground_stiffness_ratio: GroundStiffnessOpt = 100.0,
-        ground_zeta: GroundZetaOpt = 0.5,
-        ground_storage: GroundStorageOpt = Storage.lost,
+        leg,
+        ground,
         height: HeightOpt = 1.05,
         speed: SpeedOpt = 1.6,
         angle: AngleOpt = None,
@@ -283,10 +262,8 @@ def register(app: typer.Typer) -> None:
         if dpi <= 0:
             fail(f"--dpi must be > 0, got {dpi}")
         try:
-            leg_object = build_leg(leg, stiffness, ratio, knee_angle, p1, p2, normalization, damping, zeta)
-            ground = build_ground(ground_stiffness_ratio, ground_zeta, ground_storage)
-            result = _gait_stride(leg_object, ground, height, speed, angle)
-            animate(leg_object, result, output, strides=strides, frames_per_stride=frames_per_stride, fps=fps,
+            result = _gait_stride(leg, ground, height, speed, angle)
+            animate(leg, result, output, strides=strides, frames_per_stride=frames_per_stride, fps=fps,
                     deflection_scale=deflection_scale, knee_side=knee_side, dpi=dpi)
         except ValueError as error:
             fail(str(error))

@@ -6,6 +6,8 @@ no traceback. Numerical failures are results (a status and a reason), not errors
 
 from __future__ import annotations
 
+import functools
+import inspect
 import json
 import math
 import sys
@@ -16,7 +18,7 @@ import typer
 
 from ._version import __version__
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                   help="Periodic running gaits of spring-legged robots and their energetic cost.")
 
 EXIT_BAD_INPUT = 2
@@ -59,6 +61,59 @@ GroundStorageOpt = Annotated[Storage, typer.Option("--ground-storage", help="Ene
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object.")]
 
 
+# (name, option, default) of the leg and ground options every gait command shares
+LEG_AND_GROUND_OPTIONS = (
+    ("leg", LegOpt, LegKind.straight),
+    ("stiffness", StiffnessOpt, 20.0),
+    ("ratio", RatioOpt, 1.0),
+    ("knee_angle", KneeAngleOpt, 110.0),
+    ("p1", P1Opt, 0.5),
+    ("p2", P2Opt, 0.5),
+    ("normalization", NormalizationOpt, Normalization.touchdown),
+    ("damping", DampingOpt, DampingRule.reflected),
+    ("zeta", ZetaOpt, 0.1),
+    ("ground_stiffness_ratio", GroundStiffnessOpt, 100.0),
+    ("ground_zeta", GroundZetaOpt, 0.5),
+    ("ground_storage", GroundStorageOpt, Storage.lost),
+)
+
+
+def with_leg_and_ground(command=None, **defaults):
+    """Give a command the shared leg and ground options (``--leg --stiffness --ratio
+    --knee-angle --p1 --p2 --normalization --damping --zeta --ground-stiffness-ratio
+    --ground-zeta --ground-storage``). The command declares ``leg`` and ``ground``
+    parameters and receives the built, validated objects; a bad value exits 2.
+    ``@with_leg_and_ground(leg=LegKind.linear_knee)`` changes a default."""
+    if command is None:
+        return functools.partial(with_leg_and_ground, **defaults)
+    unknown = set(defaults) - {name for name, _, _ in LEG_AND_GROUND_OPTIONS}
+    if unknown:
+        raise TypeError(f"unknown shared option(s) {sorted(unknown)}")
+    own = inspect.signature(command, eval_str=True)
+    kept = [parameter.replace(kind=inspect.Parameter.KEYWORD_ONLY)
+            for name, parameter in own.parameters.items() if name not in ("leg", "ground")]
+    shared = [inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=defaults.get(name, default),
+                                annotation=option)
+              for name, option, default in LEG_AND_GROUND_OPTIONS]
+
+    @functools.wraps(command)
+    def wrapper(**values):
+        chosen = {name: values.pop(name) for name, _, _ in LEG_AND_GROUND_OPTIONS}
+        try:
+            leg = build_leg(*(chosen[name] for name in ("leg", "stiffness", "ratio", "knee_angle", "p1", "p2",
+                                                         "normalization", "damping", "zeta")))
+            ground = build_ground(chosen["ground_stiffness_ratio"], chosen["ground_zeta"], chosen["ground_storage"])
+        except ValueError as error:
+            fail(str(error))
+        return command(leg=leg, ground=ground, **values)
+
+    parameters = [*shared, *kept]
+    wrapper.__signature__ = own.replace(parameters=parameters)
+    wrapper.__annotations__ = {parameter.name: parameter.annotation for parameter in parameters}
+    del wrapper.__wrapped__  # typer must read the new signature, not the command's own
+    return wrapper
+
+
 def fail(message: str) -> None:
     """Bad input: one line on stderr, exit 2."""
     typer.echo(f"segslip: error: {message}", err=True)
@@ -67,8 +122,15 @@ def fail(message: str) -> None:
 
 def build_leg(leg: LegKind, stiffness: float, ratio: float, knee_angle: float, p1: float, p2: float,
               normalization: Normalization, damping: DampingRule, zeta: float):
+    """The leg the options describe. Every given geometry option is checked, even those a
+    straight leg does not use: ``--p1 0`` is an error whatever the leg."""
+    from . import _validate as check
     from .legs import LinearKneeLeg, RotationalKneeLeg, StraightLeg
 
+    check.positive("segment_ratio (--ratio)", ratio)
+    check.in_range("knee_angle (--knee-angle)", knee_angle, 0.0, 180.0)
+    check.in_range("attachment p1 (--p1)", p1, 0.0, 1.0, high_open=False)
+    check.in_range("attachment p2 (--p2)", p2, 0.0, 1.0, high_open=False)
     if leg is LegKind.straight:
         return StraightLeg(stiffness, damping_ratio=zeta)
     if leg is LegKind.linear_knee:
@@ -119,19 +181,10 @@ def _root(version: Annotated[Optional[bool], typer.Option("--version", callback=
 
 
 @app.command("stride")
+@with_leg_and_ground
 def stride_command(
-    leg: LegOpt = LegKind.straight,
-    stiffness: StiffnessOpt = 20.0,
-    ratio: RatioOpt = 1.0,
-    knee_angle: KneeAngleOpt = 110.0,
-    p1: P1Opt = 0.5,
-    p2: P2Opt = 0.5,
-    normalization: NormalizationOpt = Normalization.touchdown,
-    damping: DampingOpt = DampingRule.reflected,
-    zeta: ZetaOpt = 0.1,
-    ground_stiffness_ratio: GroundStiffnessOpt = 100.0,
-    ground_zeta: GroundZetaOpt = 0.5,
-    ground_storage: GroundStorageOpt = Storage.lost,
+    leg,
+    ground,
     height: Annotated[float, typer.Option("--height", help="Apex height [l0], > 0.")] = 1.05,
     speed: Annotated[float, typer.Option("--speed", help="Apex forward speed [sqrt(g l0)], >= 0.")] = 1.6,
     angle: Annotated[float, typer.Option("--angle", help="Touchdown angle from the vertical [deg], in [0, 90).")] = 25.0,
@@ -141,9 +194,7 @@ def stride_command(
     from .stride import stride
 
     try:
-        leg_object = build_leg(leg, stiffness, ratio, knee_angle, p1, p2, normalization, damping, zeta)
-        ground = build_ground(ground_stiffness_ratio, ground_zeta, ground_storage)
-        result = stride(leg_object, height, speed, angle, ground)
+        result = stride(leg, height, speed, angle, ground)
     except ValueError as error:
         fail(str(error))
     data = result.to_dict()

@@ -11,7 +11,7 @@ states the options that produced it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
@@ -19,7 +19,7 @@ import numpy as np
 from . import _validate as check
 from ._core import _legforce as core
 from ._core import _stance as st
-from .legs import Ground, LinearKneeLeg, RotationalKneeLeg, StraightLeg
+from .legs import Ground, RotationalKneeLeg
 from .status import Status
 from .units import Robot
 

@@ -682,7 +682,6 @@ def solve_first(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_
 @jit
 def _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, eigenvalue, residual,
                iterations, n_solutions, evaluations, stride_out):
-    roots = np.empty((MAX_ROOTS, N_ROOT_COLS))
     summary = np.empty(N_SUMMARY)
     height = heights[i]
     speed = speeds[i]
