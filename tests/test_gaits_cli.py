@@ -98,3 +98,11 @@ def test_stability_prints_window():
     assert 18.0 < windows[0]["from_deg"] < windows[0]["to_deg"] < 27.0
     text = run("stability", "--stiffness", "25.5", "--energy", "2.274", "--from", "10", "--to", "40", "--step", "1")
     assert text.exit_code == 0 and "deg from the vertical" in text.output
+
+
+def test_stability_human_output_names_the_window():
+    # the window's ends are the period doubling and the fold of the same family, found by
+    # the continuation in tests/test_families.py; here only the printed form is checked
+    result = run("stability", "--speed", "1.6", "--height", "1.05")
+    assert result.exit_code == 0, result.output
+    assert "straight leg, r = 20" in result.output and "deg from the vertical" in result.output
