@@ -306,6 +306,35 @@ def _add_root(roots, n_roots, mode, a, b, x, r, mismatch, used, code, out, first
 
 
 @jit
+def _scan(p_scan, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj):
+    """The unknown's range on an even grid: (xs, stride codes, r = h' - h, dr/dx).
+    Resets ``summary`` and ``first_out`` and counts the grid's statuses into ``summary``."""
+    for i in range(summary.shape[0]):
+        summary[i] = 0.0
+    summary[S_OK_MIN] = np.inf
+    summary[S_OK_MAX] = -np.inf
+    for i in range(st.N_OUT):
+        first_out[i] = np.nan
+    xs = np.empty(n_scan)
+    codes = np.empty(n_scan, dtype=np.int64)
+    rs = np.empty(n_scan)
+    drs = np.empty(n_scan)
+    for i in range(n_scan):
+        x = lower + (upper - lower) * i / (n_scan - 1)
+        xs[i] = x
+        code, r, dr, _m = evaluate(p_scan, mode, x, a, b, out, traj)
+        codes[i] = code
+        rs[i] = r
+        drs[i] = dr
+        if 0 <= code < N_STRIDE_CODES:
+            summary[S_COUNTS + code] += 1.0
+        if code == st.OK:
+            summary[S_OK_MIN] = min(summary[S_OK_MIN], r)
+            summary[S_OK_MAX] = max(summary[S_OK_MAX], r)
+    return xs, codes, rs, drs
+
+
+@jit
 def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, thorough, max_refine, roots, summary,
           first_out):
     """All fixed points of ``mode`` with the unknown in [lower, upper].
@@ -322,30 +351,8 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, thorough, max
     Depends only on its arguments (no state between calls)."""
     traj = np.empty((0, st.N_TRAJ_COLS))
     out = np.empty(st.N_OUT)
-    for i in range(summary.shape[0]):
-        summary[i] = 0.0
-    summary[S_OK_MIN] = np.inf
-    summary[S_OK_MAX] = -np.inf
-    for i in range(st.N_OUT):
-        first_out[i] = np.nan
-    xs = np.empty(n_scan)
-    codes = np.empty(n_scan, dtype=np.int64)
-    rs = np.empty(n_scan)
-    drs = np.empty(n_scan)
-    evaluations = 0
-    for i in range(n_scan):
-        x = lower + (upper - lower) * i / (n_scan - 1)
-        xs[i] = x
-        code, r, dr, _m = evaluate(p_scan, mode, x, a, b, out, traj)
-        evaluations += 1
-        codes[i] = code
-        rs[i] = r
-        drs[i] = dr
-        if 0 <= code < N_STRIDE_CODES:
-            summary[S_COUNTS + code] += 1.0
-        if code == st.OK:
-            summary[S_OK_MIN] = min(summary[S_OK_MIN], r)
-            summary[S_OK_MAX] = max(summary[S_OK_MAX], r)
+    xs, codes, rs, drs = _scan(p_scan, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj)
+    evaluations = n_scan
 
     # ---- brackets: (xl, rl, dl, xh, rh, dh) with rl, rh of opposite signs ----
     brackets = np.empty((MAX_BRACKETS, 6))
@@ -515,31 +522,11 @@ def solve_first(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_
     as in ``solve`` (S_N_BRACKETS counts the brackets the coarse scan resolved)."""
     traj = np.empty((0, st.N_TRAJ_COLS))
     out = np.empty(st.N_OUT)
-    for i in range(summary.shape[0]):
-        summary[i] = 0.0
-    summary[S_OK_MIN] = np.inf
-    summary[S_OK_MAX] = -np.inf
-    for i in range(st.N_OUT):
-        first_out[i] = np.nan
     q = loose_copy(p)
     q[P_SENSITIVITY] = 0.0
     subs = np.empty((2, 6))
-    xs = np.empty(n_scan)
-    codes = np.empty(n_scan, dtype=np.int64)
-    rs = np.empty(n_scan)
-    evaluations = 0
-    for i in range(n_scan):
-        x = lower + (upper - lower) * i / (n_scan - 1)
-        xs[i] = x
-        code, r, _d, _m = evaluate(q, mode, x, a, b, out, traj)
-        evaluations += 1
-        codes[i] = code
-        rs[i] = r
-        if 0 <= code < N_STRIDE_CODES:
-            summary[S_COUNTS + code] += 1.0
-        if code == st.OK:
-            summary[S_OK_MIN] = min(summary[S_OK_MIN], r)
-            summary[S_OK_MAX] = max(summary[S_OK_MAX], r)
+    xs, codes, rs, _drs = _scan(q, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj)
+    evaluations = n_scan
     brackets = np.empty((MAX_BRACKETS, 6))
     n_brackets = 0
     for i in range(n_scan - 1):
