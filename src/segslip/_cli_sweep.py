@@ -92,6 +92,10 @@ def register(app: typer.Typer) -> None:
                             overwrite=overwrite, client=client)
         except ValueError as error:
             fail(str(error))
+        except KeyboardInterrupt:
+            typer.echo(f"segslip: interrupted; finished chunks are kept: continue with "
+                       f"segslip sweep {spec_path} --out {out} --resume", err=True)
+            raise typer.Exit(130)
         finally:
             if client is not None:
                 client.close()

@@ -358,6 +358,29 @@ def _headline_sentence(combos: list[dict]) -> tuple[str, list[str]]:
     return sentence, emerged
 
 
+def _why(s: dict) -> str:
+    """What decides the default optimum, in numbers (MODEL.md 'What an independent check found')."""
+    spreads = {(c["plane"], c["damping"], c["normalization"]): c["relative_spread"] for c in s["facts"]["cost_spread"]}
+    reflected = spreads.get(("linear_lambda_phi0", "reflected", "touchdown"))
+    knee = spreads.get(("linear_lambda_phi0", "knee", "touchdown"))
+    return (f"Why: under reflected damping e* varies by only {_fmt(100 * reflected, 3) if reflected is not None else '-'} % "
+            f"over the linear leg's lambda x phi0 plane, so the mobility term (and its normalisation: reach units "
+            f"put its maximum at equal segments, leg-length units push the optimum to the most folded knee, the "
+            f"literal + weights to the grid corner of least mobility) decides where the optimum lands; the knee "
+            f"damping rule changes e* by {_fmt(100 * knee, 3) if knee is not None else '-'} % over the same plane "
+            f"and moves the optimum to {_knee_damping_optimum(s)}.")
+
+
+def _knee_damping_optimum(s: dict) -> str:
+    for c in s["optima"]:
+        if c["plane"] == "linear_lambda_phi0" and c["damping"] == "knee" and all(
+                c[k] == DEFAULT_OPTIONS[k] for k in ("omega_at", "omega_units", "weights", "normalization")):
+            o = c["optimum"]
+            if o:
+                return f"lambda = {o['segment_ratio']:.3g}, phi0 = {o['knee_angle']:.3g} deg"
+    return "no gait"
+
+
 def _markdown(s: dict) -> str:
     g = s["default_gait"]
     lines = [
@@ -375,6 +398,8 @@ def _markdown(s: dict) -> str:
         "## Headline",
         "",
         s["headline"],
+        "",
+        _why(s),
         "",
         "PI = w_omega omega/max(omega) + w_e e*/min(e*) over each plane (eq. 19), least is best; 'signed' weights "
         "are w_e = +1, w_omega = -1 (mobility rewarded, the default), 'literal' the paper's printed + form "
