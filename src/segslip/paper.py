@@ -199,6 +199,21 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
         facts["p1_equals_p2"] = {"p1": 0.5, "p2": 0.5, "grid": "5 x 5 over the lambda x phi0 plane",
                                  **_spread(equal_run.dataset["cost_of_locomotion"].values),
                                  "touchdown_angle_deg": _spread(equal_run.dataset["touchdown_angle_deg"].values)}
+        # the p1 x p2 plane's valley: on the diagonal p1 = p2 the leg is a linear spring
+        # (MODEL.md identity), so every diagonal cell ties; say so rather than crown one
+        _spec_pp, data_pp, _ = datasets[("linear_p1_p2", "reflected", "touchdown")]
+        cost_pp = data_pp["cost_of_locomotion"]
+        p1_values = cost_pp["p1"].values
+        p2_values = cost_pp["p2"].values
+        diagonal = [float(cost_pp.sel(p1=a, p2=b).values) for a in p1_values for b in p2_values
+                    if abs(a - b) <= 1e-12]
+        diagonal = np.array([v for v in diagonal if np.isfinite(v)])
+        plane_min = float(np.nanmin(cost_pp.values)) if np.isfinite(cost_pp.values).any() else None
+        facts["p1_p2_diagonal"] = {
+            "cells": int(diagonal.size),
+            "relative_spread": float(diagonal.max() / diagonal.min() - 1.0) if diagonal.size else None,
+            "diagonal_min_over_plane_min": float(diagonal.min() / plane_min) if diagonal.size and plane_min else None,
+        }
         rot_spec, rot_data, _ = datasets[("rotational_lambda_phi0", "reflected", "touchdown")]
         cost = rot_data["cost_of_locomotion"].values
         mirrored = cost[::-1, :]
@@ -421,6 +436,13 @@ def _markdown(s: dict) -> str:
     lines.append(f"- p1 = p2 = 0.5 (lambda x phi0, 5 x 5): e* from {_fmt(pe['min'], 10)} to {_fmt(pe['max'], 10)} "
                  f"(relative spread {_fmt(pe['relative_spread'], 3)}): with p1 = p2 the dynamics do not depend on "
                  "lambda and phi0.")
+    dg = f.get("p1_p2_diagonal") or {}
+    if dg.get("cells"):
+        lines.append(f"- p1 x p2 plane: e* is least along the diagonal p1 = p2, where the leg is a linear spring "
+                     f"(MODEL.md identity); its {dg['cells']} diagonal cells tie to a relative spread of "
+                     f"{_fmt(dg['relative_spread'], 3)} (diagonal minimum / plane minimum = "
+                     f"{_fmt(dg['diagonal_min_over_plane_min'], 12)}), so the p1 x p2 'optimum' is any p1 = p2, "
+                     "not one placement.")
     for c in f["cost_spread"]:
         lines.append(f"- e* over {c['plane']} (damping {c['damping']}, normalization {c['normalization']}): "
                      f"{_fmt(c['min'])} to {_fmt(c['max'])}, spread {_fmt(c['relative_spread'], 3)} "
