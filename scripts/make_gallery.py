@@ -2,11 +2,12 @@
 
     .venv/bin/python scripts/make_gallery.py [--out docs/gallery]
 
-Every image comes from the public API (``segslip.plots``) on gaits computed here:
-the periodic gait of the paper's linear-knee leg, the force laws of the three leg
-kinds, the straight leg's family over touchdown angle at fixed energy, a small design
-map over segment ratio and knee angle, and a three-stride animation. PNGs are kept
-under 150 KB (the script checks). Headless: Agg only.
+The Fig. 2 analogues are the figures ``segslip paper`` makes (the study is run here,
+with its defaults, into a temporary folder, ~20 s on 2 cores) and copied, shrunk to
+stay under 150 KB. The others come from the public API (``segslip.plots``) on gaits
+computed here: the periodic gait of the paper's linear-knee leg, the force laws of the
+three leg kinds, the straight leg's family over touchdown angle at fixed energy, and a
+three-stride animation. Headless: Agg only.
 """
 
 from __future__ import annotations
@@ -19,11 +20,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import numpy as np  # noqa: E402
 
 import segslip  # noqa: E402
 from segslip import plots  # noqa: E402
-from segslip.status import Status  # noqa: E402
 
 MAX_BYTES = 150_000
 SPEED, HEIGHT = 1.6, 1.05  # apex speed [sqrt(g l0)] and height [l0] of the gallery gait
@@ -41,34 +40,35 @@ def periodic_stride(leg):
     return point, result
 
 
-def design_map(ratios, knee_angles, attachment=(0.3, 0.6)):
-    """cost of locomotion, mobility and status of linear-knee designs at the gallery
-    gait (a loop over fixed points; the sweep store's layout, built in memory)."""
-    import xarray
+PAPER_FIGURES = {  # segslip paper's file -> gallery file
+    "fig_linear_lambda_phi0.png": "paper_linear_lambda_phi0.png",
+    "fig_linear_p1_p2.png": "paper_linear_p1_p2.png",
+    "fig_rotational_lambda_phi0.png": "paper_rotational_lambda_phi0.png",
+}
 
-    from segslip.cost import mobility_of
-    from segslip.gaits import fixed_point
 
-    shape = (len(ratios), len(knee_angles))
-    cost = np.full(shape, np.nan)
-    mobility = np.full(shape, np.nan)
-    status = np.full(shape, Status.OK.code, dtype=int)
-    for i, ratio in enumerate(ratios):
-        for j, knee in enumerate(knee_angles):
-            leg = segslip.LinearKneeLeg(20.0, ratio, knee, attachment=attachment, damping_ratio=0.1)
-            point = fixed_point(leg, speed=SPEED, height=HEIGHT)
-            if not point.ok or point.stride is None or not point.stride.ok:
-                status[i, j] = Status.from_name(point.status).code if point.status != "ok" else \
-                    Status.from_name(point.stride.status).code
-                continue
-            cost[i, j] = point.stride.cost_of_locomotion
-            value = mobility_of(leg, point)
-            mobility[i, j] = np.nan if value is None else value
-    dims = ("segment_ratio", "knee_angle")
-    return xarray.Dataset({"cost_of_locomotion": (dims, cost), "mobility": (dims, mobility),
-                           "status": (dims, status)},
-                          coords={"segment_ratio": np.asarray(ratios, float),
-                                  "knee_angle": np.asarray(knee_angles, float)})
+def paper_figures(out: Path) -> tuple[list[Path], str]:
+    """Run ``segslip paper`` with its defaults; copy its maps, shrunk under MAX_BYTES."""
+    import tempfile
+
+    from PIL import Image
+
+    from segslip.paper import run_paper
+
+    written = []
+    with tempfile.TemporaryDirectory() as folder:
+        summary = run_paper(folder)
+        for source, target in PAPER_FIGURES.items():
+            image = Image.open(Path(folder) / source).convert("RGB")
+            scale = 1.0
+            while True:
+                size = (int(image.width * scale), int(image.height * scale))
+                image.resize(size, Image.LANCZOS).quantize(colors=256).save(out / target, optimize=True)
+                if (out / target).stat().st_size <= MAX_BYTES or scale < 0.3:
+                    break
+                scale *= 0.85
+            written.append(out / target)
+    return written, summary.get("headline", "")
 
 
 def main(argv=None) -> int:
@@ -93,12 +93,8 @@ def main(argv=None) -> int:
     written.append(plots.save(plots.plot_family(table.to_rows(), title=f"straight leg, r = 20, E = {energy:.3g}"),
                               out / "family.png", dpi=110))
 
-    ratios = np.array([0.5, 0.65, 0.8, 1.0, 1.25, 1.55, 2.0])
-    knees = np.arange(70.0, 171.0, 10.0)
-    dataset = design_map(ratios, knees)
-    written.append(plots.save(plots.plot_sweep(dataset, "cost_of_locomotion", x="segment_ratio", y="knee_angle",
-                                               title="linear knee, p1 = 0.3, p2 = 0.6, gait (1.6, 1.05)"),
-                              out / "sweep.png", dpi=110))
+    paper_written, headline = paper_figures(out)
+    written += paper_written
 
     gif = out / "run.gif"
     plots.animate(leg, result, gif, strides=3, frames_per_stride=24, fps=20, deflection_scale=20.0, dpi=60)
@@ -113,10 +109,7 @@ def main(argv=None) -> int:
         print(f"{path}  {size / 1000:.0f} kB{flag}")
     print(f"gait: touchdown angle {point.touchdown_angle_deg:.4f} deg, eigenvalue {point.eigenvalue:.4f}, "
           f"cost of locomotion {result.cost_of_locomotion:.5f}")
-    best = dataset["cost_of_locomotion"].where(dataset["status"] == Status.OK.code)
-    at = best.argmin(...)
-    print(f"map minimum: e* = {float(best.min()):.5f} at segment_ratio "
-          f"{float(dataset.segment_ratio[at['segment_ratio']]):g}, knee_angle {float(dataset.knee_angle[at['knee_angle']]):g}")
+    print(f"segslip paper: {headline}")
     return status
 
 

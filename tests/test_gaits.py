@@ -294,3 +294,17 @@ def test_nearly_straight_rotational_knee_has_no_gait():
     point = gaits.fixed_point(RotationalKneeLeg(20.0, 1.0, 150.0), speed=1.6, height=1.05)
     assert point.status == "no_fixed_point"
     assert "no stride in the range" in point.reason and "hip_hits_ground" in point.reason
+
+
+def test_batch_finds_a_root_next_to_a_collapse_boundary():
+    # rotational knee near phi0 = 134 deg: h' - h jumps from -0.68 to +0.90 within 1 deg
+    # of the hip_hits_ground boundary; the thorough 181-point solver (an independent scan)
+    # finds the root, and the sweep's 16-point batch must find it too
+    leg = RotationalKneeLeg(20.0, 1.0, 134.0, damping_ratio=0.1)
+    thorough = gaits.fixed_points(leg, speed=1.6, height=1.05)
+    assert len(thorough) == 1
+    p = core_parameters(leg, Ground(), DEFAULT_TOLERANCES, sensitivity=True)
+    batch = gaits.fixed_point_batch(p[None, :], np.array([1.6]), np.array([1.05]))
+    assert batch["status"][0] == 0
+    # both converge |h' - h| to 1e-12 on the same map: the angles agree far below 1e-8 deg
+    assert math.degrees(batch["touchdown_angle"][0]) == pytest.approx(thorough[0].touchdown_angle_deg, abs=1e-8)

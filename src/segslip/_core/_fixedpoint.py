@@ -572,17 +572,13 @@ def solve_first(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_
                 x_ok = xs[i]
                 x_bad = xs[i + 1]
                 r_ok = rs[i]
-                neighbour = i - 1
             else:
                 x_ok = xs[i + 1]
                 x_bad = xs[i]
                 r_ok = rs[i + 1]
-                neighbour = i + 2
-            if 0 <= neighbour < n_scan and codes[neighbour] == st.OK:
-                slope = (r_ok - rs[neighbour]) / (x_ok - xs[neighbour])
-                predicted = r_ok + 2.0 * slope * (x_bad - x_ok)
-                if not ((predicted < 0.0) != (r_ok < 0.0)):
-                    continue
+            # always probe a failure boundary: next to a collapse the residual can turn
+            # and cross zero within a fraction of a grid step (rotational knees near
+            # phi0 ~ 135 deg), where no secant from the grid would predict it
             x_edge = x_ok
             r_edge = r_ok
             for _k in range(n_boundary):
