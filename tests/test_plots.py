@@ -277,7 +277,7 @@ def test_sweep_needs_the_other_axes_fixed():
 
 def test_cli_plot_sweep_reads_a_zarr_store(tmp_path):
     store = tmp_path / "sweep.zarr"
-    _sweep_dataset().to_zarr(store)
+    _sweep_dataset().to_zarr(store, consolidated=False)  # plain Zarr v3, as the sweep store writes it
     out = tmp_path / "sweep.png"
     done = runner.invoke(app, ["plot", "sweep", str(store), "cost_of_locomotion", "--at", "speed=1.6",
                                "-o", str(out), "--width", "4", "--fig-height", "3", "--dpi", "100"])

@@ -209,7 +209,7 @@ def register(app: typer.Typer) -> None:
         if not store.exists():
             fail(f"STORE {str(store)!r} does not exist")
         try:
-            dataset = xarray.open_zarr(store)
+            dataset = xarray.open_zarr(store, consolidated=False)  # plain metadata: always present
         except Exception as error:  # noqa: BLE001 - any reason the store cannot be read is bad input
             fail(f"STORE {str(store)!r} is not a readable Zarr store: {error}")
         fixed = {}
