@@ -73,7 +73,7 @@ def main() -> None:
     ground = segslip.Ground()
     print(f"segslip {segslip.__version__}, {n} strides per leg (scipy: {n_ref}), tolerances {DEFAULT_TOLERANCES}")
     print(f"{'leg':16} {'kernel us':>10} {'apex-only us':>13} {'stride() us':>12} {'scipy us':>10} "
-          f"{'ratio':>8} {'ratio apex':>11} {'max |apex diff|':>16} {'ok':>6} {'steps':>6}")
+          f"{'ratio':>8} {'ratio apex':>11} {'max |d apex|':>13} {'apex-only':>10} {'ok':>6} {'steps':>6}")
     kernel_times = {}
     radians = np.radians(angles)
     for name, leg in LEGS.items():
@@ -90,13 +90,14 @@ def main() -> None:
         scipy_us = (time.perf_counter() - start) / n_ref * 1e6
         diffs = [max(abs(api[i].apex_height - reference[i].apex_height), abs(api[i].apex_speed - reference[i].apex_speed))
                  for i in range(n_ref) if api[i].ok and reference[i].ok]
-        diffs += [max(abs(out_apex[i, st.O_APEX_HEIGHT] - reference[i].apex_height),
-                      abs(out_apex[i, st.O_APEX_SPEED] - reference[i].apex_speed))
-                  for i in range(n_ref) if reference[i].ok and out_apex[i, st.O_STATUS] == st.OK]
+        diffs_apex = [max(abs(out_apex[i, st.O_APEX_HEIGHT] - reference[i].apex_height),
+                          abs(out_apex[i, st.O_APEX_SPEED] - reference[i].apex_speed))
+                      for i in range(n_ref) if reference[i].ok and out_apex[i, st.O_STATUS] == st.OK]
         ok = sum(r.ok for r in api)
         steps = float(np.mean(out[:, st.O_STEPS]))
         print(f"{name:16} {kernel:10.2f} {apex_only:13.2f} {api_us:12.2f} {scipy_us:10.1f} {scipy_us / kernel:8.1f} "
-              f"{scipy_us / apex_only:11.1f} {max(diffs) if diffs else float('nan'):16.2e} {ok:6d} {steps:6.1f}")
+              f"{scipy_us / apex_only:11.1f} {max(diffs, default=float('nan')):13.2e} "
+              f"{max(diffs_apex, default=float('nan')):10.2e} {ok:6d} {steps:6.1f}")
     straight = kernel_times["straight"]
     for name in ("linear-knee", "rotational-knee"):
         print(f"{name} / straight kernel time: {kernel_times[name] / straight:.2f}x")
