@@ -56,12 +56,14 @@ def main() -> None:
     rates = {}
     for name, leg in legs.items():
         params = packed(leg, args.n)
-        t0 = time.perf_counter()
-        serial = gaits.fixed_point_batch(params, speeds, heights, parallel=False)
-        t_serial = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        gaits.fixed_point_batch(params, speeds, heights, parallel=True)
-        t_parallel = time.perf_counter() - t0
+        t_serial = t_parallel = math.inf
+        for _ in range(3):  # best of three: the machine is shared
+            t0 = time.perf_counter()
+            serial = gaits.fixed_point_batch(params, speeds, heights, parallel=False)
+            t_serial = min(t_serial, time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            gaits.fixed_point_batch(params, speeds, heights, parallel=True)
+            t_parallel = min(t_parallel, time.perf_counter() - t0)
         ok = serial["status"] == 0
         rates[name] = args.n / t_serial
         print(f"{name:16s} compiled: {args.n / t_serial:9.0f} fixed points/s on one core, "
