@@ -282,7 +282,7 @@ def _solve_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances, s
     first_out = np.empty(st.N_OUT)
     # the scan runs at the scan tolerances (signs and slopes), Newton at the leg's own
     n = fpc.solve(p, fpc.loose_copy(p), request.mode, request.a, request.b, request.lower, request.upper,
-                  scan_points, boundary_steps, 1, fpc.MAX_ROOTS, roots, summary, first_out)
+                  scan_points, boundary_steps, fpc.MAX_ROOTS, roots, summary, first_out)
     if n == 0:
         counts = summary[fpc.S_COUNTS:fpc.S_COUNTS + fpc.N_STRIDE_CODES]
         return [], _no_fixed_point_reason(request, counts, summary[fpc.S_OK_MIN], summary[fpc.S_OK_MAX])
@@ -906,7 +906,7 @@ def _solve_many(p: np.ndarray, modes, a_values, b_values, lowers, uppers, scan_p
     first = np.empty((n, st.N_OUT))
     fpc.solve_batch(params, np.asarray(modes, dtype=np.int64), np.asarray(a_values, dtype=float),
                     np.asarray(b_values, dtype=float), np.asarray(lowers, dtype=float),
-                    np.asarray(uppers, dtype=float), int(scan_points), 30, 1, roots, summaries, first)
+                    np.asarray(uppers, dtype=float), int(scan_points), 30, roots, summaries, first)
     return roots, summaries
 
 

@@ -335,7 +335,34 @@ def _scan(p_scan, mode, a, b, lower, upper, n_scan, summary, first_out, out, tra
 
 
 @jit
-def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, thorough, max_refine, roots, summary,
+def _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad, n_boundary, out, traj):
+    """Bisect from the completing grid stride ``x_ok`` toward the failing one ``x_bad``
+    until the residual changes sign (a root beside the failure boundary) or
+    ``n_boundary`` halvings. Every boundary is probed: next to a collapse the residual
+    can turn and cross zero within a fraction of a grid step (rotational knees near
+    phi0 ~ 135 deg), where no secant from the grid predicts it.
+    Returns (x_edge, r_edge, dr_edge, strides used); x_edge = x_ok when nothing completed."""
+    x_edge = x_ok
+    r_edge = r_ok
+    d_edge = d_ok
+    used = 0
+    for _k in range(n_boundary):
+        xm = 0.5 * (x_edge + x_bad)
+        code, rm, dm, _m = evaluate(p_scan, mode, xm, a, b, out, traj)
+        used += 1
+        if code == st.OK:
+            x_edge = xm
+            r_edge = rm
+            d_edge = dm
+            if (r_edge < 0.0) != (r_ok < 0.0):
+                break
+        else:
+            x_bad = xm
+    return x_edge, r_edge, d_edge, used
+
+
+@jit
+def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, max_refine, roots, summary,
           first_out):
     """All fixed points of ``mode`` with the unknown in [lower, upper].
 
@@ -346,9 +373,8 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, thorough, max
 
     ``roots`` (MAX_ROOTS x N_ROOT_COLS) receives the distinct roots sorted by x,
     ``summary`` (N_SUMMARY) the status, root count and what the scan saw, ``first_out``
-    (N_OUT) the stride at the first root. ``thorough`` = 0: look for roots next to a
-    failure boundary only where the residual heads for zero (design sweeps); 1: always.
-    Depends only on its arguments (no state between calls)."""
+    (N_OUT) the stride at the first root. Every failure boundary of the grid is probed
+    for a root beside it. Depends only on its arguments (no state between calls)."""
     traj = np.empty((0, st.N_TRAJ_COLS))
     out = np.empty(st.N_OUT)
     xs, codes, rs, drs = _scan(p_scan, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj)
@@ -388,25 +414,9 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, thorough, max
                 x_bad = xs[i]
                 r_ok = rs[i + 1]
                 d_ok = drs[i + 1]
-            if thorough == 0:
-                predicted = r_ok + 2.0 * d_ok * (x_bad - x_ok)
-                if not ((predicted < 0.0) != (r_ok < 0.0)):
-                    continue
-            x_edge = x_ok
-            r_edge = r_ok
-            d_edge = d_ok
-            for _k in range(n_boundary):
-                xm = 0.5 * (x_edge + x_bad)
-                code, rm, dm, _m = evaluate(p_scan, mode, xm, a, b, out, traj)
-                evaluations += 1
-                if code == st.OK:
-                    x_edge = xm
-                    r_edge = rm
-                    d_edge = dm
-                    if (r_edge < 0.0) != (r_ok < 0.0):
-                        break
-                else:
-                    x_bad = xm
+            x_edge, r_edge, d_edge, used = _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad,
+                                                           n_boundary, out, traj)
+            evaluations += used
             if x_edge != x_ok and (r_edge < 0.0) != (r_ok < 0.0):
                 _put(brackets, n_brackets, x_ok, r_ok, d_ok, x_edge, r_edge, d_edge)
                 n_brackets += 1
@@ -576,22 +586,9 @@ def solve_first(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_
                 x_ok = xs[i + 1]
                 x_bad = xs[i]
                 r_ok = rs[i + 1]
-            # always probe a failure boundary: next to a collapse the residual can turn
-            # and cross zero within a fraction of a grid step (rotational knees near
-            # phi0 ~ 135 deg), where no secant from the grid would predict it
-            x_edge = x_ok
-            r_edge = r_ok
-            for _k in range(n_boundary):
-                xm = 0.5 * (x_edge + x_bad)
-                code, rm, _d, _m = evaluate(q, mode, xm, a, b, out, traj)
-                evaluations += 1
-                if code == st.OK:
-                    x_edge = xm
-                    r_edge = rm
-                    if (r_edge < 0.0) != (r_ok < 0.0):
-                        break
-                else:
-                    x_bad = xm
+            x_edge, r_edge, _d, used = _probe_boundary(q, mode, a, b, x_ok, r_ok, np.nan, x_bad, n_boundary,
+                                                       out, traj)
+            evaluations += used
             if x_edge != x_ok and (r_edge < 0.0) != (r_ok < 0.0):
                 if x_ok < x_edge:
                     _put(brackets, n_brackets, x_ok, r_ok, np.nan, x_edge, r_edge, np.nan)
@@ -706,9 +703,9 @@ def fixed_point_batch_serial(params, speeds, heights, n_scan, n_boundary, status
 
 
 @jit_parallel
-def solve_batch(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, thorough, roots,
+def solve_batch(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, roots,
                 summaries, first_outs):
     """``solve`` for many independent requests (maps, windows), rows in parallel."""
     for i in prange(a_values.shape[0]):
         solve(params[i], loose_copy(params[i]), modes[i], a_values[i], b_values[i], lowers[i], uppers[i],
-              n_scan, n_boundary, thorough, MAX_ROOTS, roots[i], summaries[i], first_outs[i])
+              n_scan, n_boundary, MAX_ROOTS, roots[i], summaries[i], first_outs[i])
