@@ -112,13 +112,17 @@ class _Leg:
         p[core.P_GROUND_DAMPER] = bg
         return p
 
-    def to_dict(self) -> dict:
-        """Every parameter and option of the leg (recorded with every result)."""
-        out: dict = {"kind": self.kind}
+    @cached_property
+    def _record(self) -> dict:
+        record: dict = {"kind": self.kind}
         for item in dataclasses.fields(self):  # type: ignore[arg-type]
             value = getattr(self, item.name)
-            out[item.name] = list(value) if isinstance(value, tuple) else value
-        return out
+            record[item.name] = list(value) if isinstance(value, tuple) else value
+        return record
+
+    def to_dict(self) -> dict:
+        """Every parameter and option of the leg (recorded with every result)."""
+        return {key: list(value) if isinstance(value, list) else value for key, value in self._record.items()}
 
 
 def _damper_for(rule: str, damping_ratio: float, damper: float | None, touchdown_stiffness: float,

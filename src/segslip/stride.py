@@ -46,7 +46,7 @@ class Tolerances:
             check.in_range(name, getattr(self, name), 0.0, 1e-3, high_open=False)
 
     def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        return {"rtol": self.rtol, "atol": self.atol, "loss_rtol": self.loss_rtol, "loss_atol": self.loss_atol}
 
 
 DEFAULT_TOLERANCES = Tolerances()
@@ -94,10 +94,10 @@ def _number(value: float) -> float | None:
 
 
 def _state(out: np.ndarray, start: int) -> dict | None:
-    values = out[start:start + 4]
-    if not np.all(np.isfinite(values)):
+    values = out[start:start + 4].tolist()
+    if not all(map(math.isfinite, values)):
         return None
-    return dict(zip(("x", "y", "xd", "yd"), map(float, values)))
+    return dict(zip(("x", "y", "xd", "yd"), values))
 
 
 @dataclass(frozen=True)
