@@ -47,6 +47,7 @@ from .stride import (
     check_ground,
     check_leg,
     core_parameters,
+    public_jacobian,
     result_from_core,
 )
 
@@ -240,11 +241,7 @@ def _fixed_point_from_out(leg, ground, out: np.ndarray, request: GaitRequest, x:
     else:
         reason = (f"{status.message}: residual {residual:.3g} (bound {fpc.RESIDUAL_TOL:g}), speed mismatch "
                   f"{speed_mismatch:.3g} (bound {fpc.SPEED_MISMATCH_TOL:g}) after {iterations} strides")
-    jacobian = None
-    if np.all(np.isfinite(out[st.O_JACOBIAN:st.O_JACOBIAN + 8])):
-        matrix = out[st.O_JACOBIAN:st.O_JACOBIAN + 8].reshape(2, 4).copy()
-        matrix[:, 3] /= leg.stiffness
-        jacobian = matrix.tolist()
+    jacobian = public_jacobian(out, leg)
     return FixedPoint(
         status=status.value,
         reason=reason,

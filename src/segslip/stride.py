@@ -145,6 +145,16 @@ class StrideResult:
         return out
 
 
+def public_jacobian(out: np.ndarray, leg) -> list | None:
+    """d(next height, next speed)/d(height, speed, angle [rad], stiffness) from the core's
+    output (which differentiates by ln(stiffness)); None when it was not computed."""
+    matrix = out[st.O_JACOBIAN:st.O_JACOBIAN + 8].reshape(2, 4).copy()
+    if not np.all(np.isfinite(matrix)):
+        return None
+    matrix[:, 3] /= leg.stiffness
+    return matrix.tolist()
+
+
 def result_from_core(out: np.ndarray, leg, ground: Ground, inputs: dict, options: dict,
                      trajectory: dict | None = None) -> StrideResult:
     """Turn the core's output vector into a StrideResult (shared by both backends)."""
@@ -168,11 +178,7 @@ def result_from_core(out: np.ndarray, leg, ground: Ground, inputs: dict, options
         ground_loss = damping_loss + (stored if ground.storage == "lost" else 0.0)
         cost = (out[st.O_LEG_LOSS] + ground_loss) / out[st.O_STRIDE_LENGTH]
     min_knee = value(st.O_MIN_KNEE_ANGLE)
-    jacobian = None
-    if ok and options.get("jacobian"):
-        matrix = out[st.O_JACOBIAN:st.O_JACOBIAN + 8].reshape(2, 4).copy()
-        matrix[:, 3] /= leg.stiffness  # the core differentiates by ln(stiffness)
-        jacobian = matrix.tolist()
+    jacobian = public_jacobian(out, leg) if ok and options.get("jacobian") else None
     return StrideResult(
         status=status.value,
         reason=reason,

@@ -108,9 +108,7 @@ def spring_rate_factor(p, l):
     if kind == LINEAR_KNEE:
         lk = math.sqrt(max(p[P_LK_A] + p[P_LK_B] * l * l, _MIN_SPRING_LENGTH**2))
         return p[P_LK_B] * l / lk
-    cos_phi = knee_cosine(p, l)
-    sin_phi = math.sqrt((1.0 - cos_phi) * (1.0 + cos_phi))
-    return l / (p[P_THIGH] * p[P_SHANK] * sin_phi)
+    return knee_rate_factor(p, l)
 
 
 @jit
@@ -121,11 +119,11 @@ def knee_torque(p, l):
         return 0.0
     if kind == ROTATIONAL_KNEE:
         return p[P_SPRING] * (p[P_REST_KNEE] - knee_angle(p, l))
-    return leg_force(p, l) / spring_rate_factor_knee(p, l)
+    return leg_force(p, l) / knee_rate_factor(p, l)
 
 
-@jit
-def spring_rate_factor_knee(p, l):
+@jit_inline
+def knee_rate_factor(p, l):
     """dphi/dl of a segmented leg (any knee spring)."""
     cos_phi = knee_cosine(p, l)
     sin_phi = math.sqrt((1.0 - cos_phi) * (1.0 + cos_phi))
