@@ -19,7 +19,7 @@ import numpy as np
 
 from segslip import Ground, LinearKneeLeg, RotationalKneeLeg, StraightLeg
 from segslip import gaits
-from segslip.stride import DEFAULT_TOLERANCES, core_parameters
+from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
 
 
 def requests(n: int, seed: int = 1):

@@ -21,8 +21,8 @@ import time
 import numpy as np
 
 import segslip
-from segslip._core import _stance as st
-from segslip.stride import DEFAULT_TOLERANCES, core_parameters
+from segslip._core import stance as st
+from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
 
 LEGS = {
     "straight": segslip.StraightLeg(20.0, damping_ratio=0.1),

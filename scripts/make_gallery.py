@@ -53,7 +53,7 @@ def paper_figures(out: Path) -> tuple[list[Path], str]:
 
     from PIL import Image
 
-    from segslip.paper import run_paper
+    from segslip.studies.paper import run_paper
 
     written = []
     with tempfile.TemporaryDirectory() as folder:

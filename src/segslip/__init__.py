@@ -1,52 +1,37 @@
 """segslip: periodic running gaits of spring-legged robots and what they cost.
 
-The public surface is what this module exports (and the modules ``segslip.cost``,
-``segslip.gaits``, ``segslip.plots``, ``segslip.sweep``); everything in an underscored
-module is private. The model is ``MODEL.md``; the paper is Chatzakos & Papadopoulos.
+The public API is what this module re-exports, listed below, plus the subpackages
+``segslip.model``, ``segslip.stride_map``, ``segslip.gaits``, ``segslip.cost``,
+``segslip.sweep``, ``segslip.studies`` and ``segslip.plots``; every underscored module
+is private. The model is described in ``docs/model.md``; the paper is Chatzakos &
+Papadopoulos, *The effect of leg segmental proportions on the energetic cost of robotic
+locomotion*.
+
+Names load on first use (SPEC 1 lazy loading), so ``import segslip`` is cheap and the
+compiled core (numba) loads only when a computation needs it.
+
+Examples
+--------
+>>> import segslip
+>>> leg = segslip.StraightLeg(stiffness=20.0, damping_ratio=0.1)
+>>> gait = segslip.fixed_point(leg, speed=1.6, height=1.05)
+>>> gait.ok
+True
 """
 
-from ._version import __version__
-from .cost import CostRecord, PerformanceIndex, cost_of, mobility_of, performance_index
-from .gaits import (
-    FixedPoint,
-    GaitTable,
-    StabilityWindows,
-    eigenvalue_map,
-    family,
-    fixed_point,
-    fixed_point_batch,
-    fixed_points,
-    stability_windows,
-)
-from .legs import Ground, LinearKneeLeg, RotationalKneeLeg, StraightLeg, make_leg
-from .status import Status
-from .stride import StrideResult, Tolerances, stride
-from .units import Robot
+import lazy_loader as _lazy
 
-__all__ = [
-    "__version__",
-    "CostRecord",
-    "FixedPoint",
-    "GaitTable",
-    "Ground",
-    "LinearKneeLeg",
-    "PerformanceIndex",
-    "RotationalKneeLeg",
-    "Robot",
-    "StabilityWindows",
-    "Status",
-    "StraightLeg",
-    "StrideResult",
-    "Tolerances",
-    "cost_of",
-    "eigenvalue_map",
-    "family",
-    "fixed_point",
-    "fixed_point_batch",
-    "fixed_points",
-    "make_leg",
-    "mobility_of",
-    "performance_index",
-    "stability_windows",
-    "stride",
-]
+from ._version import __version__
+
+__getattr__, __dir__, _names = _lazy.attach(
+    __name__,
+    submodules=["cost", "gaits", "model", "plots", "stride_map", "studies", "sweep"],
+    submod_attrs={
+        "cost": ["CostRecord", "PerformanceIndex", "cost_of", "mobility_of", "performance_index"],
+        "gaits": ["FixedPoint", "GaitSearch", "GaitTable", "StabilityWindows", "eigenvalue_map", "family",
+                  "fixed_point", "fixed_point_batch", "fixed_points", "search_fixed_points", "stability_windows"],
+        "model": ["Ground", "LinearKneeLeg", "RotationalKneeLeg", "Robot", "Status", "StraightLeg", "make_leg"],
+        "stride_map": ["StrideResult", "Tolerances", "si_stride", "stride"],
+    },
+)
+__all__ = ["__version__", *_names]

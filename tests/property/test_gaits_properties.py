@@ -11,7 +11,7 @@ from hypothesis import strategies as stg
 
 from segslip import Ground, LinearKneeLeg, StraightLeg, stride
 from segslip import gaits
-from segslip.stride import DEFAULT_TOLERANCES, core_parameters
+from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
 
 stiffnesses = stg.floats(10.0, 40.0)
 speeds = stg.floats(0.8, 3.0)

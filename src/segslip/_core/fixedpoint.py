@@ -1,0 +1,711 @@
+"""Fixed points of the apex return map, compiled (MODEL.md "Return map and fixed points").
+
+One unknown is solved from one condition, ``next apex height = apex height``; energy
+conservation of the passive map then gives ``|next speed| = speed``, and a stride only
+completes (status OK) with a forward liftoff speed, so every root reported here also has
+``next speed = +speed`` (no bounce-back roots). The residual is |next height - height|
+(<= RESIDUAL_TOL); the speed mismatch is measured too and must stay within the
+integrator's energy drift (SPEED_MISMATCH_TOL), or the root is ``not_converged``.
+
+Modes (the unknown ``x`` and the two given numbers ``a``, ``b``):
+    MODE_ANGLE              x = touchdown angle [rad];  a = height, b = speed
+    MODE_HEIGHT_AT_ENERGY   x = apex height;            a = angle,  b = energy, speed = sqrt(2 (E - h))
+    MODE_HEIGHT_AT_SPEED    x = apex height;            a = angle,  b = speed
+    MODE_SPEED              x = apex speed;             a = angle,  b = height
+
+Algorithm: a scan of the unknown's feasible range on a grid; brackets from sign changes,
+from valleys of the residual between grid points (the exact derivative at the grid points
+reveals two close roots with no sign change between them), and from the last completing
+stride next to a failure boundary (located by bisection); then safeguarded Newton on the
+exact Jacobian (variational equations of ``_stance``) inside each bracket.
+
+The eigenvalue on the energy level (MODEL.md): with ``v = sqrt(2 (E - h))``,
+``eig = dh'/dh - dh'/dv / v`` at the fixed point; the other eigenvalue of DF is 1.
+"""
+
+import math
+
+import numpy as np
+from numba import prange
+
+from .jit import jit, jit_parallel
+from . import stance as st
+from .legforce import P_ATOL, P_ATOL_LOSS, P_LOSSES, P_RTOL, P_RTOL_LOSS, P_SENSITIVITY
+
+MODE_ANGLE = 0
+MODE_HEIGHT_AT_ENERGY = 1
+MODE_HEIGHT_AT_SPEED = 2
+MODE_SPEED = 3
+N_MODES = 4
+
+# statuses beyond the stride's (segslip.status.Status carries their names)
+NO_FIXED_POINT = 100
+NOT_CONVERGED = 101
+
+N_STRIDE_CODES = 9  # stride status codes 0..8, counted over the scan for the reason
+MAX_ROOTS = 16
+MAX_BRACKETS = 64
+
+RESIDUAL_TOL = 1e-12  # accepted |next height - height| (the solved condition)
+# accepted |next speed - speed|: energy conservation makes it the integrator's energy drift
+# (~1e-13, up to ~1e-11 for soft legs at high speed); a bounce-back root would be ~2 speed
+SPEED_MISMATCH_TOL = 1e-10
+NEWTON_TOL = 2e-14  # Newton stops on |h' - h| below this (well under RESIDUAL_TOL)
+MAX_NEWTON = 60
+EXTREMUM_STEPS = 16  # secant steps on r' looking for a hidden pair of roots
+
+# slots of the per-row summary vector
+S_STATUS = 0
+S_N_ROOTS = 1
+S_OK_MIN = 2  # min and max of h' - h over the completing grid strides (for the reason)
+S_OK_MAX = 3
+S_EVALUATIONS = 4  # strides run for this row
+S_N_BRACKETS = 5  # distinct sign brackets found (roots, refined or not)
+S_COUNTS = 6  # N_STRIDE_CODES counts of grid statuses
+N_SUMMARY = S_COUNTS + N_STRIDE_CODES
+
+# the design-sweep scan integrates at these tolerances (the refinement at the leg's own):
+# the scan only needs signs and slopes, and an endpoint this close to zero is re-run
+SCAN_RTOL = 1e-6
+SCAN_ATOL = 1e-8
+SCAN_LOSS_RTOL = 1e-3
+SCAN_LOSS_ATOL = 1e-6
+SCAN_TRUST = 1e-4  # |h' - h| below this at a loose scan point: recompute it at full accuracy
+
+# columns of the per-root table
+R_X = 0
+R_RESIDUAL = 1
+R_ITERATIONS = 2
+R_EIGENVALUE = 3
+R_STATUS = 4
+R_HEIGHT = 5
+R_SPEED = 6
+R_ANGLE = 7
+R_SPEED_MISMATCH = 8
+N_ROOT_COLS = 9
+
+
+@jit
+def gait_state(mode, x, a, b):
+    """(apex height, apex speed, touchdown angle [rad]) of unknown ``x`` in ``mode``."""
+    if mode == MODE_ANGLE:
+        return a, b, x
+    if mode == MODE_HEIGHT_AT_ENERGY:
+        return x, math.sqrt(max(2.0 * (b - x), 0.0)), a
+    if mode == MODE_HEIGHT_AT_SPEED:
+        return x, b, a
+    return b, x, a
+
+
+@jit
+def evaluate(p, mode, x, a, b, out, traj):
+    """One stride at unknown ``x``: (stride status, r = h' - h, dr/dx, speed mismatch).
+
+    dr/dx comes from the exact Jacobian ``out[O_JACOBIAN]`` (``p`` must request it)."""
+    height, speed, angle = gait_state(mode, x, a, b)
+    st.stride_kernel(p, height, speed, angle, out, traj, 0)
+    status = int(out[st.O_STATUS])
+    if status != st.OK:
+        return status, np.nan, np.nan, np.nan
+    r = out[st.O_APEX_HEIGHT] - height
+    speed_mismatch = out[st.O_APEX_SPEED] - speed
+    j = st.O_JACOBIAN
+    if mode == MODE_ANGLE:
+        dr = out[j + 2]
+    elif mode == MODE_HEIGHT_AT_ENERGY:
+        dr = out[j] - out[j + 1] / speed - 1.0
+    elif mode == MODE_HEIGHT_AT_SPEED:
+        dr = out[j] - 1.0
+    else:
+        dr = out[j + 1]
+    return status, r, dr, speed_mismatch
+
+
+@jit
+def energy_eigenvalue(out, speed):
+    """Eigenvalue of the return map restricted to the energy level (MODEL.md)."""
+    j = st.O_JACOBIAN
+    return out[j] - out[j + 1] / speed
+
+
+@jit
+def _hermite_root(x0, r0, d0, x1, r1, d1):
+    """Root in (x0, x1) of the cubic Hermite interpolant (r0, r1 of opposite signs), by
+    bisection on the cubic (no strides); NaN when the slopes are not finite."""
+    width = x1 - x0
+    m0 = d0 * width
+    m1 = d1 * width
+    if not (math.isfinite(m0) and math.isfinite(m1)):
+        return np.nan
+    lo = 0.0
+    hi = 1.0
+    negative_low = r0 < 0.0
+    for _ in range(48):
+        t = 0.5 * (lo + hi)
+        t2 = t * t
+        t3 = t2 * t
+        value = ((2.0 * t3 - 3.0 * t2 + 1.0) * r0 + (t3 - 2.0 * t2 + t) * m0
+                 + (-2.0 * t3 + 3.0 * t2) * r1 + (t3 - t2) * m1)
+        if (value < 0.0) == negative_low:
+            lo = t
+        else:
+            hi = t
+    return x0 + 0.5 * (lo + hi) * width
+
+
+@jit
+def _hermite_extremum(x0, r0, d0, x1, r1, d1):
+    """Where the cubic Hermite interpolant's slope vanishes in (x0, x1) (d0, d1 of
+    opposite signs), by bisection on its quadratic slope; the midpoint if not finite."""
+    width = x1 - x0
+    m0 = d0 * width
+    m1 = d1 * width
+    if not (math.isfinite(m0) and math.isfinite(m1) and math.isfinite(r0) and math.isfinite(r1)):
+        return 0.5 * (x0 + x1)
+    c2 = 6.0 * r0 + 3.0 * m0 - 6.0 * r1 + 3.0 * m1
+    c1 = -6.0 * r0 - 4.0 * m0 + 6.0 * r1 - 2.0 * m1
+    lo = 0.0
+    hi = 1.0
+    negative_low = m0 < 0.0
+    for _ in range(48):
+        t = 0.5 * (lo + hi)
+        if ((c2 * t + c1) * t + m0 < 0.0) == negative_low:
+            lo = t
+        else:
+            hi = t
+    return x0 + 0.5 * (lo + hi) * width
+
+
+@jit
+def _refine(p, mode, a, b, xl, rl, dl, xh, rh, dh, out, traj, max_iter):
+    """Safeguarded Newton (Newton inside a sign bracket, bisection when Newton leaves it
+    or stalls). Returns (x, r, speed mismatch, evaluations, status); ``out`` holds the
+    stride at the returned x."""
+    # first point: the root of the cubic Hermite interpolant of the bracket (values and
+    # exact slopes at both ends), which usually leaves two or three Newton steps
+    x = _hermite_root(xl, rl, dl, xh, rh, dh)
+    lo = min(xl, xh)
+    hi = max(xl, xh)
+    if not (lo < x < hi):
+        x = xl - rl * (xh - xl) / (rh - rl)
+        if not (lo < x < hi):
+            x = 0.5 * (xl + xh)
+    dx_old = abs(xh - xl)
+    evaluations = 0
+    status = -1
+    r = np.nan
+    mismatch = np.nan
+    while evaluations < max_iter:
+        status, r, dr, mismatch = evaluate(p, mode, x, a, b, out, traj)
+        evaluations += 1
+        if status == st.OK:
+            if abs(r) <= NEWTON_TOL:
+                return x, r, mismatch, evaluations, st.OK
+            if (r < 0.0) == (rl < 0.0):
+                xl = x
+                rl = r
+            else:
+                xh = x
+                rh = r
+            lo = min(xl, xh)
+            hi = max(xl, xh)
+            x_new = x - r / dr
+            # bisect when Newton leaves the bracket or does not halve the step (rtsafe)
+            if not (lo < x_new < hi) or abs(2.0 * r) > abs(dx_old * dr):
+                x_new = 0.5 * (xl + xh)
+        else:
+            # a failed stride inside the bracket: fall back towards the better end
+            x_new = 0.5 * (x + (xl if abs(rl) < abs(rh) else xh))
+        dx_old = abs(x_new - x)
+        if abs(xh - xl) <= 4e-16 * max(1.0, abs(x)) or x_new == x:
+            break
+        x = x_new
+    # the bracket collapsed or the budget ran out: accept only a small enough residual
+    if status == st.OK and abs(r) <= RESIDUAL_TOL:
+        return x, r, mismatch, evaluations, st.OK
+    return x, r, mismatch, evaluations, NOT_CONVERGED
+
+
+@jit
+def _put(brackets, k, xl, rl, dl, xh, rh, dh):
+    brackets[k, 0] = xl
+    brackets[k, 1] = rl
+    brackets[k, 2] = dl
+    brackets[k, 3] = xh
+    brackets[k, 4] = rh
+    brackets[k, 5] = dh
+
+
+@jit
+def _valley(p, mode, a, b, x0, r0, d0, x1, r1, d1, out, traj, subs):
+    """Two close roots between x0 and x1 where r has one sign at both ends? If the slopes
+    say an extremum lies between and heads for zero, locate it (extremum of the cubic
+    Hermite interpolant, a secant on r' would stall on one end) and split the interval
+    there when r changes sign. Returns (brackets written to ``subs`` (0 or 2), strides)."""
+    valley = r0 > 0.0 and d0 < 0.0 and d1 > 0.0
+    peak = r0 < 0.0 and d0 > 0.0 and d1 < 0.0
+    if not (valley or peak):
+        return 0, 0
+    lo = x0
+    hi = x1
+    rlo = r0
+    rhi = r1
+    dlo = d0
+    dhi = d1
+    used = 0
+    for _k in range(EXTREMUM_STEPS):
+        xm = _hermite_extremum(lo, rlo, dlo, hi, rhi, dhi)
+        margin = 1e-3 * (hi - lo)
+        xm = min(max(xm, lo + margin), hi - margin)
+        code, rm, dm, _m = evaluate(p, mode, xm, a, b, out, traj)
+        used += 1
+        if code != st.OK:
+            return 0, used
+        if (rm < 0.0) != (r0 < 0.0):
+            _put(subs, 0, x0, r0, d0, xm, rm, dm)
+            _put(subs, 1, xm, rm, dm, x1, r1, d1)
+            return 2, used
+        if abs(dm) * (hi - lo) < 1e-3 * abs(rm):
+            return 0, used  # the extremum is located and stays on one side of zero
+        if (dm < 0.0) == (dlo < 0.0):
+            lo = xm
+            rlo = rm
+            dlo = dm
+        else:
+            hi = xm
+            rhi = rm
+            dhi = dm
+    return 0, used
+
+
+@jit
+def _add_root(roots, n_roots, mode, a, b, x, r, mismatch, used, code, out, first_out):
+    """Record a refined root (``out`` holds its stride); skip a repeat of the previous one.
+    Brackets are refined in increasing x, so the table stays sorted."""
+    if n_roots >= MAX_ROOTS:
+        return n_roots
+    if n_roots > 0 and abs(x - roots[n_roots - 1, R_X]) <= 1e-10 * max(1.0, abs(x)):
+        return n_roots
+    residual = abs(r)
+    if code == st.OK and not (residual <= RESIDUAL_TOL and abs(mismatch) <= SPEED_MISMATCH_TOL):
+        code = NOT_CONVERGED
+    height, speed, angle = gait_state(mode, x, a, b)
+    roots[n_roots, R_X] = x
+    roots[n_roots, R_RESIDUAL] = residual
+    roots[n_roots, R_SPEED_MISMATCH] = mismatch
+    roots[n_roots, R_ITERATIONS] = used
+    roots[n_roots, R_EIGENVALUE] = energy_eigenvalue(out, speed) if int(out[st.O_STATUS]) == st.OK else np.nan
+    roots[n_roots, R_STATUS] = code
+    roots[n_roots, R_HEIGHT] = height
+    roots[n_roots, R_SPEED] = speed
+    roots[n_roots, R_ANGLE] = angle
+    if n_roots == 0:
+        for i in range(st.N_OUT):
+            first_out[i] = out[i]
+    return n_roots + 1
+
+
+@jit
+def _scan(p_scan, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj):
+    """The unknown's range on an even grid: (xs, stride codes, r = h' - h, dr/dx).
+    Resets ``summary`` and ``first_out`` and counts the grid's statuses into ``summary``."""
+    for i in range(summary.shape[0]):
+        summary[i] = 0.0
+    summary[S_OK_MIN] = np.inf
+    summary[S_OK_MAX] = -np.inf
+    for i in range(st.N_OUT):
+        first_out[i] = np.nan
+    xs = np.empty(n_scan)
+    codes = np.empty(n_scan, dtype=np.int64)
+    rs = np.empty(n_scan)
+    drs = np.empty(n_scan)
+    for i in range(n_scan):
+        x = lower + (upper - lower) * i / (n_scan - 1)
+        xs[i] = x
+        code, r, dr, _m = evaluate(p_scan, mode, x, a, b, out, traj)
+        codes[i] = code
+        rs[i] = r
+        drs[i] = dr
+        if 0 <= code < N_STRIDE_CODES:
+            summary[S_COUNTS + code] += 1.0
+        if code == st.OK:
+            summary[S_OK_MIN] = min(summary[S_OK_MIN], r)
+            summary[S_OK_MAX] = max(summary[S_OK_MAX], r)
+    return xs, codes, rs, drs
+
+
+@jit
+def _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad, n_boundary, out, traj):
+    """Bisect from the completing grid stride ``x_ok`` toward the failing one ``x_bad``
+    until the residual changes sign (a root beside the failure boundary) or
+    ``n_boundary`` halvings. Every boundary is probed: next to a collapse the residual
+    can turn and cross zero within a fraction of a grid step (rotational knees near
+    phi0 ~ 135 deg), where no secant from the grid predicts it.
+    Returns (x_edge, r_edge, dr_edge, strides used); x_edge = x_ok when nothing completed."""
+    x_edge = x_ok
+    r_edge = r_ok
+    d_edge = d_ok
+    used = 0
+    for _k in range(n_boundary):
+        xm = 0.5 * (x_edge + x_bad)
+        code, rm, dm, _m = evaluate(p_scan, mode, xm, a, b, out, traj)
+        used += 1
+        if code == st.OK:
+            x_edge = xm
+            r_edge = rm
+            d_edge = dm
+            if (r_edge < 0.0) != (r_ok < 0.0):
+                break
+        else:
+            x_bad = xm
+    return x_edge, r_edge, d_edge, used
+
+
+@jit
+def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, max_refine, roots, summary,
+          first_out):
+    """All fixed points of ``mode`` with the unknown in [lower, upper].
+
+    ``p_scan`` is the packed leg the scan and bracketing use (``p`` itself, or a copy at
+    looser tolerances, see ``loose_copy``); Newton always runs on ``p``. At most
+    ``max_refine`` brackets are refined (all when it is >= MAX_ROOTS); ``summary``
+    records how many brackets were found.
+
+    ``roots`` (MAX_ROOTS x N_ROOT_COLS) receives the distinct roots sorted by x,
+    ``summary`` (N_SUMMARY) the status, root count and what the scan saw, ``first_out``
+    (N_OUT) the stride at the first root. Every failure boundary of the grid is probed
+    for a root beside it. Depends only on its arguments (no state between calls)."""
+    traj = np.empty((0, st.N_TRAJ_COLS))
+    out = np.empty(st.N_OUT)
+    xs, codes, rs, drs = _scan(p_scan, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj)
+    evaluations = n_scan
+
+    # ---- brackets: (xl, rl, dl, xh, rh, dh) with rl, rh of opposite signs ----
+    brackets = np.empty((MAX_BRACKETS, 6))
+    subs = np.empty((2, 6))
+    n_brackets = 0
+    for i in range(n_scan - 1):
+        if n_brackets > MAX_BRACKETS - 2:
+            break
+        ok_left = codes[i] == st.OK
+        ok_right = codes[i + 1] == st.OK
+        if ok_left and ok_right:
+            r0 = rs[i]
+            r1 = rs[i + 1]
+            if (r0 < 0.0) != (r1 < 0.0):
+                _put(brackets, n_brackets, xs[i], r0, drs[i], xs[i + 1], r1, drs[i + 1])
+                n_brackets += 1
+                continue
+            count, used = _valley(p_scan, mode, a, b, xs[i], r0, drs[i], xs[i + 1], r1, drs[i + 1], out, traj,
+                                  subs)
+            evaluations += used
+            for j in range(count):
+                _put(brackets, n_brackets, subs[j, 0], subs[j, 1], subs[j, 2], subs[j, 3], subs[j, 4], subs[j, 5])
+                n_brackets += 1
+        elif ok_left != ok_right:
+            # a failure boundary: a root may sit between the completing grid stride and it
+            if ok_left:
+                x_ok = xs[i]
+                x_bad = xs[i + 1]
+                r_ok = rs[i]
+                d_ok = drs[i]
+            else:
+                x_ok = xs[i + 1]
+                x_bad = xs[i]
+                r_ok = rs[i + 1]
+                d_ok = drs[i + 1]
+            x_edge, r_edge, d_edge, used = _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad,
+                                                           n_boundary, out, traj)
+            evaluations += used
+            if x_edge != x_ok and (r_edge < 0.0) != (r_ok < 0.0):
+                _put(brackets, n_brackets, x_ok, r_ok, d_ok, x_edge, r_edge, d_edge)
+                n_brackets += 1
+
+    # ---- refine every bracket ----
+    n_roots = 0
+    loose = p_scan[P_RTOL] != p[P_RTOL] or p_scan[P_ATOL] != p[P_ATOL]
+    for k in range(n_brackets):
+        if n_roots >= MAX_ROOTS or k >= max_refine:
+            break
+        if loose:
+            # a loose endpoint this close to zero may carry the wrong sign: recompute it
+            for end in (0, 3):
+                if abs(brackets[k, end + 1]) < SCAN_TRUST:
+                    code, r_end, d_end, _m = evaluate(p, mode, brackets[k, end], a, b, out, traj)
+                    evaluations += 1
+                    if code == st.OK:
+                        brackets[k, end + 1] = r_end
+                        brackets[k, end + 2] = d_end
+            if (brackets[k, 1] < 0.0) == (brackets[k, 4] < 0.0):
+                # the accurate ends no longer bracket a root: two close roots (or none)
+                count, used = _valley(p, mode, a, b, brackets[k, 0], brackets[k, 1], brackets[k, 2],
+                                      brackets[k, 3], brackets[k, 4], brackets[k, 5], out, traj, subs)
+                evaluations += used
+                for j in range(count):
+                    x, r, mismatch, used, code = _refine(p, mode, a, b, subs[j, 0], subs[j, 1], subs[j, 2],
+                                                        subs[j, 3], subs[j, 4], subs[j, 5], out, traj, MAX_NEWTON)
+                    evaluations += used
+                    n_roots = _add_root(roots, n_roots, mode, a, b, x, r, mismatch, used, code, out, first_out)
+                continue
+        x, r, mismatch, used, code = _refine(p, mode, a, b, brackets[k, 0], brackets[k, 1], brackets[k, 2],
+                                            brackets[k, 3], brackets[k, 4], brackets[k, 5], out, traj, MAX_NEWTON)
+        evaluations += used
+        n_roots = _add_root(roots, n_roots, mode, a, b, x, r, mismatch, used, code, out, first_out)
+    summary[S_N_ROOTS] = n_roots
+    summary[S_N_BRACKETS] = n_brackets
+    summary[S_EVALUATIONS] = evaluations
+    if n_roots == 0:
+        summary[S_STATUS] = NO_FIXED_POINT
+    else:
+        summary[S_STATUS] = roots[0, R_STATUS]
+    return n_roots
+
+
+@jit
+def loose_copy(p):
+    """``p`` at the scan tolerances (SCAN_*) and without the loss integrals, for the
+    bracketing scan: it needs signs and slopes of h' - h only (half the steps)."""
+    q = p.copy()
+    q[P_LOSSES] = 0.0
+    q[P_RTOL] = max(p[P_RTOL], SCAN_RTOL)
+    q[P_ATOL] = max(p[P_ATOL], SCAN_ATOL)
+    q[P_RTOL_LOSS] = max(p[P_RTOL_LOSS], SCAN_LOSS_RTOL)
+    q[P_ATOL_LOSS] = max(p[P_ATOL_LOSS], SCAN_LOSS_ATOL)
+    return q
+
+
+@jit
+def angle_range(height):
+    """Feasible touchdown angles at apex height ``height``: cos(angle) < height, angle < 90 deg."""
+    lower = 1e-7
+    if height < 1.0:
+        lower = math.acos(height) + 1e-9
+    return lower, 0.5 * math.pi - 1e-7
+
+
+@jit
+def _illinois(q, mode, a, b, xl, rl, xh, rh, out, traj, tolerance, max_iter):
+    """Illinois regula falsi on the cheap stride ``q`` (no sensitivities) until
+    |h' - h| < ``tolerance``. Returns (best x, evaluations, shrunken bracket xl, rl, xh, rh)."""
+    best_x = xl if abs(rl) < abs(rh) else xh
+    best_r = min(abs(rl), abs(rh))
+    side = 0
+    used = 0
+    for _ in range(max_iter):
+        if best_r < tolerance or abs(xh - xl) <= 1e-13 * max(1.0, abs(xl)):
+            break
+        x = (xl * rh - xh * rl) / (rh - rl)
+        if not (min(xl, xh) < x < max(xl, xh)):
+            x = 0.5 * (xl + xh)
+        code, r, _d, _m = evaluate(q, mode, x, a, b, out, traj)
+        used += 1
+        if code != st.OK:
+            break  # a failure inside the bracket: leave it to the safeguarded Newton
+        if abs(r) < best_r:
+            best_r = abs(r)
+            best_x = x
+        if (r < 0.0) == (rl < 0.0):
+            xl = x
+            rl = r
+            if side == -1:
+                rh *= 0.5
+            side = -1
+        else:
+            xh = x
+            rh = r
+            if side == 1:
+                rl *= 0.5
+            side = 1
+    return best_x, used, xl, rl, xh, rh
+
+
+@jit
+def solve_first(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_out):
+    """The first (smallest-x) fixed point only, for design sweeps: a coarse scan with
+    cheap strides (scan tolerances, no sensitivities), brackets from sign changes, from a
+    parabola through three grid values whose vertex crosses zero (two close roots), and
+    next to failure boundaries where the secant heads for zero; Illinois on cheap strides
+    down to |h' - h| ~ 1e-7, then Newton on the exact Jacobian at the leg's tolerances
+    (falling back to the safeguarded Newton of ``solve`` on the bracket).
+
+    Returns (status, x, residual, speed mismatch, eigenvalue, Newton strides); ``summary``
+    as in ``solve`` (S_N_BRACKETS counts the brackets the coarse scan resolved)."""
+    traj = np.empty((0, st.N_TRAJ_COLS))
+    out = np.empty(st.N_OUT)
+    q = loose_copy(p)
+    q[P_SENSITIVITY] = 0.0
+    subs = np.empty((2, 6))
+    xs, codes, rs, _drs = _scan(q, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj)
+    evaluations = n_scan
+    brackets = np.empty((MAX_BRACKETS, 6))
+    n_brackets = 0
+    for i in range(n_scan - 1):
+        if n_brackets > MAX_BRACKETS - 2:
+            break
+        ok_left = codes[i] == st.OK
+        ok_right = codes[i + 1] == st.OK
+        if ok_left and ok_right:
+            r0 = rs[i]
+            r1 = rs[i + 1]
+            if (r0 < 0.0) != (r1 < 0.0):
+                _put(brackets, n_brackets, xs[i], r0, np.nan, xs[i + 1], r1, np.nan)
+                n_brackets += 1
+                continue
+            # a hidden pair: the parabola through (i-1, i, i+1) or (i, i+1, i+2) dips through zero
+            for j in (i - 1, i):
+                if j < 0 or j + 2 >= n_scan:
+                    continue
+                if not (codes[j] == st.OK and codes[j + 1] == st.OK and codes[j + 2] == st.OK):
+                    continue
+                ra = rs[j]
+                rb = rs[j + 1]
+                rc = rs[j + 2]
+                if (ra < 0.0) != (rb < 0.0) or (rb < 0.0) != (rc < 0.0):
+                    continue
+                curvature = ra - 2.0 * rb + rc
+                if curvature == 0.0 or (curvature > 0.0) != (rb > 0.0):
+                    continue
+                t = 0.5 * (ra - rc) / curvature  # vertex offset in grid steps from j + 1
+                vertex = rb - 0.25 * (ra - rc) * t
+                xv = xs[j + 1] + t * (xs[j + 1] - xs[j])
+                if not (xs[i] < xv < xs[i + 1]) or (vertex < 0.0) == (rb < 0.0):
+                    continue
+                code, rv, _d, _m = evaluate(q, mode, xv, a, b, out, traj)
+                evaluations += 1
+                if code == st.OK and (rv < 0.0) != (r0 < 0.0):
+                    _put(brackets, n_brackets, xs[i], r0, np.nan, xv, rv, np.nan)
+                    _put(brackets, n_brackets + 1, xv, rv, np.nan, xs[i + 1], r1, np.nan)
+                    n_brackets += 2
+                break
+        elif ok_left != ok_right:
+            if ok_left:
+                x_ok = xs[i]
+                x_bad = xs[i + 1]
+                r_ok = rs[i]
+            else:
+                x_ok = xs[i + 1]
+                x_bad = xs[i]
+                r_ok = rs[i + 1]
+            x_edge, r_edge, _d, used = _probe_boundary(q, mode, a, b, x_ok, r_ok, np.nan, x_bad, n_boundary,
+                                                       out, traj)
+            evaluations += used
+            if x_edge != x_ok and (r_edge < 0.0) != (r_ok < 0.0):
+                if x_ok < x_edge:
+                    _put(brackets, n_brackets, x_ok, r_ok, np.nan, x_edge, r_edge, np.nan)
+                else:
+                    _put(brackets, n_brackets, x_edge, r_edge, np.nan, x_ok, r_ok, np.nan)
+                n_brackets += 1
+    summary[S_N_BRACKETS] = n_brackets
+    status = NO_FIXED_POINT
+    x = np.nan
+    r = np.nan
+    mismatch = np.nan
+    eig = np.nan
+    newton = 0
+    # brackets come in increasing x; the first that converges is the answer
+    for k in range(n_brackets):
+        xl = brackets[k, 0]
+        rl = brackets[k, 1]
+        xh = brackets[k, 3]
+        rh = brackets[k, 4]
+        x0, used, _a, _b, _c, _e = _illinois(q, mode, a, b, xl, rl, xh, rh, out, traj, 1e-7, 40)
+        evaluations += used
+        x = x0
+        code = -1
+        converged = False
+        for _n in range(6):
+            code, r, dr, mismatch = evaluate(p, mode, x, a, b, out, traj)
+            newton += 1
+            if code != st.OK:
+                break
+            if abs(r) <= NEWTON_TOL:
+                converged = True
+                break
+            x_new = x - r / dr
+            if not (xl <= x_new <= xh):
+                break
+            x = x_new
+        if not converged:
+            # the safeguarded route on the accurate bracket ends
+            cl, rl2, dl2, _m = evaluate(p, mode, xl, a, b, out, traj)
+            ch, rh2, dh2, _m = evaluate(p, mode, xh, a, b, out, traj)
+            newton += 2
+            if cl != st.OK or ch != st.OK:
+                continue
+            if (rl2 < 0.0) == (rh2 < 0.0):
+                # the accurate ends no longer bracket: two close roots, or none
+                count, used = _valley(p, mode, a, b, xl, rl2, dl2, xh, rh2, dh2, out, traj, subs)
+                newton += used
+                if count == 0:
+                    continue
+                xh = subs[0, 3]
+                rh2 = subs[0, 4]
+                dh2 = subs[0, 5]
+            x, r, mismatch, used, code = _refine(p, mode, a, b, xl, rl2, dl2, xh, rh2, dh2, out, traj, MAX_NEWTON)
+            newton += used
+            if code != st.OK and int(out[st.O_STATUS]) != st.OK:
+                continue
+        height, speed, angle = gait_state(mode, x, a, b)
+        eig = energy_eigenvalue(out, speed)
+        status = st.OK
+        if not (abs(r) <= RESIDUAL_TOL and abs(mismatch) <= SPEED_MISMATCH_TOL):
+            status = NOT_CONVERGED
+        for i in range(st.N_OUT):
+            first_out[i] = out[i]
+        break
+    summary[S_STATUS] = status
+    summary[S_N_ROOTS] = 1 if status != NO_FIXED_POINT else 0
+    summary[S_EVALUATIONS] = evaluations + newton
+    return status, x, abs(r), mismatch, eig, newton
+
+
+@jit
+def _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, eigenvalue, residual,
+               iterations, n_solutions, evaluations, stride_out):
+    summary = np.empty(N_SUMMARY)
+    height = heights[i]
+    speed = speeds[i]
+    if not (height > 0.0 and speed >= 0.0):
+        status[i] = NO_FIXED_POINT
+        n_solutions[i] = 0
+        for j in range(st.N_OUT):
+            stride_out[i, j] = np.nan
+        return
+    lower, upper = angle_range(height)
+    code, x, res, _mismatch, eig, newton = solve_first(params[i], MODE_ANGLE, height, speed, lower, upper,
+                                                       n_scan, n_boundary, summary, stride_out[i])
+    status[i] = code
+    n_solutions[i] = int(summary[S_N_BRACKETS]) if code != NO_FIXED_POINT else 0
+    evaluations[i] = int(summary[S_EVALUATIONS])
+    iterations[i] = newton
+    if code != NO_FIXED_POINT:
+        angle[i] = x
+        eigenvalue[i] = eig
+        residual[i] = res
+
+
+@jit_parallel
+def fixed_point_batch_parallel(params, speeds, heights, n_scan, n_boundary, status, angle, eigenvalue,
+                               residual, iterations, n_solutions, evaluations, stride_out):
+    """Touchdown angle of the gait at each row's apex (speed, height), rows in parallel."""
+    for i in prange(speeds.shape[0]):
+        _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, eigenvalue, residual,
+                   iterations, n_solutions, evaluations, stride_out)
+
+
+@jit
+def fixed_point_batch_serial(params, speeds, heights, n_scan, n_boundary, status, angle, eigenvalue,
+                             residual, iterations, n_solutions, evaluations, stride_out):
+    """The same as ``fixed_point_batch_parallel`` on one thread."""
+    for i in range(speeds.shape[0]):
+        _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, eigenvalue, residual,
+                   iterations, n_solutions, evaluations, stride_out)
+
+
+@jit_parallel
+def solve_batch(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, roots,
+                summaries, first_outs):
+    """``solve`` for many independent requests (maps, windows), rows in parallel."""
+    for i in prange(a_values.shape[0]):
+        solve(params[i], loose_copy(params[i]), modes[i], a_values[i], b_values[i], lowers[i], uppers[i],
+              n_scan, n_boundary, MAX_ROOTS, roots[i], summaries[i], first_outs[i])

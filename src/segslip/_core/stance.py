@@ -1,0 +1,490 @@
+"""One apex-to-apex stride of the passive spring-legged runner, compiled.
+
+MODEL.md "Bodies and phases": ballistic flight in closed form; stance integrated in
+Cartesian coordinates about the foot with the DOP853 helpers of ``_dop853``; liftoff
+and the failure events located on the step's continuous extension. The loss integrals
+(MODEL.md "Losses") and the one-way ground spring-damper ride along as extra states;
+with ``P_SENSITIVITY`` set, the variational equations for the derivatives of the stance
+state with respect to (apex height, apex speed, touchdown angle, ln stiffness) ride along
+too, and the liftoff event-time correction makes the returned Jacobian of the next apex
+exact (MODEL.md "Return map and fixed points").
+
+State vector during stance (foot at the origin), in blocks:
+    0..3        X, Y, Xd, Yd
+    4..19       (with P_SENSITIVITY) d(X, Y, Xd, Yd)/d(height, speed, angle, ln stiffness),
+                one block of four per parameter
+    L + 0..4    (with P_LOSSES; L = 4 or 20) the loss block:
+      L + 0     leg damper loss, integral of b (dq/dl l_dot)^2   (eq. 13)
+      L + 1     ground deflection lg                            (eq. 14)
+      L + 2     ground damper loss, integral of bg lg_dot^2      (eq. 15)
+      L + 3     work done on the ground, integral of F lg_dot   (a balance check)
+      L + 4     integral of l1 l2 |sin phi| dt (mobility, eq. 18, for its stance mean)
+The hip state is error-controlled at (rtol, atol), the loss block at the looser
+(loss rtol, loss atol); the sensitivities ride along on the same steps.
+"""
+
+import math
+
+import numpy as np
+from numba import prange
+
+from .jit import jit, jit_inline, jit_parallel
+
+from . import dop853 as rk
+from .legforce import (
+    P_GROUND_DAMPER,
+    P_GROUND_STIFFNESS,
+    P_DAMPER,
+    P_KIND,
+    P_L_MAX,
+    P_L_MIN,
+    P_LOSSES,
+    P_MAX_STANCE_TIME,
+    P_ATOL,
+    P_RTOL,
+    P_RTOL_LOSS,
+    P_ATOL_LOSS,
+    P_SENSITIVITY,
+    P_SHANK,
+    P_THIGH,
+    STRAIGHT,
+    force_and_slope,
+    knee_angle,
+    knee_cosine,
+    peak_force_on,
+    spring_rate_factor,
+)
+
+# ---- status codes (segslip.status.Status carries their names and messages) ----
+OK = 0
+NO_TOUCHDOWN = 1
+HIP_HITS_GROUND = 2
+LEG_FOLDED = 3
+LEG_OVEREXTENDED = 4
+LIFTOFF_DESCENDING = 5
+BOUNCES_BACKWARD = 6
+NO_LIFTOFF = 7
+STEP_SIZE_UNDERFLOW = 8
+
+# ---- output slots of one stride ----
+O_STATUS = 0
+O_APEX_HEIGHT = 1
+O_APEX_SPEED = 2
+O_FALL_TIME = 3
+O_STANCE_TIME = 4
+O_RISE_TIME = 5
+O_STRIDE_TIME = 6
+O_STRIDE_LENGTH = 7
+O_MEAN_SPEED = 8
+O_PEAK_FORCE = 9
+O_MIN_LENGTH = 10
+O_MIN_KNEE_ANGLE = 11
+O_LEG_LOSS = 12
+O_GROUND_DAMPING_LOSS = 13
+O_GROUND_STORED = 14
+O_GROUND_WORK = 15
+O_TOUCHDOWN = 16  # x, y, xd, yd of the hip at touchdown (apex at x = 0)
+O_LIFTOFF = 20  # x, y, xd, yd of the hip at liftoff
+O_FOOT_X = 24
+O_STEPS = 25
+O_REJECTED = 26
+O_EVENT_TIME = 27  # stance time at which the stride ended (any status)
+O_JACOBIAN = 28  # 2 x 4: d(next height, next speed)/d(height, speed, angle [rad], ln stiffness)
+O_DSTANCE_TIME = 36  # d(stance time)/d(height, speed, angle [rad], ln stiffness)
+O_MOBILITY_INTEGRAL = 40  # integral over stance of l1 l2 |sin phi| dt (leg-length units)
+N_OUT = 44
+
+N_MECH = 4
+N_PARAMS_SENS = 4
+N_SENS = N_MECH * N_PARAMS_SENS
+N_LOSS = 5
+LOSS_LEG = 0  # offsets inside the loss block
+LOSS_GROUND_DEFLECTION = 1
+LOSS_GROUND_DAMPING = 2
+LOSS_GROUND_WORK = 3
+LOSS_MOBILITY = 4
+N_STATE_MAX = N_MECH + N_SENS + N_LOSS
+
+
+@jit_inline
+def loss_offset(p):
+    """Index of the loss block: after the sensitivities when they ride along."""
+    return N_MECH + (N_SENS if p[P_SENSITIVITY] > 0.0 else 0)
+
+
+@jit_inline
+def state_size(p):
+    return loss_offset(p) + (N_LOSS if p[P_LOSSES] > 0.0 else 0)
+
+# trajectory rows: t (stance clock), X, Y, Xd, Yd, lg
+N_TRAJ_COLS = 6
+
+# events: index, then direction (+1: rising through zero, -1: falling)
+EV_LIFTOFF = 0
+EV_HIP_GROUND = 1
+EV_FOLD = 2
+EV_OVEREXTEND = 3
+EV_COMPRESSION = 4  # l_dot = 0 rising: deepest compression (not terminal)
+N_EVENTS = 5
+
+MAX_STANCE_TIME = 50.0  # default bound, in sqrt(l0/g); a stance is ~pi/sqrt(r)
+MAX_STEPS = 100_000
+MIN_STEP = 1e-14
+
+
+@jit_inline
+def stance_rhs(t, z, p, out, row):
+    """Right-hand side of the stance equations (MODEL.md "Bodies and phases").
+
+    Passive dynamics: the dampers and the ground only accumulate losses (one-way).
+    Writes ``out[row, :]`` (a row of the stage matrix: no array views in the hot loop)."""
+    x = z[0]
+    y = z[1]
+    xd = z[2]
+    yd = z[3]
+    l = math.sqrt(x * x + y * y)
+    force, slope = force_and_slope(p, l)
+    inv_l = 1.0 / l
+    ux = x * inv_l
+    uy = y * inv_l
+    out[row, 0] = xd
+    out[row, 1] = yd
+    out[row, 2] = force * ux
+    out[row, 3] = force * uy - 1.0
+    if p[P_LOSSES] > 0.0:
+        loss = loss_offset(p)
+        l_dot = ux * xd + uy * yd
+        q_dot = spring_rate_factor(p, l) * l_dot
+        out[row, loss + LOSS_LEG] = p[P_DAMPER] * q_dot * q_dot
+        bg = p[P_GROUND_DAMPER]
+        lg = z[loss + LOSS_GROUND_DEFLECTION]
+        lg_dot = 0.0
+        if bg > 0.0:
+            lg_dot = (force - p[P_GROUND_STIFFNESS] * lg) / bg
+            if lg <= 0.0 and lg_dot < 0.0:
+                lg_dot = 0.0  # the ground only pushes
+        out[row, loss + LOSS_GROUND_DEFLECTION] = lg_dot
+        out[row, loss + LOSS_GROUND_DAMPING] = bg * lg_dot * lg_dot
+        out[row, loss + LOSS_GROUND_WORK] = force * lg_dot
+        if int(p[P_KIND]) != STRAIGHT:
+            cos_phi = knee_cosine(p, l)
+            out[row, loss + LOSS_MOBILITY] = p[P_THIGH] * p[P_SHANK] * math.sqrt((1.0 - cos_phi) * (1.0 + cos_phi))
+        else:
+            out[row, loss + LOSS_MOBILITY] = 0.0
+    if p[P_SENSITIVITY] > 0.0:
+        # Jacobian of the mechanical right-hand side with respect to (X, Y)
+        f_over_l = force * inv_l
+        jxx = slope * ux * ux + f_over_l * uy * uy
+        jxy = (slope - f_over_l) * ux * uy
+        jyy = slope * uy * uy + f_over_l * ux * ux
+        for j in range(N_PARAMS_SENS):
+            base = N_MECH + N_MECH * j
+            sx = z[base]
+            sy = z[base + 1]
+            out[row, base] = z[base + 2]
+            out[row, base + 1] = z[base + 3]
+            out[row, base + 2] = jxx * sx + jxy * sy
+            out[row, base + 3] = jxy * sx + jyy * sy
+        # direct dependence on the stiffness scale s (F -> s F at s = 1): F is
+        # proportional to the spring constant under either normalisation, so this
+        # column is d/d(ln stiffness); the public layer divides by the stiffness.
+        base = N_MECH + N_MECH * 3
+        out[row, base + 2] += force * ux
+        out[row, base + 3] += force * uy
+
+
+@jit_inline
+def event_value(event, z, p):
+    """g(z) of one stance event; the event happens where g crosses zero."""
+    x = z[0]
+    y = z[1]
+    if event == EV_COMPRESSION:
+        return x * z[2] + y * z[3]
+    if event == EV_HIP_GROUND:
+        return y
+    l = math.sqrt(x * x + y * y)
+    if event == EV_LIFTOFF:
+        return l - 1.0
+    if event == EV_FOLD:
+        return l - p[P_L_MIN]
+    return l - p[P_L_MAX]
+
+
+@jit_inline
+def event_direction(event):
+    if event == EV_HIP_GROUND or event == EV_FOLD:
+        return -1.0
+    return 1.0
+
+
+@jit_inline
+def _crossed(direction, g_old, g_new):
+    if direction > 0.0:
+        return g_old < 0.0 and g_new >= 0.0
+    return g_old > 0.0 and g_new <= 0.0
+
+
+@jit
+def _locate(event, z_old, Q, p, g_old, g_new, work):
+    """Fraction of the step at which event g crosses zero on the dense output
+    (Illinois regula falsi, to the resolution of double precision)."""
+    lo = 0.0
+    hi = 1.0
+    g_lo = g_old
+    g_hi = g_new
+    side = 0
+    for _ in range(100):
+        if hi - lo <= 4e-16:
+            break
+        theta = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
+        if not (lo < theta < hi):
+            theta = 0.5 * (lo + hi)
+        rk.dense_eval(z_old, Q, theta, work, N_MECH)
+        g = event_value(event, work, p)
+        if g == 0.0:
+            return theta
+        if (g > 0.0) == (g_hi > 0.0):
+            hi = theta
+            g_hi = g
+            if side == -1:
+                g_lo *= 0.5
+            side = -1
+        else:
+            lo = theta
+            g_lo = g
+            if side == 1:
+                g_hi *= 0.5
+            side = 1
+    # the root is bracketed in [lo, hi]: return the side past the crossing
+    return hi
+
+
+@jit
+def _initial_step(p):
+    """A first step from the leg's touchdown stiffness: a stance lasts ~pi/sqrt(r)."""
+    stiffness = -force_and_slope(p, 1.0)[1]
+    return 0.05 / math.sqrt(max(stiffness, 1e-2))
+
+
+@jit
+def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step):
+    """One apex-to-apex stride. Fills ``out`` (N_OUT slots); returns trajectory rows
+    written into ``traj`` (``samples_per_step`` dense samples per accepted step)."""
+    for i in range(N_OUT):
+        out[i] = np.nan
+    out[O_STEPS] = 0.0
+    out[O_REJECTED] = 0.0
+    sens = p[P_SENSITIVITY] > 0.0
+    losses = p[P_LOSSES] > 0.0
+    n = state_size(p)
+    loss = loss_offset(p)
+    max_time = p[P_MAX_STANCE_TIME] if p[P_MAX_STANCE_TIME] > 0.0 else MAX_STANCE_TIME
+    rtol = np.array((p[P_RTOL], p[P_RTOL_LOSS]))
+    atol = np.array((p[P_ATOL], p[P_ATOL_LOSS]))
+    cos_td = math.cos(touchdown_angle)
+    sin_td = math.sin(touchdown_angle)
+    drop = height - cos_td
+    if not drop > 0.0:
+        out[O_STATUS] = NO_TOUCHDOWN
+        return 0
+    fall_time = math.sqrt(2.0 * drop)
+    x_touchdown = speed * fall_time
+    foot_x = x_touchdown + sin_td
+    out[O_FALL_TIME] = fall_time
+    out[O_FOOT_X] = foot_x
+    out[O_TOUCHDOWN] = x_touchdown
+    out[O_TOUCHDOWN + 1] = cos_td
+    out[O_TOUCHDOWN + 2] = speed
+    out[O_TOUCHDOWN + 3] = -fall_time
+
+    z = np.zeros(n)
+    z[0] = -sin_td
+    z[1] = cos_td
+    z[2] = speed
+    z[3] = -fall_time
+    if sens:
+        # touchdown state as a closed-form function of (height, speed, angle, stiffness)
+        z[N_MECH + 3] = -1.0 / fall_time  # d yd / d height
+        z[N_MECH + N_MECH + 2] = 1.0  # d xd / d speed
+        z[N_MECH + 2 * N_MECH] = -cos_td  # d X / d angle
+        z[N_MECH + 2 * N_MECH + 1] = -sin_td  # d Y / d angle
+        z[N_MECH + 2 * N_MECH + 3] = -sin_td / fall_time  # d yd / d angle
+
+    K = np.empty((rk.N_STAGES_EXTENDED, n))
+    Q = np.empty((rk.INTERPOLATOR_POWER, n))
+    z_new = np.empty(n)
+    work = np.empty(n)
+    g_old = np.empty(N_EVENTS)
+    g_new = np.empty(N_EVENTS)
+    for e in range(N_EVENTS):
+        g_old[e] = event_value(e, z, p)
+    g_old[EV_LIFTOFF] = -1.0  # l = 1 at touchdown and l_dot < 0: the stance starts inside
+
+    stance_rhs(0.0, z, p, K, 0)
+    t = 0.0
+    h = _initial_step(p)
+    min_length = np.inf
+    status = -1
+    rows = 0
+    max_rows = traj.shape[0]
+    steps = 0
+    rejected = 0
+    event_theta = 1.0
+    while True:
+        if t >= max_time or steps >= MAX_STEPS:
+            status = NO_LIFTOFF
+            break
+        for s in range(1, rk.N_STAGES):
+            rk.stage_state(z, K, s, h, work)
+            stance_rhs(t + rk.C[s] * h, work, p, K, s)
+        rk.solution_update(z, K, h, z_new)
+        stance_rhs(t + h, z_new, p, K, rk.N_STAGES)
+        error = rk.error_norm(z, z_new, K, h, rtol, atol, N_MECH, loss, n if losses else loss)
+        if not (error <= 1.0):  # also catches NaN from a stage past a singularity
+            rejected += 1
+            if error == error:
+                h *= max(rk.MIN_FACTOR, rk.SAFETY * error**rk.ERROR_EXPONENT)
+            else:
+                h *= 0.25
+            if not h >= MIN_STEP:  # also a NaN step from a NaN force law
+                status = STEP_SIZE_UNDERFLOW
+                break
+            continue
+        steps += 1
+        any_event = False
+        for e in range(N_EVENTS):
+            g_new[e] = event_value(e, z_new, p)
+            if _crossed(event_direction(e), g_old[e], g_new[e]):
+                any_event = True
+        if any_event or samples_per_step > 0:
+            for s in range(rk.N_STAGES + 1, rk.N_STAGES_EXTENDED):
+                rk.stage_state(z, K, s, h, work)
+                stance_rhs(t + rk.C[s] * h, work, p, K, s)
+            rk.dense_coefficients(z, z_new, K, h, Q)
+        terminal = -1
+        event_theta = 1.0
+        if any_event:
+            for e in range(N_EVENTS):
+                if e == EV_COMPRESSION:
+                    continue
+                if _crossed(event_direction(e), g_old[e], g_new[e]):
+                    theta = _locate(e, z, Q, p, g_old[e], g_new[e], work)
+                    if theta < event_theta or terminal < 0:
+                        event_theta = theta
+                        terminal = e
+            e = EV_COMPRESSION
+            if _crossed(1.0, g_old[e], g_new[e]):
+                theta = _locate(e, z, Q, p, g_old[e], g_new[e], work)
+                if terminal < 0 or theta <= event_theta:
+                    rk.dense_eval(z, Q, theta, work, N_MECH)
+                    min_length = min(min_length, math.sqrt(work[0] ** 2 + work[1] ** 2))
+        if samples_per_step > 0:
+            for j in range(samples_per_step):
+                theta = (j + 1.0) / samples_per_step * event_theta
+                if rows < max_rows:
+                    rk.dense_eval(z, Q, theta, work, n)
+                    traj[rows, 0] = t + theta * h
+                    for c in range(N_MECH):
+                        traj[rows, 1 + c] = work[c]
+                    traj[rows, 5] = work[loss + LOSS_GROUND_DEFLECTION] if losses else 0.0
+                    rows += 1
+        if terminal >= 0:
+            rk.dense_eval(z, Q, event_theta, z_new, n)
+            t = t + event_theta * h
+            if terminal == EV_LIFTOFF:
+                status = OK
+            elif terminal == EV_HIP_GROUND:
+                status = HIP_HITS_GROUND
+            elif terminal == EV_FOLD:
+                status = LEG_FOLDED
+            else:
+                status = LEG_OVEREXTENDED
+            break
+        for i in range(n):
+            z[i] = z_new[i]
+            K[0, i] = K[rk.N_STAGES, i]
+        for e in range(N_EVENTS):
+            g_old[e] = g_new[e]
+        t += h
+        h *= rk.step_factor(error)
+
+    out[O_STEPS] = steps
+    out[O_REJECTED] = rejected
+    out[O_EVENT_TIME] = t
+    if status != OK:
+        out[O_STATUS] = status
+        return rows
+    # ---- liftoff ----
+    x_lo = z_new[0]
+    y_lo = z_new[1]
+    xd_lo = z_new[2]
+    yd_lo = z_new[3]
+    out[O_STANCE_TIME] = t
+    out[O_LIFTOFF] = foot_x + x_lo
+    out[O_LIFTOFF + 1] = y_lo
+    out[O_LIFTOFF + 2] = xd_lo
+    out[O_LIFTOFF + 3] = yd_lo
+    if not yd_lo > 0.0:
+        out[O_STATUS] = LIFTOFF_DESCENDING
+        return rows
+    if not xd_lo > 0.0:
+        out[O_STATUS] = BOUNCES_BACKWARD
+        return rows
+    rise_time = yd_lo
+    out[O_RISE_TIME] = rise_time
+    out[O_APEX_HEIGHT] = y_lo + 0.5 * yd_lo * yd_lo
+    out[O_APEX_SPEED] = xd_lo
+    stride_time = fall_time + t + rise_time
+    stride_length = foot_x + x_lo + xd_lo * rise_time
+    out[O_STRIDE_TIME] = stride_time
+    out[O_STRIDE_LENGTH] = stride_length
+    out[O_MEAN_SPEED] = stride_length / stride_time
+    if not min_length < np.inf:
+        min_length = 1.0  # no interior minimum located (cannot happen after a touchdown)
+    out[O_MIN_LENGTH] = min_length
+    out[O_PEAK_FORCE] = peak_force_on(p, min_length, 1.0)
+    if int(p[P_KIND]) != STRAIGHT:
+        out[O_MIN_KNEE_ANGLE] = knee_angle(p, min_length)
+    if losses:
+        out[O_LEG_LOSS] = z_new[loss + LOSS_LEG]
+        out[O_GROUND_DAMPING_LOSS] = z_new[loss + LOSS_GROUND_DAMPING]
+        lg = z_new[loss + LOSS_GROUND_DEFLECTION]
+        out[O_GROUND_STORED] = 0.5 * p[P_GROUND_STIFFNESS] * lg * lg
+        out[O_GROUND_WORK] = z_new[loss + LOSS_GROUND_WORK]
+        out[O_MOBILITY_INTEGRAL] = z_new[loss + LOSS_MOBILITY]
+    if sens:
+        rate = np.empty((1, n))
+        stance_rhs(t, z_new, p, rate, 0)
+        work[:] = rate[0]
+        ux = x_lo / math.sqrt(x_lo * x_lo + y_lo * y_lo)
+        uy = y_lo / math.sqrt(x_lo * x_lo + y_lo * y_lo)
+        g_rate = ux * work[0] + uy * work[1]  # d(l - 1)/dt at liftoff
+        for j in range(N_PARAMS_SENS):
+            base = N_MECH + N_MECH * j
+            dt_dp = -(ux * z_new[base] + uy * z_new[base + 1]) / g_rate
+            dy = z_new[base + 1] + work[1] * dt_dp
+            dxd = z_new[base + 2] + work[2] * dt_dp
+            dyd = z_new[base + 3] + work[3] * dt_dp
+            out[O_JACOBIAN + j] = dy + yd_lo * dyd
+            out[O_JACOBIAN + N_PARAMS_SENS + j] = dxd
+            out[O_DSTANCE_TIME + j] = dt_dp
+    out[O_STATUS] = OK
+    return rows
+
+
+@jit_parallel
+def stride_batch(params, heights, speeds, touchdown_angles, out):
+    """Many strides at once, one row of ``params`` each; statuses, never exceptions."""
+    n = heights.shape[0]
+    for i in prange(n):
+        traj = np.empty((0, N_TRAJ_COLS))
+        stride_kernel(params[i], heights[i], speeds[i], touchdown_angles[i], out[i], traj, 0)
+
+
+@jit
+def stride_batch_serial(params, heights, speeds, touchdown_angles, out):
+    """The same as ``stride_batch`` on one thread (benchmarks, single-core workers)."""
+    n = heights.shape[0]
+    traj = np.empty((0, N_TRAJ_COLS))
+    for i in range(n):
+        stride_kernel(params[i], heights[i], speeds[i], touchdown_angles[i], out[i], traj, 0)

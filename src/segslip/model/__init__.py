@@ -1,0 +1,19 @@
+"""The model's parameter objects: legs, the ground, robot units and result statuses.
+
+See ``docs/model.md`` for the equations each object implements. Loaded lazily (SPEC 1):
+``import segslip.model`` is cheap, and numba loads only when a leg is first used, so the
+command line's ``--help`` never pays for it.
+"""
+
+import lazy_loader as _lazy
+
+__getattr__, __dir__, __all__ = _lazy.attach(
+    __name__,
+    submodules=["legs", "status", "units", "validate"],
+    submod_attrs={
+        "legs": ["DAMPING_RULES", "GROUND_STORAGE", "LEG_KINDS", "NORMALIZATIONS", "Ground", "Leg",
+                 "LinearKneeLeg", "RotationalKneeLeg", "StraightLeg", "make_leg"],
+        "status": ["Status"],
+        "units": ["QUANTITIES", "Robot"],
+    },
+)

@@ -1,0 +1,361 @@
+"""Legs and ground: frozen, self-validating parameter objects (MODEL.md "Legs", "Losses").
+
+Angles in this public API are degrees. ``stiffness`` is the dimensionless relative
+stiffness ``r = k l0 / (m g)``; with ``normalization="knee"`` it is the knee spring
+constant itself (``rk`` of the linear knee spring, ``c`` of the rotational one). Every
+leg packs itself into the float vector the compiled core reads (``packed``).
+"""
+
+from __future__ import annotations
+
+import math
+import dataclasses
+from dataclasses import dataclass
+from functools import cached_property
+from typing import ClassVar
+
+import numpy as np
+
+from . import validate as check
+from .._core import legforce as core
+
+NORMALIZATIONS = ("touchdown", "knee")
+DAMPING_RULES = ("reflected", "knee", "direct")
+GROUND_STORAGE = ("lost", "returned")
+LEG_KINDS = ("straight", "linear-knee", "rotational-knee")
+
+
+class _Leg:
+    """Behaviour common to every leg; subclasses provide ``_core_parameters``."""
+
+    kind: ClassVar[str]
+
+    # ---- what a subclass defines ----
+    @cached_property
+    def _p(self) -> np.ndarray:
+        raise NotImplementedError
+
+    # ---- derived constants ----
+    @property
+    def touchdown_stiffness(self) -> float:
+        """-dF/dl at l = 1: the leg's stiffness at touchdown (equals ``stiffness``
+        under ``normalization="touchdown"``)."""
+        return -float(core.force_and_slope(self._p, 1.0)[1])
+
+    @property
+    def spring_constant(self) -> float:
+        """Constant of the spring on its own coordinate: r, rk or c."""
+        return float(self._p[core.P_SPRING])
+
+    @property
+    def damper_coefficient(self) -> float:
+        """Damper on the spring's own coordinate: b*, bk* or beta (MODEL.md "damping")."""
+        return float(self._p[core.P_DAMPER])
+
+    @property
+    def segment_lengths(self) -> tuple[float, float] | None:
+        """(thigh l1, shank l2) in units of the free leg length; None for a straight leg."""
+        return None
+
+    @property
+    def feasible_range(self) -> tuple[float, float]:
+        """Leg lengths the mechanism can take: (|l1 - l2|, l1 + l2); (0, inf) straight."""
+        return (0.0, math.inf)
+
+    # ---- laws of the leg, scalar or array in l ----
+    def _map(self, function, lengths):
+        values = np.asarray(lengths, dtype=float)
+        out = np.array([function(self._p, float(l)) for l in values.ravel()]).reshape(values.shape)
+        return float(out) if out.ndim == 0 else out
+
+    def force(self, length):
+        """Leg force F(l) [m g], positive pushing the hip away from the foot."""
+        return self._map(core.leg_force, length)
+
+    def stiffness_at(self, length):
+        """Leg stiffness -dF/dl at length l."""
+        return self._map(lambda p, l: -core.force_and_slope(p, l)[1], length)
+
+    def spring_coordinate(self, length):
+        """The spring's own coordinate q(l): l, lk or phi [rad]."""
+        return self._map(core.spring_coordinate, length)
+
+    def spring_rate_factor(self, length):
+        """dq/dl, so that q_dot = dq/dl * l_dot (the damper acts on q_dot)."""
+        return self._map(core.spring_rate_factor, length)
+
+    def knee_angle_at(self, length):
+        """Internal knee angle phi(l) [deg]; None for a straight leg."""
+        return None
+
+    def knee_torque(self, length):
+        """Knee torque [m g l0] (tau dphi = F dl); zero for a straight leg."""
+        return self._map(core.knee_torque, length)
+
+    def mobility(self, length, units: str = "reach"):
+        """omega = l1 l2 |sin phi| (eq. 18) at length l; None for a straight leg."""
+        return None
+
+    def force_length_curve(self, num: int = 200) -> tuple[np.ndarray, np.ndarray]:
+        """(l, F(l)) from the shortest feasible length (or 0.3) to the free length 1."""
+        low = max(self.feasible_range[0], 0.3)
+        lengths = np.linspace(low + 1e-9, 1.0, int(num))
+        return lengths, np.asarray(self.force(lengths))
+
+    # ---- packing for the compiled core ----
+    def packed(self, ground: "Ground | None" = None) -> np.ndarray:
+        """The float vector the compiled core reads, with the ground's constants."""
+        p = self._p.copy()
+        ground = Ground() if ground is None else ground
+        rg, bg = ground.constants(self.touchdown_stiffness)
+        p[core.P_GROUND_STIFFNESS] = rg
+        p[core.P_GROUND_DAMPER] = bg
+        return p
+
+    @cached_property
+    def _record(self) -> dict:
+        record: dict = {"kind": self.kind}
+        for item in dataclasses.fields(self):  # type: ignore[arg-type]
+            value = getattr(self, item.name)
+            record[item.name] = list(value) if isinstance(value, tuple) else value
+        return record
+
+    def to_dict(self) -> dict:
+        """Every parameter and option of the leg (recorded with every result)."""
+        return {key: list(value) if isinstance(value, list) else value for key, value in self._record.items()}
+
+
+def _damper_for(rule: str, damping_ratio: float, damper: float | None, touchdown_stiffness: float,
+                spring_constant: float, rate_at_touchdown: float) -> float:
+    """MODEL.md choice ``damping``: the damper on the spring's own coordinate."""
+    if rule == "direct":
+        return float(damper)  # type: ignore[arg-type]
+    if rule == "reflected":
+        return 2.0 * damping_ratio * math.sqrt(touchdown_stiffness) / rate_at_touchdown**2
+    return 2.0 * damping_ratio * math.sqrt(spring_constant)
+
+
+def _check_damping(rule: str, damper: float | None) -> None:
+    check.choice("damping", rule, DAMPING_RULES)
+    if rule == "direct":
+        if damper is None:
+            raise ValueError('damper must be given (>= 0) when damping="direct"')
+        check.non_negative("damper", damper)
+    elif damper is not None:
+        raise ValueError(f'damper is only used with damping="direct", got damping={rule!r}')
+
+
+@dataclass(frozen=True)
+class StraightLeg(_Leg):
+    """Prismatic spring leg, F = r (1 - l), damper b* = 2 zeta sqrt(r) on l_dot (eq. 1)."""
+
+    stiffness: float
+    damping_ratio: float = 0.0
+    damping: str = "reflected"
+    damper: float | None = None
+
+    kind: ClassVar[str] = "straight"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "stiffness", check.positive("stiffness", self.stiffness))
+        object.__setattr__(self, "damping_ratio", check.non_negative("damping_ratio", self.damping_ratio))
+        _check_damping(self.damping, self.damper)
+
+    @cached_property
+    def _p(self) -> np.ndarray:
+        p = np.zeros(core.N_PARAMS)
+        p[core.P_KIND] = core.STRAIGHT
+        p[core.P_SPRING] = self.stiffness
+        p[core.P_L_MIN] = -1.0  # never folds: the hip meets the ground first
+        p[core.P_L_MAX] = math.inf
+        # all damping rules coincide for the straight leg (MODEL.md)
+        p[core.P_DAMPER] = _damper_for(self.damping, self.damping_ratio, self.damper,
+                                       self.stiffness, self.stiffness, 1.0)
+        return p
+
+
+def _segments(segment_ratio: float, knee_angle_rad: float) -> tuple[float, float]:
+    """l(phi0) = 1 fixes the shank: l2 = 1/sqrt(lambda^2 + 1 - 2 lambda cos phi0)."""
+    shank = 1.0 / math.sqrt(segment_ratio**2 + 1.0 - 2.0 * segment_ratio * math.cos(knee_angle_rad))
+    return segment_ratio * shank, shank
+
+
+class _KneeMixin:
+    """Geometry shared by both knee legs."""
+
+    @property
+    def rest_knee_angle(self) -> float:
+        """phi0 [rad]."""
+        return math.radians(self.knee_angle)  # type: ignore[attr-defined]
+
+    @property
+    def segment_lengths(self) -> tuple[float, float]:
+        return _segments(self.segment_ratio, self.rest_knee_angle)  # type: ignore[attr-defined]
+
+    @property
+    def feasible_range(self) -> tuple[float, float]:
+        l1, l2 = self.segment_lengths
+        return (abs(l1 - l2), l1 + l2)
+
+    def knee_angle_at(self, length):
+        """Internal knee angle phi(l) [deg]."""
+        return np.degrees(self._map(core.knee_angle, length))  # type: ignore[attr-defined]
+
+    def mobility(self, length, units: str = "reach"):
+        """omega = l1 l2 |sin phi(l)| (eq. 18); ``units="reach"`` divides by (l1+l2)^2/4."""
+        check.choice("omega_units", units, ("reach", "leg_length"))
+        l1, l2 = self.segment_lengths
+        phi = np.radians(self.knee_angle_at(length))
+        omega = l1 * l2 * np.abs(np.sin(phi))
+        if units == "reach":
+            omega = omega / ((l1 + l2) ** 2 / 4.0)
+        return float(omega) if np.ndim(omega) == 0 else omega
+
+    def _base_vector(self, kind_code: int) -> np.ndarray:
+        l1, l2 = self.segment_lengths
+        p = np.zeros(core.N_PARAMS)
+        p[core.P_KIND] = kind_code
+        p[core.P_THIGH] = l1
+        p[core.P_SHANK] = l2
+        p[core.P_REST_KNEE] = self.rest_knee_angle
+        p[core.P_L_MIN] = abs(l1 - l2)
+        p[core.P_L_MAX] = l1 + l2
+        return p
+
+    def _validate_knee(self) -> None:
+        object.__setattr__(self, "stiffness", check.positive("stiffness", self.stiffness))  # type: ignore[attr-defined]
+        object.__setattr__(self, "segment_ratio", check.positive("segment_ratio", self.segment_ratio))  # type: ignore[attr-defined]
+        object.__setattr__(self, "knee_angle", check.in_range("knee_angle", self.knee_angle, 0.0, 180.0))  # type: ignore[attr-defined]
+        object.__setattr__(self, "damping_ratio", check.non_negative("damping_ratio", self.damping_ratio))  # type: ignore[attr-defined]
+        check.choice("normalization", self.normalization, NORMALIZATIONS)  # type: ignore[attr-defined]
+        _check_damping(self.damping, self.damper)  # type: ignore[attr-defined]
+
+
+@dataclass(frozen=True)
+class LinearKneeLeg(_KneeMixin, _Leg):
+    """Two-segment leg with a linear spring across the knee (eq. 2, the paper's model).
+
+    The spring joins the thigh at ``p1 l1`` and the shank at ``p2 l2`` from the knee
+    (``attachment=(p1, p2)``, each in (0, 1]); its length obeys the MODEL.md identity
+    ``lk^2 = (p1 - p2)(p1 l1^2 - p2 l2^2) + p1 p2 l^2``."""
+
+    stiffness: float
+    segment_ratio: float
+    knee_angle: float
+    attachment: tuple[float, float] = (0.5, 0.5)
+    damping_ratio: float = 0.0
+    normalization: str = "touchdown"
+    damping: str = "reflected"
+    damper: float | None = None
+
+    kind: ClassVar[str] = "linear-knee"
+
+    def __post_init__(self) -> None:
+        self._validate_knee()
+        try:
+            p1, p2 = self.attachment
+        except (TypeError, ValueError):
+            raise ValueError(f"attachment must be a pair (p1, p2), got {self.attachment!r}") from None
+        p1 = check.in_range("attachment p1", p1, 0.0, 1.0, high_open=False)
+        p2 = check.in_range("attachment p2", p2, 0.0, 1.0, high_open=False)
+        object.__setattr__(self, "attachment", (p1, p2))
+
+    @cached_property
+    def _p(self) -> np.ndarray:
+        l1, l2 = self.segment_lengths
+        p1, p2 = self.attachment
+        b_coef = p1 * p2
+        a_coef = (p1 - p2) * (p1 * l1**2 - p2 * l2**2)
+        rest = math.sqrt(a_coef + b_coef)
+        rate_at_touchdown = b_coef / rest  # dlk/dl at l = 1
+        if self.normalization == "touchdown":
+            spring = self.stiffness / rate_at_touchdown**2
+        else:
+            spring = self.stiffness
+        touchdown_stiffness = spring * rate_at_touchdown**2
+        p = self._base_vector(core.LINEAR_KNEE)
+        p[core.P_SPRING] = spring
+        p[core.P_LK_A] = a_coef
+        p[core.P_LK_B] = b_coef
+        p[core.P_LK_REST] = rest
+        p[core.P_DAMPER] = _damper_for(self.damping, self.damping_ratio, self.damper,
+                                       touchdown_stiffness, spring, rate_at_touchdown)
+        return p
+
+    @property
+    def attachment_lengths(self) -> tuple[float, float]:
+        """(a, c): distances of the spring's ends from the knee along thigh and shank."""
+        l1, l2 = self.segment_lengths
+        return self.attachment[0] * l1, self.attachment[1] * l2
+
+
+@dataclass(frozen=True)
+class RotationalKneeLeg(_KneeMixin, _Leg):
+    """Two-segment leg with a rotational knee spring, torque c (phi0 - phi)
+    (the Rummel-Seyfarth segmented leg, MODEL.md "Legs" 3)."""
+
+    stiffness: float
+    segment_ratio: float
+    knee_angle: float
+    damping_ratio: float = 0.0
+    normalization: str = "touchdown"
+    damping: str = "reflected"
+    damper: float | None = None
+
+    kind: ClassVar[str] = "rotational-knee"
+
+    def __post_init__(self) -> None:
+        self._validate_knee()
+
+    @cached_property
+    def _p(self) -> np.ndarray:
+        l1, l2 = self.segment_lengths
+        lever = l1 * l2 * math.sin(self.rest_knee_angle)  # 1 / (dphi/dl at l = 1)
+        spring = self.stiffness * lever**2 if self.normalization == "touchdown" else self.stiffness
+        touchdown_stiffness = spring / lever**2
+        p = self._base_vector(core.ROTATIONAL_KNEE)
+        p[core.P_SPRING] = spring
+        p[core.P_DAMPER] = _damper_for(self.damping, self.damping_ratio, self.damper,
+                                       touchdown_stiffness, spring, 1.0 / lever)
+        return p
+
+
+@dataclass(frozen=True)
+class Ground:
+    """Compliant ground in series with the leg, along the leg (MODEL.md "Losses").
+
+    ``rg = stiffness_ratio * r`` (r the leg's touchdown stiffness),
+    ``bg* = 2 damping_ratio sqrt(rg)``; ``storage`` says whether the energy left in the
+    ground spring at liftoff is ``lost`` (counted in the ground loss, default) or
+    ``returned``."""
+
+    stiffness_ratio: float = 100.0
+    damping_ratio: float = 0.5
+    storage: str = "lost"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "stiffness_ratio", check.positive("ground stiffness_ratio", self.stiffness_ratio))
+        object.__setattr__(self, "damping_ratio", check.non_negative("ground damping_ratio", self.damping_ratio))
+        check.choice("ground storage", self.storage, GROUND_STORAGE)
+
+    def constants(self, leg_stiffness: float) -> tuple[float, float]:
+        """(rg, bg*) for a leg of touchdown stiffness ``leg_stiffness``."""
+        rg = self.stiffness_ratio * leg_stiffness
+        return rg, 2.0 * self.damping_ratio * math.sqrt(rg)
+
+    def to_dict(self) -> dict:
+        return {"stiffness_ratio": self.stiffness_ratio, "damping_ratio": self.damping_ratio,
+                "storage": self.storage}
+
+
+Leg = StraightLeg | LinearKneeLeg | RotationalKneeLeg
+
+
+def make_leg(kind: str, **parameters) -> Leg:
+    """A leg from its kind name (``straight``, ``linear-knee``, ``rotational-knee``)."""
+    check.choice("leg kind", kind, LEG_KINDS)
+    cls = {"straight": StraightLeg, "linear-knee": LinearKneeLeg, "rotational-knee": RotationalKneeLeg}[kind]
+    try:
+        return cls(**parameters)
+    except TypeError as error:  # unknown keyword: name it plainly
+        raise ValueError(f"{kind} leg: {error}") from None
