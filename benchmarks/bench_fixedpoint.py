@@ -1,6 +1,6 @@
 """Fixed points per second: the compiled batch solver vs the scipy route, same requests.
 
-Requests: apex (speed, height) pairs of running gaits, solve the touchdown angle (MODEL.md
+Requests: apex (speed, height) pairs of running gaits, solve the touchdown angle (docs/model.md
 "Return map and fixed points"). The compiled route is ``segslip.gaits.fixed_point_batch``
 (one core: ``parallel=False``; and all cores); the scipy route is
 ``segslip.gaits.fixed_point(..., backend="scipy")`` (scipy strides, brentq) on a subset

@@ -1,7 +1,7 @@
 """Design points per second of a sweep, and the scaling from 1 to 2 workers.
 
 Each design point is a passive fixed point (touchdown angle solved at apex speed 1.6,
-height 1.05) with its losses, cost of locomotion, eigenvalue and mobility (MODEL.md
+height 1.05) with its losses, cost of locomotion, eigenvalue and mobility (docs/model.md
 eqs. 13-18), over a 100 x 100 grid of segment ratio x knee angle of the linear knee leg
 (``segslip.sweep.run_sweep``). Side by side, the reference route: one
 ``segslip.gaits.fixed_point`` call plus ``segslip.cost.mobility_of`` per point on a

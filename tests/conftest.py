@@ -8,7 +8,7 @@ import segslip
 
 
 def total_energy(apex_height: float, apex_speed: float) -> float:
-    """Mechanical energy at an apex, E = xd^2/2 + y (MODEL.md "Return map")."""
+    """Mechanical energy at an apex, E = xd^2/2 + y (docs/model.md "Return map")."""
     return 0.5 * apex_speed**2 + apex_height
 
 

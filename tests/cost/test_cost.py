@@ -1,4 +1,4 @@
-"""Cost of locomotion, mobility and performance index (MODEL.md eqs. 13-19).
+"""Cost of locomotion, mobility and performance index (docs/model.md eqs. 13-19).
 
 Expectations come from an independent scipy solve_ivp of the passive stance with
 loss integrands written here, from conservation identities, from closed forms and from
@@ -23,7 +23,7 @@ def _legs():
 
 
 def _rate(leg, l):
-    """dq/dl of the spring's own coordinate, from the geometry (MODEL.md "Legs")."""
+    """dq/dl of the spring's own coordinate, from the geometry (docs/model.md "Legs")."""
     if isinstance(leg, segslip.StraightLeg):
         return 1.0
     l1, l2 = leg.segment_lengths
@@ -31,7 +31,7 @@ def _rate(leg, l):
         a, c = leg.attachment_lengths
         phi = math.acos((l1**2 + l2**2 - l**2) / (2 * l1 * l2))
         lk = math.sqrt(a * a + c * c - 2 * a * c * math.cos(phi))
-        return a * c * l / (l1 * l2 * lk)  # dlk/dl (MODEL.md)
+        return a * c * l / (l1 * l2 * lk)  # dlk/dl (docs/model.md)
     cos_phi = (l1**2 + l2**2 - l**2) / (2 * l1 * l2)
     return l / (l1 * l2 * math.sqrt(1 - cos_phi**2))  # dphi/dl
 

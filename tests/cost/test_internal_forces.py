@@ -116,7 +116,7 @@ def test_peaks_of_a_failed_gait_are_none():
 
 def test_load_table_over_rest_knee_angle():
     """Linear knee spring with p1 = p2: the leg is exactly a straight leg of stiffness
-    p^2 rk (MODEL.md identity), so every phi0 has the same gait and the same peak leg
+    p^2 rk (docs/model.md identity), so every phi0 has the same gait and the same peak leg
     force, while the knee torque tau = F l1 l2 sin(phi)/l grows without bound as phi0 -> 0
     (l1 l2 ~ 1/phi0^2, sin phi ~ phi0)."""
     angles = (10.0, 20.0, 40.0, 90.0, 150.0, 175.0)

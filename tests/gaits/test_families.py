@@ -1,7 +1,7 @@
 """Families of gaits: continuation, folds, period doubling, tables.
 
 Independent routes: the root counts of the scanning solver on each side of a fold, the
-stride itself (every family point maps to itself), the MODEL.md identity that at fixed
+stride itself (every family point maps to itself), the docs/model.md identity that at fixed
 energy and touchdown angle dG/dh = eig - 1 (so a fold in the angle has eig = 1), and
 the stride's own 1-D map slope at a period-doubling point.
 """
@@ -32,7 +32,7 @@ def test_two_gaits_then_none_and_the_fold_lies_between():
     assert both[0].apex_height < fold["apex_height"] < both[1].apex_height
     # one branch: from the first gait through the fold back to the second
     assert len(table.meta["branches"]) == 1
-    # at a fold in stiffness with the angle held, dG/dh = eig - 1 = 0 (MODEL.md
+    # at a fold in stiffness with the angle held, dG/dh = eig - 1 = 0 (docs/model.md
     # eigenvalue formula); located by brentq to ~1e-13 in the chord parameter
     assert fold["eigenvalue"] == pytest.approx(1.0, abs=1e-6)
     ends = table.where("point", "end")

@@ -1,4 +1,4 @@
-"""Fixed points of the apex map (MODEL.md "Return map and fixed points").
+"""Fixed points of the apex map (docs/model.md "Return map and fixed points").
 
 Independent routes: the stride itself (a fixed point must map to itself), the scipy
 backend with brentq, central finite differences of the stride, energy conservation,
@@ -290,7 +290,7 @@ def test_eigenvalue_map_matches_single_solves():
 
 
 def test_nearly_straight_rotational_knee_has_no_gait():
-    # MODEL.md: rotational knee legs with phi0 >= 140 deg have no running fixed point at r = 20
+    # docs/model.md: rotational knee legs with phi0 >= 140 deg have no running fixed point at r = 20
     point = gaits.fixed_point(RotationalKneeLeg(20.0, 1.0, 150.0), speed=1.6, height=1.05)
     assert point.status == "no_fixed_point"
     assert "no stride in the range" in point.reason and "hip_hits_ground" in point.reason

@@ -1,4 +1,4 @@
-"""Legs: force laws against closed forms and MODEL.md identities; validation."""
+"""Legs: force laws against closed forms and docs/model.md identities; validation."""
 
 import math
 
@@ -41,7 +41,7 @@ def test_stiffness_at_is_minus_dF_dl(leg):
 
 
 def test_rotational_knee_normalisation_closed_form():
-    # MODEL.md: touchdown stiffness -dF/dl = c / (l1 l2 sin phi0)^2
+    # docs/model.md: touchdown stiffness -dF/dl = c / (l1 l2 sin phi0)^2
     leg = RotationalKneeLeg(7.5, 1.3, 95.0, normalization="knee")
     l1, l2 = leg.segment_lengths
     expected = 7.5 / (l1 * l2 * math.sin(math.radians(95.0))) ** 2
@@ -62,7 +62,7 @@ def test_segments_reach_free_length_at_rest_angle(ratio, angle):
 
 @pytest.mark.parametrize("p1,p2", [(0.3, 0.6), (1.0, 0.2), (0.5, 0.5)])
 def test_spring_length_identity(p1, p2):
-    # MODEL.md: lk^2 = (p1 - p2)(p1 l1^2 - p2 l2^2) + p1 p2 l^2, against the law of
+    # docs/model.md: lk^2 = (p1 - p2)(p1 l1^2 - p2 l2^2) + p1 p2 l^2, against the law of
     # cosines on the attachment points a = p1 l1, c = p2 l2 at the knee angle phi(l).
     leg = LinearKneeLeg(20.0, 1.3, 105.0, attachment=(p1, p2))
     l1, l2 = leg.segment_lengths
@@ -96,7 +96,7 @@ def test_rotational_force_from_torque_by_virtual_work():
 
 
 def test_damping_rules():
-    # MODEL.md "damping": reflected -> leg-axis damping 2 zeta sqrt(r) at touchdown
+    # docs/model.md "damping": reflected -> leg-axis damping 2 zeta sqrt(r) at touchdown
     zeta, r = 0.2, 20.0
     for leg in (LinearKneeLeg(r, 1.2, 100.0, attachment=(0.3, 0.8), damping_ratio=zeta),
                 RotationalKneeLeg(r, 1.2, 100.0, damping_ratio=zeta)):

@@ -1,4 +1,4 @@
-"""SI units <-> dimensionless (MODEL.md "Units")."""
+"""SI units <-> dimensionless (docs/model.md "Units")."""
 
 import math
 

@@ -61,13 +61,13 @@ def test_frames_follow_the_ballistic_flight_and_the_touchdown_angle(result):
     frames = plots.animation_frames(result, strides=1, frames_per_stride=50)
     falling = frames["t"] < result.fall_time
     # independent route: flight is ballistic from the apex, y = h - t^2/2, x = v t
-    # (MODEL.md). Frames interpolate 25 flight samples linearly: error <= dt^2/8 * |y''|.
+    # (docs/model.md). Frames interpolate 25 flight samples linearly: error <= dt^2/8 * |y''|.
     dt = result.fall_time / 25
     np.testing.assert_allclose(frames["y"][falling], HEIGHT - frames["t"][falling] ** 2 / 2, atol=dt**2 / 8 + 1e-12)
     np.testing.assert_allclose(frames["x"][falling], SPEED * frames["t"][falling], atol=1e-12)  # linear: exact
     # the leg is held at the touchdown angle while falling
     np.testing.assert_allclose(frames["leg_angle"][falling], math.radians(ANGLE), atol=0)
-    # in stance the foot is on the touchdown point x + sin(theta) (MODEL.md)
+    # in stance the foot is on the touchdown point x + sin(theta) (docs/model.md)
     touchdown = result.touchdown
     np.testing.assert_allclose(frames["foot_x"], touchdown["x"] + math.sin(math.radians(ANGLE)), atol=1e-9)
     assert frames["stance"].any() and (~frames["stance"]).any()

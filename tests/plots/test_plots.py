@@ -67,7 +67,7 @@ def test_gait_lines_are_the_trajectory(knee_leg, knee_stride):
 def test_gait_leg_drawing_obeys_the_leg_geometry(knee_leg, knee_stride):
     """Drawn thigh and shank have lengths l1, l2; the angle between them is the knee
     angle of the law of cosines (legs.knee_angle_at); the knee is ahead of the hip-foot
-    line; the spring ends sit p1 l1 and p2 l2 from the knee (MODEL.md "Legs" 2)."""
+    line; the spring ends sit p1 l1 and p2 l2 from the knee (docs/model.md "Legs" 2)."""
     fig = plots.plot_gait(knee_leg, knee_stride)
     l1, l2 = knee_leg.segment_lengths
     a, c = knee_leg.attachment_lengths
@@ -110,7 +110,7 @@ def test_gait_of_a_straight_leg_shows_leg_length():
     np.testing.assert_array_equal(_line(fig, "leg_length").get_ydata(), result.trajectory["leg_length"])
     # the straight leg is drawn as one bar of the leg length (no knee)
     hip, foot = _line(fig, "leg_touchdown:leg").get_xydata()
-    # touchdown happens at free length 1 (MODEL.md); 1e-9 covers the event location
+    # touchdown happens at free length 1 (docs/model.md); 1e-9 covers the event location
     assert np.hypot(*(hip - foot)) == pytest.approx(1.0, abs=1e-9)
 
 
@@ -144,7 +144,7 @@ def test_legs_curves_are_the_force_law_and_its_slope(knee_leg):
         inner = lengths[1:-1]
         slope = -(np.asarray(leg.force(inner + h)) - np.asarray(leg.force(inner - h))) / (2 * h)
         np.testing.assert_allclose(drawn[1:-1, 1], slope, rtol=1e-6, atol=1e-6)  # FD truncation+rounding
-    # touchdown normalisation: every design has -dF/dl = r at l = 1 (MODEL.md)
+    # touchdown normalisation: every design has -dF/dl = r at l = 1 (docs/model.md)
     for i in range(3):
         assert _line(fig, f"stiffness:{i}").get_ydata()[-1] == pytest.approx(20.0, rel=1e-9)  # closed form
 
@@ -313,7 +313,7 @@ def test_cli_plot_gait_defaults_to_the_periodic_gait(tmp_path, monkeypatch):
     done = runner.invoke(app, ["plot", "gait", "--speed", "1.6", "--height", "1.05", "-o", str(out), "--dpi", "40"])
     assert done.exit_code == 0, done.output
     result = drawn["result"]
-    # a fixed point maps the apex to itself (MODEL.md eq. 12): 1e-8 is the solver's tolerance scale
+    # a fixed point maps the apex to itself (docs/model.md eq. 12): 1e-8 is the solver's tolerance scale
     assert result.apex_height == pytest.approx(1.05, abs=1e-8)
     assert result.apex_speed == pytest.approx(1.6, abs=1e-8)
     assert Image.open(out).size == (280, 200)  # default 7 x 5 in at 40 dpi

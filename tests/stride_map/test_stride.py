@@ -1,4 +1,4 @@
-"""One stride: conservation laws, MODEL.md identities and symmetries, failure statuses."""
+"""One stride: conservation laws, docs/model.md identities and symmetries, failure statuses."""
 
 import dataclasses
 import math
@@ -34,7 +34,7 @@ def test_passive_stride_conserves_energy(any_leg, height, speed, angle):
 
 def test_energy_along_the_stance_is_constant(any_leg):
     # kinetic + potential + spring energy at every dense-output sample; the spring
-    # energy from its closed form on the spring's own coordinate (MODEL.md "Legs")
+    # energy from its closed form on the spring's own coordinate (docs/model.md "Legs")
     result = stride(any_leg, **RUNNING_APEX, trajectory=True)
     traj = result.trajectory
     stance = traj["stance"]
@@ -112,7 +112,7 @@ MAP_TOL = 1e-9
 
 @pytest.mark.parametrize("p,rk", [(0.5, 80.0), (0.8, 25.0), (1.0, 17.0)])
 def test_linear_knee_with_equal_attachments_is_a_straight_leg(p, rk):
-    # MODEL.md identity: p1 = p2 = p is exactly a straight leg of stiffness p^2 rk
+    # docs/model.md identity: p1 = p2 = p is exactly a straight leg of stiffness p^2 rk
     for ratio, angle in ((1.0, 110.0), (0.5, 80.0), (2.0, 150.0)):
         knee = LinearKneeLeg(rk, ratio, angle, attachment=(p, p), normalization="knee")
         straight = StraightLeg(p * p * rk)
@@ -120,7 +120,7 @@ def test_linear_knee_with_equal_attachments_is_a_straight_leg(p, rk):
 
 
 def test_rotational_leg_symmetry_under_inverse_ratio():
-    # MODEL.md: the rotational leg is unchanged under lambda -> 1/lambda
+    # docs/model.md: the rotational leg is unchanged under lambda -> 1/lambda
     for ratio in (0.5, 0.8, 1.7):
         a = RotationalKneeLeg(20.0, ratio, 100.0)
         b = RotationalKneeLeg(20.0, 1.0 / ratio, 100.0)
@@ -128,7 +128,7 @@ def test_rotational_leg_symmetry_under_inverse_ratio():
 
 
 def test_linear_leg_symmetry_under_inverse_ratio_and_swapped_attachments():
-    # MODEL.md: the linear leg is unchanged under (lambda, p1, p2) -> (1/lambda, p2, p1)
+    # docs/model.md: the linear leg is unchanged under (lambda, p1, p2) -> (1/lambda, p2, p1)
     for ratio, (p1, p2) in ((0.6, (0.3, 0.9)), (1.8, (0.7, 0.2))):
         a = LinearKneeLeg(20.0, ratio, 105.0, attachment=(p1, p2), damping_ratio=0.1)
         b = LinearKneeLeg(20.0, 1.0 / ratio, 105.0, attachment=(p2, p1), damping_ratio=0.1)

@@ -50,7 +50,7 @@ def test_summary_covers_every_option_combination(paper_out):
                     for c in rows}) == combos
     assert {r["varied"] for r in summary["sensitivity"]} == {"default", "speed", "height", "damping_ratio",
                                                             "ground_stiffness_ratio"}
-    # MODEL.md identity: with p1 = p2 the leg is a straight leg of stiffness p^2 rk, so e* is the
+    # docs/model.md identity: with p1 = p2 the leg is a straight leg of stiffness p^2 rk, so e* is the
     # same at every lambda, phi0 (spread at the integrator's loss tolerance, 1e-9 relative)
     assert summary["facts"]["p1_equals_p2"]["relative_spread"] < 1e-7
     assert summary["headline"] in (out / "summary.md").read_text()

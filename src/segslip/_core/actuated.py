@@ -1,5 +1,5 @@
 """Lossy, actuated stance dynamics for the check of the passive approximation
-(``segslip.cost.passive_check``; beyond the paper, MODEL.md "Losses" premise).
+(``segslip.cost.passive_check``; beyond the paper, docs/model.md "Losses" premise).
 
 Unlike the passive stance (``_stance``), the leg damper and the ground act back on the
 hip here. The ground is a spring-damper in series with the leg along the leg axis,

@@ -1,4 +1,4 @@
-"""Fixed points of the apex return map, compiled (MODEL.md "Return map and fixed points").
+"""Fixed points of the apex return map, compiled (docs/model.md "Return map and fixed points").
 
 One unknown is solved from one condition, ``next apex height = apex height``; energy
 conservation of the passive map then gives ``|next speed| = speed``, and a stride only
@@ -19,7 +19,7 @@ reveals two close roots with no sign change between them), and from the last com
 stride next to a failure boundary (located by bisection); then safeguarded Newton on the
 exact Jacobian (variational equations of ``_stance``) inside each bracket.
 
-The eigenvalue on the energy level (MODEL.md): with ``v = sqrt(2 (E - h))``,
+The eigenvalue on the energy level (docs/model.md): with ``v = sqrt(2 (E - h))``,
 ``eig = dh'/dh - dh'/dv / v`` at the fixed point; the other eigenvalue of DF is 1.
 """
 
@@ -123,7 +123,7 @@ def evaluate(p, mode, x, a, b, out, traj):
 
 @jit
 def energy_eigenvalue(out, speed):
-    """Eigenvalue of the return map restricted to the energy level (MODEL.md)."""
+    """Eigenvalue of the return map restricted to the energy level (docs/model.md)."""
     j = st.O_JACOBIAN
     return out[j] - out[j + 1] / speed
 

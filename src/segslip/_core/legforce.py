@@ -1,4 +1,4 @@
-"""Leg force laws F(l) on a packed parameter vector (MODEL.md "Legs").
+"""Leg force laws F(l) on a packed parameter vector (docs/model.md "Legs").
 
 A leg reaches the compiled core as a float64 vector ``p`` whose slots are named below;
 ``segslip.legs`` builds it. F > 0 pushes the hip away from the foot; l is the hip-foot
@@ -19,7 +19,7 @@ P_SPRING = 1  # spring constant on the spring's own coordinate: r, rk or c
 P_THIGH = 2  # l1
 P_SHANK = 3  # l2
 P_REST_KNEE = 4  # phi0 [rad]
-P_LK_A = 5  # lk^2 = A + B l^2 (linear knee spring, MODEL.md identity)
+P_LK_A = 5  # lk^2 = A + B l^2 (linear knee spring, docs/model.md identity)
 P_LK_B = 6  # B = p1 p2
 P_LK_REST = 7  # lk0
 P_DAMPER = 8  # damper on the spring's own coordinate: b*, bk or beta
@@ -90,7 +90,7 @@ def leg_force(p, l):
 
 @jit
 def spring_coordinate(p, l):
-    """The spring's own coordinate q(l): l, lk or phi (MODEL.md "Legs")."""
+    """The spring's own coordinate q(l): l, lk or phi (docs/model.md "Legs")."""
     kind = int(p[P_KIND])
     if kind == STRAIGHT:
         return l

@@ -1,13 +1,13 @@
 """One apex-to-apex stride of the passive spring-legged runner, compiled.
 
-MODEL.md "Bodies and phases": ballistic flight in closed form; stance integrated in
+docs/model.md "Bodies and phases": ballistic flight in closed form; stance integrated in
 Cartesian coordinates about the foot with the DOP853 helpers of ``_dop853``; liftoff
 and the failure events located on the step's continuous extension. The loss integrals
-(MODEL.md "Losses") and the one-way ground spring-damper ride along as extra states;
+(docs/model.md "Losses") and the one-way ground spring-damper ride along as extra states;
 with ``P_SENSITIVITY`` set, the variational equations for the derivatives of the stance
 state with respect to (apex height, apex speed, touchdown angle, ln stiffness) ride along
 too, and the liftoff event-time correction makes the returned Jacobian of the next apex
-exact (MODEL.md "Return map and fixed points").
+exact (docs/model.md "Return map and fixed points").
 
 State vector during stance (foot at the origin), in blocks:
     0..3        X, Y, Xd, Yd
@@ -134,7 +134,7 @@ MIN_STEP = 1e-14
 
 @jit_inline
 def stance_rhs(t, z, p, out, row):
-    """Right-hand side of the stance equations (MODEL.md "Bodies and phases").
+    """Right-hand side of the stance equations (docs/model.md "Bodies and phases").
 
     Passive dynamics: the dampers and the ground only accumulate losses (one-way).
     Writes ``out[row, :]`` (a row of the stage matrix: no array views in the hot loop)."""

@@ -1,5 +1,5 @@
 """Cost of locomotion, mobility, performance index and internal forces
-(MODEL.md "Losses and cost of locomotion", "Mobility and performance index"; paper
+(docs/model.md "Losses and cost of locomotion", "Mobility and performance index"; paper
 eqs. 13-19), and the check of the passive approximation (``passive_check``).
 
 A *gait* here is anything carrying the stride fields of ``segslip.StrideResult``
@@ -81,7 +81,7 @@ class CostRecord:
 
 
 def cost_of(gait: Any, robot: Robot | None = None) -> CostRecord:
-    """The cost record of a gait (MODEL.md "Losses and cost of locomotion").
+    """The cost record of a gait (docs/model.md "Losses and cost of locomotion").
 
     A failed gait gives a record with its status and every number None."""
     if robot is not None and not isinstance(robot, Robot):
@@ -123,7 +123,7 @@ def cost_of(gait: Any, robot: Robot | None = None) -> CostRecord:
 def mobility_of(leg, gait: Any = None, omega_at: str = "stance_min", omega_units: str = "reach") -> float | None:
     """Mobility omega = sqrt(det(J J^T)) = l1 l2 |sin phi| of a gait (eq. 18).
 
-    ``omega_at`` (MODEL.md choice): ``stance_min`` the worst configuration the stance
+    ``omega_at`` (docs/model.md choice): ``stance_min`` the worst configuration the stance
     passes through (omega is unimodal in l, peaking at phi = 90 deg, so the minimum over
     l in [min leg length, 1] is at an end), ``touchdown`` phi = phi0 (no gait needed),
     ``stance_mean`` the time mean over stance. ``omega_units``: ``reach`` divides by
@@ -178,7 +178,7 @@ def _as_values(name: str, values: Sequence) -> np.ndarray:
 
 def performance_index(e_star_values: Sequence, omega_values: Sequence, w_e: float = 1.0,
                       w_omega: float | None = None, form: str = "signed") -> PerformanceIndex:
-    """Performance index over a set of designs (eq. 19, MODEL.md), least is best.
+    """Performance index over a set of designs (eq. 19, docs/model.md), least is best.
 
     ``form="signed"`` (default): weights are signed; the default ``w_omega = -1``
     rewards mobility, as the paper's text intends. ``form="literal"``: the paper's
@@ -262,7 +262,7 @@ def internal_forces(leg, lengths) -> dict:
         out["spring_force"] = leg.spring_constant * (leg.rest_knee_angle - phi)
         out["knee_joint_force"] = np.abs(force)
         return out
-    # linear knee spring: lk^2 = A + B l^2 (MODEL.md identity)
+    # linear knee spring: lk^2 = A + B l^2 (docs/model.md identity)
     a_coef, b_coef, rest = p[core.P_LK_A], p[core.P_LK_B], p[core.P_LK_REST]
     lk = np.sqrt(np.maximum(a_coef + b_coef * l**2, 0.0))
     compression = leg.spring_constant * (rest - lk)
@@ -560,7 +560,7 @@ def periodic_actuated_gait(leg, speed: float, height: float, ground: Ground | No
 
 def passive_check(leg, speed: float = 1.6, height: float = 1.05, ground: Ground | None = None,
                   passive_gait=None, tolerance: float = 1e-8) -> PassiveCheck:
-    """Check the paper's premise (MODEL.md "Losses"): compare e* evaluated on the
+    """Check the paper's premise (docs/model.md "Losses"): compare e* evaluated on the
     passive fixed point with the actuator work per distance of the real lossy gait
     (damper and ground in the dynamics, ``actuated_stride``) made periodic at the same
     apex by its touchdown angle and actuator gain."""

@@ -1,6 +1,6 @@
 """Running gaits: fixed points of the apex return map, their stability, families, folds.
 
-MODEL.md "Return map and fixed points" (paper eqs. 11-12). A gait is an apex state
+docs/model.md "Return map and fixed points" (paper eqs. 11-12). A gait is an apex state
 (height, speed) and a touchdown angle that the stride maps to itself. The passive map
 conserves ``E = speed^2/2 + height``, so one condition ``next height = height`` is solved
 for one unknown, in one of the modes:
@@ -92,7 +92,7 @@ class GaitRequest:
 
 
 def resolve_request(*, speed=None, height=None, touchdown_angle=None, energy=None) -> GaitRequest:
-    """Check the gait keywords and pick the MODEL.md mode (see the module docstring).
+    """Check the gait keywords and pick the docs/model.md mode (see the module docstring).
 
     Bad combinations raise ValueError; a request that names an impossible gait (e.g. an
     energy below the touchdown height) comes back with ``infeasible`` set."""
@@ -147,7 +147,7 @@ def resolve_request(*, speed=None, height=None, touchdown_angle=None, energy=Non
 
 @dataclass(frozen=True)
 class FixedPoint:
-    """One gait (MODEL.md "Return map and fixed points"). Numbers are None when no fixed
+    """One gait (docs/model.md "Return map and fixed points"). Numbers are None when no fixed
     point was found; ``status`` then names why (``no_fixed_point``, ``not_converged``)."""
 
     status: str
@@ -364,7 +364,7 @@ def _solve_scipy(leg, ground, request: GaitRequest, scan_points: int, boundary_s
 
 
 def _scipy_eigenvalue(run: Callable, height: float, energy: float, angle: float) -> float:
-    """d h'/d h of the 1-D map on the energy level, by central differences (MODEL.md);
+    """d h'/d h of the 1-D map on the energy level, by central differences (docs/model.md);
     one-sided (second order) next to a failure boundary."""
     step = SCIPY_EIGENVALUE_STEP
 
@@ -710,7 +710,7 @@ def _check_vary(leg, vary, start, stop, given):
 def family(leg, vary: str, start: float, stop: float, *, speed=None, height=None, touchdown_angle=None,
            energy=None, ground=None, tolerances: Tolerances | None = None, max_points: int = 400,
            max_step: float = 0.05) -> GaitTable:
-    """Fixed points continued along one parameter (MODEL.md "Return map and fixed points").
+    """Fixed points continued along one parameter (docs/model.md "Return map and fixed points").
 
     ``vary`` is one of touchdown_angle [deg], speed, height, energy, stiffness,
     knee_angle [deg], segment_ratio; the other gait keywords fix the rest of the request

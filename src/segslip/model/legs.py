@@ -1,4 +1,4 @@
-"""Legs and ground: frozen, self-validating parameter objects (MODEL.md "Legs", "Losses").
+"""Legs and ground: frozen, self-validating parameter objects (docs/model.md "Legs", "Losses").
 
 Angles in this public API are degrees. ``stiffness`` is the dimensionless relative
 stiffness ``r = k l0 / (m g)``; with ``normalization="knee"`` it is the knee spring
@@ -49,7 +49,7 @@ class _Leg:
 
     @property
     def damper_coefficient(self) -> float:
-        """Damper on the spring's own coordinate: b*, bk* or beta (MODEL.md "damping")."""
+        """Damper on the spring's own coordinate: b*, bk* or beta (docs/model.md "damping")."""
         return float(self._p[core.P_DAMPER])
 
     @property
@@ -127,7 +127,7 @@ class _Leg:
 
 def _damper_for(rule: str, damping_ratio: float, damper: float | None, touchdown_stiffness: float,
                 spring_constant: float, rate_at_touchdown: float) -> float:
-    """MODEL.md choice ``damping``: the damper on the spring's own coordinate."""
+    """docs/model.md choice ``damping``: the damper on the spring's own coordinate."""
     if rule == "direct":
         return float(damper)  # type: ignore[arg-type]
     if rule == "reflected":
@@ -168,7 +168,7 @@ class StraightLeg(_Leg):
         p[core.P_SPRING] = self.stiffness
         p[core.P_L_MIN] = -1.0  # never folds: the hip meets the ground first
         p[core.P_L_MAX] = math.inf
-        # all damping rules coincide for the straight leg (MODEL.md)
+        # all damping rules coincide for the straight leg (docs/model.md)
         p[core.P_DAMPER] = _damper_for(self.damping, self.damping_ratio, self.damper,
                                        self.stiffness, self.stiffness, 1.0)
         return p
@@ -236,7 +236,7 @@ class LinearKneeLeg(_KneeMixin, _Leg):
     """Two-segment leg with a linear spring across the knee (eq. 2, the paper's model).
 
     The spring joins the thigh at ``p1 l1`` and the shank at ``p2 l2`` from the knee
-    (``attachment=(p1, p2)``, each in (0, 1]); its length obeys the MODEL.md identity
+    (``attachment=(p1, p2)``, each in (0, 1]); its length obeys the docs/model.md identity
     ``lk^2 = (p1 - p2)(p1 l1^2 - p2 l2^2) + p1 p2 l^2``."""
 
     stiffness: float
@@ -292,7 +292,7 @@ class LinearKneeLeg(_KneeMixin, _Leg):
 @dataclass(frozen=True)
 class RotationalKneeLeg(_KneeMixin, _Leg):
     """Two-segment leg with a rotational knee spring, torque c (phi0 - phi)
-    (the Rummel-Seyfarth segmented leg, MODEL.md "Legs" 3)."""
+    (the Rummel-Seyfarth segmented leg, docs/model.md "Legs" 3)."""
 
     stiffness: float
     segment_ratio: float
@@ -322,7 +322,7 @@ class RotationalKneeLeg(_KneeMixin, _Leg):
 
 @dataclass(frozen=True)
 class Ground:
-    """Compliant ground in series with the leg, along the leg (MODEL.md "Losses").
+    """Compliant ground in series with the leg, along the leg (docs/model.md "Losses").
 
     ``rg = stiffness_ratio * r`` (r the leg's touchdown stiffness),
     ``bg* = 2 damping_ratio sqrt(rg)``; ``storage`` says whether the energy left in the

@@ -1,4 +1,4 @@
-"""SI units <-> the dimensionless model (MODEL.md "Units", paper eqs. 3-10).
+"""SI units <-> the dimensionless model (docs/model.md "Units", paper eqs. 3-10).
 
 Lengths in the free leg length l0, mass in the body mass m, time in s = sqrt(l0/g),
 force in m g, energy in m g l0; relative stiffness r = k l0 / (m g); damping

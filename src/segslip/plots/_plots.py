@@ -5,7 +5,7 @@ Axes (or a sequence of Axes) to draw into. matplotlib is imported inside the fun
 so ``import segslip`` never imports it; figures are built on ``matplotlib.figure.Figure``
 directly (no pyplot), so no window ever opens and no GUI backend is needed.
 
-Units on every axis are the model's dimensionless units (MODEL.md "Units"): lengths in
+Units on every axis are the model's dimensionless units (docs/model.md "Units"): lengths in
 the free leg length ``l0``, time in ``sqrt(l0/g)``, force in body weight ``m g``,
 torque in ``m g l0``, angles in degrees. Colour maps are viridis/cividis; lines use the
 Okabe-Ito colour-blind-safe palette; failed cells of a sweep get their own grey.
@@ -98,7 +98,7 @@ def new_figure(figsize: tuple[float, float]):
 # ---------------------------------------------------------------------------
 
 def knee_position(hip, foot, thigh: float, shank: float, side: str = "forward") -> np.ndarray:
-    """The knee of a two-segment leg from hip to foot (MODEL.md "Legs" 2 geometry).
+    """The knee of a two-segment leg from hip to foot (docs/model.md "Legs" 2 geometry).
 
     The knee lies where the circle of radius ``thigh`` about the hip meets the circle of
     radius ``shank`` about the foot. Of the two intersections, ``side="forward"`` takes
@@ -216,7 +216,7 @@ def _leg_angle_foot(trajectory: Mapping, index: int) -> np.ndarray:
 
 def plot_gait(leg, result, *, axes=None, knee_side: str = "forward", title: str | None = None):
     """One stride: hip path with the leg at touchdown, mid-stance and liftoff; leg force,
-    knee angle and knee torque against time (MODEL.md "Bodies and phases").
+    knee angle and knee torque against time (docs/model.md "Bodies and phases").
 
     ``result`` is a ``StrideResult`` computed with ``trajectory=True``. ``axes``: None (a
     new 7 x 5 in figure), one Axes (the hip path only) or four Axes (path, force, knee
@@ -304,7 +304,7 @@ def _leg_label(leg) -> str:
 
 
 def plot_legs(legs: Sequence, labels: Sequence[str] | None = None, *, axes=None, num: int = 300):
-    """Force-length and stiffness-length curves of several leg designs (MODEL.md "Legs").
+    """Force-length and stiffness-length curves of several leg designs (docs/model.md "Legs").
 
     Each leg's curves run over ``force_length_curve`` (from its shortest feasible length,
     or 0.3, to the free length 1). ``axes``: None (new figure), one Axes (force only) or
@@ -518,7 +518,7 @@ def _runs(flags: np.ndarray, valid: np.ndarray) -> list[tuple[bool, np.ndarray]]
 
 def plot_family(rows: Sequence[Mapping], *, parameter: str | None = None, y: str = "apex_height",
                 eigenvalues: bool = True, axes=None, title: str | None = None):
-    """Bifurcation diagram of a family of fixed points (MODEL.md "Return map").
+    """Bifurcation diagram of a family of fixed points (docs/model.md "Return map").
 
     ``rows``: a list of dicts (a family's ``to_rows()``, or a CSV/JSON read back) with the
     varied parameter, ``apex_height``, ``touchdown_angle_deg``, ``eigenvalue`` and
@@ -678,7 +678,7 @@ def sweep_slice(dataset, variable: str, *, x: str | None = None, y: str | None =
 def plot_sweep(dataset, variable: str, *, x: str | None = None, y: str | None = None,
                at: Mapping[str, Any] | None = None, kind: str = "heatmap", optimum: str | None = "auto",
                cmap: str = "viridis", ax=None, title: str | None = None):
-    """Map of one variable of a sweep over two axes (MODEL.md "Mobility and
+    """Map of one variable of a sweep over two axes (docs/model.md "Mobility and
     performance index"; the paper's Fig. 2).
 
     ``dataset``: an ``xarray.Dataset`` (one variable per output, coordinates = sweep
@@ -780,7 +780,7 @@ def animation_frames(result, *, strides: int = 3, frames_per_stride: int = 40) -
     Returns arrays ``t, x, y, foot_x, stance, ground_deflection, leg_angle`` of length
     ``strides * frames_per_stride``. In flight the leg swings, linearly in time over the
     rising flight, from its liftoff angle back to the touchdown angle and is held there
-    while falling (MODEL.md: the leg is at the touchdown angle at touchdown)."""
+    while falling (docs/model.md: the leg is at the touchdown angle at touchdown)."""
     trajectory = _check_trajectory(result)
     if not result.ok:
         raise ValueError(f"cannot animate a failed stride (status {result.status}: {result.reason})")
@@ -830,7 +830,7 @@ def animate(leg, result, path, *, strides: int = 3, frames_per_stride: int = 40,
 
     Thigh and shank are drawn (straight leg: one bar), the spring between its attachment
     points, the hip path traced, and the ground dented under the foot by the ground
-    deflection times ``deflection_scale`` (MODEL.md "Losses": the ground spring acts in
+    deflection times ``deflection_scale`` (docs/model.md "Losses": the ground spring acts in
     series along the leg; it does not act back on the hip, so the dent is a picture of
     the ground state only). Frames: ``strides * frames_per_stride``, uniform in time."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg

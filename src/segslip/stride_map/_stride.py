@@ -1,6 +1,6 @@
 """One stride from apex to apex: the public call over the compiled core.
 
-``stride(leg, height, speed, touchdown_angle)`` (MODEL.md "Bodies and phases",
+``stride(leg, height, speed, touchdown_angle)`` (docs/model.md "Bodies and phases",
 "Losses") returns a ``StrideResult`` whose field names are the JSON keys of the CLI.
 A numerical failure is a status with a reason, never an exception and never a NaN
 reported as a number.
@@ -268,14 +268,14 @@ def _trajectory(leg, out: np.ndarray, rows: np.ndarray, height: float, speed: fl
 def stride(leg, height: float, speed: float, touchdown_angle: float, ground: Ground | None = None,
            trajectory: bool = False, *, backend: str = "compiled", jacobian: bool = False,
            tolerances: Tolerances | None = None) -> StrideResult:
-    """One stride from an apex state (MODEL.md "Bodies and phases", "Losses").
+    """One stride from an apex state (docs/model.md "Bodies and phases", "Losses").
 
     Parameters
     ----------
     leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
     height, speed : apex height [l0] and forward speed [sqrt(g l0)].
     touchdown_angle : leg angle from the vertical at touchdown [deg], foot ahead, in [0, 90).
-    ground : the compliant ground; None means ``Ground()`` (MODEL.md defaults:
+    ground : the compliant ground; None means ``Ground()`` (docs/model.md defaults:
         ``rg = 100 r``, ``zeta_g = 0.5``, stored energy lost).
     trajectory : also return samples of t, x, y, leg length, knee angle, force, torque.
     backend : ``"compiled"`` (numba DOP853) or ``"scipy"`` (solve_ivp reference).

@@ -1,15 +1,15 @@
 """``segslip paper``: the paper's study (Fig. 2 analogues) with built-in defaults.
 
-MODEL.md "The paper's headline, as a target": sweep the segment ratio lambda and the
+docs/model.md "The paper's headline, as a target": sweep the segment ratio lambda and the
 rest knee angle phi0 (Fig. 2 left) and the spring placement p1, p2 (Fig. 2 right) for
 the linear knee leg, with the rotational knee leg's lambda x phi0 plane beside it, at
 the default gait (``DEFAULT_GAIT``); map e*, omega and PI; refine the optimum with a
-bounded continuous optimiser; report it under every combination of the MODEL.md
+bounded continuous optimiser; report it under every combination of the docs/model.md
 options (omega_at x omega_units x weights x damping x normalisation), its sensitivity
 to the gait speed, apex height, damping ratio and ground stiffness, and whether "equal
 segments, about 110 deg" emerges.
 
-The study states what MODEL.md's independent check found and measures it: with
+The study states what docs/model.md's independent check found and measures it: with
 p1 = p2 the dynamics do not depend on lambda, phi0 (the e* spread of such a sweep is
 reported), e* varies only a few percent over the plane under reflected damping (its
 spread is reported per option), the mobility term and its normalisation decide where
@@ -30,7 +30,7 @@ import numpy as np
 
 from ..sweep import SweepSpec, refine_optimum, run_sweep, with_options
 
-#: the documented default gait and leg of the study (MODEL.md defaults; the CLI's)
+#: the documented default gait and leg of the study (docs/model.md defaults; the CLI's)
 DEFAULT_GAIT = {"stiffness": 20.0, "speed": 1.6, "height": 1.05, "damping_ratio": 0.1,
                 "ground_stiffness_ratio": 100.0, "ground_damping_ratio": 0.5, "ground_storage": "lost"}
 DEFAULT_ATTACHMENT = (0.3, 0.6)  # the issue's example placement (p1 != p2: lambda, phi0 matter)
@@ -184,7 +184,7 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
                     "status_counts": counts,
                 })
         say(f"optimum refined under {len(combos)} option combinations")
-        # ---- e* facts (MODEL.md "What an independent check found") ----
+        # ---- e* facts (docs/model.md "What an independent check found") ----
         facts = {"cost_spread": [], "p1_equals_p2": None, "rotational_symmetry": None}
         for (name, damping, normalization), (spec, dataset, counts) in datasets.items():
             facts["cost_spread"].append({"plane": name, "damping": damping, "normalization": normalization,
@@ -199,7 +199,7 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
                                  **_spread(equal_run.dataset["cost_of_locomotion"].values),
                                  "touchdown_angle_deg": _spread(equal_run.dataset["touchdown_angle_deg"].values)}
         # the p1 x p2 plane's valley: on the diagonal p1 = p2 the leg is a linear spring
-        # (MODEL.md identity), so every diagonal cell ties; say so rather than crown one
+        # (docs/model.md identity), so every diagonal cell ties; say so rather than crown one
         _spec_pp, data_pp, _ = datasets[("linear_p1_p2", "reflected", "touchdown")]
         cost_pp = data_pp["cost_of_locomotion"]
         p1_values = cost_pp["p1"].values
@@ -257,7 +257,7 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
     files += _figure_dynamics(out, datasets)
     sentence, emerged = _headline_sentence(combos)
     summary = {
-        "study": "segslip paper: Chatzakos & Papadopoulos Fig. 2 analogues (MODEL.md)",
+        "study": "segslip paper: Chatzakos & Papadopoulos Fig. 2 analogues (docs/model.md)",
         "grid": grid, "workers": workers,
         "default_gait": DEFAULT_GAIT, "attachment_lambda_phi0_plane": list(DEFAULT_ATTACHMENT),
         "p_plane_at": P_PLANE_AT, "default_options": DEFAULT_OPTIONS,
@@ -373,7 +373,7 @@ def _headline_sentence(combos: list[dict]) -> tuple[str, list[str]]:
 
 
 def _why(s: dict) -> str:
-    """What decides the default optimum, in numbers (MODEL.md 'What an independent check found')."""
+    """What decides the default optimum, in numbers (docs/model.md 'What an independent check found')."""
     spreads = {(c["plane"], c["damping"], c["normalization"]): c["relative_spread"] for c in s["facts"]["cost_spread"]}
     reflected = spreads.get(("linear_lambda_phi0", "reflected", "touchdown"))
     knee = spreads.get(("linear_lambda_phi0", "knee", "touchdown"))
@@ -429,7 +429,7 @@ def _markdown(s: dict) -> str:
         point = ", ".join(f"{k} = {_fmt(v)}" for k, v in d["optimum"].items())
         lines.append(f"| {plane} | {point} | {_fmt(d['performance_index'])} | {_fmt(d['cost_of_locomotion'])} | "
                      f"{_fmt(d['mobility'])} | {', '.join(d['on_boundary']) or '-'} |")
-    lines += ["", "## What decides the optimum (MODEL.md 'What an independent check found')", ""]
+    lines += ["", "## What decides the optimum (docs/model.md 'What an independent check found')", ""]
     f = s["facts"]
     pe = f["p1_equals_p2"]
     lines.append(f"- p1 = p2 = 0.5 (lambda x phi0, 5 x 5): e* from {_fmt(pe['min'], 10)} to {_fmt(pe['max'], 10)} "
@@ -438,7 +438,7 @@ def _markdown(s: dict) -> str:
     dg = f.get("p1_p2_diagonal") or {}
     if dg.get("cells"):
         lines.append(f"- p1 x p2 plane: e* is least along the diagonal p1 = p2, where the leg is a linear spring "
-                     f"(MODEL.md identity); its {dg['cells']} diagonal cells tie to a relative spread of "
+                     f"(docs/model.md identity); its {dg['cells']} diagonal cells tie to a relative spread of "
                      f"{_fmt(dg['relative_spread'], 3)} (diagonal minimum / plane minimum = "
                      f"{_fmt(dg['diagonal_min_over_plane_min'], 12)}), so the p1 x p2 'optimum' is any p1 = p2, "
                      "not one placement.")

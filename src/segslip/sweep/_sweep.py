@@ -1,7 +1,7 @@
 """Design sweeps: a spec (TOML or Python), its validation, chunked execution on local
 processes or a Dask cluster, and the bounded continuous optimiser.
 
-A sweep evaluates the passive fixed point (MODEL.md "Return map and fixed points": the
+A sweep evaluates the passive fixed point (docs/model.md "Return map and fixed points": the
 touchdown angle solved at the given apex speed and height) with its losses and cost of
 locomotion (eqs. 13-17), eigenvalue and mobility (eq. 18) at every point of a grid over
 any leg, gait or ground parameter, then the performance index (eq. 19) over the whole
@@ -443,7 +443,7 @@ def solve_points(rows: np.ndarray, speeds: np.ndarray, heights: np.ndarray, stor
 
 
 def outputs_from_batch(rows, result, storage_lost, omega_at: str, omega_units: str) -> dict[str, np.ndarray]:
-    """Stored outputs from ``fixed_point_batch`` results (MODEL.md eqs. 13-18)."""
+    """Stored outputs from ``fixed_point_batch`` results (docs/model.md eqs. 13-18)."""
     status = result["status"].astype(np.int16)
     ok = status == st.OK
     out = result["stride_out"]
@@ -484,7 +484,7 @@ def outputs_from_batch(rows, result, storage_lost, omega_at: str, omega_units: s
 
 
 def mobility_from(data: Mapping[str, np.ndarray], rest_knee_angle, omega_at: str, omega_units: str) -> np.ndarray:
-    """omega = l1 l2 |sin phi| (eq. 18) from stored outputs, vectorised (MODEL.md options):
+    """omega = l1 l2 |sin phi| (eq. 18) from stored outputs, vectorised (docs/model.md options):
     ``touchdown`` at phi0; ``stance_min`` the smaller of its values at the shortest leg
     length and at l = 1 (omega is unimodal in l, so the minimum over the stance is at an
     end); ``stance_mean`` the stance integral over the stance time. ``reach`` divides by
@@ -513,7 +513,7 @@ def mobility_from(data: Mapping[str, np.ndarray], rest_knee_angle, omega_at: str
 
 
 def performance_index_array(cost, omega, w_e: float, w_omega: float, form: str) -> np.ndarray:
-    """PI = w_omega omega/max(omega) + w_e e*/min(e*) over all points (eq. 19, MODEL.md
+    """PI = w_omega omega/max(omega) + w_e e*/min(e*) over all points (eq. 19, docs/model.md
     signed weights), max and min over the points having both; NaN elsewhere. Reductions
     are exact (min/max), so the result does not depend on how the grid was chunked."""
     cost = np.asarray(cost, dtype=float)
@@ -784,7 +784,7 @@ def dataset_attributes(spec: SweepSpec) -> dict:
                               sort_keys=True),
         "segslip_version": __version__,
         "status_table": json.dumps({str(k): v for k, v in Status.table().items()}),
-        "model": "MODEL.md (passive fixed point, losses eqs. 13-17, mobility eq. 18, index eq. 19)",
+        "model": "docs/model.md (passive fixed point, losses eqs. 13-17, mobility eq. 18, index eq. 19)",
     }
 
 
