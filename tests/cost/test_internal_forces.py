@@ -120,7 +120,7 @@ def test_load_table_over_rest_knee_angle():
     force, while the knee torque tau = F l1 l2 sin(phi)/l grows without bound as phi0 -> 0
     (l1 l2 ~ 1/phi0^2, sin phi ~ phi0)."""
     angles = (10.0, 20.0, 40.0, 90.0, 150.0, 175.0)
-    rows = cost.knee_angle_load_table("linear-knee", knee_angles=angles)
+    rows = cost.knee_angle_load_table("linear-knee", knee_angles=angles, attachment=(0.5, 0.5))
     forces = [row["peak_leg_force"] for row in rows]
     assert all(row["status"] == "ok" for row in rows)
     # same dynamics at every phi0: fixed points agree to the solver tolerance

@@ -9,10 +9,10 @@ import lazy_loader as _lazy
 
 __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
-    submodules=["legs", "status", "units", "validate"],
+    submodules=["legs", "options", "status", "units", "validate"],
     submod_attrs={
         "legs": ["DAMPING_RULES", "GROUND_STORAGE", "LEG_KINDS", "NORMALIZATIONS", "Ground", "Leg",
-                 "LinearKneeLeg", "RotationalKneeLeg", "StraightLeg", "make_leg"],
+                 "LinearKneeLeg", "RotationalKneeLeg", "StraightLeg", "build_ground", "build_leg", "make_leg"],
         "status": ["Status"],
         "units": ["QUANTITIES", "Robot"],
     },

@@ -12,17 +12,16 @@ import math
 import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
-from typing import ClassVar
+from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
+from . import options
 from . import validate as check
 from .._core import legforce as core
+from .options import DAMPING_RULES, GROUND_STORAGE, LEG_KINDS, NORMALIZATIONS
 
-NORMALIZATIONS = ("touchdown", "knee")
-DAMPING_RULES = ("reflected", "knee", "direct")
-GROUND_STORAGE = ("lost", "returned")
-LEG_KINDS = ("straight", "linear-knee", "rotational-knee")
+_DEFAULT = options.defaults()
 
 
 class _Leg:
@@ -149,9 +148,9 @@ def _check_damping(rule: str, damper: float | None) -> None:
 class StraightLeg(_Leg):
     """Prismatic spring leg, F = r (1 - l), damper b* = 2 zeta sqrt(r) on l_dot (eq. 1)."""
 
-    stiffness: float
-    damping_ratio: float = 0.0
-    damping: str = "reflected"
+    stiffness: float = _DEFAULT["stiffness"]
+    damping_ratio: float = _DEFAULT["damping_ratio"]
+    damping: str = _DEFAULT["damping"]
     damper: float | None = None
 
     kind: ClassVar[str] = "straight"
@@ -239,13 +238,13 @@ class LinearKneeLeg(_KneeMixin, _Leg):
     (``attachment=(p1, p2)``, each in (0, 1]); its length obeys the docs/model.md identity
     ``lk^2 = (p1 - p2)(p1 l1^2 - p2 l2^2) + p1 p2 l^2``."""
 
-    stiffness: float
-    segment_ratio: float
-    knee_angle: float
-    attachment: tuple[float, float] = (0.5, 0.5)
-    damping_ratio: float = 0.0
-    normalization: str = "touchdown"
-    damping: str = "reflected"
+    stiffness: float = _DEFAULT["stiffness"]
+    segment_ratio: float = _DEFAULT["segment_ratio"]
+    knee_angle: float = _DEFAULT["knee_angle"]
+    attachment: tuple[float, float] = options.DEFAULT_ATTACHMENT
+    damping_ratio: float = _DEFAULT["damping_ratio"]
+    normalization: str = _DEFAULT["normalization"]
+    damping: str = _DEFAULT["damping"]
     damper: float | None = None
 
     kind: ClassVar[str] = "linear-knee"
@@ -294,12 +293,12 @@ class RotationalKneeLeg(_KneeMixin, _Leg):
     """Two-segment leg with a rotational knee spring, torque c (phi0 - phi)
     (the Rummel-Seyfarth segmented leg, docs/model.md "Legs" 3)."""
 
-    stiffness: float
-    segment_ratio: float
-    knee_angle: float
-    damping_ratio: float = 0.0
-    normalization: str = "touchdown"
-    damping: str = "reflected"
+    stiffness: float = _DEFAULT["stiffness"]
+    segment_ratio: float = _DEFAULT["segment_ratio"]
+    knee_angle: float = _DEFAULT["knee_angle"]
+    damping_ratio: float = _DEFAULT["damping_ratio"]
+    normalization: str = _DEFAULT["normalization"]
+    damping: str = _DEFAULT["damping"]
     damper: float | None = None
 
     kind: ClassVar[str] = "rotational-knee"
@@ -329,9 +328,9 @@ class Ground:
     ground spring at liftoff is ``lost`` (counted in the ground loss, default) or
     ``returned``."""
 
-    stiffness_ratio: float = 100.0
-    damping_ratio: float = 0.5
-    storage: str = "lost"
+    stiffness_ratio: float = _DEFAULT["ground_stiffness_ratio"]
+    damping_ratio: float = _DEFAULT["ground_damping_ratio"]
+    storage: str = _DEFAULT["ground_storage"]
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "stiffness_ratio", check.positive("ground stiffness_ratio", self.stiffness_ratio))
@@ -359,3 +358,71 @@ def make_leg(kind: str, **parameters) -> Leg:
         return cls(**parameters)
     except TypeError as error:  # unknown keyword: name it plainly
         raise ValueError(f"{kind} leg: {error}") from None
+
+
+_LEG_CLASSES = {"straight": StraightLeg, "linear-knee": LinearKneeLeg, "rotational-knee": RotationalKneeLeg}
+
+
+def build_leg(values: Mapping[str, Any] | None = None, *, typed: Mapping[str, str] | None = None) -> Leg:
+    """The leg a flat mapping of settings describes, defaults filled in.
+
+    The one leg builder of the command line, the sweep spec and the studies
+    (``segslip.model.options`` declares every name, default and range).
+
+    Parameters
+    ----------
+    values : mapping, optional
+        Setting name -> value: ``leg`` (the kind), ``stiffness``, ``segment_ratio``,
+        ``knee_angle``, ``p1``, ``p2``, ``damping_ratio``, ``normalization``,
+        ``damping``, ``damper``. Gait and ground names are accepted and ignored. Every
+        given value is checked, even one the leg kind does not use.
+    typed : mapping, optional
+        Setting name -> what the user typed (a CLI flag, a TOML key), named in errors.
+
+    Returns
+    -------
+    StraightLeg or LinearKneeLeg or RotationalKneeLeg
+
+    Raises
+    ------
+    ValueError
+        An unknown name, or a value outside its range, naming what was typed.
+
+    Examples
+    --------
+    >>> build_leg().attachment
+    (0.3, 0.6)
+    >>> build_leg({"leg": "straight", "stiffness": 15.0})
+    StraightLeg(stiffness=15.0, damping_ratio=0.1, damping='reflected', damper=None)
+    """
+    resolved = options.resolve(dict(values or {}), typed)
+    kind = resolved["leg"]
+    parameters = {name: resolved[name] for name in options.leg_settings(kind) if name not in ("p1", "p2")}
+    if kind == "linear-knee":
+        parameters["attachment"] = (resolved["p1"], resolved["p2"])
+    return _LEG_CLASSES[kind](**parameters)
+
+
+def build_ground(values: Mapping[str, Any] | None = None, *, typed: Mapping[str, str] | None = None) -> Ground:
+    """The ground a flat mapping describes (``ground_stiffness_ratio``,
+    ``ground_damping_ratio``, ``ground_storage``), defaults filled in.
+
+    Parameters
+    ----------
+    values : mapping, optional
+        Setting name -> value; other names are checked and ignored.
+    typed : mapping, optional
+        Setting name -> what the user typed, named in errors.
+
+    Returns
+    -------
+    Ground
+
+    Examples
+    --------
+    >>> build_ground({"ground_stiffness_ratio": 30.0}).stiffness_ratio
+    30.0
+    """
+    resolved = options.resolve(dict(values or {}), typed)
+    return Ground(stiffness_ratio=resolved["ground_stiffness_ratio"],
+                  damping_ratio=resolved["ground_damping_ratio"], storage=resolved["ground_storage"])

@@ -1,0 +1,265 @@
+"""Every modelling choice and parameter, declared once: its name, default, unit and
+valid range (docs/model.md gives the reasons for each default).
+
+The ``name`` of a setting is the Python keyword, the TOML key of a sweep spec and the
+store attribute; its ``flag`` is the command-line option (old spellings stay as
+``aliases``). The API, the CLI, the TOML spec and the store all read these records, so
+a default or a range is changed here and nowhere else.
+
+This module is plain Python (no numpy, no numba): the command line imports it to print
+``--help`` quickly.
+
+Examples
+--------
+>>> from segslip.model import options
+>>> options.SETTINGS["p1"].default
+0.3
+>>> options.check("damping_ratio", 0.2)
+0.2
+>>> options.check("damping_ratio", -0.1, typed="--zeta")
+Traceback (most recent call last):
+    ...
+ValueError: --zeta must be >= 0, got -0.1 (valid range: [0, inf))
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+LEG_KINDS = ("straight", "linear-knee", "rotational-knee")
+NORMALIZATIONS = ("touchdown", "knee")
+DAMPING_RULES = ("reflected", "knee", "direct")
+GROUND_STORAGE = ("lost", "returned")
+OMEGA_AT = ("stance_min", "touchdown", "stance_mean")
+OMEGA_UNITS = ("reach", "leg_length")
+PI_FORMS = ("signed", "literal")
+
+GROUPS = ("leg", "gait", "ground", "index")
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One named parameter or modelling choice.
+
+    Parameters
+    ----------
+    name : str
+        Python keyword, TOML key and store attribute.
+    default : object
+        The default on every surface; None means "not given" (solved for, or unused).
+    group : str
+        ``leg``, ``gait``, ``ground`` or ``index`` (the TOML table it belongs to).
+    help : str
+        One line for ``--help`` and the docs.
+    unit : str
+        Unit of the dimensionless value (``""`` for pure numbers).
+    kind : str
+        ``real``, ``choice`` or ``bool``.
+    low, high : float
+        Valid range of a real setting.
+    low_open, high_open : bool
+        Whether each end of the range is excluded.
+    choices : tuple of str
+        Valid values of a choice setting.
+    legs : tuple of str
+        Leg kinds the setting applies to (all of them by default).
+    aliases : tuple of str
+        Older command-line spellings still accepted.
+    """
+
+    name: str
+    default: Any
+    group: str
+    help: str
+    unit: str = ""
+    kind: str = "real"
+    low: float = -math.inf
+    high: float = math.inf
+    low_open: bool = True
+    high_open: bool = True
+    choices: tuple[str, ...] = ()
+    legs: tuple[str, ...] = LEG_KINDS
+    aliases: tuple[str, ...] = field(default=())
+
+    @property
+    def flag(self) -> str:
+        """The command-line option: ``--`` and the name with dashes."""
+        return "--" + self.name.replace("_", "-")
+
+    @property
+    def range_text(self) -> str:
+        """The valid range as text, e.g. ``(0, 180)`` or ``one of 'lost', 'returned'``."""
+        if self.kind == "choice":
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        if self.kind == "bool":
+            return "true or false"
+        low = "-inf" if self.low == -math.inf else f"{self.low:g}"
+        high = "inf" if self.high == math.inf else f"{self.high:g}"
+        return f"{'(' if self.low_open else '['}{low}, {high}{')' if self.high_open else ']'}"
+
+    def check(self, value: Any, typed: str | None = None) -> Any:
+        """The value, validated and normalised (a float, a choice string or a bool).
+
+        Parameters
+        ----------
+        value : object
+            What the user gave.
+        typed : str, optional
+            What the user typed to give it (a CLI flag, a TOML key); the error names it.
+            Defaults to the setting's name.
+
+        Returns
+        -------
+        float or str or bool
+            The value in its canonical type.
+
+        Raises
+        ------
+        ValueError
+            Naming ``typed``, the value and the valid range.
+        """
+        label = typed or self.name
+        if self.kind == "choice":
+            text = getattr(value, "value", value)  # an Enum member from the command line
+            if text not in self.choices:
+                raise ValueError(f"{label} must be {self.range_text}; got {value!r}")
+            return str(text)
+        if self.kind == "bool":
+            if isinstance(value, bool) or type(value).__name__ == "bool_":
+                return bool(value)
+            raise ValueError(f"{label} must be true or false, got {value!r}")
+        number = real_number(label, value)
+        above = number > self.low if self.low_open else number >= self.low
+        below = number < self.high if self.high_open else number <= self.high
+        if not (above and below):
+            if self.high == math.inf and self.low == 0.0:
+                relation = "> 0" if self.low_open else ">= 0"
+                raise ValueError(f"{label} must be {relation}, got {value!r} (valid range: {self.range_text})")
+            raise ValueError(f"{label} must be in {self.range_text}, got {value!r}")
+        return number
+
+
+def real_number(label: str, value: Any) -> float:
+    """A finite real number, or a ValueError naming ``label``.
+
+    Booleans (Python's and numpy's) are refused: ``True`` is not a stiffness. A numpy
+    scalar or 0-d array counts as its number; a longer array is refused by name.
+    """
+    if isinstance(value, bool) or type(value).__name__ == "bool_":
+        raise ValueError(f"{label} must be a real number, got {value!r}")
+    shape = getattr(value, "shape", None)
+    if shape not in (None, ()):
+        raise ValueError(f"{label} must be a single real number, got an array of shape {tuple(shape)}")
+    if isinstance(value, str) or not hasattr(value, "__float__"):
+        raise ValueError(f"{label} must be a real number, got {value!r}")
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(f"{label} must be finite, got {value!r}")
+    return number
+
+
+_KNEE = ("linear-knee", "rotational-knee")
+
+SETTINGS: dict[str, Setting] = {s.name: s for s in (
+    # ---- the leg (docs/model.md "Legs", "Dampers")
+    Setting("leg", "linear-knee", "leg", "Leg model: the paper's knee leg with a linear spring by default.",
+            kind="choice", choices=LEG_KINDS),
+    Setting("stiffness", 20.0, "leg", "Relative stiffness r = k l0/(m g) at touchdown (the knee spring's own "
+            "constant with normalization=knee).", low=0.0),
+    Setting("segment_ratio", 1.0, "leg", "Segment ratio lambda = thigh/shank.", low=0.0, legs=_KNEE,
+            aliases=("--ratio",)),
+    Setting("knee_angle", 110.0, "leg", "Rest internal knee angle phi0.", unit="deg", low=0.0, high=180.0,
+            legs=_KNEE),
+    Setting("p1", 0.3, "leg", "Spring attachment on the thigh, fraction of l1 from the knee.", low=0.0, high=1.0,
+            high_open=False, legs=("linear-knee",)),
+    Setting("p2", 0.6, "leg", "Spring attachment on the shank, fraction of l2 from the knee.", low=0.0, high=1.0,
+            high_open=False, legs=("linear-knee",)),
+    Setting("damping_ratio", 0.1, "leg", "Leg damping ratio zeta (the damper is sized by the damping rule).",
+            low=0.0, low_open=False, aliases=("--zeta",)),
+    Setting("normalization", "touchdown", "leg", "What is held equal across designs: the touchdown stiffness, "
+            "or the knee spring constant (docs/model.md).", kind="choice", choices=NORMALIZATIONS, legs=_KNEE),
+    Setting("damping", "reflected", "leg", "How the damper is sized from the damping ratio (docs/model.md).",
+            kind="choice", choices=DAMPING_RULES),
+    Setting("damper", None, "leg", "Damper on the spring's own coordinate (damping=direct only).", low=0.0,
+            low_open=False),
+    # ---- the gait (docs/model.md "Return map and fixed points")
+    Setting("speed", 1.6, "gait", "Apex forward speed.", unit="sqrt(g l0)", low=0.0, low_open=False),
+    Setting("height", 1.05, "gait", "Apex height of the hip.", unit="l0", low=0.0),
+    Setting("touchdown_angle", None, "gait", "Touchdown angle of the leg from the vertical (solved when not "
+            "given).", unit="deg", low=0.0, high=90.0, low_open=False, aliases=("--angle",)),
+    Setting("energy", None, "gait", "Energy per unit weight E = speed^2/2 + height.", unit="l0", low=0.0),
+    # ---- the ground (docs/model.md "Ground")
+    Setting("ground_stiffness_ratio", 100.0, "ground", "Ground stiffness rg / r.", low=0.0),
+    Setting("ground_damping_ratio", 0.5, "ground", "Ground damping ratio zeta_g.", low=0.0, low_open=False,
+            aliases=("--ground-zeta",)),
+    Setting("ground_storage", "lost", "ground", "Energy left in the ground spring at liftoff: lost or returned.",
+            kind="choice", choices=GROUND_STORAGE),
+    # ---- the performance index (docs/model.md "Mobility and performance index")
+    Setting("omega_at", "stance_min", "index", "Where mobility is measured: at the deepest compression, at "
+            "touchdown or averaged over stance.", kind="choice", choices=OMEGA_AT),
+    Setting("omega_units", "reach", "index", "Mobility per squared half reach, or in leg lengths.",
+            kind="choice", choices=OMEGA_UNITS),
+    Setting("w_e", 1.0, "index", "Weight of e* in the performance index."),
+    Setting("w_omega", None, "index", "Weight of mobility in the performance index (default -1 signed, "
+            "+1 literal)."),
+    Setting("form", "signed", "index", "Performance index form: signed weights, or the paper's literal sum.",
+            kind="choice", choices=PI_FORMS),
+)}
+
+#: the default gait: apex speed and height (the study's; the paper states none)
+DEFAULT_GAIT = {"speed": SETTINGS["speed"].default, "height": SETTINGS["height"].default}
+#: the default spring placement of a linear knee leg (p1 != p2: at p1 = p2 the leg is a straight spring)
+DEFAULT_ATTACHMENT = (SETTINGS["p1"].default, SETTINGS["p2"].default)
+
+
+def check(name: str, value: Any, typed: str | None = None) -> Any:
+    """Validate ``value`` for the setting ``name`` (see ``Setting.check``).
+
+    Examples
+    --------
+    >>> check("knee_angle", 200.0, typed="[axes] knee_angle")
+    Traceback (most recent call last):
+        ...
+    ValueError: [axes] knee_angle must be in (0, 180), got 200.0
+    """
+    return SETTINGS[name].check(value, typed)
+
+
+def defaults(group: str | None = None) -> dict[str, Any]:
+    """Every setting's default, or those of one group (``leg``, ``gait``, ``ground``,
+    ``index``)."""
+    return {s.name: s.default for s in SETTINGS.values() if group is None or s.group == group}
+
+
+def leg_settings(kind: str) -> tuple[str, ...]:
+    """Names of the leg settings a leg of ``kind`` uses (besides ``leg`` itself)."""
+    return tuple(s.name for s in SETTINGS.values() if s.group == "leg" and s.name != "leg" and kind in s.legs)
+
+
+def resolve(values: Mapping[str, Any], typed: Mapping[str, str] | None = None) -> dict[str, Any]:
+    """Every leg, gait and ground setting with ``values`` filled in over the defaults,
+    each validated; unknown names are refused.
+
+    Parameters
+    ----------
+    values : mapping
+        Setting name -> value (the flat names of ``SETTINGS``).
+    typed : mapping, optional
+        Setting name -> what the user typed for it (a flag, a TOML key), for errors.
+
+    Returns
+    -------
+    dict
+        Name -> canonical value, defaults included (``None`` stays ``None``).
+    """
+    typed = dict(typed or {})
+    unknown = sorted(set(values) - set(SETTINGS))
+    if unknown:
+        raise ValueError(f"unknown setting(s) {unknown} (valid: {', '.join(SETTINGS)})")
+    out: dict[str, Any] = {}
+    for name, setting in SETTINGS.items():
+        value = values.get(name, setting.default)
+        out[name] = None if value is None else setting.check(value, typed.get(name))
+    return out
