@@ -303,7 +303,8 @@ def stride(leg, height: float, speed: float, touchdown_angle: float, ground: Gro
     else:
         from ._reference import stride_reference
 
-        rows = stride_reference(p, height, speed, angle, out, dense_samples=400 if trajectory else 0)
+        rows = stride_reference(p, height, speed, angle, out, dense_samples=400 if trajectory else 0,
+                                leg=leg)
     options = {
         "leg": leg.to_dict(),
         "ground": ground.to_dict(),
