@@ -146,7 +146,7 @@ def test_close_pair_next_to_the_fold_is_resolved_on_any_grid(scan_points):
 def test_continuation_partials_match_central_differences(vary, value, given):
     # dG/dmu from the exact Jacobian (stiffness column: the core's d/d ln k) vs central
     # differences of G itself; dG/dx likewise
-    from segslip.gaits._gaits import _Branch
+    from segslip.gaits._family import _Branch
     from segslip.model import Ground
     from segslip.stride_map import DEFAULT_TOLERANCES
 

@@ -1,35 +1,38 @@
 """What a gait costs: losses and e*, mobility (eq. 18), the performance index (eq. 19),
 internal forces, and the check of the passive approximation (docs/model.md "Losses and
-cost of locomotion", "Mobility and performance index")."""
+cost of locomotion", "Mobility and performance index").
 
-from ._cost import (
-    ACTUATED_ATOL,
-    ACTUATED_RTOL,
+Modules: ``_gait`` (what is read from a gait), ``_losses`` (``CostRecord``, ``cost_of``),
+``_mobility`` (eqs. 18-19, one implementation for one gait and for arrays), ``_forces``
+(internal forces and their peaks), ``_passive`` (the actuated lossy gait, the passive check).
+"""
+
+from ._forces import PEAK_KEYS, gait_extras, internal_forces, knee_angle_load_table, peak_internal_forces, peak_knee_torque
+from ._gait import find_fixed_point
+from ._losses import CostRecord, cost_of
+from ._mobility import (
     OMEGA_AT,
     OMEGA_UNITS,
-    PEAK_KEYS,
     PI_FORMS,
-    ActuatedStride,
-    CostRecord,
-    PassiveCheck,
     PerformanceIndex,
-    actuated_stride,
-    cost_of,
-    find_fixed_point,
-    gait_extras,
-    internal_forces,
-    knee_angle_load_table,
+    mobility_array,
     mobility_of,
+    performance_index,
+    performance_index_array,
+)
+from ._passive import (
+    ACTUATED_ATOL,
+    ACTUATED_RTOL,
+    ActuatedStride,
+    PassiveCheck,
+    actuated_stride,
     passive_check,
     passive_check_table,
-    peak_internal_forces,
-    peak_knee_torque,
-    performance_index,
     periodic_actuated_gait,
 )
 
 __all__ = ["ACTUATED_ATOL", "ACTUATED_RTOL", "OMEGA_AT", "OMEGA_UNITS", "PEAK_KEYS", "PI_FORMS", "ActuatedStride",
            "CostRecord", "PassiveCheck", "PerformanceIndex", "actuated_stride", "cost_of", "find_fixed_point",
-           "gait_extras", "internal_forces", "knee_angle_load_table", "mobility_of", "passive_check",
-           "passive_check_table", "peak_internal_forces", "peak_knee_torque", "performance_index",
-           "periodic_actuated_gait"]
+           "gait_extras", "internal_forces", "knee_angle_load_table", "mobility_array", "mobility_of",
+           "passive_check", "passive_check_table", "peak_internal_forces", "peak_knee_torque", "performance_index",
+           "performance_index_array", "periodic_actuated_gait"]

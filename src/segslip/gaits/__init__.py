@@ -1,27 +1,18 @@
 """Running gaits: fixed points of the apex return map, their stability, families and
-stability windows (docs/model.md "Return map and fixed points", "Stability")."""
+stability windows (docs/model.md "Return map and fixed points", "Stability").
 
-from ._gaits import (
-    FAMILY_COLUMNS,
-    GAIT_PARAMETERS,
-    LEG_PARAMETERS,
-    MODE_NAMES,
-    STABILITY_COLUMNS,
-    VARY,
-    FixedPoint,
-    GaitRequest,
-    GaitSearch,
-    GaitTable,
-    StabilityWindows,
-    eigenvalue_map,
-    family,
-    fixed_point,
-    fixed_point_batch,
-    fixed_points,
-    resolve_request,
-    search_fixed_points,
-    stability_windows,
-)
+Modules: ``_request`` (what is solved from what), ``_result`` (``FixedPoint``,
+``GaitSearch``), ``_fixed_point`` (the solvers), ``_grid`` (``fixed_point_grid``, many
+gaits as one labelled dataset), ``_table`` (``GaitTable``), ``_family`` (continuation),
+``_stability`` (stability windows, eigenvalue maps).
+"""
+
+from ._family import FAMILY_COLUMNS, GAIT_PARAMETERS, LEG_PARAMETERS, VARY, family
+from ._fixed_point import fixed_point, fixed_point_batch, fixed_points, search_fixed_points
+from ._request import MODE_NAMES, GaitRequest, resolve_request
+from ._result import FixedPoint, GaitSearch
+from ._stability import STABILITY_COLUMNS, StabilityWindows, eigenvalue_map, stability_windows
+from ._table import GaitTable
 
 __all__ = ["FAMILY_COLUMNS", "GAIT_PARAMETERS", "LEG_PARAMETERS", "MODE_NAMES", "STABILITY_COLUMNS", "VARY",
            "FixedPoint", "GaitRequest", "GaitSearch", "GaitTable", "StabilityWindows", "eigenvalue_map",

@@ -60,6 +60,8 @@ import numpy as np
 from ..model import validate as check
 from .._core import legforce as core
 from .._core import stance as st
+from ..cost import mobility_array as mobility_from  # eq. 18, one implementation
+from ..cost import performance_index_array  # eq. 19, one implementation
 
 LEG_PARAMETERS = {
     "straight": ("stiffness", "damping_ratio", "damping"),
@@ -481,51 +483,6 @@ def outputs_from_batch(rows, result, storage_lost, omega_at: str, omega_units: s
         data["min_knee_angle_deg"] = np.full(status.shape, np.nan)
     data["mobility"] = mobility_from(data, rows[:, core.P_REST_KNEE], omega_at, omega_units)
     return data
-
-
-def mobility_from(data: Mapping[str, np.ndarray], rest_knee_angle, omega_at: str, omega_units: str) -> np.ndarray:
-    """omega = l1 l2 |sin phi| (eq. 18) from stored outputs, vectorised (docs/model.md options):
-    ``touchdown`` at phi0; ``stance_min`` the smaller of its values at the shortest leg
-    length and at l = 1 (omega is unimodal in l, so the minimum over the stance is at an
-    end); ``stance_mean`` the stance integral over the stance time. ``reach`` divides by
-    ((l1 + l2)/2)^2. ``rest_knee_angle`` [rad]; NaN for straight legs and, except at
-    touchdown, for failed points."""
-    check.choice("omega_at", omega_at, ("stance_min", "touchdown", "stance_mean"))
-    check.choice("omega_units", omega_units, ("reach", "leg_length"))
-    l1 = np.asarray(data["thigh_length"], dtype=float)
-    l2 = np.asarray(data["shank_length"], dtype=float)
-    ok = np.asarray(data["status"]) == st.OK
-    phi0 = np.asarray(rest_knee_angle, dtype=float)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        if omega_at == "touchdown":
-            omega = l1 * l2 * np.abs(np.sin(phi0))
-        elif omega_at == "stance_min":
-            shortest = np.asarray(data["min_leg_length"], dtype=float)
-            cos_phi = np.clip((l1**2 + l2**2 - shortest**2) / (2.0 * l1 * l2), -1.0, 1.0)
-            at_short = l1 * l2 * np.sqrt(1.0 - cos_phi**2)
-            omega = np.where(ok, np.minimum(at_short, l1 * l2 * np.abs(np.sin(phi0))), np.nan)
-        else:
-            omega = np.where(ok, np.asarray(data["stance_mobility_integral"]) / np.asarray(data["stance_time"]),
-                             np.nan)
-        if omega_units == "reach":
-            omega = omega / ((l1 + l2) ** 2 / 4.0)
-    return omega
-
-
-def performance_index_array(cost, omega, w_e: float, w_omega: float, form: str) -> np.ndarray:
-    """PI = w_omega omega/max(omega) + w_e e*/min(e*) over all points (eq. 19, docs/model.md
-    signed weights), max and min over the points having both; NaN elsewhere. Reductions
-    are exact (min/max), so the result does not depend on how the grid was chunked."""
-    cost = np.asarray(cost, dtype=float)
-    omega = np.asarray(omega, dtype=float)
-    usable = np.isfinite(cost) & np.isfinite(omega)
-    if not np.any(usable):
-        return np.full(cost.shape, np.nan)
-    min_cost = np.min(cost[usable])
-    max_omega = np.max(omega[usable])
-    if max_omega <= 0.0 or min_cost <= 0.0:
-        return np.full(cost.shape, np.nan)
-    return np.where(usable, w_omega * omega / max_omega + w_e * cost / min_cost, np.nan)
 
 
 # ------------------------------------------------------------------ chunking

@@ -1,0 +1,153 @@
+"""Internal forces of a massless two-link leg and their peaks over a stance
+(docs/model.md "Internal forces"), and the extra keys a fixed point reports."""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+from .._core import legforce as core
+from ..model import Ground, RotationalKneeLeg, Status, make_leg
+from ._gait import _field, _gait_ok, find_fixed_point
+from ._losses import cost_of
+from ._mobility import mobility_of
+
+# --------------------------------------------------------------- internal forces
+def internal_forces(leg, lengths) -> dict:
+    """Loads in a massless leg with a point foot at hip-foot distances ``lengths``.
+
+    The leg force F(l) acts along the hip-foot line (no hip or foot torque). For a
+    two-link leg the triangle hip-knee-foot has angles alpha1 at the hip (between thigh
+    and leg axis) and alpha2 at the foot; a section of the thigh near the hip and of the
+    shank near the foot carries F, whose components along the segment are the axial
+    forces ``F cos(alpha)`` (compression positive) and across it the shear
+    ``F sin(alpha)``; the shank shear times l2 is the knee torque. ``spring_force`` is
+    the spring's own load: the straight leg's F, the linear knee spring's compression
+    rk (lk0 - lk) [m g], the rotational spring's torque c (phi0 - phi) [m g l0].
+    ``knee_joint_force`` is the pin force at the knee: F for the rotational spring and
+    the straight leg; for the linear knee spring F plus the spring's push on the shank.
+    Returns arrays keyed by name (``leg_length``, ``leg_force``, ``knee_torque``,
+    ``thigh_axial``, ``shank_axial``, ``thigh_shear``, ``shank_shear``, ``spring_force``,
+    ``knee_joint_force``, ``knee_angle_deg``)."""
+    l = np.atleast_1d(np.asarray(lengths, dtype=float))
+    p = leg._p
+    force = np.array([core.leg_force(p, float(x)) for x in l])
+    out: dict[str, np.ndarray] = {"leg_length": l, "leg_force": force}
+    if leg.segment_lengths is None:
+        zeros = np.zeros_like(l)
+        out.update(knee_torque=zeros, thigh_axial=force.copy(), shank_axial=force.copy(), thigh_shear=zeros,
+                   shank_shear=zeros.copy(), spring_force=force.copy(), knee_joint_force=np.abs(force),
+                   knee_angle_deg=np.full_like(l, np.nan))
+        return out
+    l1, l2 = leg.segment_lengths
+    cos_phi = np.clip((l1**2 + l2**2 - l**2) / (2 * l1 * l2), -1.0, 1.0)
+    phi = np.arccos(cos_phi)
+    cos_hip = np.clip((l1**2 + l**2 - l2**2) / (2 * l1 * l), -1.0, 1.0)
+    cos_foot = np.clip((l2**2 + l**2 - l1**2) / (2 * l2 * l), -1.0, 1.0)
+    sin_hip = np.sqrt(1.0 - cos_hip**2)
+    sin_foot = np.sqrt(1.0 - cos_foot**2)
+    out["knee_angle_deg"] = np.degrees(phi)
+    out["knee_torque"] = np.array([core.knee_torque(p, float(x)) for x in l])
+    out["thigh_axial"] = force * cos_hip
+    out["shank_axial"] = force * cos_foot
+    out["thigh_shear"] = force * sin_hip
+    out["shank_shear"] = force * sin_foot
+    if isinstance(leg, RotationalKneeLeg):
+        out["spring_force"] = leg.spring_constant * (leg.rest_knee_angle - phi)
+        out["knee_joint_force"] = np.abs(force)
+        return out
+    # linear knee spring: lk^2 = A + B l^2 (docs/model.md identity)
+    a_coef, b_coef, rest = p[core.P_LK_A], p[core.P_LK_B], p[core.P_LK_REST]
+    lk = np.sqrt(np.maximum(a_coef + b_coef * l**2, 0.0))
+    compression = leg.spring_constant * (rest - lk)
+    out["spring_force"] = compression
+    # Frame: foot at the origin, hip at (0, l); knee off the axis by alpha2 at the foot.
+    knee = np.stack([l2 * sin_foot, l2 * cos_foot])
+    hip = np.stack([np.zeros_like(l), l])
+    a, c = leg.attachment_lengths
+    thigh_dir = (hip - knee) / l1
+    shank_dir = -knee / l2
+    on_thigh = knee + a * thigh_dir
+    on_shank = knee + c * shank_dir
+    spring_dir = on_shank - on_thigh
+    spring_dir = spring_dir / np.maximum(np.linalg.norm(spring_dir, axis=0), 1e-300)
+    # shank equilibrium: ground force F (0, 1) at the foot + spring push + pin force = 0
+    pin = -(np.stack([np.zeros_like(l), force]) + compression * spring_dir)
+    out["knee_joint_force"] = np.linalg.norm(pin, axis=0)
+    return out
+
+
+PEAK_KEYS = ("leg_force", "knee_torque", "thigh_axial", "shank_axial", "thigh_shear", "shank_shear",
+             "spring_force", "knee_joint_force")
+
+
+def peak_internal_forces(leg, gait: Any, samples: int = 2001) -> dict | None:
+    """Peak |load| over a stance: every internal force is a function of the leg length
+    alone (massless leg), and the stance sweeps l from 1 down to its minimum and back,
+    so the peaks are maxima over l in [min leg length, 1] (grid of ``samples`` points,
+    refined by a bounded scalar search). Keys ``peak_<name>``; None for a failed gait."""
+    from scipy.optimize import minimize_scalar
+
+    if not _gait_ok(gait):
+        return None
+    shortest = float(_field(gait, "min_leg_length"))
+    grid = np.linspace(shortest, 1.0, int(samples))
+    loads = internal_forces(leg, grid)
+    peaks = {}
+    step = grid[1] - grid[0] if grid.size > 1 else 0.0
+    for key in PEAK_KEYS:
+        values = np.abs(loads[key])
+        i = int(np.argmax(values))
+        best = float(values[i])
+        if step > 0.0 and 0 < i < grid.size - 1:
+            found = minimize_scalar(lambda x: -abs(float(internal_forces(leg, [x])[key][0])),
+                                    bounds=(grid[i - 1], grid[i + 1]), method="bounded",
+                                    options={"xatol": 1e-12})
+            best = max(best, -float(found.fun))
+        peaks[f"peak_{key}"] = best
+    return peaks
+
+
+def peak_knee_torque(leg, gait: Any) -> float | None:
+    """Peak |knee torque| over the gait's stance [m g l0] (0 for a straight leg)."""
+    peaks = peak_internal_forces(leg, gait)
+    return None if peaks is None else peaks["peak_knee_torque"]
+
+
+def gait_extras(leg, gait: Any, omega_at: str = "stance_min", omega_units: str = "reach") -> dict:
+    """The keys a fixed point adds to ``fixedpoint --json``: leg_loss, ground_loss,
+    ground_stored, cost_of_locomotion, mobility, peak_knee_torque (None where undefined)."""
+    record = cost_of(gait)
+    return {
+        "leg_loss": record.leg_loss,
+        "ground_loss": record.ground_loss,
+        "ground_stored": record.ground_stored,
+        "cost_of_locomotion": record.cost_of_locomotion,
+        "mobility": mobility_of(leg, gait, omega_at, omega_units) if record.status == Status.OK.value else None,
+        "peak_knee_torque": peak_knee_torque(leg, gait),
+    }
+
+
+# ------------------------------------------------- growth of the loads with phi0
+def knee_angle_load_table(kind: str = "linear-knee", stiffness: float = 20.0, segment_ratio: float = 1.0,
+                          knee_angles: Sequence[float] = (10, 20, 40, 60, 90, 110, 130, 150, 165, 175),
+                          speed: float = 1.6, height: float = 1.05, ground: Ground | None = None,
+                          **leg_options) -> list[dict]:
+    """Peak internal loads at the passive fixed point (given apex speed and height) for
+    rest knee angles phi0 approaching 0 and 180 deg: one row per phi0 with the status
+    and ``peak_*`` keys (None where no fixed point exists)."""
+    rows = []
+    for angle in knee_angles:
+        leg = make_leg(kind, stiffness=stiffness, segment_ratio=segment_ratio, knee_angle=float(angle),
+                       **leg_options)
+        gait = find_fixed_point(leg, speed, height, ground)
+        row: dict = {"knee_angle": float(angle)}
+        if gait is None:
+            row["status"] = Status.NO_FIXED_POINT.value
+            row.update({f"peak_{k}": None for k in PEAK_KEYS})
+        else:
+            row["status"] = Status.OK.value
+            row.update(peak_internal_forces(leg, gait))
+        rows.append(row)
+    return rows

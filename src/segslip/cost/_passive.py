@@ -1,0 +1,262 @@
+"""The check of the passive approximation (docs/model.md "Losses"): e* of the passive
+gait against the actuator work per distance of the lossy, actuated gait made periodic at
+the same apex."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from .._core import actuated as ac
+from .._core import legforce as core
+from .._core import stance as st
+from ..model import Ground, Status, make_leg
+from ..model import validate as check
+from ..stride_map import check_apex, check_ground, check_leg
+from ._gait import _field, _gait_ok, find_fixed_point
+from ._losses import cost_of
+
+# ------------------------------------------------ check of the passive approximation
+ACTUATED_RTOL = 1e-10
+ACTUATED_ATOL = 1e-12
+
+
+@dataclass(frozen=True)
+class ActuatedStride:
+    """One apex-to-apex stride of the lossy, actuated runner (``_core._actuated``).
+
+    Energies per stride: ``actuator_work`` (injected), ``leg_loss`` (leg damper),
+    ``ground_damping_loss``, ``ground_stored`` (rg lg^2/2 left at liftoff, lost) and
+    ``leg_spring_at_liftoff`` (the massless leg's spring is not at rest when the
+    contact force vanishes with a damper; lost in flight). ``energy_change`` is the
+    apex energy gain; the balance ``energy_change = actuator_work - losses`` holds."""
+
+    status: str
+    reason: str
+    apex_height: float | None = None
+    apex_speed: float | None = None
+    stance_time: float | None = None
+    stride_time: float | None = None
+    stride_length: float | None = None
+    actuator_work: float | None = None
+    leg_loss: float | None = None
+    ground_damping_loss: float | None = None
+    ground_stored: float | None = None
+    leg_spring_at_liftoff: float | None = None
+    energy_change: float | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.status == Status.OK.value
+
+    @property
+    def total_loss(self) -> float | None:
+        if not self.ok:
+            return None
+        return self.leg_loss + self.ground_damping_loss + self.ground_stored + self.leg_spring_at_liftoff
+
+    def to_dict(self) -> dict:
+        out = {name: getattr(self, name) for name in self.__dataclass_fields__}
+        out["total_loss"] = self.total_loss
+        return out
+
+
+def _actuated_parameters(leg, ground: Ground) -> np.ndarray:
+    p = leg.packed(ground)
+    if not p[core.P_GROUND_DAMPER] > 0.0:
+        raise ValueError("ground damping_ratio must be > 0 for the actuated lossy gait (the massless junction "
+                         f"needs a ground damper), got {ground.damping_ratio!r}")
+    return p
+
+
+def actuated_stride(leg, height: float, speed: float, touchdown_angle: float, actuator_gain: float,
+                    ground: Ground | None = None) -> ActuatedStride:
+    """One stride with the leg damper and the ground in the dynamics and an actuator of
+    gain ``actuator_gain`` (the spring force is scaled by 1 + gain during
+    decompression). Integrated with scipy's Radau (rtol 1e-10) on the compiled RHS."""
+    from scipy.integrate import solve_ivp
+
+    check_leg(leg)
+    ground = check_ground(ground)
+    height, speed, angle_deg = check_apex(height, speed, touchdown_angle)
+    gain = check.non_negative("actuator_gain", actuator_gain)
+    p = _actuated_parameters(leg, ground)
+    angle = math.radians(angle_deg)
+    drop = height - math.cos(angle)
+    if not drop > 0.0:
+        return ActuatedStride(Status.NO_TOUCHDOWN.value, Status.NO_TOUCHDOWN.message)
+    fall_time = math.sqrt(2.0 * drop)
+    foot_x = speed * fall_time + math.sin(angle)
+    z = np.zeros(ac.N_STATE)
+    z[:4] = (-math.sin(angle), math.cos(angle), speed, -fall_time)
+    l_min, l_max = p[core.P_L_MIN], p[core.P_L_MAX]
+    buffer = np.empty(ac.N_STATE)
+    t0 = 0.0
+    for phase in (0.0, 1.0):
+        def rhs(t, state, phase=phase):
+            ac.actuated_rhs(state, p, gain, phase, buffer)
+            return buffer.copy()
+
+        def liftoff(t, state, phase=phase):
+            return ac.contact_force(state, p, gain, phase)
+
+        def turn(t, state):
+            return state[0] * state[2] + state[1] * state[3]
+
+        def hip(t, state):
+            return state[1]
+
+        def fold(t, state):
+            return ac.leg_length(state) - l_min
+
+        def overextend(t, state):
+            return ac.leg_length(state) - l_max
+
+        events = [liftoff, hip, fold, overextend] + ([turn] if phase == 0.0 else [])
+        for event, direction in zip(events, (-1, -1, -1, 1, 1)):
+            event.terminal = True
+            event.direction = direction
+        solution = solve_ivp(rhs, (t0, t0 + st.MAX_STANCE_TIME), z, method="Radau", rtol=ACTUATED_RTOL,
+                             atol=ACTUATED_ATOL, events=events)
+        hits = [i for i in range(len(events)) if solution.t_events[i].size]
+        if not hits:
+            status = Status.NO_LIFTOFF if solution.status == 0 else Status.STEP_SIZE_UNDERFLOW
+            return ActuatedStride(status.value, status.message)
+        first = min(hits, key=lambda i: solution.t_events[i][0])
+        t0 = float(solution.t_events[first][0])
+        z = solution.y_events[first][0].copy()
+        if first in (1, 2, 3):
+            status = (Status.HIP_HITS_GROUND, Status.LEG_FOLDED, Status.LEG_OVEREXTENDED)[first - 1]
+            return ActuatedStride(status.value, f"{status.message} (at stance time {t0:.6g})")
+        if first == 0:
+            break  # liftoff (possibly before the turn when the gait barely compresses)
+    x_lo, y_lo, xd_lo, yd_lo = z[:4]
+    if not yd_lo > 0.0:
+        return ActuatedStride(Status.LIFTOFF_DESCENDING.value, Status.LIFTOFF_DESCENDING.message)
+    if not xd_lo > 0.0:
+        return ActuatedStride(Status.BOUNCES_BACKWARD.value, Status.BOUNCES_BACKWARD.message)
+    apex_height = y_lo + 0.5 * yd_lo**2
+    stride_time = fall_time + t0 + yd_lo
+    stride_length = foot_x + x_lo + xd_lo * yd_lo
+    lg = z[ac.S_LG]
+    stored = 0.5 * p[core.P_GROUND_STIFFNESS] * lg * lg
+    spring_left = ac.spring_energy(p, math.hypot(x_lo, y_lo) + lg)
+    energy_change = (0.5 * xd_lo**2 + apex_height) - (0.5 * speed**2 + height)
+    numbers = (apex_height, xd_lo, t0, stride_time, stride_length, z[ac.S_ACTUATOR_WORK], z[ac.S_LEG_LOSS],
+               z[ac.S_GROUND_LOSS], stored, spring_left, energy_change)
+    return ActuatedStride(Status.OK.value, Status.OK.message, *map(float, numbers))
+
+
+@dataclass(frozen=True)
+class PassiveCheck:
+    """The passive estimate e* against the actuated lossy gait at the same apex
+    (height, speed): ``actuated_cost`` = actuator work / stride length of the periodic
+    actuated gait, ``relative_error`` = (e* - actuated_cost) / actuated_cost."""
+
+    status: str
+    reason: str
+    passive_cost: float | None
+    actuated_cost: float | None
+    relative_error: float | None
+    passive_touchdown_angle_deg: float | None
+    actuated_touchdown_angle_deg: float | None
+    actuator_gain: float | None
+    residual: float | None
+    actuated: dict | None
+    inputs: dict
+    options: dict
+
+    def to_dict(self) -> dict:
+        return {name: getattr(self, name) for name in self.__dataclass_fields__}
+
+
+def _touchdown_angle_of(gait) -> float:
+    try:
+        return float(_field(gait, "touchdown_angle_deg"))
+    except ValueError:
+        return float(gait.inputs["touchdown_angle_deg"])
+
+
+def periodic_actuated_gait(leg, speed: float, height: float, ground: Ground | None = None,
+                           start: tuple[float, float] | None = None):
+    """Touchdown angle [deg] and actuator gain making the actuated lossy stride
+    periodic at apex (height, speed) (scipy.optimize.root, hybrid Powell).
+    Returns (angle, gain, stride, residual) or None."""
+    from scipy.optimize import root
+
+    angle0, gain0 = start
+
+    def residual(unknowns):
+        result = actuated_stride(leg, height, speed, unknowns[0], max(unknowns[1], 0.0), ground)
+        if not result.ok:
+            return np.array([1.0, 1.0])  # pushes the solver back toward completing strides
+        return np.array([result.apex_height - height, result.apex_speed - speed])
+
+    solution = root(residual, np.array([angle0, gain0]), method="hybr", options={"xtol": 1e-12})
+    angle, gain = float(solution.x[0]), float(max(solution.x[1], 0.0))
+    final = actuated_stride(leg, height, speed, angle, gain, ground)
+    if not final.ok:
+        return None
+    miss = float(math.hypot(final.apex_height - height, final.apex_speed - speed))
+    return angle, gain, final, miss
+
+
+def passive_check(leg, speed: float = 1.6, height: float = 1.05, ground: Ground | None = None,
+                  passive_gait=None, tolerance: float = 1e-8) -> PassiveCheck:
+    """Check the paper's premise (docs/model.md "Losses"): compare e* evaluated on the
+    passive fixed point with the actuator work per distance of the real lossy gait
+    (damper and ground in the dynamics, ``actuated_stride``) made periodic at the same
+    apex by its touchdown angle and actuator gain."""
+    ground = check_ground(ground)
+    speed = check.positive("speed", speed)
+    height = check.positive("height", height)
+    inputs = {"speed": speed, "height": height}
+    options = {"leg": leg.to_dict(), "ground": ground.to_dict(), "actuator": "spring force x (1 + gain) in decompression",
+               "integrator": f"scipy Radau rtol={ACTUATED_RTOL:g} atol={ACTUATED_ATOL:g}"}
+    _actuated_parameters(leg, ground)  # validates the ground damper
+    passive = passive_gait if passive_gait is not None else find_fixed_point(leg, speed, height, ground)
+    if passive is None or not _gait_ok(passive):
+        return PassiveCheck(Status.NO_FIXED_POINT.value, "no passive fixed point at this apex", None, None, None,
+                            None, None, None, None, None, inputs, options)
+    record = cost_of(passive)
+    passive_angle = _touchdown_angle_of(passive)
+    # first guess: the passive losses injected by the actuator over the decompression,
+    # where it does u times the spring energy at deepest compression
+    deepest = ac.spring_energy(leg._p, float(_field(passive, "min_leg_length")))
+    gain0 = record.total_loss / deepest if deepest > 0 else 0.0
+    found = periodic_actuated_gait(leg, speed, height, ground, (passive_angle, gain0))
+    if found is None or found[3] > tolerance:
+        status = Status.NOT_CONVERGED
+        return PassiveCheck(status.value, "the actuated lossy gait did not become periodic"
+                            + ("" if found is None else f" (residual {found[3]:.3g})"),
+                            record.cost_of_locomotion, None, None, passive_angle, None, None,
+                            None if found is None else found[3], None, inputs, options)
+    angle, gain, stride_result, miss = found
+    actuated_cost = float(stride_result.actuator_work / stride_result.stride_length)
+    error = float((record.cost_of_locomotion - actuated_cost) / actuated_cost) if actuated_cost > 0 else None
+    return PassiveCheck(Status.OK.value, Status.OK.message, record.cost_of_locomotion, actuated_cost, error,
+                        passive_angle, angle, gain, miss, stride_result.to_dict(), inputs, options)
+
+
+def passive_check_table(kind: str = "straight", stiffness: float = 20.0,
+                        damping_ratios: Sequence[float] = (0.02, 0.05, 0.1, 0.2),
+                        ground_stiffness_ratios: Sequence[float] = (20.0, 100.0, 1000.0),
+                        ground_damping_ratio: float = 0.5, speed: float = 1.6, height: float = 1.05,
+                        **leg_options) -> list[dict]:
+    """``passive_check`` over damping ratio x ground stiffness ratio: one row each with
+    zeta, ground_stiffness_ratio, status, passive_cost, actuated_cost, relative_error."""
+    rows = []
+    for zeta in damping_ratios:
+        for ratio in ground_stiffness_ratios:
+            leg = make_leg(kind, stiffness=stiffness, damping_ratio=float(zeta), **leg_options)
+            ground = Ground(stiffness_ratio=float(ratio), damping_ratio=ground_damping_ratio)
+            result = passive_check(leg, speed, height, ground)
+            rows.append({"zeta": float(zeta), "ground_stiffness_ratio": float(ratio), "status": result.status,
+                         "passive_cost": result.passive_cost, "actuated_cost": result.actuated_cost,
+                         "relative_error": result.relative_error,
+                         "touchdown_angle_shift_deg": None if result.actuated_touchdown_angle_deg is None
+                         else result.actuated_touchdown_angle_deg - result.passive_touchdown_angle_deg})
+    return rows

@@ -1,0 +1,266 @@
+"""Fixed points of the apex return map (docs/model.md "Return map and fixed points",
+paper eqs. 11-12): the compiled solver, the scipy reference route and the batch solver.
+
+A stride only completes with a forward liftoff speed, so ``next height = height`` with a
+completed stride means ``next speed = +speed``: bounce-back roots are never reported
+(the speed mismatch is part of the reported residual). The compiled route scans the
+unknown's feasible range and runs safeguarded Newton on the exact Jacobian
+(``segslip._core.fixedpoint``); ``backend="scipy"`` is the independent route (scipy
+strides, ``scipy.optimize.brentq``, eigenvalue by central differences).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+
+from .._core import fixedpoint as fpc
+from .._core import legforce as core
+from .._core import stance as st
+from ..model import validate as check
+from ..stride_map import BACKENDS, DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, core_parameters
+from ._request import GaitRequest, resolve_request
+from ._result import FixedPoint, GaitSearch, _fixed_point_from_out, _no_fixed_point_reason, _options
+
+SCAN_POINTS = {"compiled": 181, "scipy": 41}
+BOUNDARY_STEPS = {"compiled": 40, "scipy": 20}
+SCIPY_EIGENVALUE_STEP = 1e-5  # central difference of the 1-D map at fixed energy
+
+
+# ---------------------------------------------------------------- solvers
+
+def _solve_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances, scan_points: int,
+                    boundary_steps: int, options: dict) -> tuple[list[FixedPoint], str]:
+    p = core_parameters(leg, ground, tolerances, sensitivity=True)
+    roots = np.empty((fpc.MAX_ROOTS, fpc.N_ROOT_COLS))
+    summary = np.empty(fpc.N_SUMMARY)
+    first_out = np.empty(st.N_OUT)
+    # the scan runs at the scan tolerances (signs and slopes), Newton at the leg's own
+    n = fpc.solve(p, fpc.loose_copy(p), request.mode, request.a, request.b, request.lower, request.upper,
+                  scan_points, boundary_steps, fpc.MAX_ROOTS, roots, summary, first_out)
+    if n == 0:
+        counts = summary[fpc.S_COUNTS:fpc.S_COUNTS + fpc.N_STRIDE_CODES]
+        return [], _no_fixed_point_reason(request, counts, summary[fpc.S_OK_MIN], summary[fpc.S_OK_MAX])
+    points = []
+    out = np.empty(st.N_OUT)
+    traj = np.empty((0, st.N_TRAJ_COLS))
+    for k in range(n):
+        x = roots[k, fpc.R_X]
+        height, speed, angle = request.state(x)
+        # the same deterministic stride the Newton iteration ended on
+        st.stride_kernel(p, height, speed, angle, out, traj, 0)
+        points.append(_fixed_point_from_out(leg, ground, out, request, x, roots[k, fpc.R_RESIDUAL],
+                                            roots[k, fpc.R_SPEED_MISMATCH], int(roots[k, fpc.R_ITERATIONS]), roots[k, fpc.R_EIGENVALUE],
+                                            int(roots[k, fpc.R_STATUS]), n, options))
+    return points, ""
+
+
+def _solve_scipy(leg, ground, request: GaitRequest, scan_points: int, boundary_steps: int,
+                 options: dict) -> tuple[list[FixedPoint], str]:
+    """The independent route: scipy strides, sign-change brackets, brentq."""
+    from scipy.optimize import brentq
+
+    from ..stride_map import stride_reference
+
+    p = core_parameters(leg, ground, DEFAULT_TOLERANCES, sensitivity=False)
+    out = np.empty(st.N_OUT)
+
+    def run(height, speed, angle) -> np.ndarray:
+        stride_reference(p, height, speed, angle, out)
+        return out
+
+    def residual(x) -> tuple[int, float]:
+        height, speed, angle = request.state(x)
+        o = run(height, speed, angle)
+        code = int(o[st.O_STATUS])
+        return code, (o[st.O_APEX_HEIGHT] - height) if code == st.OK else math.nan
+
+    xs = np.linspace(request.lower, request.upper, scan_points)
+    scan = [residual(x) for x in xs]
+    counts = np.zeros(fpc.N_STRIDE_CODES)
+    for code, _ in scan:
+        counts[code] += 1
+    ok_values = [r for code, r in scan if code == st.OK]
+    brackets = []
+    for i in range(scan_points - 1):
+        (c0, r0), (c1, r1) = scan[i], scan[i + 1]
+        if c0 == st.OK and c1 == st.OK:
+            if (r0 < 0) != (r1 < 0):
+                brackets.append((xs[i], xs[i + 1]))
+        elif (c0 == st.OK) != (c1 == st.OK):
+            x_ok, r_ok, x_bad = (xs[i], r0, xs[i + 1]) if c0 == st.OK else (xs[i + 1], r1, xs[i])
+            x_edge = x_ok
+            for _ in range(boundary_steps):
+                xm = 0.5 * (x_edge + x_bad)
+                code, rm = residual(xm)
+                if code == st.OK:
+                    x_edge = xm
+                    if (rm < 0) != (r_ok < 0):
+                        break
+                else:
+                    x_bad = xm
+            if x_edge != x_ok and (residual(x_edge)[1] < 0) != (r_ok < 0):
+                brackets.append((min(x_ok, x_edge), max(x_ok, x_edge)))
+    if not brackets:
+        return [], _no_fixed_point_reason(request, counts, min(ok_values, default=math.nan),
+                                          max(ok_values, default=math.nan))
+    points = []
+    for lo, hi in brackets:
+        def scalar(x):
+            code, r = residual(x)
+            return r if code == st.OK else math.nan
+
+        x, info = brentq(scalar, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200,
+                         full_output=True, disp=False)
+        height, speed, angle = request.state(x)
+        o = run(height, speed, angle).copy()
+        code = st.OK if int(o[st.O_STATUS]) == st.OK else fpc.NOT_CONVERGED
+        res = abs(o[st.O_APEX_HEIGHT] - height)
+        mismatch = o[st.O_APEX_SPEED] - speed
+        if not (res <= fpc.RESIDUAL_TOL and abs(mismatch) <= fpc.SPEED_MISMATCH_TOL):
+            code = fpc.NOT_CONVERGED
+        energy = 0.5 * speed * speed + height
+        eig = _scipy_eigenvalue(run, height, energy, angle)
+        points.append((x, o, res, mismatch, info.function_calls, eig, code))
+    result = []
+    for x, o, res, mismatch, calls, eig, code in points:
+        result.append(_fixed_point_from_out(leg, ground, o, request, x, res, mismatch, calls, eig, code, len(points),
+                                            options))
+    return result, ""
+
+
+def _scipy_eigenvalue(run: Callable, height: float, energy: float, angle: float) -> float:
+    """d h'/d h of the 1-D map on the energy level, by central differences (docs/model.md);
+    one-sided (second order) next to a failure boundary."""
+    step = SCIPY_EIGENVALUE_STEP
+
+    def mapped(h):
+        o = run(h, math.sqrt(max(2.0 * (energy - h), 0.0)), angle)
+        return o[st.O_APEX_HEIGHT] if int(o[st.O_STATUS]) == st.OK else math.nan
+
+    plus, minus = mapped(height + step), mapped(height - step)
+    if math.isfinite(plus) and math.isfinite(minus):
+        return (plus - minus) / (2.0 * step)
+    centre = mapped(height)
+    side = 1.0 if math.isfinite(plus) else -1.0
+    far = mapped(height + 2.0 * side * step)
+    near = plus if side > 0 else minus
+    return side * (-3.0 * centre + 4.0 * near - far) / (2.0 * step)
+
+
+def _prepare(leg, ground, backend, tolerances, scan_points):
+    check_leg(leg)
+    ground = check_ground(ground)
+    check.choice("backend", backend, BACKENDS)
+    tolerances = DEFAULT_TOLERANCES if tolerances is None else tolerances
+    if not isinstance(tolerances, Tolerances):
+        raise ValueError(f"tolerances must be a segslip.Tolerances, got {tolerances!r}")
+    if scan_points is None:
+        scan_points = SCAN_POINTS[backend]
+    if isinstance(scan_points, bool) or not isinstance(scan_points, (int, np.integer)) or not 3 <= scan_points <= 100_000:
+        raise ValueError(f"scan_points must be an integer in [3, 100000], got {scan_points!r}")
+    return ground, tolerances, int(scan_points)
+
+
+def search_fixed_points(leg, *, speed=None, height=None, touchdown_angle=None, energy=None, ground=None,
+                        backend: str = "compiled", tolerances: Tolerances | None = None,
+                        scan_points: int | None = None) -> GaitSearch:
+    """Search one request's whole feasible range for gaits (docs/model.md "Return map and
+    fixed points").
+
+    Same keywords as ``fixed_point``. Returns a ``GaitSearch``: the gaits found, or none
+    and the reason. Bad keywords: ValueError.
+    """
+    ground, tolerances, scan_points = _prepare(leg, ground, backend, tolerances, scan_points)
+    request = resolve_request(speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy)
+    options = _options(leg, ground, backend, tolerances, request, scan_points)
+    if request.infeasible:
+        return GaitSearch([], request.infeasible, request, options)
+    if backend == "compiled":
+        points, reason = _solve_compiled(leg, ground, request, tolerances, scan_points,
+                                         BOUNDARY_STEPS[backend], options)
+    else:
+        points, reason = _solve_scipy(leg, ground, request, scan_points, BOUNDARY_STEPS[backend], options)
+    return GaitSearch(points, reason, request, options)
+
+
+def fixed_points(leg, *, speed=None, height=None, touchdown_angle=None, energy=None, ground=None,
+                 backend: str = "compiled", tolerances: Tolerances | None = None,
+                 scan_points: int | None = None) -> list[FixedPoint]:
+    """Every fixed point in the feasible range of the free unknown, distinct and sorted
+    (by touchdown angle, or by the solved apex coordinate); an empty list when none.
+
+    Same keywords as ``fixed_point``; ``scan_points`` sets the scan grid (default 181
+    compiled, 41 scipy): two roots closer than a grid step are still separated when the
+    residual's valley between them dips below zero (found from the exact derivative)."""
+    return search_fixed_points(leg, speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy,
+                               ground=ground, backend=backend, tolerances=tolerances,
+                               scan_points=scan_points).points
+
+
+def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=None, ground=None,
+                backend: str = "compiled", tolerances: Tolerances | None = None,
+                scan_points: int | None = None) -> FixedPoint:
+    """The gait for one request (docs/model.md "Return map and fixed points").
+
+    Give ``speed`` and ``height`` (or one of them with ``energy``) to solve the touchdown
+    angle [deg]; or ``touchdown_angle`` [deg] with one of ``energy``, ``speed``,
+    ``height`` to solve the other apex coordinate. Where several gaits qualify the one
+    with the smallest touchdown angle (then the lowest apex, then the slowest) is
+    returned and ``n_solutions`` says how many exist. None found: status
+    ``no_fixed_point`` and a reason saying what the scan saw. Bad keywords: ValueError.
+    """
+    return search_fixed_points(leg, speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy,
+                               ground=ground, backend=backend, tolerances=tolerances,
+                               scan_points=scan_points).best
+
+
+def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_points: int = 16,
+                      boundary_steps: int = 10) -> dict[str, np.ndarray]:
+    """Touchdown angle of the gait at each row's apex speed and height, compiled.
+
+    ``params`` is an (N, N_PARAMS) array of packed legs (``core_parameters(...,
+    sensitivity=True)``). Each row is solved on its own (``_fixedpoint.solve_first``: a
+    coarse scan of ``scan_points`` angles with cheap strides, brackets from sign changes,
+    hidden pairs and failure boundaries bisected ``boundary_steps`` times where the
+    residual heads for zero; Illinois on cheap strides, then Newton on the exact
+    Jacobian at the leg's tolerances), so its result depends only on that row:
+    identical bit for bit whatever the batch size, chunking or threading. The first
+    (smallest) touchdown angle is reported; ``n_solutions`` counts the roots the coarse
+    scan resolved (``fixed_points`` finds them all). Returns arrays ``status`` (codes
+    of ``segslip.status``), ``touchdown_angle`` [rad], ``eigenvalue``, ``residual``
+    (|h' - h|), ``iterations`` (full-accuracy strides), ``evaluations`` (all strides of
+    the row), ``n_solutions``, ``stride_out`` (N, N_OUT, the stride at the fixed
+    point). Numbers of rows without a fixed point are NaN; their status says why.
+    """
+    params = np.ascontiguousarray(params, dtype=float)
+    speeds = np.ascontiguousarray(speeds, dtype=float).ravel()
+    heights = np.ascontiguousarray(heights, dtype=float).ravel()
+    if params.ndim != 2 or params.shape[1] != core.N_PARAMS:
+        raise ValueError(f"params must have shape (N, {core.N_PARAMS}), got {params.shape}")
+    n = params.shape[0]
+    if speeds.shape[0] != n or heights.shape[0] != n:
+        raise ValueError(f"speeds and heights must have {n} entries (one per params row), "
+                         f"got {speeds.shape[0]} and {heights.shape[0]}")
+    if not np.all(params[:, core.P_SENSITIVITY] > 0.0):
+        raise ValueError("params rows must request the Jacobian: core_parameters(..., sensitivity=True)")
+    if not 3 <= int(scan_points) <= 100_000:
+        raise ValueError(f"scan_points must be in [3, 100000], got {scan_points!r}")
+    if not 0 <= int(boundary_steps) <= 60:
+        raise ValueError(f"boundary_steps must be in [0, 60], got {boundary_steps!r}")
+    status = np.empty(n, dtype=np.int64)
+    angle = np.full(n, np.nan)
+    eigenvalue = np.full(n, np.nan)
+    residual = np.full(n, np.nan)
+    iterations = np.zeros(n, dtype=np.int64)
+    evaluations = np.zeros(n, dtype=np.int64)
+    n_solutions = np.zeros(n, dtype=np.int64)
+    stride_out = np.empty((n, st.N_OUT))
+    kernel = fpc.fixed_point_batch_parallel if parallel else fpc.fixed_point_batch_serial
+    kernel(params, speeds, heights, int(scan_points), int(boundary_steps), status, angle, eigenvalue, residual,
+           iterations, n_solutions, evaluations, stride_out)
+    return {"status": status, "touchdown_angle": angle, "eigenvalue": eigenvalue, "residual": residual,
+            "iterations": iterations, "evaluations": evaluations, "n_solutions": n_solutions,
+            "stride_out": stride_out}

@@ -1,0 +1,172 @@
+"""Gait records: one fixed point (``FixedPoint``) and every fixed point of one request
+or none and why (``GaitSearch``) (docs/model.md "Return map and fixed points")."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._core import fixedpoint as fpc
+from .._core import stance as st
+from ..model import Ground, Status
+from ..stride_map import STRIDE_KEYS, StrideResult, Tolerances, public_jacobian, result_from_core
+from ._request import GaitRequest
+
+# ---------------------------------------------------------------- results
+
+@dataclass(frozen=True)
+class FixedPoint:
+    """One gait (docs/model.md "Return map and fixed points"). Numbers are None when no fixed
+    point was found; ``status`` then names why (``no_fixed_point``, ``not_converged``)."""
+
+    status: str
+    reason: str
+    touchdown_angle_deg: float | None
+    apex_height: float | None
+    apex_speed: float | None
+    energy: float | None
+    eigenvalue: float | None
+    stable: bool | None
+    residual: float | None
+    speed_mismatch: float | None
+    iterations: int
+    n_solutions: int
+    stride: StrideResult | None
+    inputs: dict
+    options: dict
+    jacobian: list | None = field(default=None, repr=False)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == Status.OK.value
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: every stride key (``segslip.stride_map.STRIDE_KEYS``) at the fixed point,
+        then the gait's own keys and the options."""
+        stride_data = self.stride.to_dict() if self.stride is not None else {}
+        out: dict[str, Any] = {key: stride_data.get(key) for key in STRIDE_KEYS}
+        out["status"] = self.status
+        out["reason"] = self.reason
+        for key in ("touchdown_angle_deg", "apex_height", "apex_speed", "energy", "eigenvalue", "stable",
+                    "residual", "speed_mismatch", "iterations", "n_solutions"):
+            out[key] = getattr(self, key)
+        out["options"] = self.options
+        return out
+
+
+def _finite(value) -> float | None:
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def _options(leg, ground: Ground, backend: str, tolerances: Tolerances, request: GaitRequest,
+             scan_points: int) -> dict:
+    return {
+        "leg": leg.to_dict(),
+        "ground": ground.to_dict(),
+        "backend": backend,
+        "tolerances": tolerances.to_dict() if backend == "compiled" else {"rtol": 1e-12, "atol": 1e-12},
+        "given": dict(request.given),
+        "solved_for": request.unknown,
+        "scan_points": scan_points,
+    }
+
+
+def _no_fixed_point_reason(request: GaitRequest, counts: np.ndarray, ok_min: float, ok_max: float) -> str:
+    """What the scan saw, in words (the CLI prints it with exit code 3)."""
+    if request.infeasible:
+        return request.infeasible
+    lower, upper = request.lower, request.upper
+    if request.mode == fpc.MODE_ANGLE:
+        scanned = f"touchdown angles {math.degrees(lower):.4g}-{math.degrees(upper):.4g} deg"
+    elif request.mode == fpc.MODE_SPEED:
+        scanned = f"apex speeds {lower:.4g}-{upper:.4g}"
+    else:
+        scanned = f"apex heights {lower:.6g}-{upper:.6g}"
+    total = int(counts.sum())
+    failures = {Status.from_code(code).value: int(n) for code, n in enumerate(counts) if n and code != st.OK}
+    n_ok = int(counts[st.OK])
+    if n_ok == 0:
+        if len(failures) == 1:
+            return f"every stride in the range ({scanned}) ends in {next(iter(failures))}"
+        listed = ", ".join(f"{n} {name}" for name, n in failures.items())
+        return f"no stride in the range ({scanned}) completes: {listed} of {total}"
+    failed = "; the others end in " + ", ".join(f"{n} {name}" for name, n in failures.items()) if failures else ""
+    return (f"next apex height minus apex height stays between {ok_min:.4g} and {ok_max:.4g} (never zero) "
+            f"over the {n_ok} of {total} strides that complete in the range ({scanned}){failed}")
+
+
+def _fixed_point_from_out(leg, ground, out: np.ndarray, request: GaitRequest, x: float, residual: float,
+                          speed_mismatch: float, iterations: int, eigenvalue: float, code: int, n_solutions: int,
+                          options: dict) -> FixedPoint:
+    height, speed, angle = request.state(x)
+    inputs = {"height": height, "speed": speed, "touchdown_angle_deg": math.degrees(angle)}
+    stride_result = result_from_core(out, leg, ground, inputs, {**options, "jacobian": False})
+    status = Status.from_code(int(code))
+    eig = _finite(eigenvalue)
+    if status is Status.OK:
+        reason = f"fixed point of the apex map, {request.unknown} solved (one of {n_solutions})"
+    else:
+        reason = (f"{status.message}: residual {residual:.3g} (bound {fpc.RESIDUAL_TOL:g}), speed mismatch "
+                  f"{speed_mismatch:.3g} (bound {fpc.SPEED_MISMATCH_TOL:g}) after {iterations} strides")
+    jacobian = public_jacobian(out, leg)
+    return FixedPoint(
+        status=status.value,
+        reason=reason,
+        touchdown_angle_deg=math.degrees(angle),
+        apex_height=height,
+        apex_speed=speed,
+        energy=0.5 * speed * speed + height,
+        eigenvalue=eig,
+        stable=None if eig is None else abs(eig) < 1.0,
+        residual=_finite(residual),
+        speed_mismatch=_finite(speed_mismatch),
+        iterations=int(iterations),
+        n_solutions=int(n_solutions),
+        stride=stride_result,
+        inputs=dict(request.given),
+        options=options,
+        jacobian=jacobian,
+    )
+
+
+@dataclass(frozen=True)
+class GaitSearch:
+    """Every fixed point one request has, or none and why.
+
+    Attributes
+    ----------
+    points : list of FixedPoint
+        Distinct gaits, sorted by touchdown angle (or by the solved apex coordinate).
+    reason : str
+        Empty when ``points`` is not; otherwise what the scan saw.
+    request : GaitRequest
+        The resolved request (mode, given values).
+    options : dict
+        The options that produced the search (recorded in every point too).
+    """
+
+    points: list
+    reason: str
+    request: GaitRequest
+    options: dict
+
+    @property
+    def found(self) -> bool:
+        """True when at least one gait exists."""
+        return bool(self.points)
+
+    @property
+    def best(self) -> FixedPoint:
+        """The gait with the smallest touchdown angle (then the lowest apex, then the
+        slowest), or a ``no_fixed_point`` result carrying the reason."""
+        if self.points:
+            return self.points[0]
+        return FixedPoint(status=Status.NO_FIXED_POINT.value,
+                          reason=f"{Status.NO_FIXED_POINT.message}: {self.reason}",
+                          touchdown_angle_deg=None, apex_height=None, apex_speed=None, energy=None,
+                          eigenvalue=None, stable=None, residual=None, speed_mismatch=None, iterations=0,
+                          n_solutions=0, stride=None, inputs=dict(self.request.given), options=self.options)
