@@ -163,10 +163,65 @@ def test_bad_leg_parameters_name_the_parameter(build, name):
 
 
 def test_legs_are_frozen_and_record_their_options():
-    leg = LinearKneeLeg(20.0, 1.0, 110.0, attachment=(0.3, 0.6))
-    with pytest.raises(AttributeError):
-        leg.stiffness = 5.0  # type: ignore[misc]
-    record = leg.to_dict()
-    assert record == {"kind": "linear-knee", "stiffness": 20.0, "segment_ratio": 1.0, "knee_angle": 110.0,
-                      "attachment": [0.3, 0.6], "damping_ratio": 0.0, "normalization": "touchdown",
-                      "damping": "reflected", "damper": None}
+    """Route: a leg rebuilt by ``make_leg`` from nothing but its recorded ``to_dict`` has
+    the same force law, damper and touchdown stiffness as the original, for non-default
+    options (so the record names every option that changes the computation)."""
+    legs = [LinearKneeLeg(20.0, 1.2, 110.0, attachment=(0.3, 0.6), damping_ratio=0.2, normalization="knee",
+                          damping="knee"),
+            RotationalKneeLeg(15.0, 0.7, 120.0, damping="direct", damper=0.4),
+            StraightLeg(12.0, damping_ratio=0.05)]
+    for leg in legs:
+        with pytest.raises(AttributeError):
+            leg.stiffness = 5.0  # type: ignore[misc]
+        record = leg.to_dict()
+        rebuilt = segslip.make_leg(record.pop("kind"), **{k: tuple(v) if isinstance(v, list) else v
+                                                          for k, v in record.items()})
+        for length in (0.97, 0.85):
+            assert rebuilt.force(length) == leg.force(length)  # the same arithmetic: bit-equal
+        assert rebuilt.damper_coefficient == leg.damper_coefficient
+        assert rebuilt.touchdown_stiffness == leg.touchdown_stiffness
+
+
+@pytest.mark.parametrize("leg", [StraightLeg(20.0), LinearKneeLeg(35.0, 1.3, 100.0, attachment=(0.3, 0.7)),
+                                 RotationalKneeLeg(12.0, 0.8, 120.0, normalization="knee")])
+@pytest.mark.parametrize("ground", [segslip.Ground(), segslip.Ground(30.0, 0.2), segslip.Ground(500.0, 1.5)])
+def test_ground_constants_follow_the_model_definitions(leg, ground):
+    """Route: docs/model.md "Losses" computed in the test: rg = stiffness_ratio * r with r
+    the leg's touchdown stiffness -dF/dl(1) (a central difference of the force law),
+    bg* = 2 zeta_g sqrt(rg); and these are the constants the compiled core reads."""
+    r = -central_difference(leg.force, 1.0)
+    rg = ground.stiffness_ratio * r
+    bg = 2.0 * ground.damping_ratio * math.sqrt(rg)
+    got_rg, got_bg = ground.constants(leg.touchdown_stiffness)
+    assert got_rg == pytest.approx(rg, rel=FD_RTOL)
+    assert got_bg == pytest.approx(bg, rel=FD_RTOL)
+    from segslip._core import legforce as core
+
+    packed = leg.packed(ground)
+    assert packed[core.P_GROUND_STIFFNESS] == pytest.approx(rg, rel=FD_RTOL)
+    assert packed[core.P_GROUND_DAMPER] == pytest.approx(bg, rel=FD_RTOL)
+
+
+def test_knee_constants_follow_the_model_definitions():
+    """Route: the independent leg of tests/conftest.py (docs/model.md formulas for l1, l2,
+    rk or c under each normalisation, and the damper under each damping rule) against the
+    leg's reported spring constant, damper and segment lengths."""
+    from conftest import model_leg
+
+    legs = [LinearKneeLeg(20.0, 1.3, 100.0, attachment=(0.3, 0.7), damping_ratio=0.1),
+            LinearKneeLeg(60.0, 0.8, 115.0, attachment=(0.6, 0.9), damping_ratio=0.15, normalization="knee"),
+            LinearKneeLeg(25.0, 1.0, 110.0, attachment=(0.9, 0.4), damping_ratio=0.2, damping="knee"),
+            RotationalKneeLeg(20.0, 0.8, 100.0, damping_ratio=0.1),
+            RotationalKneeLeg(6.0, 1.2, 120.0, damping_ratio=0.1, normalization="knee"),
+            RotationalKneeLeg(30.0, 1.0, 95.0, damping_ratio=0.1, damping="knee"),
+            StraightLeg(14.0, damping_ratio=0.3)]
+    for leg in legs:
+        model = model_leg(leg)
+        # every quantity is a few arithmetic operations: rounding only
+        assert leg.spring_constant == pytest.approx(model.spring, rel=1e-12), leg
+        assert leg.damper_coefficient == pytest.approx(model.damper, rel=1e-12), leg
+        assert leg.touchdown_stiffness == pytest.approx(model.touchdown_stiffness, rel=1e-12), leg
+        if leg.kind != "straight":
+            assert leg.segment_lengths == pytest.approx((model.thigh, model.shank), rel=1e-14)
+            for length in (0.95, 0.8):
+                assert leg.force(length) == pytest.approx(model.force(length), rel=1e-12)
