@@ -135,11 +135,11 @@ def _damper_for(rule: str, damping_ratio: float, damper: float | None, touchdown
 
 
 def _check_damping(rule: str, damper: float | None) -> None:
-    check.choice("damping", rule, DAMPING_RULES)
+    options.check("damping", rule)
     if rule == "direct":
         if damper is None:
             raise ValueError('damper must be given (>= 0) when damping="direct"')
-        check.non_negative("damper", damper)
+        options.check("damper", damper)
     elif damper is not None:
         raise ValueError(f'damper is only used with damping="direct", got damping={rule!r}')
 
@@ -156,8 +156,8 @@ class StraightLeg(_Leg):
     kind: ClassVar[str] = "straight"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "stiffness", check.positive("stiffness", self.stiffness))
-        object.__setattr__(self, "damping_ratio", check.non_negative("damping_ratio", self.damping_ratio))
+        for name in ("stiffness", "damping_ratio"):
+            object.__setattr__(self, name, options.check(name, getattr(self, name)))
         _check_damping(self.damping, self.damper)
 
     @cached_property
@@ -173,10 +173,44 @@ class StraightLeg(_Leg):
         return p
 
 
+#: bounds of a working knee linkage, in free leg lengths l0 (docs/model.md "Legs"): a
+#: segment shorter than SEGMENT_MIN cannot carry a knee, one longer than SEGMENT_MAX is
+#: not a leg, and a knee that lets the leg shorten by less than COMPRESSION_MIN has no
+#: stance to speak of. Outside them the core's arithmetic degenerates (division by a
+#: vanishing sin phi0, lengths that overflow) long before the physics means anything.
+SEGMENT_MIN = 1e-4
+SEGMENT_MAX = 1e3
+COMPRESSION_MIN = 1e-3
+
+
 def _segments(segment_ratio: float, knee_angle_rad: float) -> tuple[float, float]:
-    """l(phi0) = 1 fixes the shank: l2 = 1/sqrt(lambda^2 + 1 - 2 lambda cos phi0)."""
-    shank = 1.0 / math.sqrt(segment_ratio**2 + 1.0 - 2.0 * segment_ratio * math.cos(knee_angle_rad))
+    """l(phi0) = 1 fixes the shank: l2 = 1/sqrt(lambda^2 + 1 - 2 lambda cos phi0).
+
+    Written as l2 = 1/sqrt((lambda - 1)^2 + 4 lambda sin^2(phi0/2)), which neither
+    overflows for large lambda (scaled by max(lambda, 1)) nor cancels near phi0 = 0."""
+    scale = max(segment_ratio, 1.0)
+    ratio, unit = segment_ratio / scale, 1.0 / scale
+    half = math.sin(knee_angle_rad / 2.0)
+    root = math.sqrt((ratio - unit) ** 2 + 4.0 * ratio * unit * half * half)
+    if root == 0.0:
+        return math.inf, math.inf
+    shank = unit / root
     return segment_ratio * shank, shank
+
+
+def _check_linkage(segment_ratio: float, knee_angle: float) -> None:
+    """Refuse a knee linkage that cannot work, with the reason (docs/model.md "Legs")."""
+    thigh, shank = _segments(segment_ratio, math.radians(knee_angle))
+    shown = f"segment_ratio={segment_ratio!r}, knee_angle={knee_angle!r}"
+    if min(thigh, shank) < SEGMENT_MIN:
+        raise ValueError(f"{shown} gives a segment of {min(thigh, shank):.3g} l0, shorter than {SEGMENT_MIN:g} l0: "
+                         "no knee can work (valid segment_ratio roughly [1e-4, 1e4])")
+    if max(thigh, shank) > SEGMENT_MAX:
+        raise ValueError(f"{shown} gives a segment of {max(thigh, shank):.3g} l0, longer than {SEGMENT_MAX:g} l0: "
+                         "the knee is folded too far to be a leg (raise knee_angle)")
+    if 1.0 - abs(thigh - shank) < COMPRESSION_MIN:
+        raise ValueError(f"{shown} lets the leg shorten by only {1.0 - abs(thigh - shank):.3g} l0 before the knee "
+                         f"folds (at least {COMPRESSION_MIN:g} l0 needed): bring segment_ratio nearer 1")
 
 
 class _KneeMixin:
@@ -222,12 +256,10 @@ class _KneeMixin:
         return p
 
     def _validate_knee(self) -> None:
-        object.__setattr__(self, "stiffness", check.positive("stiffness", self.stiffness))  # type: ignore[attr-defined]
-        object.__setattr__(self, "segment_ratio", check.positive("segment_ratio", self.segment_ratio))  # type: ignore[attr-defined]
-        object.__setattr__(self, "knee_angle", check.in_range("knee_angle", self.knee_angle, 0.0, 180.0))  # type: ignore[attr-defined]
-        object.__setattr__(self, "damping_ratio", check.non_negative("damping_ratio", self.damping_ratio))  # type: ignore[attr-defined]
-        check.choice("normalization", self.normalization, NORMALIZATIONS)  # type: ignore[attr-defined]
+        for name in ("stiffness", "segment_ratio", "knee_angle", "damping_ratio", "normalization"):
+            object.__setattr__(self, name, options.check(name, getattr(self, name)))
         _check_damping(self.damping, self.damper)  # type: ignore[attr-defined]
+        _check_linkage(self.segment_ratio, self.knee_angle)  # type: ignore[attr-defined]
 
 
 @dataclass(frozen=True)
@@ -255,8 +287,8 @@ class LinearKneeLeg(_KneeMixin, _Leg):
             p1, p2 = self.attachment
         except (TypeError, ValueError):
             raise ValueError(f"attachment must be a pair (p1, p2), got {self.attachment!r}") from None
-        p1 = check.in_range("attachment p1", p1, 0.0, 1.0, high_open=False)
-        p2 = check.in_range("attachment p2", p2, 0.0, 1.0, high_open=False)
+        p1 = options.check("p1", p1, "attachment p1")
+        p2 = options.check("p2", p2, "attachment p2")
         object.__setattr__(self, "attachment", (p1, p2))
 
     @cached_property
@@ -333,13 +365,26 @@ class Ground:
     storage: str = _DEFAULT["ground_storage"]
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "stiffness_ratio", check.positive("ground stiffness_ratio", self.stiffness_ratio))
-        object.__setattr__(self, "damping_ratio", check.non_negative("ground damping_ratio", self.damping_ratio))
-        check.choice("ground storage", self.storage, GROUND_STORAGE)
+        object.__setattr__(self, "stiffness_ratio",
+                           options.check("ground_stiffness_ratio", self.stiffness_ratio, "ground stiffness_ratio"))
+        object.__setattr__(self, "damping_ratio",
+                           options.check("ground_damping_ratio", self.damping_ratio, "ground damping_ratio"))
+        options.check("ground_storage", self.storage, "ground storage")
 
     def constants(self, leg_stiffness: float) -> tuple[float, float]:
-        """(rg, bg*) for a leg of touchdown stiffness ``leg_stiffness``."""
+        """(rg, bg*) for a leg of touchdown stiffness ``leg_stiffness`` (docs/model.md
+        "Ground"): rg = stiffness_ratio r, bg* = 2 zeta_g sqrt(rg).
+
+        Raises
+        ------
+        ValueError
+            When rg < 1: the ground would then sink by more than a leg length under
+            the body's weight alone, and no stride is meaningful."""
         rg = self.stiffness_ratio * leg_stiffness
+        if not rg >= 1.0:
+            raise ValueError(f"ground stiffness_ratio {self.stiffness_ratio!r} x leg stiffness {leg_stiffness:.6g} "
+                             f"= rg {rg:.3g} < 1: the ground would sink more than a leg length under the body's "
+                             "weight (raise the ground stiffness_ratio)")
         return rg, 2.0 * self.damping_ratio * math.sqrt(rg)
 
     def to_dict(self) -> dict:
