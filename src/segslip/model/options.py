@@ -161,6 +161,8 @@ def real_number(label: str, value: Any) -> float:
 
 
 _KNEE = ("linear-knee", "rotational-knee")
+#: nearest attachment of the knee spring to the knee, as a fraction of the segment
+P_MIN = 1e-3
 
 SETTINGS: dict[str, Setting] = {s.name: s for s in (
     # ---- the leg (docs/model.md "Legs", "Dampers")
@@ -172,10 +174,11 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
             aliases=("--ratio",)),
     Setting("knee_angle", 110.0, "leg", "Rest internal knee angle phi0.", unit="deg", low=0.0, high=180.0,
             legs=_KNEE),
-    Setting("p1", 0.3, "leg", "Spring attachment on the thigh, fraction of l1 from the knee.", low=0.0, high=1.0,
-            high_open=False, legs=("linear-knee",)),
-    Setting("p2", 0.6, "leg", "Spring attachment on the shank, fraction of l2 from the knee.", low=0.0, high=1.0,
-            high_open=False, legs=("linear-knee",)),
+    # an end anchored nearer the knee than P_MIN of its segment gives the spring no lever
+    Setting("p1", 0.3, "leg", "Spring attachment on the thigh, fraction of l1 from the knee.", low=P_MIN,
+            high=1.0, low_open=False, high_open=False, legs=("linear-knee",)),
+    Setting("p2", 0.6, "leg", "Spring attachment on the shank, fraction of l2 from the knee.", low=P_MIN,
+            high=1.0, low_open=False, high_open=False, legs=("linear-knee",)),
     Setting("damping_ratio", 0.1, "leg", "Leg damping ratio zeta (the damper is sized by the damping rule).",
             low=0.0, low_open=False, aliases=("--zeta",)),
     Setting("normalization", "touchdown", "leg", "What is held equal across designs: the touchdown stiffness, "
