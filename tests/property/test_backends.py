@@ -5,7 +5,8 @@ location at rtol = atol = 1e-12 (an independent integrator and root finder)."""
 
 import math
 
-from hypothesis import HealthCheck, assume, given, settings
+import pytest
+from hypothesis import HealthCheck, assume, event, given, settings
 from hypothesis import strategies as hs
 
 from segslip import Ground, LinearKneeLeg, RotationalKneeLeg, StraightLeg, stride
@@ -30,6 +31,11 @@ APEX_TOL = 1e-9
 LOSS_RTOL = 1e-7
 
 
+def _event_time(result) -> float:
+    """The stance time at which a failed stride ended, from its reason text."""
+    return float(result.reason.rsplit("at stance time ", 1)[1].rstrip(")"))
+
+
 def _near_a_status_boundary(result) -> bool:
     """Liftoff with vertical or forward speed within 1e-7 of zero: the two backends may
     then legitimately disagree on which side of the boundary the stride falls."""
@@ -37,16 +43,33 @@ def _near_a_status_boundary(result) -> bool:
     return lift is not None and (abs(lift["yd"]) < 1e-7 or abs(lift["xd"]) < 1e-7)
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(suppress_health_check=[HealthCheck.too_slow])
 @given(leg=legs, ground=grounds, drop=hs.floats(0.005, 0.4), speed=hs.floats(0.3, 4.0), angle=hs.floats(5.0, 40.0))
 def test_compiled_matches_scipy(leg, ground, drop, speed, angle):
+    """Route: scipy's solve_ivp (DOP853, its own event location) on the same equations, for
+    the status, the apex, the times, the derived outputs (stride length, minimum leg length
+    and knee angle, peak force, mobility integral), the losses, and the time at which a
+    failed stride ended."""
     height = math.cos(math.radians(angle)) + drop  # apex above the touchdown height
     fast = stride(leg, height, speed, angle, ground)
     reference = stride(leg, height, speed, angle, ground, backend="scipy")
     assume(not _near_a_status_boundary(fast) and not _near_a_status_boundary(reference))
     assert fast.status == reference.status
+    event(fast.status)
     if not fast.ok:
+        if fast.status != "no_touchdown":
+            # both locate the terminal event on their dense output to ~1e-12 in time; the
+            # state error there (~1e-11) shifts it by about that over the event's rate
+            assert _event_time(fast) == pytest.approx(_event_time(reference), abs=1e-8)
         return
+    for key in ("stride_length", "min_leg_length"):
+        assert abs(getattr(fast, key) - getattr(reference, key)) <= APEX_TOL, key
+    # F is Lipschitz in l with constant ~ the stiffness (<= ~200 here): 1e-9 in l -> 2e-7 in F
+    assert fast.peak_force == pytest.approx(reference.peak_force, rel=1e-9, abs=2e-7)
+    if fast.min_knee_angle_deg is not None:
+        # acos' = 1/sin(phi); phi stays > 10 deg in stance here: 1e-9 in l -> ~1e-6 deg
+        assert fast.min_knee_angle_deg == pytest.approx(reference.min_knee_angle_deg, abs=1e-5)
+        assert fast.stance_mobility_integral == pytest.approx(reference.stance_mobility_integral, rel=LOSS_RTOL)
     assert abs(fast.apex_height - reference.apex_height) <= APEX_TOL
     assert abs(fast.apex_speed - reference.apex_speed) <= APEX_TOL
     assert math.isclose(fast.stance_time, reference.stance_time, rel_tol=0, abs_tol=APEX_TOL)
@@ -59,10 +82,12 @@ def test_compiled_matches_scipy(leg, ground, drop, speed, angle):
     assert abs(fast.ground_stored - reference.ground_stored) <= LOSS_RTOL * reference.ground_loss + 1e-14
 
 
-@settings(max_examples=25, deadline=None)
-@given(leg=legs, height=hs.floats(0.9, 1.4), speed=hs.floats(0.3, 4.0), angle=hs.floats(5.0, 40.0))
-def test_passive_map_conserves_energy(leg, height, speed, angle):
+@given(leg=legs, drop=hs.floats(0.005, 0.4), speed=hs.floats(0.8, 4.0), angle=hs.floats(5.0, 35.0))
+def test_passive_map_conserves_energy(leg, drop, speed, angle):
+    """Route: conservation of E = xd^2/2 + y by the passive map (docs/model.md)."""
+    height = math.cos(math.radians(angle)) + drop  # apex above the touchdown height
     result = stride(leg, height, speed, angle)
+    event(result.status)
     assume(result.ok)
     # the issue's bar for |E_next - E|
     assert abs(0.5 * result.apex_speed**2 + result.apex_height - (0.5 * speed**2 + height)) <= 1e-10
