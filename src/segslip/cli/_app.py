@@ -208,6 +208,16 @@ def _register_command_modules() -> None:
 
     for module in (_gaits, _cost, _sweep, _plots):
         module.register(app)
+    _register_plugins()
+
+
+def _register_plugins() -> None:
+    # commands of layers the CLI must not import (segslip explore) arrive as entry points
+    # of group "segslip.commands"; each is a register(app) function that imports only typer
+    from importlib.metadata import entry_points
+
+    for entry in entry_points(group="segslip.commands"):
+        entry.load()(app)
 
 
 _register_command_modules()

@@ -1,0 +1,542 @@
+"""The ``segslip explore`` page (Panel): controls, the map, the clicked design, pins.
+
+One ``ExploreSession`` per browser tab. Nothing slow runs on the server's event loop:
+planes run in the shared process pool (the compiled core holds the GIL), gaits and
+pictures in a thread pool, and every page update is handed back to the event loop with
+``add_next_tick_callback``. A request is tagged with a generation number, so a result
+that a newer click or control change has overtaken is dropped (and counted) instead of
+shown; the old map stays until the new one arrives.
+"""
+
+from __future__ import annotations
+
+import html
+import io
+import logging
+import math
+import threading
+from concurrent.futures import Future, ThreadPoolExecutor
+from typing import Any, Callable
+
+import numpy as np
+import panel as pn
+from bokeh.models import (ColorBar, ColumnDataSource, HoverTool, LinearColorMapper, LogScale, Range1d, TapTool)
+from bokeh.palettes import Viridis256
+from bokeh.plotting import figure
+
+from ._design import MAP_QUANTITIES, PLANE_KINDS, DesignControls, DesignResult, design_json, design_toml, \
+    solve_design
+from ._figures import animation_gif, gait_png
+from ._plane import PAPER_AXES, Plane, compute_plane, describe
+
+LOG = logging.getLogger("segslip.explore")
+FAILURE_COLOR = "#bdbdbd"  # grey: a cell without a gait
+MAX_PINS = 3
+RESOLUTIONS = {"paper plane 40 x 45": (40, 45), "coarse 20 x 23": (20, 23)}
+#: controls: name -> (label, widget kind, choices); the label is the setting's name (as the errors say)
+CONTROLS: dict[str, tuple[str, str, tuple]] = {
+    "kind": ("leg kind", "select", PLANE_KINDS),
+    "stiffness": ("stiffness r", "float", ()),
+    "speed": ("apex speed [sqrt(g l0)]", "float", ()),
+    "height": ("apex height [l0]", "float", ()),
+    "damping_ratio": ("damping_ratio zeta", "float", ()),
+    "p1": ("attachment p1", "float", ()),
+    "p2": ("attachment p2", "float", ()),
+    "normalization": ("normalization", "select", ("touchdown", "knee")),
+    "damping": ("damping rule", "select", ("reflected", "knee")),
+    "ground_stiffness_ratio": ("ground stiffness_ratio", "float", ()),
+    "ground_damping_ratio": ("ground damping_ratio", "float", ()),
+    "ground_storage": ("ground storage", "select", ("lost", "returned")),
+    "omega_at": ("omega_at", "select", ("stance_min", "touchdown", "stance_mean")),
+    "omega_units": ("omega_units", "select", ("reach", "leg_length")),
+    "robot_mass": ("robot mass [kg]", "float", ()),
+    "robot_leg_length": ("robot leg length [m]", "float", ()),
+}
+ROBOT_CONTROLS = ("robot_mass", "robot_leg_length")
+
+
+def _fmt(value: Any, digits: int = 5) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.{digits}g}" if math.isfinite(value) else "-"
+    return html.escape(str(value))
+
+
+def _cell_edges(values: np.ndarray, log: bool) -> np.ndarray:
+    """Cell boundaries halfway between grid values (geometric halfway on a log axis)."""
+    v = np.log(values) if log else np.asarray(values, float)
+    if v.size == 1:
+        edges = np.array([v[0] - 0.5, v[0] + 0.5])
+    else:
+        middle = 0.5 * (v[1:] + v[:-1])
+        edges = np.concatenate([[2 * v[0] - middle[0]], middle, [2 * v[-1] - middle[-1]]])
+    return np.exp(edges) if log else edges
+
+
+def map_columns(plane: Plane, quantity: str) -> dict[str, list]:
+    """The map's ColumnDataSource data: one quad per cell, row-major (row = knee angle)."""
+    xe = _cell_edges(plane.segment_ratios, plane.x_scale == "log")
+    ye = _cell_edges(plane.knee_angles, False)
+    rows, cols = np.meshgrid(np.arange(plane.knee_angles.size), np.arange(plane.segment_ratios.size), indexing="ij")
+    rows, cols = rows.ravel(), cols.ravel()
+    value = np.asarray(plane.values[quantity], float).ravel()
+    data = {"row": rows.tolist(), "col": cols.tolist(), "left": xe[cols].tolist(), "right": xe[cols + 1].tolist(),
+            "bottom": ye[rows].tolist(), "top": ye[rows + 1].tolist(),
+            "ratio": plane.segment_ratios[cols].tolist(), "angle": plane.knee_angles[rows].tolist(),
+            "value": [v if math.isfinite(v) else float("nan") for v in value],
+            "reason": [r or "gait found" for r in plane.reasons.ravel().tolist()]}
+    for key, name in (("e*", "cost"), ("mobility", "omega"), ("PI", "pi"), ("eigenvalue", "eig")):
+        column = np.asarray(plane.values[key], float).ravel()
+        data[name] = [_fmt(float(v)) for v in column]
+    return data
+
+
+class ExploreSession:
+    """One tab of the page: its controls, map, clicked design and pins.
+
+    Parameters
+    ----------
+    plane : Plane, optional
+        A stored plane (``segslip explore STORE``): shown as it is, controls fixed to the
+        store's settings. None: the plane is computed live from the controls.
+    process_pool : concurrent.futures.Executor, optional
+        Where live planes run (shared by all tabs); None runs them in a worker thread.
+    workers : ThreadPoolExecutor, optional
+        Where gaits and pictures are computed (shared); None makes one of two threads.
+    live_axes : dict, optional
+        Axes of the live plane (default: the paper's 40 x 45).
+
+    Examples
+    --------
+    >>> session = ExploreSession(live=False)  # no plane yet, nothing computed
+    >>> session.controls().kind
+    'linear-knee'
+    """
+
+    def __init__(self, plane: Plane | None = None, *, process_pool=None, workers: ThreadPoolExecutor | None = None,
+                 live: bool = True, live_axes: dict | None = None, animate: bool = True) -> None:
+        self._doc = pn.state.curdoc if pn.state.curdoc is not None and pn.state.curdoc.session_context else None
+        self._pool = process_pool
+        self._workers = workers or ThreadPoolExecutor(2, thread_name_prefix="segslip-explore")
+        self._stored = plane is not None
+        self._animate = animate
+        self._live_axes = live_axes
+        self._lock = threading.Lock()
+        self._generation = {"plane": 0, "design": 0}
+        self.counts = {"clicks": 0, "clicks_answered": 0, "clicks_superseded": 0, "control_changes": 0,
+                       "planes_shown": 0, "errors": 0}
+        self.plane: Plane | None = plane
+        self.design: DesignResult | None = None
+        self.pins: list[DesignResult] = []
+        self._plane_job: Future | None = None
+        self._build_widgets(plane.controls if plane is not None else DesignControls())
+        self._build_map()
+        self._build_design_panel()
+        if plane is not None:
+            self._show_plane(plane)
+        elif live:
+            self.request_plane()
+
+    # ------------------------------------------------------------------ building
+    def _build_widgets(self, controls: DesignControls) -> None:
+        self.widgets: dict[str, Any] = {}
+        for name, (label, kind, choices) in CONTROLS.items():
+            value = getattr(controls, name)
+            if kind == "select":
+                widget = pn.widgets.Select(name=label, options=list(choices), value=value, width=200)
+            else:
+                widget = pn.widgets.FloatInput(name=label, value=float(value), width=200)
+            widget.css_classes = [f"segslip-control-{name}"]
+            widget.disabled = self._stored and name not in ROBOT_CONTROLS
+            widget.param.watch(lambda event, n=name: self._on_control(n), "value")
+            self.widgets[name] = widget
+        self.resolution = pn.widgets.Select(name="live plane", options=list(RESOLUTIONS), width=200,
+                                            disabled=self._stored)
+        self.resolution.param.watch(lambda event: self._on_control("resolution"), "value")
+        self.quantity = pn.widgets.RadioButtonGroup(options=list(MAP_QUANTITIES)[:1], value="e*",
+                                                    button_type="light", css_classes=["segslip-quantity"])
+        self.quantity.param.watch(lambda event: self._redraw_map(), "value")
+        self.message = pn.pane.Alert("", alert_type="danger", visible=False, css_classes=["segslip-message"])
+        self.progress = pn.indicators.Progress(value=0, max=100, width=320, visible=False, bar_color="primary")
+        self.status = pn.pane.HTML("", css_classes=["segslip-status"])
+
+    def _build_map(self) -> None:
+        self.source = ColumnDataSource(data={k: [] for k in ("row", "col", "left", "right", "bottom", "top",
+                                                             "ratio", "angle", "value", "reason", "cost",
+                                                             "omega", "pi", "eig")})
+        self.optimum_source = ColumnDataSource(data={"x": [], "y": [], "label": []})
+        self.picked_source = ColumnDataSource(data={"left": [], "right": [], "bottom": [], "top": []})
+        self.pinned_source = ColumnDataSource(data={"x": [], "y": [], "label": []})
+        self.mapper = LinearColorMapper(palette=Viridis256, nan_color=FAILURE_COLOR, low=0, high=1)
+        log = self.plane is None or self.plane.x_scale == "log"
+        fig = figure(name="segslip-map", width=640, height=520, x_axis_type="log" if log else "linear",
+                     tools="tap,pan,wheel_zoom,reset,save", toolbar_location="above",
+                     x_axis_label="segment ratio lambda = thigh / shank", y_axis_label="rest knee angle phi0 [deg]")
+        cells = fig.quad(left="left", right="right", bottom="bottom", top="top", source=self.source,
+                         fill_color={"field": "value", "transform": self.mapper}, line_color=None,
+                         selection_fill_alpha=1.0, nonselection_fill_alpha=1.0, name="cells")
+        fig.quad(left="left", right="right", bottom="bottom", top="top", source=self.picked_source,
+                 fill_color=None, line_color="#d62728", line_width=2.5)
+        fig.scatter("x", "y", source=self.pinned_source, marker="circle", size=9, fill_color="white",
+                    line_color="black", legend_label="pinned")
+        fig.scatter("x", "y", source=self.optimum_source, marker="star", size=18, fill_color="#d62728",
+                    line_color="white", line_width=1.2, legend_label="optimum")
+        fig.grid.visible = False  # grid lines would stripe the cells
+        fig.legend.location = "bottom_left"
+        fig.legend.orientation = "horizontal"
+        fig.legend.background_fill_alpha = 0.8
+        fig.legend.label_text_font_size = "9pt"
+        hover = HoverTool(renderers=[cells], tooltips=[("lambda", "@ratio{0.000}"), ("phi0", "@angle{0.0} deg"),
+                                                      ("shown", "@value{0.0000}"), ("e*", "@cost"),
+                                                      ("omega", "@omega"), ("PI", "@pi"), ("eigenvalue", "@eig"),
+                                                      ("", "@reason")])
+        fig.add_tools(hover)
+        fig.select_one(TapTool).renderers = [cells]
+        fig.add_layout(ColorBar(color_mapper=self.mapper, width=12), "right")
+        self.source.selected.on_change("indices", self._on_tap)
+        self.figure = fig
+
+    def _build_design_panel(self) -> None:
+        self.design_title = pn.pane.Markdown("### Click a cell of the map to solve its gait",
+                                             css_classes=["segslip-design-title"])
+        self.numbers = pn.pane.HTML("", css_classes=["segslip-numbers"], width=300)
+        self.si_numbers = pn.pane.HTML("", css_classes=["segslip-si"], width=300)
+        self.gait_image = pn.pane.PNG(None, width=672, css_classes=["segslip-gait"], visible=False)
+        self.animation = pn.pane.GIF(None, width=360, css_classes=["segslip-animation"], visible=False)
+        self.animation_note = pn.pane.Markdown("", css_classes=["segslip-animation-note"])
+        self.pin_button = pn.widgets.Button(name="Pin this design", button_type="primary", disabled=True,
+                                            css_classes=["segslip-pin"])
+        self.pin_button.on_click(lambda event: self.pin())
+        self.toml_download = pn.widgets.FileDownload(callback=lambda: self._download("toml"), filename="design.toml",
+                                                     label="TOML spec", disabled=True, button_type="light")
+        self.json_download = pn.widgets.FileDownload(callback=lambda: self._download("json"), filename="design.json",
+                                                     label="JSON", disabled=True, button_type="light")
+        self.pins_row = pn.Row(css_classes=["segslip-pins"])
+
+    def layout(self):
+        """The page (a Panel template)."""
+        template = pn.template.FastListTemplate(title="segslip explore: the design plane", sidebar_width=250,
+                                                accent="#1f77b4", theme_toggle=False)
+        template.sidebar.append(pn.pane.Markdown("**Design**" if not self._stored else
+                                                 "**Design** (fixed by the store)"))
+        template.sidebar.extend(self.widgets[name] for name in CONTROLS if name not in ROBOT_CONTROLS)
+        template.sidebar.append(self.resolution)
+        template.sidebar.append(pn.pane.Markdown("**Robot (SI)**"))
+        template.sidebar.extend(self.widgets[name] for name in ROBOT_CONTROLS)
+        left = pn.Column(self.quantity, self.progress, self.message, pn.pane.Bokeh(self.figure), self.status)
+        right = pn.Column(self.design_title, pn.Row(self.numbers, self.si_numbers),
+                          pn.Row(self.pin_button, self.toml_download, self.json_download), self.gait_image,
+                          self.animation_note, self.animation)
+        template.main.append(pn.Row(left, right))
+        template.main.append(pn.pane.Markdown("### Pinned designs"))
+        template.main.append(self.pins_row)
+        return template
+
+    # ------------------------------------------------------------------ threads
+    def _ui(self, function: Callable, *args) -> None:
+        """Run ``function(*args)`` on the page's event loop (directly when there is no page)."""
+        def guarded():
+            try:
+                function(*args)
+            except Exception:  # a bug must not kill the session: log it, count it, say it
+                self.counts["errors"] += 1
+                LOG.exception("segslip explore: page update failed")
+                self._say("internal error while updating the page (see the server log)")
+
+        if self._doc is None:
+            guarded()
+        else:
+            self._doc.add_next_tick_callback(guarded)
+
+    def _next(self, what: str) -> int:
+        with self._lock:
+            self._generation[what] += 1
+            return self._generation[what]
+
+    def _current(self, what: str, generation: int) -> bool:
+        with self._lock:
+            return self._generation[what] == generation
+
+    def _say(self, text: str) -> None:
+        self.message.object = html.escape(text)
+        self.message.visible = bool(text)
+
+    # ------------------------------------------------------------------ controls and planes
+    def controls(self) -> DesignControls:
+        """The controls' values (not yet validated)."""
+        values = {name: widget.value for name, widget in self.widgets.items()}
+        base = self.plane.controls if self._stored and self.plane is not None else DesignControls()
+        if self._stored:
+            values = {name: values[name] for name in ROBOT_CONTROLS}
+        return base.replace(**values)
+
+    def _on_control(self, name: str) -> None:
+        self.counts["control_changes"] += 1
+        if name in ROBOT_CONTROLS and self.design is not None:
+            self.solve(self.design.segment_ratio, self.design.knee_angle)
+        if not self._stored and name not in ROBOT_CONTROLS:
+            self.request_plane()
+
+    def _axes(self) -> dict:
+        if self._live_axes is not None:
+            return self._live_axes
+        n_ratio, n_angle = RESOLUTIONS[self.resolution.value]
+        return {"segment_ratio": {**PAPER_AXES["segment_ratio"], "num": n_ratio},
+                "knee_angle": {**PAPER_AXES["knee_angle"], "num": n_angle}}
+
+    def request_plane(self) -> Future | None:
+        """Compute the live plane of the current controls in the background; the old map
+        stays until the new one arrives. A bad control value is shown, nothing computed."""
+        controls = self.controls()
+        try:
+            controls.validate()
+        except ValueError as error:
+            self._say(str(error))
+            return None
+        self._say("")
+        generation = self._next("plane")
+        self.progress.value, self.progress.visible = 0, True
+        self.status.object = "computing the plane..."
+        future = self._workers.submit(self._plane_task, controls, generation)
+        self._plane_job = future
+        return future
+
+    def _plane_task(self, controls: DesignControls, generation: int) -> None:
+        def progress(done: int, total: int) -> None:
+            if self._current("plane", generation):
+                self._ui(self._set_progress, int(100 * done / max(total, 1)))
+
+        try:
+            plane = compute_plane(controls, axes=self._axes(), executor=self._pool, progress=progress)
+        except ValueError as error:
+            self._ui(self._say, str(error))
+            return
+        except Exception:
+            self.counts["errors"] += 1
+            LOG.exception("segslip explore: the plane failed")
+            self._ui(self._say, "the plane could not be computed (see the server log)")
+            return
+        plane.generation = generation
+        if self._current("plane", generation):
+            self._ui(self._show_plane, plane)
+
+    def _set_progress(self, percent: int) -> None:
+        self.progress.value = percent
+
+    def _show_plane(self, plane: Plane) -> None:
+        self.plane = plane
+        self.counts["planes_shown"] += 1
+        self.progress.visible = False
+        self.quantity.options = plane.quantities
+        if self.quantity.value not in plane.quantities:
+            self.quantity.value = plane.quantities[0]
+        self._redraw_map()
+        counts = describe(plane)
+        self.status.object = (f"<span class='segslip-plane-generation' data-generation='{plane.generation}'>"
+                              f"{html.escape(plane.title)}</span>: {counts['with_gait']} of {counts['cells']} cells "
+                              f"have a gait, {counts['without']} grey (hover for the reason); "
+                              f"{plane.seconds:.1f} s")
+
+    def _redraw_map(self) -> None:
+        plane = self.plane
+        if plane is None:
+            return
+        quantity = self.quantity.value
+        data = map_columns(plane, quantity)
+        finite = [v for v in data["value"] if math.isfinite(v)]
+        low, high = (min(finite), max(finite)) if finite else (0.0, 1.0)
+        self.mapper.low, self.mapper.high = (low, high) if high > low else (low - 0.5, high + 0.5)
+        self.source.data = data
+        best = plane.optimum(quantity)
+        if best is None:
+            self.optimum_source.data = {"x": [], "y": [], "label": []}
+        else:
+            ratio, angle = plane.cell(*best)
+            self.optimum_source.data = {"x": [ratio], "y": [angle], "label": [quantity]}
+        self.figure.title.text = f"{MAP_QUANTITIES[quantity][1]}: {plane.title}"
+        self.figure.x_range = Range1d(data["left"][0], data["right"][len(plane.segment_ratios) - 1])
+        self.figure.y_range = Range1d(min(data["bottom"]), max(data["top"]))
+
+    # ------------------------------------------------------------------ designs
+    def _on_tap(self, attr, old, new) -> None:
+        if not new or self.plane is None:
+            return
+        index = int(new[0])
+        if index >= len(self.source.data["row"]):
+            return
+        row, col = self.source.data["row"][index], self.source.data["col"][index]
+        self.click(row, col)
+
+    def click(self, row: int, column: int) -> Future | None:
+        """A click on cell (row, column): solve that design in the background."""
+        if self.plane is None:
+            return None
+        self.counts["clicks"] += 1
+        ratio, angle = self.plane.cell(row, column)
+        return self.solve(ratio, angle)
+
+    def solve(self, segment_ratio: float, knee_angle: float) -> Future | None:
+        """Solve one design (``solve_design``) off the event loop and show it."""
+        controls = self.controls()
+        plane = self.plane
+        generation = self._next("design")
+        self.design_title.object = f"### Solving lambda {segment_ratio:.3g}, phi0 {knee_angle:.4g} deg..."
+        reference = plane.pi_reference if plane is not None else None
+        return self._workers.submit(self._design_task, controls, segment_ratio, knee_angle, reference, generation)
+
+    def _design_task(self, controls, segment_ratio, knee_angle, reference, generation) -> DesignResult | None:
+        try:
+            result = solve_design(controls, segment_ratio, knee_angle, pi_reference=reference)
+        except ValueError as error:
+            self._ui(self._say, str(error))
+            self.counts["clicks_answered"] += 1
+            return None
+        except Exception:
+            self.counts["errors"] += 1
+            LOG.exception("segslip explore: solving a design failed")
+            self._ui(self._say, "the design could not be solved (see the server log)")
+            return None
+        self.counts["clicks_answered"] += 1
+        if not self._current("design", generation):
+            self.counts["clicks_superseded"] += 1
+            return result
+        picture = gait_png(result) if result.ok else None
+        if self._current("design", generation):
+            self._ui(self._show_design, result, picture, generation)
+        if result.ok and self._animate and self._current("design", generation):
+            movie = animation_gif(result)
+            if self._current("design", generation):
+                self._ui(self._show_animation, movie)
+        return result
+
+    def _show_design(self, result: DesignResult, picture: bytes | None, generation: int) -> None:
+        self.design = result
+        self._say("")
+        self.design_title.object = (f"### {result.label}" if result.ok else
+                                    f"### {result.label}: no gait")
+        self.numbers.object = numbers_html(result, generation)
+        self.si_numbers.object = si_html(result)
+        self.gait_image.object = picture
+        self.gait_image.visible = picture is not None
+        self.animation.visible = False
+        self.animation_note.object = "*drawing the animation...*" if result.ok and self._animate else ""
+        for button in (self.pin_button, self.toml_download, self.json_download):
+            button.disabled = False
+        self.picked_source.data = self._cell_box(result)
+
+    def _show_animation(self, movie: bytes) -> None:
+        self.animation.object = io.BytesIO(movie)
+        self.animation.visible = True
+        self.animation_note.object = "**A few strides** (the periodic gait repeated):"
+
+    def _cell_box(self, result: DesignResult) -> dict:
+        data = self.source.data
+        for i, (ratio, angle) in enumerate(zip(data["ratio"], data["angle"])):
+            if ratio == result.segment_ratio and angle == result.knee_angle:
+                return {"left": [data["left"][i]], "right": [data["right"][i]], "bottom": [data["bottom"][i]],
+                        "top": [data["top"][i]]}
+        return {"left": [], "right": [], "bottom": [], "top": []}
+
+    def _download(self, form: str):
+        if self.design is None:
+            return io.StringIO("")
+        return io.StringIO(design_toml(self.design) if form == "toml" else design_json(self.design))
+
+    # ------------------------------------------------------------------ pins
+    def pin(self) -> None:
+        """Pin the shown design (at most three; the oldest leaves first)."""
+        if self.design is None:
+            return
+        if any(p.segment_ratio == self.design.segment_ratio and p.knee_angle == self.design.knee_angle
+               and p.controls == self.design.controls for p in self.pins):
+            return
+        self.pins = (self.pins + [self.design])[-MAX_PINS:]
+        self._redraw_pins()
+
+    def unpin(self, index: int) -> None:
+        """Remove pin ``index``."""
+        if 0 <= index < len(self.pins):
+            del self.pins[index]
+            self._redraw_pins()
+
+    def _redraw_pins(self) -> None:
+        self.pins_row.objects = [self._pin_card(i, result) for i, result in enumerate(self.pins)]
+        self.pinned_source.data = {"x": [p.segment_ratio for p in self.pins], "y": [p.knee_angle for p in self.pins],
+                                   "label": [p.label for p in self.pins]}
+
+    def _pin_card(self, index: int, result: DesignResult):
+        remove = pn.widgets.Button(name="Unpin", button_type="light", width=80)
+        remove.on_click(lambda event, i=index: self.unpin(i))
+        toml = pn.widgets.FileDownload(callback=lambda r=result: io.StringIO(design_toml(r)),
+                                       filename=f"design-{index + 1}.toml", label="TOML", button_type="light",
+                                       width=90)
+        data = pn.widgets.FileDownload(callback=lambda r=result: io.StringIO(design_json(r)),
+                                       filename=f"design-{index + 1}.json", label="JSON", button_type="light",
+                                       width=90)
+        picture = pn.pane.PNG(gait_png(result), width=440) if result.ok else pn.pane.Markdown(
+            f"**No gait:** {html.escape(result.reason)}")
+        return pn.Card(pn.pane.HTML(numbers_html(result, None, compact=True)), picture, pn.Row(toml, data, remove),
+                       title=f"{index + 1}: {result.label}", collapsible=False, width=470,
+                       css_classes=["segslip-pin-card"])
+
+
+# ---------------------------------------------------------------------- tables
+NUMBER_ROWS = (("touchdown_angle_deg", "touchdown angle [deg]"), ("eigenvalue", "eigenvalue"),
+               ("stable", "self-stable"), ("cost_of_locomotion", "e*"), ("mobility", "omega"),
+               ("performance_index", "PI (vs the plane)"), ("peak_leg_force", "peak leg force [m g]"),
+               ("peak_knee_torque", "peak knee torque [m g l0]"), ("peak_knee_joint_force", "peak knee joint force [m g]"),
+               ("peak_spring_force", "peak spring force [m g]"), ("stride_length", "stride length [l0]"),
+               ("stride_time", "stride time [sqrt(l0/g)]"))
+COMPACT_ROWS = ("touchdown_angle_deg", "eigenvalue", "cost_of_locomotion", "mobility", "performance_index",
+                "peak_knee_torque")
+SI_ROWS = (("leg_stiffness_n_per_m", "leg stiffness k [N/m]"), ("thigh_m", "thigh [m]"), ("shank_m", "shank [m]"),
+           ("knee_spring_constant", "knee spring"), ("apex_speed_mps", "apex speed [m/s]"),
+           ("stride_length_m", "stride length [m]"), ("stride_time_s", "stride time [s]"),
+           ("peak_leg_force_n", "peak leg force [N]"), ("peak_knee_torque_nm", "peak knee torque [N m]"),
+           ("energy_per_stride_j", "energy per stride [J]"), ("mean_power_w", "mean power [W]"))
+
+
+def _row(key: str, label: str, value: Any) -> str:
+    shown = _fmt(value)
+    exact = repr(value) if isinstance(value, float) else shown
+    return (f"<tr><td>{label}</td><td class='segslip-value' data-key='{key}' data-value='{exact}' "
+            f"style='text-align:right'>{shown}</td></tr>")
+
+
+def numbers_html(result: DesignResult, generation: int | None, *, compact: bool = False) -> str:
+    """The numbers of a design as an HTML table (full precision in ``data-value``)."""
+    marker = f" data-generation='{generation}'" if generation is not None else ""
+    head = (f"<div class='segslip-design' data-ok='{str(result.ok).lower()}' data-ratio='{result.segment_ratio!r}' "
+            f"data-angle='{result.knee_angle!r}'{marker}>")
+    if not result.ok:
+        return (head + f"<p class='segslip-reason'><b>No periodic gait.</b> {html.escape(result.reason)}</p>"
+                "<p>The map's cell may differ: the map scans 16 touchdown angles per cell, the click 181.</p></div>")
+    keys = [row for row in NUMBER_ROWS if not compact or row[0] in COMPACT_ROWS]
+    rows = "".join(_row(key, label, result.numbers.get(key)) for key, label in keys)
+    return head + f"<table style='font-size:90%'>{rows}</table></div>"
+
+
+def si_html(result: DesignResult) -> str:
+    """The design for the robot of the controls, in SI."""
+    si = result.si
+    title = (f"<b>Robot</b> {si['mass_kg']:g} kg, leg {si['leg_length_m']:g} m, k = "
+             f"{si['leg_stiffness_n_per_m']:.4g} N/m (r = {si['relative_stiffness']:g})")
+    rows = "".join(_row(key, label + (f" [{si['knee_spring_unit']}]" if key == "knee_spring_constant" else ""),
+                        si.get(key)) for key, label in SI_ROWS if key in si)
+    return f"<div class='segslip-si-table'>{title}<table style='font-size:90%'>{rows}</table></div>"
+
+
+def create_app(plane: Plane | None = None, *, process_pool=None, workers=None, sessions: list | None = None):
+    """A Panel app factory for ``pn.serve``: a new ``ExploreSession`` per tab.
+
+    ``sessions`` (optional list) collects the sessions (for tests and the load check)."""
+    def app():
+        session = ExploreSession(plane, process_pool=process_pool, workers=workers)
+        if sessions is not None:
+            sessions.append(session)
+        return session.layout()
+
+    return app

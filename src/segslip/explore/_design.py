@@ -1,0 +1,321 @@
+"""One design of the plane: the controls that describe it, its gait, its numbers, its
+SI values for a robot, and its downloads (a TOML spec fragment, JSON).
+
+No Panel here: the page (``_app``) calls these functions, and the tests call them
+without a browser. The gait is ``segslip.fixed_point`` (docs/model.md "Return map and
+fixed points") and the stride drawn is ``segslip.stride`` from that fixed point with its
+trajectory; costs are ``segslip.cost`` (eqs. 13-18), PI is eq. 19 against the plane's
+own min(e*) and max(omega).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..model import Ground, Robot, make_leg
+from ..model import options
+from ..model import validate as check
+
+#: map quantities: key -> (dataset variable or derived name, label, optimum: "min" | "max" | None)
+MAP_QUANTITIES: dict[str, tuple[str, str, str | None]] = {
+    "e*": ("cost_of_locomotion", "cost of locomotion e*", "min"),
+    "mobility": ("mobility", "mobility omega", "max"),
+    "PI": ("performance_index", "performance index PI (least is best)", "min"),
+    "eigenvalue": ("eigenvalue", "eigenvalue of the return map", None),
+    "stable": ("stable", "self-stable (|eigenvalue| < 1)", None),
+    "stable window": ("stability_window_width", "stable-window width [deg]", "max"),
+    "peak knee torque": ("peak_knee_torque", "peak knee torque [m g l0]", "min"),
+}
+PLANE_KINDS = ("linear-knee", "rotational-knee")
+STANCE_INSTANTS = ("touchdown", "mid-stance", "liftoff")
+
+
+def _default(name: str) -> Any:
+    """The library's one default of a setting (``segslip.model.options``)."""
+    return options.SETTINGS[name].default
+
+
+@dataclass(frozen=True)
+class DesignControls:
+    """What the page's controls say (the sweep spec's flat names, docs/model.md); every
+    default is the library's own (``segslip.model.options``).
+
+    Parameters
+    ----------
+    kind : str
+        ``linear-knee`` or ``rotational-knee`` (the plane needs a knee).
+    stiffness : float
+        Relative stiffness r = k l0 / (m g).
+    speed, height : float
+        Apex speed [sqrt(g l0)] and apex height [l0] of the gait.
+    damping_ratio : float
+        Leg damping ratio zeta.
+    p1, p2 : float
+        Spring attachment fractions of the linear knee.
+    normalization, damping : str
+        Modelling options of the knee leg (docs/model.md "Legs").
+    ground_stiffness_ratio, ground_damping_ratio, ground_storage
+        The ground (docs/model.md "Losses").
+    omega_at, omega_units : str
+        Mobility options (eq. 18).
+    robot_mass, robot_leg_length : float
+        The robot the SI values are for [kg], [m]; its leg stiffness follows from r.
+
+    Examples
+    --------
+    >>> controls = DesignControls()
+    >>> controls.leg(1.0, 110.0).kind
+    'linear-knee'
+    """
+
+    kind: str = "linear-knee"
+    stiffness: float = field(default_factory=lambda: _default("stiffness"))
+    speed: float = field(default_factory=lambda: _default("speed"))
+    height: float = field(default_factory=lambda: _default("height"))
+    damping_ratio: float = field(default_factory=lambda: _default("damping_ratio"))
+    p1: float = field(default_factory=lambda: _default("p1"))
+    p2: float = field(default_factory=lambda: _default("p2"))
+    normalization: str = field(default_factory=lambda: _default("normalization"))
+    damping: str = field(default_factory=lambda: _default("damping"))
+    ground_stiffness_ratio: float = field(default_factory=lambda: _default("ground_stiffness_ratio"))
+    ground_damping_ratio: float = field(default_factory=lambda: _default("ground_damping_ratio"))
+    ground_storage: str = field(default_factory=lambda: _default("ground_storage"))
+    omega_at: str = field(default_factory=lambda: _default("omega_at"))
+    omega_units: str = field(default_factory=lambda: _default("omega_units"))
+    robot_mass: float = 30.0
+    robot_leg_length: float = 0.5
+
+    def leg(self, segment_ratio: float, knee_angle: float):
+        """The leg at one cell; the leg classes' ValueError names a bad parameter."""
+        check.choice("leg kind", self.kind, PLANE_KINDS)
+        values: dict[str, Any] = {"stiffness": self.stiffness, "segment_ratio": segment_ratio,
+                                  "knee_angle": knee_angle, "damping_ratio": self.damping_ratio,
+                                  "normalization": self.normalization, "damping": self.damping}
+        if self.kind == "linear-knee":
+            values["attachment"] = (self.p1, self.p2)
+        return make_leg(self.kind, **values)
+
+    def ground(self) -> Ground:
+        """The ground the controls describe."""
+        return Ground(stiffness_ratio=self.ground_stiffness_ratio, damping_ratio=self.ground_damping_ratio,
+                      storage=self.ground_storage)
+
+    def robot(self) -> Robot:
+        """The robot in SI: the given mass and leg length, leg stiffness k = r m g / l0 (eq. 8)."""
+        mass = check.positive("robot mass", self.robot_mass)
+        length = check.positive("robot leg length", self.robot_leg_length)
+        return Robot(mass=mass, leg_length=length, stiffness=self.stiffness * mass * 9.81 / length)
+
+    def validate(self) -> None:
+        """Raise the library's ValueError for the first bad value (leg, ground, gait, robot)."""
+        self.leg(1.0, 110.0)
+        self.ground()
+        for name in ("speed", "height", "omega_at", "omega_units"):
+            options.check(name, getattr(self, name))
+        self.robot()
+
+    def fixed(self) -> dict[str, Any]:
+        """The sweep spec's fixed values (flat names) of these controls."""
+        values = {"stiffness": self.stiffness, "damping_ratio": self.damping_ratio,
+                  "normalization": self.normalization, "damping": self.damping, "speed": self.speed,
+                  "height": self.height, "ground_stiffness_ratio": self.ground_stiffness_ratio,
+                  "ground_damping_ratio": self.ground_damping_ratio, "ground_storage": self.ground_storage}
+        if self.kind == "linear-knee":
+            values.update(p1=self.p1, p2=self.p2)
+        return values
+
+    def options(self) -> dict[str, Any]:
+        """The sweep spec's options of these controls."""
+        return {"omega_at": self.omega_at, "omega_units": self.omega_units}
+
+    def replace(self, **changes) -> "DesignControls":
+        """A copy with some values changed (not validated: call ``validate``)."""
+        return dataclasses.replace(self, **changes)
+
+
+@dataclass
+class DesignResult:
+    """A clicked design: its gait or the reason there is none.
+
+    Attributes
+    ----------
+    segment_ratio, knee_angle : float
+        The cell.
+    ok : bool
+        True when a periodic gait exists.
+    reason : str
+        Why not (the status message of ``fixed_point``), empty when ok.
+    numbers : dict
+        touchdown_angle_deg, eigenvalue, stable, cost_of_locomotion, mobility,
+        performance_index, peak loads (``peak_*``, m g / m g l0), stride numbers.
+    si : dict
+        The same design for the robot of the controls, in SI.
+    leg, ground, gait, stride
+        The library objects (the stride carries its trajectory).
+    """
+
+    segment_ratio: float
+    knee_angle: float
+    ok: bool
+    reason: str
+    numbers: dict
+    si: dict
+    controls: DesignControls
+    leg: Any = None
+    ground: Any = None
+    gait: Any = None
+    stride: Any = None
+
+    @property
+    def label(self) -> str:
+        """Short name of the design: lambda and phi0."""
+        return f"lambda {self.segment_ratio:.3g}, phi0 {self.knee_angle:.4g} deg"
+
+
+def _finite_or_none(value) -> float | None:
+    if value is None:
+        return None
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def _pi_of(cost: float | None, omega: float | None, reference: dict | None) -> float | None:
+    """eq. 19 for one design against the plane's min(e*) and max(omega) (docs/model.md)."""
+    if cost is None or omega is None or not reference:
+        return None
+    min_cost, max_omega = reference.get("min_cost"), reference.get("max_omega")
+    if not min_cost or not max_omega:
+        return None
+    return reference["w_omega"] * omega / max_omega + reference["w_e"] * cost / min_cost
+
+
+def _gait_numbers(leg, gait, stride, controls: DesignControls, reference: dict | None) -> dict:
+    from ..cost import cost_of, mobility_of, peak_internal_forces
+
+    record = cost_of(gait)
+    omega = mobility_of(leg, gait, controls.omega_at, controls.omega_units)
+    numbers = {"touchdown_angle_deg": gait.touchdown_angle_deg, "eigenvalue": gait.eigenvalue,
+               "stable": bool(gait.stable), "cost_of_locomotion": record.cost_of_locomotion, "mobility": omega,
+               "performance_index": _pi_of(record.cost_of_locomotion, omega, reference),
+               "apex_height": gait.apex_height, "apex_speed": gait.apex_speed,
+               "stride_length": stride.stride_length, "stride_time": stride.stride_time,
+               "peak_force": stride.peak_force, "min_leg_length": stride.min_leg_length,
+               "leg_loss": record.leg_loss, "ground_loss": record.ground_loss, "n_solutions": gait.n_solutions}
+    numbers.update(peak_internal_forces(leg, gait) or {})
+    return {key: (_finite_or_none(v) if isinstance(v, float) else v) for key, v in numbers.items()}
+
+
+def _si_numbers(leg, gait, numbers: dict, robot: Robot) -> dict:
+    """The design for ``robot`` in SI (docs/model.md "Units")."""
+    from ..cost import cost_of
+
+    si = {"mass_kg": robot.mass, "leg_length_m": robot.leg_length, "leg_stiffness_n_per_m": robot.stiffness,
+          "relative_stiffness": robot.relative_stiffness}
+    if leg.segment_lengths is not None:
+        thigh, shank = leg.segment_lengths
+        si.update(thigh_m=robot.to_si(thigh, "length"), shank_m=robot.to_si(shank, "length"))
+    spring_unit = "rotational_stiffness" if leg.kind == "rotational-knee" else "stiffness"
+    si["knee_spring_constant"] = robot.to_si(leg.spring_constant, spring_unit)
+    si["knee_spring_unit"] = "N m/rad" if leg.kind == "rotational-knee" else "N/m"
+    if gait is None or not gait.ok:
+        return si
+    si["apex_speed_mps"] = robot.to_si(numbers["apex_speed"], "speed")
+    si["apex_height_m"] = robot.to_si(numbers["apex_height"], "length")
+    si["peak_leg_force_n"] = robot.to_si(numbers.get("peak_leg_force", numbers["peak_force"]), "force")
+    if numbers.get("peak_knee_torque") is not None:
+        si["peak_knee_torque_nm"] = robot.to_si(numbers["peak_knee_torque"], "torque")
+    si.update((cost_of(gait, robot).si or {}))
+    return si
+
+
+def solve_design(controls: DesignControls, segment_ratio: float, knee_angle: float, *,
+                 pi_reference: dict | None = None) -> DesignResult:
+    """Solve one design's periodic gait (``segslip.fixed_point``) and what the page shows.
+
+    Parameters
+    ----------
+    controls : DesignControls
+        Everything except the cell.
+    segment_ratio, knee_angle : float
+        The cell: lambda = thigh/shank and the rest knee angle phi0 [deg].
+    pi_reference : dict, optional
+        ``min_cost``, ``max_omega``, ``w_e``, ``w_omega`` of the plane, for PI (eq. 19).
+
+    Returns
+    -------
+    DesignResult
+        ``ok`` and the numbers, or ``ok=False`` and the reason (never an exception for a
+        numerical failure; a bad control value raises the library's ValueError).
+
+    Examples
+    --------
+    >>> result = solve_design(DesignControls(damping_ratio=0.1), 1.0, 110.0)
+    >>> result.ok, round(result.numbers["touchdown_angle_deg"], 1)
+    (True, 27.9)
+    """
+    from ..gaits import fixed_point
+    from ..stride_map import stride
+
+    controls.validate()
+    leg = controls.leg(segment_ratio, knee_angle)
+    ground = controls.ground()
+    robot = controls.robot()
+    gait = fixed_point(leg, speed=controls.speed, height=controls.height, ground=ground)
+    base = dict(segment_ratio=float(segment_ratio), knee_angle=float(knee_angle), controls=controls, leg=leg,
+                ground=ground, gait=gait)
+    if not gait.ok:
+        return DesignResult(ok=False, reason=gait.reason, numbers={"status": gait.status},
+                            si=_si_numbers(leg, None, {}, robot), **base)
+    drawn = stride(leg, gait.apex_height, gait.apex_speed, gait.touchdown_angle_deg, ground, trajectory=True)
+    if not drawn.ok:  # the fixed point's own stride failed on re-integration: say so
+        return DesignResult(ok=False, reason=f"{drawn.status}: {drawn.reason}", numbers={"status": drawn.status},
+                            si=_si_numbers(leg, None, {}, robot), **base)
+    numbers = _gait_numbers(leg, gait, drawn, controls, pi_reference)
+    return DesignResult(ok=True, reason="", numbers=numbers, si=_si_numbers(leg, gait, numbers, robot),
+                        stride=drawn, **base)
+
+
+def _spec_tables(result: DesignResult) -> dict:
+    """The sweep spec layout (sections leg, gait, ground, options) of one design."""
+    controls = result.controls
+    leg = {"kind": controls.kind, "stiffness": controls.stiffness, "segment_ratio": result.segment_ratio,
+           "knee_angle": result.knee_angle}
+    if controls.kind == "linear-knee":
+        leg["attachment"] = [controls.p1, controls.p2]
+    leg.update(damping_ratio=controls.damping_ratio, normalization=controls.normalization,
+               damping=controls.damping)
+    return {"leg": leg, "gait": {"speed": controls.speed, "height": controls.height},
+            "ground": {"stiffness_ratio": controls.ground_stiffness_ratio,
+                       "damping_ratio": controls.ground_damping_ratio, "storage": controls.ground_storage},
+            "options": controls.options()}
+
+
+def design_toml(result: DesignResult) -> str:
+    """The design as a TOML spec fragment (``segslip sweep`` / ``load_spec`` layout, no axes).
+
+    Examples
+    --------
+    >>> text = design_toml(solve_design(DesignControls(), 1.0, 110.0))
+    >>> text.splitlines()[0]
+    '# segslip design: lambda 1, phi0 110 deg'
+    """
+    import tomli_w
+
+    header = f"# segslip design: {result.label}\n"
+    if result.ok:
+        header += (f"# gait: touchdown angle {result.numbers['touchdown_angle_deg']:.10g} deg, "
+                   f"eigenvalue {result.numbers['eigenvalue']:.10g}\n")
+    else:
+        header += f"# no gait: {result.reason}\n"
+    return header + tomli_w.dumps(_spec_tables(result))
+
+
+def design_json(result: DesignResult) -> str:
+    """The design as JSON: the spec tables, the gait numbers (null where undefined), SI values."""
+    data = {"design": _spec_tables(result), "ok": result.ok, "reason": result.reason,
+            "numbers": result.numbers, "si": result.si}
+    return json.dumps(data, indent=2, allow_nan=False, default=str)

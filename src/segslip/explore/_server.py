@@ -1,0 +1,111 @@
+"""The local server of ``segslip explore``: Panel on a Bokeh (tornado) server, bound to
+127.0.0.1 only, one process pool for live planes shared by every tab."""
+
+from __future__ import annotations
+
+import multiprocessing
+import socket
+import time
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from dataclasses import dataclass, field
+
+HOST = "127.0.0.1"
+
+
+def free_port() -> int:
+    """A TCP port free on 127.0.0.1 now (the OS picks it).
+
+    Examples
+    --------
+    >>> 0 < free_port() < 65536
+    True
+    """
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+        probe.bind((HOST, 0))
+        return int(probe.getsockname()[1])
+
+
+def _process_pool() -> ProcessPoolExecutor:
+    """One worker process (spawned: the server has threads, so no fork) for planes."""
+    from ..sweep import limit_threads
+
+    return ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=limit_threads)
+
+
+def _wait_listening(port: int, seconds: float = 20.0) -> None:
+    """Return once the server accepts connections (so the printed URL works)."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        try:
+            with socket.create_connection((HOST, port), timeout=0.5):
+                return
+        except OSError:
+            time.sleep(0.05)
+    raise OSError(f"the server did not start listening on {HOST}:{port} within {seconds:g} s")
+
+
+@dataclass
+class Running:
+    """A started server: its URL, the sessions it made, and ``stop()``."""
+
+    url: str
+    port: int
+    server: object
+    sessions: list = field(default_factory=list)
+    pools: tuple = ()
+
+    def stop(self) -> None:
+        """Stop the server and its pools."""
+        try:
+            self.server.stop()
+        finally:
+            for pool in self.pools:
+                pool.shutdown(wait=True, cancel_futures=True)
+
+
+def start(store=None, *, port: int | None = None, open_browser: bool = False, threaded: bool = True,
+          live_axes: dict | None = None) -> Running:
+    """Start the page's server (in a thread with ``threaded=True``; the caller's loop otherwise).
+
+    Parameters
+    ----------
+    store : path, optional
+        A sweep store (``segslip.sweep.open_store``) over segment_ratio x knee_angle;
+        None computes the plane live from the controls.
+    port : int, optional
+        TCP port on 127.0.0.1 (default: a free one).
+    open_browser : bool
+        Open the page in the default browser.
+
+    Returns
+    -------
+    Running
+    """
+    import panel as pn
+
+    from ._app import ExploreSession
+    from ._plane import open_plane
+
+    plane = open_plane(store) if store is not None else None
+    port = free_port() if port is None else int(port)
+    if not 0 < port < 65536:
+        raise ValueError(f"port must be in 1..65535, got {port}")
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:  # taken: OSError here, not in the thread
+        probe.bind((HOST, port))
+    pool = _process_pool() if plane is None else None
+    workers = ThreadPoolExecutor(2, thread_name_prefix="segslip-explore")
+    sessions: list = []
+
+    def app():
+        session = ExploreSession(plane, process_pool=pool, workers=workers, live_axes=live_axes)
+        sessions.append(session)
+        return session.layout()
+
+    server = pn.serve({"/": app}, port=port, address=HOST, websocket_origin=[f"{HOST}:{port}", f"localhost:{port}"],
+                      show=open_browser, start=True, threaded=threaded, title="segslip explore",
+                      print_url=False)
+    url = f"http://{HOST}:{port}/"
+    if threaded:
+        _wait_listening(port)
+    return Running(url, port, server, sessions, tuple(p for p in (pool, workers) if p is not None))
