@@ -22,6 +22,7 @@ def paper_out(tmp_path_factory):
 
 
 def test_every_file_is_produced(paper_out):
+    """Route: the manifest against the files on disk (existence, size, image format)."""
     out, result = paper_out
     manifest = json.loads((out / "paper-manifest.json").read_text())
     expected = {"summary.md", "summary.json", "paper-manifest.json"}
@@ -39,6 +40,7 @@ def test_every_file_is_produced(paper_out):
 
 
 def test_summary_covers_every_option_combination(paper_out):
+    """Route: the option product counted in the test; the p1 = p2 identity of docs/model.md."""
     out, result = paper_out
     summary = json.loads((out / "summary.json").read_text())
     combos = len(OMEGA_AT) * len(OMEGA_UNITS) * len(WEIGHTS) * len(DAMPING) * len(NORMALIZATION)
@@ -55,12 +57,47 @@ def test_summary_covers_every_option_combination(paper_out):
     assert summary["facts"]["p1_equals_p2"]["relative_spread"] < 1e-7
     assert summary["headline"] in (out / "summary.md").read_text()
     assert summary["headline"] in result.stdout
-    assert "110 deg" in summary["headline"]
     default = summary["default_optimum"]["linear_lambda_phi0"]
     assert math.isfinite(default["performance_index"])
 
 
+def test_headline_counts_the_optima_that_land_near_equal_segments_and_110_deg(paper_out):
+    """Route: the emergence criterion (lambda in [0.9, 1.1], phi0 in [100, 120] deg) applied
+    in the test to every refined linear-leg optimum of summary.json; the headline must
+    state that count, and the default optimum's own coordinates."""
+    out, _ = paper_out
+    summary = json.loads((out / "summary.json").read_text())
+    linear = [c for c in summary["optima"] if c["plane"] == "linear_lambda_phi0"]
+    near = [c for c in linear
+            if 0.9 <= c["optimum"].get("segment_ratio", math.nan) <= 1.1
+            and 100.0 <= c["optimum"].get("knee_angle", math.nan) <= 120.0]
+    headline = summary["headline"]
+    if near:
+        assert f"under {len(near)} of {len(linear)} option combinations" in headline
+    else:
+        assert f"does not emerge for the linear knee leg under any of the {len(linear)}" in headline
+    where = summary["default_optimum"]["linear_lambda_phi0"]["optimum"]
+    assert f"lambda = {where['segment_ratio']:.3g}, phi0 = {where['knee_angle']:.3g} deg" in headline
+
+
+def test_default_grid_optimum_is_the_least_index_in_the_store(paper_out):
+    """Route: the least performance index of the default-options store, found by numpy in
+    the test, is the grid cell the summary reports (least PI is best, eq. 19)."""
+    import numpy as np
+    import xarray as xr
+
+    out, _ = paper_out
+    summary = json.loads((out / "summary.json").read_text())
+    grid = summary["default_optimum"]["linear_lambda_phi0"]["grid_optimum"]
+    with xr.open_zarr(out / "stores" / "linear_lambda_phi0.zarr") as data:
+        index = data["performance_index"].values
+        i, j = np.unravel_index(int(np.nanargmin(index)), index.shape)
+        assert float(data["segment_ratio"][i]) == pytest.approx(grid["segment_ratio"], rel=1e-12)
+        assert float(data["knee_angle"][j]) == pytest.approx(grid["knee_angle"], rel=1e-12)
+
+
 def test_store_opens_with_xarray_and_plots(paper_out, tmp_path):
+    """Route: an independent reader (xarray) opens the store; the CLI plots it."""
     import xarray as xr
 
     out, _ = paper_out
