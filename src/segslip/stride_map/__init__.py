@@ -4,6 +4,7 @@ route and the scipy reference route, and the result record with its keys."""
 from ._reference import REFERENCE_ATOL, REFERENCE_LOSS_ATOL, REFERENCE_RTOL, stride_reference
 from ._stride import (
     BACKENDS,
+    ApexMap,
     DEFAULT_TOLERANCES,
     STRIDE_KEYS,
     StrideResult,
@@ -12,12 +13,13 @@ from ._stride import (
     check_ground,
     check_leg,
     core_parameters,
+    packed_for,
     public_jacobian,
     result_from_core,
     si_stride,
     stride,
 )
 
-__all__ = ["BACKENDS", "DEFAULT_TOLERANCES", "REFERENCE_ATOL", "REFERENCE_LOSS_ATOL", "REFERENCE_RTOL",
+__all__ = ["ApexMap", "BACKENDS", "DEFAULT_TOLERANCES", "REFERENCE_ATOL", "REFERENCE_LOSS_ATOL", "REFERENCE_RTOL",
            "STRIDE_KEYS", "StrideResult", "Tolerances", "check_apex", "check_ground", "check_leg",
-           "core_parameters", "public_jacobian", "result_from_core", "si_stride", "stride", "stride_reference"]
+           "core_parameters", "packed_for", "public_jacobian", "result_from_core", "si_stride", "stride", "stride_reference"]

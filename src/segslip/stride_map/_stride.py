@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -53,20 +53,88 @@ DEFAULT_TOLERANCES = Tolerances()
 
 
 def check_leg(leg: object) -> None:
+    """Refuse anything but a leg of ``segslip.model``.
+
+    Parameters
+    ----------
+    leg : object
+        What was given as ``leg``.
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter and the valid types.
+
+    Examples
+    --------
+    >>> check_leg("straight")
+    Traceback (most recent call last):
+        ...
+    ValueError: leg must be a StraightLeg, LinearKneeLeg or RotationalKneeLeg, got 'straight'
+    """
     if not isinstance(leg, _LEG_TYPES):
         raise ValueError(f"leg must be a StraightLeg, LinearKneeLeg or RotationalKneeLeg, got {leg!r}")
 
 
+_DEFAULT_GROUND: list = []  # Ground() built once (it is frozen): None costs nothing per call
+
+
 def check_ground(ground: object) -> Ground:
+    """The ground to use: ``Ground()`` for None (docs/model.md "Ground" defaults).
+
+    Parameters
+    ----------
+    ground : Ground or None
+        What was given as ``ground``.
+
+    Returns
+    -------
+    Ground
+        The ground (one shared default instance for None; grounds are immutable).
+
+    Examples
+    --------
+    >>> check_ground(None).stiffness_ratio
+    100.0
+    """
     if ground is None:
-        return Ground()
+        if not _DEFAULT_GROUND:
+            _DEFAULT_GROUND.append(Ground())
+        return _DEFAULT_GROUND[0]
     if not isinstance(ground, Ground):
         raise ValueError(f"ground must be a segslip.Ground or None, got {ground!r}")
     return ground
 
 
+_PLAIN = (float, int)
+
+
 def check_apex(height: object, speed: object, touchdown_angle: object) -> tuple[float, float, float]:
-    """Validated (height, speed, touchdown angle [deg])."""
+    """Validated apex state (docs/model.md "Bodies and phases").
+
+    Parameters
+    ----------
+    height : float
+        Apex height [l0], > 0.
+    speed : float
+        Apex forward speed [sqrt(g l0)], >= 0.
+    touchdown_angle : float
+        Leg angle from the vertical at touchdown [deg], in [0, 90).
+
+    Returns
+    -------
+    tuple of float
+        (height, speed, touchdown angle [deg]).
+
+    Examples
+    --------
+    >>> check_apex(1.05, 1.6, 25)
+    (1.05, 1.6, 25.0)
+    """
+    # plain in-range Python numbers skip the general checks (a single call's overhead)
+    if (type(height) in _PLAIN and type(speed) in _PLAIN and type(touchdown_angle) in _PLAIN
+            and 0.0 < height < math.inf and 0.0 <= speed < math.inf and 0.0 <= touchdown_angle < 90.0):
+        return float(height), float(speed), float(touchdown_angle)
     return (
         check.positive("height", height),
         check.non_negative("speed", speed),
@@ -86,19 +154,6 @@ def core_parameters(leg, ground: Ground, tolerances: Tolerances, sensitivity: bo
     p[core.P_ATOL_LOSS] = tolerances.loss_atol
     p[core.P_SENSITIVITY] = 1.0 if sensitivity else 0.0
     return p
-
-
-def _number(value: float) -> float | None:
-    value = float(value)
-    return value if math.isfinite(value) else None
-
-
-def _state(out: np.ndarray, start: int) -> dict | None:
-    values = out[start:start + 4].tolist()
-    if not all(map(math.isfinite, values)):
-        return None
-    return dict(zip(("x", "y", "xd", "yd"), values))
-
 
 
 # the keys a stride reports on every surface (CLI table and JSON, fixed points' to_dict)
@@ -143,6 +198,14 @@ class StrideResult:
     def ok(self) -> bool:
         return self.status == Status.OK.value
 
+    @classmethod
+    def _from_fields(cls, fields: dict) -> "StrideResult":
+        # every field at once, without the frozen __init__'s per-field object.__setattr__
+        # (a fifth of a single stride() call); the record stays immutable afterwards
+        result = object.__new__(cls)
+        result.__dict__.update(fields)
+        return result
+
     def to_dict(self, trajectory: bool = False) -> dict[str, Any]:
         """The result as JSON-ready data (the trajectory only on request)."""
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "trajectory"}
@@ -161,59 +224,97 @@ def public_jacobian(out: np.ndarray, leg) -> list | None:
     return matrix.tolist()
 
 
+def _reason(status: Status, values: list, inputs: dict) -> str:
+    if status is Status.OK:
+        return status.message
+    if status is Status.NO_TOUCHDOWN:
+        return f"{status.message} (apex {inputs['height']:g} <= cos({inputs['touchdown_angle_deg']:g} deg))"
+    return f"{status.message} (at stance time {values[st.O_EVENT_TIME]:.6g})"
+
+
+def _finite_or_none(values: list) -> list:
+    return [v if v - v == 0.0 else None for v in values]  # v - v is NaN for inf and NaN
+
+
 def result_from_core(out: np.ndarray, leg, ground: Ground, inputs: dict, options: dict,
                      trajectory: dict | None = None) -> StrideResult:
-    """Turn the core's output vector into a StrideResult (shared by both backends)."""
-    status = Status.from_code(int(out[st.O_STATUS]))
-    ok = status is Status.OK
-    if ok:
-        reason = status.message
-    elif status is Status.NO_TOUCHDOWN:
-        reason = f"{status.message} (apex {inputs['height']:g} <= cos({inputs['touchdown_angle_deg']:g} deg))"
-    else:
-        reason = f"{status.message} (at stance time {out[st.O_EVENT_TIME]:.6g})"
+    """Turn the core's output vector into a StrideResult (shared by both backends).
 
-    def value(slot: int) -> float | None:
-        return _number(out[slot]) if ok else None
+    Numbers undefined for the stride's status are None; e* = (Em* + Eg*) / stride length
+    (paper eq. 17), Eg* counting the stored ground energy when ``ground.storage`` is
+    ``lost`` (eq. 15, docs/model.md "Losses and cost of locomotion").
 
-    damping_loss = value(st.O_GROUND_DAMPING_LOSS)
-    stored = value(st.O_GROUND_STORED)
-    ground_loss = None
-    cost = None
-    if ok:
+    Parameters
+    ----------
+    out : numpy.ndarray
+        The core's output vector (``segslip._core.stance.N_OUT`` slots).
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg that ran.
+    ground : Ground
+        The ground that ran.
+    inputs : dict
+        ``height``, ``speed``, ``touchdown_angle_deg`` of the stride.
+    options : dict
+        Recorded as ``options`` (its ``jacobian`` key asks for the Jacobian).
+    trajectory : dict, optional
+        Samples to attach.
+
+    Returns
+    -------
+    StrideResult
+        The record.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import segslip
+    >>> out = np.full(44, np.nan); out[0] = 1; out[25] = 0  # status 1 (no touchdown), 0 steps
+    >>> inputs = {"height": 0.5, "speed": 1.0, "touchdown_angle_deg": 20.0}
+    >>> result_from_core(out, segslip.StraightLeg(), segslip.Ground(), inputs, {}).status
+    'no_touchdown'
+    """
+    values = out.tolist()
+    status = _STATUS_BY_CODE[int(values[st.O_STATUS])]
+    reason = _reason(status, values, inputs)
+    fall_time = values[st.O_FALL_TIME]
+    fall_time = fall_time if fall_time - fall_time == 0.0 else None
+    touchdown = values[st.O_TOUCHDOWN:st.O_TOUCHDOWN + 4]
+    touchdown = dict(zip(_STATE_KEYS, touchdown)) if all(v - v == 0.0 for v in touchdown) else None
+    liftoff = values[st.O_LIFTOFF:st.O_LIFTOFF + 4]
+    liftoff = dict(zip(_STATE_KEYS, liftoff)) if all(v - v == 0.0 for v in liftoff) else None
+    fields = {"status": status.value, "reason": reason, "fall_time": fall_time, "touchdown": touchdown,
+              "liftoff": liftoff, "steps": int(values[st.O_STEPS]), "inputs": inputs, "options": options,
+              "trajectory": trajectory, "ground_loss": None, "cost_of_locomotion": None, "jacobian": None}
+    if status is Status.OK:
+        numbers = dict(zip(_SLOT_FIELDS, _finite_or_none([values[slot] for slot in _SLOTS])))
+        damping_loss, stored = numbers["ground_damping_loss"], numbers["ground_stored"]
         ground_loss = damping_loss + (stored if ground.storage == "lost" else 0.0)
-        cost = (out[st.O_LEG_LOSS] + ground_loss) / out[st.O_STRIDE_LENGTH]
-    min_knee = value(st.O_MIN_KNEE_ANGLE)
-    jacobian = public_jacobian(out, leg) if ok and options.get("jacobian") else None
-    return StrideResult(
-        status=status.value,
-        reason=reason,
-        apex_height=value(st.O_APEX_HEIGHT),
-        apex_speed=value(st.O_APEX_SPEED),
-        stance_time=value(st.O_STANCE_TIME),
-        stride_time=value(st.O_STRIDE_TIME),
-        stride_length=value(st.O_STRIDE_LENGTH),
-        mean_speed=value(st.O_MEAN_SPEED),
-        peak_force=value(st.O_PEAK_FORCE),
-        min_knee_angle_deg=math.degrees(min_knee) if min_knee is not None else None,
-        min_leg_length=value(st.O_MIN_LENGTH),
-        stance_mobility_integral=value(st.O_MOBILITY_INTEGRAL) if leg.segment_lengths is not None else None,
-        leg_loss=value(st.O_LEG_LOSS),
-        ground_loss=ground_loss,
-        ground_damping_loss=damping_loss,
-        ground_stored=stored,
-        ground_work=value(st.O_GROUND_WORK),
-        cost_of_locomotion=cost,
-        fall_time=_number(out[st.O_FALL_TIME]),
-        rise_time=value(st.O_RISE_TIME),
-        touchdown=_state(out, st.O_TOUCHDOWN),
-        liftoff=_state(out, st.O_LIFTOFF),
-        steps=int(out[st.O_STEPS]),
-        inputs=inputs,
-        options=options,
-        jacobian=jacobian,
-        trajectory=trajectory,
-    )
+        fields["ground_loss"] = ground_loss
+        fields["cost_of_locomotion"] = (values[st.O_LEG_LOSS] + ground_loss) / values[st.O_STRIDE_LENGTH]
+        numbers["min_knee_angle_deg"] = (math.degrees(numbers["min_knee_angle_deg"])
+                                         if numbers["min_knee_angle_deg"] is not None else None)
+        if leg.segment_lengths is None:
+            numbers["stance_mobility_integral"] = None
+        if options.get("jacobian"):
+            fields["jacobian"] = public_jacobian(out, leg)
+    else:
+        numbers = dict.fromkeys(_SLOT_FIELDS)
+    fields.update(numbers)
+    return StrideResult._from_fields(fields)
+
+
+# StrideResult fields read from one core slot each when the stride completed
+_SLOT_FIELD_PAIRS = (
+    ("apex_height", st.O_APEX_HEIGHT), ("apex_speed", st.O_APEX_SPEED), ("stance_time", st.O_STANCE_TIME),
+    ("stride_time", st.O_STRIDE_TIME), ("stride_length", st.O_STRIDE_LENGTH), ("mean_speed", st.O_MEAN_SPEED),
+    ("peak_force", st.O_PEAK_FORCE), ("min_knee_angle_deg", st.O_MIN_KNEE_ANGLE),
+    ("min_leg_length", st.O_MIN_LENGTH), ("stance_mobility_integral", st.O_MOBILITY_INTEGRAL),
+    ("leg_loss", st.O_LEG_LOSS), ("ground_damping_loss", st.O_GROUND_DAMPING_LOSS),
+    ("ground_stored", st.O_GROUND_STORED), ("ground_work", st.O_GROUND_WORK), ("rise_time", st.O_RISE_TIME),
+)
+_SLOT_FIELDS = tuple(name for name, _ in _SLOT_FIELD_PAIRS)
+_SLOTS = tuple(slot for _, slot in _SLOT_FIELD_PAIRS)
+_STATE_KEYS = ("x", "y", "xd", "yd")
 
 
 def _trajectory(leg, out: np.ndarray, rows: np.ndarray, height: float, speed: float,
@@ -265,41 +366,175 @@ def _trajectory(leg, out: np.ndarray, rows: np.ndarray, height: float, speed: fl
     return result
 
 
+class ApexMap(NamedTuple):
+    """The apex-to-apex map alone: what ``stride(..., losses=False)`` returns.
+
+    The same stride as ``StrideResult`` reports, integrated without the loss integrals
+    (about half the steps; docs/model.md "Return map and fixed points"): the next apex
+    and the status, nothing else.
+
+    Attributes
+    ----------
+    status : str
+        ``ok`` or the failure (``segslip.Status``).
+    reason : str
+        The status in words.
+    apex_height, apex_speed : float or None
+        The next apex [l0], [sqrt(g l0)]; None unless ok.
+    steps : int
+        Accepted integrator steps.
+    jacobian : list or None
+        With ``jacobian=True``: d(next height, next speed)/d(height, speed, touchdown angle
+        [rad], stiffness), 2 x 4.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> apex = segslip.stride(segslip.StraightLeg(20.0), 1.05, 1.6, 27.0, losses=False)
+    >>> apex.ok, round(apex.apex_height, 6)
+    (True, 1.04616)
+    """
+
+    status: str
+    reason: str
+    apex_height: float | None
+    apex_speed: float | None
+    steps: int
+    jacobian: list | None = None
+
+    @property
+    def ok(self) -> bool:
+        """True when the stride completed."""
+        return self.status == "ok"
+
+    def to_dict(self) -> dict[str, Any]:
+        """The record as JSON-ready data."""
+        return dict(self._asdict())
+
+
+_PACKED: dict = {}  # (ids of leg, ground, tolerances, flags) -> (leg, ground, tolerances, packed vector)
+_PACKED_MAX = 64
+
+
+def packed_for(leg, ground: Ground, tolerances: Tolerances, sensitivity: bool = False,
+               losses: bool = True) -> np.ndarray:
+    """``core_parameters`` remembered for the last few (leg, ground, tolerances): repeated
+    single calls on one design skip the packing. The entry keeps its objects alive, so an
+    id in the key cannot be reused while cached. The caller must not modify the vector.
+
+    Parameters
+    ----------
+    leg, ground, tolerances, sensitivity, losses
+        As ``core_parameters``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The packed vector (shared: read it, do not write it).
+
+    Examples
+    --------
+    >>> import segslip
+    >>> leg, ground = segslip.StraightLeg(20.0), segslip.Ground()
+    >>> packed_for(leg, ground, DEFAULT_TOLERANCES) is packed_for(leg, ground, DEFAULT_TOLERANCES)
+    True
+    """
+    key = (id(leg), id(ground), id(tolerances), sensitivity, losses)
+    hit = _PACKED.get(key)
+    if hit is not None and hit[0] is leg and hit[1] is ground and hit[2] is tolerances:
+        return hit[3]
+    p = core_parameters(leg, ground, tolerances, sensitivity=sensitivity, losses=losses)
+    if len(_PACKED) >= _PACKED_MAX:
+        _PACKED.clear()
+    _PACKED[key] = (leg, ground, tolerances, p)
+    return p
+
+
+_NO_TRAJECTORY = np.empty((0, st.N_TRAJ_COLS))  # the kernel writes no rows into it
+_STATUS_BY_CODE = {member.code: member for member in Status}  # Status.from_code without its scan
+
+
+def _apex_map(out: np.ndarray, leg, height: float, angle_deg: float, jacobian: bool) -> ApexMap:
+    code = int(out[st.O_STATUS])
+    status = _STATUS_BY_CODE[code]
+    if code == st.OK:
+        return ApexMap(status.value, status.message, float(out[st.O_APEX_HEIGHT]), float(out[st.O_APEX_SPEED]),
+                       int(out[st.O_STEPS]), public_jacobian(out, leg) if jacobian else None)
+    reason = _reason(status, out.tolist(), {"height": height, "touchdown_angle_deg": angle_deg})
+    return ApexMap(status.value, reason, None, None, int(out[st.O_STEPS]))
+
+
 def stride(leg, height: float, speed: float, touchdown_angle: float, ground: Ground | None = None,
            trajectory: bool = False, *, backend: str = "compiled", jacobian: bool = False,
-           tolerances: Tolerances | None = None) -> StrideResult:
+           tolerances: Tolerances | None = None, losses: bool = True) -> StrideResult | ApexMap:
     """One stride from an apex state (docs/model.md "Bodies and phases", "Losses").
 
     Parameters
     ----------
     leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
-    height, speed : apex height [l0] and forward speed [sqrt(g l0)].
-    touchdown_angle : leg angle from the vertical at touchdown [deg], foot ahead, in [0, 90).
-    ground : the compliant ground; None means ``Ground()`` (docs/model.md defaults:
+        The leg.
+    height, speed : float
+        Apex height [l0] and forward speed [sqrt(g l0)].
+    touchdown_angle : float
+        Leg angle from the vertical at touchdown [deg], foot ahead, in [0, 90).
+    ground : Ground, optional
+        The compliant ground; None means ``Ground()`` (docs/model.md defaults:
         ``rg = 100 r``, ``zeta_g = 0.5``, stored energy lost).
-    trajectory : also return samples of t, x, y, leg length, knee angle, force, torque.
-    backend : ``"compiled"`` (numba DOP853) or ``"scipy"`` (solve_ivp reference).
-    jacobian : (compiled) also return d(next height, next speed)/d(height, speed,
-        touchdown angle [rad], stiffness) from the variational equations, as a
-        2 x 4 nested list.
+    trajectory : bool
+        Also return samples of t, x, y, leg length, knee angle, force, torque.
+    backend : {"compiled", "scipy"}
+        The numba DOP853 core or the solve_ivp reference.
+    jacobian : bool
+        (compiled) Also return d(next height, next speed)/d(height, speed, touchdown
+        angle [rad], stiffness) from the variational equations, as a 2 x 4 nested list.
+    tolerances : Tolerances, optional
+        Error control of the compiled integrator (default ``Tolerances()``).
+    losses : bool
+        False: the apex map alone (compiled, no trajectory), returned as an ``ApexMap``;
+        the same apex as the full stride to the integrator's tolerance (the loss
+        integrals do not feed back into the motion, but they share its step control).
+
+    Returns
+    -------
+    StrideResult or ApexMap
+        Every stride output (``losses=True``) or the next apex only.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> result = segslip.stride(segslip.StraightLeg(20.0), 1.05, 1.6, 27.0)
+    >>> result.status, round(result.apex_height, 6)
+    ('ok', 1.04616)
     """
     check_leg(leg)
     ground = check_ground(ground)
     height, speed, angle_deg = check_apex(height, speed, touchdown_angle)
-    check.choice("backend", backend, BACKENDS)
-    tolerances = DEFAULT_TOLERANCES if tolerances is None else tolerances
-    if not isinstance(tolerances, Tolerances):
+    if backend != "compiled":
+        check.choice("backend", backend, BACKENDS)
+    if tolerances is None:
+        tolerances = DEFAULT_TOLERANCES
+    elif not isinstance(tolerances, Tolerances):
         raise ValueError(f"tolerances must be a segslip.Tolerances, got {tolerances!r}")
     if jacobian and backend != "compiled":
         raise ValueError('jacobian=True needs backend="compiled" (the variational equations)')
+    if losses is not True:
+        if losses is not False:
+            raise ValueError(f"losses must be True or False, got {losses!r}")
+        if trajectory or backend != "compiled":
+            raise ValueError('losses=False (the apex map alone) needs backend="compiled" and trajectory=False')
     angle = math.radians(angle_deg)
-    p = core_parameters(leg, ground, tolerances, sensitivity=jacobian)
+    p = packed_for(leg, ground, tolerances, sensitivity=jacobian, losses=losses)
     out = np.empty(st.N_OUT)
+    if not losses:
+        st.stride_kernel(p, height, speed, angle, out, _NO_TRAJECTORY, 0)
+        return _apex_map(out, leg, height, angle_deg, jacobian)
     rows = None
     if backend == "compiled":
-        buffer = np.empty((4096 if trajectory else 0, st.N_TRAJ_COLS))
-        count = st.stride_kernel(p, height, speed, angle, out, buffer, _DENSE_SAMPLES_PER_STEP if trajectory else 0)
-        rows = buffer[:count]
+        if trajectory:
+            buffer = np.empty((4096, st.N_TRAJ_COLS))
+            rows = buffer[:st.stride_kernel(p, height, speed, angle, out, buffer, _DENSE_SAMPLES_PER_STEP)]
+        else:
+            st.stride_kernel(p, height, speed, angle, out, _NO_TRAJECTORY, 0)
     else:
         from ._reference import stride_reference
 
@@ -309,7 +544,7 @@ def stride(leg, height: float, speed: float, touchdown_angle: float, ground: Gro
         "leg": leg.to_dict(),
         "ground": ground.to_dict(),
         "backend": backend,
-        "tolerances": tolerances.to_dict() if backend == "compiled" else _REFERENCE_TOLERANCES,
+        "tolerances": tolerances.to_dict() if backend == "compiled" else dict(_REFERENCE_TOLERANCES),
         "jacobian": jacobian,
     }
     inputs = {"height": height, "speed": speed, "touchdown_angle_deg": angle_deg}
