@@ -1,9 +1,10 @@
 """Families of gaits: continuation, folds, period doubling, tables.
 
 Independent routes: the root counts of the scanning solver on each side of a fold, the
-stride itself (every family point maps to itself), the docs/model.md identity that at fixed
-energy and touchdown angle dG/dh = eig - 1 (so a fold in the angle has eig = 1), and
-the stride's own 1-D map slope at a period-doubling point.
+stride itself (every family point maps to itself), and the stride's own 1-D map slope
+on the energy level by central differences: +1 at a fold (the map touches the diagonal),
+-1 at a period-doubling point. (The family's reported eigenvalue at a fold is 1 by
+construction, so it is not used as a check.)
 """
 
 import csv
@@ -19,6 +20,18 @@ ENERGY = 2.33
 ANGLE = 27.0
 
 
+def _map_slope(leg, row, step=1e-5):
+    """dh'/dh of the stride map at fixed energy and angle, by central differences of the
+    stride (independent of the family's own eigenvalue). The fold is located to ~1e-9 in
+    the parameter; the slope there moves by ~|d2h'/dh2| times that, and the difference has
+    truncation ~step^2 |d3h'/dh3| ~1e-8 and noise 1e-13/step ~1e-8: 1e-4 is a wide margin."""
+    energy = row["energy"]
+    heights = []
+    for h in (row["apex_height"] + step, row["apex_height"] - step):
+        heights.append(stride(leg, h, math.sqrt(2 * (energy - h)), row["touchdown_angle_deg"]).apex_height)
+    return (heights[0] - heights[1]) / (2 * step)
+
+
 def test_two_gaits_then_none_and_the_fold_lies_between():
     soft, stiff = StraightLeg(20.0), StraightLeg(20.5)
     both = gaits.fixed_points(soft, touchdown_angle=ANGLE, energy=ENERGY)
@@ -32,9 +45,9 @@ def test_two_gaits_then_none_and_the_fold_lies_between():
     assert both[0].apex_height < fold["apex_height"] < both[1].apex_height
     # one branch: from the first gait through the fold back to the second
     assert len(table.meta["branches"]) == 1
-    # at a fold in stiffness with the angle held, dG/dh = eig - 1 = 0 (docs/model.md
-    # eigenvalue formula); located by brentq to ~1e-13 in the chord parameter
-    assert fold["eigenvalue"] == pytest.approx(1.0, abs=1e-6)
+    # at a fold the 1-D map h -> h' on the energy level touches the diagonal: its slope,
+    # by central differences of the stride itself, is +1
+    assert _map_slope(StraightLeg(fold["value"]), fold) == pytest.approx(1.0, abs=1e-4)
     ends = table.where("point", "end")
     assert ends and all(row["value"] == pytest.approx(20.0, abs=1e-12) for row in ends)
     assert ends[0]["apex_height"] == pytest.approx(both[1].apex_height, abs=1e-9)  # Newton to 1e-13
@@ -52,13 +65,13 @@ def test_family_points_map_to_themselves():
         assert row["energy"] == pytest.approx(ENERGY, abs=1e-12)  # the energy is held on this family
 
 
-def test_fold_in_angle_has_unit_eigenvalue_and_bounds_existence():
+def test_fold_in_angle_has_unit_map_slope_and_bounds_existence():
     table = gaits.family(StraightLeg(20.0), "touchdown_angle", 24.0, 30.0, energy=ENERGY)
     (fold,) = table.folds
     # past the fold (in the angle) the scanning solver finds no gait, before it two
     assert len(gaits.fixed_points(StraightLeg(20.0), touchdown_angle=fold["value"] - 0.05, energy=ENERGY)) == 2
     assert gaits.fixed_points(StraightLeg(20.0), touchdown_angle=fold["value"] + 0.05, energy=ENERGY) == []
-    assert fold["eigenvalue"] == pytest.approx(1.0, abs=1e-6)  # dG/dh = eig - 1 = 0 at the fold
+    assert _map_slope(StraightLeg(20.0), fold) == pytest.approx(1.0, abs=1e-4)
 
 
 def test_period_doubling_has_map_slope_minus_one():
