@@ -5,7 +5,6 @@ Agg canvas, and the CLI forces Agg, so no window can open."""
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 import subprocess
@@ -151,26 +150,33 @@ def test_legs_curves_are_the_force_law_and_its_slope(knee_leg):
 
 # ---------------------------------------------------------------- families
 
-def _fold_family(explicit: bool):
-    """A branch through a fold: parameter u^2 turns back at u = 0; eigenvalue 0.5 + u
-    (stable for u < 0.5)."""
+def _fold_family():
+    """A family in segslip's own columns (``FAMILY_COLUMNS``) through a fold: the
+    varied speed u^2 + 1 turns back at u = 0 (the row marked ``point = "fold"``);
+    eigenvalue 0.5 + u (stable for u < 0.5); one row marked as a period doubling."""
+    from segslip.gaits import FAMILY_COLUMNS, GaitTable
+
     rows = []
-    for u in np.linspace(-1.0, 1.0, 21):
-        row = {"speed": 1.0 + u * u, "apex_height": 1.0 + u, "touchdown_angle_deg": 20 + 5 * u,
-               "eigenvalue": 0.5 + u, "stable": bool(abs(0.5 + u) < 1.0)}
-        if explicit:
-            row["bifurcation"] = "fold" if abs(u) < 1e-12 else ""
+    for k, u in enumerate(np.linspace(-1.0, 1.0, 21)):
+        row = dict.fromkeys(FAMILY_COLUMNS)
+        row.update(branch=0, point="fold" if k == 10 else ("period_doubling" if k == 3 else "regular"),
+                   parameter="speed", value=1.0 + u * u, apex_height=1.0 + u, touchdown_angle_deg=20 + 5 * u,
+                   energy=2.33, eigenvalue=0.5 + u, stable=bool(abs(0.5 + u) < 1.0))
         rows.append(row)
-    return rows
+    meta = {"leg": segslip.LinearKneeLeg(20.0).to_dict(), "given": {"energy": 2.33}}
+    return GaitTable(tuple(FAMILY_COLUMNS), tuple(rows), meta)
 
 
-@pytest.mark.parametrize("explicit", [True, False])
-def test_family_branches_and_fold(explicit):
-    rows = _fold_family(explicit)
-    fig = plots.plot_family(rows)
-    fold = _line(fig, "fold").get_xydata()
-    # the fold is at u = 0: speed 1, height 1 (exact grid point)
-    np.testing.assert_allclose(fold, [[1.0, 1.0]], atol=1e-12)
+def test_family_branches_and_marked_points():
+    """The drawn points are the rows given (exact); markers sit on the rows whose
+    ``point`` column names them; the title names the leg and the energy."""
+    table = _fold_family()
+    rows = table.to_rows()
+    fig = plots.plot_family(table)
+    # the fold row is u = 0: speed 1, height 1 (exact grid point)
+    np.testing.assert_array_equal(_line(fig, "fold").get_xydata(), [[1.0, 1.0]])
+    np.testing.assert_array_equal(_line(fig, "period_doubling").get_xydata(),
+                                  [[rows[3]["value"], rows[3]["apex_height"]]])
     stable_points, unstable_points = set(), set()
     for line in fig.axes[0].get_lines():
         gid = line.get_gid() or ""
@@ -181,39 +187,64 @@ def test_family_branches_and_fold(explicit):
             assert line.get_linestyle() == "--"
             unstable_points |= {tuple(p) for p in line.get_xydata()}
     for row in rows:
-        point = (row["speed"], row["apex_height"])
-        assert point in (stable_points if row["stable"] else unstable_points)
-    # eigenvalue panel: the data as given
+        assert (row["value"], row["apex_height"]) in (stable_points if row["stable"] else unstable_points)
     np.testing.assert_array_equal(_line(fig, "eigenvalue").get_ydata(), [r["eigenvalue"] for r in rows])
+    title = fig.get_suptitle()
+    assert "linear knee leg" in title and "r = 20" in title and "E = 2.33" in title
+    assert "speed" in fig.axes[0].get_xlabel()
 
 
-def test_family_period_doubling_inferred_from_eigenvalue_crossing_minus_one():
-    rows = [{"stiffness": s, "apex_height": 1.0, "eigenvalue": -0.4 - 0.1 * s} for s in range(11)]
-    fig = plots.plot_family(rows, eigenvalues=False)
-    # eigenvalue -0.4 - 0.1 s crosses -1 at s = 6, a grid point (|e + 1| = 0 there)
-    np.testing.assert_allclose(_line(fig, "period_doubling").get_xdata(), [6.0], atol=1e-12)
+def test_family_eigenvalue_ticks_are_plain_numbers():
+    """Past |eig| = 10 the eigenvalue axis is symlog; its tick labels are the tick
+    values written as plain numbers (no "10^0" mathtext)."""
+    table = _fold_family()
+    rows = [dict(r, eigenvalue=-(10.0 ** (k / 4))) for k, r in enumerate(table.to_rows())]
+    fig = plots.plot_family(rows)
+    ax = fig.axes[1]
+    assert ax.get_yscale() == "symlog"
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig).draw()
+    labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
+    assert labels and all("^" not in text and "$" not in text for text in labels)
+    for tick, text in zip(ax.get_yticks(), (t.get_text() for t in ax.get_yticklabels())):
+        if text:
+            assert float(text.replace("\u2212", "-")) == pytest.approx(tick)  # the label is the value
 
 
 @pytest.mark.parametrize("suffix", [".csv", ".json"])
-def test_read_family_round_trip_and_cli(tmp_path, suffix):
-    rows = _fold_family(explicit=True)
+def test_read_family_reads_what_segslip_family_writes(tmp_path, suffix):
+    """Round trip through the gaits writer (``GaitTable.to_csv``/``to_json``): every
+    row comes back with its type (CSV keeps 17 significant digits: exact floats)."""
+    table = _fold_family()
     path = tmp_path / f"family{suffix}"
-    if suffix == ".csv":
-        with path.open("w", newline="") as handle:
-            writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
-    else:
-        path.write_text(json.dumps({"rows": rows}))
+    (table.to_csv if suffix == ".csv" else table.to_json)(path)
     back = plots.read_family(path)
-    assert len(back) == len(rows)
+    assert back.rows == table.rows
+    assert back.meta == (table.meta if suffix == ".json" else {})
     fig = plots.plot_family(back, y="touchdown_angle_deg")
-    np.testing.assert_allclose(_line(fig, "fold").get_xydata(), [[1.0, 20.0]], atol=1e-12)  # CSV keeps 17 digits
+    np.testing.assert_array_equal(_line(fig, "fold").get_xydata(), [[1.0, 20.0]])
     out = tmp_path / "family.png"
     done = runner.invoke(app, ["plot", "family", str(path), "-o", str(out), "--width", "5", "--fig-height", "2.5",
                                "--dpi", "80"])
     assert done.exit_code == 0, done.output
     assert Image.open(out).size == (400, 200)
+
+
+def test_read_family_refuses_other_formats(tmp_path):
+    """Files no segslip writer produces are refused by name, not guessed at."""
+    foreign_csv = tmp_path / "foreign.csv"
+    foreign_csv.write_text("speed,apex_height\n1,2\n")
+    foreign_json = tmp_path / "foreign.json"
+    foreign_json.write_text(json.dumps({"rows": [{"speed": 1.0, "apex_height": 2.0}]}))
+    text = tmp_path / "family.txt"
+    text.write_text("x")
+    for path, message in ((foreign_csv, "family columns"), (foreign_json, "not a segslip family"),
+                          (text, "must end in .csv or .json")):
+        with pytest.raises(ValueError, match=message):
+            plots.read_family(path)
+    done = runner.invoke(app, ["plot", "family", str(foreign_csv), "-o", str(tmp_path / "f.png")])
+    assert done.exit_code == 2 and "family columns" in done.output
 
 
 # ---------------------------------------------------------------- sweeps
@@ -353,4 +384,4 @@ def test_family_from_segslip_gaits_table(tmp_path):
     out = tmp_path / "family.png"
     done = runner.invoke(app, ["plot", "family", str(path), "-o", str(out), "--dpi", "40"])
     assert done.exit_code == 0, done.output
-    assert Image.open(out).size == (280, 120)  # default 7 x 3 in at 40 dpi
+    assert Image.open(out).size == (280, 128)  # default 7 x 3.2 in at 40 dpi (room for the title)

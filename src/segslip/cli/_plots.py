@@ -155,7 +155,7 @@ def register(app: typer.Typer) -> None:
         y: Annotated[str, typer.Option("--y", help="What to plot against the varied parameter: apex_height or "
                                                     "touchdown_angle_deg (any column works).")] = "apex_height",
         parameter: Annotated[Optional[str], typer.Option("--parameter", help="The varied parameter's column "
-                                                         "(default: guessed).")] = None,
+                                                         "(default: value, the varied parameter).")] = None,
         no_eigenvalues: Annotated[bool, typer.Option("--no-eigenvalues", help="Leave out the eigenvalue panel.")] = False,
         output: OutputOpt = Path("family.png"),
         width: WidthOpt = None,

@@ -1,33 +1,22 @@
 """Figures (matplotlib, imported only when a figure is drawn): gaits, leg force laws,
-families, sweep maps and animations, in one shared style."""
+families, sweep maps and animations, in one shared style.
 
-from ._plots import (
-    FAILURE_COLOR,
-    KNEE_SIDES,
-    LABELS,
-    PALETTE,
-    STABLE_COLOR,
-    UNSTABLE_COLOR,
-    animate,
-    animation_frames,
-    family_markers,
-    family_parameter,
-    family_stability,
-    knee_position,
-    leg_drawing,
-    new_figure,
-    plot_family,
-    plot_gait,
-    plot_legs,
-    plot_sweep,
-    read_family,
-    save,
-    stance_instants,
-    style,
-    sweep_slice,
-)
+Modules: ``_style`` (palette, rc style, labels, figure creation, saving, size
+``LIMITS``), ``_leg`` (the leg as drawn), ``_gait`` (``plot_gait``), ``_legs``
+(``plot_legs``), ``_family`` (``plot_family``, ``read_family``), ``_sweep``
+(``sweep_slice``, ``plot_sweep``), ``_animate`` (``animate``).
+"""
 
-__all__ = ["FAILURE_COLOR", "KNEE_SIDES", "LABELS", "PALETTE", "STABLE_COLOR", "UNSTABLE_COLOR", "animate",
-           "animation_frames", "family_markers", "family_parameter", "family_stability", "knee_position",
-           "leg_drawing", "new_figure", "plot_family", "plot_gait", "plot_legs", "plot_sweep", "read_family",
-           "save", "stance_instants", "style", "sweep_slice"]
+from ._animate import animate, animation_frames
+from ._family import family_markers, family_stability, plot_family, read_family
+from ._gait import plot_gait, stance_instants
+from ._leg import knee_position, leg_drawing
+from ._legs import plot_legs
+from ._style import (FAILURE_COLOR, KNEE_SIDES, LABELS, LIMITS, PALETTE, STABLE_COLOR, UNSTABLE_COLOR, new_figure,
+                     save, style)
+from ._sweep import plot_sweep, sweep_slice
+
+__all__ = ["FAILURE_COLOR", "KNEE_SIDES", "LABELS", "LIMITS", "PALETTE", "STABLE_COLOR", "UNSTABLE_COLOR", "animate",
+           "animation_frames", "family_markers", "family_stability", "knee_position", "leg_drawing", "new_figure",
+           "plot_family", "plot_gait", "plot_legs", "plot_sweep", "read_family", "save", "stance_instants", "style",
+           "sweep_slice"]
