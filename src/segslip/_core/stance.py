@@ -1,7 +1,7 @@
 """One apex-to-apex stride of the passive spring-legged runner, compiled.
 
 docs/model.md "Bodies and phases": ballistic flight in closed form; stance integrated in
-Cartesian coordinates about the foot with the DOP853 helpers of ``_dop853``; liftoff
+Cartesian coordinates about the foot with the DOP853 helpers of ``dop853``; liftoff
 and the failure events located on the step's continuous extension. The loss integrals
 (docs/model.md "Losses") and the one-way ground spring-damper ride along as extra states;
 with ``P_SENSITIVITY`` set, the variational equations for the derivatives of the stance
@@ -21,14 +21,21 @@ State vector during stance (foot at the origin), in blocks:
       L + 4     integral of l1 l2 |sin phi| dt (mobility, eq. 18, for its stance mean)
 The hip state is error-controlled at (rtol, atol), the loss block at the looser
 (loss rtol, loss atol); the sensitivities ride along on the same steps.
+
+The integrator reads like scipy's ``integrate/_ivp`` (``rk.py``, ``ivp.py``), one role
+per function, all inlined into ``stride_kernel`` by numba:
+``touchdown`` (closed-form flight), ``rk_step`` (one DOP853 step), ``step_error`` and
+``rejected_step_size`` (error control), ``detect_events`` / ``handle_events`` (events
+on the continuous extension), ``sample_step`` (trajectory rows), ``integrate_stance``
+(the step loop), ``liftoff`` (the next apex), ``record_losses`` and ``liftoff_jacobian``
+(the event-time correction of the sensitivities).
 """
 
 import math
 
 import numpy as np
-from numba import prange
 
-from .jit import jit, jit_inline, jit_parallel
+from .jit import jit, jit_inline
 
 from . import dop853 as rk
 from .legforce import (
@@ -103,7 +110,6 @@ LOSS_GROUND_DEFLECTION = 1
 LOSS_GROUND_DAMPING = 2
 LOSS_GROUND_WORK = 3
 LOSS_MOBILITY = 4
-N_STATE_MAX = N_MECH + N_SENS + N_LOSS
 
 
 @jit_inline
@@ -114,6 +120,7 @@ def loss_offset(p):
 
 @jit_inline
 def state_size(p):
+    """Length of the stance state vector: hip, sensitivities if on, loss block if on."""
     return loss_offset(p) + (N_LOSS if p[P_LOSSES] > 0.0 else 0)
 
 # trajectory rows: t (stance clock), X, Y, Xd, Yd, lg
@@ -212,22 +219,25 @@ def event_value(event, z, p):
 
 @jit_inline
 def event_direction(event):
+    """+1 if the event fires when its g rises through zero, -1 when it falls."""
     if event == EV_HIP_GROUND or event == EV_FOLD:
         return -1.0
     return 1.0
 
 
 @jit_inline
-def _crossed(direction, g_old, g_new):
+def crossed(direction, g_old, g_new):
+    """Whether g went through zero in ``direction`` over a step (g_old -> g_new)."""
     if direction > 0.0:
         return g_old < 0.0 and g_new >= 0.0
     return g_old > 0.0 and g_new <= 0.0
 
 
 @jit
-def _locate(event, z_old, Q, p, g_old, g_new, work):
+def locate_event(event, z_old, Q, p, g_old, g_new, work):
     """Fraction of the step at which event g crosses zero on the dense output
-    (Illinois regula falsi, to the resolution of double precision)."""
+    (Illinois regula falsi, to the resolution of double precision; scipy's
+    ``solve_event_equation`` uses Brent's method on the same interpolant)."""
     lo = 0.0
     hi = 1.0
     g_lo = g_old
@@ -260,33 +270,28 @@ def _locate(event, z_old, Q, p, g_old, g_new, work):
 
 
 @jit
-def _initial_step(p):
+def initial_step(p):
     """A first step from the leg's touchdown stiffness: a stance lasts ~pi/sqrt(r)."""
     stiffness = -force_and_slope(p, 1.0)[1]
     return 0.05 / math.sqrt(max(stiffness, 1e-2))
 
 
-@jit
-def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step):
-    """One apex-to-apex stride. Fills ``out`` (N_OUT slots); returns trajectory rows
-    written into ``traj`` (``samples_per_step`` dense samples per accepted step)."""
-    for i in range(N_OUT):
-        out[i] = np.nan
-    out[O_STEPS] = 0.0
-    out[O_REJECTED] = 0.0
-    sens = p[P_SENSITIVITY] > 0.0
-    losses = p[P_LOSSES] > 0.0
-    n = state_size(p)
-    loss = loss_offset(p)
-    max_time = p[P_MAX_STANCE_TIME] if p[P_MAX_STANCE_TIME] > 0.0 else MAX_STANCE_TIME
-    rtol = np.array((p[P_RTOL], p[P_RTOL_LOSS]))
-    atol = np.array((p[P_ATOL], p[P_ATOL_LOSS]))
+# ---- flight ----
+
+
+@jit_inline
+def touchdown(p, height, speed, touchdown_angle, z, out):
+    """Ballistic fall from the apex to touchdown, in closed form (docs/model.md "Bodies
+    and phases"); writes the touchdown outputs and the stance's initial state ``z``
+    (foot at the origin; with ``P_SENSITIVITY`` also its derivatives).
+
+    Returns (fall_time, foot_x); fall_time is NaN when the foot never reaches the
+    ground (apex height <= cos(touchdown_angle))."""
     cos_td = math.cos(touchdown_angle)
     sin_td = math.sin(touchdown_angle)
     drop = height - cos_td
     if not drop > 0.0:
-        out[O_STATUS] = NO_TOUCHDOWN
-        return 0
+        return np.nan, np.nan
     fall_time = math.sqrt(2.0 * drop)
     x_touchdown = speed * fall_time
     foot_x = x_touchdown + sin_td
@@ -296,20 +301,146 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
     out[O_TOUCHDOWN + 1] = cos_td
     out[O_TOUCHDOWN + 2] = speed
     out[O_TOUCHDOWN + 3] = -fall_time
-
-    z = np.zeros(n)
     z[0] = -sin_td
     z[1] = cos_td
     z[2] = speed
     z[3] = -fall_time
-    if sens:
+    if p[P_SENSITIVITY] > 0.0:
         # touchdown state as a closed-form function of (height, speed, angle, stiffness)
         z[N_MECH + 3] = -1.0 / fall_time  # d yd / d height
         z[N_MECH + N_MECH + 2] = 1.0  # d xd / d speed
         z[N_MECH + 2 * N_MECH] = -cos_td  # d X / d angle
         z[N_MECH + 2 * N_MECH + 1] = -sin_td  # d Y / d angle
         z[N_MECH + 2 * N_MECH + 3] = -sin_td / fall_time  # d yd / d angle
+    return fall_time, foot_x
 
+
+# ---- one step and its error control (scipy's rk_step and RungeKutta._step_impl) ----
+
+
+@jit_inline
+def rk_step(p, t, z, h, K, z_new, work):
+    """One DOP853 step from (t, z), K[0] = f(t, z): stages 1..11 into K, the 8th-order
+    solution into ``z_new`` and its derivative into K[12] (first same as last)."""
+    for s in range(1, rk.N_STAGES):
+        rk.stage_state(z, K, s, h, work)
+        stance_rhs(t + rk.C[s] * h, work, p, K, s)
+    rk.solution_update(z, K, h, z_new)
+    stance_rhs(t + h, z_new, p, K, rk.N_STAGES)
+
+
+@jit_inline
+def step_error(p, z, z_new, K, h, rtol, atol):
+    """Scaled error norm of the step (<= 1: accept): the hip state at the tight tier,
+    the loss block (when integrated) at the loose one, the sensitivities uncontrolled."""
+    loss = loss_offset(p)
+    loose_end = z.shape[0] if p[P_LOSSES] > 0.0 else loss
+    return rk.error_norm(z, z_new, K, h, rtol, atol, N_MECH, loss, loose_end)
+
+
+@jit_inline
+def rejected_step_size(h, error):
+    """The smaller step to retry after a rejected one; a NaN error (a stage past a
+    singularity of the force law) quarters it."""
+    if error == error:
+        return h * max(rk.MIN_FACTOR, rk.SAFETY * error**rk.ERROR_EXPONENT)
+    return h * 0.25
+
+
+@jit_inline
+def dense_output(p, t, z, z_new, K, h, Q, work):
+    """The step's continuous extension: the three extra stages, then Q."""
+    for s in range(rk.N_STAGES + 1, rk.N_STAGES_EXTENDED):
+        rk.stage_state(z, K, s, h, work)
+        stance_rhs(t + rk.C[s] * h, work, p, K, s)
+    rk.dense_coefficients(z, z_new, K, h, Q)
+
+
+# ---- events (scipy's find_active_events and handle_events) ----
+
+
+@jit_inline
+def detect_events(p, z_new, g_old, g_new):
+    """Fill g_new at the step's end; whether any event crossed zero in its direction."""
+    any_event = False
+    for e in range(N_EVENTS):
+        g_new[e] = event_value(e, z_new, p)
+        if crossed(event_direction(e), g_old[e], g_new[e]):
+            any_event = True
+    return any_event
+
+
+@jit_inline
+def handle_events(p, z, Q, g_old, g_new, work, min_length):
+    """Locate the crossed events on the continuous extension.
+
+    Returns (terminal, theta, min_length): the first terminal event (-1: none), the
+    step fraction where the step ends (1.0 without one), and the shortest leg length so
+    far, updated by a deepest compression (l_dot = 0) that falls before that end."""
+    terminal = -1
+    event_theta = 1.0
+    for e in range(N_EVENTS):
+        if e == EV_COMPRESSION:
+            continue
+        if crossed(event_direction(e), g_old[e], g_new[e]):
+            theta = locate_event(e, z, Q, p, g_old[e], g_new[e], work)
+            if theta < event_theta or terminal < 0:
+                event_theta = theta
+                terminal = e
+    e = EV_COMPRESSION
+    if crossed(1.0, g_old[e], g_new[e]):
+        theta = locate_event(e, z, Q, p, g_old[e], g_new[e], work)
+        if terminal < 0 or theta <= event_theta:
+            rk.dense_eval(z, Q, theta, work, N_MECH)
+            min_length = min(min_length, math.sqrt(work[0] ** 2 + work[1] ** 2))
+    return terminal, event_theta, min_length
+
+
+@jit_inline
+def terminal_status(event):
+    """The stride status a terminal stance event ends with."""
+    if event == EV_LIFTOFF:
+        return OK
+    if event == EV_HIP_GROUND:
+        return HIP_HITS_GROUND
+    if event == EV_FOLD:
+        return LEG_FOLDED
+    return LEG_OVEREXTENDED
+
+
+@jit_inline
+def sample_step(p, t, h, z, Q, event_theta, samples_per_step, traj, rows, work):
+    """Append ``samples_per_step`` dense rows (t, X, Y, Xd, Yd, lg) of the accepted
+    step, up to its end fraction ``event_theta``, while ``traj`` has room."""
+    losses = p[P_LOSSES] > 0.0
+    deflection = loss_offset(p) + LOSS_GROUND_DEFLECTION
+    n = z.shape[0]
+    for j in range(samples_per_step):
+        theta = (j + 1.0) / samples_per_step * event_theta
+        if rows < traj.shape[0]:
+            rk.dense_eval(z, Q, theta, work, n)
+            traj[rows, 0] = t + theta * h
+            for c in range(N_MECH):
+                traj[rows, 1 + c] = work[c]
+            traj[rows, 5] = work[deflection] if losses else 0.0
+            rows += 1
+    return rows
+
+
+# ---- the stance ----
+
+
+@jit_inline
+def integrate_stance(p, z, out, traj, samples_per_step):
+    """Integrate the stance from touchdown state ``z`` to the first terminal event.
+
+    On return ``z`` holds the state at the end; writes the step counts and the end time
+    into ``out``. Returns (status, end time, shortest leg length, trajectory rows); the
+    status is OK at liftoff, else the failure that ended the stance."""
+    n = z.shape[0]
+    max_time = p[P_MAX_STANCE_TIME] if p[P_MAX_STANCE_TIME] > 0.0 else MAX_STANCE_TIME
+    rtol = np.array((p[P_RTOL], p[P_RTOL_LOSS]))
+    atol = np.array((p[P_ATOL], p[P_ATOL_LOSS]))
     K = np.empty((rk.N_STAGES_EXTENDED, n))
     Q = np.empty((rk.INTERPOLATOR_POWER, n))
     z_new = np.empty(n)
@@ -319,86 +450,40 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
     for e in range(N_EVENTS):
         g_old[e] = event_value(e, z, p)
     g_old[EV_LIFTOFF] = -1.0  # l = 1 at touchdown and l_dot < 0: the stance starts inside
-
     stance_rhs(0.0, z, p, K, 0)
     t = 0.0
-    h = _initial_step(p)
+    h = initial_step(p)
     min_length = np.inf
-    status = -1
+    status = NO_LIFTOFF
     rows = 0
-    max_rows = traj.shape[0]
     steps = 0
     rejected = 0
-    event_theta = 1.0
-    while True:
-        if t >= max_time or steps >= MAX_STEPS:
-            status = NO_LIFTOFF
-            break
-        for s in range(1, rk.N_STAGES):
-            rk.stage_state(z, K, s, h, work)
-            stance_rhs(t + rk.C[s] * h, work, p, K, s)
-        rk.solution_update(z, K, h, z_new)
-        stance_rhs(t + h, z_new, p, K, rk.N_STAGES)
-        error = rk.error_norm(z, z_new, K, h, rtol, atol, N_MECH, loss, n if losses else loss)
+    while t < max_time and steps < MAX_STEPS:
+        rk_step(p, t, z, h, K, z_new, work)
+        error = step_error(p, z, z_new, K, h, rtol, atol)
         if not (error <= 1.0):  # also catches NaN from a stage past a singularity
             rejected += 1
-            if error == error:
-                h *= max(rk.MIN_FACTOR, rk.SAFETY * error**rk.ERROR_EXPONENT)
-            else:
-                h *= 0.25
+            h = rejected_step_size(h, error)
             if not h >= MIN_STEP:  # also a NaN step from a NaN force law
                 status = STEP_SIZE_UNDERFLOW
                 break
             continue
         steps += 1
-        any_event = False
-        for e in range(N_EVENTS):
-            g_new[e] = event_value(e, z_new, p)
-            if _crossed(event_direction(e), g_old[e], g_new[e]):
-                any_event = True
+        any_event = detect_events(p, z_new, g_old, g_new)
         if any_event or samples_per_step > 0:
-            for s in range(rk.N_STAGES + 1, rk.N_STAGES_EXTENDED):
-                rk.stage_state(z, K, s, h, work)
-                stance_rhs(t + rk.C[s] * h, work, p, K, s)
-            rk.dense_coefficients(z, z_new, K, h, Q)
+            dense_output(p, t, z, z_new, K, h, Q, work)
         terminal = -1
         event_theta = 1.0
         if any_event:
-            for e in range(N_EVENTS):
-                if e == EV_COMPRESSION:
-                    continue
-                if _crossed(event_direction(e), g_old[e], g_new[e]):
-                    theta = _locate(e, z, Q, p, g_old[e], g_new[e], work)
-                    if theta < event_theta or terminal < 0:
-                        event_theta = theta
-                        terminal = e
-            e = EV_COMPRESSION
-            if _crossed(1.0, g_old[e], g_new[e]):
-                theta = _locate(e, z, Q, p, g_old[e], g_new[e], work)
-                if terminal < 0 or theta <= event_theta:
-                    rk.dense_eval(z, Q, theta, work, N_MECH)
-                    min_length = min(min_length, math.sqrt(work[0] ** 2 + work[1] ** 2))
+            terminal, event_theta, min_length = handle_events(p, z, Q, g_old, g_new, work, min_length)
         if samples_per_step > 0:
-            for j in range(samples_per_step):
-                theta = (j + 1.0) / samples_per_step * event_theta
-                if rows < max_rows:
-                    rk.dense_eval(z, Q, theta, work, n)
-                    traj[rows, 0] = t + theta * h
-                    for c in range(N_MECH):
-                        traj[rows, 1 + c] = work[c]
-                    traj[rows, 5] = work[loss + LOSS_GROUND_DEFLECTION] if losses else 0.0
-                    rows += 1
+            rows = sample_step(p, t, h, z, Q, event_theta, samples_per_step, traj, rows, work)
         if terminal >= 0:
             rk.dense_eval(z, Q, event_theta, z_new, n)
             t = t + event_theta * h
-            if terminal == EV_LIFTOFF:
-                status = OK
-            elif terminal == EV_HIP_GROUND:
-                status = HIP_HITS_GROUND
-            elif terminal == EV_FOLD:
-                status = LEG_FOLDED
-            else:
-                status = LEG_OVEREXTENDED
+            status = terminal_status(terminal)
+            for i in range(n):
+                z[i] = z_new[i]
             break
         for i in range(n):
             z[i] = z_new[i]
@@ -407,34 +492,37 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
             g_old[e] = g_new[e]
         t += h
         h *= rk.step_factor(error)
-
     out[O_STEPS] = steps
     out[O_REJECTED] = rejected
     out[O_EVENT_TIME] = t
-    if status != OK:
-        out[O_STATUS] = status
-        return rows
-    # ---- liftoff ----
-    x_lo = z_new[0]
-    y_lo = z_new[1]
-    xd_lo = z_new[2]
-    yd_lo = z_new[3]
-    out[O_STANCE_TIME] = t
+    return status, t, min_length, rows
+
+
+# ---- liftoff ----
+
+
+@jit_inline
+def liftoff(p, z, stance_time, fall_time, foot_x, min_length, out):
+    """The rise to the next apex, in closed form, from the liftoff state ``z``; writes
+    the stride's outputs. Returns OK, LIFTOFF_DESCENDING or BOUNCES_BACKWARD."""
+    x_lo = z[0]
+    y_lo = z[1]
+    xd_lo = z[2]
+    yd_lo = z[3]
+    out[O_STANCE_TIME] = stance_time
     out[O_LIFTOFF] = foot_x + x_lo
     out[O_LIFTOFF + 1] = y_lo
     out[O_LIFTOFF + 2] = xd_lo
     out[O_LIFTOFF + 3] = yd_lo
     if not yd_lo > 0.0:
-        out[O_STATUS] = LIFTOFF_DESCENDING
-        return rows
+        return LIFTOFF_DESCENDING
     if not xd_lo > 0.0:
-        out[O_STATUS] = BOUNCES_BACKWARD
-        return rows
+        return BOUNCES_BACKWARD
     rise_time = yd_lo
     out[O_RISE_TIME] = rise_time
     out[O_APEX_HEIGHT] = y_lo + 0.5 * yd_lo * yd_lo
     out[O_APEX_SPEED] = xd_lo
-    stride_time = fall_time + t + rise_time
+    stride_time = fall_time + stance_time + rise_time
     stride_length = foot_x + x_lo + xd_lo * rise_time
     out[O_STRIDE_TIME] = stride_time
     out[O_STRIDE_LENGTH] = stride_length
@@ -445,45 +533,112 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
     out[O_PEAK_FORCE] = peak_force_on(p, min_length, 1.0)
     if int(p[P_KIND]) != STRAIGHT:
         out[O_MIN_KNEE_ANGLE] = knee_angle(p, min_length)
-    if losses:
-        out[O_LEG_LOSS] = z_new[loss + LOSS_LEG]
-        out[O_GROUND_DAMPING_LOSS] = z_new[loss + LOSS_GROUND_DAMPING]
-        lg = z_new[loss + LOSS_GROUND_DEFLECTION]
-        out[O_GROUND_STORED] = 0.5 * p[P_GROUND_STIFFNESS] * lg * lg
-        out[O_GROUND_WORK] = z_new[loss + LOSS_GROUND_WORK]
-        out[O_MOBILITY_INTEGRAL] = z_new[loss + LOSS_MOBILITY]
-    if sens:
-        rate = np.empty((1, n))
-        stance_rhs(t, z_new, p, rate, 0)
-        work[:] = rate[0]
-        ux = x_lo / math.sqrt(x_lo * x_lo + y_lo * y_lo)
-        uy = y_lo / math.sqrt(x_lo * x_lo + y_lo * y_lo)
-        g_rate = ux * work[0] + uy * work[1]  # d(l - 1)/dt at liftoff
-        for j in range(N_PARAMS_SENS):
-            base = N_MECH + N_MECH * j
-            dt_dp = -(ux * z_new[base] + uy * z_new[base + 1]) / g_rate
-            dy = z_new[base + 1] + work[1] * dt_dp
-            dxd = z_new[base + 2] + work[2] * dt_dp
-            dyd = z_new[base + 3] + work[3] * dt_dp
-            out[O_JACOBIAN + j] = dy + yd_lo * dyd
-            out[O_JACOBIAN + N_PARAMS_SENS + j] = dxd
-            out[O_DSTANCE_TIME + j] = dt_dp
-    out[O_STATUS] = OK
+    return OK
+
+
+@jit_inline
+def record_losses(p, z, out):
+    """The loss integrals at liftoff (docs/model.md "Losses", eqs. 13-15, 18)."""
+    loss = loss_offset(p)
+    out[O_LEG_LOSS] = z[loss + LOSS_LEG]
+    out[O_GROUND_DAMPING_LOSS] = z[loss + LOSS_GROUND_DAMPING]
+    lg = z[loss + LOSS_GROUND_DEFLECTION]
+    out[O_GROUND_STORED] = 0.5 * p[P_GROUND_STIFFNESS] * lg * lg
+    out[O_GROUND_WORK] = z[loss + LOSS_GROUND_WORK]
+    out[O_MOBILITY_INTEGRAL] = z[loss + LOSS_MOBILITY]
+
+
+@jit_inline
+def liftoff_jacobian(p, stance_time, z, out):
+    """d(next apex height, next apex speed)/d(height, speed, angle, ln stiffness) and
+    d(stance time)/d(same), from the sensitivities at liftoff corrected for the moving
+    event time (docs/model.md "Return map and fixed points"): liftoff is l = 1, so
+    dt/dp = -(dl/dp) / l_dot, and each state derivative gains f * dt/dp."""
+    rate = np.empty((1, z.shape[0]))
+    stance_rhs(stance_time, z, p, rate, 0)
+    x_lo = z[0]
+    y_lo = z[1]
+    yd_lo = z[3]
+    ux = x_lo / math.sqrt(x_lo * x_lo + y_lo * y_lo)
+    uy = y_lo / math.sqrt(x_lo * x_lo + y_lo * y_lo)
+    g_rate = ux * rate[0, 0] + uy * rate[0, 1]  # d(l - 1)/dt at liftoff
+    for j in range(N_PARAMS_SENS):
+        base = N_MECH + N_MECH * j
+        dt_dp = -(ux * z[base] + uy * z[base + 1]) / g_rate
+        dy = z[base + 1] + rate[0, 1] * dt_dp
+        dxd = z[base + 2] + rate[0, 2] * dt_dp
+        dyd = z[base + 3] + rate[0, 3] * dt_dp
+        out[O_JACOBIAN + j] = dy + yd_lo * dyd
+        out[O_JACOBIAN + N_PARAMS_SENS + j] = dxd
+        out[O_DSTANCE_TIME + j] = dt_dp
+
+
+# ---- one stride ----
+
+
+@jit
+def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step):
+    """One apex-to-apex stride of the passive runner (docs/model.md "Bodies and
+    phases", "Losses", "Return map and fixed points").
+
+    Parameters
+    ----------
+    p : float64 array (N_PARAMS,)
+        The packed leg, ground and tolerances (``legforce`` slots).
+    height, speed : float
+        Apex height and forward speed [l0, sqrt(g l0)].
+    touchdown_angle : float
+        Leg angle from the vertical at touchdown [rad].
+    out : float64 array (N_OUT,)
+        Filled with the stride's outputs (``O_*`` slots); NaN where not reached.
+    traj : float64 array (rows, N_TRAJ_COLS)
+        Receives dense stance samples (t, X, Y, Xd, Yd, lg); may have zero rows.
+    samples_per_step : int
+        Dense samples per accepted step (0: none).
+
+    Returns
+    -------
+    int
+        Trajectory rows written. The status (``OK`` or a failure code) is ``out[O_STATUS]``;
+        a failure is a status, never an exception.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from segslip._core import legforce, stance
+    >>> p = np.zeros(legforce.N_PARAMS)
+    >>> p[legforce.P_SPRING], p[legforce.P_L_MIN], p[legforce.P_L_MAX] = 20.0, -1.0, np.inf
+    >>> p[legforce.P_RTOL], p[legforce.P_ATOL] = 1e-11, 1e-12
+    >>> out = np.empty(stance.N_OUT)
+    >>> rows = stance.stride_kernel(p, 1.05, 1.6, np.radians(25.0), out, np.empty((0, 6)), 0)
+    >>> int(out[stance.O_STATUS]) == stance.OK, bool(abs(out[stance.O_APEX_SPEED] - 1.6) < 0.1)
+    (True, True)
+    """
+    for i in range(N_OUT):
+        out[i] = np.nan
+    out[O_STEPS] = 0.0
+    out[O_REJECTED] = 0.0
+    z = np.zeros(state_size(p))
+    fall_time, foot_x = touchdown(p, height, speed, touchdown_angle, z, out)
+    if not fall_time == fall_time:
+        out[O_STATUS] = NO_TOUCHDOWN
+        return 0
+    status, stance_time, min_length, rows = integrate_stance(p, z, out, traj, samples_per_step)
+    if status == OK:
+        status = liftoff(p, z, stance_time, fall_time, foot_x, min_length, out)
+    if status == OK:
+        if p[P_LOSSES] > 0.0:
+            record_losses(p, z, out)
+        if p[P_SENSITIVITY] > 0.0:
+            liftoff_jacobian(p, stance_time, z, out)
+    out[O_STATUS] = status
     return rows
-
-
-@jit_parallel
-def stride_batch(params, heights, speeds, touchdown_angles, out):
-    """Many strides at once, one row of ``params`` each; statuses, never exceptions."""
-    n = heights.shape[0]
-    for i in prange(n):
-        traj = np.empty((0, N_TRAJ_COLS))
-        stride_kernel(params[i], heights[i], speeds[i], touchdown_angles[i], out[i], traj, 0)
 
 
 @jit
 def stride_batch_serial(params, heights, speeds, touchdown_angles, out):
-    """The same as ``stride_batch`` on one thread (benchmarks, single-core workers)."""
+    """Many strides in a row on one thread, one row of ``params`` each (benchmarks);
+    statuses, never exceptions."""
     n = heights.shape[0]
     traj = np.empty((0, N_TRAJ_COLS))
     for i in range(n):
