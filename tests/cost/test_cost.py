@@ -1,14 +1,15 @@
 """Cost of locomotion, mobility and performance index (docs/model.md eqs. 13-19).
 
-Expectations come from an independent scipy solve_ivp of the passive stance with
-loss integrands written here, from conservation identities, from closed forms and from
-a finite-difference foot Jacobian."""
+Expectations come from the independent model of tests/conftest.py (its own constants,
+scipy solve_ivp and quadratures of damper power), from conservation identities, from
+closed forms, from a finite-difference foot Jacobian and from plain per-design loops."""
 
 import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp, trapezoid
+from conftest import independent_stride
+from scipy.integrate import trapezoid
 
 import segslip
 from segslip import cost
@@ -22,63 +23,31 @@ def _legs():
             segslip.RotationalKneeLeg(20.0, 1.0, 120.0, damping_ratio=0.1)]
 
 
-def _rate(leg, l):
-    """dq/dl of the spring's own coordinate, from the geometry (docs/model.md "Legs")."""
-    if isinstance(leg, segslip.StraightLeg):
-        return 1.0
-    l1, l2 = leg.segment_lengths
-    if isinstance(leg, segslip.LinearKneeLeg):
-        a, c = leg.attachment_lengths
-        phi = math.acos((l1**2 + l2**2 - l**2) / (2 * l1 * l2))
-        lk = math.sqrt(a * a + c * c - 2 * a * c * math.cos(phi))
-        return a * c * l / (l1 * l2 * lk)  # dlk/dl (docs/model.md)
-    cos_phi = (l1**2 + l2**2 - l**2) / (2 * l1 * l2)
-    return l / (l1 * l2 * math.sqrt(1 - cos_phi**2))  # dphi/dl
+GROUNDS = [segslip.Ground(), segslip.Ground(40.0, 0.25), segslip.Ground(300.0, 0.8, "returned")]
 
 
-def _independent_losses(leg, ground):
-    """Passive stance by solve_ivp (LSODA) with this file's own loss integrands."""
-    rg, bg = ground.constants(leg.touchdown_stiffness)
-    b = leg.damper_coefficient
-    theta = math.radians(ANGLE)
-    fall = math.sqrt(2 * (HEIGHT - math.cos(theta)))
-
-    def rhs(t, z):
-        x, y, xd, yd, lg = z[:5]
-        l = math.hypot(x, y)
-        f = leg.force(l)
-        l_dot = (x * xd + y * yd) / l
-        lg_dot = (f - rg * lg) / bg
-        if lg <= 0 and lg_dot < 0:
-            lg_dot = 0.0
-        return [xd, yd, f * x / l, f * y / l - 1, lg_dot, b * (_rate(leg, l) * l_dot) ** 2, bg * lg_dot**2]
-
-    def liftoff(t, z):
-        return math.hypot(z[0], z[1]) - 1.0
-
-    liftoff.terminal, liftoff.direction = True, 1
-    z0 = [-math.sin(theta), math.cos(theta), SPEED, -fall, 0, 0, 0]
-    sol = solve_ivp(rhs, (1e-12, 5), z0, method="LSODA", rtol=1e-11, atol=1e-13, events=liftoff)
-    z = sol.y_events[0][0]
-    return z[5], z[6], 0.5 * rg * z[4] ** 2
-
-
+@pytest.mark.parametrize("ground", GROUNDS, ids=["default", "soft", "stiff-returned"])
 @pytest.mark.parametrize("leg", _legs(), ids=lambda leg: leg.kind)
-def test_losses_match_independent_quadrature(leg):
-    ground = segslip.Ground()
+def test_losses_match_independent_quadrature(leg, ground):
+    """Route: ``independent_stride`` (tests/conftest.py): the leg damper and the ground
+    constants rg = ratio r, bg* = 2 zeta_g sqrt(rg) re-derived from docs/model.md in the
+    test, the leg loss as a quadrature of the damper power b (dq/dl l_dot)^2 along the
+    trajectory, the ground as its own ODE driven by F(t); e* = E*/(T* v*) from those."""
     result = segslip.stride(leg, HEIGHT, SPEED, ANGLE, ground)
     assert result.ok
-    leg_loss, ground_damping, stored = _independent_losses(leg, ground)
+    expected = independent_stride(leg, HEIGHT, SPEED, ANGLE, ground)
     record = cost.cost_of(result)
-    # the core integrates the losses at loss_rtol = 1e-9; LSODA here at 1e-11
-    assert record.leg_loss == pytest.approx(leg_loss, rel=1e-6)
-    assert record.ground_damping_loss == pytest.approx(ground_damping, rel=1e-6)
-    # the stored energy is quadratic in lg(Ts), a fast state: twice the relative error
-    assert record.ground_stored == pytest.approx(stored, rel=1e-5)
-    assert record.ground_loss == pytest.approx(ground_damping + stored, rel=1e-6)  # storage "lost"
-    # eq. 17 from its definition: E* / (T* v*) with v* = stride length / T*
-    expected = (leg_loss + ground_damping + stored) / (result.stride_time * result.mean_speed)
-    assert record.cost_of_locomotion == pytest.approx(expected, rel=1e-6)
+    # the core integrates the losses at loss_rtol = 1e-9 (measured agreement ~2e-9)
+    assert record.leg_loss == pytest.approx(expected["leg_loss"], rel=1e-7)
+    assert record.ground_damping_loss == pytest.approx(expected["ground_damping_loss"], rel=1e-7)
+    # the stored energy is a residual of the fast ground state: bounded relative to the ground loss
+    assert abs(record.ground_stored - expected["ground_stored"]) <= 1e-7 * expected["ground_loss"]
+    assert record.ground_loss == pytest.approx(expected["ground_loss"], rel=1e-7)
+    assert record.total_loss == pytest.approx(expected["leg_loss"] + expected["ground_loss"], rel=1e-7)
+    # eq. 17 from its definition: E* / (T* v*), v* = stride length / stride time of the model
+    e_star = (expected["leg_loss"] + expected["ground_loss"]) / (expected["stride_time"] * expected["mean_speed"])
+    assert record.cost_of_locomotion == pytest.approx(e_star, rel=1e-7)
+    assert record.ground_storage == ground.storage
 
 
 def test_ground_storage_returned_excludes_stored_energy():
@@ -101,19 +70,29 @@ def test_ground_energy_balance(leg):
 
 
 def test_specific_resistance_in_si():
-    robot = segslip.Robot(mass=30.0, leg_length=0.6, stiffness=30.0 * 9.81 * 20 / 0.6)
+    """Route: ``independent_stride`` gives E*, T* and v*; the SI energy, power and speed
+    are formed by hand from m, l0 and a gravity of 3.71 m/s^2 (Mars), and e = P/(m g v)
+    (eq. 16) from them equals e* (eq. 17)."""
+    m, l0, g = 30.0, 0.6, 3.71
+    robot = segslip.Robot(mass=m, leg_length=l0, stiffness=m * g * 20 / l0, gravity=g)
     leg = segslip.StraightLeg(robot.relative_stiffness, damping_ratio=0.1)
-    result = segslip.stride(leg, HEIGHT, SPEED, ANGLE)
-    record = cost.cost_of(result, robot)
-    # by hand: energy unit m g l0, time unit sqrt(l0/g), speed unit sqrt(g l0)
-    m, l0, g = 30.0, 0.6, 9.81
-    energy = record.total_loss * m * g * l0
-    power = energy / (result.stride_time * math.sqrt(l0 / g))
-    speed = result.mean_speed * math.sqrt(g * l0)
-    assert record.si["mean_power_w"] == pytest.approx(power, rel=1e-12)  # same arithmetic, reordered
-    assert record.si["specific_resistance"] == pytest.approx(power / (m * g * speed), rel=1e-12)
-    # e = P/(m g v) is dimensionless and equals e* (eq. 16 vs eq. 17)
-    assert record.si["specific_resistance"] == pytest.approx(record.cost_of_locomotion, rel=1e-12)
+    record = cost.cost_of(segslip.stride(leg, HEIGHT, SPEED, ANGLE), robot)
+    expected = independent_stride(leg, HEIGHT, SPEED, ANGLE)
+    total = expected["leg_loss"] + expected["ground_loss"]
+    energy = total * m * g * l0
+    seconds = expected["stride_time"] * math.sqrt(l0 / g)
+    power = energy / seconds
+    speed = expected["mean_speed"] * math.sqrt(g * l0)
+    # losses agree to ~1e-9 relative, times and lengths to ~1e-12 (see above)
+    assert record.si["energy_per_stride_j"] == pytest.approx(energy, rel=1e-7)
+    assert record.si["leg_loss_j"] == pytest.approx(expected["leg_loss"] * m * g * l0, rel=1e-7)
+    assert record.si["ground_loss_j"] == pytest.approx(expected["ground_loss"] * m * g * l0, rel=1e-7)
+    assert record.si["stride_time_s"] == pytest.approx(seconds, rel=1e-10)
+    assert record.si["stride_length_m"] == pytest.approx(expected["stride_length"] * l0, rel=1e-10)
+    assert record.si["mean_speed_mps"] == pytest.approx(speed, rel=1e-10)
+    assert record.si["mean_power_w"] == pytest.approx(power, rel=1e-7)
+    assert record.si["specific_resistance"] == pytest.approx(power / (m * g * speed), rel=1e-7)
+    assert record.si["specific_resistance"] == pytest.approx(expected["cost_of_locomotion"], rel=1e-7)
 
 
 def test_failed_gait_has_no_numbers():
@@ -259,3 +238,50 @@ def test_fixed_point_gait_and_extras():
     assert set(extras) == {"leg_loss", "ground_loss", "ground_stored", "cost_of_locomotion", "mobility",
                            "peak_knee_torque"}
     assert extras["mobility"] == pytest.approx(cost.mobility_of(leg, own), rel=1e-8)  # same gait, two solvers
+
+
+@pytest.mark.parametrize("leg", _legs()[1:], ids=lambda leg: leg.kind)
+def test_mobility_options_against_the_independent_stride(leg):
+    """Route: ``independent_stride`` gives the deepest compression (scipy event at
+    l_dot = 0) and the stance integral of l1 l2 sin phi (quadrature); omega over the
+    stance is then scanned on 2001 leg lengths in [l_min, 1] here (no unimodality
+    assumed), with l1, l2 and phi from docs/model.md's geometry written in the test."""
+    from conftest import model_leg
+
+    result = segslip.stride(leg, HEIGHT, SPEED, ANGLE)
+    expected = independent_stride(leg, HEIGHT, SPEED, ANGLE)
+    m = model_leg(leg)
+    reach = (m.thigh + m.shank) ** 2 / 4.0
+    lengths = np.linspace(expected["min_leg_length"], 1.0, 2001)
+    omega = np.array([m.thigh * m.shank * abs(math.sin(m.knee_angle(l))) for l in lengths])
+    # l_min agrees to 1e-9 and omega is Lipschitz in l with constant ~2: 1e-8 leaves margin
+    for units, scale in (("leg_length", 1.0), ("reach", reach)):
+        assert cost.mobility_of(leg, result, "stance_min", units) == pytest.approx(omega.min() / scale, abs=1e-8)
+        touchdown = m.thigh * m.shank * math.sin(m.rest_angle) / scale
+        assert cost.mobility_of(leg, result, "touchdown", units) == pytest.approx(touchdown, rel=1e-12)
+        mean = expected["stance_mobility_integral"] / expected["stance_time"] / scale
+        # quadrature vs the core's loss-controlled integral (loss_rtol 1e-9)
+        assert cost.mobility_of(leg, result, "stance_mean", units) == pytest.approx(mean, rel=1e-7)
+
+
+def test_performance_index_against_a_plain_loop():
+    """Route: eq. 19 written as a plain loop in the test over random designs with some
+    missing, for both forms and several weights."""
+    rng = np.random.default_rng(7)
+    e = list(rng.uniform(0.05, 0.5, 12))
+    w = list(rng.uniform(0.1, 1.0, 12))
+    e[3] = None
+    w[8] = None
+    for form, w_e, w_omega in (("signed", 1.0, -1.0), ("signed", 2.0, -0.5), ("literal", 1.0, 1.0),
+                               ("literal", 0.3, 2.0)):
+        usable = [i for i in range(12) if e[i] is not None and w[i] is not None]
+        min_e = min(e[i] for i in usable)
+        max_w = max(w[i] for i in usable)
+        expected = [w_omega * w[i] / max_w + w_e * e[i] / min_e if i in usable else None for i in range(12)]
+        pi = cost.performance_index(e, w, w_e, w_omega, form)
+        for got, want in zip(pi.values, expected):
+            assert (got is None) == (want is None)
+            if want is not None:
+                assert got == pytest.approx(want, rel=1e-14)  # the same few operations: rounding
+        best = min(usable, key=lambda i: expected[i])
+        assert pi.best_index == best and pi.min_cost == min_e and pi.max_mobility == max_w
