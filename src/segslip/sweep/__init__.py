@@ -1,31 +1,22 @@
-"""Design sweeps: the spec, chunked execution (local processes or Dask), the resumable
-Zarr store and the bounded optimiser."""
+"""Design sweeps (docs/model.md "Return map and fixed points" at every grid point).
 
-from ._store import BOOKKEEPING, SweepStore, chunk_name, open_store
-from ._sweep import (
-    DEFAULT_CHUNK_SIZE,
-    OBJECTIVES,
-    OUTPUTS,
-    Axis,
-    OptimumResult,
-    SweepRun,
-    SweepSpec,
-    chunk_blocks,
-    chunk_shape_for,
-    limit_threads,
-    load_spec,
-    local_workers,
-    make_dataset,
-    mobility_from,
-    optimize,
-    performance_index_array,
-    refine_optimum,
-    rest_knee_angles,
-    run_sweep,
-    with_options,
-)
+Modules: ``_spec`` (``Axis``, ``SweepSpec``, ``load_spec``: validation through
+``segslip.model.options``), ``_evaluate`` (points, their outputs, the dataset),
+``_chunks`` (how a grid is cut), ``_execute`` (``run_sweep``: in-process, a process
+pool, or Dask), ``_store`` (the resumable, verified Zarr store), ``_files`` (durable
+writes that follow no link), ``_optimize`` (the bounded optimiser).
+"""
 
-__all__ = ["BOOKKEEPING", "DEFAULT_CHUNK_SIZE", "OBJECTIVES", "OUTPUTS", "Axis", "OptimumResult", "SweepRun",
-           "SweepSpec", "SweepStore", "chunk_blocks", "chunk_name", "chunk_shape_for", "limit_threads", "load_spec",
-           "local_workers", "make_dataset", "mobility_from", "open_store", "optimize", "performance_index_array",
-           "refine_optimum", "rest_knee_angles", "run_sweep", "with_options"]
+from ._chunks import DEFAULT_CHUNK_SIZE, chunk_blocks, chunk_shape_for
+from ._evaluate import OUTPUTS, make_dataset, mobility_from, rest_knee_angles, with_options
+from ._execute import SweepRun, limit_threads, local_workers, process_pool, run_sweep
+from ._optimize import OBJECTIVES, OptimumResult, optimize, refine_optimum
+from ._spec import MAX_GRID_POINTS, Axis, SweepSpec, load_spec, make_axis, max_grid_points
+from ._store import BOOKKEEPING, StoreReport, SweepStore, chunk_name, check_target, open_store, verify_store
+from ..cost import performance_index_array
+
+__all__ = ["BOOKKEEPING", "DEFAULT_CHUNK_SIZE", "MAX_GRID_POINTS", "OBJECTIVES", "OUTPUTS", "Axis", "OptimumResult",
+           "StoreReport", "SweepRun", "SweepSpec", "SweepStore", "check_target", "chunk_blocks", "chunk_name",
+           "chunk_shape_for", "limit_threads", "load_spec", "local_workers", "make_axis", "make_dataset",
+           "max_grid_points", "mobility_from", "open_store", "optimize", "performance_index_array",
+           "process_pool", "refine_optimum", "rest_knee_angles", "run_sweep", "verify_store", "with_options"]

@@ -1,193 +1,661 @@
-"""The result store of a sweep: an xarray Dataset in a Zarr store that never loses work.
+"""The result store of a sweep: an xarray Dataset in a Zarr store that never loses work,
+never invents data and never deletes what segslip did not make.
 
 Layout (a normal Zarr v3 group, readable by ``xarray.open_zarr(path)``): one variable
 per output (``segslip.sweep.OUTPUTS``), coordinates = the sweep axes, attributes = the
-full spec, every option, the package version and the status-code table. Each zarr chunk
-is one unit of work. Bookkeeping lives in the sub-group ``_segslip`` (a zarr group so
-readers ignore it):
+full spec and every setting by its ``segslip.model.options`` name. Each zarr chunk is one
+unit of work. Bookkeeping lives in the sub-group ``_segslip`` (a zarr group, so readers
+ignore it):
 
-* ``_segslip/spec.json``: the canonical spec and its SHA-256, written (atomically)
-  only after the empty store's metadata is durable; a store without it was never fully
-  created and is recreated.
-* ``_segslip/done/<chunk>``: a chunk's completion marker, written by atomic rename only
-  after every file of that chunk has been fsync'ed. A chunk without a marker is
-  recomputed on ``--resume``, so a half-written chunk is never taken as done, whatever
-  moment a kill -9 or a power cut hits.
-* ``_segslip/complete``: written after the performance index (computed from the stored
-  e* and omega of the whole grid) is durable.
+* ``_segslip/identity.json``: written first, before any data: says segslip made the
+  store and lists the top-level entries it writes. segslip replaces or repairs a folder
+  only when this marker is there and nothing else is inside (``foreign_entries``).
+* ``_segslip/lock``: an exclusive ``fcntl.flock`` held by the one process writing the
+  store; a second writer is refused at once, naming the holder's pid.
+* ``_segslip/spec.json``: the canonical spec, its SHA-256, the chunk shape and the
+  SHA-256 of every metadata and coordinate file.
+* ``_segslip/done/<chunk>``: a chunk's completion marker with the SHA-256 of each of its
+  files (``null`` where zarr wrote no file because the chunk is all fill value), written
+  by atomic rename only after those files are durable. A chunk counts as done only if
+  its marker is there and every hash matches; otherwise ``--resume`` recomputes it and
+  says so (``SweepStore.repaired``).
+* ``_segslip/complete``: written after the performance index is durable, with the
+  hashes of its files and of the consolidated root metadata.
+
+A new store is built in a hidden sibling folder and renamed into place, so the store's
+path holds either nothing or a whole, resumable store. Every write goes through
+``O_NOFOLLOW`` or a check that no symbolic link lies on its path.
+
+Integrity is a SHA-256 per chunk file in the done-marker rather than zarr's crc32c codec:
+a hash in the marker also catches a deleted chunk file (zarr reads a missing chunk as
+its fill value, which a codec can never flag), verification needs no decoding, and the
+arrays keep the plain codec chain every Zarr reader knows.
 """
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
+import re
+import secrets
 import shutil
 import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
 
-import numpy as np
+from ._chunks import chunk_blocks
+from ._evaluate import CHUNK_OUTPUTS, OUTPUTS, coordinates, dataset_attributes, fill_value
+from ._files import fsync_path, links_on_the_way, os_errors, read_plain, sha256_of, write_new
+from ._spec import SweepSpec
 
 BOOKKEEPING = "_segslip"
+STORE_FORMAT = 2
+IDENTITY = "identity.json"
 _GROUP_JSON = {"zarr_format": 3, "node_type": "group", "attributes": {}}
+_BOOK_FILES = {"zarr.json", IDENTITY, "spec.json", "lock", "complete"}
+_CHUNK_MARKER = re.compile(r"^c(\.\d+)*$")
+_PARTIAL = re.compile(r"^[\w]+\.[0-9a-f]{32}\.partial$")  # zarr's own atomic-write temporaries
+_NEW_PREFIX = ".segslip-new-"
+_OLD_PREFIX = ".segslip-old-"
 
 
-def _fsync_path(path: Path) -> None:
-    flags = os.O_RDONLY | getattr(os, "O_DIRECTORY", 0) if path.is_dir() else os.O_RDONLY
-    try:
-        fd = os.open(path, flags)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    """Write, fsync, rename into place, fsync the directory: the file exists whole or not at all."""
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w") as handle:
-        handle.write(text)
-        handle.flush()
-        os.fsync(handle.fileno())
-    os.replace(tmp, path)
-    _fsync_path(path.parent)
+class StoreTaken(ValueError):
+    """The store's path was taken by another process while this one built its store."""
 
 
 def chunk_name(index: Sequence[int]) -> str:
+    """The done-marker name of a chunk: ``c.<i>.<j>...`` (``c`` for a 0-d grid)."""
     return "c" + "".join(f".{int(i)}" for i in index) if len(index) else "c"
 
 
-class SweepStore:
-    """A sweep's Zarr store on local disk (see the module docstring)."""
+def _chunk_key(index: Sequence[int]) -> Path:
+    return Path("c", *[str(int(i)) for i in index])
 
-    def __init__(self, path, spec, chunk_shape: tuple[int, ...]) -> None:
+
+def _json_file(path: Path, what: str) -> dict:
+    """A JSON object from a file, or a ValueError naming the file."""
+    try:
+        data = json.loads(read_plain(path).decode())
+    except FileNotFoundError:
+        raise
+    except OSError as error:
+        raise ValueError(f"cannot read {what} {str(path)!r}: [Errno {error.errno}] {error.strerror}") from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ValueError(f"{what} {str(path)!r} is corrupt ({error})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{what} {str(path)!r} is corrupt (not a JSON object)")
+    return data
+
+
+# ------------------------------------------------------------------ what is ours
+def identity(path) -> dict | None:
+    """The identity marker of a segslip store at ``path``, or None if there is none."""
+    marker = Path(path) / BOOKKEEPING / IDENTITY
+    if marker.is_symlink() or not marker.is_file():
+        return None
+    try:
+        data = _json_file(marker, "the store's identity marker")
+    except (ValueError, OSError):
+        return None
+    return data if data.get("made_by") == "segslip" else None
+
+
+def _allowed_in_array(relative: Path, is_dir: bool) -> bool:
+    parts = relative.parts
+    if len(parts) == 1:
+        return (parts[0] == "c") or (not is_dir and (parts[0] == "zarr.json" or bool(_PARTIAL.match(parts[0]))))
+    if parts[0] != "c":
+        return False
+    last = parts[-1]
+    return all(p.isdigit() for p in parts[1:-1]) and (last.isdigit() or (not is_dir and bool(_PARTIAL.match(last))))
+
+
+def _allowed_in_bookkeeping(relative: Path, is_dir: bool) -> bool:
+    parts = relative.parts
+    name = parts[-1]
+    base = name[:-4] if name.endswith(".tmp") else name
+    if len(parts) == 1:
+        return (name == "done" and is_dir) or (not is_dir and base in _BOOK_FILES)
+    return len(parts) == 2 and parts[0] == "done" and not is_dir and bool(_CHUNK_MARKER.match(base))
+
+
+def foreign_entries(path, limit: int = 8) -> list[str]:
+    """What inside the folder ``path`` segslip did not write (symbolic links included,
+    never followed), as paths relative to it; at most ``limit`` of them. A folder
+    without an identity marker is foreign as a whole: its entries are listed."""
+    root = Path(path)
+    ident = identity(root)
+    if ident is None:
+        return sorted(p.name + ("/" if p.is_dir() else "") for p in root.iterdir())[:limit]
+    entries = set(ident.get("entries", []))
+    found: list[str] = []
+    for dirpath, dirnames, filenames in os.walk(root, followlinks=False):
+        here = Path(dirpath).relative_to(root)
+        for name, is_dir in [(d, True) for d in dirnames] + [(f, False) for f in filenames]:
+            relative = here / name
+            full = root / relative
+            if full.is_symlink():
+                found.append(f"{relative} (a symbolic link)")
+            elif not _allowed(relative, is_dir, entries):
+                found.append(str(relative) + ("/" if is_dir else ""))
+            if len(found) >= limit:
+                return found
+        dirnames[:] = [d for d in dirnames if not (Path(dirpath) / d).is_symlink()
+                       and _allowed(here / d, True, entries)]
+    return found
+
+
+def _allowed(relative: Path, is_dir: bool, entries: set) -> bool:
+    top, rest = relative.parts[0], Path(*relative.parts[1:]) if len(relative.parts) > 1 else None
+    if rest is None:
+        if top == BOOKKEEPING or top in entries:
+            return is_dir
+        return not is_dir and (top == "zarr.json" or bool(_PARTIAL.match(top)))
+    if top == BOOKKEEPING:
+        return _allowed_in_bookkeeping(rest, is_dir)
+    return top in entries and _allowed_in_array(rest, is_dir)
+
+
+def check_removable(path, action: str) -> None:
+    """Refuse (ValueError) unless the folder ``path`` is a segslip store holding nothing
+    segslip did not write: the only folders segslip ever deletes or replaces."""
+    path = Path(path)
+    if identity(path) is None:
+        found = ", ".join(foreign_entries(path)) or "nothing"
+        raise ValueError(f"{str(path)!r} is not a segslip store (no {BOOKKEEPING}/{IDENTITY}; it holds: {found}): "
+                         f"refusing to {action} it; give another --out")
+    foreign = foreign_entries(path)
+    if foreign:
+        raise ValueError(f"{str(path)!r} holds files segslip did not write ({', '.join(foreign)}): refusing to "
+                         f"{action} it; move them out or give another --out")
+
+
+def _refuse_odd_path(path: Path) -> None:
+    if path.is_symlink():
+        raise ValueError(f"--out {str(path)!r} is a symbolic link"
+                         f"{'' if path.exists() else ' to nothing'}: segslip never writes through a link; "
+                         "give the real path")
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"--out {str(path)!r} is a file, not a store folder: give another --out")
+
+
+# ------------------------------------------------------------------ the lock
+def _take_lock(path: Path, store: Path):
+    """An exclusive, non-blocking flock on ``path`` (the store's lock file); the open file
+    descriptor holds it until closed. A held lock is refused naming the holder's pid."""
+    links = links_on_the_way(store, path.relative_to(store))
+    if links is not None:
+        raise ValueError(f"{str(links)!r} is a symbolic link inside the store: refusing to use the store")
+    fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0), 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "unknown"
+        os.close(fd)
+        raise ValueError(f"the store {str(store)!r} is being written by another segslip process (pid {holder}): "
+                         "wait for it to finish, or stop it and continue with --resume") from None
+    os.ftruncate(fd, 0)
+    os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+    return fd
+
+
+def _release(fd) -> None:
+    if fd is not None:
+        try:
+            os.close(fd)  # closing the descriptor releases the flock
+        except OSError:
+            pass
+
+
+@dataclass
+class StoreReport:
+    """What ``verify_store`` found.
+
+    Parameters
+    ----------
+    path : str
+        The store.
+    chunks_total, chunks_done : int
+        Chunks of the grid, and those with a verified completion marker.
+    bad_chunks : list of str
+        Chunks that failed verification, each with the reason.
+    problems : list of str
+        Everything else wrong (spec, markers, metadata, foreign files).
+    complete : bool
+        Whether the store is finished (the performance index is written and verified).
+    """
+
+    path: str
+    chunks_total: int = 0
+    chunks_done: int = 0
+    bad_chunks: list = field(default_factory=list)
+    problems: list = field(default_factory=list)
+    complete: bool = False
+
+    @property
+    def ok(self) -> bool:
+        """True when nothing is wrong and the store is complete."""
+        return not self.bad_chunks and not self.problems and self.complete
+
+    def text(self) -> str:
+        """The report as lines of text (``segslip verify`` prints it)."""
+        lines = [f"store {self.path}: " + ("OK" if self.ok else "NOT OK"),
+                 f"  chunks: {self.chunks_done} of {self.chunks_total} verified done"
+                 + ("" if self.complete else "; the store is not finished (performance index not written)")]
+        lines += [f"  bad chunk {b}" for b in self.bad_chunks]
+        lines += [f"  problem: {p}" for p in self.problems]
+        if self.bad_chunks or (self.chunks_total and not self.complete):
+            lines.append("  repair: rerun the sweep with --resume (bad or missing chunks are recomputed)")
+        return "\n".join(lines)
+
+
+# ------------------------------------------------------------------ the store
+class SweepStore:
+    """A sweep's Zarr store on local disk, held open for writing (see the module
+    docstring). Make one with ``SweepStore.create`` or ``SweepStore.open_for_resume``;
+    ``close()`` releases the lock.
+
+    Parameters
+    ----------
+    path : path-like
+        The store folder.
+    spec : SweepSpec
+        The spec it was made from.
+    chunk_shape : tuple of int
+        Shape of each chunk.
+    lock : int, optional
+        File descriptor holding the store's flock.
+    """
+
+    def __init__(self, path, spec: SweepSpec, chunk_shape: Sequence[int], lock=None) -> None:
         self.path = Path(path)
         self.spec = spec
         self.chunk_shape = tuple(int(c) for c in chunk_shape)
+        self._lock = lock
+        self._arrays: dict = {}
+        #: chunks found bad on opening and recomputed by this run: "c.i.j: reason"
+        self.repaired: list[str] = []
+        #: whether this run made the store (so it may remove it if nothing got done)
+        self.created = False
 
-    # ---- creation and opening ----
+    # ---- creation ----
     @classmethod
-    def create(cls, path, spec, chunk_shape: Sequence[int], *, overwrite: bool = False) -> "SweepStore":
-        """An empty store (metadata and coordinates only). An existing path is refused
-        unless ``overwrite`` (then it must itself be a segslip store or empty)."""
-        import dask.array as da
-        import xarray as xr
+    def create(cls, path, spec: SweepSpec, chunk_shape: Sequence[int], *, overwrite: bool = False) -> "SweepStore":
+        """A new, empty store (metadata and coordinates only), built in a hidden sibling
+        folder and renamed into place.
 
-        from ._sweep import INT_FILL, OUTPUTS, coordinates, dataset_attributes
+        Parameters
+        ----------
+        path : path-like
+            Where the store goes. An existing path is refused unless ``overwrite``; then
+            it must be an empty folder or a segslip store holding nothing else, and not
+            being written by another process.
+        spec : SweepSpec
+        chunk_shape : sequence of int
+        overwrite : bool
+            Replace an existing segslip store.
 
+        Returns
+        -------
+        SweepStore
+            Open for writing (holding the lock).
+
+        Raises
+        ------
+        ValueError
+            Any refusal or file-system error, in one line naming the path.
+        """
         path = Path(path)
-        if path.exists():
-            is_store = (path / BOOKKEEPING).exists() or (path / "zarr.json").exists()
+        _refuse_odd_path(path)
+        old_lock = None
+        if path.exists() and any(path.iterdir()):
             if not overwrite:
-                raise ValueError(f"the store {str(path)!r} already exists: continue it with --resume, or "
-                                 "replace it with --overwrite")
-            if path.is_dir() and (is_store or not any(path.iterdir())):
-                shutil.rmtree(path)
-            else:
-                raise ValueError(f"{str(path)!r} exists and is not a segslip store: refusing to overwrite it")
-        chunk_shape = tuple(int(c) for c in chunk_shape)
-        shape = spec.shape
-        dims = spec.axis_names
-        variables = {}
-        encoding = {}
-        for name, (dtype, long_name, units) in OUTPUTS.items():
-            fill = INT_FILL if "int" in dtype else (False if dtype == "bool" else np.nan)
-            variables[name] = (dims, da.full(shape, fill, dtype=dtype, chunks=chunk_shape or -1),
-                               {"long_name": long_name, "units": units})
-            encoding[name] = {"chunks": chunk_shape, "fill_value": fill}
-        dataset = xr.Dataset(variables, coords=coordinates(spec), attrs=dataset_attributes(spec))
-        dataset.to_zarr(path, mode="w", compute=False, consolidated=False, encoding=encoding, zarr_format=3)
-        bookkeeping = path / BOOKKEEPING
-        (bookkeeping / "done").mkdir(parents=True, exist_ok=True)
-        (bookkeeping / "zarr.json").write_text(json.dumps(_GROUP_JSON))
-        for item in path.rglob("zarr.json"):
-            _fsync_path(item)
-        _fsync_path(path)
-        _atomic_write(bookkeeping / "spec.json", json.dumps({"spec": json.loads(spec.canonical_json()),
-                                                             "spec_hash": spec.spec_hash(),
-                                                             "chunk_shape": list(chunk_shape)}, indent=1))
-        return cls(path, spec, chunk_shape)
+                raise StoreTaken(f"the store {str(path)!r} already exists: continue it with --resume, or replace "
+                                 "it with --overwrite")
+            check_removable(path, "overwrite")
+            old_lock = _take_lock(path / BOOKKEEPING / "lock", path)
+        try:
+            store = cls._build(path, spec, tuple(int(c) for c in chunk_shape), replace=old_lock is not None)
+        finally:
+            _release(old_lock)
+        store.created = True
+        return store
 
     @classmethod
-    def open_for_resume(cls, path, spec, chunk_shape: Sequence[int]) -> "SweepStore":
-        """The store at ``path`` if it was made from the same spec (compared by the hash
-        of the canonical spec); a store that was never fully created is recreated."""
+    def _build(cls, path: Path, spec: SweepSpec, chunk_shape: tuple, replace: bool) -> "SweepStore":
+        parent = path.parent
+        with os_errors("create the store in", parent if str(parent) else ".", "nothing was written"):
+            parent.mkdir(parents=True, exist_ok=True)
+            _remove_stale_siblings(path)
+            building = parent / f".{path.name}{_NEW_PREFIX}{os.getpid()}-{secrets.token_hex(4)}"
+            (building / BOOKKEEPING).mkdir(parents=True)
+        lock = None
+        try:
+            with os_errors("create the store", path, "nothing was written"):
+                lock = _take_lock(building / BOOKKEEPING / "lock", building)
+                names = list(OUTPUTS) + list(spec.axis_names)
+                write_new(building / BOOKKEEPING / IDENTITY, json.dumps(
+                    {"made_by": "segslip", "store_format": STORE_FORMAT, "entries": names}, indent=1).encode())
+                _write_empty(building, spec, chunk_shape)
+                _swap_into_place(building, path, replace)
+        except BaseException:
+            _release(lock)
+            shutil.rmtree(building, ignore_errors=True)  # our own half-built folder, never anything else
+            raise
+        return cls(path, spec, chunk_shape, lock)
+
+    @classmethod
+    def open_for_resume(cls, path, spec: SweepSpec, chunk_shape: Sequence[int]) -> "SweepStore":
+        """The store at ``path`` for ``--resume``: created if the path is free, otherwise
+        checked (a segslip store, nothing foreign inside, made from the same spec, not
+        being written), locked, and every done chunk verified; a bad chunk loses its
+        marker and is listed in ``repaired``.
+
+        Returns
+        -------
+        SweepStore
+
+        Raises
+        ------
+        ValueError
+            Any refusal, naming what was found and how to recover.
+        """
         path = Path(path)
-        info_path = path / BOOKKEEPING / "spec.json"
-        if not path.exists() or not info_path.exists():
-            if path.exists() and not ((path / "zarr.json").exists() or (path / BOOKKEEPING).exists()) \
-                    and any(path.iterdir()):
-                raise ValueError(f"{str(path)!r} exists and is not a segslip store: refusing to resume into it")
-            return cls.create(path, spec, chunk_shape, overwrite=True)
-        info = json.loads(info_path.read_text())
-        if info.get("spec_hash") != spec.spec_hash():
-            stored = info.get("spec", {})
-            differences = _differences(stored, json.loads(spec.canonical_json()))
-            raise ValueError(f"the store {str(path)!r} was made from a different spec (hash "
-                             f"{str(info.get('spec_hash'))[:12]} vs {spec.spec_hash()[:12]}; differs in "
-                             f"{differences}): refusing to resume; use another --out or --overwrite")
-        return cls(path, spec, tuple(info["chunk_shape"]))
+        _refuse_odd_path(path)
+        if not path.exists() or not any(path.iterdir()):
+            try:
+                return cls.create(path, spec, chunk_shape)
+            except StoreTaken:
+                pass  # another writer created it meanwhile: resume it (its lock decides who writes)
+        check_target(path, spec, resume=True)
+        info = _read_spec_file(path)
+        lock = _take_lock(path / BOOKKEEPING / "lock", path)
+        store = cls(path, spec, tuple(info["chunk_shape"]), lock)
+        try:
+            with os_errors("repair the store", path, "continue with --resume once fixed"):
+                store._check_for_resume(info)
+        except BaseException:
+            store.close()
+            raise
+        return store
+
+    def _check_for_resume(self, info: dict) -> None:
+        done_dir = self.path / BOOKKEEPING / "done"
+        if not done_dir.is_dir():
+            raise ValueError(f"the store {str(self.path)!r} lost its {BOOKKEEPING}/done folder, so no finished "
+                             "chunk can be trusted: recompute it with --overwrite")
+        metadata = _check_files(self.path, info.get("files", {}), skip={"zarr.json"})
+        if metadata:
+            raise ValueError(f"the store {str(self.path)!r} has corrupt metadata ({'; '.join(metadata[:3])}): "
+                             "recompute it with --overwrite")
+        complete_ok = True
+        for index, _ in chunk_blocks(self.spec.shape, self.chunk_shape):
+            reason = _chunk_problem(self.path, index)
+            if reason is not None and reason != "not computed":
+                self.repaired.append(f"{chunk_name(index)}: {reason}")
+                _forget_chunk(self.path, index)
+                complete_ok = False
+        if self.is_complete() and (not complete_ok or _complete_problems(self.path)):
+            (self.path / BOOKKEEPING / "complete").unlink()
 
     # ---- chunks ----
     def done_chunks(self) -> set[tuple[int, ...]]:
+        """Indices of the chunks whose completion marker is there (verified on opening)."""
         done = set()
         for marker in (self.path / BOOKKEEPING / "done").iterdir():
-            if marker.name.endswith(".tmp") or not marker.name.startswith("c"):
-                continue
-            parts = marker.name.split(".")[1:]
-            done.add(tuple(int(p) for p in parts))
+            if _CHUNK_MARKER.match(marker.name):
+                done.add(tuple(int(p) for p in marker.name.split(".")[1:]))
         return done
 
-    def _chunk_files(self, index: Sequence[int]) -> list[Path]:
-        from ._sweep import OUTPUTS
+    def _array(self, name: str):
+        if name not in self._arrays:
+            import zarr
 
-        key = "/".join(str(int(i)) for i in index) if len(index) else "0"
-        return [self.path / name / "c" / key for name in OUTPUTS]
+            self._arrays[name] = zarr.open_array(self.path / name, mode="r+", zarr_format=3)
+        return self._arrays[name]
 
     def write_chunk(self, index: Sequence[int], slices: Sequence[slice], data: dict) -> None:
-        """Write one chunk's arrays, make them durable, then mark the chunk done."""
-        import zarr
+        """Write one chunk's arrays, make them durable, then mark the chunk done with the
+        SHA-256 of each of its files.
 
-        group = zarr.open_group(self.path, mode="r+", zarr_format=3)
-        for name, values in data.items():
-            group[name][tuple(slices)] = values
-        for item in self._chunk_files(index):
-            if item.exists():
-                _fsync_path(item)
-                _fsync_path(item.parent)
-        _atomic_write(self.path / BOOKKEEPING / "done" / chunk_name(index), "done\n")
+        Raises
+        ------
+        ValueError
+            A symbolic link on the way of a chunk file, or a file-system error.
+        """
+        key = _chunk_key(index)
+        with os_errors("write to the store", self.path, "the finished chunks are kept: continue with --resume"):
+            for name in data:
+                link = links_on_the_way(self.path, Path(name) / key)
+                if link is not None:
+                    raise ValueError(f"{str(link)!r} is a symbolic link inside the store: segslip never writes "
+                                     "through one; remove it and continue with --resume")
+            for name, values in data.items():
+                self._array(name)[tuple(slices)] = values
+            hashes = {}
+            for name in data:
+                chunk_file = self.path / name / key
+                hashes[name] = sha256_of(chunk_file)
+                if hashes[name] is not None:
+                    fsync_path(chunk_file)
+                    fsync_path(chunk_file.parent)
+            marker = {"chunk": [int(i) for i in index], "files": hashes}
+            write_new(self.path / BOOKKEEPING / "done" / chunk_name(index), json.dumps(marker).encode())
 
     def is_complete(self) -> bool:
+        """Whether the ``complete`` marker is there."""
         return (self.path / BOOKKEEPING / "complete").exists()
 
     def finalize(self, index_function: Callable):
-        """After every chunk: the performance index over the whole grid, written and
-        made durable, then the ``complete`` marker. Returns the opened Dataset."""
-        import zarr
+        """After every chunk: the performance index over the whole grid, written and made
+        durable, the consolidated metadata, then the ``complete`` marker with their hashes.
 
-        from ._sweep import chunk_blocks
-
+        Returns
+        -------
+        xarray.Dataset
+            The finished store, verified and loaded.
+        """
         missing = [i for i, _ in chunk_blocks(self.spec.shape, self.chunk_shape) if i not in self.done_chunks()]
         if missing:
             raise RuntimeError(f"{len(missing)} chunks of {str(self.path)!r} are not done")
         if not self.is_complete():
-            group = zarr.open_group(self.path, mode="r+", zarr_format=3)
-            values = index_function({name: group[name][...] for name in ("cost_of_locomotion", "mobility")})
-            group["performance_index"][...] = values
-            for item in (self.path / "performance_index").rglob("*"):
-                if item.is_file():
-                    _fsync_path(item)
-            # consolidated metadata: plain xarray.open_zarr(path) opens it without a warning
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                zarr.consolidate_metadata(self.path, zarr_format=3)
-            _fsync_path(self.path / "zarr.json")
-            _atomic_write(self.path / BOOKKEEPING / "complete", "complete\n")
+            with os_errors("finish the store", self.path, "the finished chunks are kept: continue with --resume"):
+                self._write_index(index_function)
         return open_store(self.path)
+
+    def _write_index(self, index_function: Callable) -> None:
+        import zarr
+
+        link = links_on_the_way(self.path, Path("performance_index") / "c")
+        if link is not None:
+            raise ValueError(f"{str(link)!r} is a symbolic link inside the store: segslip never writes through one")
+        group = zarr.open_group(self.path, mode="r+", zarr_format=3)
+        values = index_function({name: group[name][...] for name in ("cost_of_locomotion", "mobility")})
+        group["performance_index"][...] = values
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # consolidated metadata of Zarr v3 is an extension
+            zarr.consolidate_metadata(self.path, zarr_format=3)
+        files = {}
+        for index, _ in chunk_blocks(self.spec.shape, self.chunk_shape):
+            relative = str(Path("performance_index") / _chunk_key(index))
+            files[relative] = sha256_of(self.path / relative)
+            if files[relative] is not None:
+                fsync_path(self.path / relative)
+        files["zarr.json"] = sha256_of(self.path / "zarr.json")
+        fsync_path(self.path / "zarr.json")
+        write_new(self.path / BOOKKEEPING / "complete", json.dumps({"files": files}, indent=0).encode())
+
+    def close(self) -> None:
+        """Release the lock (the store stays as it is)."""
+        _release(self._lock)
+        self._lock = None
+
+    def discard(self) -> None:
+        """Remove the store if this run created it and no chunk got done (a failed
+        sweep leaves nothing behind rather than a store that blocks a plain rerun)."""
+        try:
+            if self.created and self._lock is not None and not self.done_chunks():
+                check_removable(self.path, "remove")
+                shutil.rmtree(self.path, ignore_errors=True)
+        except (ValueError, OSError):
+            pass  # keep it: it is resumable, and anything unexpected inside is not ours to delete
+        finally:
+            self.close()
+
+
+# ------------------------------------------------------------------ building
+def _write_empty(folder: Path, spec: SweepSpec, chunk_shape: tuple) -> None:
+    """Metadata, coordinates and bookkeeping of an empty store in ``folder`` (whose
+    ``_segslip`` already holds the lock and the identity marker), then spec.json."""
+    import dask.array as da
+    import xarray as xr
+
+    dims = spec.axis_names
+    variables, encoding = {}, {}
+    for name, (dtype, long_name, units) in OUTPUTS.items():
+        fill = fill_value(dtype)
+        variables[name] = (dims, da.full(spec.shape, fill, dtype=dtype, chunks=chunk_shape or -1),
+                           {"long_name": long_name, "units": units})
+        encoding[name] = {"chunks": chunk_shape, "fill_value": fill}
+    dataset = xr.Dataset(variables, coords=coordinates(spec), attrs=dataset_attributes(spec))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # zarr notes that _segslip (identity, lock) is no zarr node yet
+        dataset.to_zarr(folder, mode="a", compute=False, consolidated=False, encoding=encoding, zarr_format=3)
+    bookkeeping = folder / BOOKKEEPING
+    (bookkeeping / "done").mkdir()
+    write_new(bookkeeping / "zarr.json", json.dumps(_GROUP_JSON).encode())
+    files = {}
+    for item in sorted(folder.rglob("*")):
+        relative = item.relative_to(folder)
+        if item.is_file() and relative.parts[0] != BOOKKEEPING:
+            files[str(relative)] = sha256_of(item)
+            fsync_path(item)
+    for item in sorted({p.parent for p in folder.rglob("*")}, key=lambda p: -len(p.parts)):
+        fsync_path(item)
+    info = {"spec": json.loads(spec.canonical_json()), "spec_hash": spec.spec_hash(), "axes": list(spec.axis_names),
+            "shape": list(spec.shape), "chunk_shape": list(chunk_shape), "files": files}
+    write_new(bookkeeping / "spec.json", json.dumps(info, indent=1).encode())
+
+
+def _swap_into_place(building: Path, path: Path, replace: bool) -> None:
+    """Rename the finished ``building`` folder to ``path``; with ``replace``, the old
+    store (already checked to be segslip's) is moved aside first and removed after."""
+    if replace:
+        old = path.parent / f".{path.name}{_OLD_PREFIX}{os.getpid()}-{secrets.token_hex(4)}"
+        os.rename(path, old)
+        try:
+            os.rename(building, path)
+        except BaseException:
+            os.rename(old, path)
+            raise
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        try:
+            os.rename(building, path)  # atomic; also replaces an empty folder
+        except OSError as error:
+            if path.exists() and (path.is_dir() and any(path.iterdir())):
+                raise StoreTaken(f"the store {str(path)!r} already exists: continue it with --resume, or replace "
+                                 "it with --overwrite") from None
+            raise error
+    fsync_path(path.parent)
+
+
+def _remove_stale_siblings(path: Path) -> None:
+    """Remove half-built or half-removed stores a killed run left beside ``path``: only
+    hidden siblings of segslip's own naming that carry the identity marker, hold nothing
+    foreign and whose lock nobody holds."""
+    prefixes = (f".{path.name}{_NEW_PREFIX}", f".{path.name}{_OLD_PREFIX}")
+    try:
+        candidates = [p for p in path.parent.iterdir() if p.name.startswith(prefixes)]
+    except OSError:
+        return
+    for candidate in candidates:
+        if candidate.is_symlink() or not candidate.is_dir() or identity(candidate) is None:
+            continue
+        if foreign_entries(candidate):
+            continue
+        try:
+            lock = _take_lock(candidate / BOOKKEEPING / "lock", candidate)
+        except (ValueError, OSError):
+            continue
+        try:
+            shutil.rmtree(candidate, ignore_errors=True)
+        finally:
+            _release(lock)
+
+
+# ------------------------------------------------------------------ verification
+def _read_spec_file(path: Path) -> dict:
+    spec_file = path / BOOKKEEPING / "spec.json"
+    try:
+        info = _json_file(spec_file, "the store's spec file")
+    except FileNotFoundError:
+        done = path / BOOKKEEPING / "done"
+        count = len([m for m in done.iterdir() if _CHUNK_MARKER.match(m.name)]) if done.is_dir() else 0
+        raise ValueError(f"the store {str(path)!r} lost its spec ({BOOKKEEPING}/spec.json), so its {count} finished "
+                         "chunks cannot be matched to a spec: put spec.json back, or recompute the store with "
+                         "--overwrite") from None
+    missing = {"spec", "spec_hash", "shape", "chunk_shape"} - set(info)
+    if missing:
+        raise ValueError(f"the store's spec file {str(spec_file)!r} is corrupt (missing {sorted(missing)})")
+    return info
+
+
+def _check_files(root: Path, files: dict, skip=()) -> list[str]:
+    problems = []
+    for relative, expected in files.items():
+        if relative in skip:
+            continue
+        found = sha256_of(root / relative)
+        if found != expected:
+            problems.append(f"{relative} {'is missing' if found is None else 'changed (SHA-256 mismatch)'}")
+    return problems
+
+
+def _chunk_problem(root: Path, index: Sequence[int]) -> str | None:
+    """None when the chunk is done and every file matches its marker's SHA-256; else
+    ``not computed`` or what is wrong."""
+    marker = root / BOOKKEEPING / "done" / chunk_name(index)
+    if not marker.exists() and not marker.is_symlink():
+        return "not computed"
+    try:
+        recorded = _json_file(marker, "done-marker")
+    except (ValueError, OSError) as error:
+        return str(error)
+    files = recorded.get("files")
+    if not isinstance(files, dict) or set(files) != set(CHUNK_OUTPUTS):
+        return f"done-marker {str(marker)!r} is corrupt (it does not list the chunk's files)"
+    key = _chunk_key(index)
+    for name, expected in files.items():
+        try:
+            found = sha256_of(root / name / key)
+        except OSError as error:
+            return f"{name}/{key.as_posix()} cannot be read ([Errno {error.errno}] {error.strerror})"
+        if found != expected:
+            if found is None:
+                return f"{name}/{key.as_posix()} is missing"
+            return f"{name}/{key.as_posix()} " + ("should not exist" if expected is None else
+                                                  "changed (SHA-256 mismatch: flipped, truncated or overwritten)")
+    return None
+
+
+def _forget_chunk(root: Path, index: Sequence[int]) -> None:
+    """Drop a bad chunk's marker and its files (regular files of our own store)."""
+    (root / BOOKKEEPING / "done" / chunk_name(index)).unlink(missing_ok=True)
+    for name in CHUNK_OUTPUTS:
+        chunk_file = root / name / _chunk_key(index)
+        if chunk_file.is_file() and not chunk_file.is_symlink():
+            chunk_file.unlink()
+
+
+def _complete_problems(root: Path) -> list[str]:
+    try:
+        recorded = _json_file(root / BOOKKEEPING / "complete", "the store's complete-marker")
+    except (ValueError, OSError) as error:
+        return [str(error)]
+    return _check_files(root, recorded.get("files", {}))
 
 
 def _differences(stored: dict, current: dict, prefix: str = "") -> str:
@@ -204,14 +672,138 @@ def _differences(stored: dict, current: dict, prefix: str = "") -> str:
     return ", ".join(found)
 
 
-def open_store(path):
-    """The finished store as an xarray Dataset (loaded into memory)."""
+def verify_store(path) -> StoreReport:
+    """Check a store: its identity, foreign files, spec, metadata, every chunk against its
+    done-marker's SHA-256, and the performance index against the complete-marker.
+
+    Parameters
+    ----------
+    path : path-like
+        The store.
+
+    Returns
+    -------
+    StoreReport
+        ``ok`` when nothing is wrong and the store is complete.
+
+    Raises
+    ------
+    ValueError
+        When ``path`` does not exist or is not a folder.
+
+    Examples
+    --------
+    >>> verify_store("sweep.zarr").ok  # doctest: +SKIP
+    True
+    """
+    root = Path(path)
+    if not root.is_dir():
+        raise ValueError(f"{str(root)!r} is not a store folder" + ("" if root.exists() else " (it does not exist)"))
+    report = StoreReport(str(root))
+    if identity(root) is None:
+        report.problems.append(f"not a segslip store (no {BOOKKEEPING}/{IDENTITY})")
+        return report
+    foreign = foreign_entries(root)
+    if foreign:
+        report.problems.append(f"files segslip did not write: {', '.join(foreign)}")
+    try:
+        info = _read_spec_file(root)
+    except ValueError as error:
+        report.problems.append(str(error))
+        return report
+    complete = (root / BOOKKEEPING / "complete").exists()
+    report.problems += _check_files(root, info.get("files", {}), skip={"zarr.json"} if complete else ())
+    if not (root / BOOKKEEPING / "done").is_dir():
+        report.problems.append(f"the {BOOKKEEPING}/done folder is missing")
+        return report
+    blocks = chunk_blocks(tuple(info["shape"]), tuple(info["chunk_shape"]))
+    report.chunks_total = len(blocks)
+    for index, _ in blocks:
+        reason = _chunk_problem(root, index)
+        if reason is None:
+            report.chunks_done += 1
+        elif reason != "not computed":
+            report.bad_chunks.append(f"{chunk_name(index)}: {reason}")
+    if complete:
+        index_problems = _complete_problems(root)
+        report.problems += [f"performance index: {p}" for p in index_problems]
+        report.complete = not index_problems and report.chunks_done == report.chunks_total
+    return report
+
+
+def open_store(path, *, verify: bool = True):
+    """A finished store as an xarray Dataset, loaded into memory.
+
+    Parameters
+    ----------
+    path : path-like
+        The store.
+    verify : bool
+        Check every chunk's SHA-256 first (``verify_store``); a store that fails is
+        refused rather than read with wrong numbers.
+
+    Returns
+    -------
+    xarray.Dataset
+
+    Raises
+    ------
+    ValueError
+        Not a segslip store, not finished, or failing verification (how to repair).
+    """
     import xarray as xr
 
-    path = Path(path)
-    if not (path / "zarr.json").exists():
-        raise ValueError(f"{str(path)!r} is not a segslip sweep store")
+    root = Path(path)
+    if not root.is_dir() or identity(root) is None:
+        raise ValueError(f"{str(root)!r} is not a segslip sweep store")
+    if verify:
+        report = verify_store(root)
+        if not report.ok:
+            found = (report.bad_chunks + report.problems)[:3]
+            state = "; ".join(found) if found else (f"not finished ({report.chunks_done} of "
+                                                     f"{report.chunks_total} chunks done)")
+            raise ValueError(f"the store {str(root)!r} cannot be read: {state}; see segslip verify {root}, and "
+                             "repair it by rerunning its sweep with --resume")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # consolidated metadata of Zarr v3 is an extension
-        with xr.open_zarr(path, consolidated=None, chunks=None) as dataset:
-            return dataset.load()
+        with os_errors("read the store", root):
+            with xr.open_zarr(root, consolidated=None, chunks=None) as dataset:
+                return dataset.load()
+
+
+def check_target(path, spec: SweepSpec, *, resume: bool = False, overwrite: bool = False) -> None:
+    """Refuse a store path up front, without writing or locking anything: what
+    ``run_sweep`` would refuse (a link, a file, an existing store without ``--resume`` or
+    ``--overwrite``, foreign content, a lost or different spec).
+
+    Parameters
+    ----------
+    path : path-like
+        The store (``--out``).
+    spec : SweepSpec
+        The spec to run.
+    resume, overwrite : bool
+        The command's flags.
+
+    Raises
+    ------
+    ValueError
+        The refusal, in one line.
+    """
+    path = Path(path)
+    if resume and overwrite:
+        raise ValueError("give either --resume or --overwrite, not both")
+    _refuse_odd_path(path)
+    if not path.exists() or not any(path.iterdir()):
+        return
+    if not resume and not overwrite:
+        raise ValueError(f"the store {str(path)!r} already exists: continue it with --resume, or replace it with "
+                         "--overwrite")
+    check_removable(path, "resume into" if resume else "overwrite")
+    if resume:
+        info = _read_spec_file(path)
+        if info.get("spec_hash") != spec.spec_hash():
+            differences = _differences(info.get("spec", {}), json.loads(spec.canonical_json()))
+            raise ValueError(f"the store {str(path)!r} was made from a different spec (hash "
+                             f"{str(info.get('spec_hash'))[:12]} vs {spec.spec_hash()[:12]}; differs in "
+                             f"{differences}): refusing to resume; use another --out or --overwrite")

@@ -1,0 +1,67 @@
+"""How a grid is cut into chunks: the unit of work, of storage and of resume."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from typing import Sequence
+
+import numpy as np
+
+DEFAULT_CHUNK_SIZE = 1024
+
+
+def chunk_shape_for(shape: Sequence[int], chunk_size: int) -> tuple[int, ...]:
+    """Chunk shape of about ``chunk_size`` points: trailing axes whole while they fit,
+    then a slab of the next axis, leading axes 1.
+
+    Parameters
+    ----------
+    shape : sequence of int
+        Grid shape.
+    chunk_size : int
+        Points per chunk (>= 1).
+
+    Returns
+    -------
+    tuple of int
+
+    Examples
+    --------
+    >>> chunk_shape_for((10, 20), 50)
+    (2, 20)
+    """
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)) or chunk_size < 1:
+        raise ValueError(f"chunk_size must be an integer >= 1, got {chunk_size!r}")
+    chunks = [1] * len(shape)
+    room = int(chunk_size)
+    for k in range(len(shape) - 1, -1, -1):
+        take = max(1, min(shape[k], room))
+        chunks[k] = take
+        if take < shape[k]:
+            break
+        room //= shape[k]
+        if room < 1:
+            break
+    return tuple(chunks)
+
+
+def chunk_blocks(shape: Sequence[int], chunks: Sequence[int]) -> list[tuple[tuple[int, ...], tuple[slice, ...]]]:
+    """Every chunk as (block index, slices), in C order.
+
+    Examples
+    --------
+    >>> chunk_blocks((3,), (2,))
+    [((0,), (slice(0, 2, None),)), ((1,), (slice(2, 3, None),))]
+    """
+    counts = [math.ceil(n / c) for n, c in zip(shape, chunks)]
+    blocks = []
+    for index in itertools.product(*[range(c) for c in counts]):
+        slices = tuple(slice(i * c, min((i + 1) * c, n)) for i, c, n in zip(index, chunks, shape))
+        blocks.append((tuple(index), slices))
+    return blocks
+
+
+def block_size(slices: Sequence[slice]) -> int:
+    """Number of grid points in a block."""
+    return int(np.prod([s.stop - s.start for s in slices]))

@@ -1,0 +1,315 @@
+"""Evaluating grid points: legs packed for the compiled solver, the passive fixed points
+and their stored outputs, and the labelled dataset with its attributes.
+
+Every point is computed only from its own inputs (``segslip.gaits.fixed_point_batch`` is
+row-independent, bit for bit), so a block's outputs do not depend on how the grid was
+chunked. docs/model.md "Return map and fixed points" (the solve), "Losses and cost of
+locomotion" (eqs. 13-17), "Mobility and performance index" (eqs. 18-19).
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+import time
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from .._core import legforce as core
+from .._core import stance as st
+from ..cost import mobility_array, performance_index_array
+from ..gaits import fixed_point_batch
+from ..model import Status, build_ground, build_leg
+from ..stride_map import DEFAULT_TOLERANCES, core_parameters
+from ._spec import BOUNDARY_STEPS, SCAN_POINTS, SweepSpec
+
+#: stored outputs: name -> (dtype, long name, units); floats are NaN where status != ok
+OUTPUTS: dict[str, tuple[str, str, str]] = {
+    "status": ("int16", "status code (see the status_table attribute)", ""),
+    "touchdown_angle_deg": ("float64", "touchdown angle of the gait", "deg"),
+    "apex_height": ("float64", "apex height after the stride", "l0"),
+    "apex_speed": ("float64", "apex speed after the stride", "sqrt(g l0)"),
+    "eigenvalue": ("float64", "eigenvalue of the return map on the energy level", ""),
+    "stable": ("bool", "self-stable (|eigenvalue| < 1)", ""),
+    "residual": ("float64", "fixed-point residual |h' - h|", "l0"),
+    "iterations": ("int32", "full-accuracy strides of the Newton solve", ""),
+    "evaluations": ("int32", "strides evaluated for the point", ""),
+    "n_solutions": ("int16", "fixed points the coarse scan resolved", ""),
+    "fall_time": ("float64", "flight time apex to touchdown", "sqrt(l0/g)"),
+    "stance_time": ("float64", "stance time", "sqrt(l0/g)"),
+    "rise_time": ("float64", "flight time liftoff to apex", "sqrt(l0/g)"),
+    "stride_time": ("float64", "stride time", "sqrt(l0/g)"),
+    "stride_length": ("float64", "stride length", "l0"),
+    "mean_speed": ("float64", "mean forward speed", "sqrt(g l0)"),
+    "peak_force": ("float64", "peak leg force", "m g"),
+    "min_leg_length": ("float64", "shortest leg length in stance", "l0"),
+    "min_knee_angle_deg": ("float64", "smallest knee angle in stance", "deg"),
+    "leg_loss": ("float64", "leg loss Em* (eq. 13)", "m g l0"),
+    "ground_damping_loss": ("float64", "ground damping loss (eq. 15)", "m g l0"),
+    "ground_stored": ("float64", "energy left in the ground at liftoff", "m g l0"),
+    "ground_work": ("float64", "work done on the ground", "m g l0"),
+    "ground_loss": ("float64", "ground loss Eg* (eqs. 14-15, storage option applied)", "m g l0"),
+    "cost_of_locomotion": ("float64", "cost of locomotion e* (eq. 17)", ""),
+    "stance_mobility_integral": ("float64", "integral of l1 l2 |sin phi| dt over stance", "l0^2 sqrt(l0/g)"),
+    "thigh_length": ("float64", "thigh length l1", "l0"),
+    "shank_length": ("float64", "shank length l2", "l0"),
+    "mobility": ("float64", "mobility omega (eq. 18, options omega_at/omega_units)", ""),
+    "performance_index": ("float64", "performance index PI (eq. 19, least is best)", ""),
+}
+INT_FILL = -1
+#: the outputs a chunk writes (the performance index is written once, over the whole grid)
+CHUNK_OUTPUTS = tuple(name for name in OUTPUTS if name != "performance_index")
+_SLOTS = (("fall_time", st.O_FALL_TIME), ("stance_time", st.O_STANCE_TIME), ("rise_time", st.O_RISE_TIME),
+          ("stride_time", st.O_STRIDE_TIME), ("stride_length", st.O_STRIDE_LENGTH),
+          ("mean_speed", st.O_MEAN_SPEED), ("peak_force", st.O_PEAK_FORCE), ("min_leg_length", st.O_MIN_LENGTH),
+          ("leg_loss", st.O_LEG_LOSS), ("ground_damping_loss", st.O_GROUND_DAMPING_LOSS),
+          ("ground_stored", st.O_GROUND_STORED), ("ground_work", st.O_GROUND_WORK),
+          ("stance_mobility_integral", st.O_MOBILITY_INTEGRAL))
+
+
+def fill_value(dtype: str):
+    """The value of a not-computed cell: -1 for integers, False for booleans, NaN else."""
+    return INT_FILL if "int" in dtype else (False if dtype == "bool" else np.nan)
+
+
+def mobility_from(data: Mapping[str, np.ndarray], rest_knee_angle, omega_at: str, omega_units: str) -> np.ndarray:
+    """Mobility (eq. 18) from stored outputs: ``segslip.cost.mobility_array`` (kept under
+    this name for older callers).
+
+    Parameters
+    ----------
+    data : mapping
+        ``status``, ``thigh_length``, ``shank_length`` and what ``omega_at`` needs.
+    rest_knee_angle : array_like
+        phi0 [rad].
+    omega_at, omega_units : str
+        docs/model.md "Mobility and performance index" options.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
+    return mobility_array(data, rest_knee_angle, omega_at, omega_units)
+
+
+# ---------------------------------------------------------------- computing points
+def point_rows(spec: SweepSpec, values_list: Sequence[Mapping[str, Any]]):
+    """The compiled solver's inputs for a list of points.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    values_list : sequence of mapping
+        Each point's settings (``SweepSpec.point``).
+
+    Returns
+    -------
+    tuple
+        (parameter rows, speeds, heights, storages): legs and grounds built by
+        ``segslip.model.build_leg``/``build_ground``, packed as ``fixed_point`` packs them.
+    """
+    rows = np.empty((len(values_list), core.N_PARAMS))
+    speeds = np.empty(len(values_list))
+    heights = np.empty(len(values_list))
+    storages = []
+    cache: dict = {}
+    for i, values in enumerate(values_list):
+        given = {"leg": spec.kind, **{k: v for k, v in values.items() if v is not None}}
+        key = tuple(sorted((k, v) for k, v in given.items() if k not in ("speed", "height")))
+        row = cache.get(key)
+        if row is None:
+            row = core_parameters(build_leg(given), build_ground(given), DEFAULT_TOLERANCES, sensitivity=True)
+            cache[key] = row
+        rows[i] = row
+        speeds[i] = values["speed"]
+        heights[i] = values["height"]
+        storages.append(values["ground_storage"])
+    return rows, speeds, heights, storages
+
+
+def solve_points(rows: np.ndarray, speeds: np.ndarray, heights: np.ndarray, storage_lost: np.ndarray,
+                 omega_at: str, omega_units: str) -> dict[str, np.ndarray]:
+    """Fixed points of many rows (serial compiled kernel, each row on its own) and their
+    outputs (``CHUNK_OUTPUTS``).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+    """
+    result = fixed_point_batch(rows, speeds, heights, parallel=False, scan_points=SCAN_POINTS,
+                               boundary_steps=BOUNDARY_STEPS)
+    return outputs_from_batch(rows, result, storage_lost, omega_at, omega_units)
+
+
+def outputs_from_batch(rows, result, storage_lost, omega_at: str, omega_units: str) -> dict[str, np.ndarray]:
+    """Stored outputs from ``fixed_point_batch`` results (docs/model.md eqs. 13-18).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        Floats NaN where the status is not ok.
+    """
+    status = result["status"].astype(np.int16)
+    ok = status == st.OK
+    out = result["stride_out"]
+
+    def slot(index):
+        return np.where(ok, out[:, index], np.nan)
+
+    data: dict[str, np.ndarray] = {"status": status}
+    data["touchdown_angle_deg"] = np.where(ok, np.degrees(result["touchdown_angle"]), np.nan)
+    data["apex_height"] = slot(st.O_APEX_HEIGHT)
+    data["apex_speed"] = slot(st.O_APEX_SPEED)
+    data["eigenvalue"] = np.where(ok, result["eigenvalue"], np.nan)
+    data["stable"] = ok & (np.abs(np.nan_to_num(result["eigenvalue"], nan=2.0)) < 1.0)
+    data["residual"] = np.where(ok, result["residual"], np.nan)
+    data["iterations"] = result["iterations"].astype(np.int32)
+    data["evaluations"] = result["evaluations"].astype(np.int32)
+    data["n_solutions"] = result["n_solutions"].astype(np.int16)
+    for name, index in _SLOTS:
+        data[name] = slot(index)
+    data["min_knee_angle_deg"] = np.degrees(slot(st.O_MIN_KNEE_ANGLE))
+    # the same arithmetic as segslip.stride_map.result_from_core (eq. 15 storage option, eq. 17)
+    data["ground_loss"] = np.where(storage_lost, data["ground_damping_loss"] + data["ground_stored"],
+                                   data["ground_damping_loss"] + 0.0)
+    data["cost_of_locomotion"] = (data["leg_loss"] + data["ground_loss"]) / data["stride_length"]
+    knee = rows[:, core.P_KIND] != core.STRAIGHT
+    data["thigh_length"] = np.where(knee, rows[:, core.P_THIGH], np.nan)
+    data["shank_length"] = np.where(knee, rows[:, core.P_SHANK], np.nan)
+    if not np.any(knee):  # straight legs carry no knee angle
+        data["min_knee_angle_deg"] = np.full(status.shape, np.nan)
+    data["mobility"] = mobility_array(data, rows[:, core.P_REST_KNEE], omega_at, omega_units)
+    return data
+
+
+def compute_block(spec: SweepSpec, slices: Sequence[slice]) -> dict[str, np.ndarray]:
+    """Outputs of the points of one block of the grid, shaped like the block: the unit of
+    work sent to a process or a Dask worker.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    slices : sequence of slice
+        The block, one slice per axis.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+    """
+    delay = float(os.environ.get("SEGSLIP_TEST_CHUNK_DELAY", "0") or 0)  # test-only: widen the kill window
+    ranges = [range(s.start, s.stop) for s in slices]
+    block_shape = tuple(len(r) for r in ranges)
+    points = [spec.point(index) for index in itertools.product(*ranges)]
+    rows, speeds, heights, storages = point_rows(spec, points)
+    opts = spec.option_values
+    data = solve_points(rows, speeds, heights, np.array([s == "lost" for s in storages]), opts["omega_at"],
+                        opts["omega_units"])
+    if delay > 0:
+        time.sleep(delay)
+    return {name: values.reshape(block_shape) for name, values in data.items()}
+
+
+def index_of(spec: SweepSpec, cost, omega) -> np.ndarray:
+    """The performance index (eq. 19) over the whole grid under the spec's options."""
+    opts = spec.option_values
+    return performance_index_array(cost, omega, opts["w_e"], opts["w_omega"], opts["form"])
+
+
+def status_counts(status: np.ndarray) -> dict[str, int]:
+    """Status name -> number of points (``not computed`` for the fill value)."""
+    codes, numbers = np.unique(np.asarray(status), return_counts=True)
+    out = {}
+    for code, n in zip(codes, numbers):
+        name = "not computed" if int(code) == INT_FILL else Status.from_code(int(code)).value
+        out[name] = int(n)
+    return out
+
+
+# ------------------------------------------------------------------ the dataset
+AXIS_UNITS = {"knee_angle": "deg", "speed": "sqrt(g l0)", "height": "l0"}
+
+
+def dataset_attributes(spec: SweepSpec) -> dict:
+    """Store attributes: the full spec, every setting under its ``segslip.model.options``
+    name, the package version and the status table (JSON strings, so any Zarr or netCDF
+    reader keeps them).
+
+    Returns
+    -------
+    dict
+    """
+    from .._version import __version__
+
+    settings = spec.settings()
+    return {
+        "title": f"segslip sweep ({spec.kind} leg)",
+        "spec": spec.canonical_json(),
+        "spec_hash": spec.spec_hash(),
+        "options": json.dumps({**settings, "pi_formula": "PI = w_omega*omega/max(omega) + w_e*e*/min(e*), least "
+                               "is best"}, sort_keys=True),
+        "axes": json.dumps(list(spec.axis_names)),
+        "segslip_version": __version__,
+        "status_table": json.dumps({str(k): v for k, v in Status.table().items()}),
+        "model": "docs/model.md (passive fixed point, losses eqs. 13-17, mobility eq. 18, index eq. 19)",
+    }
+
+
+def coordinates(spec: SweepSpec) -> dict:
+    """The axes as xarray coordinates (values, units, scale)."""
+    return {a.name: (a.name, np.asarray(a.values, dtype=float), {"units": AXIS_UNITS.get(a.name, ""),
+                                                                  "scale": a.scale}) for a in spec.axes}
+
+
+def make_dataset(spec: SweepSpec, arrays: Mapping[str, np.ndarray]):
+    """The labelled xarray Dataset of a sweep from its output arrays.
+
+    Returns
+    -------
+    xarray.Dataset
+    """
+    import xarray as xr
+
+    dims = spec.axis_names
+    variables = {name: (dims, np.asarray(arrays[name]), {"long_name": OUTPUTS[name][1], "units": OUTPUTS[name][2]})
+                 for name in OUTPUTS}
+    return xr.Dataset(variables, coords=coordinates(spec), attrs=dataset_attributes(spec))
+
+
+def rest_knee_angles(spec: SweepSpec, dataset=None) -> np.ndarray:
+    """phi0 [rad] at every grid point (from the knee_angle axis or its fixed value); NaN
+    for straight legs."""
+    shape = spec.shape
+    if spec.kind == "straight":
+        return np.full(shape, np.nan)
+    if "knee_angle" in spec.axis_names:
+        k = spec.axis_names.index("knee_angle")
+        values = np.radians(np.asarray(spec.axes[k].values, dtype=float))
+        view = [1] * len(shape)
+        view[k] = len(values)
+        return np.broadcast_to(values.reshape(view), shape)
+    return np.full(shape, math.radians(float(spec.fixed_values["knee_angle"])))
+
+
+def with_options(spec: SweepSpec, dataset, **options) -> tuple[SweepSpec, Any]:
+    """The spec and dataset under other index options (omega_at, omega_units, w_e,
+    w_omega, form): mobility and the index are recomputed from the stored outputs, no
+    fixed point is solved again (the dynamics options need a new sweep).
+
+    Returns
+    -------
+    tuple of (SweepSpec, xarray.Dataset)
+    """
+    new_spec = spec.replace(options=options)
+    opts = new_spec.option_values
+    data = {name: dataset[name].values for name in ("status", "thigh_length", "shank_length", "min_leg_length",
+                                                    "stance_mobility_integral", "stance_time")}
+    mobility = mobility_array(data, rest_knee_angles(spec), opts["omega_at"], opts["omega_units"])
+    index = index_of(new_spec, dataset["cost_of_locomotion"].values, mobility)
+    new = dataset.copy()
+    new["mobility"] = (dataset["mobility"].dims, mobility, dataset["mobility"].attrs)
+    new["performance_index"] = (dataset["performance_index"].dims, index, dataset["performance_index"].attrs)
+    new.attrs = dataset_attributes(new_spec)
+    return new_spec, new

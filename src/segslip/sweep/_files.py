@@ -1,0 +1,110 @@
+"""File-system primitives of the store: durable atomic writes that never follow a
+symbolic link, SHA-256 of a file, and OS errors turned into one-line messages."""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import hashlib
+import os
+from pathlib import Path
+
+NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
+_HINTS = {
+    errno.EROFS: "the file system is read-only",
+    errno.ENOSPC: "the disk is full",
+    errno.EDQUOT: "the disk quota is exhausted",
+    errno.EACCES: "permission denied",
+    errno.EPERM: "operation not permitted",
+    errno.ENOTDIR: "a part of the path is not a folder",
+    errno.ELOOP: "a symbolic link is in the way (segslip never writes through one)",
+    errno.EISDIR: "a folder is in the way",
+}
+
+
+def describe(error: OSError) -> str:
+    """``[Errno N] reason`` of an OS error, with what it means for the user."""
+    hint = _HINTS.get(error.errno or -1)
+    text = f"[Errno {error.errno}] {error.strerror or error}"
+    return f"{text} ({hint})" if hint and hint.lower() not in text.lower() else text
+
+
+@contextlib.contextmanager
+def os_errors(action: str, path, advice: str = ""):
+    """Turn an ``OSError`` raised inside the block into a one-line ``ValueError``:
+    ``cannot <action> '<path>': [Errno N] reason; <advice>``."""
+    try:
+        yield
+    except OSError as error:
+        tail = f"; {advice}" if advice else ""
+        raise ValueError(f"cannot {action} {str(path)!r}: {describe(error)}{tail}") from None
+
+
+def fsync_path(path: Path) -> None:
+    """fsync a file or folder by path (best effort on file systems that refuse it)."""
+    flags = os.O_RDONLY | NOFOLLOW | (getattr(os, "O_DIRECTORY", 0) if path.is_dir() else 0)
+    try:
+        fd = os.open(path, flags)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def write_new(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` durably and atomically, never through a symbolic link:
+    written to ``path.tmp`` (opened with O_NOFOLLOW), fsync'ed, renamed into place (a
+    rename replaces a link, it does not follow it), then the folder is fsync'ed."""
+    tmp = path.with_name(path.name + ".tmp")
+    if tmp.is_symlink():
+        tmp.unlink()
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | NOFOLLOW, 0o644)
+    try:
+        view = memoryview(data)
+        while view:
+            written = os.write(fd, view)
+            view = view[written:]
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+    os.replace(tmp, path)
+    fsync_path(path.parent)
+
+
+def read_plain(path: Path) -> bytes:
+    """The bytes of a regular file, refusing a symbolic link (O_NOFOLLOW)."""
+    fd = os.open(path, os.O_RDONLY | NOFOLLOW)
+    try:
+        chunks = []
+        while True:
+            block = os.read(fd, 1 << 20)
+            if not block:
+                return b"".join(chunks)
+            chunks.append(block)
+    finally:
+        os.close(fd)
+
+
+def sha256_of(path: Path) -> str | None:
+    """SHA-256 (hex) of a regular file's bytes; None when there is no such file."""
+    try:
+        return hashlib.sha256(read_plain(path)).hexdigest()
+    except FileNotFoundError:
+        return None
+
+
+def links_on_the_way(root: Path, relative: Path) -> Path | None:
+    """The first symbolic link among ``root/relative`` and the folders leading to it
+    (below ``root``), or None: a write there would land outside the store."""
+    current = root
+    for part in relative.parts:
+        current = current / part
+        if current.is_symlink():
+            return current
+        if not current.exists():
+            return None
+    return None

@@ -1,0 +1,559 @@
+"""The sweep spec: axes, fixed settings and index options, validated up front.
+
+A sweep evaluates the passive fixed point (docs/model.md "Return map and fixed points")
+at every point of a grid over any numeric leg, gait or ground setting. Every name,
+default and valid range comes from ``segslip.model.options`` (one declaration per
+setting); an error in a TOML spec names the key as written, e.g. ``[leg] damping_ratio``
+or ``[axes] knee_angle``.
+
+The TOML form (every key optional)::
+
+    [leg]
+    kind = "linear-knee"          # straight | linear-knee | rotational-knee
+    stiffness = 20.0
+    attachment = [0.3, 0.6]       # or p1 = 0.3, p2 = 0.6
+    damping_ratio = 0.1
+    normalization = "touchdown"   # touchdown | knee
+    damping = "reflected"         # reflected | knee | direct (with damper = ...)
+    [gait]
+    speed = 1.6
+    height = 1.05
+    [ground]
+    stiffness_ratio = 100.0       # also accepted as ground_stiffness_ratio
+    damping_ratio = 0.5
+    storage = "lost"
+    [options]
+    omega_at = "stance_min"       # stance_min | touchdown | stance_mean
+    omega_units = "reach"         # reach | leg_length
+    w_e = 1.0
+    w_omega = -1.0
+    form = "signed"               # signed | literal
+    [axes]                        # any numeric setting by its name
+    segment_ratio = { start = 0.4, stop = 2.5, num = 40, scale = "log" }
+    knee_angle = { start = 60, stop = 170, num = 45 }
+    # or a list: damping_ratio = [0.05, 0.1, 0.2]
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import os
+from dataclasses import dataclass
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from ..model import build_ground, build_leg, options
+
+_settings = options  # the module, under a name the parameter ``options`` of create() does not hide
+
+SCALES = ("linear", "log")
+#: solver settings of every sweep (recorded in the store; part of the spec hash)
+SCAN_POINTS = 16
+BOUNDARY_STEPS = 10
+#: the largest grid a spec may describe, unless SEGSLIP_MAX_GRID_POINTS says otherwise
+MAX_GRID_POINTS = 10_000_000
+MAX_POINTS_VARIABLE = "SEGSLIP_MAX_GRID_POINTS"
+
+GAIT_SETTINGS = ("speed", "height")
+GROUND_SETTINGS = ("ground_stiffness_ratio", "ground_damping_ratio", "ground_storage")
+INDEX_SETTINGS = ("omega_at", "omega_units", "w_e", "w_omega", "form")
+SECTIONS = ("leg", "gait", "ground", "options", "axes")
+
+
+def max_grid_points() -> int:
+    """The grid-size limit: ``MAX_GRID_POINTS``, or the environment variable
+    ``SEGSLIP_MAX_GRID_POINTS`` when set (a positive integer).
+
+    Returns
+    -------
+    int
+        Largest number of grid points a spec may have.
+
+    Examples
+    --------
+    >>> max_grid_points() >= 1
+    True
+    """
+    text = os.environ.get(MAX_POINTS_VARIABLE)
+    if not text:
+        return MAX_GRID_POINTS
+    try:
+        limit = int(text)
+    except ValueError:
+        limit = 0
+    if limit < 1:
+        raise ValueError(f"{MAX_POINTS_VARIABLE} must be a positive integer, got {text!r}")
+    return limit
+
+
+def _check_size(size: int, what: str) -> None:
+    limit = max_grid_points()
+    if size > limit:
+        raise ValueError(f"{what} has {size:,} points, above the limit of {limit:,} grid points; split the sweep, "
+                         f"or raise the limit with the environment variable {MAX_POINTS_VARIABLE}=N")
+
+
+def kind_settings(kind: str) -> tuple[str, ...]:
+    """Names a spec of this leg kind may fix or sweep: the kind's leg settings, the gait's
+    speed and height, and the ground's settings (``segslip.model.options``)."""
+    return options.leg_settings(kind) + GAIT_SETTINGS + GROUND_SETTINGS
+
+
+def _numeric(name: str) -> bool:
+    return options.SETTINGS[name].kind == "real"
+
+
+# --------------------------------------------------------------------------- axes
+@dataclass(frozen=True)
+class Axis:
+    """One sweep axis: a setting's name and its grid values.
+
+    Parameters
+    ----------
+    name : str
+        A numeric setting of ``segslip.model.options``.
+    values : tuple of float
+        The grid values (distinct; ascending for a range, as listed otherwise).
+    scale : str
+        How they were spaced: ``linear``, ``log`` or ``list``.
+
+    Examples
+    --------
+    >>> make_axis("knee_angle", {"start": 90, "stop": 120, "num": 3}).values
+    (90.0, 105.0, 120.0)
+    """
+
+    name: str
+    values: tuple[float, ...]
+    scale: str = "list"
+
+    def to_dict(self) -> dict:
+        """``{"values": [...], "scale": ...}`` (the canonical form)."""
+        return {"values": list(self.values), "scale": self.scale}
+
+
+def _range_values(label: str, definition: Mapping[str, Any]) -> tuple[np.ndarray, str]:
+    unknown = set(definition) - {"start", "stop", "num", "scale"}
+    if unknown:
+        raise ValueError(f"{label}: unknown key(s) {sorted(unknown)} (valid: start, stop, num, scale)")
+    missing = {"start", "stop", "num"} - set(definition)
+    if missing:
+        raise ValueError(f"{label}: missing {sorted(missing)} (a range needs start, stop, num)")
+    start = options.real_number(f"{label} start", definition["start"])
+    stop = options.real_number(f"{label} stop", definition["stop"])
+    num = definition["num"]
+    if isinstance(num, bool) or not isinstance(num, (int, np.integer)) or num < 1:
+        raise ValueError(f"{label}: num must be an integer >= 1, got {num!r}")
+    _check_size(int(num), f"{label} (num = {int(num):,})")  # before any array is allocated
+    scale = definition.get("scale", "linear")
+    if scale not in SCALES:
+        raise ValueError(f"{label} scale must be one of {', '.join(map(repr, SCALES))}; got {scale!r}")
+    if num > 1 and start == stop:
+        raise ValueError(f"{label}: empty range (start = stop = {start:g} with num = {num})")
+    if scale == "log":
+        if start <= 0.0 or stop <= 0.0:
+            raise ValueError(f"{label}: a log scale needs start and stop > 0, got {start:g}, {stop:g}")
+        return np.geomspace(start, stop, int(num)), scale
+    return np.linspace(start, stop, int(num)), scale
+
+
+def make_axis(name: str, definition: Any, typed: str | None = None) -> Axis:
+    """An axis from a range table ``{start, stop, num, scale}`` or a list of values.
+
+    Parameters
+    ----------
+    name : str
+        The setting swept.
+    definition : mapping or sequence of float or Axis
+        The range table, the values, or an existing axis.
+    typed : str, optional
+        What the user typed (e.g. ``[axes] knee_angle``), named in errors.
+
+    Returns
+    -------
+    Axis
+        Every value checked against the setting's valid range.
+
+    Raises
+    ------
+    ValueError
+        A malformed axis or a value out of range, naming ``typed``.
+
+    Examples
+    --------
+    >>> make_axis("damping_ratio", [0.05, 0.1]).scale
+    'list'
+    """
+    label = typed or f"axis {name}"
+    if isinstance(definition, Axis):
+        values, scale = np.asarray(definition.values, dtype=float), definition.scale
+    elif isinstance(definition, Mapping):
+        values, scale = _range_values(label, definition)
+    elif isinstance(definition, (str, bytes)) or not isinstance(definition, Iterable):
+        raise ValueError(f"{label}: give a list of values or a table {{start, stop, num, scale}}, "
+                         f"got {definition!r}")
+    else:
+        items = list(itertools.islice(definition, max_grid_points() + 1))
+        _check_size(len(items), label)
+        if not items:
+            raise ValueError(f"{label}: empty list of values")
+        values = np.array([options.real_number(f"{label} value", v) for v in items])
+        if len(set(values.tolist())) != len(values):
+            raise ValueError(f"{label}: repeated values in {values.tolist()}")
+        scale = "list"
+    if name in options.SETTINGS and _numeric(name):
+        for value in (values.min(), values.max()):  # the extremes decide the range check
+            options.check(name, float(value), typed=label)
+    return Axis(name, tuple(float(v) for v in values), scale)
+
+
+def _plain(value):
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        return value.item()
+    return value
+
+
+# --------------------------------------------------------------------------- the spec
+def _index_options(given: Mapping[str, Any], typed: Mapping[str, str]) -> dict[str, Any]:
+    """The performance-index options (docs/model.md "Mobility and performance index"),
+    defaults filled in from ``segslip.model.options``, each validated."""
+    from ..cost import performance_index
+
+    unknown = sorted(set(given) - set(INDEX_SETTINGS))
+    if unknown:
+        raise ValueError(f"unknown option(s) {unknown} (valid: {', '.join(INDEX_SETTINGS)})")
+    chosen = {name: given.get(name, options.SETTINGS[name].default) for name in INDEX_SETTINGS}
+    for name in ("omega_at", "omega_units", "form"):
+        chosen[name] = options.check(name, chosen[name], typed=typed.get(name))
+    if chosen["w_omega"] is None:
+        chosen["w_omega"] = -1.0 if chosen["form"] == "signed" else 1.0
+    for name in ("w_e", "w_omega"):
+        chosen[name] = options.check(name, chosen[name], typed=typed.get(name))
+    performance_index([1.0], [1.0], chosen["w_e"], chosen["w_omega"], chosen["form"])  # its ValueError speaks
+    return chosen
+
+
+def _fixed_settings(kind: str, fixed: Mapping[str, Any], axis_names: Sequence[str],
+                    typed: Mapping[str, str]) -> dict[str, Any]:
+    """Every non-axis setting of the kind, defaults filled in, each validated by name."""
+    allowed = kind_settings(kind)
+    unknown = sorted(set(fixed) - set(allowed))
+    if unknown:
+        raise ValueError(f"unknown parameter(s) {unknown} for a {kind} leg (valid: {', '.join(allowed)})")
+    for name in axis_names:
+        if name in fixed:
+            raise ValueError(f"{typed.get(name, name)} is both a fixed value and an axis; give it once")
+    out = {}
+    for name in allowed:
+        if name in axis_names:
+            continue
+        value = fixed.get(name, options.SETTINGS[name].default)
+        out[name] = None if value is None else options.check(name, value, typed=typed.get(name))
+    return out
+
+
+def _axes_of(kind: str, axes: Mapping[str, Any] | Sequence[Axis] | None,
+             typed: Mapping[str, str]) -> list[Axis]:
+    allowed = kind_settings(kind)
+    items = list(axes.items()) if isinstance(axes, Mapping) else [(a.name, a) for a in (axes or ())]
+    names = [name for name, _ in items]
+    if len(set(names)) != len(names):
+        raise ValueError(f"an axis is given twice: {names}")
+    for name in names:
+        label = typed.get(name, f"axis {name}")
+        if name not in allowed:
+            raise ValueError(f"unknown axis {name!r} for a {kind} leg (valid: "
+                             f"{', '.join(n for n in allowed if _numeric(n))})")
+        if not _numeric(name):
+            raise ValueError(f"{label}: only numeric parameters can be axes (sweep {name} by running one spec "
+                             "per choice)")
+    axis_list = [make_axis(name, definition, typed.get(name)) for name, definition in items]
+    _check_size(int(np.prod([len(a.values) for a in axis_list], dtype=object)) if axis_list else 1, "the grid")
+    return axis_list
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep: the leg kind, every fixed setting (defaults filled in), the
+    axes (the grid is their product, last axis fastest) and the index options.
+
+    Build one with ``SweepSpec.create``, ``SweepSpec.from_dict`` (the TOML layout) or
+    ``load_spec(path)``; invalid input raises ValueError before any work starts.
+
+    Parameters
+    ----------
+    kind : str
+        Leg kind (``segslip.model.options.LEG_KINDS``).
+    fixed : tuple of (str, object)
+        Every non-axis setting of the kind, sorted by name.
+    axes : tuple of Axis
+        The swept settings, in order.
+    options : tuple of (str, object)
+        Performance-index options, sorted by name.
+
+    Examples
+    --------
+    >>> spec = SweepSpec.create(axes={"knee_angle": [100.0, 120.0]})
+    >>> spec.kind, spec.shape, spec.fixed_values["p1"]
+    ('linear-knee', (2,), 0.3)
+    """
+
+    kind: str
+    fixed: tuple[tuple[str, Any], ...]
+    axes: tuple[Axis, ...]
+    options: tuple[tuple[str, Any], ...]
+
+    # ---- construction ----
+    @classmethod
+    def create(cls, kind: str | None = None, *, fixed: Mapping[str, Any] | None = None,
+               axes: Mapping[str, Any] | Sequence[Axis] | None = None, options: Mapping[str, Any] | None = None,
+               typed: Mapping[str, str] | None = None) -> "SweepSpec":
+        """A spec from flat setting names.
+
+        Parameters
+        ----------
+        kind : str, optional
+            Leg kind; default the ``leg`` setting's default (``linear-knee``).
+        fixed : mapping, optional
+            Setting name -> value for the settings that are not swept.
+        axes : mapping or sequence of Axis, optional
+            Setting name -> range table or list of values.
+        options : mapping, optional
+            Index options: ``omega_at``, ``omega_units``, ``w_e``, ``w_omega``, ``form``.
+        typed : mapping, optional
+            Setting name -> what the user typed (a TOML key), named in errors.
+
+        Returns
+        -------
+        SweepSpec
+
+        Raises
+        ------
+        ValueError
+            Naming the setting (or ``typed``) and its valid range.
+        """
+        typed = dict(typed or {})
+        kind = _settings.check("leg", _settings.SETTINGS["leg"].default if kind is None else kind,
+                                typed=typed.get("leg"))
+        axis_list = _axes_of(kind, axes, typed)
+        resolved = _fixed_settings(kind, dict(fixed or {}), [a.name for a in axis_list], typed)
+        index = _index_options(dict(options or {}), typed)
+        spec = cls(kind, tuple(sorted((k, _plain(v)) for k, v in resolved.items())), tuple(axis_list),
+                   tuple(sorted(index.items())))
+        spec.validate(typed)
+        return spec
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "SweepSpec":
+        """A spec from the TOML layout (tables leg, gait, ground, options, axes).
+
+        Parameters
+        ----------
+        data : mapping
+            The parsed TOML.
+
+        Returns
+        -------
+        SweepSpec
+            Errors name the TOML key, e.g. ``[leg] damping_ratio``.
+
+        Examples
+        --------
+        >>> SweepSpec.from_dict({"leg": {"kind": "straight"}, "axes": {"stiffness": [10, 20]}}).shape
+        (2,)
+        """
+        if not isinstance(data, Mapping):
+            raise ValueError(f"a sweep spec must be a table, got {data!r}")
+        unknown = sorted(set(data) - set(SECTIONS))
+        if unknown:
+            raise ValueError(f"unknown section(s) {unknown} (valid: {', '.join(SECTIONS)})")
+        for section in SECTIONS:
+            if section in data and not isinstance(data[section], Mapping):
+                raise ValueError(f"[{section}] must be a table, got {data[section]!r}")
+        leg = dict(data.get("leg", {}))
+        kind = leg.pop("kind", _settings.SETTINGS["leg"].default)
+        if kind not in _settings.LEG_KINDS:
+            raise ValueError(f"[leg] kind must be a leg kind, one of {', '.join(map(repr, _settings.LEG_KINDS))}; "
+                             f"got {kind!r}")
+        fixed, typed = _leg_table(kind, leg)
+        for key, value in data.get("gait", {}).items():
+            if key not in GAIT_SETTINGS:
+                raise ValueError(f"[gait] unknown key {key!r} (valid: {', '.join(GAIT_SETTINGS)})")
+            fixed[key], typed[key] = value, f"[gait] {key}"
+        for key, value in data.get("ground", {}).items():
+            name = key if key.startswith("ground_") else f"ground_{key}"
+            if name not in GROUND_SETTINGS:
+                raise ValueError(f"[ground] unknown key {key!r} (valid: stiffness_ratio, damping_ratio, storage)")
+            fixed[name], typed[name] = value, f"[ground] {key}"
+        index = dict(data.get("options", {}))
+        typed.update({key: f"[options] {key}" for key in index})
+        axes = dict(data.get("axes", {}))
+        typed.update({key: f"[axes] {key}" for key in axes})
+        return cls.create(kind, fixed=fixed, axes=axes, options=index, typed=typed)
+
+    # ---- views ----
+    @property
+    def fixed_values(self) -> dict[str, Any]:
+        """Setting name -> value of every fixed setting."""
+        return dict(self.fixed)
+
+    @property
+    def option_values(self) -> dict[str, Any]:
+        """Index option name -> value."""
+        return dict(self.options)
+
+    @property
+    def axis_names(self) -> tuple[str, ...]:
+        """The swept settings, in axis order."""
+        return tuple(a.name for a in self.axes)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Grid shape (one entry per axis)."""
+        return tuple(len(a.values) for a in self.axes)
+
+    @property
+    def size(self) -> int:
+        """Number of grid points."""
+        return int(np.prod(self.shape, dtype=np.int64)) if self.axes else 1
+
+    def settings(self) -> dict[str, Any]:
+        """Every setting of ``segslip.model.options`` this sweep uses, by its name: the
+        leg kind under ``leg``, fixed values, the index options, and ``"axis"`` for a
+        swept one (recorded as the store's attributes)."""
+        out: dict[str, Any] = {"leg": self.kind, **self.fixed_values, **self.option_values}
+        out.update({name: "axis" for name in self.axis_names})
+        return dict(sorted(out.items()))
+
+    def to_dict(self) -> dict:
+        """The canonical form: every value resolved (recorded in stores and summaries)."""
+        from ..stride_map import DEFAULT_TOLERANCES
+
+        return {"kind": self.kind, "fixed": dict(self.fixed), "axes": {a.name: a.to_dict() for a in self.axes},
+                "options": dict(self.options),
+                "solver": {"scan_points": SCAN_POINTS, "boundary_steps": BOUNDARY_STEPS,
+                           "tolerances": DEFAULT_TOLERANCES.to_dict()}}
+
+    def canonical_json(self) -> str:
+        """``to_dict`` as compact JSON with sorted keys."""
+        return json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+
+    def spec_hash(self) -> str:
+        """SHA-256 of the canonical spec: a store is resumed only by the same spec."""
+        return hashlib.sha256(self.canonical_json().encode()).hexdigest()
+
+    def replace(self, *, fixed: Mapping[str, Any] | None = None, axes: Mapping[str, Any] | None = None,
+                options: Mapping[str, Any] | None = None, kind: str | None = None) -> "SweepSpec":
+        """A copy with some fixed values, axes or options changed (validated again).
+
+        A name given in ``fixed`` stops being an axis and vice versa; a name the new leg
+        kind does not use is dropped.
+
+        Returns
+        -------
+        SweepSpec
+        """
+        new_axes = {a.name: a for a in self.axes}
+        new_fixed = dict(self.fixed)
+        for name, value in (fixed or {}).items():
+            new_axes.pop(name, None)
+            new_fixed[name] = value
+        for name, value in (axes or {}).items():
+            new_fixed.pop(name, None)
+            new_axes[name] = make_axis(name, value)
+        kind = kind or self.kind
+        allowed = kind_settings(kind)
+        given = set(fixed or {})
+        new_fixed = {k: v for k, v in new_fixed.items() if k in allowed and (v is not None or k in given)}
+        merged = {**self.option_values, **(options or {})}
+        if options and "form" in options and "w_omega" not in options:
+            merged["w_omega"] = None  # the form's own default weight (signed -1, literal +1)
+        return SweepSpec.create(kind, fixed=new_fixed, axes=list(new_axes.values()), options=merged)
+
+    # ---- points ----
+    def point(self, index: Sequence[int]) -> dict[str, Any]:
+        """Every setting at one grid index (flat names)."""
+        values = dict(self.fixed)
+        for axis, i in zip(self.axes, index):
+            values[axis.name] = axis.values[int(i)]
+        return values
+
+    def validate(self, typed: Mapping[str, str] | None = None) -> None:
+        """Build the leg and the ground (``segslip.model.build_leg``/``build_ground``) at
+        every corner of the grid, so that combinations no single range check sees (a
+        leg that cannot work) are refused up front, prefixed with the grid corner."""
+        extremes = [sorted({0, len(a.values) - 1, int(np.argmin(a.values)), int(np.argmax(a.values))})
+                    for a in self.axes]
+        if len(self.axes) <= 10:
+            corners: Iterable = itertools.product(*extremes)
+        else:
+            corners = [tuple(e if j == k else 0 for j in range(len(self.axes)))
+                       for k, ext in enumerate(extremes) for e in ext]
+        labels = dict(typed or {})
+        for index in corners:
+            values = {"leg": self.kind, **{k: v for k, v in self.point(index).items() if v is not None}}
+            try:
+                build_leg(values, typed=labels)
+                build_ground(values, typed=labels)
+            except ValueError as error:
+                where = ", ".join(f"{a.name}={values[a.name]:g}" for a in self.axes)
+                raise ValueError(f"{error}" + (f" (at the grid corner {where})" if where else "")) from None
+
+
+def _leg_table(kind: str, leg: dict) -> tuple[dict[str, Any], dict[str, str]]:
+    """Fixed settings and their TOML keys from the ``[leg]`` table (``kind`` removed)."""
+    fixed: dict[str, Any] = {}
+    typed: dict[str, str] = {"leg": "[leg] kind"}
+    if "attachment" in leg:
+        attachment = leg.pop("attachment")
+        if isinstance(attachment, (str, bytes)) or not isinstance(attachment, Sequence) or len(attachment) != 2:
+            raise ValueError(f"[leg] attachment must be a pair [p1, p2], got {attachment!r}")
+        if "p1" in leg or "p2" in leg:
+            raise ValueError("[leg] give either attachment = [p1, p2] or p1/p2, not both")
+        fixed["p1"], fixed["p2"] = attachment
+        typed["p1"], typed["p2"] = "[leg] attachment p1", "[leg] attachment p2"
+    valid = options.leg_settings(kind)
+    for key, value in leg.items():
+        if key not in valid:
+            raise ValueError(f"[leg] unknown key {key!r} for a {kind} leg (valid: kind, "
+                             f"{'attachment, ' if 'p1' in valid else ''}{', '.join(valid)})")
+        fixed[key], typed[key] = value, f"[leg] {key}"
+    return fixed, typed
+
+
+def load_spec(path) -> SweepSpec:
+    """A spec from a TOML file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The TOML file.
+
+    Returns
+    -------
+    SweepSpec
+
+    Raises
+    ------
+    ValueError
+        A missing or unreadable file, bad TOML or a bad spec, naming the file or the key.
+    """
+    import tomllib
+
+    try:
+        with open(path, "rb") as handle:
+            data = tomllib.load(handle)
+    except FileNotFoundError:
+        raise ValueError(f"spec file {str(path)!r} does not exist") from None
+    except IsADirectoryError:
+        raise ValueError(f"spec file {str(path)!r} is a directory, not a TOML file") from None
+    except OSError as error:
+        raise ValueError(f"cannot read the spec file {str(path)!r}: {error.strerror or error}") from None
+    except UnicodeDecodeError as error:
+        raise ValueError(f"spec file {str(path)!r} is not valid TOML: {error}") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"spec file {str(path)!r} is not valid TOML: {error}") from None
+    return SweepSpec.from_dict(data)
