@@ -30,7 +30,7 @@ def test_stride_json_matches_the_api():
 
 
 def test_stride_human_output_and_failure_is_not_an_error():
-    result = runner.invoke(app, ["stride", "--angle", "60"])
+    result = runner.invoke(app, ["stride", "--leg", "straight", "--angle", "60"])
     assert result.exit_code == 0
     assert "liftoff_descending" in result.output
 

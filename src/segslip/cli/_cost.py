@@ -1,79 +1,89 @@
-"""CLI commands of segslip.cost (registered on the main app by ``segslip.cli``)."""
+"""Commands of segslip.cost: ``check-passive``."""
 
+from __future__ import annotations
 
+import json
 from typing import Annotated
 
 import typer
 
+from ._options import JsonOpt, number_list, with_options
 
-def _floats(name: str, text: str) -> list[float]:
-    from ._app import fail
+_LEG_OPTIONS = ("leg", "stiffness", "segment_ratio", "knee_angle", "p1", "p2", "normalization", "damping")
+_DEFAULT_ZETAS = "0.02,0.05,0.1,0.2"
+_DEFAULT_GROUND_RATIOS = "20,100,1000"
 
-    try:
-        values = [float(item) for item in text.split(",") if item.strip()]
-    except ValueError:
-        fail(f"{name} must be a comma-separated list of numbers, got {text!r}")
-    if not values:
-        fail(f"{name} must list at least one number, got {text!r}")
-    return values
+
+def _shown(value) -> str:
+    return "-" if value is None else (f"{value:.6g}" if isinstance(value, float) else str(value))
+
+
+def _print_rows(rows: list[dict], leg, given) -> None:
+    typer.echo(f"# leg {leg.kind}, r = {leg.stiffness:g}, apex height {given.get('height'):g}, "
+               f"speed {given.get('speed'):g}, ground zeta {given.get('ground_damping_ratio'):g}")
+    typer.echo("# relative_error = (e*_passive - e_actuated) / e_actuated")
+    header = ("zeta", "rg/r", "status", "e*_passive", "e_actuated", "rel_error", "d_angle_deg")
+    typer.echo("  ".join(f"{h:>12}" for h in header))
+    for row in rows:
+        values = (row["zeta"], row["ground_stiffness_ratio"], row["status"], row["passive_cost"],
+                  row["actuated_cost"], row["relative_error"], row["touchdown_angle_shift_deg"])
+        typer.echo("  ".join(f"{_shown(v):>12}" for v in values))
+
+
+@with_options(*_LEG_OPTIONS, "ground_damping_ratio", "height", "speed")
+def check_passive_command(
+    given,
+    zetas: Annotated[str, typer.Option("--zetas", metavar="LIST", help="Leg damping ratios, comma-separated, each "
+                                       ">= 0.")] = _DEFAULT_ZETAS,
+    ground_ratios: Annotated[str, typer.Option("--ground-stiffness-ratios", metavar="LIST",
+                                               help="Ground stiffness ratios rg/r, comma-separated.")]
+    = _DEFAULT_GROUND_RATIOS,
+    as_json: JsonOpt = False,
+) -> None:
+    """Passive estimate e* vs the actuator work per distance of the real lossy gait
+    (damper and ground in the dynamics): relative error by damping ratio and ground
+    stiffness.
+
+    \f
+    Parameters
+    ----------
+    given : Given
+        The leg (its damping ratio comes from --zetas), the ground damping, the apex.
+    zetas : str
+        Comma-separated leg damping ratios.
+    ground_ratios : str
+        Comma-separated ground stiffness ratios.
+    as_json : bool
+        Print JSON.
+
+    Examples
+    --------
+    ``segslip check-passive --leg straight --zetas 0.05 --ground-stiffness-ratios 100``
+    """
+    from ..cost import passive_check_table
+
+    damping_ratios = number_list("--zetas", zetas, "damping_ratio")
+    ground_stiffness_ratios = number_list("--ground-stiffness-ratios", ground_ratios, "ground_stiffness_ratio")
+    leg = given.leg()  # validates every leg option; the table rebuilds it at each damping ratio
+    options = {key: tuple(value) if isinstance(value, list) else value for key, value in leg.to_dict().items()
+               if key not in ("kind", "stiffness", "damping_ratio", "damper")}
+    rows = passive_check_table(leg.kind, leg.stiffness, damping_ratios, ground_stiffness_ratios,
+                               given.get("ground_damping_ratio"), given.get("speed"), given.get("height"), **options)
+    if as_json:
+        typer.echo(json.dumps({"rows": rows, "options": {"leg": leg.kind, "stiffness": leg.stiffness,
+                                                          "ground_damping_ratio": given.get("ground_damping_ratio"),
+                                                          "speed": given.get("speed"),
+                                                          "height": given.get("height"), **options}}, indent=2))
+        return
+    _print_rows(rows, leg, given)
 
 
 def register(app: typer.Typer) -> None:
-    """Add this module's commands to the app."""
-    from ._app import (GroundZetaOpt, JsonOpt, KneeAngleOpt, LegKind, LegOpt, Normalization, NormalizationOpt,
-                      P1Opt, P2Opt, RatioOpt, StiffnessOpt)
+    """Add ``check-passive`` to the app.
 
-    @app.command("check-passive")
-    def check_passive_command(
-        leg: LegOpt = LegKind.straight,
-        stiffness: StiffnessOpt = 20.0,
-        ratio: RatioOpt = 1.0,
-        knee_angle: KneeAngleOpt = 110.0,
-        p1: P1Opt = 0.5,
-        p2: P2Opt = 0.5,
-        normalization: NormalizationOpt = Normalization.touchdown,
-        zetas: Annotated[str, typer.Option("--zetas", help="Leg damping ratios, comma-separated.")] = "0.02,0.05,0.1,0.2",
-        ground_ratios: Annotated[str, typer.Option("--ground-stiffness-ratios",
-                                                   help="Ground stiffness ratios rg/r, comma-separated.")] = "20,100,1000",
-        ground_zeta: GroundZetaOpt = 0.5,
-        height: Annotated[float, typer.Option("--height", help="Apex height [l0], > 0.")] = 1.05,
-        speed: Annotated[float, typer.Option("--speed", help="Apex forward speed [sqrt(g l0)], > 0.")] = 1.6,
-        as_json: JsonOpt = False,
-    ) -> None:
-        """Passive estimate e* vs the actuator work per distance of the real lossy gait
-        (damper and ground in the dynamics): relative error by damping ratio and ground
-        stiffness."""
-        import json
-
-        from ._app import fail
-        from ..cost import passive_check_table
-
-        options = {}
-        if leg is not LegKind.straight:
-            options = {"segment_ratio": ratio, "knee_angle": knee_angle, "normalization": normalization.value}
-            if leg is LegKind.linear_knee:
-                options["attachment"] = (p1, p2)
-        try:
-            rows = passive_check_table(leg.value, stiffness, _floats("--zetas", zetas),
-                                       _floats("--ground-stiffness-ratios", ground_ratios), ground_zeta, speed,
-                                       height, **options)
-        except ValueError as error:
-            fail(str(error))
-        if as_json:
-            typer.echo(json.dumps({"rows": rows, "options": {"leg": leg.value, "stiffness": stiffness,
-                                                              "ground_zeta": ground_zeta, "speed": speed,
-                                                              "height": height, **options}}, indent=2))
-            return
-        typer.echo(f"# leg {leg.value}, r = {stiffness:g}, apex height {height:g}, speed {speed:g}, "
-                   f"ground zeta {ground_zeta:g}")
-        typer.echo("# relative_error = (e*_passive - e_actuated) / e_actuated")
-        header = ("zeta", "rg/r", "status", "e*_passive", "e_actuated", "rel_error", "d_angle_deg")
-        typer.echo("  ".join(f"{h:>12}" for h in header))
-
-        def shown(value):
-            return "-" if value is None else (f"{value:.6g}" if isinstance(value, float) else str(value))
-
-        for row in rows:
-            values = (row["zeta"], row["ground_stiffness_ratio"], row["status"], row["passive_cost"],
-                      row["actuated_cost"], row["relative_error"], row["touchdown_angle_shift_deg"])
-            typer.echo("  ".join(f"{shown(v):>12}" for v in values))
+    Parameters
+    ----------
+    app : typer.Typer
+        The ``segslip`` app.
+    """
+    app.command("check-passive")(check_passive_command)

@@ -1,29 +1,43 @@
-"""CLI commands of segslip.plots (registered on the main app by ``segslip.cli``).
-
-``segslip plot gait|legs|family|sweep`` write one image (format from the file suffix:
-png, pdf, svg); ``segslip animate`` writes a GIF (MP4 where ffmpeg exists). Always the
-headless Agg renderer: no window ever opens.
+"""Commands of segslip.plots: ``plot gait|legs|family|sweep`` (one image each, the
+format from the suffix of --out: png, pdf, svg) and ``animate`` (GIF, or MP4 where
+ffmpeg exists). Always the headless Agg renderer: no window ever opens.
 """
 
+from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
 
+from ._options import GROUND, LEG, check_input_file, check_output_file, with_options
+
 plot_app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                        help="Figures: gaits, leg force laws, families, sweep maps.")
 
-OutputOpt = Annotated[Path, typer.Option("--output", "-o", help="Image file to write (.png, .pdf, .svg).")]
-WidthOpt = Annotated[Optional[float], typer.Option("--width", help="Figure width [in] (default: the plot's own).")]
-FigHeightOpt = Annotated[Optional[float], typer.Option("--fig-height", help="Figure height [in] (default: the plot's own).")]
-DpiOpt = Annotated[int, typer.Option("--dpi", help="Pixels per inch of raster output.")]
-KneeSideOpt = Annotated[str, typer.Option("--knee-side", help="Which side of the hip-foot line the knee is drawn: forward (running direction, paper Fig. 1) or backward.")]
-HeightOpt = Annotated[float, typer.Option("--height", help="Apex height [l0], > 0.")]
-SpeedOpt = Annotated[float, typer.Option("--speed", help="Apex forward speed [sqrt(g l0)], >= 0.")]
-AngleOpt = Annotated[Optional[float], typer.Option("--angle", help="Touchdown angle [deg]; default: the periodic gait (fixed point) at --speed and --height.")]
+_IMAGE_SUFFIXES = (".png", ".pdf", ".svg")
+_ANIMATION_SUFFIXES = (".gif", ".mp4")
+_KNEE_SIDES = ("forward", "backward")
+_CMAPS = ("viridis", "cividis")
+_OPTIMA = ("auto", "min", "max", "none")
+#: leg settings a --design may set (besides its kind); "ratio" is the old spelling
+_DESIGN_NAMES = ("stiffness", "segment_ratio", "knee_angle", "p1", "p2", "normalization", "damping_ratio")
+_DESIGN_ALIASES = {"ratio": "segment_ratio", "zeta": "damping_ratio"}
+_FIGURE = ("width", "fig_height", "dpi")
+#: pixels per inch of an animation's frames when --dpi is not given (a figure's is 150)
+ANIMATION_DPI = 100
 
-_SUFFIXES = (".png", ".pdf", ".svg")
+
+def _out_option(default: str, kinds: str) -> object:
+    return Annotated[str, typer.Option("--out", "--output", "-o", metavar="PATH",
+                                       help=f"File to write ({kinds}). Default: {default}.", show_default=False)]
+
+
+KneeSideOpt = Annotated[str, typer.Option("--knee-side", metavar="[forward|backward]",
+                                          help="Which side of the hip-foot line the knee is drawn: forward "
+                                               "(running direction, paper Fig. 1) or backward. Default: forward.",
+                                          show_default=False)]
 
 
 def _agg() -> None:
@@ -32,272 +46,323 @@ def _agg() -> None:
     matplotlib.use("Agg", force=True)
 
 
-def _check_output(path: Path, suffixes=_SUFFIXES) -> None:
-    from ._app import fail
-
-    if path.suffix.lower() not in suffixes:
-        fail(f"--output {str(path)!r}: the file must end in one of {', '.join(suffixes)}")
-    if not path.parent.exists():
-        fail(f"--output {str(path)!r}: folder {str(path.parent)!r} does not exist")
+def _check_knee_side(knee_side: str) -> None:
+    if knee_side not in _KNEE_SIDES:
+        raise ValueError(f"--knee-side must be one of {', '.join(_KNEE_SIDES)}, got {knee_side!r}")
 
 
-def _write(fig, output: Path, width, fig_height, dpi: int) -> None:
-    from ._app import fail
+def _write(fig, output: Path, given) -> None:
+    """Resize (--width, --fig-height) and save the figure at --dpi; print its path."""
     from ..plots import save
 
-    if dpi <= 0:
-        fail(f"--dpi must be > 0, got {dpi}")
-    if width is not None or fig_height is not None:
+    width, height = given.values.get("width"), given.values.get("fig_height")
+    if width is not None or height is not None:
         current = fig.get_size_inches()
-        new = (width or current[0], fig_height or current[1])
-        if min(new) <= 0:
-            fail(f"--width/--fig-height must be > 0, got {new}")
-        fig.set_size_inches(*new)
-    save(fig, output, dpi=dpi)
+        fig.set_size_inches(width or current[0], height or current[1])
+    save(fig, output, dpi=given.get("dpi"))
     typer.echo(str(output))
 
 
-def _gait_stride(leg, ground, height: float, speed: float, angle):
-    """The stride to draw: at ``angle``, or at the fixed point of (speed, height)."""
-    from ._app import fail
+def _gait_stride(given):
+    """The stride to draw: at --touchdown-angle, or at the fixed point of --speed and
+    --height (defaults filled in)."""
+    from ..gaits import fixed_point
     from ..stride_map import stride
 
+    leg, ground = given.leg(), given.ground()
+    height, speed = given.get("height"), given.get("speed")
+    angle = given.values.get("touchdown_angle")
     if angle is None:
-        try:
-            from ..gaits import fixed_point
-        except ImportError:
-            fail("--angle is required (segslip.gaits, which finds the periodic gait, is not available)")
         point = fixed_point(leg, speed=speed, height=height, ground=ground)
-        status = getattr(point, "status", "ok")
-        if str(status) != "ok":
-            fail(f"no periodic gait at --speed {speed:g} --height {height:g}: "
-                 f"{getattr(point, 'reason', status)}; give --angle to draw one stride")
+        if point.status != "ok":
+            raise ValueError(f"no periodic gait at --speed {speed:g} --height {height:g}: {point.reason}; "
+                             "give --touchdown-angle to draw one stride")
         height, speed, angle = point.apex_height, point.apex_speed, point.touchdown_angle_deg
     result = stride(leg, height, speed, angle, ground, trajectory=True)
     if not result.ok:
-        fail(f"the stride failed: {result.status}: {result.reason}")
-    return result
+        raise ValueError(f"the stride failed: {result.status}: {result.reason}")
+    return leg, result
 
 
-def _check_knee_side(knee_side: str) -> None:
-    from ._app import fail
-    from ..plots import KNEE_SIDES
+@with_options(*LEG, *GROUND, "height", "speed", "touchdown_angle", *_FIGURE)
+def plot_gait_command(given, knee_side: KneeSideOpt = "forward",
+                      out: _out_option("gait.png", ".png, .pdf, .svg") = "gait.png") -> None:
+    """Hip path over one stride with the leg at touchdown, mid-stance and liftoff; leg
+    force, knee angle and knee torque against time. Without --touchdown-angle: the
+    periodic gait at --speed and --height.
 
-    if knee_side not in KNEE_SIDES:
-        fail(f"--knee-side must be one of {', '.join(KNEE_SIDES)}, got {knee_side!r}")
+    \f
+    Parameters
+    ----------
+    given : Given
+        Leg, ground, apex and figure options.
+    knee_side : str
+        forward or backward.
+    out : str
+        The image to write.
 
+    Examples
+    --------
+    ``segslip plot gait --touchdown-angle 25 --out gait.png``
+    """
+    path = check_output_file("--out", out, _IMAGE_SUFFIXES)
+    _check_knee_side(knee_side)
+    _agg()
+    from ..plots import plot_gait
 
-def register(app: typer.Typer) -> None:
-    """Add this module's commands to the app."""
-    from ._app import (KneeAngleOpt, LegKind, P1Opt, P2Opt, RatioOpt, StiffnessOpt, fail,  # noqa: F401
-                      with_leg_and_ground)
-
-    @plot_app.command("gait")
-    @with_leg_and_ground(leg=LegKind.linear_knee)
-    def plot_gait_command(
-        leg,
-        ground,
-        height: HeightOpt = 1.05,
-        speed: SpeedOpt = 1.6,
-        angle: AngleOpt = None,
-        knee_side: KneeSideOpt = "forward",
-        output: OutputOpt = Path("gait.png"),
-        width: WidthOpt = None,
-        fig_height: FigHeightOpt = None,
-        dpi: DpiOpt = 150,
-    ) -> None:
-        """Hip path over one stride with the leg at touchdown, mid-stance and liftoff;
-        leg force, knee angle and knee torque against time."""
-        _agg()
-        from ..plots import plot_gait
-
-        _check_output(output)
-        _check_knee_side(knee_side)
-        try:
-            result = _gait_stride(leg, ground, height, speed, angle)
-        except ValueError as error:
-            fail(str(error))
-        _write(plot_gait(leg, result, knee_side=knee_side), output, width, fig_height, dpi)
-
-    @plot_app.command("legs")
-    def plot_legs_command(
-        design: Annotated[Optional[list[str]], typer.Option(
-            "--design", help="A leg design, repeatable: KIND[:name=value,...] with KIND straight, linear-knee or "
-                             "rotational-knee and names stiffness, ratio, knee_angle, p1, p2, normalization. "
-                             "Default: one of each kind.")] = None,
-        stiffness: StiffnessOpt = 20.0,
-        ratio: RatioOpt = 1.0,
-        knee_angle: KneeAngleOpt = 110.0,
-        p1: P1Opt = 0.3,
-        p2: P2Opt = 0.6,
-        output: OutputOpt = Path("legs.png"),
-        width: WidthOpt = None,
-        fig_height: FigHeightOpt = None,
-        dpi: DpiOpt = 150,
-    ) -> None:
-        """Force-length and stiffness-length curves of several leg designs on one figure."""
-        _agg()
-        from ..plots import plot_legs
-
-        _check_output(output)
-        defaults = {"stiffness": stiffness, "ratio": ratio, "knee_angle": knee_angle, "p1": p1, "p2": p2,
-                    "normalization": "touchdown"}
-        specs = design or ["straight", "linear-knee", "rotational-knee"]
-        try:
-            legs = [_parse_design(spec, defaults) for spec in specs]
-        except ValueError as error:
-            fail(str(error))
-        _write(plot_legs(legs), output, width, fig_height, dpi)
-
-    @plot_app.command("family")
-    def plot_family_command(
-        file: Annotated[Path, typer.Argument(help="A family written by the family command (CSV or JSON).")],
-        y: Annotated[str, typer.Option("--y", help="What to plot against the varied parameter: apex_height or "
-                                                    "touchdown_angle_deg (any column works).")] = "apex_height",
-        parameter: Annotated[Optional[str], typer.Option("--parameter", help="The varied parameter's column "
-                                                         "(default: value, the varied parameter).")] = None,
-        no_eigenvalues: Annotated[bool, typer.Option("--no-eigenvalues", help="Leave out the eigenvalue panel.")] = False,
-        output: OutputOpt = Path("family.png"),
-        width: WidthOpt = None,
-        fig_height: FigHeightOpt = None,
-        dpi: DpiOpt = 150,
-    ) -> None:
-        """Bifurcation diagram of a family: stable and unstable branches, folds and
-        period doublings marked."""
-        _agg()
-        from ..plots import plot_family, read_family
-
-        _check_output(output)
-        if not file.is_file():
-            fail(f"FILE {str(file)!r} does not exist")
-        try:
-            rows = read_family(file)
-            fig = plot_family(rows, parameter=parameter, y=y, eigenvalues=not no_eigenvalues)
-        except (ValueError, UnicodeDecodeError) as error:
-            fail(str(error))
-        _write(fig, output, width, fig_height, dpi)
-
-    @plot_app.command("sweep")
-    def plot_sweep_command(
-        store: Annotated[Path, typer.Argument(help="A sweep store (Zarr).")],
-        variable: Annotated[str, typer.Argument(help="Variable to map, e.g. cost_of_locomotion.")],
-        at: Annotated[Optional[list[str]], typer.Option("--at", help="Fix another axis: name=value (nearest grid "
-                                                        "value), repeatable.")] = None,
-        x: Annotated[Optional[str], typer.Option("--x", help="Axis along x (default: the first free axis).")] = None,
-        y: Annotated[Optional[str], typer.Option("--y", help="Axis along y (default: the second free axis).")] = None,
-        contour: Annotated[bool, typer.Option("--contour", help="Filled contours instead of a heat map.")] = False,
-        optimum: Annotated[str, typer.Option("--optimum", help="Mark the optimum: auto (max for mobility, else "
-                                             "min), min, max or none.")] = "auto",
-        cmap: Annotated[str, typer.Option("--cmap", help="Colour map: viridis or cividis.")] = "viridis",
-        output: OutputOpt = Path("sweep.png"),
-        width: WidthOpt = None,
-        fig_height: FigHeightOpt = None,
-        dpi: DpiOpt = 150,
-    ) -> None:
-        """Heat map or contours of a sweep variable over two axes (others fixed by --at),
-        failures in their own colour, the optimum marked."""
-        _agg()
-        import xarray
-
-        from ..plots import plot_sweep
-
-        _check_output(output)
-        if cmap not in ("viridis", "cividis"):
-            fail(f"--cmap must be viridis or cividis (colour-blind safe), got {cmap!r}")
-        if optimum not in ("auto", "min", "max", "none"):
-            fail(f"--optimum must be auto, min, max or none, got {optimum!r}")
-        if not store.exists():
-            fail(f"STORE {str(store)!r} does not exist")
-        try:
-            dataset = xarray.open_zarr(store, consolidated=False)  # plain metadata: always present
-        except Exception as error:  # noqa: BLE001 - any reason the store cannot be read is bad input
-            fail(f"STORE {str(store)!r} is not a readable Zarr store: {error}")
-        fixed = {}
-        for item in at or []:
-            name, sep, value = item.partition("=")
-            if not sep or not name.strip():
-                fail(f"--at {item!r}: expected name=value")
-            try:
-                fixed[name.strip()] = float(value)
-            except ValueError:
-                fail(f"--at {item!r}: value {value!r} is not a number")
-        try:
-            fig = plot_sweep(dataset, variable, x=x, y=y, at=fixed, kind="contour" if contour else "heatmap",
-                             optimum=None if optimum == "none" else optimum, cmap=cmap)
-        except ValueError as error:
-            fail(str(error))
-        _write(fig, output, width, fig_height, dpi)
-
-    app.add_typer(plot_app, name="plot")
-
-    @app.command("animate")
-    @with_leg_and_ground(leg=LegKind.linear_knee)
-    def animate_command(
-        leg,
-        ground,
-        height: HeightOpt = 1.05,
-        speed: SpeedOpt = 1.6,
-        angle: AngleOpt = None,
-        strides: Annotated[int, typer.Option("--strides", help="Strides to show (the stride repeated, shifted by "
-                                             "its length), >= 1.")] = 3,
-        frames_per_stride: Annotated[int, typer.Option("--frames-per-stride", help="Frames per stride, >= 2.")] = 40,
-        fps: Annotated[float, typer.Option("--fps", help="Frames per second, > 0.")] = 25.0,
-        deflection_scale: Annotated[float, typer.Option("--deflection-scale", help="Exaggerate the drawn ground "
-                                                        "deflection by this factor, >= 0.")] = 1.0,
-        knee_side: KneeSideOpt = "forward",
-        output: Annotated[Path, typer.Option("--output", "-o", help="Animation file: .gif (Pillow) or .mp4 "
-                                             "(needs ffmpeg).")] = Path("gait.gif"),
-        dpi: Annotated[int, typer.Option("--dpi", help="Pixels per inch of the frames.")] = 100,
-    ) -> None:
-        """Stick-figure animation of several strides: thigh, shank and spring drawn."""
-        _agg()
-        from ..plots import animate
-
-        _check_output(output, (".gif", ".mp4"))
-        _check_knee_side(knee_side)
-        if strides < 1:
-            fail(f"--strides must be >= 1, got {strides}")
-        if frames_per_stride < 2:
-            fail(f"--frames-per-stride must be >= 2, got {frames_per_stride}")
-        if dpi <= 0:
-            fail(f"--dpi must be > 0, got {dpi}")
-        try:
-            result = _gait_stride(leg, ground, height, speed, angle)
-            animate(leg, result, output, strides=strides, frames_per_stride=frames_per_stride, fps=fps,
-                    deflection_scale=deflection_scale, knee_side=knee_side, dpi=dpi)
-        except ValueError as error:
-            fail(str(error))
-        typer.echo(str(output))
+    leg, result = _gait_stride(given)
+    _write(plot_gait(leg, result, knee_side=knee_side), path, given)
 
 
-_DESIGN_NAMES = ("stiffness", "ratio", "knee_angle", "p1", "p2", "normalization")
+def parse_design(spec: str, base: dict):
+    """``KIND[:name=value,...]`` -> a leg, built by ``segslip.model.build_leg``.
 
+    Parameters
+    ----------
+    spec : str
+        What was typed after ``--design``, e.g. ``linear-knee:p1=0.3,p2=0.6``.
+    base : dict
+        Settings every design starts from (the command's --stiffness etc.).
 
-def _parse_design(spec: str, defaults: dict):
-    """``KIND[:name=value,...]`` -> a leg (``ValueError`` naming what is wrong)."""
-    from ..model import LEG_KINDS, make_leg
+    Returns
+    -------
+    StraightLeg or LinearKneeLeg or RotationalKneeLeg
+
+    Raises
+    ------
+    ValueError
+        Naming ``--design``, the entry and what is valid.
+
+    Examples
+    --------
+    >>> parse_design("rotational-knee:knee_angle=120", {}).knee_angle
+    120.0
+    """
+    from ..model import build_leg, options
 
     kind, _, rest = spec.partition(":")
     kind = kind.strip()
-    if kind not in LEG_KINDS:
-        raise ValueError(f"--design {spec!r}: kind must be one of {', '.join(LEG_KINDS)}, got {kind!r}")
-    values = dict(defaults)
+    if kind not in options.LEG_KINDS:
+        raise ValueError(f"--design {spec!r}: kind must be one of {', '.join(options.LEG_KINDS)}, got {kind!r}")
+    values, typed = {**base, "leg": kind}, {}
     for item in filter(None, (part.strip() for part in rest.split(","))):
-        name, sep, value = item.partition("=")
+        name, sep, text = item.partition("=")
         name = name.strip().replace("-", "_")
+        name = _DESIGN_ALIASES.get(name, name)
         if not sep or name not in _DESIGN_NAMES:
             raise ValueError(f"--design {spec!r}: expected name=value with name one of {', '.join(_DESIGN_NAMES)}")
-        if name == "normalization":
-            values[name] = value.strip()
-            continue
+        typed[name] = f"--design {spec!r}: {name}"
+        if options.SETTINGS[name].kind == "choice":
+            values[name] = text.strip()
+        else:
+            try:
+                values[name] = float(text)
+            except ValueError:
+                raise ValueError(f"--design {spec!r}: {name}={text!r} is not a number") from None
+    return build_leg(values, typed=typed)
+
+
+@with_options("stiffness", "segment_ratio", "knee_angle", "p1", "p2", *_FIGURE)
+def plot_legs_command(
+    given,
+    design: Annotated[Optional[list[str]], typer.Option(
+        "--design", metavar="KIND[:name=value,...]",
+        help="A leg design, repeatable: KIND straight, linear-knee or rotational-knee, names "
+             + ", ".join(_DESIGN_NAMES) + ". Default: one of each kind.")] = None,
+    out: _out_option("legs.png", ".png, .pdf, .svg") = "legs.png",
+) -> None:
+    """Force-length and stiffness-length curves of several leg designs on one figure.
+
+    \f
+    Parameters
+    ----------
+    given : Given
+        Settings every design starts from, figure options.
+    design : list of str, optional
+        The designs.
+    out : str
+        The image to write.
+
+    Examples
+    --------
+    ``segslip plot legs --design straight --design linear-knee:p1=0.3,p2=0.6 --out legs.png``
+    """
+    path = check_output_file("--out", out, _IMAGE_SUFFIXES)
+    base = {name: given.values[name] for name in ("stiffness", "segment_ratio", "knee_angle", "p1", "p2")
+            if name in given.values}
+    legs = [parse_design(spec, base) for spec in design or ["straight", "linear-knee", "rotational-knee"]]
+    _agg()
+    from ..plots import plot_legs
+
+    _write(plot_legs(legs), path, given)
+
+
+@with_options(*_FIGURE)
+def plot_family_command(
+    given,
+    file: Annotated[str, typer.Argument(metavar="FILE", help="A family written by `segslip family` (CSV or JSON).")],
+    y: Annotated[str, typer.Option("--y", help="What to plot against the varied parameter: apex_height or "
+                                              "touchdown_angle_deg (any column works).")] = "apex_height",
+    parameter: Annotated[Optional[str], typer.Option("--parameter", help="The varied parameter's column "
+                                                     "(default: value, the varied parameter).")] = None,
+    no_eigenvalues: Annotated[bool, typer.Option("--no-eigenvalues", help="Leave out the eigenvalue panel.")]
+    = False,
+    out: _out_option("family.png", ".png, .pdf, .svg") = "family.png",
+) -> None:
+    """Bifurcation diagram of a family: stable and unstable branches, folds and period
+    doublings marked.
+
+    \f
+    Parameters
+    ----------
+    given : Given
+        Figure options.
+    file : str
+        The family table.
+    y, parameter, no_eigenvalues
+        What is drawn.
+    out : str
+        The image to write.
+
+    Examples
+    --------
+    ``segslip plot family family.csv --out family.png``
+    """
+    path = check_output_file("--out", out, _IMAGE_SUFFIXES)
+    source = check_input_file("FILE", file)
+    _agg()
+    from ..plots import plot_family, read_family
+
+    try:
+        rows = read_family(source)
+    except UnicodeDecodeError as error:
+        raise ValueError(f"FILE {file!r} is not a text table: {error}") from None
+    _write(plot_family(rows, parameter=parameter, y=y, eigenvalues=not no_eigenvalues), path, given)
+
+
+def _fixed_axes(at: list[str]) -> dict:
+    fixed = {}
+    for item in at:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip():
+            raise ValueError(f"--at {item!r}: expected name=value")
         try:
-            values[name] = float(value)
+            number = float(value)
         except ValueError:
-            raise ValueError(f"--design {spec!r}: {name}={value!r} is not a number") from None
-    if kind == "straight":
-        return make_leg(kind, stiffness=values["stiffness"])
-    common = dict(stiffness=values["stiffness"], segment_ratio=values["ratio"], knee_angle=values["knee_angle"],
-                  normalization=values["normalization"])
-    if kind == "linear-knee":
-        return make_leg(kind, attachment=(values["p1"], values["p2"]), **common)
-    return make_leg(kind, **common)
+            raise ValueError(f"--at {item!r}: value {value!r} is not a number") from None
+        if not math.isfinite(number):
+            raise ValueError(f"--at {item!r}: value must be a finite number, got {value!r}")
+        fixed[name.strip()] = number
+    return fixed
+
+
+def _open_store(store: str):
+    import xarray
+
+    path = Path(store)
+    if not path.exists():
+        raise ValueError(f"STORE {store!r} does not exist")
+    try:
+        return xarray.open_zarr(path, consolidated=False)  # plain metadata: always present
+    except Exception as error:  # noqa: BLE001 - any reason the store cannot be read is bad input
+        raise ValueError(f"STORE {store!r} is not a readable Zarr store: {error}") from None
+
+
+@with_options(*_FIGURE)
+def plot_sweep_command(
+    given,
+    store: Annotated[str, typer.Argument(metavar="STORE", help="A sweep store (Zarr).")],
+    variable: Annotated[str, typer.Argument(metavar="VARIABLE", help="Variable to map, e.g. cost_of_locomotion.")],
+    at: Annotated[Optional[list[str]], typer.Option("--at", metavar="NAME=VALUE",
+                                                    help="Fix another axis: name=value (nearest grid value), "
+                                                         "repeatable.")] = None,
+    x: Annotated[Optional[str], typer.Option("--x", help="Axis along x (default: the first free axis).")] = None,
+    y: Annotated[Optional[str], typer.Option("--y", help="Axis along y (default: the second free axis).")] = None,
+    contour: Annotated[bool, typer.Option("--contour", help="Filled contours instead of a heat map.")] = False,
+    optimum: Annotated[str, typer.Option("--optimum", metavar="[" + "|".join(_OPTIMA) + "]",
+                                         help="Mark the optimum: auto (max for mobility, else min), min, max or "
+                                              "none.")] = "auto",
+    cmap: Annotated[str, typer.Option("--cmap", metavar="[viridis|cividis]", help="Colour map.")] = "viridis",
+    out: _out_option("sweep.png", ".png, .pdf, .svg") = "sweep.png",
+) -> None:
+    """Heat map or contours of a sweep variable over two axes (others fixed by --at),
+    failures in their own colour, the optimum marked.
+
+    \f
+    Parameters
+    ----------
+    given : Given
+        Figure options.
+    store, variable : str
+        The store and the variable mapped.
+    at, x, y, contour, optimum, cmap
+        What is drawn.
+    out : str
+        The image to write.
+
+    Examples
+    --------
+    ``segslip plot sweep sweep.zarr cost_of_locomotion --at speed=1.6 --out map.png``
+    """
+    path = check_output_file("--out", out, _IMAGE_SUFFIXES)
+    if cmap not in _CMAPS:
+        raise ValueError(f"--cmap must be viridis or cividis (colour-blind safe), got {cmap!r}")
+    if optimum not in _OPTIMA:
+        raise ValueError(f"--optimum must be auto, min, max or none, got {optimum!r}")
+    fixed = _fixed_axes(at or [])
+    _agg()
+    from ..plots import plot_sweep
+
+    dataset = _open_store(store)
+    fig = plot_sweep(dataset, variable, x=x, y=y, at=fixed, kind="contour" if contour else "heatmap",
+                     optimum=None if optimum == "none" else optimum, cmap=cmap)
+    _write(fig, path, given)
+
+
+@with_options(*LEG, *GROUND, "height", "speed", "touchdown_angle", "strides", "frames_per_stride", "fps",
+              "deflection_scale", "dpi", defaults={"dpi": ANIMATION_DPI})
+def animate_command(given, knee_side: KneeSideOpt = "forward",
+                    out: _out_option("gait.gif", ".gif with Pillow, or .mp4 with ffmpeg") = "gait.gif") -> None:
+    """Stick-figure animation of several strides: thigh, shank and spring drawn.
+    Without --touchdown-angle: the periodic gait at --speed and --height.
+
+    \f
+    Parameters
+    ----------
+    given : Given
+        Leg, ground, apex and animation options.
+    knee_side : str
+        forward or backward.
+    out : str
+        The animation to write.
+
+    Examples
+    --------
+    ``segslip animate --strides 2 --out run.gif``
+    """
+    path = check_output_file("--out", out, _ANIMATION_SUFFIXES)
+    _check_knee_side(knee_side)
+    _agg()
+    from ..plots import animate
+
+    leg, result = _gait_stride(given)
+    animate(leg, result, path, strides=given.get("strides"), frames_per_stride=given.get("frames_per_stride"),
+            fps=given.get("fps"), deflection_scale=given.get("deflection_scale"), knee_side=knee_side,
+            dpi=given.values.get("dpi", ANIMATION_DPI))
+    typer.echo(str(path))
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``plot gait|legs|family|sweep`` and ``animate`` to the app.
+
+    Parameters
+    ----------
+    app : typer.Typer
+        The ``segslip`` app.
+    """
+    plot_app.command("gait")(plot_gait_command)
+    plot_app.command("legs")(plot_legs_command)
+    plot_app.command("family")(plot_family_command)
+    plot_app.command("sweep")(plot_sweep_command)
+    app.add_typer(plot_app, name="plot")
+    app.command("animate")(animate_command)

@@ -1,41 +1,30 @@
-"""CLI commands of segslip.sweep (registered on the main app by ``segslip.cli``):
-``sweep``, ``optimize`` and ``paper``."""
+"""Commands of segslip.sweep and segslip.studies: ``sweep``, ``optimize`` and ``paper``."""
 
 from __future__ import annotations
 
 import os
-from enum import Enum
-from pathlib import Path
+import sys
 from typing import Annotated, Optional
 
 import typer
 
+from ._options import (EXIT_INTERRUPTED, JsonOpt, check_input_file, check_output_folder, fail, print_json,
+                       print_table, with_options)
 
-class Objective(str, Enum):
-    performance_index = "performance_index"
-    cost_of_locomotion = "cost_of_locomotion"
+_OBJECTIVES = ("performance_index", "cost_of_locomotion")
+_GRIDS = ("default", "small")
 
-
-class Grid(str, Enum):
-    default = "default"
-    small = "small"
-
-
-WorkersOpt = Annotated[Optional[int], typer.Option(
-    "--workers", help="Start a local Dask cluster with N worker processes (default: local processes, all cores).")]
+SpecArg = Annotated[str, typer.Argument(metavar="SPEC.toml", help="The sweep spec (TOML).")]
 SchedulerOpt = Annotated[Optional[str], typer.Option(
-    "--scheduler", help="Address of an existing Dask scheduler (tcp://host:port) to run the chunks on.")]
-ProcessesOpt = Annotated[Optional[int], typer.Option(
-    "--processes", help="Local worker processes without Dask (default: all cores).")]
-ChunkOpt = Annotated[int, typer.Option("--chunk-size", help="Points per chunk (the unit of work and of resume).")]
+    "--scheduler", metavar="ADDRESS",
+    help="Address of an existing Dask scheduler (tcp://host:port) to run the chunks on.")]
 
 
-def _client(workers: Optional[int], scheduler: Optional[str]):
-    """A Dask client: an existing scheduler, or a local cluster of ``workers`` processes."""
-    from ._app import fail
-
+def _client(given, scheduler: Optional[str]):
+    """A Dask client: an existing scheduler, or a local cluster of --workers processes."""
+    workers = given.values.get("workers")
     if workers is not None and scheduler is not None:
-        fail("give either --workers (a local Dask cluster) or --scheduler (an existing one), not both")
+        raise ValueError("give either --workers (a local Dask cluster) or --scheduler (an existing one), not both")
     if workers is None and scheduler is None:
         return None, None
     from distributed import Client, LocalCluster
@@ -44,120 +33,196 @@ def _client(workers: Optional[int], scheduler: Optional[str]):
         try:
             return Client(scheduler, timeout="10s"), None
         except (OSError, TimeoutError, ValueError) as error:
-            fail(f"cannot connect to the Dask scheduler {scheduler!r}: {error}")
-    if workers < 1:
-        fail(f"--workers must be >= 1, got {workers}")
+            raise ValueError(f"cannot connect to the Dask scheduler {scheduler!r}: {error}") from None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     return Client(cluster), cluster
 
 
+def _refuse_early(spec, out, resume: bool, overwrite: bool, chunk_size: int) -> None:
+    """The store checks that need no computation, before any worker starts."""
+    if resume and overwrite:
+        raise ValueError("give either --resume or --overwrite, not both")
+    if out.exists() and not resume and not overwrite:
+        raise ValueError(f"the store {str(out)!r} already exists: continue it with --resume, or replace it "
+                         "with --overwrite")
+    from ..sweep import check_target
+
+    check_target(out, spec, resume=resume, overwrite=overwrite)  # reads only: takes no lock, writes nothing
+
+
+@with_options("processes", "workers", "chunk_size")
+def sweep_command(
+    given,
+    spec_path: SpecArg,
+    out: Annotated[str, typer.Option("--out", "--output", metavar="PATH", help="The Zarr store to write "
+                                     "(required).")],
+    resume: Annotated[bool, typer.Option("--resume", help="Compute only the chunks a previous run of the same "
+                                                          "spec did not finish.")] = False,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing store.")] = False,
+    scheduler: SchedulerOpt = None,
+) -> None:
+    """Run a design sweep into a Zarr store (chunks on local cores or Dask; resumable).
+
+    \f
+    Parameters
+    ----------
+    given : Given
+        --processes, --workers, --chunk-size.
+    spec_path : str
+        The spec.
+    out : str
+        The store.
+    resume, overwrite : bool
+        What to do with an existing store.
+    scheduler : str, optional
+        A Dask scheduler.
+
+    Examples
+    --------
+    ``segslip sweep spec.toml --out sweep.zarr --processes 2``
+    """
+    from ..sweep import load_spec, run_sweep
+
+    spec = load_spec(check_input_file("SPEC.toml", spec_path))
+    store = check_output_folder("--out", out)
+    chunk_size = given.get("chunk_size")
+    _refuse_early(spec, store, resume, overwrite, chunk_size)
+    client, cluster = _client(given, scheduler)
+    try:
+        run = run_sweep(spec, store, workers=given.values.get("processes"), chunk_size=chunk_size, resume=resume,
+                        overwrite=overwrite, client=client)
+    except KeyboardInterrupt:
+        typer.echo(f"segslip: interrupted; finished chunks are kept: continue with "
+                   f"segslip sweep {spec_path} --out {out} --resume", err=True)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    typer.echo(f"segslip: {run.summary()}", err=True)
+    typer.echo(str(store))
+
+
+@with_options("processes")
+def optimize_command(
+    given,
+    spec_path: Annotated[str, typer.Argument(metavar="SPEC.toml", help="The sweep spec (TOML): its axes are "
+                                                                        "the bounds, the rest is fixed.")],
+    objective: Annotated[str, typer.Option("--objective", metavar="[" + "|".join(_OBJECTIVES) + "]",
+                                           help="What to minimise. Default: performance_index.",
+                                           show_default=False)] = "performance_index",
+    as_json: JsonOpt = False,
+) -> None:
+    """Bounded continuous optimum of a spec: its grid's best cell, refined (Nelder-Mead).
+
+    \f
+    Parameters
+    ----------
+    given : Given
+        --processes.
+    spec_path : str
+        The spec.
+    objective : str
+        performance_index or cost_of_locomotion.
+    as_json : bool
+        Print JSON.
+
+    Examples
+    --------
+    ``segslip optimize spec.toml --objective cost_of_locomotion --json``
+    """
+    from ..sweep import load_spec, optimize
+
+    if objective not in _OBJECTIVES:
+        raise ValueError(f"--objective must be one of {', '.join(_OBJECTIVES)}, got {objective!r}")
+    spec = load_spec(check_input_file("SPEC.toml", spec_path))
+    result = optimize(spec, objective, workers=given.values.get("processes"))
+    if as_json:
+        print_json(result.to_dict())
+        return
+    shown = {"objective": result.objective}
+    shown.update({f"optimum {k}": v for k, v in result.parameters.items()})
+    shown.update({"value": result.value, "cost_of_locomotion": result.cost_of_locomotion,
+                  "mobility": result.mobility})
+    shown.update({f"best cell {k}": v for k, v in result.grid_parameters.items()})
+    shown.update({"best cell value": result.grid_value, "grid fixed points": result.grid_points,
+                  "optimizer fixed points": result.fixed_points,
+                  "on boundary": ", ".join(result.on_boundary) or "-", "converged": str(result.converged)})
+    print_table(shown)
+
+
+@with_options("processes")
+def paper_command(
+    given,
+    out: Annotated[str, typer.Option("--out", "--output", metavar="PATH",
+                                     help="Folder for the figures, summary and stores. Default: paper-out.",
+                                     show_default=False)] = "paper-out",
+    grid: Annotated[str, typer.Option("--grid", help="'small' is the reduced test grid.", hidden=True)] = "default",
+) -> None:
+    """The paper's study with built-in defaults: the design maps of its Fig. 2, and the
+    optimum under every modelling option.
+
+    \f
+    Parameters
+    ----------
+    given : Given
+        --processes.
+    out : str
+        The output folder.
+    grid : str
+        default or small (hidden: the test grid).
+
+    Examples
+    --------
+    ``segslip paper --out paper-out``
+    """
+    from ..studies import run_paper
+
+    if grid not in _GRIDS:
+        fail(f"--grid must be one of {', '.join(_GRIDS)}, got {grid!r}")
+    folder = check_output_folder("--out", out)
+    log = (lambda message: typer.echo(f"segslip paper: {message}", err=True)) if sys.stderr.isatty() else None
+    summary = run_paper(folder, grid=os.environ.get("SEGSLIP_PAPER_GRID", grid),
+                        workers=given.values.get("processes"), log=log)
+    typer.echo(summary["headline"])
+    typer.echo(f"segslip paper: {summary['fixed_points']} fixed points in {summary['seconds']} s; "
+               f"results in {out}/ (summary.md, figures, stores)", err=True)
+
+
+def verify_command(
+    store: Annotated[str, typer.Argument(metavar="STORE", help="The sweep store (Zarr folder) to check.")],
+) -> None:
+    """Check a sweep store: every chunk against its SHA-256, the spec and the markers.
+
+    Prints a report; exit code 0 when the store is whole and finished, 1 otherwise.
+
+    \f
+    Parameters
+    ----------
+    store : str
+        The store.
+
+    Examples
+    --------
+    ``segslip verify sweep.zarr``
+    """
+    from ..sweep import verify_store
+
+    report = verify_store(store)
+    typer.echo(report.text())
+    raise typer.Exit(0 if report.ok else 1)
+
+
 def register(app: typer.Typer) -> None:
-    """Add this module's commands to the app."""
+    """Add ``sweep``, ``optimize``, ``paper`` and ``verify`` to the app.
 
-    @app.command("sweep")
-    def sweep_command(
-        spec_path: Annotated[Path, typer.Argument(metavar="SPEC.toml", help="The sweep spec (TOML).")],
-        out: Annotated[Path, typer.Option("--out", help="The Zarr store to write.")],
-        resume: Annotated[bool, typer.Option("--resume", help="Compute only the chunks a previous run of the same "
-                                                              "spec did not finish.")] = False,
-        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing store.")] = False,
-        processes: ProcessesOpt = None,
-        workers: WorkersOpt = None,
-        scheduler: SchedulerOpt = None,
-        chunk_size: ChunkOpt = 1024,
-    ) -> None:
-        """Run a design sweep into a Zarr store (chunks on local cores or Dask; resumable)."""
-        from ._app import fail
-        from ..sweep import load_spec, run_sweep
-
-        try:
-            spec = load_spec(spec_path)
-            if resume and overwrite:
-                raise ValueError("give either --resume or --overwrite, not both")
-            if processes is not None and processes < 1:
-                raise ValueError(f"--processes must be >= 1, got {processes}")
-            if out.exists() and not resume and not overwrite:
-                raise ValueError(f"the store {str(out)!r} already exists: continue it with --resume, or replace it "
-                                 "with --overwrite")
-            if resume and out.exists():
-                from ..sweep import SweepStore
-                from ..sweep import chunk_shape_for
-
-                SweepStore.open_for_resume(out, spec, chunk_shape_for(spec.shape, chunk_size))  # refuse early
-        except ValueError as error:
-            fail(str(error))
-        client, cluster = _client(workers, scheduler)
-        try:
-            run = run_sweep(spec, out, workers=processes, chunk_size=chunk_size, resume=resume,
-                            overwrite=overwrite, client=client)
-        except ValueError as error:
-            fail(str(error))
-        except KeyboardInterrupt:
-            typer.echo(f"segslip: interrupted; finished chunks are kept: continue with "
-                       f"segslip sweep {spec_path} --out {out} --resume", err=True)
-            raise typer.Exit(130)
-        finally:
-            if client is not None:
-                client.close()
-            if cluster is not None:
-                cluster.close()
-        typer.echo(f"segslip: {run.summary()}", err=True)
-        typer.echo(str(out))
-
-    @app.command("optimize")
-    def optimize_command(
-        spec_path: Annotated[Path, typer.Argument(metavar="SPEC.toml", help="The sweep spec (TOML): its axes are "
-                                                                             "the bounds, the rest is fixed.")],
-        objective: Annotated[Objective, typer.Option("--objective", help="What to minimise.")]
-        = Objective.performance_index,
-        processes: ProcessesOpt = None,
-        as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
-    ) -> None:
-        """Bounded continuous optimum of a spec: its grid's best cell, refined (Nelder-Mead)."""
-        from ._app import fail, print_json, print_table
-        from ..sweep import load_spec, optimize
-
-        try:
-            spec = load_spec(spec_path)
-            result = optimize(spec, objective.value, workers=processes)
-        except ValueError as error:
-            fail(str(error))
-        data = result.to_dict()
-        if as_json:
-            print_json(data)
-            return
-        shown = {"objective": result.objective}
-        shown.update({f"optimum {k}": v for k, v in result.parameters.items()})
-        shown.update({"value": result.value, "cost_of_locomotion": result.cost_of_locomotion,
-                      "mobility": result.mobility})
-        shown.update({f"best cell {k}": v for k, v in result.grid_parameters.items()})
-        shown.update({"best cell value": result.grid_value, "grid fixed points": result.grid_points,
-                      "optimizer fixed points": result.fixed_points,
-                      "on boundary": ", ".join(result.on_boundary) or "-", "converged": str(result.converged)})
-        print_table(shown)
-
-    @app.command("paper")
-    def paper_command(
-        out: Annotated[Path, typer.Option("--out", help="Folder for the figures, summary and stores.")]
-        = Path("paper-out"),
-        processes: ProcessesOpt = None,
-        grid: Annotated[Grid, typer.Option("--grid", help="'small' is the reduced test grid.", hidden=True)]
-        = Grid.default,
-    ) -> None:
-        """The paper's study with built-in defaults: Fig. 2 analogues, optimum under every option."""
-        import sys
-
-        from ._app import fail
-        from ..studies import run_paper
-
-        if out.exists() and not out.is_dir():
-            fail(f"--out {str(out)!r} exists and is not a folder")
-        log = (lambda message: typer.echo(f"segslip paper: {message}", err=True)) if sys.stderr.isatty() else None
-        try:
-            summary = run_paper(out, grid=os.environ.get("SEGSLIP_PAPER_GRID", grid.value), workers=processes,
-                                log=log)
-        except ValueError as error:
-            fail(str(error))
-        typer.echo(summary["headline"])
-        typer.echo(f"segslip paper: {summary['fixed_points']} fixed points in {summary['seconds']} s; "
-                   f"results in {out}/ (summary.md, figures, stores)", err=True)
+    Parameters
+    ----------
+    app : typer.Typer
+        The ``segslip`` app.
+    """
+    app.command("sweep")(sweep_command)
+    app.command("optimize")(optimize_command)
+    app.command("paper")(paper_command)
+    app.command("verify")(verify_command)

@@ -1,0 +1,47 @@
+"""``segslip stride``: one stride from an apex state (segslip.stride_map)."""
+
+from __future__ import annotations
+
+import typer
+
+from ._options import GROUND, LEG, STRIDE_TOUCHDOWN_ANGLE, JsonOpt, print_json, print_table, with_options
+
+
+@with_options(*LEG, *GROUND, "height", "speed", "touchdown_angle",
+              defaults={"touchdown_angle": STRIDE_TOUCHDOWN_ANGLE})
+def stride_command(given, as_json: JsonOpt = False) -> None:
+    """One stride from an apex state: next apex, times, losses, cost of locomotion.
+    Without --touchdown-angle the stride starts at 25 deg.
+
+    \f
+    Parameters
+    ----------
+    given : Given
+        The leg, ground and apex options (defaults from ``segslip.model.options``; the
+        touchdown angle defaults to 25 deg).
+    as_json : bool
+        Print one JSON object instead of a table.
+
+    Examples
+    --------
+    ``segslip stride --leg straight --touchdown-angle 25 --json``
+    """
+    from ..stride_map import STRIDE_KEYS, stride
+
+    leg, ground = given.leg(), given.ground()
+    angle = given.values.get("touchdown_angle", STRIDE_TOUCHDOWN_ANGLE)
+    result = stride(leg, given.get("height"), given.get("speed"), angle, ground)
+    data = result.to_dict()
+    shown = {key: data[key] for key in STRIDE_KEYS}
+    (print_json if as_json else print_table)(shown)
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``stride`` to the app.
+
+    Parameters
+    ----------
+    app : typer.Typer
+        The ``segslip`` app.
+    """
+    app.command("stride")(stride_command)
