@@ -189,7 +189,8 @@ def test_tutorial_recommended_leg_in_si(tutorial):
                    f"{record.si['stride_length_m']:.3f} m",
                    f"{force:.0f} N ({point.stride.peak_force:.1f} body weights)",
                    f"{point.stride.min_knee_angle_deg:.1f} deg",
-                   f"{record.si['mean_power_w']:.1f} W, e* = {record.cost_of_locomotion:.5f}")
+                   f"{record.si['mean_power_w']:.1f} W, e* = {record.cost_of_locomotion:.5f}",
+                   f"(eigenvalue {point.eigenvalue:.3f})")
 
 
 def test_tutorial_shell_blocks_and_the_optimum(tutorial, tmp_path):
