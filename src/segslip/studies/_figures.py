@@ -1,0 +1,129 @@
+"""The figures of ``segslip paper`` (docs/model.md "The paper's headline, as a target"):
+the three maps of each plane, and e* under the four dynamics choices on one colour
+scale. Each marker sits only on the panel it belongs to."""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+
+from ._words import DAMPING_WORDS, NORMALIZATION_WORDS
+
+PANELS = ("cost_of_locomotion", "mobility", "performance_index")
+PANEL_TITLES = {"cost_of_locomotion": "cost of locomotion e* (least is best)",
+                "mobility": "mobility omega (largest is best)",
+                "performance_index": "performance index PI (least is best)"}
+#: what the refined optimum of each panel is, where the study refines one
+REFINED = {"performance_index": "refined PI optimum"}
+
+
+def _save_both(fig, out: Path, stem: str) -> list[Path]:
+    from ..plots import save
+
+    return [save(fig, out / f"{stem}.{suffix}") for suffix in ("png", "pdf")]
+
+
+def _mark_refined(ax, point: dict, x: str, y: str, label: str) -> None:
+    (marker,) = ax.plot([point[x]], [point[y]], marker="o", ms=9, mfc="none", mec="#D55E00", mew=2.0, ls="none",
+                        zorder=7, label=label)
+    marker.set_gid("refined_optimum")
+    handles = list(ax.get_legend().legend_handles) if ax.get_legend() else []
+    ax.legend(handles=handles + [marker], loc="upper center", bbox_to_anchor=(0.5, -0.18), frameon=False,
+              fontsize=7)
+
+
+def plane_figure(dataset, default: dict, title: str):
+    """e*, mobility and PI over one plane under the default options: each map's best
+    cell starred (or its ties dotted) by ``plot_sweep``; the refined PI optimum circled
+    on the PI map only.
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        The plane's sweep (default options).
+    default : dict
+        Its refined PI optimum (``optimum`` point and ``performance_index``).
+    title : str
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Panels in the order of ``PANELS``; gids ``optimum``/``ties`` (each map's best
+        cells) and ``refined_optimum`` (PI map only).
+    """
+    from ..plots import new_figure, plot_sweep, style
+
+    x, y = ("segment_ratio", "knee_angle") if "segment_ratio" in dataset.dims else ("p1", "p2")
+    with style():
+        fig = new_figure((13.5, 4.2))  # 2025 x 630 px at 150 dpi (tests/studies/test_paper.py)
+        for ax, variable in zip(fig.subplots(1, 3), PANELS):
+            plot_sweep(dataset, variable, x=x, y=y, ax=ax, title=PANEL_TITLES[variable])
+            if variable in REFINED and default.get("optimum"):
+                _mark_refined(ax, default["optimum"], x, y, f"{REFINED[variable]} "
+                              f"{default['performance_index']:.4g}")
+        fig.suptitle(title)
+    return fig
+
+
+def figure_plane(out: Path, name: str, dataset, default: dict, title: str) -> list[Path]:
+    """``plane_figure`` saved as ``fig_<name>.png`` and ``.pdf``."""
+    return _save_both(plane_figure(dataset, default, title), out, f"fig_{name}")
+
+
+def _shared_range(datasets: dict) -> tuple[float, float]:
+    from ..model import Status
+
+    values = []
+    for _spec, dataset, _counts in datasets.values():
+        cost = np.asarray(dataset["cost_of_locomotion"].values, dtype=float)
+        ok = np.isfinite(cost)
+        if "status" in dataset:
+            ok &= np.asarray(dataset["status"].values) == Status.OK.code
+        values.append(cost[ok])
+    finite = np.concatenate(values) if values else np.array([])
+    return (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+
+
+def dynamics_figure(datasets: dict, title: str):
+    """e* over lambda x phi0 (linear knee) under the four damping x normalisation
+    choices, on one colour scale with one colour bar; grey cells are explained in each
+    panel's legend (count and status).
+
+    Parameters
+    ----------
+    datasets : dict
+        ``(plane, damping, normalization) -> (spec, dataset, counts)``.
+    title : str
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from ..plots import new_figure, plot_sweep, style
+
+    chosen = {key: datasets[("linear_lambda_phi0", *key)] for key in itertools.product(DAMPING_WORDS,
+                                                                                       NORMALIZATION_WORDS)}
+    vmin, vmax = _shared_range(chosen)
+    with style():
+        fig = new_figure((10.0, 8.0))
+        axes = fig.subplots(2, 2)
+        mesh = None
+        for ax, (damping, normalization) in zip(axes.ravel(), chosen):
+            _spec, dataset, _counts = chosen[(damping, normalization)]
+            plot_sweep(dataset, "cost_of_locomotion", x="segment_ratio", y="knee_angle", ax=ax, vmin=vmin,
+                       vmax=vmax, colorbar=False,
+                       title=f"{DAMPING_WORDS[damping]};\n{NORMALIZATION_WORDS[normalization]}")
+            mesh = next(c for c in ax.collections if c.get_gid() == "values")
+        colorbar = fig.colorbar(mesh, ax=axes.ravel().tolist(), shrink=0.8)
+        colorbar.set_label(r"cost of locomotion $e^*$ [-] (one scale for all four panels)")
+        fig.suptitle(title)
+    return fig
+
+
+def figure_dynamics(out: Path, datasets: dict, title: str) -> list[Path]:
+    """``dynamics_figure`` saved as ``fig_linear_cost_by_option.png`` and ``.pdf``."""
+    return _save_both(dynamics_figure(datasets, title), out, "fig_linear_cost_by_option")

@@ -1,0 +1,270 @@
+"""summary.md of ``segslip paper``: the answer in a designer's words on the first screen,
+the long tables under headings after it (docs/model.md "The paper's headline, as a
+target")."""
+
+from __future__ import annotations
+
+import math
+
+from ._words import WORDS
+
+OPTION_NAMES = ("omega_at", "omega_units", "weights", "damping", "normalization")
+
+
+def _fmt(value, digits: int = 4) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.{digits}g}"
+    return str(value)
+
+
+def _where(point: dict | None) -> str:
+    if not point:
+        return "nowhere (no gait)"
+    if "segment_ratio" in point:
+        return f"lambda = {point['segment_ratio']:.3g}, phi0 = {point['knee_angle']:.3g} deg"
+    return ", ".join(f"{k} = {v:.3g}" for k, v in point.items())
+
+
+def _in_words(combo: dict) -> str:
+    return "; ".join(WORDS[name][combo[name]] for name in OPTION_NAMES)
+
+
+def plane_title(name: str, gait: dict) -> str:
+    """The suptitle of a plane's figure, in words."""
+    what = {"linear_lambda_phi0": "Linear knee spring from 0.3 of the thigh to 0.6 of the shank",
+            "linear_p1_p2": "Linear knee spring, equal segments (lambda = 1), rest knee angle 110 deg",
+            "rotational_lambda_phi0": "Rotational knee spring"}[name]
+    return (f"{what}; gait r = {gait['stiffness']:g}, apex speed {gait['speed']:g}, apex height "
+            f"{gait['height']:g}, damping ratio {gait['damping_ratio']:g}\nmobility at the deepest compression per "
+            "squared half reach; PI = e*/min e* - omega/max omega over the plane (least is best)")
+
+
+def headline_sentence(combos: list[dict], default_options: dict) -> tuple[str, list[str]]:
+    """Whether "equal segments, about 110 deg" emerges, in how many of the option
+    combinations, and the default optimum's coordinates."""
+    linear = [c for c in combos if c["plane"] == "linear_lambda_phi0"]
+    emerged = [_in_words(c) for c in linear if c["emerges"]]
+    default = next(c for c in linear if all(c[k] == v for k, v in default_options.items()))
+    at = _where(default["optimum"])
+    if not emerged:
+        return (f"'Equal segments, about 110 deg' does not emerge for the linear knee leg under any of the "
+                f"{len(linear)} option combinations; under the default options the optimum lies at {at}.", emerged)
+    note = "including" if default["emerges"] else "but not"
+    return (f"'Equal segments, about 110 deg' (lambda in [0.9, 1.1], phi0 in [100, 120] deg) emerges for the linear "
+            f"knee leg under {len(emerged)} of {len(linear)} option combinations, {note} the defaults (default "
+            f"optimum at {at}).", emerged)
+
+
+def one_change(combos: list[dict], default_options: dict) -> list[tuple[str, str, dict]]:
+    """Each combination that differs from the defaults in exactly one choice, on the
+    linear lambda x phi0 plane: (option, value, combo)."""
+    out = []
+    for combo in combos:
+        if combo["plane"] != "linear_lambda_phi0":
+            continue
+        changed = [name for name in OPTION_NAMES if combo[name] != default_options[name]]
+        if len(changed) == 1:
+            out.append((changed[0], combo[changed[0]], combo))
+    return out
+
+
+def _holds_fails(s: dict) -> str:
+    changes = one_change(s["optima"], s["default_options"])
+    default = next(c for c in s["optima"] if c["plane"] == "linear_lambda_phi0"
+                   and all(c[k] == v for k, v in s["default_options"].items()))
+    holds = [WORDS[name][value] for name, value, combo in changes if combo["emerges"]]
+    fails = [f"{WORDS[name][value]} ({_where(combo['optimum'])})" for name, value, combo in changes
+             if not combo["emerges"]]
+    start = ("It holds under the defaults (" + _in_words(default) + ")" if default["emerges"]
+             else "It does not hold under the defaults (" + _in_words(default) + ")")
+    also = (", and still when only this changes: " + "; ".join(holds)) if holds else ""
+    return (f"{start}{also}. It fails when one choice changes to: " + "; ".join(fails) + "."
+            if fails else f"{start}{also}.")
+
+
+def _answer(s: dict) -> list[str]:
+    best = s["default_optimum"]["linear_lambda_phi0"]
+    point = best["optimum"]
+    p1, p2 = s["attachment_lambda_phi0_plane"]
+    spread = next(c for c in s["facts"]["cost_spread"] if c["plane"] == "linear_lambda_phi0"
+                  and c["damping"] == s["default_options"]["damping"]
+                  and c["normalization"] == s["default_options"]["normalization"])
+    cost_only = s["cost_only_optimum"]["linear_lambda_phi0"]
+    lines = [f"**Best linear-knee leg under the default choices:** thigh {point['segment_ratio']:.3g} times the "
+             f"shank (lambda = {point['segment_ratio']:.4g}), rest knee angle {point['knee_angle']:.4g} deg, knee "
+             f"spring from {p1:g} of the thigh to {p2:g} of the shank, measured from the knee (held fixed on this "
+             f"plane). Its cost of locomotion e* = {_fmt(best['cost_of_locomotion'])} and mobility "
+             f"{_fmt(best['mobility'])} give PI = {_fmt(best['performance_index'])} (least is best).", ""]
+    lines.append(f"- **Lowest e* alone** (cost-only optimum, mobility weight 0): {_where(cost_only['optimum'])}, "
+                 f"e* = {_fmt(cost_only['cost_of_locomotion'])}"
+                 + (f" (on the grid's edge: {', '.join(cost_only['on_boundary'])})" if cost_only["on_boundary"]
+                    else "") +
+                 f". Over the whole plane e* spans {_fmt(spread['min'])} to {_fmt(spread['max'])}, only "
+                 f"{100 * spread['relative_spread']:.2g} %, so the mobility term decides the design.")
+    base = s["straight_baseline"]
+    if base and base.get("cost_of_locomotion") is not None and best["cost_of_locomotion"]:
+        ratio = base["cost_of_locomotion"] / best["cost_of_locomotion"] - 1.0
+        lines.append(f"- **Straight-leg baseline:** a straight spring leg (r = {base['leg']['stiffness']:g}, damping "
+                     f"ratio {base['leg']['damping_ratio']:g}) at the same gait has e* = "
+                     f"{_fmt(base['cost_of_locomotion'])}, {abs(100 * ratio):.2g} % "
+                     f"{'below' if ratio < 0 else 'above'} the recommended knee leg"
+                     + (": the knee buys mobility, not economy." if ratio < 0 else "."))
+    diagonal = s["facts"].get("p1_p2_diagonal") or {}
+    if diagonal.get("cells"):
+        lines.append(f"- **Spring placement:** on the placement plane (lambda = {s['p_plane_at']['segment_ratio']:g}, "
+                     f"phi0 = {s['p_plane_at']['knee_angle']:g} deg) the least e* ({_fmt(diagonal['min'])}) lies along "
+                     f"p1 = p2, where the knee leg acts as a straight spring: its {diagonal['cells']} cells tie, "
+                     "so there is no single best placement.")
+    lines.append(f"- **The paper's headline:** {s['headline']} {_holds_fails(s)}")
+    lines.append(_passive_line(s))
+    lines.append(_pi_line(s))
+    return lines
+
+
+def _passive_line(s: dict) -> str:
+    passive = s.get("passive_check")
+    if not passive or passive.get("relative_error") is None:
+        reason = passive.get("reason") if passive else "not run"
+        return f"- **Passive premise:** not checked ({reason})."
+    verb = "overstates" if passive["relative_error"] > 0 else "understates"
+    return (f"- **Passive premise:** at the default damping ratio {passive['damping_ratio']:g} the passive estimate "
+            f"e* = {_fmt(passive['passive_cost'])} of this design {verb} the cost of the actuated lossy gait "
+            f"({_fmt(passive['actuated_cost'])}) by {abs(100 * passive['relative_error']):.2g} % "
+            "(segslip.cost.passive_check); every map here ranks designs by the passive e*.")
+
+
+def _pi_line(s: dict) -> str:
+    sizes = s["grid_sizes"]
+    return ("- **One PI per optimum:** eq. 19 divides by the plane's own least e* and largest mobility, so a PI "
+            f"belongs to its grid. `segslip optimize specs/linear_lambda_phi0.toml` (this {sizes['lambda']} x "
+            f"{sizes['phi0']} grid) returns this optimum and PI; a spec with another grid (such as "
+            "examples/paper_lambda_phi.toml, 40 lambda values) gives a slightly different PI for the same design, "
+            f"and the varied rows of the sensitivity table use a {sizes['sensitivity_lambda']} x "
+            f"{sizes['sensitivity_phi0']} grid.")
+
+
+def _gait_line(s: dict) -> str:
+    g = s["default_gait"]
+    return (f"Gait: r = {g['stiffness']:g}, apex speed {g['speed']:g} sqrt(g l0), apex height {g['height']:g} l0, damping "
+            f"ratio {g['damping_ratio']:g}, ground stiffness ratio {g['ground_stiffness_ratio']:g}, ground damping "
+            f"ratio {g['ground_damping_ratio']:g} (energy stored in the ground at liftoff {g['ground_storage']}). "
+            f"Grid: {s['grid']}; {s['fixed_points']} fixed points in {s['seconds']} s on {s['workers']} workers "
+            f"(segslip {s.get('segslip_version')}).")
+
+
+def _why(s: dict) -> str:
+    """What decides the default optimum, in numbers (docs/model.md 'What an independent check found')."""
+    spreads = {(c["plane"], c["damping"], c["normalization"]): c["relative_spread"] for c in s["facts"]["cost_spread"]}
+    reflected = spreads.get(("linear_lambda_phi0", "reflected", "touchdown"))
+    knee = spreads.get(("linear_lambda_phi0", "knee", "touchdown"))
+    knee_optimum = next((c["optimum"] for c in s["optima"] if c["plane"] == "linear_lambda_phi0"
+                         and c["damping"] == "knee" and all(c[k] == s["default_options"][k] for k in
+                                                            ("omega_at", "omega_units", "weights", "normalization"))),
+                        None)
+    return (f"Why: with the damper sized from the leg's stiffness e* varies by only "
+            f"{_fmt(100 * reflected, 3) if reflected is not None else '-'} % over the linear leg's lambda x phi0 "
+            "plane, so the mobility term (and its normalisation: reach units put its maximum at equal segments, "
+            "leg-length units push the optimum to the most folded knee, the literal + weights to the grid corner of "
+            f"least mobility) decides where the optimum lands; sizing the damper on the knee spring changes e* by "
+            f"{_fmt(100 * knee, 3) if knee is not None else '-'} % over the same plane and moves the optimum to "
+            f"{_where(knee_optimum)}.")
+
+
+def _point_text(point: dict) -> str:
+    return ", ".join(f"{k} = {_fmt(v)}" for k, v in point.items()) or "none"
+
+
+def _default_table(s: dict) -> list[str]:
+    lines = ["| plane | optimum | what | PI | e* | omega | on edge |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for plane, d in s["default_optimum"].items():
+        lines.append(f"| {plane} | {_point_text(d['optimum'])} | PI optimum | {_fmt(d['performance_index'])} | "
+                     f"{_fmt(d['cost_of_locomotion'])} | {_fmt(d['mobility'])} | {', '.join(d['on_boundary']) or '-'} |")
+        c = s["cost_only_optimum"][plane]
+        lines.append(f"| {plane} | {_point_text(c['optimum'])} | least e* (w_omega = 0) | - | "
+                     f"{_fmt(c['cost_of_locomotion'])} | {_fmt(c['mobility'])} | {', '.join(c['on_boundary']) or '-'} |")
+    base = s["straight_baseline"]
+    lines.append(f"| straight leg (baseline) | touchdown angle {_fmt(base.get('touchdown_angle_deg'))} deg | same gait | "
+                 f"- | {_fmt(base.get('cost_of_locomotion'))} | - | - |")
+    return lines
+
+
+def _facts(s: dict) -> list[str]:
+    f = s["facts"]
+    pe = f["p1_equals_p2"]
+    lines = [f"- p1 = p2 = 0.5 (lambda x phi0, 5 x 5): e* from {_fmt(pe['min'], 10)} to {_fmt(pe['max'], 10)} "
+             f"(relative spread {_fmt(pe['relative_spread'], 3)}): with p1 = p2 the dynamics do not depend on "
+             "lambda and phi0."]
+    dg = f.get("p1_p2_diagonal") or {}
+    if dg.get("cells"):
+        lines.append(f"- p1 x p2 plane: e* is least along the diagonal p1 = p2, where the leg is a linear spring "
+                     f"(docs/model.md identity); its {dg['cells']} diagonal cells tie to a relative spread of "
+                     f"{_fmt(dg['relative_spread'], 3)} (diagonal minimum / plane minimum = "
+                     f"{_fmt(dg['diagonal_min_over_plane_min'], 12)}), so the p1 x p2 'optimum' is any p1 = p2, "
+                     "not one placement.")
+    for c in f["cost_spread"]:
+        lines.append(f"- e* over {c['plane']} (damping {c['damping']}, normalization {c['normalization']}): "
+                     f"{_fmt(c['min'])} to {_fmt(c['max'])}, spread {_fmt(c['relative_spread'], 3)} "
+                     f"over {c['ok_points']} gaits.")
+    rs = f["rotational_symmetry"]
+    lines.append(f"- rotational leg, e*(lambda) vs e*(1/lambda): largest relative difference "
+                 f"{_fmt(rs['max_relative_difference_e_star_lambda_vs_1_over_lambda'], 3)} over "
+                 f"{rs['points_compared']} points (the leg is symmetric under lambda -> 1/lambda).")
+    return lines
+
+
+def _option_table(s: dict) -> list[str]:
+    lines = ["| plane | damping | normalization | omega_at | omega_units | weights | optimum | PI | e* | omega | "
+             "on edge | failed cells |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for c in s["optima"]:
+        failed = sum(n for k, n in c["status_counts"].items() if k != "ok")
+        lines.append(f"| {c['plane']} | {c['damping']} | {c['normalization']} | {c['omega_at']} | "
+                     f"{c['omega_units']} | {c['weights']} | {_point_text(c['optimum'])} | "
+                     f"{_fmt(c['performance_index'])} | {_fmt(c['cost_of_locomotion'])} | {_fmt(c['mobility'])} | "
+                     f"{', '.join(c['on_boundary']) or '-'} | {failed} |")
+    return lines
+
+
+def _sensitivity_table(s: dict) -> list[str]:
+    lines = ["| varied | value | grid | lambda | phi0 [deg] | PI | e* | omega | e* spread | on edge |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in s["sensitivity"]:
+        o = r["optimum"]
+        lines.append(f"| {r['varied']} | {_fmt(r['value'])} | {r['grid']} | {_fmt(o.get('segment_ratio'))} | "
+                     f"{_fmt(o.get('knee_angle'))} | {_fmt(r['performance_index'])} | "
+                     f"{_fmt(r['cost_of_locomotion'])} | {_fmt(r['mobility'])} | {_fmt(r['cost_spread'], 3)} | "
+                     f"{', '.join(r['on_boundary']) or '-'} |")
+    return lines
+
+
+FILES = [
+    "- `fig_linear_lambda_phi0`, `fig_linear_p1_p2`, `fig_rotational_lambda_phi0` (.png, .pdf): e*, omega and PI "
+    "maps under the default options; star = best cell of that map (dots and the word 'ties' where several cells "
+    "are equal to rounding), circle = refined PI optimum (PI map only); grey = no gait (count and reasons in the "
+    "legend); a nearly flat map's colour bar gives its range and spread.",
+    "- `fig_linear_cost_by_option` (.png, .pdf): e* over lambda x phi0 under the four damping x normalisation "
+    "options, one colour scale.",
+    "- `stores/*.zarr`: the default-option sweeps (xarray/Zarr; `segslip plot sweep STORE VAR`); `specs/*.toml`: "
+    "their specs (`segslip optimize specs/linear_lambda_phi0.toml` reproduces the optimum and its PI).",
+    "- `summary.json`: everything above as data; `paper-manifest.json`: every output file.",
+]
+
+
+def markdown(s: dict) -> str:
+    """summary.md: the answer on the first screen, then the tables under headings."""
+    lines = ["# segslip paper: which knee leg runs best (Fig. 2 analogues)", ""] + _answer(s) + ["", _gait_line(s)]
+    lines += ["", "## Headline and why", "", s["headline"], "", _why(s), "",
+              "PI = w_omega omega/max(omega) + w_e e*/min(e*) over each plane (eq. 19), least is best; 'signed' weights "
+              "are w_e = +1, w_omega = -1 (mobility rewarded, the default), 'literal' the paper's printed + form "
+              "(w_e = w_omega = +1, which rewards singular legs). The optimum is the best grid cell refined by "
+              "bounded Nelder-Mead (scipy) with the grid's normalisers. An optimum 'on edge' sits on the grid's "
+              "boundary.", "", "## Default options", ""]
+    lines += _default_table(s)
+    lines += ["", "## What decides the optimum (docs/model.md 'What an independent check found')", ""] + _facts(s)
+    lines += ["", "## Optimum under every option combination", ""] + _option_table(s)
+    lines += ["", "## Sensitivity of the default optimum (linear knee, lambda x phi0, default options)", "",
+              "The default row is the plane's own optimum (same grid and PI as above); each varied row is its own "
+              "sweep on the coarser grid, its PI normalised over that grid.", ""] + _sensitivity_table(s)
+    lines += ["", "## Files", ""] + FILES + [""]
+    return "\n".join(lines)

@@ -1,0 +1,219 @@
+"""summary.md of ``segslip paper`` (reduced grid) answers a designer on its first screen,
+with numbers equal to what the study's own data and independent calls give; every
+optimum has one PI; the figures put each marker only on the panel it belongs to."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import segslip
+from segslip.studies import paper
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper-summary")
+    summary = paper.run_paper(out, grid="small", workers=2)
+    return out, summary
+
+
+def _first_screen(out) -> str:
+    text = (out / "summary.md").read_text()
+    return text.split("\n## ", 1)[0]
+
+
+def _store(out, name):
+    import xarray as xr
+
+    return xr.open_zarr(out / "stores" / f"{name}.zarr")
+
+
+def test_first_screen_is_short_and_in_words(study):
+    """The answer comes before the first heading, in under 25 lines, and names the
+    modelling choices in words, not option codes (route: the text itself)."""
+    out, _ = study
+    screen = _first_screen(out)
+    assert len(screen.splitlines()) < 25
+    for code in ("omega_at", "omega_units", "stance_min", "leg_length", "normalization=", "damping="):
+        assert code not in screen
+    for words in ("thigh", "shank", "knee angle", "straight spring leg", "Passive premise", "headline"):
+        assert words in screen
+
+
+def test_first_screen_optimum_and_cost_spread_come_from_the_store(study):
+    """Route: the default plane's store read with xarray in the test: its least e*, its
+    largest e* and their relative spread, and the refined optimum of summary.json,
+    each appear in the first screen as printed numbers."""
+    out, summary = study
+    screen = _first_screen(out)
+    best = summary["default_optimum"]["linear_lambda_phi0"]
+    assert f"lambda = {best['optimum']['segment_ratio']:.4g}" in screen
+    assert f"rest knee angle {best['optimum']['knee_angle']:.4g} deg" in screen
+    assert f"PI = {best['performance_index']:.4g}" in screen
+    with _store(out, "linear_lambda_phi0") as data:
+        cost = data["cost_of_locomotion"].values
+        ok = (data["status"].values == segslip.Status.OK.code) & np.isfinite(cost)
+        low, high = float(cost[ok].min()), float(cost[ok].max())
+        i, j = np.unravel_index(int(np.nanargmin(np.where(ok, cost, np.nan))), cost.shape)
+        corner = float(data["segment_ratio"][i]), float(data["knee_angle"][j])
+    assert f"e* spans {low:.4g} to {high:.4g}, only {100 * (high / low - 1):.2g} %" in screen
+    # the cost-only optimum starts from the least-e* cell numpy finds and is never worse
+    cost_only = summary["cost_only_optimum"]["linear_lambda_phi0"]
+    assert (cost_only["grid_optimum"]["segment_ratio"], cost_only["grid_optimum"]["knee_angle"]) == \
+        pytest.approx(corner, rel=1e-12)  # grid values read back from the store: rounding only
+    assert cost_only["cost_of_locomotion"] <= low * (1 + 1e-12)  # refinement never reports worse than the cell
+
+
+def test_straight_baseline_is_the_straight_legs_fixed_point(study):
+    """Route: ``segslip.fixed_point(StraightLeg(...))`` at the default gait, called in the
+    test with the defaults written out (r = 20, zeta = 0.1, speed 1.6, height 1.05), and
+    its e* from ``segslip.cost.cost_of``."""
+    from segslip.cost import cost_of
+
+    out, summary = study
+    point = segslip.fixed_point(segslip.StraightLeg(20.0, damping_ratio=0.1), speed=1.6, height=1.05)
+    expected = cost_of(point).cost_of_locomotion
+    # the same deterministic solver on the same inputs: equal to rounding
+    assert summary["straight_baseline"]["cost_of_locomotion"] == pytest.approx(expected, rel=1e-12)
+    assert f"at the same gait has e* = {expected:.4g}" in _first_screen(out)
+
+
+def test_passive_error_is_passive_check_of_the_optimum(study):
+    """Route: ``segslip.cost.passive_check`` run in the test on the default optimum's
+    leg (p1 = 0.3, p2 = 0.6) at the default gait; its relative error is printed."""
+    from segslip.cost import passive_check
+
+    out, summary = study
+    point = summary["default_optimum"]["linear_lambda_phi0"]["optimum"]
+    leg = segslip.LinearKneeLeg(20.0, segment_ratio=point["segment_ratio"], knee_angle=point["knee_angle"],
+                                attachment=(0.3, 0.6), damping_ratio=0.1)
+    check = passive_check(leg, speed=1.6, height=1.05)
+    assert check.status == "ok"
+    # a root solve to 1e-12 on the same inputs: agreement to 1e-9 relative
+    assert summary["passive_check"]["relative_error"] == pytest.approx(check.relative_error, rel=1e-9)
+    assert f"by {abs(100 * check.relative_error):.2g} %" in _first_screen(out)
+
+
+def test_one_pi_per_optimum(study):
+    """Route: ``segslip optimize``'s function run in the test on the spec the study wrote
+    (``specs/linear_lambda_phi0.toml``, loaded by the TOML reader): the same spec, hence
+    the same optimum and PI as the table and the sensitivity's default row."""
+    from segslip.sweep import load_spec, optimize
+
+    out, summary = study
+    spec = load_spec(out / "specs" / "linear_lambda_phi0.toml")
+    assert spec.to_dict() == summary["planes"]["linear_lambda_phi0"]["spec"]
+    table = summary["default_optimum"]["linear_lambda_phi0"]
+    default_row = next(r for r in summary["sensitivity"] if r["varied"] == "default")
+    found = optimize(spec, workers=1)
+    # one deterministic sweep and one deterministic Nelder-Mead: identical numbers
+    assert found.value == table["performance_index"] == default_row["performance_index"]
+    assert found.parameters == table["optimum"] == default_row["optimum"]
+
+
+def test_holds_and_fails_follow_the_emergence_criterion(study):
+    """Route: the emergence criterion (lambda in [0.9, 1.1], phi0 in [100, 120] deg)
+    applied in the test to each optimum that differs from the defaults in one choice;
+    each such choice is listed under 'holds' or under 'fails' accordingly."""
+    from segslip.studies._words import WORDS
+
+    out, summary = study
+    screen = _first_screen(out)
+    line = next(text for text in screen.splitlines() if "The paper's headline" in text)
+    holds, _, fails = line.partition("It fails when one choice changes to:")
+    defaults = summary["default_options"]
+    checked = 0
+    for combo in summary["optima"]:
+        changed = [k for k in defaults if combo["plane"] == "linear_lambda_phi0" and combo[k] != defaults[k]]
+        if len(changed) != 1:
+            continue
+        point = combo["optimum"]
+        near = 0.9 <= point["segment_ratio"] <= 1.1 and 100.0 <= point["knee_angle"] <= 120.0
+        words = WORDS[changed[0]][combo[changed[0]]]
+        assert words in (holds if near else fails), words
+        checked += 1
+    assert checked == 6  # omega_at has 2 other values, each of the other four choices 1
+
+
+def test_plane_figure_markers_sit_on_their_own_panel(study):
+    """Route: the matplotlib artists of the figure, by gid: the refined PI optimum only
+    on the PI map; each map's own best cell (numpy's argmin/argmax of the store) only
+    on that map."""
+    out, summary = study
+    with _store(out, "linear_lambda_phi0") as data:
+        data = data.load()
+    default = summary["default_optimum"]["linear_lambda_phi0"]
+    fig = paper.plane_figure(data, default, "t")
+    axes = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    assert len(axes) == 3
+    for ax, variable in zip(axes, paper.PANELS):
+        gids = [line.get_gid() for line in ax.get_lines()]
+        assert ("refined_optimum" in gids) == (variable == "performance_index")
+        values = np.where(data["status"].values == segslip.Status.OK.code, data[variable].values, np.nan)
+        i, j = np.unravel_index(int(np.nanargmax(values) if variable == "mobility" else np.nanargmin(values)),
+                                values.shape)
+        star = next(line for line in ax.get_lines() if line.get_gid() == "optimum")
+        np.testing.assert_array_equal(star.get_xydata(), [[float(data["segment_ratio"][i]),
+                                                           float(data["knee_angle"][j])]])
+        assert ax.get_xscale() == "log"  # lambda is log-spaced in the spec
+    circle = next(line for line in axes[2].get_lines() if line.get_gid() == "refined_optimum")
+    np.testing.assert_array_equal(circle.get_xydata(), [[default["optimum"]["segment_ratio"],
+                                                         default["optimum"]["knee_angle"]]])
+
+
+def test_p1_p2_figure_says_ties_not_max(study):
+    """Route: on the placement plane the diagonal p1 = p2 is one straight spring
+    (docs/model.md identity), so e* ties there: the figure dots the ties, stars none."""
+    out, summary = study
+    with _store(out, "linear_p1_p2") as data:
+        data = data.load()
+    fig = paper.plane_figure(data, summary["default_optimum"]["linear_p1_p2"], "t")
+    cost_ax = fig.axes[0]
+    gids = [line.get_gid() for line in cost_ax.get_lines()]
+    assert "optimum" not in gids and "ties" in gids
+    ties = next(line for line in cost_ax.get_lines() if line.get_gid() == "ties").get_xydata()
+    assert all(math.isclose(p1, p2, abs_tol=1e-12) for p1, p2 in ties)  # grid values: exact up to rounding
+    legend = " ".join(t.get_text() for t in cost_ax.get_legend().get_texts())
+    assert "ties" in legend
+
+
+def test_option_figure_has_one_title_and_one_colour_scale(study):
+    """Route: the artists: every panel's colour mesh shares one (vmin, vmax), equal to
+    the least and largest ok e* over the four option sweeps read from summary.json's
+    spreads; one colour bar; one figure title; grey cells named in a legend."""
+    from segslip.sweep import SweepSpec, run_sweep
+
+    out, summary = study
+    spreads = [c for c in summary["facts"]["cost_spread"] if c["plane"] == "linear_lambda_phi0"]
+    low = min(c["min"] for c in spreads)
+    high = max(c["max"] for c in spreads)
+    datasets = {}
+    for damping in paper.DAMPING:
+        for normalization in paper.NORMALIZATION:
+            kind, fixed, axes = paper.plane_definitions(paper.GRIDS["small"], damping, normalization)[
+                "linear_lambda_phi0"]
+            spec = SweepSpec.create(kind, fixed=fixed, axes=axes)
+            run = run_sweep(spec, None, workers=1, progress=False)
+            datasets[("linear_lambda_phi0", damping, normalization)] = (spec, run.dataset, run.counts)
+    fig = paper.dynamics_figure(datasets, "title")
+    assert fig.get_suptitle() == "title"
+    meshes = [c for ax in fig.axes for c in ax.collections if c.get_gid() == "values"]
+    assert len(meshes) == 4
+    for mesh in meshes:
+        assert (mesh.norm.vmin, mesh.norm.vmax) == pytest.approx((low, high), rel=1e-12)  # same data, rounding
+    colorbars = [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
+    assert len(colorbars) == 1
+    grey = [ax for ax in fig.axes if ax.get_legend() is not None
+            and any("grey" in t.get_text() for t in ax.get_legend().get_texts())]
+    failed = [key for key, (_s, _d, counts) in datasets.items() if sum(n for k, n in counts.items() if k != "ok")]
+    assert len(grey) == len(failed)
+
+
+def test_summary_json_is_the_markdown_data(study):
+    """Route: summary.json read back equals the returned summary (one source for both)."""
+    out, summary = study
+    assert json.loads((out / "summary.json").read_text())["default_optimum"] == summary["default_optimum"]
