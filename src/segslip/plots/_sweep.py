@@ -126,14 +126,14 @@ def cell_edges(centres: np.ndarray, scale: str) -> np.ndarray:
 
 
 def _set_scale(ax, which: str, scale: str, values: np.ndarray) -> None:
-    """A log axis with plain-number ticks at 1, 2, 4, 6 x 10^k (e.g. 0.4, 0.6, 1, 2)."""
+    """A log axis with plain-number ticks at 1, 1.6, 2.5, 4, 6 x 10^k (0.4, 0.6, 1, 1.6, 2.5)."""
     if scale != "log":
         return
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     axis = ax.xaxis if which == "x" else ax.yaxis
     (ax.set_xscale if which == "x" else ax.set_yscale)("log")
-    axis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 4.0, 6.0)))
+    axis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 1.6, 2.5, 4.0, 6.0)))
     axis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
     axis.set_minor_formatter(NullFormatter())
     (ax.set_xlim if which == "x" else ax.set_ylim)(*cell_edges(values, "log")[[0, -1]])
@@ -193,7 +193,7 @@ def _draw_failures(ax, dataset, data, bad, x, y, at, x_edges, y_edges) -> list:
                             cmap=ListedColormap([FAILURE_COLOR]), vmin=0, vmax=2)
     failure.set_gid("failures")
     reasons = failure_reasons(dataset, data, bad, x, y, at)
-    return [Patch(color=FAILURE_COLOR, label=f"grey: no gait in {int(bad.sum())} of {bad.size} cells"
+    return [Patch(color=FAILURE_COLOR, label=f"grey: no periodic gait in {int(bad.sum())} of {bad.size} cells"
                                              + (f" ({reasons})" if reasons else ""))]
 
 
