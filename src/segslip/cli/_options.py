@@ -157,6 +157,15 @@ class SegslipGroup(TyperGroup):
             return EXIT_INTERRUPTED
         return result if isinstance(result, int) and not isinstance(result, bool) else 0
 
+    def get_help_option(self, ctx: typer.Context) -> Any:
+        """The ``--help`` option, defaulting to False rather than None: typer converts a
+        None through pydantic, whose import alone takes longer than printing the help of
+        a subcommand (``segslip CMD --help`` passes through this group)."""
+        option = super().get_help_option(ctx)
+        if option is not None and option.default is None:
+            option.default = False
+        return option
+
     def invoke(self, ctx: typer.Context) -> Any:
         """Invoke the chosen command; its bad input and Ctrl-C end as one line."""
         try:

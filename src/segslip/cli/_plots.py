@@ -11,9 +11,9 @@ from typing import Annotated, Optional
 
 import typer
 
-from ._options import GROUND, LEG, check_input_file, check_output_file, with_options
+from ._options import GROUND, LEG, SegslipGroup, check_input_file, check_output_file, with_options
 
-plot_app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+plot_app = typer.Typer(cls=SegslipGroup, add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                        help="Figures: gaits, leg force laws, families, sweep maps.")
 
 _IMAGE_SUFFIXES = (".png", ".pdf", ".svg")
@@ -237,6 +237,10 @@ def plot_family_command(
         rows = read_family(source)
     except UnicodeDecodeError as error:
         raise ValueError(f"FILE {file!r} is not a text table: {error}") from None
+    columns = list(rows.columns)
+    for flag, column in (("--y", y), ("--parameter", parameter)):
+        if column is not None and column not in columns:
+            raise ValueError(f"{flag} {column!r} is not a column of FILE {file!r} (columns: {', '.join(columns)})")
     _write(plot_family(rows, parameter=parameter, y=y, eigenvalues=not no_eigenvalues), path, given)
 
 
@@ -314,6 +318,9 @@ def plot_sweep_command(
     from ..plots import plot_sweep
 
     dataset = _open_store(store)
+    for flag, axis in (("--x", x), ("--y", y)):
+        if axis is not None and axis not in dataset.dims:
+            raise ValueError(f"{flag} {axis!r} is not an axis of STORE {store!r} (axes: {', '.join(map(str, dataset.dims))})")
     fig = plot_sweep(dataset, variable, x=x, y=y, at=fixed, kind="contour" if contour else "heatmap",
                      optimum=None if optimum == "none" else optimum, cmap=cmap)
     _write(fig, path, given)

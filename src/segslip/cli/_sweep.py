@@ -8,8 +8,8 @@ from typing import Annotated, Optional
 
 import typer
 
-from ._options import (EXIT_INTERRUPTED, JsonOpt, check_input_file, check_output_folder, fail, print_json,
-                       print_table, with_options)
+from ._options import (EXIT_INTERRUPTED, JsonOpt, check_input_file, check_output_folder, print_json, print_table,
+                       with_options)
 
 _OBJECTIVES = ("performance_index", "cost_of_locomotion")
 _GRIDS = ("default", "small")
@@ -27,15 +27,27 @@ def _client(given, scheduler: Optional[str]):
         raise ValueError("give either --workers (a local Dask cluster) or --scheduler (an existing one), not both")
     if workers is None and scheduler is None:
         return None, None
+    if scheduler is not None and not _looks_like_address(scheduler):
+        raise ValueError(f"--scheduler must be a Dask scheduler address such as tcp://host:8786, got {scheduler!r}")
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
         try:
             return Client(scheduler, timeout="10s"), None
         except (OSError, TimeoutError, ValueError) as error:
-            raise ValueError(f"cannot connect to the Dask scheduler {scheduler!r}: {error}") from None
+            raise ValueError(f"--scheduler {scheduler!r}: cannot connect to the Dask scheduler: {error}") from None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     return Client(cluster), cluster
+
+
+def _looks_like_address(text: str) -> bool:
+    """``protocol://host[:port]`` or ``host:port`` (what ``distributed.Client`` accepts)."""
+    protocol, sep, rest = text.partition("://")
+    target = rest if sep else text
+    host, colon, port = target.rpartition(":")
+    if not sep and not colon:
+        return False
+    return bool(target) and (not colon or (bool(host) and port.isdigit()))
 
 
 def _refuse_early(spec, out, resume: bool, overwrite: bool, chunk_size: int) -> None:
@@ -158,7 +170,8 @@ def paper_command(
     out: Annotated[str, typer.Option("--out", "--output", metavar="PATH",
                                      help="Folder for the figures, summary and stores. Default: paper-out.",
                                      show_default=False)] = "paper-out",
-    grid: Annotated[str, typer.Option("--grid", help="'small' is the reduced test grid.", hidden=True)] = "default",
+    grid: Annotated[str, typer.Option("--grid", metavar="[default|small]", help="'small' is the reduced test grid.",
+                                      hidden=True)] = "default",
 ) -> None:
     """The paper's study with built-in defaults: the design maps of its Fig. 2, and the
     optimum under every modelling option.
@@ -180,7 +193,7 @@ def paper_command(
     from ..studies import run_paper
 
     if grid not in _GRIDS:
-        fail(f"--grid must be one of {', '.join(_GRIDS)}, got {grid!r}")
+        raise ValueError(f"--grid must be one of {', '.join(_GRIDS)}, got {grid!r}")
     folder = check_output_folder("--out", out)
     log = (lambda message: typer.echo(f"segslip paper: {message}", err=True)) if sys.stderr.isatty() else None
     summary = run_paper(folder, grid=os.environ.get("SEGSLIP_PAPER_GRID", grid),

@@ -1,0 +1,129 @@
+"""Every flag of every segslip command, given a bad value, exits 2 with one line that
+names the flag as typed.
+
+Independent route: the flags come from the click command tree itself
+(``typer.main.get_command``), not from segslip's declarations, so a flag added without
+validation shows up here as a failing case; the bad value of each comes from the flag's
+kind as shown in ``--help`` (its metavar), chosen by this file.
+"""
+
+from __future__ import annotations
+
+import typer
+import pytest
+from typer.testing import CliRunner
+
+from segslip.cli import app
+
+runner = CliRunner()
+#: commands registered by other layers through the "segslip.commands" entry points are
+#: tested with their own package (segslip explore starts a server once its options pass)
+PLUGINS = {("explore",)}
+MISSING_FOLDER = "/nonexistent-segslip-folder"
+
+
+def _walk(command, path=()):
+    subcommands = getattr(command, "commands", None)
+    if subcommands:
+        yield path, command
+        for name, sub in sorted(subcommands.items()):
+            yield from _walk(sub, path + (name,))
+    else:
+        yield path, command
+
+
+def _options():
+    root = typer.main.get_command(app)
+    cases = []
+    for path, command in _walk(root):
+        if path in PLUGINS:
+            continue
+        for param in command.params:
+            if param.param_type_name != "option":
+                continue
+            for spelling in (*param.opts, *param.secondary_opts):
+                if spelling != "--help":
+                    cases.append((path, param, spelling))
+    return cases
+
+
+CASES = _options()
+
+
+def _bad_value(param, spelling: str) -> list[str]:
+    """A value each kind of flag must refuse."""
+    if param.is_flag:
+        return [f"{spelling}=yes"]  # a switch takes no value
+    metavar = param.metavar or ""
+    if metavar == "FLOAT":
+        return [spelling, "nan"]
+    if metavar == "INTEGER":
+        return [spelling, "2.5"]
+    if metavar.startswith("["):
+        return [spelling, "no-such-choice"]
+    if metavar == "PATH":
+        return [spelling, f"{MISSING_FOLDER}/file.png"]
+    if metavar == "LIST":
+        return [spelling, "0.1,,0.2"]
+    if metavar == "NAME=VALUE":
+        return [spelling, "knee_angle=nan"]
+    if metavar.startswith("KIND"):
+        return [spelling, "pogo"]
+    if metavar == "ADDRESS":
+        return [spelling, "nowhere"]
+    return [spelling, "no-such-name"]  # a column or axis name (--x, --y, --parameter)
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory):
+    """What commands with required arguments need: a spec, a family table, a store."""
+    import numpy as np
+    import xarray
+
+    import segslip
+    from segslip.gaits import family
+
+    folder = tmp_path_factory.mktemp("inputs")
+    spec = folder / "spec.toml"
+    spec.write_text('[leg]\nkind = "straight"\n[axes]\nstiffness = [18.0, 20.0]\n')
+    table = family(segslip.StraightLeg(20.0), "touchdown_angle", 26.0, 26.4, energy=2.33, max_points=20)
+    table.to_csv(folder / "family.csv")
+    ratio, knee = np.array([0.5, 1.0]), np.array([100.0, 120.0])
+    xarray.Dataset({"cost_of_locomotion": (("segment_ratio", "knee_angle"), np.ones((2, 2)))},
+                   coords={"segment_ratio": ratio, "knee_angle": knee}).to_zarr(folder / "store.zarr",
+                                                                               consolidated=False)
+    return folder
+
+
+def _base(path: tuple, folder) -> list[str]:
+    """The arguments that make a call of ``path`` otherwise valid."""
+    bases = {
+        ("family",): ["--vary", "touchdown_angle", "--from", "24", "--to", "30", "--out", str(folder / "f.csv")],
+        ("sweep",): [str(folder / "spec.toml"), "--out", str(folder / "new.zarr")],
+        ("optimize",): [str(folder / "spec.toml")],
+        ("plot", "family"): [str(folder / "family.csv")],
+        ("plot", "sweep"): [str(folder / "store.zarr"), "cost_of_locomotion"],
+    }
+    return bases.get(path, [])
+
+
+@pytest.mark.parametrize("path, param, spelling", CASES,
+                         ids=[" ".join(path) + " " + spelling for path, _, spelling in CASES])
+def test_a_bad_value_exits_2_naming_the_flag(path, param, spelling, inputs):
+    """Each flag's bad value: exit 2, one line, the flag as typed in it, no traceback."""
+    arguments = [*path, *_base(path, inputs), *_bad_value(param, spelling)]
+    result = runner.invoke(app, arguments)
+    assert result.exit_code == 2, (arguments, result.output)
+    message = result.output.strip()
+    assert spelling in message, (arguments, message)
+    assert "\n" not in message and "Traceback" not in message, (arguments, message)
+
+
+def test_the_tree_has_the_flags_of_issue_9():
+    """The renamed flags and their old spellings are all there (the walk sees them)."""
+    spellings = {(path, spelling) for path, _, spelling in CASES}
+    for new, old in (("--segment-ratio", "--ratio"), ("--damping-ratio", "--zeta"),
+                     ("--touchdown-angle", "--angle"), ("--ground-damping-ratio", "--ground-zeta")):
+        assert (("fixedpoint",), new) in spellings and (("fixedpoint",), old) in spellings
+    for path in (("family",), ("sweep",), ("paper",), ("plot", "gait"), ("animate",)):
+        assert (path, "--out") in spellings and (path, "--output") in spellings
