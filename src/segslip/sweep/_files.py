@@ -55,10 +55,41 @@ def fsync_path(path: Path) -> None:
         os.close(fd)
 
 
-def write_new(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` durably and atomically, never through a symbolic link:
-    written to ``path.tmp`` (opened with O_NOFOLLOW), fsync'ed, renamed into place (a
-    rename replaces a link, it does not follow it), then the folder is fsync'ed."""
+def _libc_syncfs():
+    try:
+        import ctypes
+
+        function = ctypes.CDLL(None, use_errno=True).syncfs
+    except (OSError, AttributeError):  # not Linux: fall back to sync()
+        return None
+    function.argtypes = [ctypes.c_int]
+    return function
+
+
+_SYNCFS = _libc_syncfs()
+
+
+def sync_filesystem(path: Path) -> None:
+    """Make everything written so far on the file system of ``path`` durable, in one
+    call (Linux ``syncfs``; ``sync`` elsewhere): one journal commit instead of an fsync
+    per file, each of which costs a commit of its own (about 13 ms on this machine's
+    ext4)."""
+    if _SYNCFS is None:
+        os.sync()
+        return
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    try:
+        if _SYNCFS(fd) != 0:
+            os.sync()
+    finally:
+        os.close(fd)
+
+
+def write_new(path: Path, data: bytes, durable: bool = True) -> None:
+    """Write ``data`` to ``path`` atomically, never through a symbolic link: written to
+    ``path.tmp`` (opened with O_NOFOLLOW), renamed into place (a rename replaces a link,
+    it does not follow it). ``durable``: fsync the file before the rename and the folder
+    after it; otherwise the next ``sync_filesystem`` makes it durable."""
     tmp = path.with_name(path.name + ".tmp")
     if tmp.is_symlink():
         tmp.unlink()
@@ -68,11 +99,13 @@ def write_new(path: Path, data: bytes) -> None:
         while view:
             written = os.write(fd, view)
             view = view[written:]
-        os.fsync(fd)
+        if durable:
+            os.fsync(fd)
     finally:
         os.close(fd)
     os.replace(tmp, path)
-    fsync_path(path.parent)
+    if durable:
+        fsync_path(path.parent)
 
 
 def read_plain(path: Path) -> bytes:

@@ -47,7 +47,7 @@ from typing import Callable, Sequence
 
 from ._chunks import chunk_blocks
 from ._evaluate import CHUNK_OUTPUTS, OUTPUTS, coordinates, dataset_attributes, fill_value
-from ._files import fsync_path, links_on_the_way, os_errors, read_plain, sha256_of, write_new
+from ._files import fsync_path, links_on_the_way, os_errors, read_plain, sha256_of, sync_filesystem, write_new
 from ._spec import SweepSpec
 
 BOOKKEEPING = "_segslip"
@@ -188,7 +188,8 @@ def _take_lock(path: Path, store: Path):
     links = links_on_the_way(store, path.relative_to(store))
     if links is not None:
         raise ValueError(f"{str(links)!r} is a symbolic link inside the store: refusing to use the store")
-    fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0), 0o644)
+    with os_errors("lock the store", store, "nothing was changed"):
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0), 0o644)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:
@@ -337,7 +338,8 @@ class SweepStore:
                 lock = _take_lock(building / BOOKKEEPING / "lock", building)
                 names = list(OUTPUTS) + list(spec.axis_names)
                 write_new(building / BOOKKEEPING / IDENTITY, json.dumps(
-                    {"made_by": "segslip", "store_format": STORE_FORMAT, "entries": names}, indent=1).encode())
+                    {"made_by": "segslip", "store_format": STORE_FORMAT, "entries": names}, indent=1).encode(),
+                    durable=False)  # durable with the metadata, by _write_empty's sync
                 _write_empty(building, spec, chunk_shape)
                 _swap_into_place(building, path, replace)
         except BaseException:
@@ -434,15 +436,14 @@ class SweepStore:
                                      "through one; remove it and continue with --resume")
             for name, values in data.items():
                 self._array(name)[tuple(slices)] = values
-            hashes = {}
-            for name in data:
-                chunk_file = self.path / name / key
-                hashes[name] = sha256_of(chunk_file)
-                if hashes[name] is not None:
-                    fsync_path(chunk_file)
-                    fsync_path(chunk_file.parent)
+            hashes = {name: sha256_of(self.path / name / key) for name in data}
+            # one durable sync for the whole chunk, before its marker exists: the marker
+            # itself becomes durable with the next chunk's sync (if a crash loses it, the
+            # chunk is recomputed; a marker can never be durable before its data)
+            sync_filesystem(self.path)
             marker = {"chunk": [int(i) for i in index], "files": hashes}
-            write_new(self.path / BOOKKEEPING / "done" / chunk_name(index), json.dumps(marker).encode())
+            write_new(self.path / BOOKKEEPING / "done" / chunk_name(index), json.dumps(marker).encode(),
+                      durable=False)
 
     def is_complete(self) -> bool:
         """Whether the ``complete`` marker is there."""
@@ -481,10 +482,8 @@ class SweepStore:
         for index, _ in chunk_blocks(self.spec.shape, self.chunk_shape):
             relative = str(Path("performance_index") / _chunk_key(index))
             files[relative] = sha256_of(self.path / relative)
-            if files[relative] is not None:
-                fsync_path(self.path / relative)
         files["zarr.json"] = sha256_of(self.path / "zarr.json")
-        fsync_path(self.path / "zarr.json")
+        sync_filesystem(self.path)  # the index, the metadata and the last chunk's marker
         write_new(self.path / BOOKKEEPING / "complete", json.dumps({"files": files}, indent=0).encode())
 
     def close(self) -> None:
@@ -525,15 +524,13 @@ def _write_empty(folder: Path, spec: SweepSpec, chunk_shape: tuple) -> None:
         dataset.to_zarr(folder, mode="a", compute=False, consolidated=False, encoding=encoding, zarr_format=3)
     bookkeeping = folder / BOOKKEEPING
     (bookkeeping / "done").mkdir()
-    write_new(bookkeeping / "zarr.json", json.dumps(_GROUP_JSON).encode())
+    write_new(bookkeeping / "zarr.json", json.dumps(_GROUP_JSON).encode(), durable=False)
     files = {}
     for item in sorted(folder.rglob("*")):
         relative = item.relative_to(folder)
         if item.is_file() and relative.parts[0] != BOOKKEEPING:
             files[str(relative)] = sha256_of(item)
-            fsync_path(item)
-    for item in sorted({p.parent for p in folder.rglob("*")}, key=lambda p: -len(p.parts)):
-        fsync_path(item)
+    sync_filesystem(folder)  # every metadata file durable before spec.json says the store is whole
     info = {"spec": json.loads(spec.canonical_json()), "spec_hash": spec.spec_hash(), "axes": list(spec.axis_names),
             "shape": list(spec.shape), "chunk_shape": list(chunk_shape), "files": files}
     write_new(bookkeeping / "spec.json", json.dumps(info, indent=1).encode())

@@ -1,0 +1,416 @@
+"""The store deletes only what segslip made, detects and repairs damage, admits one
+writer at a time and turns file-system trouble into one-line errors (segslip.sweep).
+
+Independent routes: a byte-for-byte snapshot of every foreign file taken before the
+command (nothing segslip computes); an uninterrupted in-memory run as the reference of
+every repaired store (no store involved); the damage itself is made by the test (a
+flipped byte, a deleted or truncated file), so what verify must find is known."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from segslip.cli import app
+from segslip.sweep import BOOKKEEPING, OUTPUTS, load_spec, open_store, run_sweep, verify_store
+
+SPEC = """
+[leg]
+kind = "linear-knee"
+attachment = [0.3, 0.6]
+[axes]
+segment_ratio = { start = 0.6, stop = 1.6, num = 6, scale = "log" }
+knee_angle = { start = 80, stop = 140, num = 4 }
+"""
+CHUNK = 4  # 24 points -> 6 chunks of 4
+
+
+@pytest.fixture(scope="module")
+def spec_path(tmp_path_factory):
+    path = tmp_path_factory.mktemp("spec") / "spec.toml"
+    path.write_text(SPEC)
+    return path
+
+
+@pytest.fixture(scope="module")
+def reference(spec_path):
+    return run_sweep(load_spec(spec_path), None, workers=1, progress=False).dataset
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory, spec_path):
+    """A finished store; tests copy it before damaging it."""
+    store = tmp_path_factory.mktemp("finished") / "store.zarr"
+    run_sweep(load_spec(spec_path), store, workers=1, chunk_size=CHUNK, progress=False)
+    return store
+
+
+def _copy(store: Path, where: Path) -> Path:
+    import shutil
+
+    target = where / "copy.zarr"
+    shutil.copytree(store, target, symlinks=True)
+    return target
+
+
+def _identical(a, b):
+    for name in OUTPUTS:
+        assert np.array_equal(a[name].values, b[name].values, equal_nan=True), name
+
+
+def _snapshot(root: Path) -> dict:
+    """Every entry under root (links not followed): path -> bytes, 'dir' or the link target."""
+    found = {}
+    for dirpath, dirnames, filenames in os.walk(root, followlinks=False):
+        for name in dirnames + filenames:
+            path = Path(dirpath) / name
+            key = str(path.relative_to(root))
+            if path.is_symlink():
+                found[key] = ("link", os.readlink(path))
+            elif path.is_dir():
+                found[key] = "dir"
+            else:
+                found[key] = path.read_bytes()
+    return found
+
+
+def _invoke(args, **kwargs):
+    return CliRunner().invoke(app, [str(a) for a in args], **kwargs)
+
+
+def _one_line_error(result, *needles):
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert result.exit_code == 2, result.output
+    assert len(lines) == 1 and lines[0].startswith("segslip: error:"), result.stderr
+    for needle in needles:
+        assert needle in lines[0], lines[0]
+
+
+# ------------------------------------------------------------------ foreign content
+def _foreign_folder(path: Path) -> None:
+    path.mkdir(parents=True)
+    (path / "notes.txt").write_text("my notes")
+    (path / "data").mkdir()
+    (path / "data" / "run.csv").write_text("1,2,3\n")
+
+
+def _foreign_zarr(path: Path) -> None:
+    import xarray as xr
+
+    xr.Dataset({"temperature": ("x", np.arange(5.0))}, coords={"x": np.arange(5)}).to_zarr(
+        path, consolidated=False, zarr_format=3)
+
+
+def _user_files_and_zarr_json(path: Path) -> None:
+    path.mkdir(parents=True)
+    (path / "thesis.tex").write_text("\\documentclass{article}")
+    (path / "zarr.json").write_text(json.dumps({"zarr_format": 3, "node_type": "group", "attributes": {}}))
+    (path / BOOKKEEPING).mkdir()  # even a bookkeeping folder of that name does not make it ours
+
+
+FOREIGN = {"folder": _foreign_folder, "xarray-zarr": _foreign_zarr, "user-files+zarr.json": _user_files_and_zarr_json}
+
+
+@pytest.mark.parametrize("kind", sorted(FOREIGN))
+@pytest.mark.parametrize("flag", ["--resume", "--overwrite"])
+def test_foreign_content_survives_resume_and_overwrite(tmp_path, spec_path, kind, flag):
+    """Route: a byte-for-byte snapshot of the foreign folder before the command."""
+    target = tmp_path / "target"
+    FOREIGN[kind](target)
+    before = _snapshot(target)
+    result = _invoke(["sweep", spec_path, "--out", target, flag, "--processes", "1", "--chunk-size", CHUNK])
+    _one_line_error(result, "refusing")
+    assert _snapshot(target) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["target"]  # no hidden sibling left either
+
+
+def test_resume_in_the_current_folder_refuses_to_empty_it(tmp_path, spec_path, monkeypatch):
+    """Route: snapshot; the issue's probe ran ``--out . --resume`` inside such a folder."""
+    _user_files_and_zarr_json(tmp_path / "work")
+    monkeypatch.chdir(tmp_path / "work")
+    before = _snapshot(Path("."))
+    _one_line_error(_invoke(["sweep", spec_path, "--out", ".", "--resume", "--processes", "1"]), "refusing")
+    assert _snapshot(Path(".")) == before
+
+
+def test_user_file_inside_a_segslip_store_blocks_overwrite_and_resume(tmp_path, spec_path, finished):
+    """Route: snapshot of a finished store with one user file added inside."""
+    store = _copy(finished, tmp_path)
+    (store / "thesis.tex").write_text("mine")
+    before = _snapshot(store)
+    for flag in ("--overwrite", "--resume"):
+        result = _invoke(["sweep", spec_path, "--out", store, flag, "--processes", "1", "--chunk-size", CHUNK])
+        _one_line_error(result, "thesis.tex", "did not write")
+    assert _snapshot(store) == before
+
+
+@pytest.mark.parametrize("kind", sorted(FOREIGN))
+def test_paper_never_deletes_foreign_content(tmp_path, kind, monkeypatch):
+    """Route: snapshot of a foreign folder where ``segslip paper`` writes its first store."""
+    out = tmp_path / "paper"
+    target = out / "stores" / "linear_lambda_phi0.zarr"
+    FOREIGN[kind](target)
+    (out / "mine.txt").write_text("keep me")
+    before = _snapshot(out)
+    monkeypatch.setenv("SEGSLIP_PAPER_GRID", "small")
+    result = _invoke(["paper", "--out", out, "--processes", "1"])
+    assert result.exit_code == 2, result.output
+    assert "refusing" in result.stderr
+    after = _snapshot(out)
+    assert {k: v for k, v in after.items() if k in before} == before
+
+
+def test_store_that_lost_its_spec_is_refused_not_recomputed(tmp_path, spec_path, finished):
+    """Route: snapshot; a store without spec.json keeps every finished chunk."""
+    store = _copy(finished, tmp_path)
+    (store / BOOKKEEPING / "spec.json").unlink()
+    before = _snapshot(store)
+    _one_line_error(_invoke(["sweep", spec_path, "--out", store, "--resume", "--processes", "1"]),
+                    "lost its spec", "--overwrite")
+    assert _snapshot(store) == before
+    assert _invoke(["verify", store]).exit_code == 1
+
+
+# ------------------------------------------------------------------ integrity
+def _a_chunk_file(store: Path, variable: str = "cost_of_locomotion") -> tuple[Path, str]:
+    """A chunk file that exists (its marker records a hash) and its marker's name."""
+    for marker in sorted((store / BOOKKEEPING / "done").iterdir()):
+        record = json.loads(marker.read_text())
+        if record["files"][variable] is not None:
+            return store / variable / "c" / Path(*[str(i) for i in record["chunk"]]), marker.name
+    raise AssertionError("no chunk file")
+
+
+def _flip(path: Path) -> None:
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0x01
+    path.write_bytes(bytes(data))
+
+
+def _truncate(path: Path) -> None:
+    path.write_bytes(path.read_bytes()[:-7])
+
+
+DAMAGE = {"flipped byte": _flip, "deleted file": Path.unlink, "truncated file": _truncate}
+
+
+@pytest.mark.parametrize("damage", sorted(DAMAGE))
+def test_damaged_chunk_is_detected_and_repaired(tmp_path, spec_path, finished, reference, damage):
+    """Route: the test damages one chunk file; verify must name that chunk, open_store
+    must refuse, and --resume must end equal to the uninterrupted in-memory run."""
+    store = _copy(finished, tmp_path)
+    chunk_file, marker = _a_chunk_file(store)
+    DAMAGE[damage](chunk_file)
+    result = _invoke(["verify", store])
+    assert result.exit_code == 1 and marker in result.stdout and "NOT OK" in result.stdout
+    with pytest.raises(ValueError, match="cannot be read"):
+        open_store(store)
+    resumed = run_sweep(load_spec(spec_path), store, workers=1, chunk_size=CHUNK, resume=True, progress=False)
+    assert resumed.chunks_computed == 1 and [r.split(":")[0] for r in resumed.repaired] == [marker]
+    assert "damaged chunks recomputed" in resumed.summary()
+    _identical(reference, resumed.dataset)
+    _identical(reference, open_store(store))
+    assert verify_store(store).ok and _invoke(["verify", store]).exit_code == 0
+
+
+def test_damaged_performance_index_is_rewritten(tmp_path, spec_path, finished, reference):
+    """Route: a flipped byte in the index written at finalisation; the resumed store
+    equals the in-memory reference."""
+    store = _copy(finished, tmp_path)
+    files = json.loads((store / BOOKKEEPING / "complete").read_text())["files"]
+    relative = next(k for k, v in files.items() if k.startswith("performance_index") and v is not None)
+    _flip(store / relative)
+    assert _invoke(["verify", store]).exit_code == 1
+    run_sweep(load_spec(spec_path), store, workers=1, chunk_size=CHUNK, resume=True, progress=False)
+    _identical(reference, open_store(store))
+
+
+def test_corrupt_done_marker_is_named_and_repaired(tmp_path, spec_path, finished, reference):
+    """Route: the test overwrites one marker with garbage; verify names the file."""
+    store = _copy(finished, tmp_path)
+    marker = sorted((store / BOOKKEEPING / "done").iterdir())[1]
+    marker.write_text("{not json")
+    result = _invoke(["verify", store])
+    assert result.exit_code == 1 and str(marker) in result.stdout
+    resumed = run_sweep(load_spec(spec_path), store, workers=1, chunk_size=CHUNK, resume=True, progress=False)
+    assert resumed.chunks_computed == 1
+    _identical(reference, open_store(store))
+
+
+def test_corrupt_spec_and_missing_done_folder_are_one_line_errors(tmp_path, spec_path, finished):
+    """Route: the test corrupts the files; the message must name them (issue 13 probes)."""
+    store = _copy(finished, tmp_path)
+    (store / BOOKKEEPING / "spec.json").write_text("{garbage")
+    _one_line_error(_invoke(["sweep", spec_path, "--out", store, "--resume", "--processes", "1"]),
+                    "spec.json", "corrupt")
+    other = tmp_path / "other"
+    other.mkdir()
+    store = _copy(finished, other)
+    import shutil
+
+    shutil.rmtree(store / BOOKKEEPING / "done")
+    _one_line_error(_invoke(["sweep", spec_path, "--out", store, "--resume", "--processes", "1"]), "done")
+    assert _invoke(["verify", store]).exit_code == 1
+
+
+# ------------------------------------------------------------------ one writer
+def test_two_concurrent_writers_leave_a_valid_store(tmp_path, spec_path, reference):
+    """Route: two processes started at once on a new path, five times; whatever the
+    interleaving, the store verifies and equals the uninterrupted in-memory run. The
+    loser is refused with the lock message (exit 2) or finds the work done (exit 0)."""
+    env = {**os.environ, "SEGSLIP_TEST_CHUNK_DELAY": "0.05"}  # test-only: lengthen the overlap
+    for trial in range(5):
+        store = tmp_path / f"race{trial}.zarr"
+        command = [sys.executable, "-m", "segslip.cli", "sweep", str(spec_path), "--out", str(store), "--resume",
+                   "--processes", "1", "--chunk-size", str(CHUNK)]
+        processes = [subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                     for _ in range(2)]
+        outcomes = [(p.wait(timeout=300), p.stderr.read()) for p in processes]
+        codes = sorted(code for code, _ in outcomes)
+        assert codes[0] == 0 and codes[1] in (0, 2), outcomes
+        for code, stderr in outcomes:
+            assert "Traceback" not in stderr
+            if code == 2:
+                assert "being written by another segslip process" in stderr
+        assert verify_store(store).ok
+        _identical(reference, open_store(store))
+        assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(f".race{trial}")) == []
+
+
+# ------------------------------------------------------------------ file-system errors
+def test_symlinks_and_files_as_out_are_refused(tmp_path, spec_path, finished):
+    """Route: snapshot of the link targets; nothing is written through a link."""
+    spec = load_spec(spec_path)
+    dangling = tmp_path / "dangling.zarr"
+    dangling.symlink_to(tmp_path / "nowhere")
+    _one_line_error(_invoke(["sweep", spec_path, "--out", dangling, "--processes", "1"]), "symbolic link")
+    with pytest.raises(ValueError, match="symbolic link"):
+        run_sweep(spec, dangling, workers=1, progress=False)
+    assert not (tmp_path / "nowhere").exists()
+    store = _copy(finished, tmp_path)
+    linked = tmp_path / "linked.zarr"
+    linked.symlink_to(store)
+    before = _snapshot(store)
+    _one_line_error(_invoke(["sweep", spec_path, "--out", linked, "--overwrite", "--processes", "1"]),
+                    "symbolic link")
+    with pytest.raises(ValueError, match="symbolic link"):
+        run_sweep(spec, linked, workers=1, overwrite=True, progress=False)
+    assert _snapshot(store) == before
+    a_file = tmp_path / "file.zarr"
+    a_file.write_text("not a store")
+    _one_line_error(_invoke(["sweep", spec_path, "--out", a_file, "--resume", "--processes", "1"]))
+    with pytest.raises(ValueError, match="is a file"):
+        run_sweep(spec, a_file, workers=1, resume=True, progress=False)
+    assert a_file.read_text() == "not a store"
+
+
+def test_symlink_planted_inside_a_store_is_never_followed(tmp_path, spec_path, finished):
+    """Route: an outside folder's snapshot; a chunk folder replaced by a link to it."""
+    store = _copy(finished, tmp_path)
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    chunk_file, marker = _a_chunk_file(store)
+    (store / BOOKKEEPING / "done" / marker).unlink()
+    (store / BOOKKEEPING / "complete").unlink()
+    folder = chunk_file.parent
+    import shutil
+
+    shutil.rmtree(folder)
+    folder.symlink_to(outside, target_is_directory=True)
+    _one_line_error(_invoke(["sweep", spec_path, "--out", store, "--resume", "--processes", "1",
+                             "--chunk-size", CHUNK]), "symbolic link")
+    assert list(outside.iterdir()) == []
+
+
+def _mount_tmpfs(where: Path, size: str) -> None:
+    where.mkdir()
+    result = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(where)],
+                            capture_output=True)
+    if result.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs: {result.stderr.decode().strip()}")
+
+
+@pytest.fixture
+def tmpfs(tmp_path):
+    """A small tmpfs (root only: a real full or read-only file system, which chmod cannot
+    give root, who ignores permissions)."""
+    if os.geteuid() != 0:
+        pytest.skip("needs root to mount a tmpfs (as a user, chmod-based read-only tests would apply)")
+    where = tmp_path / "mnt"
+    _mount_tmpfs(where, "64k")
+    yield where
+    subprocess.run(["umount", "-l", str(where)], check=False)
+
+
+def test_full_disk_is_one_line_and_leaves_a_resumable_store_or_nothing(tmpfs, spec_path, reference):
+    """Route: a 64 KiB tmpfs really runs out of space; after it is enlarged, --resume ends
+    equal to the in-memory reference."""
+    store = tmpfs / "store.zarr"
+    result = _invoke(["sweep", spec_path, "--out", store, "--processes", "1", "--chunk-size", CHUNK])
+    _one_line_error(result, "Errno 28")
+    subprocess.run(["mount", "-o", "remount,size=16m", str(tmpfs)], check=True)
+    assert [p.name for p in tmpfs.iterdir()] in ([], ["store.zarr"])  # nothing, or the store: no half-built sibling
+    result = _invoke(["sweep", spec_path, "--out", store, "--resume", "--processes", "1", "--chunk-size", CHUNK])
+    assert result.exit_code == 0, result.output
+    _identical(reference, open_store(store))
+
+
+def test_read_only_store_is_one_line(tmpfs, spec_path, finished):
+    """Route: a store on a tmpfs remounted read-only (Errno 30, also for root)."""
+    import shutil
+
+    subprocess.run(["mount", "-o", "remount,size=16m", str(tmpfs)], check=True)
+    store = tmpfs / "store.zarr"
+    shutil.copytree(finished, store)
+    (store / BOOKKEEPING / "complete").unlink()
+    marker = sorted((store / BOOKKEEPING / "done").iterdir())[0]
+    marker.unlink()
+    subprocess.run(["mount", "-o", "remount,ro", str(tmpfs)], check=True)
+    _one_line_error(_invoke(["sweep", spec_path, "--out", store, "--resume", "--processes", "1",
+                             "--chunk-size", CHUNK]))
+    _one_line_error(_invoke(["sweep", spec_path, "--out", tmpfs / "new.zarr", "--processes", "1"]))
+    spec = load_spec(spec_path)
+    for out, resume in ((store, True), (tmpfs / "new.zarr", False)):  # the API's own message, past the CLI's check
+        with pytest.raises(ValueError, match="read-only") as error:
+            run_sweep(spec, out, workers=1, chunk_size=CHUNK, resume=resume, progress=False)
+        assert "\n" not in str(error.value)
+
+
+# ------------------------------------------------------------------ failures and bounds
+def test_grid_limit_is_checked_before_anything_is_made(tmp_path):
+    """Route: the limit is a declared constant; a 1e9-point axis and a 1e5 x 1e5 grid are
+    refused at once (no allocation: this test would need 7 GiB otherwise)."""
+    for axes in ('knee_angle = { start = 60, stop = 170, num = 1000000000 }',
+                 'knee_angle = { start = 60, stop = 170, num = 100000 }\n'
+                 'segment_ratio = { start = 0.5, stop = 2, num = 100000 }'):
+        path = tmp_path / "big.toml"
+        path.write_text(f"[axes]\n{axes}\n")
+        out = tmp_path / "big.zarr"
+        _one_line_error(_invoke(["sweep", path, "--out", out]), "10,000,000", "SEGSLIP_MAX_GRID_POINTS")
+        assert not out.exists()
+
+
+class _FailingExecutor:
+    """Every chunk fails, as a crash in the solver would."""
+
+    def submit(self, function, task):
+        from concurrent.futures import Future
+
+        future = Future()
+        future.set_exception(RuntimeError("solver crashed"))
+        return future
+
+
+def test_failed_sweep_leaves_nothing_that_blocks_a_rerun(tmp_path, spec_path, reference):
+    """Route: the in-memory reference; a sweep whose every chunk fails leaves no store."""
+    spec = load_spec(spec_path)
+    store = tmp_path / "store.zarr"
+    with pytest.raises(RuntimeError):
+        run_sweep(spec, store, chunk_size=CHUNK, executor=_FailingExecutor(), progress=False)
+    assert list(tmp_path.iterdir()) == []
+    _identical(reference, run_sweep(spec, store, workers=1, chunk_size=CHUNK, progress=False).dataset)
