@@ -117,12 +117,13 @@ class ExploreSession:
     """
 
     def __init__(self, plane: Plane | None = None, *, process_pool=None, workers: ThreadPoolExecutor | None = None,
-                 live: bool = True, live_axes: dict | None = None, animate: bool = True) -> None:
+                 live: bool = True, live_axes: dict | None = None) -> None:
         self._doc = pn.state.curdoc if pn.state.curdoc is not None and pn.state.curdoc.session_context else None
         self._pool = process_pool
         self._workers = workers or ThreadPoolExecutor(2, thread_name_prefix="segslip-explore")
+        # animations take seconds: their own thread, so clicks never queue behind them
+        self._painter = ThreadPoolExecutor(1, thread_name_prefix="segslip-explore-animation")
         self._stored = plane is not None
-        self._animate = animate
         self._live_axes = live_axes
         self._lock = threading.Lock()
         self._generation = {"plane": 0, "design": 0}
@@ -204,12 +205,15 @@ class ExploreSession:
                                              css_classes=["segslip-design-title"])
         self.numbers = pn.pane.HTML("", css_classes=["segslip-numbers"], width=300)
         self.si_numbers = pn.pane.HTML("", css_classes=["segslip-si"], width=300)
-        self.gait_image = pn.pane.PNG(None, width=672, css_classes=["segslip-gait"], visible=False)
-        self.animation = pn.pane.GIF(None, width=360, css_classes=["segslip-animation"], visible=False)
+        self.gait_image = pn.pane.PNG(None, width=672, alt_text="gait figure", visible=False)
+        self.animation = pn.pane.GIF(None, width=360, alt_text="animation of a few strides", visible=False)
         self.animation_note = pn.pane.Markdown("", css_classes=["segslip-animation-note"])
         self.pin_button = pn.widgets.Button(name="Pin this design", button_type="primary", disabled=True,
                                             css_classes=["segslip-pin"])
         self.pin_button.on_click(lambda event: self.pin())
+        self.animate_button = pn.widgets.Button(name="Animate a few strides", button_type="light", disabled=True,
+                                                css_classes=["segslip-animate"])
+        self.animate_button.on_click(lambda event: self.animate())
         self.toml_download = pn.widgets.FileDownload(callback=lambda: self._download("toml"), filename="design.toml",
                                                      label="TOML spec", disabled=True, button_type="light")
         self.json_download = pn.widgets.FileDownload(callback=lambda: self._download("json"), filename="design.json",
@@ -228,7 +232,8 @@ class ExploreSession:
         template.sidebar.extend(self.widgets[name] for name in ROBOT_CONTROLS)
         left = pn.Column(self.quantity, self.progress, self.message, pn.pane.Bokeh(self.figure), self.status)
         right = pn.Column(self.design_title, pn.Row(self.numbers, self.si_numbers),
-                          pn.Row(self.pin_button, self.toml_download, self.json_download), self.gait_image,
+                          pn.Row(self.pin_button, self.animate_button, self.toml_download, self.json_download),
+                          self.gait_image,
                           self.animation_note, self.animation)
         template.main.append(pn.Row(left, right))
         template.main.append(pn.pane.Markdown("### Pinned designs"))
@@ -403,14 +408,39 @@ class ExploreSession:
         if not self._current("design", generation):
             self.counts["clicks_superseded"] += 1
             return result
+        try:
+            self._draw_design(result, generation)
+        except Exception:
+            self.counts["errors"] += 1
+            LOG.exception("segslip explore: drawing a design failed")
+            self._ui(self._say, "the design could not be drawn (see the server log)")
+        return result
+
+    def _draw_design(self, result: DesignResult, generation: int) -> None:
         picture = gait_png(result) if result.ok else None
         if self._current("design", generation):
             self._ui(self._show_design, result, picture, generation)
-        if result.ok and self._animate and self._current("design", generation):
+
+    def animate(self) -> Future | None:
+        """Draw the shown design's animation (a GIF of a few strides) in the background."""
+        result = self.design
+        if result is None or not result.ok:
+            return None
+        self.animate_button.disabled = True
+        self.animation_note.object = "*drawing the animation (a few seconds)...*"
+        generation = self._generation["design"]
+        return self._painter.submit(self._animation_task, result, generation)
+
+    def _animation_task(self, result: DesignResult, generation: int) -> None:
+        try:
             movie = animation_gif(result)
-            if self._current("design", generation):
-                self._ui(self._show_animation, movie)
-        return result
+        except Exception:
+            self.counts["errors"] += 1
+            LOG.exception("segslip explore: the animation failed")
+            self._ui(self._say, "the animation could not be drawn (see the server log)")
+            return
+        if self._current("design", generation):
+            self._ui(self._show_animation, movie)
 
     def _show_design(self, result: DesignResult, picture: bytes | None, generation: int) -> None:
         self.design = result
@@ -422,14 +452,16 @@ class ExploreSession:
         self.gait_image.object = picture
         self.gait_image.visible = picture is not None
         self.animation.visible = False
-        self.animation_note.object = "*drawing the animation...*" if result.ok and self._animate else ""
+        self.animation_note.object = ""
         for button in (self.pin_button, self.toml_download, self.json_download):
             button.disabled = False
+        self.animate_button.disabled = not result.ok
         self.picked_source.data = self._cell_box(result)
 
     def _show_animation(self, movie: bytes) -> None:
         self.animation.object = io.BytesIO(movie)
         self.animation.visible = True
+        self.animate_button.disabled = False
         self.animation_note.object = "**A few strides** (the periodic gait repeated):"
 
     def _cell_box(self, result: DesignResult) -> dict:

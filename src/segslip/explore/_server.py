@@ -33,6 +33,17 @@ def _process_pool() -> ProcessPoolExecutor:
                                initializer=limit_threads)
 
 
+def _warm_up() -> None:
+    """Solve and draw one design, so the imports and compiled kernels are loaded."""
+    from ._design import DesignControls, solve_design
+    from ._figures import gait_png
+
+    try:
+        gait_png(solve_design(DesignControls(), 1.0, 110.0))
+    except Exception:  # only a warm-up: the first real click reports any problem itself
+        pass
+
+
 def _wait_listening(port: int, seconds: float = 20.0) -> None:
     """Return once the server accepts connections (so the printed URL works)."""
     deadline = time.monotonic() + seconds
@@ -95,6 +106,7 @@ def start(store=None, *, port: int | None = None, open_browser: bool = False, th
         probe.bind((HOST, port))
     pool = _process_pool() if plane is None else None
     workers = ThreadPoolExecutor(2, thread_name_prefix="segslip-explore")
+    workers.submit(_warm_up)  # the first click should not pay for loading matplotlib and scipy
     sessions: list = []
 
     def app():

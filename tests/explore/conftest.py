@@ -1,0 +1,69 @@
+"""Fixtures of the explore tests: a small live plane served on 127.0.0.1, and headless
+Chromium (Debian's) driven by selenium through the system chromedriver: no browser or
+driver is ever downloaded (selenium-manager is not asked: both paths are given)."""
+
+from __future__ import annotations
+
+import logging
+import os
+
+import pytest
+
+from .explore_helpers import CHROMEDRIVER, CHROMIUM, TEST_AXES
+
+
+class ErrorLog(logging.Handler):
+    """Collects every log record at ERROR or above (tornado, bokeh, panel, segslip)."""
+
+    def __init__(self) -> None:
+        super().__init__(logging.ERROR)
+        self.records: list[logging.LogRecord] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.records.append(record)
+
+
+@pytest.fixture(scope="package")
+def error_log():
+    handler = ErrorLog()
+    logging.getLogger().addHandler(handler)
+    yield handler
+    logging.getLogger().removeHandler(handler)
+
+
+@pytest.fixture(scope="package")
+def server(error_log):
+    """The page on a free port of 127.0.0.1, live plane over ``TEST_AXES``."""
+    from segslip.explore._server import start
+
+    running = start(None, live_axes=TEST_AXES)
+    yield running
+    running.stop()
+
+
+def _chrome():
+    if not (os.path.exists(CHROMIUM) and os.path.exists(CHROMEDRIVER)):
+        pytest.skip(f"no headless browser: chromium ({CHROMIUM}) or chromedriver ({CHROMEDRIVER}) is not "
+                    "installed (apt-get install chromium chromium-driver; .ci/run does)")
+    try:
+        from selenium import webdriver
+        from selenium.webdriver.chrome.service import Service
+    except ImportError as error:
+        pytest.skip(f"selenium is not installed ({error}): pip install -e '.[test]'")
+    os.environ["SE_OFFLINE"] = "true"  # selenium-manager must never download anything
+    options = webdriver.ChromeOptions()
+    options.binary_location = CHROMIUM
+    for argument in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                     "--window-size=1600,1500", "--hide-scrollbars"):
+        options.add_argument(argument)
+    try:
+        return webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
+    except Exception as error:  # a broken install: say so instead of failing every test
+        pytest.skip(f"headless chromium did not start: {error}")
+
+
+@pytest.fixture(scope="package")
+def browser():
+    driver = _chrome()
+    yield driver
+    driver.quit()

@@ -1,0 +1,244 @@
+"""The page in a real browser (headless Chromium from Debian, selenium, system chromedriver):
+the map appears, a clicked cell shows the gait of that design, a control change redraws the
+map, two pinned designs are shown side by side. Skipped, saying why, without a browser.
+
+Independent routes: the gait numbers on the page are compared with ``segslip.fixed_point``
+called here for the same design; the redrawn map with ``segslip.sweep.run_sweep`` called
+here for the changed controls."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+import urllib.request
+
+import numpy as np
+import pytest
+
+import segslip
+
+from .explore_helpers import DEEP_QUERY, TEST_AXES, wait_for
+
+pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
+
+MAP_JS = """
+const v = (window.Bokeh && Bokeh.index) ? Bokeh.index.query_one(v => v.model.name == 'segslip-map') : null;
+if (!v) return null;
+const cells = v.model.renderers.find(r => r.name == 'cells');
+const box = v.canvas_view.el.getBoundingClientRect();
+const data = cells.data_source.data;
+const out = {n: data.value.length, value: Array.from(data.value), ratio: Array.from(data.ratio),
+             angle: Array.from(data.angle), points: []};
+for (const [x, y] of arguments[0] || []) {
+  out.points.push([box.left + v.frame.x_scale.compute(x), box.top + v.frame.y_scale.compute(y)]);
+}
+return out;
+"""
+
+
+def map_state(driver, cells=()):
+    """The map's cell data and the viewport pixels of ``cells`` [(ratio, angle), ...]."""
+    try:
+        return driver.execute_script(MAP_JS, [list(c) for c in cells])
+    except Exception:  # the page's scripts are still loading
+        return None
+
+
+def deep(driver, selector: str):
+    return driver.execute_script(DEEP_QUERY + "return deepAll(document, arguments[0], []);", selector)
+
+
+def control_input(driver, name: str):
+    """The <input> of control ``name`` (inside its widget's shadow root)."""
+    return driver.execute_script(DEEP_QUERY + """
+    const host = deepAll(document, '.segslip-control-' + arguments[0], [])[0];
+    return host ? deepAll(host.shadowRoot || host, 'input', [])[0] : null;""", name)
+
+
+def type_value(field, value) -> None:
+    """Replace the text of an input and commit it with Enter (no empty value in between)."""
+    from selenium.webdriver.common.keys import Keys
+
+    field.send_keys(Keys.END, *([Keys.BACKSPACE] * 12), f"{value}", Keys.ENTER)
+
+
+def press(driver, css_class: str) -> None:
+    """Click the button of the widget with ``css_class``."""
+    driver.execute_script(DEEP_QUERY + """
+    const host = deepAll(document, '.' + arguments[0], [])[0];
+    deepAll(host.shadowRoot || host, 'button', [])[0].click();""", css_class)
+
+
+def design_shown(driver) -> dict | None:
+    """The shown design's data attributes and values, and whether its gait image is drawn."""
+    script = DEEP_QUERY + """
+    const d = deepAll(document, '.segslip-design', [])[0];
+    if (!d) return null;
+    const values = {};
+    for (const el of d.querySelectorAll('.segslip-value')) values[el.dataset.key] = el.dataset.value;
+    const img = deepAll(document, 'img[alt="gait figure"]', []).find(i => i.offsetParent !== null && i.naturalWidth > 0);
+    return {ratio: d.dataset.ratio, angle: d.dataset.angle, ok: d.dataset.ok, generation: d.dataset.generation,
+            values: values, image: img ? img.src.length : 0};
+    """
+    return driver.execute_script(script)
+
+
+def click_at(driver, point) -> None:
+    from selenium.webdriver.common.actions.action_builder import ActionBuilder
+
+    actions = ActionBuilder(driver)
+    actions.pointer_action.move_to_location(int(round(point[0])), int(round(point[1])))
+    actions.pointer_action.click()
+    actions.perform()
+
+
+def open_page(driver, server):
+    driver.get(server.url)
+    # 180 s: on a cold numba cache (a fresh clone) the plane's worker compiles the core first
+    state = wait_for(lambda: (s := map_state(driver)) and s["n"] == 12 * 11 and s, timeout=180,
+                     what="the map's 12 x 11 cells")
+    return state
+
+
+def cell_values(row: int, column: int) -> tuple[float, float]:
+    ratios = np.geomspace(0.5, 2.0, 12)
+    angles = np.linspace(80.0, 160.0, 11)
+    return float(ratios[column]), float(angles[row])
+
+
+def click_cell(driver, session, row: int, column: int, timeout: float = 30.0) -> tuple[dict, float]:
+    """Click a cell; wait until its gait is shown. Returns what is shown and the seconds it took."""
+    ratio, angle = cell_values(row, column)
+    point = map_state(driver, [(ratio, angle)])["points"][0]
+    start = time.perf_counter()
+    click_at(driver, point)
+    shown = wait_for(lambda: (d := design_shown(driver)) and d["ratio"] == repr(ratio)
+                     and d["angle"] == repr(angle) and (d["image"] or d["ok"] == "false") and d,
+                     timeout=timeout, what=f"the gait of cell ({ratio:.4g}, {angle:.4g})")
+    return shown, time.perf_counter() - start
+
+
+@pytest.fixture(scope="module")
+def page(browser, server):
+    open_page(browser, server)
+    return browser
+
+
+def test_page_opens_and_shows_the_map(page, server):
+    """The map's cells arrive in the browser, and their e* equal the session's plane (no
+    colour is invented client-side). Route: the plane the server computed with run_sweep."""
+    state = map_state(page)
+    plane = server.sessions[-1].plane
+    expected = np.asarray(plane.values["e*"], float).ravel()
+    shown = np.array([math.nan if v is None else v for v in state["value"]], float)
+    # same floats serialised to JSON and back: exact
+    np.testing.assert_array_equal(shown, expected)
+
+
+def test_clicked_cell_shows_the_gait_of_fixed_point(page, server, tmp_path):
+    """Click a cell: the page's touchdown angle and eigenvalue equal segslip.fixed_point
+    for that design, called here. Also measures click-to-gait-shown time."""
+    session = server.sessions[-1]
+    times = []
+    for row, column in ((5, 6), (3, 8), (7, 2)):
+        shown, seconds = click_cell(page, session, row, column)
+        times.append(seconds)
+    ratio, angle = cell_values(7, 2)
+    controls = session.controls()
+    gait = segslip.fixed_point(controls.leg(ratio, angle), speed=controls.speed, height=controls.height,
+                               ground=controls.ground())
+    assert shown["ok"] == "true" and gait.ok
+    # the page prints repr() of the same double: equal to the last bit
+    assert float(shown["values"]["touchdown_angle_deg"]) == gait.touchdown_angle_deg
+    assert float(shown["values"]["eigenvalue"]) == gait.eigenvalue
+    (tmp_path / "click_to_gait_seconds.json").write_text(json.dumps(times))
+    print(f"click to gait shown: {', '.join(f'{t:.3f}' for t in times)} s")
+
+
+def test_control_change_redraws_the_map(page, server):
+    """Type a new stiffness: the map shows the plane of the new controls. Route:
+    segslip.sweep.run_sweep of that spec, called here."""
+    from segslip.sweep import SweepSpec, run_sweep
+
+    session = server.sessions[-1]
+    before = map_state(page)["value"]
+    field = control_input(page, "stiffness")
+    type_value(field, 15)
+    state = wait_for(lambda: (s := map_state(page)) and s["value"] != before and s, timeout=60,
+                     what="the map of r = 15")
+    controls = session.controls()
+    assert controls.stiffness == 15.0
+    spec = SweepSpec.create(controls.kind, fixed=controls.fixed(), axes=TEST_AXES, options=controls.options())
+    expected = run_sweep(spec, workers=1, progress=False).dataset["cost_of_locomotion"]
+    expected = np.asarray(expected.transpose("knee_angle", "segment_ratio").values, float).ravel()
+    shown = np.array([math.nan if v is None else v for v in state["value"]], float)
+    # every sweep point depends only on its own inputs, bit for bit (segslip.sweep): exact
+    np.testing.assert_array_equal(shown, expected)
+
+
+def test_two_pinned_designs_are_shown_side_by_side(page, server, tmp_path):
+    """Pin two designs: both cards are on the page with their own numbers; a screenshot is
+    saved (test artefact; SEGSLIP_EXPLORE_SCREENSHOT=path also writes the docs' one)."""
+    session = server.sessions[-1]
+    for row, column in ((4, 3), (8, 9)):
+        click_cell(page, session, row, column)
+        press(page, "segslip-pin")
+        wait_for(lambda: len(session.pins) and session.pins[-1].knee_angle == cell_values(row, column)[1],
+                 what="the pin")
+    cards = wait_for(lambda: len(deep(page, ".segslip-pin-card")) == 2 and deep(page, ".segslip-pin-card"),
+                     what="two pinned cards")
+    text = " ".join(card.text for card in cards)
+    for row, column in ((4, 3), (8, 9)):
+        ratio, angle = cell_values(row, column)
+        assert f"lambda {ratio:.3g}, phi0 {angle:.4g} deg" in text
+    press(page, "segslip-animate")
+    wait_for(lambda: deep(page, 'img[alt="animation of a few strides"]'), timeout=60, what="the animation")
+    time.sleep(0.5)
+    page.save_screenshot(str(tmp_path / "explore.png"))
+    docs_path = os.environ.get("SEGSLIP_EXPLORE_SCREENSHOT")
+    if docs_path:
+        page.save_screenshot(docs_path)
+    assert (tmp_path / "explore.png").stat().st_size > 10_000
+
+
+SELECT_JS = """
+const v = Bokeh.index.query_one(v => v.model.name == 'segslip-map');
+const cells = v.model.renderers.find(r => r.name == 'cells');
+const data = cells.data_source.data;
+for (let i = 0; i < data.row.length; i++) {
+  if (data.row[i] == arguments[0] && data.col[i] == arguments[1]) { cells.data_source.selected.indices = [i]; return i; }
+}
+return -1;
+"""
+
+
+def test_rapid_clicks_and_control_changes(page, server, error_log):
+    """Load: 50 rapid clicks on distinct cells and 10 control changes, on 127.0.0.1. Every
+    click is answered, the server still serves the page, and nothing is logged at ERROR.
+    The clicks set the map's selection in the page (what a tap does) 20 ms apart: real
+    mouse clicks that fast would merge into double taps."""
+    session = server.sessions[-1]
+    clicks_before = session.counts["clicks"]
+    answered_before = session.counts["clicks_answered"]
+    cells = [(row, column) for row in range(11) for column in range(12)][::2][:50]
+    start = time.perf_counter()
+    for row, column in cells:
+        assert page.execute_script(SELECT_JS, row, column) >= 0
+        time.sleep(0.02)
+    field = control_input(page, "damping_ratio")
+    for value in (0.05, 0.2, 0.1, -1.0, 0.15, 0.3, 0.12, 0.08, 0.1, 0.101):
+        type_value(field, value)
+    wait_for(lambda: session.counts["clicks"] - clicks_before == 50, timeout=60, what="50 clicks received")
+    wait_for(lambda: session.counts["clicks_answered"] - answered_before == 50, timeout=60,
+             what="50 clicks answered")
+    wait_for(lambda: session.controls().damping_ratio == 0.101 and session.plane.controls.damping_ratio == 0.101,
+             timeout=60, what="the plane of the last control value")
+    seconds = time.perf_counter() - start
+    assert seconds < 120  # bounded: 50 gait solves and a few planes take seconds; 120 s means a hang
+    with urllib.request.urlopen(server.url, timeout=10) as response:
+        assert response.status == 200
+    assert session.counts["errors"] == 0
+    assert not error_log.records, [r.getMessage() for r in error_log.records]
+    print(f"load: 50 clicks and 10 control changes answered in {seconds:.1f} s")

@@ -1,0 +1,126 @@
+"""The page's callbacks without a browser: a clicked cell returns its gait and numbers, a
+design without a gait returns its reason, bad control values give the library's message,
+downloads parse back into a spec, and the command is registered without loading Panel."""
+
+from __future__ import annotations
+
+import html
+import json
+import math
+import subprocess
+import sys
+import tomllib
+
+import numpy as np
+import pytest
+
+import segslip
+from segslip.explore import DesignControls, design_json, design_toml, solve_design
+
+pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
+
+NO_GAIT = DesignControls(stiffness=3.0)  # too soft for the default apex: every stride collapses
+
+
+def test_solved_design_is_a_periodic_gait_with_its_numbers():
+    """Route: the stride from the reported apex at the reported touchdown angle returns to
+    the same apex (the fixed-point identity), and e* = (leg + ground loss)/stride length
+    (eq. 17) from the stride's own losses."""
+    result = solve_design(DesignControls(), 1.2, 120.0)
+    assert result.ok and result.reason == ""
+    numbers = result.numbers
+    leg, ground = result.leg, result.ground
+    again = segslip.stride(leg, numbers["apex_height"], numbers["apex_speed"], numbers["touchdown_angle_deg"],
+                           ground)
+    # the solver's fixed-point residual bound is 1e-9 l0 (Newton at the leg's tolerances); 1e-7 leaves room
+    assert abs(again.apex_height - numbers["apex_height"]) < 1e-7
+    cost = (again.leg_loss + again.ground_loss) / again.stride_length
+    # same stride recomputed: only integration round-off separates them
+    assert numbers["cost_of_locomotion"] == pytest.approx(cost, rel=1e-9)
+    for key in ("eigenvalue", "mobility", "peak_knee_torque", "peak_leg_force"):
+        assert numbers[key] is not None and math.isfinite(numbers[key])
+    assert result.stride.trajectory is not None
+    # SI: stiffness k = r m g / l0 (eq. 8) with the default robot
+    assert result.si["leg_stiffness_n_per_m"] == pytest.approx(20.0 * 30.0 * 9.81 / 0.5, rel=1e-15)
+
+
+def test_design_without_a_gait_returns_its_reason():
+    """Route: strides over the whole range of touchdown angles, none of which completes
+    (so no fixed point can exist), computed here with segslip.stride."""
+    result = solve_design(NO_GAIT, 1.0, 110.0)
+    assert not result.ok
+    assert "no periodic gait" in result.reason and "no stride" in result.reason
+    leg = NO_GAIT.leg(1.0, 110.0)
+    statuses = {segslip.stride(leg, 1.05, 1.6, angle, NO_GAIT.ground()).status
+                for angle in np.linspace(1.0, 89.0, 45)}
+    assert "ok" not in statuses
+
+
+def test_session_click_returns_gait_and_reason():
+    """The session's click handler (as the tap calls it): a cell with a gait shows the
+    touchdown angle of segslip.fixed_point (route: called here); a cell without shows the reason."""
+    from segslip.explore import ExploreSession, compute_plane
+
+    axes = {"segment_ratio": [0.8, 1.25], "knee_angle": [100.0, 130.0]}
+    session = ExploreSession(compute_plane(DesignControls(), axes=axes))
+    result = session.click(1, 0).result(timeout=60)
+    ratio, angle = 0.8, 130.0
+    assert (result.segment_ratio, result.knee_angle) == (ratio, angle)
+    gait = segslip.fixed_point(DesignControls().leg(ratio, angle), speed=1.6, height=1.05)
+    assert f"data-value='{gait.touchdown_angle_deg!r}'" in session.numbers.object
+    assert session.gait_image.object[:4] == b"\x89PNG"
+
+    failing = ExploreSession(compute_plane(NO_GAIT, axes=axes))
+    failing.click(0, 0).result(timeout=60)
+    assert "No periodic gait" in failing.numbers.object and "no stride" in failing.numbers.object
+    assert not failing.gait_image.visible
+
+
+@pytest.mark.parametrize("name, value, leg_keyword", [("stiffness", -1.0, "stiffness"),
+                                                      ("damping_ratio", -0.5, "damping_ratio"),
+                                                      ("p1", 1.5, "attachment")])
+def test_bad_control_value_shows_the_library_message(name, value, leg_keyword):
+    """A bad control value shows the leg class's own ValueError text (route: that class
+    called here with the same value)."""
+    from segslip.explore import ExploreSession
+
+    session = ExploreSession(live=False)
+    session.widgets[name].value = value
+    kwargs = {"stiffness": 20.0, "damping_ratio": 0.1, "attachment": (0.3, 0.6)}
+    kwargs[leg_keyword] = (value, 0.6) if leg_keyword == "attachment" else value
+    with pytest.raises(ValueError) as expected:
+        segslip.LinearKneeLeg(segment_ratio=1.0, knee_angle=110.0, **kwargs)
+    assert session.message.visible
+    assert html.unescape(session.message.object) == str(expected.value)
+
+
+def test_downloads_parse_back_into_the_same_design():
+    """TOML: tomllib and SweepSpec.from_dict read it back to the same values (route: the
+    library's spec parser); JSON: json.loads gives the same numbers."""
+    from segslip.sweep import SweepSpec
+
+    result = solve_design(DesignControls(p1=0.25, p2=0.7), 1.5, 95.0)
+    spec = SweepSpec.from_dict(tomllib.loads(design_toml(result)))
+    fixed = spec.fixed_values
+    assert (fixed["segment_ratio"], fixed["knee_angle"], fixed["p1"], fixed["p2"]) == (1.5, 95.0, 0.25, 0.7)
+    data = json.loads(design_json(result))
+    assert data["numbers"]["touchdown_angle_deg"] == result.numbers["touchdown_angle_deg"]
+    assert data["design"]["leg"]["attachment"] == [0.25, 0.7]
+
+
+def test_command_is_registered_without_loading_panel():
+    """segslip --help lists explore, and registering it imports no Panel, Bokeh or numba
+    (route: sys.modules of a fresh interpreter)."""
+    code = ("import sys, segslip.cli._app as a; print(sorted(m for m in ('panel', 'bokeh', 'numba') "
+            "if m in sys.modules)); print('explore' in [c.name for c in a.app.registered_commands])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split("\n")[:2] == ["[]", "True"]
+
+
+@pytest.mark.parametrize("arguments, message", [(["--port", "70000"], "--port must be in 1..65535"),
+                                                (["/no/such/store"], "does not exist")])
+def test_bad_command_input_exits_2_with_one_line(arguments, message):
+    """Bad input: exit 2, one line on stderr (the CLI's convention)."""
+    done = subprocess.run([sys.executable, "-m", "segslip", "explore", *arguments], capture_output=True, text=True)
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and message in done.stderr
