@@ -37,10 +37,26 @@ def animation_frames(result, *, strides: int = 3, frames_per_stride: int = 40) -
     The stride in ``result`` (apex to apex) is repeated ``strides`` times, each copy
     shifted by the stride length in x (exact for a periodic gait; for any other stride
     the apex heights do not match and the picture says nothing about the next stride).
-    Returns arrays ``t, x, y, foot_x, stance, ground_deflection, leg_angle`` of length
-    ``strides * frames_per_stride``. In flight the leg swings, linearly in time over the
-    rising flight, from its liftoff angle back to the touchdown angle and is held there
-    while falling (docs/model.md: the leg is at the touchdown angle at touchdown)."""
+    In flight the leg swings, linearly in time over the rising flight, from its liftoff
+    angle back to the touchdown angle and is held there while falling (docs/model.md:
+    the leg is at the touchdown angle at touchdown).
+
+    Parameters
+    ----------
+    result : StrideResult
+        A stride computed with ``trajectory=True``.
+    strides : int
+        Strides to show, 1 to ``LIMITS["strides"]``.
+    frames_per_stride : int
+        Frames per stride, 2 to ``LIMITS["frames_per_stride"]``; ``strides x
+        frames_per_stride`` at most ``LIMITS["frames"]`` (checked before anything else).
+
+    Returns
+    -------
+    dict of numpy.ndarray
+        ``t, x, y, foot_x, stance, ground_deflection, leg_angle``, each of length
+        ``strides * frames_per_stride``.
+    """
     strides, frames_per_stride = _check_counts(strides, frames_per_stride)
     trajectory = check_trajectory(result)
     if not result.ok:
@@ -81,13 +97,46 @@ def animate(leg, result, path, *, strides: int = 3, frames_per_stride: int = 40,
             deflection_scale: float = 1.0, knee_side: str = "forward", size: tuple[float, float] | None = None,
             dpi: int = 100):
     """Write a stick-figure animation of several strides (GIF via Pillow; ``.mp4`` via
-    ffmpeg, only where ``ffmpeg`` is on the PATH). Returns the Figure of the last frame.
+    ffmpeg, only where ``ffmpeg`` is on the PATH).
 
     Thigh and shank are drawn (straight leg: one bar), the spring between its attachment
     points, the hip path traced, and the ground dented under the foot by the ground
-    deflection times ``deflection_scale`` (docs/model.md "Losses": the ground spring acts in
-    series along the leg; it does not act back on the hip, so the dent is a picture of
-    the ground state only). Frames: ``strides * frames_per_stride``, uniform in time."""
+    deflection times ``deflection_scale`` (docs/model.md "Losses": the ground spring acts
+    in series along the leg; it does not act back on the hip, so the dent is a picture
+    of the ground state only). Frames: ``strides * frames_per_stride``, uniform in time.
+
+    Parameters
+    ----------
+    leg : Leg
+        The leg drawn.
+    result : StrideResult
+        Its stride, computed with ``trajectory=True``.
+    path : str or Path
+        ``.gif`` or ``.mp4``.
+    strides, frames_per_stride : int
+        As in ``animation_frames`` (bounded by ``LIMITS``).
+    fps : float
+        Frames per second, > 0.
+    deflection_scale : float
+        Exaggeration of the drawn ground dent, >= 0.
+    knee_side : {"forward", "backward"}
+        Which of the two knee positions is drawn.
+    size : (float, float), optional
+        Frame size [in] (default: from the path's extent); ``size x dpi`` at most
+        ``LIMITS["pixels"]`` pixels.
+    dpi : int
+        Pixels per inch.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure of the last frame.
+
+    Raises
+    ------
+    ValueError
+        Bad input or a size beyond ``LIMITS``, before any frame is drawn or file written.
+    """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from PIL import Image
 

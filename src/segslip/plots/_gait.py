@@ -23,7 +23,18 @@ def check_trajectory(result) -> dict:
 
 
 def stance_instants(trajectory: Mapping) -> dict[str, int]:
-    """Sample indices of touchdown, mid-stance (hip above the foot) and liftoff."""
+    """Sample indices of touchdown, mid-stance (hip above the foot) and liftoff.
+
+    Parameters
+    ----------
+    trajectory : mapping
+        A stride's trajectory (``stance``, ``x``, ``foot_x`` arrays).
+
+    Returns
+    -------
+    dict
+        ``{"touchdown": i, "mid-stance": j, "liftoff": k}``.
+    """
     stance = np.flatnonzero(np.asarray(trajectory["stance"]))
     x = np.asarray(trajectory["x"])[stance]
     foot = np.asarray(trajectory["foot_x"])[stance]
@@ -42,7 +53,25 @@ def plot_gait(leg, result, *, axes=None, knee_side: str = "forward", title: str 
     ``result`` is a ``StrideResult`` computed with ``trajectory=True``. ``axes``: None (a
     new 7 x 5 in figure), one Axes (the hip path only) or four Axes (path, force, knee
     angle, torque). Lines carry gids ``hip_path``, ``leg_force``, ``knee_angle``,
-    ``knee_torque``, ``leg_length`` so their data can be read back."""
+    ``knee_torque``, ``leg_length`` so their data can be read back.
+
+    Parameters
+    ----------
+    leg : Leg
+        The leg drawn.
+    result : StrideResult
+        Its stride, with ``trajectory=True``.
+    axes : Axes or sequence of Axes, optional
+        None, one Axes or four.
+    knee_side : {"forward", "backward"}
+        Which knee position is drawn.
+    title : str, optional
+        Default: the leg kind, touchdown angle and apex.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     trajectory = check_trajectory(result)
     with style():
         if axes is None:

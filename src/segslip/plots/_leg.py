@@ -16,7 +16,22 @@ def knee_position(hip, foot, thigh: float, shank: float, side: str = "forward") 
     The knee lies where the circle of radius ``thigh`` about the hip meets the circle of
     radius ``shank`` about the foot. Of the two intersections, ``side="forward"`` takes
     the one ahead of the hip-foot line in the running direction (+x), as in the paper's
-    Fig. 1; ``"backward"`` the other. ``hip`` and ``foot`` are (..., 2) arrays."""
+    Fig. 1; ``"backward"`` the other.
+
+    Parameters
+    ----------
+    hip, foot : array_like, shape (..., 2)
+        End points of the leg.
+    thigh, shank : float
+        Segment lengths [l0].
+    side : {"forward", "backward"}
+        Which intersection.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 2)
+        The knee.
+    """
     if side not in KNEE_SIDES:
         raise ValueError(f"knee side must be one of {KNEE_SIDES}, got {side!r}")
     hip = np.asarray(hip, dtype=float)
@@ -57,7 +72,21 @@ def leg_drawing(leg, hip, foot, side: str = "forward") -> dict[str, np.ndarray]:
     Keys: ``thigh`` and ``shank`` (knee legs; ``leg`` for the straight leg), ``knee``
     (a point), ``spring`` (the spring symbol: along the straight leg; between the
     attachment points ``p1 l1`` up the thigh and ``p2 l2`` down the shank from the knee
-    for the linear knee leg; a coil about the knee for the rotational knee leg)."""
+    for the linear knee leg; a coil about the knee for the rotational knee leg).
+
+    Parameters
+    ----------
+    leg : Leg
+        The leg drawn.
+    hip, foot : array_like, shape (2,)
+        End points.
+    side : {"forward", "backward"}
+        Which knee position.
+
+    Returns
+    -------
+    dict of numpy.ndarray
+    """
     hip = np.asarray(hip, float)
     foot = np.asarray(foot, float)
     segments = leg.segment_lengths

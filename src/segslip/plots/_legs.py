@@ -26,7 +26,23 @@ def plot_legs(legs: Sequence, labels: Sequence[str] | None = None, *, axes=None,
 
     Each leg's curves run over ``force_length_curve`` (from its shortest feasible length,
     or 0.3, to the free length 1). ``axes``: None (new figure), one Axes (force only) or
-    two (force, stiffness). Lines carry gids ``force:<i>`` and ``stiffness:<i>``."""
+    two (force, stiffness). Lines carry gids ``force:<i>`` and ``stiffness:<i>``.
+
+    Parameters
+    ----------
+    legs : sequence of Leg
+        The designs.
+    labels : sequence of str, optional
+        One per leg (default: kind and geometry).
+    axes : Axes or sequence of Axes, optional
+        None, one or two Axes.
+    num : int
+        Samples per curve.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     legs = list(legs)
     if not legs:
         raise ValueError("plot_legs needs at least one leg")

@@ -176,9 +176,9 @@ def _mark_optimum(ax, masked, optimum: str, xs, ys) -> list:
                           ls="none", zorder=6, label=f"{optimum} {best:.4g} at ({xs[col]:.3g}, {ys[row]:.3g})")
         star.set_gid("optimum")
         return [star]
-    (dots,) = ax.plot(xs[cells[:, 1]], ys[cells[:, 0]], marker=".", ms=4, color="white", mec="black", mew=0.4,
-                      ls="none", zorder=6, label=f"ties: {len(cells)} cells share the {optimum} {best:.4g} "
-                                                  "(to rounding): no single best cell")
+    (dots,) = ax.plot(xs[cells[:, 1]], ys[cells[:, 0]], marker=".", ms=3, color="white", mec="black", mew=0.3,
+                      alpha=0.8, ls="none", zorder=6, label=f"ties: {len(cells)} cells share the {optimum} "
+                                                              f"{best:.4g} (no single best)")
     dots.set_gid("ties")
     return [dots]
 

@@ -62,8 +62,9 @@ def plane_figure(dataset, default: dict, title: str):
         for ax, variable in zip(fig.subplots(1, 3), PANELS):
             plot_sweep(dataset, variable, x=x, y=y, ax=ax, title=PANEL_TITLES[variable])
             if variable in REFINED and default.get("optimum"):
-                _mark_refined(ax, default["optimum"], x, y, f"{REFINED[variable]} "
-                              f"{default['performance_index']:.4g}")
+                tied = any(line.get_gid() == "ties" for line in ax.get_lines())
+                _mark_refined(ax, default["optimum"], x, y, f"{REFINED[variable]} {default['performance_index']:.4g}"
+                              + (" (one of the ties)" if tied else ""))
         fig.suptitle(title)
     return fig
 
