@@ -71,8 +71,8 @@ def test_fixedpoint_bad_input_exits_2(args, message):
 
 def test_family_writes_csv_and_json(tmp_path):
     out = tmp_path / "family.csv"
-    result = run("family", "--leg", "straight", "--vary", "touchdown_angle", "--from", "24", "--to", "30", "--energy", "2.33",
-                 "--out", str(out))
+    result = run("family", "--leg", "straight", "--vary", "touchdown_angle", "--from", "24", "--to", "30",
+                 "--energy", "2.33", "--out", str(out))
     assert result.exit_code == 0, result.output
     assert "fold: touchdown_angle = 27.08" in result.output
     with open(out) as handle:
@@ -90,14 +90,15 @@ def test_family_writes_csv_and_json(tmp_path):
 
 
 def test_stability_prints_window():
-    result = run("stability", "--leg", "straight", "--stiffness", "25.5", "--energy", "2.274", "--from", "10", "--to", "40",
-                 "--step", "1", "--json")
+    result = run("stability", "--leg", "straight", "--stiffness", "25.5", "--energy", "2.274", "--from", "10",
+                 "--to", "40", "--step", "1", "--json")
     assert result.exit_code == 0, result.output
     windows = json.loads(result.output)["windows"]
     assert len(windows) == 1
     # Seyfarth et al. 2002 sanity band (65-70 deg from the horizontal at ~5 m/s)
     assert 18.0 < windows[0]["from_deg"] < windows[0]["to_deg"] < 27.0
-    text = run("stability", "--leg", "straight", "--stiffness", "25.5", "--energy", "2.274", "--from", "10", "--to", "40", "--step", "1")
+    text = run("stability", "--leg", "straight", "--stiffness", "25.5", "--energy", "2.274", "--from", "10",
+               "--to", "40", "--step", "1")
     assert text.exit_code == 0 and "deg from the vertical" in text.output
 
 

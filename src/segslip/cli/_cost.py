@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from ._options import JsonOpt, number_list, with_options
+from ._options import JsonOpt, add_command, number_list, with_options
 
 _LEG_OPTIONS = ("leg", "stiffness", "segment_ratio", "knee_angle", "p1", "p2", "normalization", "damping")
 _DEFAULT_ZETAS = "0.02,0.05,0.1,0.2"
@@ -86,4 +86,4 @@ def register(app: typer.Typer) -> None:
     app : typer.Typer
         The ``segslip`` app.
     """
-    app.command("check-passive")(check_passive_command)
+    add_command(app, "check-passive", check_passive_command)

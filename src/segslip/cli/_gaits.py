@@ -13,8 +13,8 @@ from typing import Annotated
 
 import typer
 
-from ._options import (EXIT_NO_FIXED_POINT, GAIT, GROUND, LEG, MAX_SCANNED_ANGLES, JsonOpt, check_output_file,
-                       print_json, print_table, with_options)
+from ._options import (EXIT_NO_FIXED_POINT, GAIT, GROUND, LEG, MAX_SCANNED_ANGLES, JsonOpt, add_command,
+                       check_output_file, print_json, print_table, with_options)
 
 _FAMILY_VARY = ("touchdown_angle", "speed", "height", "energy", "stiffness", "knee_angle", "segment_ratio")
 
@@ -201,6 +201,6 @@ def register(app: typer.Typer) -> None:
     app : typer.Typer
         The ``segslip`` app.
     """
-    app.command("fixedpoint")(fixedpoint_command)
-    app.command("family")(family_command)
-    app.command("stability")(stability_command)
+    add_command(app, "fixedpoint", fixedpoint_command)
+    add_command(app, "family", family_command)
+    add_command(app, "stability", stability_command)

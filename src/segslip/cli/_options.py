@@ -643,6 +643,24 @@ def number_list(flag: str, text: str, setting: str) -> list[float]:
     return values
 
 
+def add_command(app: typer.Typer, name: str, command: Callable) -> None:
+    """Register ``command`` on ``app`` as ``name``, its help being its docstring up to
+    the form feed that starts the numpydoc sections (what ``--help`` and the docs'
+    CLI page show).
+
+    Parameters
+    ----------
+    app : typer.Typer
+        The app or a subgroup.
+    name : str
+        The command's name.
+    command : callable
+        The command function.
+    """
+    summary = inspect.cleandoc((command.__doc__ or "").split("\f", 1)[0])
+    app.command(name, help=summary)(command)
+
+
 # ---------------------------------------------------------------- paths
 
 def check_output_file(flag: str, path: str | Path, suffixes: Sequence[str]) -> Path:

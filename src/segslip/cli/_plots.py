@@ -11,7 +11,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from ._options import GROUND, LEG, SegslipGroup, check_input_file, check_output_file, with_options
+from ._options import GROUND, LEG, SegslipGroup, add_command, check_input_file, check_output_file, with_options
 
 plot_app = typer.Typer(cls=SegslipGroup, add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                        help="Figures: gaits, leg force laws, families, sweep maps.")
@@ -320,7 +320,8 @@ def plot_sweep_command(
     dataset = _open_store(store)
     for flag, axis in (("--x", x), ("--y", y)):
         if axis is not None and axis not in dataset.dims:
-            raise ValueError(f"{flag} {axis!r} is not an axis of STORE {store!r} (axes: {', '.join(map(str, dataset.dims))})")
+            axes = ", ".join(map(str, dataset.dims))
+            raise ValueError(f"{flag} {axis!r} is not an axis of STORE {store!r} (axes: {axes})")
     fig = plot_sweep(dataset, variable, x=x, y=y, at=fixed, kind="contour" if contour else "heatmap",
                      optimum=None if optimum == "none" else optimum, cmap=cmap)
     _write(fig, path, given)
@@ -367,9 +368,9 @@ def register(app: typer.Typer) -> None:
     app : typer.Typer
         The ``segslip`` app.
     """
-    plot_app.command("gait")(plot_gait_command)
-    plot_app.command("legs")(plot_legs_command)
-    plot_app.command("family")(plot_family_command)
-    plot_app.command("sweep")(plot_sweep_command)
+    add_command(plot_app, "gait", plot_gait_command)
+    add_command(plot_app, "legs", plot_legs_command)
+    add_command(plot_app, "family", plot_family_command)
+    add_command(plot_app, "sweep", plot_sweep_command)
     app.add_typer(plot_app, name="plot")
-    app.command("animate")(animate_command)
+    add_command(app, "animate", animate_command)

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import typer
 
-from ._options import GROUND, LEG, STRIDE_TOUCHDOWN_ANGLE, JsonOpt, print_json, print_table, with_options
+from ._options import (GROUND, LEG, STRIDE_TOUCHDOWN_ANGLE, JsonOpt, add_command, print_json, print_table,
+                       with_options)
 
 
 @with_options(*LEG, *GROUND, "height", "speed", "touchdown_angle",
@@ -44,4 +45,4 @@ def register(app: typer.Typer) -> None:
     app : typer.Typer
         The ``segslip`` app.
     """
-    app.command("stride")(stride_command)
+    add_command(app, "stride", stride_command)

@@ -8,8 +8,8 @@ from typing import Annotated, Optional
 
 import typer
 
-from ._options import (EXIT_INTERRUPTED, JsonOpt, check_input_file, check_output_folder, print_json, print_table,
-                       with_options)
+from ._options import (EXIT_INTERRUPTED, JsonOpt, add_command, check_input_file, check_output_folder, print_json,
+                       print_table, with_options)
 
 _OBJECTIVES = ("performance_index", "cost_of_locomotion")
 _GRIDS = ("default", "small")
@@ -235,7 +235,7 @@ def register(app: typer.Typer) -> None:
     app : typer.Typer
         The ``segslip`` app.
     """
-    app.command("sweep")(sweep_command)
-    app.command("optimize")(optimize_command)
-    app.command("paper")(paper_command)
-    app.command("verify")(verify_command)
+    add_command(app, "sweep", sweep_command)
+    add_command(app, "optimize", optimize_command)
+    add_command(app, "paper", paper_command)
+    add_command(app, "verify", verify_command)
