@@ -35,6 +35,7 @@ arrays keep the plain codec chain every Zarr reader knows.
 from __future__ import annotations
 
 import fcntl
+import hashlib
 import json
 import os
 import re
@@ -45,8 +46,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
 
+import numpy as np
+
 from ._chunks import chunk_blocks
-from ._evaluate import CHUNK_OUTPUTS, OUTPUTS, coordinates, dataset_attributes, fill_value
+from ._evaluate import CHUNK_OUTPUTS, OUTPUTS, fill_value
+from ._layout import chunk_key, decode_chunk, encode_chunk, write_layout
 from ._files import fsync_path, links_on_the_way, os_errors, read_plain, sha256_of, sync_filesystem, write_new
 from ._spec import SweepSpec
 
@@ -68,10 +72,6 @@ class StoreTaken(ValueError):
 def chunk_name(index: Sequence[int]) -> str:
     """The done-marker name of a chunk: ``c.<i>.<j>...`` (``c`` for a 0-d grid)."""
     return "c" + "".join(f".{int(i)}" for i in index) if len(index) else "c"
-
-
-def _chunk_key(index: Sequence[int]) -> Path:
-    return Path("c", *[str(int(i)) for i in index])
 
 
 def _json_file(path: Path, what: str) -> dict:
@@ -275,7 +275,6 @@ class SweepStore:
         self.spec = spec
         self.chunk_shape = tuple(int(c) for c in chunk_shape)
         self._lock = lock
-        self._arrays: dict = {}
         #: chunks found bad on opening and recomputed by this run: "c.i.j: reason"
         self.repaired: list[str] = []
         #: whether this run made the store (so it may remove it if nothing got done)
@@ -388,7 +387,7 @@ class SweepStore:
         if not done_dir.is_dir():
             raise ValueError(f"the store {str(self.path)!r} lost its {BOOKKEEPING}/done folder, so no finished "
                              "chunk can be trusted: recompute it with --overwrite")
-        metadata = _check_files(self.path, info.get("files", {}), skip={"zarr.json"})
+        metadata = _check_files(self.path, info.get("files", {}))
         if metadata:
             raise ValueError(f"the store {str(self.path)!r} has corrupt metadata ({'; '.join(metadata[:3])}): "
                              "recompute it with --overwrite")
@@ -411,12 +410,14 @@ class SweepStore:
                 done.add(tuple(int(p) for p in marker.name.split(".")[1:]))
         return done
 
-    def _array(self, name: str):
-        if name not in self._arrays:
-            import zarr
-
-            self._arrays[name] = zarr.open_array(self.path / name, mode="r+", zarr_format=3)
-        return self._arrays[name]
+    def _encoders(self) -> dict | None:
+        """name -> (little-endian dtype, zstd codec) when every output's codec chain is
+        zarr's ``bytes`` + ``zstd`` (as this module creates them), so chunks can be
+        encoded here and written in one pass; None: write through zarr instead."""
+        if not hasattr(self, "_encoder_table"):
+            self._encoder_table = _direct_encoders(self.path)
+            self._codec = next(iter(self._encoder_table.values()))[1] if self._encoder_table else None
+        return self._encoder_table
 
     def write_chunk(self, index: Sequence[int], slices: Sequence[slice], data: dict) -> None:
         """Write one chunk's arrays, make them durable, then mark the chunk done with the
@@ -427,16 +428,17 @@ class SweepStore:
         ValueError
             A symbolic link on the way of a chunk file, or a file-system error.
         """
-        key = _chunk_key(index)
+        key = chunk_key(index)
         with os_errors("write to the store", self.path, "the finished chunks are kept: continue with --resume"):
             for name in data:
                 link = links_on_the_way(self.path, Path(name) / key)
                 if link is not None:
                     raise ValueError(f"{str(link)!r} is a symbolic link inside the store: segslip never writes "
                                      "through one; remove it and continue with --resume")
-            for name, values in data.items():
-                self._array(name)[tuple(slices)] = values
-            hashes = {name: sha256_of(self.path / name / key) for name in data}
+            if self._encoders() is None:
+                raise ValueError(f"the store {str(self.path)!r} was not laid out by this segslip (its arrays use "
+                                 "other codecs): recompute it with --overwrite")
+            hashes = {name: self._write_encoded(name, key, values) for name, values in data.items()}
             # one durable sync for the whole chunk, before its marker exists: the marker
             # itself becomes durable with the next chunk's sync (if a crash loses it, the
             # chunk is recomputed; a marker can never be durable before its data)
@@ -444,6 +446,14 @@ class SweepStore:
             marker = {"chunk": [int(i) for i in index], "files": hashes}
             write_new(self.path / BOOKKEEPING / "done" / chunk_name(index), json.dumps(marker).encode(),
                       durable=False)
+
+    def _write_encoded(self, name: str, key: Path, values: np.ndarray) -> str:
+        """Encode one chunk (``encode_chunk``), write it atomically, return its SHA-256."""
+        payload = encode_chunk(values, self.chunk_shape, OUTPUTS[name][0], self._codec)
+        chunk_file = self.path / name / key
+        chunk_file.parent.mkdir(parents=True, exist_ok=True)
+        write_new(chunk_file, payload, durable=False)
+        return hashlib.sha256(payload).hexdigest()
 
     def is_complete(self) -> bool:
         """Whether the ``complete`` marker is there."""
@@ -467,24 +477,32 @@ class SweepStore:
         return open_store(self.path)
 
     def _write_index(self, index_function: Callable) -> None:
-        import zarr
-
         link = links_on_the_way(self.path, Path("performance_index") / "c")
         if link is not None:
             raise ValueError(f"{str(link)!r} is a symbolic link inside the store: segslip never writes through one")
-        group = zarr.open_group(self.path, mode="r+", zarr_format=3)
-        values = index_function({name: group[name][...] for name in ("cost_of_locomotion", "mobility")})
-        group["performance_index"][...] = values
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # consolidated metadata of Zarr v3 is an extension
-            zarr.consolidate_metadata(self.path, zarr_format=3)
+        if self._encoders() is None:
+            raise ValueError(f"the store {str(self.path)!r} was not laid out by this segslip: recompute it with "
+                             "--overwrite")
+        blocks = chunk_blocks(self.spec.shape, self.chunk_shape)
+        inputs = {name: self._read_whole(name, blocks) for name in ("cost_of_locomotion", "mobility")}
+        values = np.asarray(index_function(inputs), dtype=float)
         files = {}
-        for index, _ in chunk_blocks(self.spec.shape, self.chunk_shape):
-            relative = str(Path("performance_index") / _chunk_key(index))
-            files[relative] = sha256_of(self.path / relative)
-        files["zarr.json"] = sha256_of(self.path / "zarr.json")
-        sync_filesystem(self.path)  # the index, the metadata and the last chunk's marker
+        for index, slices in blocks:
+            relative = Path("performance_index") / chunk_key(index)
+            (self.path / relative).parent.mkdir(parents=True, exist_ok=True)
+            files[str(relative)] = self._write_encoded("performance_index", chunk_key(index), values[slices])
+        sync_filesystem(self.path)  # the index and the last chunk's marker, before "complete"
         write_new(self.path / BOOKKEEPING / "complete", json.dumps({"files": files}, indent=0).encode())
+
+    def _read_whole(self, name: str, blocks) -> np.ndarray:
+        """A whole output array from its verified chunk files."""
+        dtype = OUTPUTS[name][0]
+        out = np.full(self.spec.shape, fill_value(dtype), dtype=dtype)
+        for index, slices in blocks:
+            chunk = decode_chunk(read_plain(self.path / name / chunk_key(index)), self.chunk_shape, dtype,
+                                 self._codec)
+            out[slices] = chunk[tuple(slice(0, s.stop - s.start) for s in slices)]
+        return out
 
     def close(self) -> None:
         """Release the lock (the store stays as it is)."""
@@ -504,24 +522,34 @@ class SweepStore:
             self.close()
 
 
+def _direct_encoders(path: Path) -> dict | None:
+    """The encoders of ``SweepStore._write_encoded`` from each output's zarr.json, or None
+    if any output uses another codec chain (then zarr itself writes the chunks)."""
+    from numcodecs import Zstd
+
+    table = {}
+    for name in CHUNK_OUTPUTS:
+        try:
+            meta = _json_file(path / name / "zarr.json", "array metadata")
+        except (ValueError, OSError):
+            return None
+        codecs = meta.get("codecs", [])
+        if len(codecs) != 2 or codecs[0].get("name") != "bytes" or codecs[1].get("name") != "zstd":
+            return None
+        endian = codecs[0].get("configuration", {}).get("endian", "little")
+        config = codecs[1].get("configuration", {})
+        if endian != "little" or meta.get("data_type") != OUTPUTS[name][0]:
+            return None
+        table[name] = (np.dtype(OUTPUTS[name][0]).newbyteorder("<"),
+                       Zstd(level=int(config.get("level", 0)), checksum=bool(config.get("checksum", False))))
+    return table
+
+
 # ------------------------------------------------------------------ building
 def _write_empty(folder: Path, spec: SweepSpec, chunk_shape: tuple) -> None:
     """Metadata, coordinates and bookkeeping of an empty store in ``folder`` (whose
     ``_segslip`` already holds the lock and the identity marker), then spec.json."""
-    import dask.array as da
-    import xarray as xr
-
-    dims = spec.axis_names
-    variables, encoding = {}, {}
-    for name, (dtype, long_name, units) in OUTPUTS.items():
-        fill = fill_value(dtype)
-        variables[name] = (dims, da.full(spec.shape, fill, dtype=dtype, chunks=chunk_shape or -1),
-                           {"long_name": long_name, "units": units})
-        encoding[name] = {"chunks": chunk_shape, "fill_value": fill}
-    dataset = xr.Dataset(variables, coords=coordinates(spec), attrs=dataset_attributes(spec))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # zarr notes that _segslip (identity, lock) is no zarr node yet
-        dataset.to_zarr(folder, mode="a", compute=False, consolidated=False, encoding=encoding, zarr_format=3)
+    write_layout(folder, spec, chunk_shape, _GROUP_JSON)
     bookkeeping = folder / BOOKKEEPING
     (bookkeeping / "done").mkdir()
     write_new(bookkeeping / "zarr.json", json.dumps(_GROUP_JSON).encode(), durable=False)
@@ -624,7 +652,7 @@ def _chunk_problem(root: Path, index: Sequence[int]) -> str | None:
     files = recorded.get("files")
     if not isinstance(files, dict) or set(files) != set(CHUNK_OUTPUTS):
         return f"done-marker {str(marker)!r} is corrupt (it does not list the chunk's files)"
-    key = _chunk_key(index)
+    key = chunk_key(index)
     for name, expected in files.items():
         try:
             found = sha256_of(root / name / key)
@@ -642,7 +670,7 @@ def _forget_chunk(root: Path, index: Sequence[int]) -> None:
     """Drop a bad chunk's marker and its files (regular files of our own store)."""
     (root / BOOKKEEPING / "done" / chunk_name(index)).unlink(missing_ok=True)
     for name in CHUNK_OUTPUTS:
-        chunk_file = root / name / _chunk_key(index)
+        chunk_file = root / name / chunk_key(index)
         if chunk_file.is_file() and not chunk_file.is_symlink():
             chunk_file.unlink()
 
@@ -709,7 +737,7 @@ def verify_store(path) -> StoreReport:
         report.problems.append(str(error))
         return report
     complete = (root / BOOKKEEPING / "complete").exists()
-    report.problems += _check_files(root, info.get("files", {}), skip={"zarr.json"} if complete else ())
+    report.problems += _check_files(root, info.get("files", {}))
     if not (root / BOOKKEEPING / "done").is_dir():
         report.problems.append(f"the {BOOKKEEPING}/done folder is missing")
         return report
