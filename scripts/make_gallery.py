@@ -90,8 +90,8 @@ def main(argv=None) -> int:
 
     energy = SPEED**2 / 2 + HEIGHT
     table = family(segslip.StraightLeg(20.0), "touchdown_angle", 15.0, 35.0, energy=energy)
-    written.append(plots.save(plots.plot_family(table.to_rows(), title=f"straight leg, r = 20, E = {energy:.3g}"),
-                              out / "family.png", dpi=110))
+    # the family's own title names the leg and the energy (from its meta)
+    written.append(plots.save(plots.plot_family(table), out / "family.png", dpi=110))
 
     paper_written, headline = paper_figures(out)
     written += paper_written

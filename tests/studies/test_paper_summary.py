@@ -38,7 +38,8 @@ def test_first_screen_is_short_and_in_words(study):
     out, _ = study
     screen = _first_screen(out)
     assert len(screen.splitlines()) < 25
-    for code in ("omega_at", "omega_units", "stance_min", "leg_length", "normalization=", "damping="):
+    for code in ("omega_at", "omega_units", "stance_min", "leg_length", "normalization=", "damping=", "segment_ratio",
+                 "knee_angle"):
         assert code not in screen
     for words in ("thigh", "shank", "knee angle", "straight spring leg", "Passive premise", "headline"):
         assert words in screen

@@ -8,6 +8,8 @@ import math
 
 from ._words import WORDS
 
+AXIS_WORDS = {"segment_ratio": "thigh/shank", "knee_angle": "knee angle", "p1": "thigh attachment",
+              "p2": "shank attachment"}
 OPTION_NAMES = ("omega_at", "omega_units", "weights", "damping", "normalization")
 
 
@@ -99,8 +101,8 @@ def _answer(s: dict) -> list[str]:
              f"{_fmt(best['mobility'])} give PI = {_fmt(best['performance_index'])} (least is best).", ""]
     lines.append(f"- **Lowest e* alone** (cost-only optimum, mobility weight 0): {_where(cost_only['optimum'])}, "
                  f"e* = {_fmt(cost_only['cost_of_locomotion'])}"
-                 + (f" (on the grid's edge: {', '.join(cost_only['on_boundary'])})" if cost_only["on_boundary"]
-                    else "") +
+                 + (f" (at the edge of the swept {' and '.join(AXIS_WORDS.get(a, a) for a in cost_only['on_boundary'])})"
+                    if cost_only["on_boundary"] else "") +
                  f". Over the whole plane e* spans {_fmt(spread['min'])} to {_fmt(spread['max'])}, only "
                  f"{100 * spread['relative_spread']:.2g} %, so the mobility term decides the design.")
     base = s["straight_baseline"]
