@@ -414,3 +414,31 @@ def test_failed_sweep_leaves_nothing_that_blocks_a_rerun(tmp_path, spec_path, re
         run_sweep(spec, store, chunk_size=CHUNK, executor=_FailingExecutor(), progress=False)
     assert list(tmp_path.iterdir()) == []
     _identical(reference, run_sweep(spec, store, workers=1, chunk_size=CHUNK, progress=False).dataset)
+
+
+def test_ctrl_c_prints_one_line_and_keeps_finished_chunks(tmp_path, spec_path, reference):
+    """Route: SIGINT to the whole process group, as a terminal's Ctrl-C sends it to the
+    parent and its workers; the resumed store equals the in-memory reference."""
+    import signal
+    import time
+
+    store = tmp_path / "store.zarr"
+    env = {**os.environ, "SEGSLIP_TEST_CHUNK_DELAY": "0.3"}  # test-only: chunks long enough to interrupt
+    process = subprocess.Popen([sys.executable, "-m", "segslip.cli", "sweep", str(spec_path), "--out", str(store),
+                                "--processes", "2", "--chunk-size", "2"], env=env, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, start_new_session=True)
+    done = store / BOOKKEEPING / "done"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and process.poll() is None:
+        if done.is_dir() and len([m for m in done.iterdir() if not m.name.endswith(".tmp")]) >= 2:
+            break
+        time.sleep(0.01)
+    os.killpg(process.pid, signal.SIGINT)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and "interrupted" in lines[0] and "--resume" in lines[0], stderr
+    kept = len([m for m in done.iterdir() if not m.name.endswith(".tmp")])
+    resumed = run_sweep(load_spec(spec_path), store, workers=1, resume=True, progress=False)
+    assert resumed.chunks_skipped == kept >= 2
+    _identical(reference, resumed.dataset)

@@ -7,7 +7,7 @@ pool, or Dask), ``_store`` (the resumable, verified Zarr store), ``_files`` (dur
 writes that follow no link), ``_optimize`` (the bounded optimiser).
 """
 
-from ._chunks import DEFAULT_CHUNK_SIZE, chunk_blocks, chunk_shape_for
+from ._chunks import DEFAULT_CHUNK_SIZE, auto_chunk_size, chunk_blocks, chunk_shape_for
 from ._evaluate import OUTPUTS, make_dataset, mobility_from, rest_knee_angles, with_options
 from ._execute import SweepRun, limit_threads, local_workers, process_pool, run_sweep
 from ._optimize import OBJECTIVES, OptimumResult, optimize, refine_optimum
@@ -16,7 +16,7 @@ from ._store import BOOKKEEPING, StoreReport, SweepStore, chunk_name, check_targ
 from ..cost import performance_index_array
 
 __all__ = ["BOOKKEEPING", "DEFAULT_CHUNK_SIZE", "MAX_GRID_POINTS", "OBJECTIVES", "OUTPUTS", "Axis", "OptimumResult",
-           "StoreReport", "SweepRun", "SweepSpec", "SweepStore", "check_target", "chunk_blocks", "chunk_name",
+           "StoreReport", "SweepRun", "SweepSpec", "SweepStore", "auto_chunk_size", "check_target", "chunk_blocks", "chunk_name",
            "chunk_shape_for", "limit_threads", "load_spec", "local_workers", "make_axis", "make_dataset",
            "max_grid_points", "mobility_from", "open_store", "optimize", "performance_index_array",
            "process_pool", "refine_optimum", "rest_knee_angles", "run_sweep", "verify_store", "with_options"]

@@ -9,6 +9,37 @@ from typing import Sequence
 import numpy as np
 
 DEFAULT_CHUNK_SIZE = 1024
+#: automatic chunks: at least this many per worker, so an interrupted sweep keeps nearly
+#: all finished work and the workers stay busy to the end
+CHUNKS_PER_WORKER = 8
+#: ... between these sizes: below, the per-chunk write (one sync) dominates; above, a
+#: chunk takes more than ~2 s on one core (about 2,000-3,500 fixed points/s)
+MIN_AUTO_CHUNK = 64
+MAX_AUTO_CHUNK = 4096
+
+
+def auto_chunk_size(size: int, workers: int) -> int:
+    """Points per chunk when none is given: ``size / (8 workers)``, clamped to [64, 4096]
+    (each chunk a fraction of a second to ~2 s of one core's work).
+
+    Parameters
+    ----------
+    size : int
+        Grid points.
+    workers : int
+        Worker processes.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> auto_chunk_size(1800, 2), auto_chunk_size(10**6, 2)
+    (113, 4096)
+    """
+    wanted = math.ceil(size / (CHUNKS_PER_WORKER * max(int(workers), 1)))
+    return int(min(MAX_AUTO_CHUNK, max(MIN_AUTO_CHUNK, wanted)))
 
 
 def chunk_shape_for(shape: Sequence[int], chunk_size: int) -> tuple[int, ...]:

@@ -18,7 +18,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from ._chunks import DEFAULT_CHUNK_SIZE, block_size, chunk_blocks, chunk_shape_for
+from ._chunks import auto_chunk_size, block_size, chunk_blocks, chunk_shape_for
 from ._evaluate import OUTPUTS, compute_block, fill_value, index_of, make_dataset, status_counts
 from ._spec import SweepSpec
 from ._store import SweepStore
@@ -61,8 +61,8 @@ def local_workers(workers: int | None) -> int:
 def process_pool(workers: int | None) -> Iterator[Any]:
     """A process pool for sweeps, or None for one worker (run in this process).
 
-    Workers use one numba thread each and ignore Ctrl-C; on leaving the block (also by an
-    exception or Ctrl-C) queued work is cancelled and the workers are stopped.
+    Workers use one numba thread each and ignore Ctrl-C; on leaving the block by an
+    exception or Ctrl-C, queued work is cancelled and running chunks are left to end.
 
     Parameters
     ----------
@@ -94,9 +94,9 @@ def process_pool(workers: int | None) -> Iterator[Any]:
         yield pool
         clean = True
     finally:
-        if not clean:  # interrupted: do not wait for running chunks
-            for process in list(getattr(pool, "_processes", {}).values()):
-                process.terminate()
+        # interrupted: queued chunks are cancelled, running ones end on their own (a
+        # worker never sees Ctrl-C; terminating it would make the pool's manager thread
+        # print a traceback); the interpreter waits for them at exit
         pool.shutdown(wait=clean, cancel_futures=True)
 
 
@@ -243,7 +243,7 @@ def _results(tasks, client, executor, workers: int, show_progress: bool) -> Iter
             yield from _iter_pool(tasks, pool)
 
 
-def run_sweep(spec: SweepSpec, out=None, *, workers: int | None = None, chunk_size: int = DEFAULT_CHUNK_SIZE,
+def run_sweep(spec: SweepSpec, out=None, *, workers: int | None = None, chunk_size: int | None = None,
               resume: bool = False, overwrite: bool = False, client=None, progress: bool | None = None,
               executor=None) -> SweepRun:
     """Run a sweep (docs/model.md "Return map and fixed points" at every grid point, then
@@ -257,8 +257,10 @@ def run_sweep(spec: SweepSpec, out=None, *, workers: int | None = None, chunk_si
         or None (in memory).
     workers : int, optional
         Local worker processes (default: all cores; 1 runs in this process).
-    chunk_size : int
-        Points per chunk (the unit of work and of resume).
+    chunk_size : int, optional
+        Points per chunk (the unit of work and of resume); default ``auto_chunk_size``
+        (at least 8 chunks per worker, at most 4,096 points). A resumed store keeps its
+        own chunks.
     resume : bool
         Compute only the chunks of ``out`` that are not done (or fail verification).
     overwrite : bool
@@ -289,6 +291,8 @@ def run_sweep(spec: SweepSpec, out=None, *, workers: int | None = None, chunk_si
     if not isinstance(spec, SweepSpec):
         raise ValueError(f"spec must be a segslip.sweep.SweepSpec, got {spec!r}")
     workers = local_workers(workers)
+    if chunk_size is None:  # a pool's own size when given one; else the local workers
+        chunk_size = auto_chunk_size(spec.size, getattr(executor, "_max_workers", workers))
     start = time.perf_counter()
     store = _open_target(out, spec, chunk_size, resume, overwrite) if out is not None else None
     try:

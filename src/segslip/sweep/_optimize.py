@@ -9,7 +9,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._chunks import DEFAULT_CHUNK_SIZE
 from ._evaluate import point_rows, solve_points
 from ._execute import run_sweep
 from ._spec import SweepSpec
@@ -190,7 +189,7 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
 
 
 def optimize(spec: SweepSpec, objective: str = "performance_index", *, workers: int | None = None,
-             chunk_size: int = DEFAULT_CHUNK_SIZE, client=None, progress: bool | None = False) -> OptimumResult:
+             chunk_size: int | None = None, client=None, progress: bool | None = False) -> OptimumResult:
     """The bounded continuous optimum of a spec: its grid is swept (the start point and
     the index's normalisers), then the best cell is refined (``refine_optimum``).
 
