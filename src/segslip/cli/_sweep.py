@@ -97,7 +97,7 @@ def sweep_command(
 
     spec = load_spec(check_input_file("SPEC.toml", spec_path))
     store = check_output_folder("--out", out)
-    chunk_size = given.get("chunk_size")
+    chunk_size = given.values.get("chunk_size")  # None: segslip.sweep.auto_chunk_size
     _refuse_early(spec, store, resume, overwrite, chunk_size)
     client, cluster = _client(given, scheduler)
     try:
