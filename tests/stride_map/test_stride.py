@@ -72,13 +72,15 @@ def test_liftoff_is_at_free_length_and_touchdown_at_cos_angle(any_leg):
 
 
 def test_stride_bookkeeping_closed_forms(any_leg):
+    """Route: ballistic flight in closed form: the fall from the apex to y = cos(theta)
+    takes sqrt(2 (h - cos theta)), and the rise from liftoff to the next apex takes yd at
+    liftoff (g = 1). (The sums and ratios built from these are checked against the
+    independent model in test_stride_independent.py.)"""
     r = stride(any_leg, **RUNNING_APEX)
     fall = math.sqrt(2 * (1.05 - math.cos(math.radians(25.0))))
     assert r.fall_time == pytest.approx(fall, rel=1e-15)
-    assert r.stride_time == pytest.approx(r.fall_time + r.stance_time + r.rise_time, rel=1e-14)
-    assert r.mean_speed == pytest.approx(r.stride_length / r.stride_time, rel=1e-14)
-    assert r.cost_of_locomotion == pytest.approx((r.leg_loss + r.ground_loss) / r.stride_length, rel=1e-14)
-    assert r.ground_loss == pytest.approx(r.ground_damping_loss + r.ground_stored, rel=1e-14)
+    assert r.rise_time == pytest.approx(r.liftoff["yd"], rel=1e-15)
+    assert r.touchdown["yd"] == pytest.approx(-fall, rel=1e-15)
 
 
 def test_ground_energy_balance(any_leg):
