@@ -29,10 +29,11 @@ __getattr__, __dir__, _names = _lazy.attach(
     submod_attrs={
         "cost": ["CostRecord", "PerformanceIndex", "cost_of", "mobility_of", "performance_index"],
         "gaits": ["FixedPoint", "GaitSearch", "GaitTable", "StabilityWindows", "eigenvalue_map", "family",
-                  "fixed_point", "fixed_point_batch", "fixed_points", "search_fixed_points", "stability_windows"],
+                  "fixed_point", "fixed_point_batch", "fixed_point_grid", "fixed_points", "search_fixed_points",
+                  "stability_windows"],
         "model": ["Ground", "LinearKneeLeg", "RotationalKneeLeg", "Robot", "Status", "StraightLeg", "build_ground",
                   "build_leg", "make_leg"],
-        "stride_map": ["StrideResult", "Tolerances", "si_stride", "stride"],
+        "stride_map": ["ApexMap", "StrideResult", "Tolerances", "si_stride", "stride", "strides"],
     },
 )
 __all__ = ["__version__", *_names]

@@ -520,139 +520,166 @@ def _illinois(q, mode, a, b, xl, rl, xh, rh, out, traj, tolerance, max_iter):
 
 
 @jit
-def solve_first(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_out):
-    """The first (smallest-x) fixed point only, for design sweeps: a coarse scan with
-    cheap strides (scan tolerances, no sensitivities), brackets from sign changes, from a
-    parabola through three grid values whose vertex crosses zero (two close roots), and
-    next to failure boundaries where the secant heads for zero; Illinois on cheap strides
-    down to |h' - h| ~ 1e-7, then Newton on the exact Jacobian at the leg's tolerances
-    (falling back to the safeguarded Newton of ``solve`` on the bracket).
+def _hidden_pair(q, mode, a, b, xs, codes, rs, i, n_scan, out, traj, found):
+    """Two close roots inside the grid interval (i, i + 1), where h' - h keeps one sign at
+    both ends? The parabola through three neighbouring grid values (i-1, i, i+1 or
+    i, i+1, i+2) dipping through zero inside the interval says so; one stride at its
+    vertex confirms. Writes 0 or 2 brackets to ``found``; returns (count, strides)."""
+    r0 = rs[i]
+    r1 = rs[i + 1]
+    for j in (i - 1, i):
+        if j < 0 or j + 2 >= n_scan:
+            continue
+        if not (codes[j] == st.OK and codes[j + 1] == st.OK and codes[j + 2] == st.OK):
+            continue
+        ra = rs[j]
+        rb = rs[j + 1]
+        rc = rs[j + 2]
+        if (ra < 0.0) != (rb < 0.0) or (rb < 0.0) != (rc < 0.0):
+            continue
+        curvature = ra - 2.0 * rb + rc
+        if curvature == 0.0 or (curvature > 0.0) != (rb > 0.0):
+            continue
+        t = 0.5 * (ra - rc) / curvature  # vertex offset in grid steps from j + 1
+        vertex = rb - 0.25 * (ra - rc) * t
+        xv = xs[j + 1] + t * (xs[j + 1] - xs[j])
+        if not (xs[i] < xv < xs[i + 1]) or (vertex < 0.0) == (rb < 0.0):
+            continue
+        code, rv, _d, _m = evaluate(q, mode, xv, a, b, out, traj)
+        if code == st.OK and (rv < 0.0) != (r0 < 0.0):
+            _put(found, 0, xs[i], r0, np.nan, xv, rv, np.nan)
+            _put(found, 1, xv, rv, np.nan, xs[i + 1], r1, np.nan)
+            return 2, 1
+        return 0, 1
+    return 0, 0
 
-    Returns (status, x, residual, speed mismatch, eigenvalue, Newton strides); ``summary``
-    as in ``solve`` (S_N_BRACKETS counts the brackets the coarse scan resolved)."""
+
+@jit
+def _interval_brackets(q, mode, a, b, xs, codes, rs, i, n_scan, n_boundary, probe, out, traj, found):
+    """Brackets (in increasing x) of roots inside grid interval (i, i + 1) on the cheap
+    strides ``q``: a sign change; a hidden pair (``_hidden_pair``); or, when ``probe``,
+    a root beside a failure boundary (``_probe_boundary``). Returns (count, strides)."""
+    ok_left = codes[i] == st.OK
+    ok_right = codes[i + 1] == st.OK
+    if ok_left and ok_right:
+        if (rs[i] < 0.0) != (rs[i + 1] < 0.0):
+            _put(found, 0, xs[i], rs[i], np.nan, xs[i + 1], rs[i + 1], np.nan)
+            return 1, 0
+        return _hidden_pair(q, mode, a, b, xs, codes, rs, i, n_scan, out, traj, found)
+    if ok_left == ok_right or not probe:
+        return 0, 0
+    k_ok = i if ok_left else i + 1
+    k_bad = i + 1 if ok_left else i
+    x_edge, r_edge, _d, used = _probe_boundary(q, mode, a, b, xs[k_ok], rs[k_ok], np.nan, xs[k_bad], n_boundary,
+                                               out, traj)
+    if x_edge == xs[k_ok] or (r_edge < 0.0) == (rs[k_ok] < 0.0):
+        return 0, used
+    if xs[k_ok] < x_edge:
+        _put(found, 0, xs[k_ok], rs[k_ok], np.nan, x_edge, r_edge, np.nan)
+    else:
+        _put(found, 0, x_edge, r_edge, np.nan, xs[k_ok], rs[k_ok], np.nan)
+    return 1, used
+
+
+@jit
+def _converge(p, q, mode, a, b, xl, rl, xh, rh, out, traj, subs):
+    """The root in the cheap-stride bracket [xl, xh]: Illinois on ``q`` down to
+    |h' - h| ~ 1e-7, Newton on the exact Jacobian of ``p`` (the leg's tolerances), and the
+    safeguarded Newton of ``solve`` on the accurate bracket ends when that fails.
+    Returns (found, x, r, speed mismatch, strides on q, strides on p); ``out`` holds the
+    stride at x when found."""
+    x, cheap, _a, _b, _c, _e = _illinois(q, mode, a, b, xl, rl, xh, rh, out, traj, 1e-7, 40)
+    r = np.nan
+    mismatch = np.nan
+    full = 0
+    for _n in range(6):
+        code, r, dr, mismatch = evaluate(p, mode, x, a, b, out, traj)
+        full += 1
+        if code != st.OK:
+            break
+        if abs(r) <= NEWTON_TOL:
+            return True, x, r, mismatch, cheap, full
+        x_new = x - r / dr
+        if not (xl <= x_new <= xh):
+            break
+        x = x_new
+    cl, rl2, dl2, _m = evaluate(p, mode, xl, a, b, out, traj)
+    ch, rh2, dh2, _m = evaluate(p, mode, xh, a, b, out, traj)
+    full += 2
+    if cl != st.OK or ch != st.OK:
+        return False, x, r, mismatch, cheap, full
+    if (rl2 < 0.0) == (rh2 < 0.0):
+        # the accurate ends no longer bracket: two close roots, or none
+        count, used = _valley(p, mode, a, b, xl, rl2, dl2, xh, rh2, dh2, out, traj, subs)
+        full += used
+        if count == 0:
+            return False, x, r, mismatch, cheap, full
+        xh = subs[0, 3]
+        rh2 = subs[0, 4]
+        dh2 = subs[0, 5]
+    x, r, mismatch, used, code = _refine(p, mode, a, b, xl, rl2, dl2, xh, rh2, dh2, out, traj, MAX_NEWTON)
+    full += used
+    found = code == st.OK or int(out[st.O_STATUS]) == st.OK
+    return found, x, r, mismatch, cheap, full
+
+
+@jit
+def solve_first(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_out):
+    """The first (smallest-x) fixed point only: the route of ``segslip.fixed_point`` and of
+    the design sweeps.
+
+    A coarse scan of ``n_scan`` points with cheap strides (scan tolerances, no loss
+    integrals, no sensitivities); grid intervals are then examined in increasing x for a
+    sign change, a hidden pair of close roots (``_hidden_pair``) or, next to a failure
+    boundary, a root the bisection of ``_probe_boundary`` (``n_boundary`` halvings)
+    reveals; the first bracket whose root converges (``_converge``) is the answer.
+    Above it only sign changes and hidden pairs are counted (failure boundaries there are
+    not probed), so ``summary[S_N_BRACKETS]`` counts the roots the scan resolved.
+
+    Returns (status, x, residual, speed mismatch, eigenvalue, strides at the leg's
+    tolerances); ``summary`` as in ``solve``, ``first_out`` the stride at the root.
+    Depends only on its arguments (no state between calls)."""
     traj = np.empty((0, st.N_TRAJ_COLS))
     out = np.empty(st.N_OUT)
     q = loose_copy(p)
     q[P_SENSITIVITY] = 0.0
     subs = np.empty((2, 6))
+    found = np.empty((2, 6))
     xs, codes, rs, _drs = _scan(q, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj)
     evaluations = n_scan
-    brackets = np.empty((MAX_BRACKETS, 6))
     n_brackets = 0
-    for i in range(n_scan - 1):
-        if n_brackets > MAX_BRACKETS - 2:
-            break
-        ok_left = codes[i] == st.OK
-        ok_right = codes[i + 1] == st.OK
-        if ok_left and ok_right:
-            r0 = rs[i]
-            r1 = rs[i + 1]
-            if (r0 < 0.0) != (r1 < 0.0):
-                _put(brackets, n_brackets, xs[i], r0, np.nan, xs[i + 1], r1, np.nan)
-                n_brackets += 1
-                continue
-            # a hidden pair: the parabola through (i-1, i, i+1) or (i, i+1, i+2) dips through zero
-            for j in (i - 1, i):
-                if j < 0 or j + 2 >= n_scan:
-                    continue
-                if not (codes[j] == st.OK and codes[j + 1] == st.OK and codes[j + 2] == st.OK):
-                    continue
-                ra = rs[j]
-                rb = rs[j + 1]
-                rc = rs[j + 2]
-                if (ra < 0.0) != (rb < 0.0) or (rb < 0.0) != (rc < 0.0):
-                    continue
-                curvature = ra - 2.0 * rb + rc
-                if curvature == 0.0 or (curvature > 0.0) != (rb > 0.0):
-                    continue
-                t = 0.5 * (ra - rc) / curvature  # vertex offset in grid steps from j + 1
-                vertex = rb - 0.25 * (ra - rc) * t
-                xv = xs[j + 1] + t * (xs[j + 1] - xs[j])
-                if not (xs[i] < xv < xs[i + 1]) or (vertex < 0.0) == (rb < 0.0):
-                    continue
-                code, rv, _d, _m = evaluate(q, mode, xv, a, b, out, traj)
-                evaluations += 1
-                if code == st.OK and (rv < 0.0) != (r0 < 0.0):
-                    _put(brackets, n_brackets, xs[i], r0, np.nan, xv, rv, np.nan)
-                    _put(brackets, n_brackets + 1, xv, rv, np.nan, xs[i + 1], r1, np.nan)
-                    n_brackets += 2
-                break
-        elif ok_left != ok_right:
-            if ok_left:
-                x_ok = xs[i]
-                x_bad = xs[i + 1]
-                r_ok = rs[i]
-            else:
-                x_ok = xs[i + 1]
-                x_bad = xs[i]
-                r_ok = rs[i + 1]
-            x_edge, r_edge, _d, used = _probe_boundary(q, mode, a, b, x_ok, r_ok, np.nan, x_bad, n_boundary,
-                                                       out, traj)
-            evaluations += used
-            if x_edge != x_ok and (r_edge < 0.0) != (r_ok < 0.0):
-                if x_ok < x_edge:
-                    _put(brackets, n_brackets, x_ok, r_ok, np.nan, x_edge, r_edge, np.nan)
-                else:
-                    _put(brackets, n_brackets, x_edge, r_edge, np.nan, x_ok, r_ok, np.nan)
-                n_brackets += 1
-    summary[S_N_BRACKETS] = n_brackets
     status = NO_FIXED_POINT
     x = np.nan
     r = np.nan
     mismatch = np.nan
     eig = np.nan
     newton = 0
-    # brackets come in increasing x; the first that converges is the answer
-    for k in range(n_brackets):
-        xl = brackets[k, 0]
-        rl = brackets[k, 1]
-        xh = brackets[k, 3]
-        rh = brackets[k, 4]
-        x0, used, _a, _b, _c, _e = _illinois(q, mode, a, b, xl, rl, xh, rh, out, traj, 1e-7, 40)
+    for i in range(n_scan - 1):
+        searching = status == NO_FIXED_POINT
+        count, used = _interval_brackets(q, mode, a, b, xs, codes, rs, i, n_scan, n_boundary, searching, out,
+                                         traj, found)
         evaluations += used
-        x = x0
-        code = -1
-        converged = False
-        for _n in range(6):
-            code, r, dr, mismatch = evaluate(p, mode, x, a, b, out, traj)
-            newton += 1
-            if code != st.OK:
+        n_brackets += count
+        for k in range(count):
+            if status != NO_FIXED_POINT:
                 break
-            if abs(r) <= NEWTON_TOL:
-                converged = True
-                break
-            x_new = x - r / dr
-            if not (xl <= x_new <= xh):
-                break
-            x = x_new
-        if not converged:
-            # the safeguarded route on the accurate bracket ends
-            cl, rl2, dl2, _m = evaluate(p, mode, xl, a, b, out, traj)
-            ch, rh2, dh2, _m = evaluate(p, mode, xh, a, b, out, traj)
-            newton += 2
-            if cl != st.OK or ch != st.OK:
+            ok, xk, rk, mk, cheap, full = _converge(p, q, mode, a, b, found[k, 0], found[k, 1], found[k, 3],
+                                                   found[k, 4], out, traj, subs)
+            evaluations += cheap
+            newton += full
+            if not ok:
                 continue
-            if (rl2 < 0.0) == (rh2 < 0.0):
-                # the accurate ends no longer bracket: two close roots, or none
-                count, used = _valley(p, mode, a, b, xl, rl2, dl2, xh, rh2, dh2, out, traj, subs)
-                newton += used
-                if count == 0:
-                    continue
-                xh = subs[0, 3]
-                rh2 = subs[0, 4]
-                dh2 = subs[0, 5]
-            x, r, mismatch, used, code = _refine(p, mode, a, b, xl, rl2, dl2, xh, rh2, dh2, out, traj, MAX_NEWTON)
-            newton += used
-            if code != st.OK and int(out[st.O_STATUS]) != st.OK:
-                continue
-        height, speed, angle = gait_state(mode, x, a, b)
-        eig = energy_eigenvalue(out, speed)
-        status = st.OK
-        if not (abs(r) <= RESIDUAL_TOL and abs(mismatch) <= SPEED_MISMATCH_TOL):
-            status = NOT_CONVERGED
-        for i in range(st.N_OUT):
-            first_out[i] = out[i]
-        break
+            x = xk
+            r = rk
+            mismatch = mk
+            height, speed, angle = gait_state(mode, x, a, b)
+            eig = energy_eigenvalue(out, speed)
+            status = st.OK
+            if not (abs(r) <= RESIDUAL_TOL and abs(mismatch) <= SPEED_MISMATCH_TOL):
+                status = NOT_CONVERGED
+            for j in range(st.N_OUT):
+                first_out[j] = out[j]
+    summary[S_N_BRACKETS] = n_brackets
     summary[S_STATUS] = status
     summary[S_N_ROOTS] = 1 if status != NO_FIXED_POINT else 0
     summary[S_EVALUATIONS] = evaluations + newton
@@ -709,3 +736,59 @@ def solve_batch(params, modes, a_values, b_values, lowers, uppers, n_scan, n_bou
     for i in prange(a_values.shape[0]):
         solve(params[i], loose_copy(params[i]), modes[i], a_values[i], b_values[i], lowers[i], uppers[i],
               n_scan, n_boundary, MAX_ROOTS, roots[i], summaries[i], first_outs[i])
+
+
+@jit
+def _first_row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, status, x, residual,
+               mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
+    # one leg for every row (params has one row) or one per row
+    p = params[i] if params.shape[0] > 1 else params[0]
+    summary = np.empty(N_SUMMARY)
+    code, xi, ri, mi, eig, used = solve_first(p, modes[i], a_values[i], b_values[i], lowers[i], uppers[i], n_scan,
+                                              n_boundary, summary, outs[i])
+    status[i] = code
+    x[i] = xi
+    residual[i] = ri
+    mismatch[i] = mi
+    eigenvalue[i] = eig
+    strides[i] = used
+    n_brackets[i] = int(summary[S_N_BRACKETS])
+    evaluations[i] = int(summary[S_EVALUATIONS])
+
+
+@jit_parallel
+def solve_first_rows_parallel(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, status, x,
+                              residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
+    """``solve_first`` on every row (mode, a, b, range), rows in parallel; ``params`` has
+    one row (one leg for all) or one per row. Each row depends only on its inputs."""
+    for i in prange(a_values.shape[0]):
+        _first_row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, status, x, residual,
+                   mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
+
+
+@jit
+def solve_first_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, status, x,
+                            residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
+    """The same as ``solve_first_rows_parallel`` on one thread."""
+    for i in range(a_values.shape[0]):
+        _first_row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, status, x, residual,
+                   mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
+
+
+@jit_parallel
+def stride_rows_parallel(params, heights, speeds, touchdown_angles, out):
+    """Many strides, rows in parallel (``stance`` has the serial loop,
+    ``stride_batch_serial``); ``params`` has one row (one leg for all) or one per row."""
+    for i in prange(heights.shape[0]):
+        traj = np.empty((0, st.N_TRAJ_COLS))
+        p = params[i] if params.shape[0] > 1 else params[0]
+        st.stride_kernel(p, heights[i], speeds[i], touchdown_angles[i], out[i], traj, 0)
+
+
+@jit
+def stride_rows_serial(params, heights, speeds, touchdown_angles, out):
+    """The same as ``stride_rows_parallel`` on one thread."""
+    traj = np.empty((0, st.N_TRAJ_COLS))
+    for i in range(heights.shape[0]):
+        p = params[i] if params.shape[0] > 1 else params[0]
+        st.stride_kernel(p, heights[i], speeds[i], touchdown_angles[i], out[i], traj, 0)

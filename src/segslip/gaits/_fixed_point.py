@@ -20,11 +20,17 @@ from .._core import fixedpoint as fpc
 from .._core import legforce as core
 from .._core import stance as st
 from ..model import validate as check
-from ..stride_map import BACKENDS, DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, core_parameters
+from ..stride_map import (BACKENDS, DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, core_parameters,
+                          packed_for)
 from ._request import GaitRequest, resolve_request
 from ._result import FixedPoint, GaitSearch, _fixed_point_from_out, _no_fixed_point_reason, _options
 
 SCAN_POINTS = {"compiled": 181, "scipy": 41}
+# the first-gait search of fixed_point and of the sweeps: 16 cheap strides over the
+# range, failure boundaries below the first root bisected 10 times
+FIRST_SCAN_POINTS = 16
+FIRST_BOUNDARY_STEPS = 10
+FIRST_SAME_ROOT = 1e-9  # relative distance of two converged unknowns taken as one root
 BOUNDARY_STEPS = {"compiled": 40, "scipy": 20}
 SCIPY_EIGENVALUE_STEP = 1e-5  # central difference of the 1-D map at fixed energy
 
@@ -54,6 +60,13 @@ def _solve_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances, s
         points.append(_fixed_point_from_out(leg, ground, out, request, x, roots[k, fpc.R_RESIDUAL],
                                             roots[k, fpc.R_SPEED_MISMATCH], int(roots[k, fpc.R_ITERATIONS]), roots[k, fpc.R_EIGENVALUE],
                                             int(roots[k, fpc.R_STATUS]), n, options))
+    first = _first_core(leg, ground, request, tolerances)
+    if first is not None and abs(first[1] - roots[0, fpc.R_X]) <= FIRST_SAME_ROOT * max(1.0, abs(first[1])):
+        # the same root as fixed_point's route: report its bits, so that fixed_point() is
+        # fixed_points()[0] exactly (the two Newton runs agree only to ~1e-15)
+        code, x, residual, mismatch, eigenvalue, strides, _count, out = first
+        points[0] = _fixed_point_from_out(leg, ground, out, request, x, residual, mismatch, strides, eigenvalue,
+                                          code, n, options)
     return points, ""
 
 
@@ -203,18 +216,93 @@ def fixed_points(leg, *, speed=None, height=None, touchdown_angle=None, energy=N
 def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=None, ground=None,
                 backend: str = "compiled", tolerances: Tolerances | None = None,
                 scan_points: int | None = None) -> FixedPoint:
-    """The gait for one request (docs/model.md "Return map and fixed points").
+    """The gait for one request (docs/model.md "Return map and fixed points", paper eqs. 11-12).
 
     Give ``speed`` and ``height`` (or one of them with ``energy``) to solve the touchdown
     angle [deg]; or ``touchdown_angle`` [deg] with one of ``energy``, ``speed``,
     ``height`` to solve the other apex coordinate. Where several gaits qualify the one
     with the smallest touchdown angle (then the lowest apex, then the slowest) is
-    returned and ``n_solutions`` says how many exist. None found: status
-    ``no_fixed_point`` and a reason saying what the scan saw. Bad keywords: ValueError.
+    returned.
+
+    The compiled route without ``scan_points`` looks for that first gait only
+    (``segslip._core.fixedpoint.solve_first``, as the design sweeps do): a coarse scan of
+    FIRST_SCAN_POINTS cheap strides, refined where the residual changes sign, where its
+    parabola dips through zero between grid points, and beside failure boundaries below
+    the first root; then Newton on the exact Jacobian. ``n_solutions`` then counts the
+    roots that scan resolved. When it finds none, the thorough search of
+    ``search_fixed_points`` runs (every root, or the reason there is none). With
+    ``scan_points`` given, or ``backend="scipy"``, the thorough search answers.
+
+    Parameters
+    ----------
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg.
+    speed, height, touchdown_angle, energy : float, optional
+        Two of them (see above): apex speed [sqrt(g l0)], apex height [l0], touchdown
+        angle [deg], energy E = speed^2/2 + height [m g l0].
+    ground : Ground, optional
+        The compliant ground (default ``Ground()``).
+    backend : {"compiled", "scipy"}
+        The numba solver or the independent scipy route (scipy strides, brentq).
+    tolerances : Tolerances, optional
+        Error control of the compiled strides.
+    scan_points : int, optional
+        Grid of the thorough search (default 181 compiled, 41 scipy).
+
+    Returns
+    -------
+    FixedPoint
+        The gait; status ``no_fixed_point`` and a reason saying what the scan saw when
+        none exists. Bad keywords: ValueError.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> gait = segslip.fixed_point(segslip.StraightLeg(20.0), speed=1.6, height=1.05)
+    >>> gait.status, round(gait.touchdown_angle_deg, 4)
+    ('ok', 27.0803)
     """
+    if backend == "compiled" and scan_points is None:
+        check_leg(leg)
+        ground = check_ground(ground)
+        if tolerances is None:
+            tolerances = DEFAULT_TOLERANCES
+        elif not isinstance(tolerances, Tolerances):
+            raise ValueError(f"tolerances must be a segslip.Tolerances, got {tolerances!r}")
+        request = resolve_request(speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy)
+        if not request.infeasible:
+            found = _first_compiled(leg, ground, request, tolerances)
+            if found is not None:
+                return found
     return search_fixed_points(leg, speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy,
                                ground=ground, backend=backend, tolerances=tolerances,
                                scan_points=scan_points).best
+
+
+def _first_core(leg, ground, request: GaitRequest, tolerances: Tolerances):
+    """``solve_first`` on one request: (status, x, residual, speed mismatch, eigenvalue,
+    strides, roots the scan resolved, stride at x), or None when it converged on none."""
+    p = packed_for(leg, ground, tolerances, sensitivity=True)
+    summary = np.empty(fpc.N_SUMMARY)
+    out = np.empty(st.N_OUT)
+    code, x, residual, mismatch, eigenvalue, strides = fpc.solve_first(
+        p, request.mode, request.a, request.b, request.lower, request.upper, FIRST_SCAN_POINTS,
+        FIRST_BOUNDARY_STEPS, summary, out)
+    if code != st.OK:
+        return None
+    return code, x, residual, mismatch, eigenvalue, strides, int(summary[fpc.S_N_BRACKETS]), out
+
+
+def _first_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances) -> FixedPoint | None:
+    """The first gait by ``solve_first``; None when it converged on none."""
+    first = _first_core(leg, ground, request, tolerances)
+    if first is None:
+        return None
+    code, x, residual, mismatch, eigenvalue, strides, count, out = first
+    options = _options(leg, ground, "compiled", tolerances, request, FIRST_SCAN_POINTS)
+    options["search"] = "first"
+    return _fixed_point_from_out(leg, ground, out, request, x, residual, mismatch, strides, eigenvalue, code,
+                                 count, options)
 
 
 def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_points: int = 16,

@@ -1,6 +1,15 @@
 """One apex-to-apex stride (docs/model.md "Bodies and phases", "Losses"): the compiled
 route and the scipy reference route, and the result record with its keys."""
 
+from ._batch import (
+    STATUS_TABLE,
+    STRIDE_FIELDS,
+    broadcast_inputs,
+    check_values,
+    status_attributes,
+    stride_fields,
+    strides,
+)
 from ._reference import REFERENCE_ATOL, REFERENCE_LOSS_ATOL, REFERENCE_RTOL, stride_reference
 from ._stride import (
     BACKENDS,
@@ -20,6 +29,7 @@ from ._stride import (
     stride,
 )
 
-__all__ = ["ApexMap", "BACKENDS", "DEFAULT_TOLERANCES", "REFERENCE_ATOL", "REFERENCE_LOSS_ATOL", "REFERENCE_RTOL",
+__all__ = ["STATUS_TABLE", "STRIDE_FIELDS", "broadcast_inputs", "check_values", "status_attributes",
+           "stride_fields", "strides", "ApexMap", "BACKENDS", "DEFAULT_TOLERANCES", "REFERENCE_ATOL", "REFERENCE_LOSS_ATOL", "REFERENCE_RTOL",
            "STRIDE_KEYS", "StrideResult", "Tolerances", "check_apex", "check_ground", "check_leg",
            "core_parameters", "packed_for", "public_jacobian", "result_from_core", "si_stride", "stride", "stride_reference"]

@@ -98,6 +98,8 @@ class ReferenceLeg:
         Rest knee angle phi0 [rad].
     ends_product, ends_square_sum : float
         ``a c`` and ``a^2 + c^2`` of the linear knee spring's ends.
+    length_limits : tuple of float, optional
+        (fold, over-extension) leg lengths; by default (|l1 - l2|, l1 + l2) for a knee leg.
     """
 
     kind: int
@@ -108,6 +110,7 @@ class ReferenceLeg:
     rest_knee: float = 0.0
     ends_product: float = 0.0
     ends_square_sum: float = 0.0
+    length_limits: tuple[float, float] | None = None
 
     @property
     def segmented(self) -> bool:
@@ -155,7 +158,9 @@ class ReferenceLeg:
 
     @property
     def length_range(self) -> tuple[float, float]:
-        """Leg lengths the mechanism reaches: (|l1 - l2|, l1 + l2)."""
+        """Leg lengths the mechanism reaches: (|l1 - l2|, l1 + l2) unless given."""
+        if self.length_limits is not None:
+            return self.length_limits
         if not self.segmented:
             return (-1.0, math.inf)
         return (abs(self.thigh - self.shank), self.thigh + self.shank)
@@ -213,8 +218,9 @@ def reference_leg(leg) -> ReferenceLeg:
 def _leg_from_packed(p: np.ndarray) -> ReferenceLeg:
     """The reference leg read from a packed vector (when no leg object is given)."""
     kind = int(p[core.P_KIND])
+    limits = (float(p[core.P_L_MIN]), float(p[core.P_L_MAX]))
     if kind == core.STRAIGHT:
-        return ReferenceLeg(kind, float(p[core.P_SPRING]), float(p[core.P_DAMPER]))
+        return ReferenceLeg(kind, float(p[core.P_SPRING]), float(p[core.P_DAMPER]), length_limits=limits)
     thigh, shank = float(p[core.P_THIGH]), float(p[core.P_SHANK])
     product = square_sum = 0.0
     if kind == core.LINEAR_KNEE:
@@ -222,7 +228,7 @@ def _leg_from_packed(p: np.ndarray) -> ReferenceLeg:
         product = float(p[core.P_LK_B]) * thigh * shank
         square_sum = float(p[core.P_LK_A]) + float(p[core.P_LK_B]) * (thigh**2 + shank**2)
     return ReferenceLeg(kind, float(p[core.P_SPRING]), float(p[core.P_DAMPER]), thigh, shank,
-                        float(p[core.P_REST_KNEE]), product, square_sum)
+                        float(p[core.P_REST_KNEE]), product, square_sum, limits)
 
 
 def _stance_rhs(model: ReferenceLeg, ground_stiffness: float, ground_damper: float):
