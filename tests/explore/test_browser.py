@@ -198,8 +198,11 @@ def test_two_pinned_designs_are_shown_side_by_side(page, server, tmp_path):
     time.sleep(0.5)
     page.save_screenshot(str(tmp_path / "explore.png"))
     docs_path = os.environ.get("SEGSLIP_EXPLORE_SCREENSHOT")
-    if docs_path:
+    if docs_path:  # tall enough for the pinned cards
+        page.set_window_size(1600, 2150)
+        time.sleep(1.0)
         page.save_screenshot(docs_path)
+        page.set_window_size(1600, 1500)
     assert (tmp_path / "explore.png").stat().st_size > 10_000
 
 

@@ -154,8 +154,16 @@ class ExploreSession:
             widget.disabled = self._stored and name not in ROBOT_CONTROLS
             widget.param.watch(lambda event, n=name: self._on_control(n), "value")
             self.widgets[name] = widget
-        self.resolution = pn.widgets.Select(name="live plane", options=list(RESOLUTIONS), width=200,
-                                            disabled=self._stored)
+        if self._stored:
+            grid = ["axes of the store"]
+        elif self._live_axes is not None:
+            counts = [len(a) if isinstance(a, (list, tuple)) else int(a["num"]) for a in
+                      (self._live_axes["segment_ratio"], self._live_axes["knee_angle"])]
+            grid = [f"given axes {counts[0]} x {counts[1]}"]
+        else:
+            grid = list(RESOLUTIONS)
+        self.resolution = pn.widgets.Select(name="live plane", options=grid, width=200,
+                                            disabled=self._stored or self._live_axes is not None)
         self.resolution.param.watch(lambda event: self._on_control("resolution"), "value")
         self.quantity = pn.widgets.RadioButtonGroup(options=list(MAP_QUANTITIES)[:1], value="e*",
                                                     button_type="light", css_classes=["segslip-quantity"])
