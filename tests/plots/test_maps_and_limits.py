@@ -78,6 +78,13 @@ def test_ties_are_called_ties_not_starred():
     np.testing.assert_array_equal(star.get_xydata(), [[1.0, 10.0]])
 
 
+def test_at_must_name_a_finite_grid_value():
+    """Route: ``--at knee_angle=nan`` (issue: a traceback) is a ValueError naming it."""
+    ds = _dataset(np.ones((2, 2)), [1, 2], [1, 2])
+    with pytest.raises(ValueError, match="--at x=nan"):
+        plots.sweep_slice(ds, "mobility", at={"x": float("nan")})
+
+
 @pytest.fixture(scope="module")
 def stride():
     leg = segslip.LinearKneeLeg(20.0)

@@ -148,7 +148,8 @@ def test_plane_figure_markers_sit_on_their_own_panel(study):
     with _store(out, "linear_lambda_phi0") as data:
         data = data.load()
     default = summary["default_optimum"]["linear_lambda_phi0"]
-    fig = paper.plane_figure(data, default, "t")
+    baseline = summary["straight_baseline"]["cost_of_locomotion"]
+    fig = paper.plane_figure(data, default, "t", baseline)
     axes = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
     assert len(axes) == 3
     for ax, variable in zip(axes, paper.PANELS):
@@ -161,6 +162,17 @@ def test_plane_figure_markers_sit_on_their_own_panel(study):
         np.testing.assert_array_equal(star.get_xydata(), [[float(data["segment_ratio"][i]),
                                                            float(data["knee_angle"][j])]])
         assert ax.get_xscale() == "log"  # lambda is log-spaced in the spec
+    # the straight-leg baseline: one bar, on the e* colour bar only, at the baseline's e*
+    bars = [(ax, line) for ax in fig.axes for line in ax.get_lines() if line.get_gid() == "straight_baseline"]
+    cost_low, cost_high = np.nanmin(data["cost_of_locomotion"].values), np.nanmax(data["cost_of_locomotion"].values)
+    if cost_low <= baseline <= cost_high:
+        assert len(bars) == 1
+        bar_ax, bar = bars[0]
+        cost_mesh = next(c for c in axes[0].collections if c.get_gid() == "values")
+        assert bar_ax is cost_mesh.colorbar.ax
+        np.testing.assert_array_equal(bar.get_ydata(), [baseline, baseline])
+    else:
+        assert not bars
     circle = next(line for line in axes[2].get_lines() if line.get_gid() == "refined_optimum")
     np.testing.assert_array_equal(circle.get_xydata(), [[default["optimum"]["segment_ratio"],
                                                          default["optimum"]["knee_angle"]]])

@@ -34,7 +34,22 @@ def _mark_refined(ax, point: dict, x: str, y: str, label: str) -> None:
               fontsize=7)
 
 
-def plane_figure(dataset, default: dict, title: str):
+def _mark_baseline(ax, baseline: float) -> None:
+    """The straight leg's e* at the same gait, as a line across the e* colour bar."""
+    mesh = next(c for c in ax.collections if c.get_gid() == "values")
+    colorbar = mesh.colorbar
+    low, high = mesh.norm.vmin, mesh.norm.vmax
+    if colorbar is None or not low <= baseline <= high:
+        return
+    (line,) = colorbar.ax.plot([0.0, 1.0], [baseline, baseline], color="white", lw=2.0,
+                               transform=colorbar.ax.get_yaxis_transform())
+    line.set_gid("straight_baseline")
+    line.set_label(f"white bar: straight leg at the same gait, e* = {baseline:.4g}")
+    handles = list(ax.get_legend().legend_handles) if ax.get_legend() else []
+    ax.legend(handles=handles + [line], loc="upper center", bbox_to_anchor=(0.5, -0.18), frameon=False, fontsize=7)
+
+
+def plane_figure(dataset, default: dict, title: str, baseline: float | None = None):
     """e*, mobility and PI over one plane under the default options: each map's best
     cell starred (or its ties dotted) by ``plot_sweep``; the refined PI optimum circled
     on the PI map only.
@@ -47,6 +62,9 @@ def plane_figure(dataset, default: dict, title: str):
         Its refined PI optimum (``optimum`` point and ``performance_index``).
     title : str
         The figure's title.
+    baseline : float, optional
+        The straight leg's e* at the same gait, marked on the e* colour bar (gid
+        ``straight_baseline``) when it lies within its range.
 
     Returns
     -------
@@ -61,6 +79,8 @@ def plane_figure(dataset, default: dict, title: str):
         fig = new_figure((13.5, 4.2))  # 2025 x 630 px at 150 dpi (tests/studies/test_paper.py)
         for ax, variable in zip(fig.subplots(1, 3), PANELS):
             plot_sweep(dataset, variable, x=x, y=y, ax=ax, title=PANEL_TITLES[variable])
+            if variable == "cost_of_locomotion" and baseline is not None:
+                _mark_baseline(ax, baseline)
             if variable in REFINED and default.get("optimum"):
                 tied = any(line.get_gid() == "ties" for line in ax.get_lines())
                 _mark_refined(ax, default["optimum"], x, y, f"{REFINED[variable]} {default['performance_index']:.4g}"
@@ -69,9 +89,9 @@ def plane_figure(dataset, default: dict, title: str):
     return fig
 
 
-def figure_plane(out: Path, name: str, dataset, default: dict, title: str) -> list[Path]:
+def figure_plane(out: Path, name: str, dataset, default: dict, title: str, baseline: float | None = None) -> list[Path]:
     """``plane_figure`` saved as ``fig_<name>.png`` and ``.pdf``."""
-    return _save_both(plane_figure(dataset, default, title), out, f"fig_{name}")
+    return _save_both(plane_figure(dataset, default, title, baseline), out, f"fig_{name}")
 
 
 def _shared_range(datasets: dict) -> tuple[float, float]:

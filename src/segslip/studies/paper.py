@@ -381,7 +381,8 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
         fixed_points += count
         baseline, passive = baseline.result(), (passive.result() if passive is not None else None)
     for name in PLANES:
-        files += figure_plane(out, name, datasets[(name, *default)][1], best[name], plane_title(name, DEFAULT_GAIT))
+        files += figure_plane(out, name, datasets[(name, *default)][1], best[name], plane_title(name, DEFAULT_GAIT),
+                              baseline.get("cost_of_locomotion"))
     files += figure_dynamics(out, datasets, DYNAMICS_TITLE)
     sentence, emerged = headline_sentence(combos, DEFAULT_OPTIONS)
     summary = {
