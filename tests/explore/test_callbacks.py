@@ -124,3 +124,24 @@ def test_bad_command_input_exits_2_with_one_line(arguments, message):
     done = subprocess.run([sys.executable, "-m", "segslip", "explore", *arguments], capture_output=True, text=True)
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and message in done.stderr
+
+
+def test_store_is_shown_and_its_cells_solved_with_its_settings(tmp_path):
+    """segslip explore STORE: the page's plane is the store's (route: open_store read
+    here), and a click solves with the store's settings (route: fixed_point here)."""
+    from segslip.explore import ExploreSession
+    from segslip.explore._plane import open_plane
+    from segslip.sweep import SweepSpec, open_store, run_sweep
+
+    spec = SweepSpec.create("linear-knee", fixed={"stiffness": 25.0, "speed": 1.4},
+                            axes={"segment_ratio": [0.9, 1.1, 1.4], "knee_angle": [100.0, 125.0]})
+    run_sweep(spec, tmp_path / "plane.zarr", workers=1, progress=False)
+    plane = open_plane(tmp_path / "plane.zarr")
+    stored = open_store(tmp_path / "plane.zarr")["cost_of_locomotion"].transpose("knee_angle", "segment_ratio")
+    # read back from the same store: exact
+    np.testing.assert_array_equal(plane.values["e*"], np.asarray(stored.values, float))
+    session = ExploreSession(plane)
+    assert session.widgets["stiffness"].disabled and session.controls().stiffness == 25.0
+    result = session.click(1, 2).result(timeout=60)
+    gait = segslip.fixed_point(segslip.LinearKneeLeg(25.0, 1.4, 125.0), speed=1.4, height=1.05)
+    assert result.numbers["touchdown_angle_deg"] == gait.touchdown_angle_deg
