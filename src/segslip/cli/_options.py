@@ -77,7 +77,22 @@ def fail(message: str) -> None:
 
 
 def one_line(text: str) -> str:
-    """``text`` with every run of whitespace (newlines included) made one space."""
+    """``text`` with every run of whitespace (newlines included) made one space.
+
+    Parameters
+    ----------
+    text : str
+        A message.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> one_line("Choose from:\\n\\ta,\\n\\tb")
+    'Choose from: a, b'
+    """
     return " ".join(str(text).split())
 
 
@@ -195,6 +210,11 @@ def typed_flag(flags: Sequence[str]) -> str:
     Returns
     -------
     str
+
+    Examples
+    --------
+    >>> typed_flag(("--damping-ratio", "--zeta"))  # outside a command: the main flag
+    '--damping-ratio'
     """
     found = flags[0]
     for token in _ARGV.get():
@@ -209,6 +229,17 @@ def typed_flag(flags: Sequence[str]) -> str:
 def label(flag: str, name: str) -> str:
     """How an error names an option: the flag typed, and the setting's own name (its
     TOML key and Python keyword) when that is spelled differently.
+
+    Parameters
+    ----------
+    flag : str
+        The flag as typed.
+    name : str
+        The setting's (or parameter's) name.
+
+    Returns
+    -------
+    str
 
     Examples
     --------
@@ -287,6 +318,15 @@ class Limit:
         Returns
         -------
         int or float
+
+        Examples
+        --------
+        >>> LIMITS["dpi"].check("100")
+        100
+        >>> LIMITS["dpi"].check("100000")
+        Traceback (most recent call last):
+            ...
+        ValueError: --dpi must be in [1, 1200], got 100000 (the command line's limit)
         """
         name = typed or label(self.flag, self.name)
         number = parse_number(name, value)
@@ -335,6 +375,17 @@ MAX_LIST_ENTRIES = 1000
 def parse_number(name: str, value: Any) -> float:
     """A finite real number from a number or its text, or a ValueError naming ``name``.
 
+    Parameters
+    ----------
+    name : str
+        How errors name the value (a flag).
+    value : str or float
+        What was typed.
+
+    Returns
+    -------
+    float
+
     Examples
     --------
     >>> parse_number("--speed", "1.5")
@@ -381,6 +432,12 @@ def setting_option(name: str, default_text: Any = None) -> Any:
     -------
     typing.Annotated
         ``Optional[str]`` annotated with its ``typer.Option``.
+
+    Examples
+    --------
+    >>> option = setting_option("damping_ratio").__metadata__[0]
+    >>> option.default, option.param_decls, option.metavar
+    ('--damping-ratio', ('--zeta',), 'FLOAT')
     """
     setting = settings.SETTINGS[name]
     default = setting.default if default_text is None else default_text
@@ -400,6 +457,11 @@ def limit_option(name: str) -> Any:
     Returns
     -------
     typing.Annotated
+
+    Examples
+    --------
+    >>> limit_option("angle_from").__metadata__[0].default
+    '--from'
     """
     limit = LIMITS[name]
     return Annotated[Optional[str], typer.Option(*limit.all_flags, metavar="INTEGER" if limit.integer else "FLOAT",
@@ -431,7 +493,22 @@ class Given:
     typed: dict
 
     def get(self, name: str) -> Any:
-        """The value given for ``name``, else its declared default."""
+        """The value given for ``name``, else its declared default.
+
+        Parameters
+        ----------
+        name : str
+            A setting of ``segslip.model.options`` or a key of ``LIMITS``.
+
+        Returns
+        -------
+        object
+
+        Examples
+        --------
+        >>> Given({"speed": 2.0}, {}).get("height")
+        1.05
+        """
         if name in self.values:
             return self.values[name]
         return settings.SETTINGS[name].default if name in settings.SETTINGS else LIMITS[name].default
@@ -536,6 +613,11 @@ def given_values(raw: Mapping[str, Optional[str]]) -> Given:
     ------
     ValueError
         Naming the flag typed, the value and the valid range.
+
+    Examples
+    --------
+    >>> given_values({"damping_ratio": "0.2", "speed": None}).values
+    {'damping_ratio': 0.2}
     """
     values, typed = {}, {}
     for name, text in raw.items():
@@ -656,6 +738,15 @@ def add_command(app: typer.Typer, name: str, command: Callable) -> None:
         The command's name.
     command : callable
         The command function.
+
+    Examples
+    --------
+    >>> demo = typer.Typer()
+    >>> def hello():
+    ...     "Say hello.\f Parameters: none."
+    >>> add_command(demo, "hello", hello)
+    >>> demo.registered_commands[0].help
+    'Say hello.'
     """
     summary = inspect.cleandoc((command.__doc__ or "").split("\f", 1)[0])
     app.command(name, help=summary)(command)
@@ -767,7 +858,22 @@ def check_input_file(what: str, path: str | Path) -> Path:
 # ---------------------------------------------------------------- printing
 
 def json_number(value: Any) -> Any:
-    """``value``, with a non-finite float as None (JSON has no NaN)."""
+    """``value``, with a non-finite float as None (JSON has no NaN).
+
+    Parameters
+    ----------
+    value : object
+        A value to print.
+
+    Returns
+    -------
+    object
+
+    Examples
+    --------
+    >>> json_number(float("nan")) is None, json_number(1.5)
+    (True, 1.5)
+    """
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value
@@ -780,6 +886,13 @@ def print_json(data: Mapping[str, Any]) -> None:
     ----------
     data : mapping
         Flat key -> value.
+
+    Examples
+    --------
+    >>> print_json({"eigenvalue": float("nan")})
+    {
+      "eigenvalue": null
+    }
     """
     typer.echo(json.dumps({key: json_number(value) for key, value in data.items()}, indent=2, default=float))
 
@@ -791,6 +904,13 @@ def print_table(data: Mapping[str, Any]) -> None:
     ----------
     data : mapping
         Flat key -> value.
+
+    Examples
+    --------
+    >>> print_table({"status": "ok", "energy": 2.33, "reason": None})
+    status  ok
+    energy  2.33
+    reason  -
     """
     width = max(len(key) for key in data)
     for key, value in data.items():
