@@ -103,13 +103,20 @@ def seeded_cache(pristine: Path, mutated_stem: str | None) -> Path:
 
 
 def mutated_file(work: Path) -> str | None:
-    """The one target file that differs from the pristine copy (cosmic-ray mutates in place)."""
+    """The one source file that differs from the pristine copy (cosmic-ray mutates in
+    place). Every other file gets its pristine modification time back, so numba's cache
+    entries for it (keyed by the file's time stamp) stay valid after a restored mutant."""
     pristine = work / "pristine"
+    found = None
     for original in pristine.rglob("*.py"):
         relative = original.relative_to(pristine)
-        if (work / relative).read_bytes() != original.read_bytes():
-            return str(relative)
-    return None
+        current = work / "src" / relative
+        if current.read_bytes() != original.read_bytes():
+            found = str(Path("src") / relative)
+        else:
+            stamp = original.stat()
+            os.utime(current, ns=(stamp.st_atime_ns, stamp.st_mtime_ns))
+    return found
 
 
 def run_tests(work: Path) -> int:
@@ -119,8 +126,7 @@ def run_tests(work: Path) -> int:
     cache = seeded_cache(work / "numba-pristine", stem)
     try:
         tests = subset_for(path or "")
-        command = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:randomly",
-                   *tests]
+        command = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests]
         return subprocess.run(command, env=environment(work, cache), cwd=work).returncode
     finally:
         shutil.rmtree(cache, ignore_errors=True)
@@ -184,14 +190,29 @@ def main() -> int:
         return run_tests(args.run_tests)
     work = args.workdir or Path(tempfile.mkdtemp(prefix="segslip-mutation-"))
     work.mkdir(parents=True, exist_ok=True)
-    copy_repo(work)
-    shutil.copytree(work / "src", work / "pristine", ignore=shutil.ignore_patterns("__pycache__"))
+    started = time.perf_counter()
+    if not (work / "numba-pristine").exists():  # else: reuse a copy made by an earlier run
+        copy_repo(work)
+        warm_cache(work, sys.executable)
+        print(f"pristine numba cache compiled in {time.perf_counter() - started:.0f} s")
+    if not (work / "pristine").exists():
+        shutil.copytree(work / "src" / "segslip", work / "pristine" / "segslip",
+                        ignore=shutil.ignore_patterns("__pycache__"))
     (work / "scripts").mkdir(exist_ok=True)
     shutil.copy2(Path(__file__), work / "scripts" / "mutation.py")
     print(f"working copy: {work}")
-    started = time.perf_counter()
-    warm_cache(work, sys.executable)
-    print(f"pristine numba cache compiled in {time.perf_counter() - started:.0f} s")
+    for stale in (work / "session.sqlite",):
+        stale.unlink(missing_ok=True)
+    for tests in {tuple(subset) for subset in [_COST, *SUBSETS.values()]}:
+        # baseline: every subset passes on the unmutated copy, or a "kill" would mean nothing
+        cache = seeded_cache(work / "numba-pristine", None)
+        done = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests],
+                              env=environment(work, cache), cwd=work, capture_output=True, text=True)
+        shutil.rmtree(cache, ignore_errors=True)
+        if done.returncode != 0:
+            print(done.stdout[-3000:])
+            raise SystemExit(f"baseline failed for {tests}")
+    print(f"baseline passed ({time.perf_counter() - started:.0f} s)")
     config = write_config(work, args.files, args.timeout)
     session = work / "session.sqlite"
     cosmic = str(Path(sys.executable).with_name("cosmic-ray"))
