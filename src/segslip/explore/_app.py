@@ -147,9 +147,9 @@ class ExploreSession:
         for name, (label, kind, choices) in CONTROLS.items():
             value = getattr(controls, name)
             if kind == "select":
-                widget = pn.widgets.Select(name=label, options=list(choices), value=value, width=200)
+                widget = pn.widgets.Select(label=label, options=list(choices), value=value, width=200)
             else:
-                widget = pn.widgets.FloatInput(name=label, value=float(value), width=200)
+                widget = pn.widgets.FloatInput(label=label, value=float(value), width=200)
             widget.css_classes = [f"segslip-control-{name}"]
             widget.disabled = self._stored and name not in ROBOT_CONTROLS
             widget.param.watch(lambda event, n=name: self._on_control(n), "value")
@@ -162,11 +162,11 @@ class ExploreSession:
             grid = [f"given axes {counts[0]} x {counts[1]}"]
         else:
             grid = list(RESOLUTIONS)
-        self.resolution = pn.widgets.Select(name="live plane", options=grid, width=200,
+        self.resolution = pn.widgets.Select(label="live plane", options=grid, width=200,
                                             disabled=self._stored or self._live_axes is not None)
         self.resolution.param.watch(lambda event: self._on_control("resolution"), "value")
         self.quantity = pn.widgets.RadioButtonGroup(options=list(MAP_QUANTITIES)[:1], value="e*",
-                                                    button_type="light", css_classes=["segslip-quantity"])
+                                                    color="light", css_classes=["segslip-quantity"])
         self.quantity.param.watch(lambda event: self._redraw_map(), "value")
         self.message = pn.pane.Alert("", alert_type="danger", visible=False, css_classes=["segslip-message"])
         self.progress = pn.indicators.Progress(value=0, max=100, width=320, visible=False, bar_color="primary")
@@ -216,16 +216,16 @@ class ExploreSession:
         self.gait_image = pn.pane.PNG(None, width=672, alt_text="gait figure", visible=False)
         self.animation = pn.pane.GIF(None, width=360, alt_text="animation of a few strides", visible=False)
         self.animation_note = pn.pane.Markdown("", css_classes=["segslip-animation-note"])
-        self.pin_button = pn.widgets.Button(name="Pin this design", button_type="primary", disabled=True,
+        self.pin_button = pn.widgets.Button(label="Pin this design", color="primary", disabled=True,
                                             css_classes=["segslip-pin"])
         self.pin_button.on_click(lambda event: self.pin())
-        self.animate_button = pn.widgets.Button(name="Animate a few strides", button_type="light", disabled=True,
+        self.animate_button = pn.widgets.Button(label="Animate a few strides", color="light", disabled=True,
                                                 css_classes=["segslip-animate"])
         self.animate_button.on_click(lambda event: self.animate())
         self.toml_download = pn.widgets.FileDownload(callback=lambda: self._download("toml"), filename="design.toml",
-                                                     label="TOML spec", disabled=True, button_type="light")
+                                                     label="TOML spec", disabled=True, color="light")
         self.json_download = pn.widgets.FileDownload(callback=lambda: self._download("json"), filename="design.json",
-                                                     label="JSON", disabled=True, button_type="light")
+                                                     label="JSON", disabled=True, color="light")
         self.pins_row = pn.Row(css_classes=["segslip-pins"])
 
     def layout(self):
@@ -508,13 +508,13 @@ class ExploreSession:
                                    "label": [p.label for p in self.pins]}
 
     def _pin_card(self, index: int, result: DesignResult):
-        remove = pn.widgets.Button(name="Unpin", button_type="light", width=80)
+        remove = pn.widgets.Button(label="Unpin", color="light", width=80)
         remove.on_click(lambda event, i=index: self.unpin(i))
         toml = pn.widgets.FileDownload(callback=lambda r=result: io.StringIO(design_toml(r)),
-                                       filename=f"design-{index + 1}.toml", label="TOML", button_type="light",
+                                       filename=f"design-{index + 1}.toml", label="TOML", color="light",
                                        width=90)
         data = pn.widgets.FileDownload(callback=lambda r=result: io.StringIO(design_json(r)),
-                                       filename=f"design-{index + 1}.json", label="JSON", button_type="light",
+                                       filename=f"design-{index + 1}.json", label="JSON", color="light",
                                        width=90)
         picture = pn.pane.PNG(gait_png(result), width=440) if result.ok else pn.pane.Markdown(
             f"**No gait:** {html.escape(result.reason)}")
