@@ -1,22 +1,28 @@
 """Design sweeps (docs/model.md "Return map and fixed points" at every grid point).
 
 Modules: ``_spec`` (``Axis``, ``SweepSpec``, ``load_spec``: validation through
-``segslip.model.options``), ``_evaluate`` (points, their outputs, the dataset),
-``_chunks`` (how a grid is cut), ``_execute`` (``run_sweep``: in-process, a process
-pool, or Dask), ``_store`` (the resumable, verified Zarr store), ``_files`` (durable
-writes that follow no link), ``_optimize`` (the bounded optimiser).
+``segslip.model.options``), ``_outputs`` (what is stored, the dataset), ``_evaluate``
+(points and their outputs), ``_chunks`` (how a grid is cut), ``_execute``
+(``run_sweep``: in-process, a process pool, or Dask), ``_store`` (the resumable,
+verified Zarr store), ``_layout`` (its Zarr v3 files), ``_files`` (durable writes that
+follow no link), ``_optimize`` (the bounded optimiser).
+
+Loaded lazily: ``segslip verify`` and the store checks read a store without loading
+numba.
 """
 
-from ._chunks import DEFAULT_CHUNK_SIZE, auto_chunk_size, chunk_blocks, chunk_shape_for
-from ._evaluate import OUTPUTS, make_dataset, mobility_from, rest_knee_angles, with_options
-from ._execute import SweepRun, limit_threads, local_workers, process_pool, run_sweep
-from ._optimize import OBJECTIVES, OptimumResult, optimize, refine_optimum
-from ._spec import MAX_GRID_POINTS, Axis, SweepSpec, load_spec, make_axis, max_grid_points
-from ._store import BOOKKEEPING, StoreReport, SweepStore, chunk_name, check_target, open_store, verify_store
-from ..cost import performance_index_array
+import lazy_loader as _lazy
 
-__all__ = ["BOOKKEEPING", "DEFAULT_CHUNK_SIZE", "MAX_GRID_POINTS", "OBJECTIVES", "OUTPUTS", "Axis", "OptimumResult",
-           "StoreReport", "SweepRun", "SweepSpec", "SweepStore", "auto_chunk_size", "check_target", "chunk_blocks", "chunk_name",
-           "chunk_shape_for", "limit_threads", "load_spec", "local_workers", "make_axis", "make_dataset",
-           "max_grid_points", "mobility_from", "open_store", "optimize", "performance_index_array",
-           "process_pool", "refine_optimum", "rest_knee_angles", "run_sweep", "verify_store", "with_options"]
+__getattr__, __dir__, __all__ = _lazy.attach(
+    __name__,
+    submod_attrs={
+        "_chunks": ["DEFAULT_CHUNK_SIZE", "auto_chunk_size", "chunk_blocks", "chunk_shape_for"],
+        "_evaluate": ["mobility_from", "performance_index_array", "rest_knee_angles", "with_options"],
+        "_execute": ["SweepRun", "limit_threads", "local_workers", "process_pool", "run_sweep"],
+        "_optimize": ["OBJECTIVES", "OptimumResult", "optimize", "refine_optimum"],
+        "_outputs": ["OUTPUTS", "make_dataset"],
+        "_spec": ["MAX_GRID_POINTS", "Axis", "SweepSpec", "load_spec", "make_axis", "max_grid_points"],
+        "_store": ["BOOKKEEPING", "StoreReport", "SweepStore", "check_target", "chunk_name", "open_store",
+                   "verify_store"],
+    },
+)

@@ -19,7 +19,8 @@ from typing import Any, Iterator
 import numpy as np
 
 from ._chunks import auto_chunk_size, block_size, chunk_blocks, chunk_shape_for
-from ._evaluate import OUTPUTS, compute_block, fill_value, index_of, make_dataset, status_counts
+from ._evaluate import compute_block, index_of
+from ._outputs import OUTPUTS, fill_value, make_dataset, status_counts
 from ._spec import SweepSpec
 from ._store import SweepStore
 

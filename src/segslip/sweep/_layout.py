@@ -12,13 +12,15 @@ from __future__ import annotations
 import base64
 import json
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from ._evaluate import OUTPUTS, coordinates, dataset_attributes, fill_value
+from ._outputs import OUTPUTS, coordinates, dataset_attributes, fill_value
 from ._files import write_new
-from ._spec import SweepSpec
+
+if TYPE_CHECKING:
+    from ._spec import SweepSpec
 
 #: zstd level and checksum flag of every array (zarr's defaults; the store's own
 #: SHA-256 per chunk is the integrity check)

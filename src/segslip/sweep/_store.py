@@ -44,15 +44,17 @@ import shutil
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
 
 from ._chunks import chunk_blocks
-from ._evaluate import CHUNK_OUTPUTS, OUTPUTS, fill_value
+from ._outputs import CHUNK_OUTPUTS, OUTPUTS, fill_value
 from ._layout import chunk_key, decode_chunk, encode_chunk, write_layout
 from ._files import fsync_path, links_on_the_way, os_errors, read_plain, sha256_of, sync_filesystem, write_new
-from ._spec import SweepSpec
+
+if TYPE_CHECKING:  # type hints only: reading a store needs no leg model
+    from ._spec import SweepSpec
 
 BOOKKEEPING = "_segslip"
 STORE_FORMAT = 2
