@@ -231,10 +231,25 @@ def _leg_from_packed(p: np.ndarray) -> ReferenceLeg:
                         float(p[core.P_REST_KNEE]), product, square_sum, limits)
 
 
+class _NonFiniteRate(Exception):
+    """The right-hand side is not finite: no step size can integrate it (solve_ivp's own
+    step control never stops on NaN, so the reference stops itself)."""
+
+    def __init__(self, time: float):
+        super().__init__(time)
+        self.time = time
+
+
 def _stance_rhs(model: ReferenceLeg, ground_stiffness: float, ground_damper: float):
     """Stance equations about the foot (docs/model.md "Bodies and phases", "Ground")."""
 
     def rhs(t, z):
+        rates = _rates(z)
+        if not all(math.isfinite(rate) for rate in rates):
+            raise _NonFiniteRate(float(t))
+        return rates
+
+    def _rates(z):
         x, y, xd, yd = z[:4]
         l = math.hypot(x, y)
         force = model.force(l)
@@ -352,9 +367,14 @@ def stride_reference(p: np.ndarray, height: float, speed: float, touchdown_angle
     max_time = p[core.P_MAX_STANCE_TIME] if p[core.P_MAX_STANCE_TIME] > 0.0 else st.MAX_STANCE_TIME
     atol = np.full(z0.size, REFERENCE_LOSS_ATOL)
     atol[:_N_MECH] = REFERENCE_ATOL
-    solution = solve_ivp(_stance_rhs(model, ground_stiffness, float(p[core.P_GROUND_DAMPER])),
-                         (0.0, max_time), z0, method="DOP853", rtol=REFERENCE_RTOL, atol=atol,
-                         events=_events(model), dense_output=dense_samples > 0)
+    try:
+        solution = solve_ivp(_stance_rhs(model, ground_stiffness, float(p[core.P_GROUND_DAMPER])),
+                             (0.0, max_time), z0, method="DOP853", rtol=REFERENCE_RTOL, atol=atol,
+                             events=_events(model), dense_output=dense_samples > 0)
+    except _NonFiniteRate as stop:
+        out[st.O_STATUS] = st.STEP_SIZE_UNDERFLOW
+        out[st.O_EVENT_TIME] = stop.time
+        return None
     out[st.O_STEPS] = solution.t.size - 1
     ended = [i for i in range(4) if solution.t_events[i].size]
     if not ended:
