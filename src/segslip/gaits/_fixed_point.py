@@ -81,7 +81,7 @@ def _solve_scipy(leg, ground, request: GaitRequest, scan_points: int, boundary_s
     out = np.empty(st.N_OUT)
 
     def run(height, speed, angle) -> np.ndarray:
-        stride_reference(p, height, speed, angle, out)
+        stride_reference(p, height, speed, angle, out, leg=leg)  # its own leg constants
         return out
 
     def residual(x) -> tuple[int, float]:
