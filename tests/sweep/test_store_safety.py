@@ -442,3 +442,25 @@ def test_ctrl_c_prints_one_line_and_keeps_finished_chunks(tmp_path, spec_path, r
     resumed = run_sweep(load_spec(spec_path), store, workers=1, resume=True, progress=False)
     assert resumed.chunks_skipped == kept >= 2
     _identical(reference, resumed.dataset)
+
+
+def test_store_is_plain_zarr_read_by_zarr_and_xarray(tmp_path, spec_path, reference):
+    """Route: the zarr library's own decoder and xarray's plain ``open_zarr`` (no
+    consolidated-metadata warning) read the hand-written layout, edge chunks included
+    (chunks of 3 over an axis of 4), equal to the in-memory run."""
+    import warnings
+
+    import xarray as xr
+    import zarr
+
+    store = tmp_path / "store.zarr"
+    run_sweep(load_spec(spec_path), store, workers=1, chunk_size=3, progress=False)
+    group = zarr.open_group(store, mode="r")
+    for name in OUTPUTS:
+        assert group[name].dtype == reference[name].dtype, name
+        assert np.array_equal(group[name][...], reference[name].values, equal_nan=True), name
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with xr.open_zarr(store) as plain:
+            _identical(reference, plain.load())
+            assert json.loads(plain.attrs["options"])["damping_ratio"] == 0.1  # settings by their options names

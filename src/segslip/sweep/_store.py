@@ -15,12 +15,13 @@ ignore it):
 * ``_segslip/spec.json``: the canonical spec, its SHA-256, the chunk shape and the
   SHA-256 of every metadata and coordinate file.
 * ``_segslip/done/<chunk>``: a chunk's completion marker with the SHA-256 of each of its
-  files (``null`` where zarr wrote no file because the chunk is all fill value), written
-  by atomic rename only after those files are durable. A chunk counts as done only if
-  its marker is there and every hash matches; otherwise ``--resume`` recomputes it and
-  says so (``SweepStore.repaired``).
+  files (every chunk file is written, even one of fill values only; ``null`` would mean
+  "no file"), written by atomic rename only after one file-system sync has made those
+  files durable. A chunk counts as done only if its marker is there and every hash
+  matches; otherwise ``--resume`` recomputes it and says so (``SweepStore.repaired``).
 * ``_segslip/complete``: written after the performance index is durable, with the
-  hashes of its files and of the consolidated root metadata.
+  hashes of its files. (The root ``zarr.json`` carries consolidated metadata from the
+  start: metadata never changes after creation, so spec.json's hashes cover it.)
 
 A new store is built in a hidden sibling folder and renamed into place, so the store's
 path holds either nothing or a whole, resumable store. Every write goes through
@@ -525,8 +526,9 @@ class SweepStore:
 
 
 def _direct_encoders(path: Path) -> dict | None:
-    """The encoders of ``SweepStore._write_encoded`` from each output's zarr.json, or None
-    if any output uses another codec chain (then zarr itself writes the chunks)."""
+    """The encoders of ``SweepStore._write_encoded`` from each output's zarr.json (the
+    ``_layout`` chain: little-endian bytes + zstd), or None if any output uses another
+    codec chain (such a store is refused rather than written with the wrong codec)."""
     from numcodecs import Zstd
 
     table = {}
