@@ -36,7 +36,6 @@ from ._request import _EDGE, HEIGHT_SPAN, MODE_NAMES, SPEED_MAX
 #: FixedPoint's own fields in a grid dataset (beside the stride's, ``STRIDE_FIELDS``)
 GAIT_FIELDS = ("touchdown_angle_deg", "apex_height", "apex_speed", "energy", "eigenvalue", "stable", "residual",
                "speed_mismatch", "iterations", "n_solutions")
-_KEYWORDS = ("speed", "height", "touchdown_angle", "energy")
 
 
 def _angle_requests(flat: dict) -> tuple:
@@ -165,8 +164,9 @@ def fixed_point_grid(leg, *, speed=None, height=None, touchdown_angle=None, ener
     xarray.Dataset
         ``status`` (codes; attribute ``status_table``), ``reason`` (str), FixedPoint's
         fields (``GAIT_FIELDS``) and its stride's (``STRIDE_FIELDS``), NaN where undefined;
-        the inputs as coordinates; the options as attributes. Each point equals
-        ``fixed_point`` at that point.
+        the inputs as coordinates (named by keyword; a given energy as
+        ``given_energy``, since ``energy`` is the gait's field); the options as
+        attributes. Each point equals ``fixed_point`` at that point.
 
     Examples
     --------
@@ -183,8 +183,11 @@ def fixed_point_grid(leg, *, speed=None, height=None, touchdown_angle=None, ener
         tolerances = DEFAULT_TOLERANCES
     elif not isinstance(tolerances, Tolerances):
         raise ValueError(f"tolerances must be a segslip.Tolerances, got {tolerances!r}")
-    given = dict(zip(_KEYWORDS, (speed, height, touchdown_angle, energy)))
+    # the given energy is labelled given_energy: ``energy`` is the gait's field
+    given = {"speed": speed, "height": height, "touchdown_angle": touchdown_angle, "given_energy": energy}
     flat, shape, dims, coords = broadcast_inputs(given)
+    if "given_energy" in flat:
+        flat["energy"] = flat.pop("given_energy")
     modes, a, b, lower, upper, infeasible = (_apex_requests(flat) if "touchdown_angle" in flat
                                              else _angle_requests(flat))
     mode = int(modes[0]) if modes.size else fpc.MODE_ANGLE

@@ -183,9 +183,10 @@ def stride_fields(out: np.ndarray, storage_lost: bool, segmented: bool) -> dict[
         fields["stance_mobility_integral"] = np.full(ok.shape, np.nan)
     stored = fields["ground_stored"] if storage_lost else 0.0
     fields["ground_loss"] = fields["ground_damping_loss"] + stored
-    fields["cost_of_locomotion"] = (fields["leg_loss"] + fields["ground_loss"]) / fields["stride_length"]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fields["cost_of_locomotion"] = (fields["leg_loss"] + fields["ground_loss"]) / fields["stride_length"]
     fields["fall_time"] = out[:, st.O_FALL_TIME].copy()  # defined for every status but no_touchdown
-    fields["steps"] = out[:, st.O_STEPS].astype(np.int64)
+    fields["steps"] = np.nan_to_num(out[:, st.O_STEPS], nan=0.0).astype(np.int64)  # NaN: no stride ran
     for name in STRIDE_FIELDS:
         array = fields[name]
         if array.dtype.kind == "f":

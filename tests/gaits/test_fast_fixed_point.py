@@ -1,0 +1,152 @@
+"""The fast ``fixed_point`` (first-gait search) finds the smallest root.
+
+Independent route: an exhaustive fine scan written here, on the public ``stride()`` alone
+(no solver code): the residual h' - h of the apex map (``losses=False``) on a fine grid of
+the unknown, every sign change refined by ``scipy.optimize.brentq`` on the full stride,
+and every failure boundary bisected toward the failure for a root beside it. The smallest
+root it finds is the gait ``fixed_point`` must return. Drawn legs can put a root in a
+window of completing strides narrower than a grid step of the thorough 181-point search
+(e.g. 0.2 deg between liftoff_descending and step_size_underflow); there the fast route
+must return what that search returns (the root ``fixed_point`` returned before it).
+"""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as hs
+from scipy.optimize import brentq
+
+import segslip
+
+FINE_POINTS = 1200  # 0.075 deg over 0-90 deg: far finer than the solver's 16-point scan
+BOUNDARY_HALVINGS = 30
+# both routes solve h'(angle) = h on the same full stride to |h' - h| <= 1e-12 with a
+# slope dr/d(angle) of order 1 per radian, so their angles agree to ~1e-12 rad; brentq's
+# xtol is 1e-14 rad: 1e-8 deg is a wide margin above both
+ANGLE_TOL_DEG = 1e-8
+
+
+def _residual(leg, height, speed, angle_deg, losses=False):
+    result = segslip.stride(leg, height, speed, angle_deg, losses=losses)
+    return result.apex_height - height if result.ok else math.nan
+
+
+def smallest_root_by_fine_scan(leg, height, speed):
+    """The smallest touchdown angle [deg] with h' = h (speed > 0 forward), or None."""
+    lowest = math.degrees(math.acos(height)) + 1e-6 if height < 1.0 else 1e-5
+    angles = np.linspace(lowest, 90.0 - 1e-5, FINE_POINTS)
+    values = [_residual(leg, height, speed, a) for a in angles]
+
+    def full(angle):
+        value = _residual(leg, height, speed, angle, losses=True)
+        return value
+
+    for i in range(FINE_POINTS - 1):
+        r0, r1 = values[i], values[i + 1]
+        if math.isfinite(r0) and math.isfinite(r1):
+            if (r0 < 0.0) != (r1 < 0.0):
+                return brentq(full, angles[i], angles[i + 1], xtol=1e-14, rtol=1e-15)
+        elif math.isfinite(r0) != math.isfinite(r1):
+            ok, bad = (angles[i], angles[i + 1]) if math.isfinite(r0) else (angles[i + 1], angles[i])
+            r_ok = r0 if math.isfinite(r0) else r1
+            edge = ok
+            for _ in range(BOUNDARY_HALVINGS):
+                middle = 0.5 * (edge + bad)
+                value = _residual(leg, height, speed, middle)
+                if math.isfinite(value):
+                    if (value < 0.0) != (r_ok < 0.0):
+                        lo, hi = sorted((ok, middle))
+                        return brentq(full, lo, hi, xtol=1e-14, rtol=1e-15)
+                    edge = middle
+                else:
+                    bad = middle
+    return None
+
+
+def _same(angle, other):
+    if angle is None or other is None:
+        return angle is None and other is None
+    return abs(angle - other) <= ANGLE_TOL_DEG
+
+
+def _check(leg, speed, height, strict=True):
+    """The fast route returns the fine scan's smallest root. Where the thorough
+    181-point search (the route before the fast one) misses that root too -- a window of
+    completing strides narrower than its grid step, next to a collapse -- the fast route
+    must return what the thorough search returns (``strict=False`` allows only that)."""
+    expected = smallest_root_by_fine_scan(leg, height, speed)
+    found = segslip.fixed_point(leg, speed=speed, height=height)
+    angle = found.touchdown_angle_deg if found.ok else None
+    if _same(angle, expected):
+        return "agrees with the fine scan"
+    assert not strict, (leg, speed, height, expected, angle, found.reason)
+    thorough = segslip.fixed_points(leg, speed=speed, height=height)
+    previous = thorough[0].touchdown_angle_deg if thorough else None
+    assert not _same(previous, expected), (leg, speed, height, expected, angle)
+    assert _same(angle, previous), (leg, speed, height, previous, angle)
+    return "agrees with the thorough search"
+
+
+@pytest.mark.parametrize("leg,speed,height", [
+    # the rotational knee at phi0 = 134 deg: h' - h jumps from -0.68 to +0.90 within 1 deg of
+    # the hip_hits_ground boundary (tests/gaits/test_gaits.py regression)
+    (segslip.RotationalKneeLeg(20.0, 1.0, 134.0, damping_ratio=0.1), 1.6, 1.05),
+    (segslip.RotationalKneeLeg(20.0, 1.0, 136.0, damping_ratio=0.1), 1.6, 1.05),
+    (segslip.RotationalKneeLeg(20.0, 1.0, 150.0), 1.6, 1.05),  # no gait (docs/model.md)
+    (segslip.StraightLeg(20.0), 1.6, 1.05),
+    (segslip.StraightLeg(20.0), 0.2, 0.95),  # no gait: the hip hits the ground
+    (segslip.StraightLeg(20.0), 0.5, 1.0),  # bounce-back roots only (tests/gaits/test_gaits.py)
+    (segslip.LinearKneeLeg(20.0, 1.0, 110.0, attachment=(0.3, 0.6)), 1.6, 1.05),
+    (segslip.LinearKneeLeg(20.0, 1.3, 100.0, attachment=(0.3, 0.7)), 2.4, 1.15),
+])
+def test_fast_fixed_point_is_the_smallest_root_of_a_fine_scan(leg, speed, height):
+    _check(leg, speed, height)
+
+
+def test_two_roots_at_one_energy_the_first_is_returned():
+    """Two gaits at E = 2.33, 24 deg (tests/gaits/test_gaits.py): the fine scan over the
+    apex height at that energy (written here) finds both; fixed_point returns the lower."""
+    leg = segslip.StraightLeg(20.0)
+    energy, angle = 2.33, 24.0
+    lowest = math.cos(math.radians(angle)) + 1e-6
+    heights = np.linspace(lowest, energy - 1e-6, FINE_POINTS)
+
+    def residual(h, losses=False):
+        result = segslip.stride(leg, h, math.sqrt(2.0 * (energy - h)), angle, losses=losses)
+        return result.apex_height - h if result.ok else math.nan
+
+    values = [residual(h) for h in heights]
+    roots = [brentq(lambda h: residual(h, True), heights[i], heights[i + 1], xtol=1e-15)
+             for i in range(FINE_POINTS - 1)
+             if math.isfinite(values[i]) and math.isfinite(values[i + 1]) and (values[i] < 0) != (values[i + 1] < 0)]
+    assert len(roots) == 2
+    found = segslip.fixed_point(leg, touchdown_angle=angle, energy=energy)
+    # |h' - h| <= 1e-12 on both routes, slope dG/dh = eig - 1 of order 1: heights within 1e-10
+    assert found.apex_height == pytest.approx(roots[0], abs=1e-10)
+    assert found.n_solutions == 2
+
+
+LEGS = hs.one_of(
+    hs.builds(segslip.StraightLeg, hs.floats(10.0, 40.0)),
+    hs.builds(lambda k, ratio, phi0: segslip.LinearKneeLeg(k, ratio, phi0),
+              hs.floats(10.0, 40.0), hs.floats(0.7, 1.4), hs.floats(70.0, 150.0)),
+    hs.builds(lambda k, ratio, phi0: segslip.RotationalKneeLeg(k, ratio, phi0),
+              hs.floats(10.0, 40.0), hs.floats(0.7, 1.4), hs.floats(70.0, 145.0)),
+)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(leg=LEGS, speed=hs.floats(0.6, 3.0), height=hs.floats(0.95, 1.3))
+def test_fast_fixed_point_matches_a_fine_scan_over_drawn_legs_and_gaits(leg, speed, height):
+    event(_check(leg, speed, height, strict=False))
+
+
+def test_a_root_in_a_window_narrower_than_the_thorough_grid():
+    """A drawn case (rotational knee, 0.2 deg of completing strides between
+    liftoff_descending and step_size_underflow): the fine scan finds the root at ~64.96
+    deg, the thorough search does not, and the fast route returns what that search
+    returns (no gait). Recorded so that a better search shows up here."""
+    leg = segslip.RotationalKneeLeg(22.676225127067063, 0.906794005193813, 122.08827081827752)
+    assert _check(leg, 2.884113409966886, 1.0037290223876085, strict=False) == "agrees with the thorough search"
