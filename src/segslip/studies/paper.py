@@ -197,19 +197,31 @@ def _optimum_row(optimum) -> dict:
             "on_boundary": optimum.on_boundary, "optimizer_fixed_points": optimum.fixed_points}
 
 
-def _optima(datasets: dict) -> tuple[list[dict], int]:
+def _refine(spec: SweepSpec, dataset, objective: str = "performance_index"):
+    """``refine_optimum`` on a dataset without its attributes (a worker's argument)."""
+    return refine_optimum(spec, dataset, objective)
+
+
+def _optima(datasets: dict, executor: _Executor) -> tuple[list[dict], int]:
     """The refined optimum under every option combination (index options recomputed
-    from the stored outputs; dynamics options from their own sweeps)."""
-    combos, fixed_points = [], 0
+    from the stored outputs; dynamics options from their own sweeps), refined in the
+    pool's workers (each refinement is independent and deterministic)."""
+    jobs = []
     for (name, damping, normalization), (spec, dataset, counts) in datasets.items():
+        light = dataset[["status", "thigh_length", "shank_length", "min_leg_length", "stance_mobility_integral",
+                         "stance_time", "cost_of_locomotion", "mobility", "performance_index"]].load()
         for omega_at, units, weights in itertools.product(OMEGA_AT, OMEGA_UNITS, WEIGHTS):
-            o_spec, o_data = with_options(spec, dataset, omega_at=omega_at, omega_units=units, **WEIGHTS[weights])
-            optimum = refine_optimum(o_spec, o_data)
-            fixed_points += optimum.fixed_points
-            combos.append({"plane": name, "omega_at": omega_at, "omega_units": units, "weights": weights,
-                           "damping": damping, "normalization": normalization, **_optimum_row(optimum),
-                           "emerges": _emerges(optimum.parameters) if "segment_ratio" in optimum.parameters
-                           else None, "status_counts": counts})
+            o_spec, o_data = with_options(spec, light, omega_at=omega_at, omega_units=units, **WEIGHTS[weights])
+            row = {"plane": name, "omega_at": omega_at, "omega_units": units, "weights": weights,
+                   "damping": damping, "normalization": normalization, "status_counts": counts}
+            jobs.append((row, executor.submit(_refine, o_spec, o_data)))
+    combos, fixed_points = [], 0
+    for row, job in jobs:
+        optimum = job.result()
+        fixed_points += optimum.fixed_points
+        combos.append({**{k: v for k, v in row.items() if k != "status_counts"}, **_optimum_row(optimum),
+                       "emerges": _emerges(optimum.parameters) if "segment_ratio" in optimum.parameters else None,
+                       "status_counts": row["status_counts"]})
     return combos, fixed_points
 
 
@@ -363,7 +375,7 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
     with _Executor(workers) as executor:
         baseline = executor.submit(straight_baseline)
         datasets, fixed_points, files = _run_planes(executor, out, sizes, say)
-        combos, count = _optima(datasets)
+        combos, count = _optima(datasets, executor)
         fixed_points += count
         say(f"optimum refined under {len(combos)} option combinations")
         best = {c["plane"]: c for c in combos if _is_default(c)}
