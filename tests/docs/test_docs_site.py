@@ -6,6 +6,7 @@ page and unresolved API reference into an error); ``git ls-files`` for what exis
 ``segslip.model.options.SETTINGS`` (the one declaration of every setting) for the table.
 """
 
+import math
 import re
 import subprocess
 import sys
@@ -100,3 +101,22 @@ def test_model_page_has_the_cited_sections(heading):
     """The code and its help texts cite docs/model.md by these section names."""
     page = (ROOT / "docs" / "model.md").read_text()
     assert f"\n## {heading}\n" in page
+
+
+def test_model_page_quotes_the_solver_constants():
+    """docs/model.md's integration and root tolerances are the code's."""
+    from segslip._core import fixedpoint as fpc
+    from segslip._core import stance as st
+    from segslip.stride_map import DEFAULT_TOLERANCES
+
+    page = " ".join((ROOT / "docs" / "model.md").read_text().split())
+    t = DEFAULT_TOLERANCES
+
+    def sci(value: float) -> str:
+        return f"{value:g}".replace("e-0", "e-")  # 1e-09 is written 1e-9
+
+    for text in (f"`rtol = {sci(t.rtol)}`", f"`atol = {sci(t.atol)}`", f"`loss_rtol = {sci(t.loss_rtol)}`",
+                 f"`loss_atol = {sci(t.loss_atol)}`", f"({st.MAX_STANCE_TIME:g} time units by default)"):
+        assert text in page, text
+    exponent = round(math.log10(fpc.SPEED_MISMATCH_TOL)), round(math.log10(fpc.RESIDUAL_TOL))
+    assert f"\\le 10^{{{exponent[0]}}}" in page and f"\\le 10^{{{exponent[1]}}}" in page
