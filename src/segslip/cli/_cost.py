@@ -34,7 +34,8 @@ def _print_rows(rows: list[dict], leg, given) -> None:
 def check_passive_command(
     given,
     zetas: Annotated[str, typer.Option("--zetas", metavar="LIST", help="Leg damping ratios, comma-separated, each "
-                                       ">= 0.")] = _DEFAULT_ZETAS,
+                                       "in [0, 2] (the command line's limit). Default: " + _DEFAULT_ZETAS + ".",
+                                       show_default=False)] = _DEFAULT_ZETAS,
     ground_ratios: Annotated[str, typer.Option("--ground-stiffness-ratios", metavar="LIST",
                                                help="Ground stiffness ratios rg/r, comma-separated.")]
     = _DEFAULT_GROUND_RATIOS,
@@ -62,7 +63,7 @@ def check_passive_command(
     """
     from ..cost import passive_check_table
 
-    damping_ratios = number_list("--zetas", zetas, "damping_ratio")
+    damping_ratios = number_list("--zetas", zetas, "damping_ratio", limit="zetas")
     ground_stiffness_ratios = number_list("--ground-stiffness-ratios", ground_ratios, "ground_stiffness_ratio")
     leg = given.leg()  # validates every leg option; the table rebuilds it at each damping ratio
     options = {key: tuple(value) if isinstance(value, list) else value for key, value in leg.to_dict().items()

@@ -363,6 +363,8 @@ LIMITS: dict[str, Limit] = {limit.name: limit for limit in (
     Limit("processes", None, "Local worker processes without Dask (default: all cores).", integer=True, low=1,
           high=1024),
     Limit("workers", None, "Start a local Dask cluster with N worker processes.", integer=True, low=1, high=1024),
+    Limit("zetas", None, "Each leg damping ratio of the passive check (the actuated check's integration stiffens "
+          "with the damper: --zetas 1e6 ran for minutes).", low=0.0, high=2.0),
     Limit("chunk_size", 1024, "Points per chunk (the unit of work and of resume).", integer=True, low=1,
           high=10_000_000),
 )}
@@ -685,8 +687,9 @@ def with_options(*names: str, defaults: Mapping[str, Any] | None = None) -> Call
     return decorate
 
 
-def number_list(flag: str, text: str, setting: str) -> list[float]:
-    """A comma-separated list of numbers, each checked as the setting ``setting``.
+def number_list(flag: str, text: str, setting: str, limit: str | None = None) -> list[float]:
+    """A comma-separated list of numbers, each checked as the setting ``setting`` (and
+    against ``LIMITS[limit]`` when given).
 
     An empty entry (``0.1,,0.2``) is an error, not a silent drop.
 
@@ -698,6 +701,8 @@ def number_list(flag: str, text: str, setting: str) -> list[float]:
         What was typed.
     setting : str
         The setting of ``segslip.model.options`` each entry must satisfy.
+    limit : str, optional
+        A key of ``LIMITS``: the command line's own range for each entry.
 
     Returns
     -------
@@ -721,7 +726,10 @@ def number_list(flag: str, text: str, setting: str) -> list[float]:
         if not entry.strip():
             raise ValueError(f"{named}: entry {position} of {text!r} is empty (give numbers separated by commas)")
         number = parse_number(f"{named} entry {position}", entry.strip())
-        values.append(settings.check(setting, number, f"{named} entry {position} ({setting})"))
+        value = settings.check(setting, number, f"{named} entry {position} ({setting})")
+        if limit is not None:
+            LIMITS[limit].check(value, f"{named} entry {position}")
+        values.append(value)
     return values
 
 
