@@ -15,14 +15,22 @@ import sys
 import textwrap
 
 import pytest
+import typer
 from typer.testing import CliRunner
 
 from segslip.cli import app
 
 runner = CliRunner()
-COMMANDS = [[], ["stride"], ["fixedpoint"], ["family"], ["stability"], ["check-passive"], ["sweep"],
-            ["optimize"], ["paper"], ["animate"], ["plot"], ["plot", "gait"], ["plot", "legs"],
-            ["plot", "family"], ["plot", "sweep"]]
+
+
+def _command_paths(command, path=()):
+    """Every command and group of the click tree (plugins included), as argument lists."""
+    yield list(path)
+    for name, sub in sorted(getattr(command, "commands", {}).items()):
+        yield from _command_paths(sub, path + (name,))
+
+
+COMMANDS = list(_command_paths(typer.main.get_command(app)))
 HEAVY = ("numba", "scipy", "numpy", "xarray", "zarr", "matplotlib")
 
 
