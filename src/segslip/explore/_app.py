@@ -201,7 +201,7 @@ class ExploreSession:
         hover = HoverTool(renderers=[cells], tooltips=[("lambda", "@ratio{0.000}"), ("phi0", "@angle{0.0} deg"),
                                                       ("shown", "@value{0.0000}"), ("e*", "@cost"),
                                                       ("omega", "@omega"), ("PI", "@pi"), ("eigenvalue", "@eig"),
-                                                      ("", "@reason")])
+                                                      ("status", "@reason")])
         fig.add_tools(hover)
         fig.select_one(TapTool).renderers = [cells]
         fig.add_layout(ColorBar(color_mapper=self.mapper, width=12), "right")
@@ -213,7 +213,7 @@ class ExploreSession:
                                              css_classes=["segslip-design-title"])
         self.numbers = pn.pane.HTML("", css_classes=["segslip-numbers"], width=300)
         self.si_numbers = pn.pane.HTML("", css_classes=["segslip-si"], width=300)
-        self.gait_image = pn.pane.PNG(None, width=672, alt_text="gait figure", visible=False)
+        self.gait_image = pn.pane.PNG(None, width=600, alt_text="gait figure", visible=False)
         self.animation = pn.pane.GIF(None, width=360, alt_text="animation of a few strides", visible=False)
         self.animation_note = pn.pane.Markdown("", css_classes=["segslip-animation-note"])
         self.pin_button = pn.widgets.Button(label="Pin this design", color="primary", disabled=True,
@@ -318,6 +318,9 @@ class ExploreSession:
         return future
 
     def _plane_task(self, controls: DesignControls, generation: int) -> None:
+        if not self._current("plane", generation):  # overtaken while queued: the newer one will run
+            return
+
         def progress(done: int, total: int) -> None:
             if self._current("plane", generation):
                 self._ui(self._set_progress, int(100 * done / max(total, 1)))
