@@ -56,7 +56,8 @@ _ARGV: contextvars.ContextVar[tuple[str, ...]] = contextvars.ContextVar("segslip
 # ---------------------------------------------------------------- bad input
 
 def fail(message: str) -> None:
-    """Bad input: one line on stderr, exit code 2.
+    """Bad input: raise the ValueError that ``SegslipGroup`` reports as one line on
+    stderr and exit code 2 (the one place that does).
 
     Parameters
     ----------
@@ -65,15 +66,17 @@ def fail(message: str) -> None:
 
     Raises
     ------
-    typer.Exit
-        Always, with code 2.
+    ValueError
+        Always.
 
     Examples
     --------
-    >>> fail("--out 'x.txt': the file must end in .csv or .json")  # doctest: +SKIP
+    >>> fail("--out 'x.txt': the file must end in .csv or .json")
+    Traceback (most recent call last):
+        ...
+    ValueError: --out 'x.txt': the file must end in .csv or .json
     """
-    typer.echo(f"segslip: error: {one_line(message)}", err=True)
-    raise typer.Exit(EXIT_BAD_INPUT)
+    raise ValueError(message)
 
 
 def one_line(text: str) -> str:
