@@ -464,3 +464,11 @@ def test_store_is_plain_zarr_read_by_zarr_and_xarray(tmp_path, spec_path, refere
         with xr.open_zarr(store) as plain:
             _identical(reference, plain.load())
             assert json.loads(plain.attrs["options"])["damping_ratio"] == 0.1  # settings by their options names
+
+
+def test_new_store_on_the_current_folder_is_refused(tmp_path, spec_path, monkeypatch):
+    """Route: the folder's listing before and after (a new store is renamed into place,
+    which cannot be done onto the folder the process stands in)."""
+    monkeypatch.chdir(tmp_path)
+    _one_line_error(_invoke(["sweep", spec_path, "--out", ".", "--resume", "--processes", "1"]), "current folder")
+    assert list(tmp_path.iterdir()) == [] and list(tmp_path.parent.glob(f".{tmp_path.name}.segslip-*")) == []

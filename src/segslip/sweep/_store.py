@@ -175,6 +175,20 @@ def check_removable(path, action: str) -> None:
                          f"{action} it; move them out or give another --out")
 
 
+def _plain_path(path) -> Path:
+    """``path`` made absolute and normalised (``.`` and ``..`` resolved, links not)."""
+    return Path(os.path.abspath(os.fspath(path)))
+
+
+def _refuse_cwd(path: Path) -> None:
+    """A new store is built beside its path and renamed into place: never onto the
+    current folder or one that contains it."""
+    here = Path(os.getcwd())
+    if path == here or path in here.parents:
+        raise ValueError(f"--out {str(path)!r} is the current folder (or contains it): a new store is built beside "
+                         "its path and renamed into place; give a new folder name, e.g. --out sweep.zarr")
+
+
 def _refuse_odd_path(path: Path) -> None:
     if path.is_symlink():
         raise ValueError(f"--out {str(path)!r} is a symbolic link"
@@ -310,8 +324,9 @@ class SweepStore:
         ValueError
             Any refusal or file-system error, in one line naming the path.
         """
-        path = Path(path)
+        path = _plain_path(path)
         _refuse_odd_path(path)
+        _refuse_cwd(path)
         old_lock = None
         if path.exists() and any(path.iterdir()):
             if not overwrite:
@@ -366,7 +381,7 @@ class SweepStore:
         ValueError
             Any refusal, naming what was found and how to recover.
         """
-        path = Path(path)
+        path = _plain_path(path)
         _refuse_odd_path(path)
         if not path.exists() or not any(path.iterdir()):
             try:
@@ -819,11 +834,12 @@ def check_target(path, spec: SweepSpec, *, resume: bool = False, overwrite: bool
     ValueError
         The refusal, in one line.
     """
-    path = Path(path)
+    path = _plain_path(path)
     if resume and overwrite:
         raise ValueError("give either --resume or --overwrite, not both")
     _refuse_odd_path(path)
     if not path.exists() or not any(path.iterdir()):
+        _refuse_cwd(path)
         return
     if not resume and not overwrite:
         raise ValueError(f"the store {str(path)!r} already exists: continue it with --resume, or replace it with "
