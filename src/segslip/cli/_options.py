@@ -422,7 +422,7 @@ def _metavar(setting: settings.Setting) -> str:
     return "[" + "|".join(setting.choices) + "]" if setting.kind == "choice" else "FLOAT"
 
 
-def setting_option(name: str, default_text: Any = None) -> Any:
+def setting_option(name: str, default_text: Any = None, help_text: str | None = None) -> Any:
     """The typer option of the model's setting ``name`` (read as text, converted by
     ``given_values``): flag and aliases, metavar, and help with unit, range and default.
 
@@ -432,6 +432,8 @@ def setting_option(name: str, default_text: Any = None) -> Any:
         A key of ``segslip.model.options.SETTINGS``.
     default_text : object, optional
         The default the help shows when the command's differs from the setting's.
+    help_text : str, optional
+        The command's own description of the setting (default: the setting's help).
 
     Returns
     -------
@@ -446,9 +448,9 @@ def setting_option(name: str, default_text: Any = None) -> Any:
     """
     setting = settings.SETTINGS[name]
     default = setting.default if default_text is None else default_text
-    help_text = _help(setting.help, setting.unit, setting.range_text, default, setting.legs)
+    shown = _help(help_text or setting.help, setting.unit, setting.range_text, default, setting.legs)
     return Annotated[Optional[str], typer.Option(setting.flag, *setting.aliases, metavar=_metavar(setting),
-                                                 help=help_text, show_default=False)]
+                                                 help=shown, show_default=False)]
 
 
 def limit_option(name: str) -> Any:
@@ -639,7 +641,8 @@ def given_values(raw: Mapping[str, Optional[str]]) -> Given:
     return Given(values, typed)
 
 
-def with_options(*names: str, defaults: Mapping[str, Any] | None = None) -> Callable:
+def with_options(*names: str, defaults: Mapping[str, Any] | None = None,
+                 helps: Mapping[str, str] | None = None) -> Callable:
     """Give a command the options of ``names`` (settings of ``segslip.model.options``
     and ``LIMITS``); the command declares a ``given`` parameter and receives them as one
     validated ``Given``.
@@ -651,6 +654,8 @@ def with_options(*names: str, defaults: Mapping[str, Any] | None = None) -> Call
     defaults : mapping, optional
         Name -> the default the command's help shows when it differs from the declared
         one (the command applies it).
+    helps : mapping, optional
+        Name -> the command's own description of a setting.
 
     Returns
     -------
@@ -665,14 +670,15 @@ def with_options(*names: str, defaults: Mapping[str, Any] | None = None) -> Call
     >>> list(inspect.signature(command).parameters)
     ['stiffness', 'dpi', 'as_json']
     """
-    shown = dict(defaults or {})
+    shown, described = dict(defaults or {}), dict(helps or {})
 
     def decorate(command: Callable) -> Callable:
         own = inspect.signature(command, eval_str=True)
         kept = [parameter.replace(kind=inspect.Parameter.KEYWORD_ONLY)
                 for key, parameter in own.parameters.items() if key != "given"]
         added = [inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=None,
-                                   annotation=setting_option(name, shown.get(name)) if name in settings.SETTINGS
+                                   annotation=setting_option(name, shown.get(name), described.get(name))
+                                   if name in settings.SETTINGS
                                    else limit_option(name))
                  for name in names]
 

@@ -9,7 +9,8 @@ from ._options import (GROUND, LEG, STRIDE_TOUCHDOWN_ANGLE, JsonOpt, add_command
 
 
 @with_options(*LEG, *GROUND, "height", "speed", "touchdown_angle",
-              defaults={"touchdown_angle": STRIDE_TOUCHDOWN_ANGLE})
+              defaults={"touchdown_angle": STRIDE_TOUCHDOWN_ANGLE},
+              helps={"touchdown_angle": "Touchdown angle of the leg from the vertical."})
 def stride_command(given, as_json: JsonOpt = False) -> None:
     """One stride from an apex state: next apex, times, losses, cost of locomotion.
     Without --touchdown-angle the stride starts at 25 deg.
