@@ -126,17 +126,47 @@ def family(leg, vary: str, start: float, stop: float, *, speed=None, height=None
            max_step: float = 0.05) -> GaitTable:
     """Fixed points continued along one parameter (docs/model.md "Return map and fixed points").
 
-    ``vary`` is one of touchdown_angle [deg], speed, height, energy, stiffness,
-    knee_angle [deg], segment_ratio; the other gait keywords fix the rest of the request
-    exactly as in ``fixed_point`` (e.g. ``vary="touchdown_angle", energy=2.3`` follows
-    the apex height at fixed energy). Every fixed point at ``start`` seeds a branch;
-    pseudo-arclength continuation (predictor along the tangent of G(x, mu) = 0, Newton
-    corrector on the exact Jacobian) follows it through folds until mu leaves
-    [start, stop] or no stride completes. Folds (the parameter turns: two gaits meet) and
-    period-doubling points (eigenvalue -1) are located between continuation points by
-    brentq on the chord and inserted as rows with ``point`` = "fold" /
-    "period_doubling". ``max_step`` is the largest arclength step in scaled units
-    (the parameter scaled by |stop - start|)."""
+    Every fixed point at ``start`` seeds a branch; pseudo-arclength continuation (predictor
+    along the tangent of G(x, mu) = 0, Newton corrector on the exact Jacobian) follows it
+    through folds until mu leaves [start, stop] or no stride completes. Folds (the parameter
+    turns: two gaits meet) and period-doubling points (eigenvalue -1) are located between
+    continuation points by brentq on the chord and inserted as rows with ``point`` =
+    "fold" / "period_doubling".
+
+    Parameters
+    ----------
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg (a knee leg to vary knee_angle or segment_ratio).
+    vary : str
+        One of touchdown_angle [deg], speed, height, energy, stiffness, knee_angle [deg],
+        segment_ratio (``VARY``).
+    start, stop : float
+        The parameter's range.
+    speed, height, touchdown_angle, energy : float, optional
+        The rest of the request, exactly as in ``fixed_point`` (e.g. ``vary="touchdown_angle",
+        energy=2.3`` follows the apex height at fixed energy).
+    ground : Ground, optional
+        The compliant ground.
+    tolerances : Tolerances, optional
+        Error control of the compiled strides.
+    max_points : int
+        Continuation steps per branch.
+    max_step : float
+        Largest arclength step in scaled units (the parameter scaled by |stop - start|).
+
+    Returns
+    -------
+    GaitTable
+        Rows ``FAMILY_COLUMNS``; ``meta`` says how each branch ended.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> table = segslip.family(segslip.StraightLeg(20.0), "stiffness", 20.0, 20.5, touchdown_angle=27.0,
+    ...                        energy=2.33)
+    >>> len(table.folds)
+    1
+    """
     check_leg(leg)
     ground = check_ground(ground)
     tolerances = DEFAULT_TOLERANCES if tolerances is None else tolerances

@@ -181,10 +181,32 @@ def search_fixed_points(leg, *, speed=None, height=None, touchdown_angle=None, e
                         backend: str = "compiled", tolerances: Tolerances | None = None,
                         scan_points: int | None = None) -> GaitSearch:
     """Search one request's whole feasible range for gaits (docs/model.md "Return map and
-    fixed points").
+    fixed points", paper eqs. 11-12): the thorough route.
 
-    Same keywords as ``fixed_point``. Returns a ``GaitSearch``: the gaits found, or none
-    and the reason. Bad keywords: ValueError.
+    A scan of ``scan_points`` strides, brackets from sign changes, valleys of the residual
+    (from its exact derivative) and failure boundaries (bisected 40 times), safeguarded Newton
+    in each (``segslip._core.fixedpoint.solve``); the scipy backend uses scipy strides and
+    brentq. Where its first root is the one ``fixed_point`` finds, that gait is reported
+    bit for bit as ``fixed_point`` reports it.
+
+    Parameters
+    ----------
+    leg, speed, height, touchdown_angle, energy, ground, backend, tolerances
+        As ``fixed_point``.
+    scan_points : int, optional
+        The scan grid (default 181 compiled, 41 scipy).
+
+    Returns
+    -------
+    GaitSearch
+        The gaits found, sorted, or none and the reason. Bad keywords: ValueError.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> search = segslip.search_fixed_points(segslip.StraightLeg(20.0), touchdown_angle=24.0, energy=2.33)
+    >>> search.found, len(search.points)
+    (True, 2)
     """
     ground, tolerances, scan_points = _prepare(leg, ground, backend, tolerances, scan_points)
     request = resolve_request(speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy)
@@ -202,12 +224,30 @@ def search_fixed_points(leg, *, speed=None, height=None, touchdown_angle=None, e
 def fixed_points(leg, *, speed=None, height=None, touchdown_angle=None, energy=None, ground=None,
                  backend: str = "compiled", tolerances: Tolerances | None = None,
                  scan_points: int | None = None) -> list[FixedPoint]:
-    """Every fixed point in the feasible range of the free unknown, distinct and sorted
-    (by touchdown angle, or by the solved apex coordinate); an empty list when none.
+    """Every fixed point in the feasible range of the free unknown, distinct and sorted (by
+    touchdown angle, or by the solved apex coordinate) (docs/model.md "Return map and fixed
+    points").
 
-    Same keywords as ``fixed_point``; ``scan_points`` sets the scan grid (default 181
-    compiled, 41 scipy): two roots closer than a grid step are still separated when the
-    residual's valley between them dips below zero (found from the exact derivative)."""
+    Two roots closer than a grid step are still separated when the residual's valley
+    between them dips below zero (found from the exact derivative).
+
+    Parameters
+    ----------
+    leg, speed, height, touchdown_angle, energy, ground, backend, tolerances, scan_points
+        As ``search_fixed_points``.
+
+    Returns
+    -------
+    list of FixedPoint
+        Empty when there is none.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> points = segslip.fixed_points(segslip.StraightLeg(20.0), touchdown_angle=24.0, energy=2.33)
+    >>> [round(p.apex_height, 4) for p in points]
+    [0.9185, 1.4488]
+    """
     return search_fixed_points(leg, speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy,
                                ground=ground, backend=backend, tolerances=tolerances,
                                scan_points=scan_points).points
@@ -307,21 +347,44 @@ def _first_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances) -
 
 def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_points: int = 16,
                       boundary_steps: int = 10) -> dict[str, np.ndarray]:
-    """Touchdown angle of the gait at each row's apex speed and height, compiled.
+    """Touchdown angle of the gait at each row's apex speed and height, compiled (docs/model.md
+    "Return map and fixed points"); the design sweeps' kernel.
 
-    ``params`` is an (N, N_PARAMS) array of packed legs (``core_parameters(...,
-    sensitivity=True)``). Each row is solved on its own (``_fixedpoint.solve_first``: a
-    coarse scan of ``scan_points`` angles with cheap strides, brackets from sign changes,
-    hidden pairs and failure boundaries bisected ``boundary_steps`` times where the
-    residual heads for zero; Illinois on cheap strides, then Newton on the exact
-    Jacobian at the leg's tolerances), so its result depends only on that row:
-    identical bit for bit whatever the batch size, chunking or threading. The first
-    (smallest) touchdown angle is reported; ``n_solutions`` counts the roots the coarse
-    scan resolved (``fixed_points`` finds them all). Returns arrays ``status`` (codes
-    of ``segslip.status``), ``touchdown_angle`` [rad], ``eigenvalue``, ``residual``
-    (|h' - h|), ``iterations`` (full-accuracy strides), ``evaluations`` (all strides of
-    the row), ``n_solutions``, ``stride_out`` (N, N_OUT, the stride at the fixed
-    point). Numbers of rows without a fixed point are NaN; their status says why.
+    Each row is solved on its own by the first-gait search of ``fixed_point``
+    (``segslip._core.fixedpoint.solve_first``), so its result depends only on that row:
+    identical bit for bit whatever the batch size, chunking or threading. Rows without a
+    fixed point have NaN numbers and a status saying why (no thorough fallback here).
+
+    Parameters
+    ----------
+    params : numpy.ndarray
+        (N, N_PARAMS) packed legs (``core_parameters(..., sensitivity=True)``).
+    speeds, heights : numpy.ndarray
+        N apex speeds and heights.
+    parallel : bool
+        Rows on all cores or on one.
+    scan_points : int
+        Coarse scan of the touchdown angle (cheap strides).
+    boundary_steps : int
+        Bisections of each failure boundary below the first root.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        ``status`` (codes of ``segslip.Status``), ``touchdown_angle`` [rad], ``eigenvalue``,
+        ``residual`` (|h' - h|), ``iterations`` (full-accuracy strides), ``evaluations``
+        (all strides of the row), ``n_solutions`` (roots the scan resolved), ``stride_out``
+        (N, N_OUT: the stride at the fixed point).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import segslip
+    >>> from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
+    >>> p = core_parameters(segslip.StraightLeg(20.0), segslip.Ground(), DEFAULT_TOLERANCES, sensitivity=True)
+    >>> out = segslip.fixed_point_batch(p[None, :], np.array([1.6]), np.array([1.05]))
+    >>> round(float(np.degrees(out["touchdown_angle"][0])), 4)
+    27.0803
     """
     params = np.ascontiguousarray(params, dtype=float)
     speeds = np.ascontiguousarray(speeds, dtype=float).ravel()

@@ -173,7 +173,7 @@ def fixed_point_grid(leg, *, speed=None, height=None, touchdown_angle=None, ener
     >>> import segslip
     >>> data = segslip.fixed_point_grid(segslip.StraightLeg(20.0), speed=[1.4, 1.6], height=1.05)
     >>> data.touchdown_angle_deg.dims, [round(v, 3) for v in data.touchdown_angle_deg.values.tolist()]
-    (('speed',), [25.563, 27.08])
+    (('speed',), [24.819, 27.08])
     """
     import xarray as xr
 

@@ -33,9 +33,29 @@ _EDGE = 1e-9
 
 @dataclass(frozen=True)
 class GaitRequest:
-    """A resolved request: the mode, the two given numbers (a, b) of
-    ``_fixedpoint.gait_state`` and the scanned range of the unknown (internal units:
-    angles in radians)."""
+    """A resolved request (docs/model.md "Return map and fixed points"): the mode, the two
+    given numbers (a, b) of ``segslip._core.fixedpoint.gait_state`` and the scanned range
+    of the unknown (internal units: angles in radians).
+
+    Attributes
+    ----------
+    mode : int
+        ``MODE_ANGLE``, ``MODE_HEIGHT_AT_ENERGY``, ``MODE_HEIGHT_AT_SPEED`` or ``MODE_SPEED``.
+    a, b : float
+        The given numbers of the mode.
+    lower, upper : float
+        The unknown's scanned range.
+    given : dict
+        The keywords as given.
+    infeasible : str or None
+        Why no gait can exist, when the request says so by itself.
+
+    Examples
+    --------
+    >>> request = resolve_request(speed=1.6, height=1.05)
+    >>> request.unknown, request.state(0.5)
+    ('touchdown_angle', (1.05, 1.6, 0.5))
+    """
 
     mode: int
     a: float
@@ -47,18 +67,57 @@ class GaitRequest:
 
     @property
     def unknown(self) -> str:
+        """The solved quantity's name (``MODE_NAMES``).
+
+        Returns
+        -------
+        str
+            ``touchdown_angle``, ``apex_height`` or ``apex_speed``.
+        """
         return MODE_NAMES[self.mode]
 
     def state(self, x: float) -> tuple[float, float, float]:
-        """(height, speed, touchdown angle [rad]) at unknown x."""
+        """The apex state at a value of the unknown.
+
+        Parameters
+        ----------
+        x : float
+            The unknown (touchdown angle [rad], apex height or apex speed).
+
+        Returns
+        -------
+        tuple of float
+            (height, speed, touchdown angle [rad]).
+        """
         return fpc.gait_state(self.mode, float(x), self.a, self.b)
 
 
 def resolve_request(*, speed=None, height=None, touchdown_angle=None, energy=None) -> GaitRequest:
-    """Check the gait keywords and pick the docs/model.md mode (see the module docstring).
+    """Check the gait keywords and pick the docs/model.md mode ("Return map and fixed points").
 
-    Bad combinations raise ValueError; a request that names an impossible gait (e.g. an
-    energy below the touchdown height) comes back with ``infeasible`` set."""
+    Parameters
+    ----------
+    speed, height, touchdown_angle, energy : float, optional
+        Two of them: ``speed`` and ``height`` (or one of them with ``energy``) solve the
+        touchdown angle [deg]; ``touchdown_angle`` with one of the others solves the other
+        apex coordinate.
+
+    Returns
+    -------
+    GaitRequest
+        The mode, given numbers and range; ``infeasible`` set when the request names an
+        impossible gait (e.g. an energy below the touchdown height).
+
+    Raises
+    ------
+    ValueError
+        A bad combination or value, naming the keyword.
+
+    Examples
+    --------
+    >>> resolve_request(touchdown_angle=30.0, energy=0.8).infeasible is not None
+    True
+    """
     given = {k: v for k, v in dict(speed=speed, height=height, touchdown_angle=touchdown_angle,
                                   energy=energy).items() if v is not None}
     if speed is not None:

@@ -19,8 +19,41 @@ from ._request import GaitRequest
 
 @dataclass(frozen=True)
 class FixedPoint:
-    """One gait (docs/model.md "Return map and fixed points"). Numbers are None when no fixed
-    point was found; ``status`` then names why (``no_fixed_point``, ``not_converged``)."""
+    """One gait (docs/model.md "Return map and fixed points", paper eqs. 11-12).
+
+    Numbers are None when no fixed point was found; ``status`` then names why
+    (``no_fixed_point``, ``not_converged``) and ``reason`` explains it.
+
+    Attributes
+    ----------
+    status, reason : str
+        ``ok`` or the failure, and the explanation.
+    touchdown_angle_deg, apex_height, apex_speed, energy : float or None
+        The gait: touchdown angle [deg], apex [l0], [sqrt(g l0)], E = speed^2/2 + height.
+    eigenvalue : float or None
+        Of the return map on the energy level (docs/model.md "Stability").
+    stable : bool or None
+        |eigenvalue| < 1.
+    residual, speed_mismatch : float or None
+        |h' - h| and v' - v at the gait.
+    iterations : int
+        Strides at the leg's tolerances spent on this root.
+    n_solutions : int
+        Roots the search resolved (``fixed_points`` finds them all).
+    stride : StrideResult or None
+        The stride at the gait (losses, forces, times).
+    inputs, options : dict
+        The request as given and the options that produced it.
+    jacobian : list or None
+        d(next height, next speed)/d(height, speed, angle [rad], stiffness), 2 x 4.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> gait = segslip.fixed_point(segslip.StraightLeg(20.0), speed=1.6, height=1.05)
+    >>> gait.ok, gait.stable
+    (True, False)
+    """
 
     status: str
     reason: str
@@ -41,11 +74,23 @@ class FixedPoint:
 
     @property
     def ok(self) -> bool:
+        """True when the gait was found and converged.
+
+        Returns
+        -------
+        bool
+        """
         return self.status == Status.OK.value
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: every stride key (``segslip.stride_map.STRIDE_KEYS``) at the fixed point,
-        then the gait's own keys and the options."""
+        then the gait's own keys and the options.
+
+        Returns
+        -------
+        dict
+            The CLI's ``fixedpoint --json`` keys.
+        """
         stride_data = self.stride.to_dict() if self.stride is not None else {}
         out: dict[str, Any] = {key: stride_data.get(key) for key in STRIDE_KEYS}
         out["status"] = self.status
@@ -156,13 +201,23 @@ class GaitSearch:
 
     @property
     def found(self) -> bool:
-        """True when at least one gait exists."""
+        """True when at least one gait exists.
+
+        Returns
+        -------
+        bool
+        """
         return bool(self.points)
 
     @property
     def best(self) -> FixedPoint:
-        """The gait with the smallest touchdown angle (then the lowest apex, then the
-        slowest), or a ``no_fixed_point`` result carrying the reason."""
+        """The gait with the smallest touchdown angle (then the lowest apex, then the slowest).
+
+        Returns
+        -------
+        FixedPoint
+            The first gait, or a ``no_fixed_point`` result carrying the reason.
+        """
         if self.points:
             return self.points[0]
         return FixedPoint(status=Status.NO_FIXED_POINT.value,

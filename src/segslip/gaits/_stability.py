@@ -39,8 +39,29 @@ def _solve_many(p: np.ndarray, modes, a_values, b_values, lowers, uppers, scan_p
 
 @dataclass(frozen=True)
 class StabilityWindows:
-    """Touchdown angles [deg] at which a self-stable gait (|eig| < 1) exists at one
-    energy (Seyfarth et al. 2002; Rummel & Seyfarth 2008 for segmented legs)."""
+    """Touchdown angles [deg] at which a self-stable gait (|eig| < 1) exists at one energy
+    (docs/model.md "Stability"; Seyfarth et al. 2002; Rummel & Seyfarth 2008 for segmented
+    legs).
+
+    Attributes
+    ----------
+    energy : float
+        The gait energy E = speed^2/2 + height.
+    windows : tuple of (float, float)
+        (from, to) [deg] of each window.
+    table : GaitTable
+        Every gait of the angle grid (``STABILITY_COLUMNS``).
+    options : dict
+        Leg, ground, angle range, step, scan points.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> found = segslip.stability_windows(segslip.StraightLeg(20.0, damping_ratio=0.0), energy=2.33,
+    ...                                   angles=(20.0, 30.0), step=2.0)
+    >>> found.energy
+    2.33
+    """
 
     energy: float
     windows: tuple[tuple[float, float], ...]
@@ -48,6 +69,13 @@ class StabilityWindows:
     options: dict
 
     def to_dict(self) -> dict:
+        """JSON-ready windows and options.
+
+        Returns
+        -------
+        dict
+            ``energy``, ``windows`` (``from_deg``, ``to_deg``), ``options``.
+        """
         return {"energy": self.energy,
                 "windows": [{"from_deg": lo, "to_deg": hi} for lo, hi in self.windows],
                 "options": self.options}
@@ -55,11 +83,43 @@ class StabilityWindows:
 
 def stability_windows(leg, *, energy=None, speed=None, height=None, angles=(1.0, 89.0), step: float = 0.5,
                       ground=None, tolerances: Tolerances | None = None, scan_points: int = 121) -> StabilityWindows:
-    """The self-stable touchdown-angle windows at gait energy ``energy`` (or that of the
-    apex ``speed`` and ``height``). Every fixed point at each angle of the grid
-    (``angles`` [deg] every ``step`` deg, apex height solved at the energy) is found;
-    an angle is in a window when one of its gaits has |eig| < 1; window edges are
-    refined by bisection in the angle to ~step/2^14."""
+    """The self-stable touchdown-angle windows at one gait energy (docs/model.md "Stability").
+
+    Every fixed point at each angle of the grid (apex height solved at the energy) is found;
+    an angle is in a window when one of its gaits has |eig| < 1; window edges are refined by
+    bisection in the angle to ~step/2^14.
+
+    Parameters
+    ----------
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg.
+    energy : float, optional
+        The gait energy; or give ``speed`` and ``height`` (their energy).
+    speed, height : float, optional
+        An apex whose energy is used.
+    angles : (float, float)
+        Touchdown angle range [deg].
+    step : float
+        Grid step [deg].
+    ground : Ground, optional
+        The compliant ground.
+    tolerances : Tolerances, optional
+        Error control of the compiled strides.
+    scan_points : int
+        Scan grid of the apex height at each angle.
+
+    Returns
+    -------
+    StabilityWindows
+        The windows, the table of gaits and the options.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> found = segslip.stability_windows(segslip.StraightLeg(20.0), energy=2.33, angles=(20.0, 30.0), step=2.0)
+    >>> len(found.table) > 0
+    True
+    """
     check_leg(leg)
     ground = check_ground(ground)
     tolerances = DEFAULT_TOLERANCES if tolerances is None else tolerances
@@ -132,11 +192,38 @@ def stability_windows(leg, *, energy=None, speed=None, height=None, angles=(1.0,
 
 def eigenvalue_map(leg, touchdown_angles, speeds, *, ground=None, tolerances: Tolerances | None = None,
                    scan_points: int = 61):
-    """The energy-level eigenvalue over touchdown angle [deg] x apex speed, the apex
-    height solved at each cell (mode: angle and speed). Returns an ``xarray.Dataset``
-    with ``eigenvalue`` and ``apex_height`` of the lowest gait of each cell,
-    ``n_solutions``, ``stable`` (any gait of the cell has |eig| < 1) and ``status``
-    (codes of ``segslip.status``); NaN where no gait exists."""
+    """The energy-level eigenvalue over touchdown angle [deg] x apex speed, the apex height
+    solved at each cell (docs/model.md "Stability"; mode: angle and speed).
+
+    Parameters
+    ----------
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg.
+    touchdown_angles : array_like
+        1-D, [deg] in [0, 90).
+    speeds : array_like
+        1-D apex speeds >= 0.
+    ground : Ground, optional
+        The compliant ground.
+    tolerances : Tolerances, optional
+        Error control of the compiled strides.
+    scan_points : int
+        Scan grid of the apex height per cell.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``eigenvalue`` and ``apex_height`` of the lowest gait of each cell, ``n_solutions``,
+        ``stable`` (any gait of the cell has |eig| < 1) and ``status`` (codes of
+        ``segslip.Status``); NaN where no gait exists.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> data = segslip.eigenvalue_map(segslip.StraightLeg(20.0), [24.0, 26.0], [1.6])
+    >>> data.eigenvalue.dims
+    ('touchdown_angle_deg', 'speed')
+    """
     import xarray as xr
 
     check_leg(leg)
