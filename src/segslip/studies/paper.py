@@ -330,12 +330,21 @@ def passive_error(kind: str, leg_values: dict, gait: dict | None = None) -> dict
             "actuated_cost": check.actuated_cost, "relative_error": check.relative_error}
 
 
-def _cost_only(datasets: dict) -> tuple[dict, int]:
-    """The cost-only optimum (least e*, w_omega = 0) of each default plane."""
-    out, fixed_points = {}, 0
+def _cost_only_jobs(datasets: dict, executor: _Executor) -> dict:
+    """The cost-only optimum (least e*, w_omega = 0) of each default plane, submitted to
+    the pool (collected by ``_cost_only``)."""
+    jobs = {}
     for name in PLANES:
         spec, dataset, _counts = datasets[(name, DEFAULT_OPTIONS["damping"], DEFAULT_OPTIONS["normalization"])]
-        optimum = refine_optimum(spec, dataset, "cost_of_locomotion")
+        light = dataset[["status", "cost_of_locomotion", "mobility", "performance_index"]].load()
+        jobs[name] = executor.submit(_refine, spec, light, "cost_of_locomotion")
+    return jobs
+
+
+def _cost_only(jobs: dict) -> tuple[dict, int]:
+    out, fixed_points = {}, 0
+    for name, job in jobs.items():
+        optimum = job.result()
         fixed_points += optimum.fixed_points
         out[name] = {k: v for k, v in _optimum_row(optimum).items() if k != "performance_index"}
     return out, fixed_points
@@ -382,6 +391,7 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
         optimum = best["linear_lambda_phi0"]["optimum"]
         passive = executor.submit(passive_error, "linear-knee", {**optimum, "p1": DEFAULT_ATTACHMENT[0],
                                                                  "p2": DEFAULT_ATTACHMENT[1]}) if optimum else None
+        cost_only_jobs = _cost_only_jobs(datasets, executor)
         facts, count = _facts(datasets, executor)
         fixed_points += count
         plane_spread = _spread(datasets[("linear_lambda_phi0", *default)][1]["cost_of_locomotion"].values)
@@ -389,7 +399,7 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
                                           plane_spread["relative_spread"])
         fixed_points += count
         say(f"sensitivity: {len(sensitivity)} sweeps")
-        cost_only, count = _cost_only(datasets)
+        cost_only, count = _cost_only(cost_only_jobs)
         fixed_points += count
         baseline, passive = baseline.result(), (passive.result() if passive is not None else None)
     for name in PLANES:
