@@ -472,3 +472,37 @@ def test_new_store_on_the_current_folder_is_refused(tmp_path, spec_path, monkeyp
     monkeypatch.chdir(tmp_path)
     _one_line_error(_invoke(["sweep", spec_path, "--out", ".", "--resume", "--processes", "1"]), "current folder")
     assert list(tmp_path.iterdir()) == [] and list(tmp_path.parent.glob(f".{tmp_path.name}.segslip-*")) == []
+
+
+def test_a_held_lock_refuses_resume_and_overwrite(tmp_path, spec_path, finished):
+    """Route: this test holds the store's lock itself (as a running writer would); both
+    commands are refused naming this process, and the store is unchanged."""
+    from segslip.sweep import SweepStore
+
+    store = _copy(finished, tmp_path)
+    (store / BOOKKEEPING / "complete").unlink()
+    spec = load_spec(spec_path)
+    writer = SweepStore.open_for_resume(store, spec, (1, CHUNK))
+    try:
+        before = _snapshot(store)
+        for flags in ({"resume": True}, {"overwrite": True}):
+            with pytest.raises(ValueError, match=f"being written by another segslip process \\(pid {os.getpid()}\\)"):
+                run_sweep(spec, store, workers=1, chunk_size=CHUNK, progress=False, **flags)
+        assert _snapshot(store) == before
+    finally:
+        writer.close()
+    assert run_sweep(spec, store, workers=1, chunk_size=CHUNK, resume=True, progress=False).chunks_computed == 0
+
+
+def test_stale_half_built_sibling_is_removed_only_if_ours(tmp_path, spec_path, finished):
+    """Route: two hidden siblings as a kill -9 during creation leaves them, one of them
+    holding a user file; only the pure segslip one is removed by the next creation."""
+    import shutil
+
+    ours = tmp_path / ".new.zarr.segslip-new-1-aaaa"
+    shutil.copytree(finished, ours)
+    mixed = tmp_path / ".new.zarr.segslip-new-2-bbbb"
+    shutil.copytree(finished, mixed)
+    (mixed / "mine.txt").write_text("keep")
+    run_sweep(load_spec(spec_path), tmp_path / "new.zarr", workers=1, chunk_size=CHUNK, progress=False)
+    assert not ours.exists() and (mixed / "mine.txt").read_text() == "keep"
