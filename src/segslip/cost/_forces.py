@@ -29,7 +29,22 @@ def internal_forces(leg, lengths) -> dict:
     the straight leg; for the linear knee spring F plus the spring's push on the shank.
     Returns arrays keyed by name (``leg_length``, ``leg_force``, ``knee_torque``,
     ``thigh_axial``, ``shank_axial``, ``thigh_shear``, ``shank_shear``, ``spring_force``,
-    ``knee_joint_force``, ``knee_angle_deg``)."""
+    ``knee_joint_force``, ``knee_angle_deg``).
+
+    Parameters
+    ----------
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg.
+    lengths : array_like
+        Hip-foot distances l [l0].
+
+    Examples
+    --------
+    >>> import segslip
+    >>> loads = segslip.cost.internal_forces(segslip.LinearKneeLeg(20.0, 1.0, 110.0), [0.9, 1.0])
+    >>> abs(float(loads["leg_force"][1]))  # the spring is at rest at l = 1
+    0.0
+    """
     l = np.atleast_1d(np.asarray(lengths, dtype=float))
     p = leg._p
     force = np.array([core.leg_force(p, float(x)) for x in l])
@@ -86,7 +101,30 @@ def peak_internal_forces(leg, gait: Any, samples: int = 2001) -> dict | None:
     """Peak |load| over a stance: every internal force is a function of the leg length
     alone (massless leg), and the stance sweeps l from 1 down to its minimum and back,
     so the peaks are maxima over l in [min leg length, 1] (grid of ``samples`` points,
-    refined by a bounded scalar search). Keys ``peak_<name>``; None for a failed gait."""
+    refined by a bounded scalar search). Keys ``peak_<name>``; None for a failed gait.
+
+    Parameters
+    ----------
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg.
+    gait : StrideResult or FixedPoint
+        The gait (a fixed point carries its stride).
+    samples : int
+        Grid points over [min leg length, 1].
+
+    Returns
+    -------
+    dict or None
+        ``peak_<name>`` for each of ``PEAK_KEYS`` [m g] or [m g l0]; None for a failed gait.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> leg = segslip.LinearKneeLeg(20.0, 1.0, 110.0)
+    >>> peaks = segslip.cost.peak_internal_forces(leg, segslip.stride(leg, 1.05, 1.6, 27.0))
+    >>> peaks["peak_leg_force"] > 1.0
+    True
+    """
     from scipy.optimize import minimize_scalar
 
     if not _gait_ok(gait):
@@ -110,14 +148,57 @@ def peak_internal_forces(leg, gait: Any, samples: int = 2001) -> dict | None:
 
 
 def peak_knee_torque(leg, gait: Any) -> float | None:
-    """Peak |knee torque| over the gait's stance [m g l0] (0 for a straight leg)."""
+    """Peak |knee torque| over the gait's stance [m g l0] (0 for a straight leg).
+
+    Parameters
+    ----------
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg.
+    gait : StrideResult or FixedPoint
+        The gait (a fixed point carries its stride).
+
+    Returns
+    -------
+    float or None
+        None for a failed gait.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> leg = segslip.StraightLeg(20.0)
+    >>> segslip.cost.peak_knee_torque(leg, segslip.stride(leg, 1.05, 1.6, 27.0))
+    0.0
+    """
     peaks = peak_internal_forces(leg, gait)
     return None if peaks is None else peaks["peak_knee_torque"]
 
 
 def gait_extras(leg, gait: Any, omega_at: str = "stance_min", omega_units: str = "reach") -> dict:
     """The keys a fixed point adds to ``fixedpoint --json``: leg_loss, ground_loss,
-    ground_stored, cost_of_locomotion, mobility, peak_knee_torque (None where undefined)."""
+    ground_stored, cost_of_locomotion, mobility, peak_knee_torque (None where undefined).
+
+    Parameters
+    ----------
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg.
+    gait : StrideResult or FixedPoint
+        The gait (a fixed point carries its stride).
+    omega_at, omega_units : str
+        As ``mobility_of`` (docs/model.md "Mobility and performance index").
+
+    Returns
+    -------
+    dict
+        The six keys (eqs. 13-18).
+
+    Examples
+    --------
+    >>> import segslip
+    >>> leg = segslip.StraightLeg(20.0)
+    >>> extras = segslip.cost.gait_extras(leg, segslip.fixed_point(leg, speed=1.6, height=1.05))
+    >>> extras["mobility"] is None and extras["cost_of_locomotion"] > 0
+    True
+    """
     record = cost_of(gait)
     return {
         "leg_loss": record.leg_loss,
@@ -136,7 +217,35 @@ def knee_angle_load_table(kind: str = "linear-knee", stiffness: float = 20.0, se
                           **leg_options) -> list[dict]:
     """Peak internal loads at the passive fixed point (given apex speed and height) for
     rest knee angles phi0 approaching 0 and 180 deg: one row per phi0 with the status
-    and ``peak_*`` keys (None where no fixed point exists)."""
+    and ``peak_*`` keys (None where no fixed point exists).
+
+    Parameters
+    ----------
+    kind : str
+        A knee leg kind (``segslip.make_leg``).
+    stiffness, segment_ratio : float
+        Leg parameters.
+    knee_angles : sequence of float
+        Rest knee angles phi0 [deg].
+    speed, height : float
+        The apex of the passive fixed point.
+    ground : Ground, optional
+        The compliant ground.
+    **leg_options
+        Further keywords of ``segslip.make_leg``.
+
+    Returns
+    -------
+    list of dict
+        ``knee_angle``, ``status`` and ``peak_*`` per phi0.
+
+    Examples
+    --------
+    >>> from segslip.cost import knee_angle_load_table
+    >>> rows = knee_angle_load_table(knee_angles=(90.0,))
+    >>> rows[0]["status"]
+    'ok'
+    """
     rows = []
     for angle in knee_angles:
         leg = make_leg(kind, stiffness=stiffness, segment_ratio=segment_ratio, knee_angle=float(angle),

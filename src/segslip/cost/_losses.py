@@ -19,7 +19,30 @@ class CostRecord:
     ``ground_loss`` counts the stored part when the storage option is ``lost``),
     ``total_loss`` E* = Em* + Eg*, ``cost_of_locomotion`` e* = E*/(T* v*) (eq. 17).
     ``si`` (with a ``Robot``) holds the SI values and the specific resistance
-    e = P/(m g v) (eq. 16) computed from them."""
+    e = P/(m g v) (eq. 16) computed from them.
+
+    Attributes
+    ----------
+    status : str
+        The gait's status; every number is None unless ``ok``.
+    leg_loss, ground_damping_loss, ground_stored, ground_loss, total_loss : float or None
+        Energies per stride [m g l0] (eqs. 13-15).
+    stride_length, stride_time, mean_speed : float or None
+        [l0], [sqrt(l0/g)], [sqrt(g l0)].
+    cost_of_locomotion : float or None
+        e* (eq. 17).
+    ground_storage : str or None
+        The ground's storage option.
+    si : dict or None
+        SI values (with a Robot).
+
+    Examples
+    --------
+    >>> import segslip
+    >>> record = segslip.cost_of(segslip.stride(segslip.StraightLeg(20.0), 1.05, 1.6, 27.0))
+    >>> record.total_loss == record.leg_loss + record.ground_loss
+    True
+    """
 
     status: str
     leg_loss: float | None
@@ -35,13 +58,39 @@ class CostRecord:
     si: dict | None = None
 
     def to_dict(self) -> dict:
+        """Returns
+        -------
+        dict
+            Every field by name.
+        """
         return {name: getattr(self, name) for name in self.__dataclass_fields__}
 
 
 def cost_of(gait: Any, robot: Robot | None = None) -> CostRecord:
     """The cost record of a gait (docs/model.md "Losses and cost of locomotion").
 
-    A failed gait gives a record with its status and every number None."""
+    A failed gait gives a record with its status and every number None.
+
+    Parameters
+    ----------
+    gait : StrideResult or FixedPoint
+        The gait (a fixed point carries its stride).
+    robot : Robot, optional
+        For the SI values and the specific resistance (eq. 16).
+
+    Returns
+    -------
+    CostRecord
+        The energies and e*.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> gait = segslip.fixed_point(segslip.StraightLeg(20.0), speed=1.6, height=1.05)
+    >>> record = segslip.cost_of(gait)
+    >>> abs(record.cost_of_locomotion - record.total_loss / record.stride_length) < 1e-15
+    True
+    """
     if robot is not None and not isinstance(robot, Robot):
         raise ValueError(f"robot must be a segslip.Robot or None, got {robot!r}")
     status = str(_field(gait, "status"))

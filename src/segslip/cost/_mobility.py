@@ -132,7 +132,25 @@ def mobility_of(leg, gait: Any = None, omega_at: str = "stance_min", omega_units
 @dataclass(frozen=True)
 class PerformanceIndex:
     """PI = w_omega omega/max(omega) + w_e e*/min(e*) over a set of designs (eq. 19);
-    least is best. ``values`` has None where a design had no e* or omega."""
+    least is best. ``values`` has None where a design had no e* or omega.
+
+    Attributes
+    ----------
+    values : list of float or None
+        PI per design.
+    best_index : int or None
+        The least PI's design.
+    best_value, min_cost, max_mobility : float or None
+        Its PI and the normalisers min(e*), max(omega).
+    options : dict
+        Weights, form and the formula.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> segslip.performance_index([1.0, 2.0], [1.0, 0.5]).best_value
+    0.0
+    """
 
     values: list
     best_index: int | None
@@ -142,6 +160,11 @@ class PerformanceIndex:
     options: dict
 
     def to_dict(self) -> dict:
+        """Returns
+        -------
+        dict
+            Every field by name.
+        """
         return {"values": self.values, "best_index": self.best_index, "best_value": self.best_value,
                 "min_cost": self.min_cost, "max_mobility": self.max_mobility, "options": self.options}
 

@@ -32,7 +32,26 @@ class ActuatedStride:
     ``ground_damping_loss``, ``ground_stored`` (rg lg^2/2 left at liftoff, lost) and
     ``leg_spring_at_liftoff`` (the massless leg's spring is not at rest when the
     contact force vanishes with a damper; lost in flight). ``energy_change`` is the
-    apex energy gain; the balance ``energy_change = actuator_work - losses`` holds."""
+    apex energy gain; the balance ``energy_change = actuator_work - losses`` holds.
+
+    Attributes
+    ----------
+    status, reason : str
+        ``ok`` or the failure, and why.
+    apex_height, apex_speed, stance_time, stride_time, stride_length : float or None
+        The stride.
+    actuator_work, leg_loss, ground_damping_loss, ground_stored, leg_spring_at_liftoff : float or None
+        Energies per stride [m g l0].
+    energy_change : float or None
+        Apex energy gained.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> result = segslip.cost.actuated_stride(segslip.StraightLeg(20.0), 1.05, 1.6, 27.0, 0.1)
+    >>> result.ok
+    True
+    """
 
     status: str
     reason: str
@@ -50,15 +69,30 @@ class ActuatedStride:
 
     @property
     def ok(self) -> bool:
+        """Returns
+        -------
+        bool
+            True when the stride completed.
+        """
         return self.status == Status.OK.value
 
     @property
     def total_loss(self) -> float | None:
+        """Returns
+        -------
+        float or None
+            Sum of the four losses; None unless ok.
+        """
         if not self.ok:
             return None
         return self.leg_loss + self.ground_damping_loss + self.ground_stored + self.leg_spring_at_liftoff
 
     def to_dict(self) -> dict:
+        """Returns
+        -------
+        dict
+            Every field and ``total_loss``.
+        """
         out = {name: getattr(self, name) for name in self.__dataclass_fields__}
         out["total_loss"] = self.total_loss
         return out
@@ -76,7 +110,31 @@ def actuated_stride(leg, height: float, speed: float, touchdown_angle: float, ac
                     ground: Ground | None = None) -> ActuatedStride:
     """One stride with the leg damper and the ground in the dynamics and an actuator of
     gain ``actuator_gain`` (the spring force is scaled by 1 + gain during
-    decompression). Integrated with scipy's Radau (rtol 1e-10) on the compiled RHS."""
+    decompression). Integrated with scipy's Radau (rtol 1e-10) on the compiled RHS.
+
+    Parameters
+    ----------
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg.
+    height, speed, touchdown_angle : float
+        Apex height [l0], speed [sqrt(g l0)], touchdown angle [deg].
+    actuator_gain : float
+        u >= 0: the spring force is scaled by 1 + u in decompression.
+    ground : Ground, optional
+        The compliant ground (its damping ratio must be > 0).
+
+    Returns
+    -------
+    ActuatedStride
+        The stride and its energy balance (docs/model.md "Losses").
+
+    Examples
+    --------
+    >>> import segslip
+    >>> result = segslip.cost.actuated_stride(segslip.StraightLeg(20.0), 1.05, 1.6, 27.0, 0.0)
+    >>> result.energy_change < 0.0  # no actuation: the losses drain the apex energy
+    True
+    """
     from scipy.integrate import solve_ivp
 
     check_leg(leg)
@@ -154,7 +212,28 @@ def actuated_stride(leg, height: float, speed: float, touchdown_angle: float, ac
 class PassiveCheck:
     """The passive estimate e* against the actuated lossy gait at the same apex
     (height, speed): ``actuated_cost`` = actuator work / stride length of the periodic
-    actuated gait, ``relative_error`` = (e* - actuated_cost) / actuated_cost."""
+    actuated gait, ``relative_error`` = (e* - actuated_cost) / actuated_cost.
+
+    Attributes
+    ----------
+    status, reason : str
+        ``ok`` or why not.
+    passive_cost, actuated_cost, relative_error : float or None
+        e* of the passive gait, actuator work / stride length, their relative difference.
+    passive_touchdown_angle_deg, actuated_touchdown_angle_deg, actuator_gain, residual : float or None
+        Both gaits' touchdown angles, the gain and the periodicity miss.
+    actuated : dict or None
+        The actuated stride.
+    inputs, options : dict
+        The apex and the options.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> check = segslip.cost.passive_check(segslip.StraightLeg(20.0))
+    >>> check.status
+    'ok'
+    """
 
     status: str
     reason: str
@@ -170,6 +249,11 @@ class PassiveCheck:
     options: dict
 
     def to_dict(self) -> dict:
+        """Returns
+        -------
+        dict
+            Every field by name.
+        """
         return {name: getattr(self, name) for name in self.__dataclass_fields__}
 
 
@@ -184,7 +268,27 @@ def periodic_actuated_gait(leg, speed: float, height: float, ground: Ground | No
                            start: tuple[float, float] | None = None):
     """Touchdown angle [deg] and actuator gain making the actuated lossy stride
     periodic at apex (height, speed) (scipy.optimize.root, hybrid Powell).
-    Returns (angle, gain, stride, residual) or None."""
+    Returns (angle, gain, stride, residual) or None.
+
+    Parameters
+    ----------
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg.
+    speed, height : float
+        The apex to return to.
+    ground : Ground, optional
+        The compliant ground.
+    start : (float, float)
+        First guess (touchdown angle [deg], gain).
+
+    Examples
+    --------
+    >>> import segslip
+    >>> from segslip.cost import periodic_actuated_gait
+    >>> angle, gain, stride, miss = periodic_actuated_gait(segslip.StraightLeg(20.0), 1.6, 1.05, None, (27.0, 0.05))
+    >>> miss < 1e-8
+    True
+    """
     from scipy.optimize import root
 
     angle0, gain0 = start
@@ -209,7 +313,33 @@ def passive_check(leg, speed: float = 1.6, height: float = 1.05, ground: Ground 
     """Check the paper's premise (docs/model.md "Losses"): compare e* evaluated on the
     passive fixed point with the actuator work per distance of the real lossy gait
     (damper and ground in the dynamics, ``actuated_stride``) made periodic at the same
-    apex by its touchdown angle and actuator gain."""
+    apex by its touchdown angle and actuator gain.
+
+    Parameters
+    ----------
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg.
+    speed, height : float
+        The apex.
+    ground : Ground, optional
+        The compliant ground (damping ratio > 0).
+    passive_gait : FixedPoint, optional
+        The passive gait, if already solved.
+    tolerance : float
+        Largest accepted periodicity miss of the actuated gait.
+
+    Returns
+    -------
+    PassiveCheck
+        Both costs and their relative difference.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> check = segslip.cost.passive_check(segslip.StraightLeg(20.0))
+    >>> abs(check.relative_error) < 0.5
+    True
+    """
     ground = check_ground(ground)
     speed = check.positive("speed", speed)
     height = check.positive("height", height)
@@ -247,7 +377,35 @@ def passive_check_table(kind: str = "straight", stiffness: float = 20.0,
                         ground_damping_ratio: float = 0.5, speed: float = 1.6, height: float = 1.05,
                         **leg_options) -> list[dict]:
     """``passive_check`` over damping ratio x ground stiffness ratio: one row each with
-    zeta, ground_stiffness_ratio, status, passive_cost, actuated_cost, relative_error."""
+    zeta, ground_stiffness_ratio, status, passive_cost, actuated_cost, relative_error.
+
+    Parameters
+    ----------
+    kind : str
+        Leg kind (``segslip.make_leg``).
+    stiffness : float
+        Leg stiffness.
+    damping_ratios, ground_stiffness_ratios : sequence of float
+        The grid.
+    ground_damping_ratio : float
+        zeta_g of every ground.
+    speed, height : float
+        The apex.
+    **leg_options
+        Further keywords of ``segslip.make_leg``.
+
+    Returns
+    -------
+    list of dict
+        One row per (zeta, ground stiffness ratio).
+
+    Examples
+    --------
+    >>> from segslip.cost import passive_check_table
+    >>> rows = passive_check_table(damping_ratios=(0.1,), ground_stiffness_ratios=(100.0,))
+    >>> rows[0]["status"]
+    'ok'
+    """
     rows = []
     for zeta in damping_ratios:
         for ratio in ground_stiffness_ratios:
