@@ -45,6 +45,7 @@ plugins:
             merge_init_into_class: true
             show_signature_annotations: false
             separate_signature: true
+            show_bases: false
             docstring_options:
               warn_missing_types: false
               warn_unknown_params: false
