@@ -34,7 +34,20 @@ class Tolerances:
 
     ``rtol``/``atol`` govern the hip state (and so the apex map); ``loss_rtol`` and
     ``loss_atol`` the loss integrals and the fast ground state, which need only ~1e-8
-    relative accuracy and would otherwise set the step size."""
+    relative accuracy and would otherwise set the step size.
+
+    Attributes
+    ----------
+    rtol, atol : float
+        Relative and absolute tolerance of the hip state, in (0, 1e-3].
+    loss_rtol, loss_atol : float
+        Those of the loss integrals and the ground state.
+
+    Examples
+    --------
+    >>> Tolerances().rtol
+    1e-11
+    """
 
     rtol: float = 1e-11
     atol: float = 1e-12
@@ -46,6 +59,11 @@ class Tolerances:
             check.in_range(name, getattr(self, name), 0.0, 1e-3, high_open=False)
 
     def to_dict(self) -> dict:
+        """Returns
+        -------
+        dict
+            The four tolerances by name.
+        """
         return {"rtol": self.rtol, "atol": self.atol, "loss_rtol": self.loss_rtol, "loss_atol": self.loss_atol}
 
 
@@ -71,6 +89,10 @@ def check_leg(leg: object) -> None:
     Traceback (most recent call last):
         ...
     ValueError: leg must be a StraightLeg, LinearKneeLeg or RotationalKneeLeg, got 'straight'
+
+    Returns
+    -------
+    None
     """
     if not isinstance(leg, _LEG_TYPES):
         raise ValueError(f"leg must be a StraightLeg, LinearKneeLeg or RotationalKneeLeg, got {leg!r}")
@@ -145,7 +167,33 @@ def check_apex(height: object, speed: object, touchdown_angle: object) -> tuple[
 def core_parameters(leg, ground: Ground, tolerances: Tolerances, sensitivity: bool = False,
                     losses: bool = True) -> np.ndarray:
     """The packed vector the compiled stride reads (``losses=False``: the apex map only,
-    about half the steps; fixed-point iterations use it)."""
+    about half the steps; fixed-point iterations use it).
+
+    Parameters
+    ----------
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg.
+    ground : Ground
+        The ground (its constants depend on the leg's touchdown stiffness).
+    tolerances : Tolerances
+        Error control.
+    sensitivity : bool
+        Integrate the variational equations (the Jacobian).
+    losses : bool
+        Integrate the loss integrals.
+
+    Returns
+    -------
+    numpy.ndarray
+        A new vector of ``segslip._core.legforce.N_PARAMS`` floats.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> p = core_parameters(segslip.StraightLeg(20.0), segslip.Ground(), DEFAULT_TOLERANCES)
+    >>> p.ndim
+    1
+    """
     p = leg.packed(ground)
     p[core.P_LOSSES] = 1.0 if losses else 0.0
     p[core.P_RTOL] = tolerances.rtol
@@ -164,7 +212,43 @@ STRIDE_KEYS = ("status", "reason", "apex_height", "apex_speed", "stance_time", "
 @dataclass(frozen=True)
 class StrideResult:
     """Everything one stride reports. Numbers are None when the stride failed before
-    they were defined; ``status`` names the failure and ``reason`` explains it."""
+    they were defined; ``status`` names the failure and ``reason`` explains it.
+
+    Attributes
+    ----------
+    status, reason : str
+        ``ok`` or the failure (``segslip.Status``), and why.
+    apex_height, apex_speed : float or None
+        The next apex [l0], [sqrt(g l0)].
+    stance_time, stride_time, fall_time, rise_time : float or None
+        Phase durations [sqrt(l0/g)].
+    stride_length, mean_speed : float or None
+        [l0], [sqrt(g l0)].
+    peak_force, min_knee_angle_deg, min_leg_length : float or None
+        Stance extremes [m g], [deg], [l0].
+    stance_mobility_integral : float or None
+        Integral of l1 l2 |sin phi| over stance (knee legs; eq. 18).
+    leg_loss, ground_loss, ground_damping_loss, ground_stored, ground_work : float or None
+        Energies per stride [m g l0] (eqs. 13-15).
+    cost_of_locomotion : float or None
+        e* (eq. 17).
+    touchdown, liftoff : dict or None
+        Hip state (x, y, xd, yd) at the events.
+    steps : int
+        Accepted integrator steps.
+    inputs, options : dict
+        The apex given and the options.
+    jacobian : list or None
+        d(next height, next speed)/d(height, speed, angle [rad], stiffness), 2 x 4.
+    trajectory : dict or None
+        Samples of the stride, on request.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> segslip.stride(segslip.StraightLeg(20.0), 1.05, 1.6, 27.0).ok
+    True
+    """
 
     status: str
     reason: str
@@ -196,6 +280,11 @@ class StrideResult:
 
     @property
     def ok(self) -> bool:
+        """Returns
+        -------
+        bool
+            True when the stride completed.
+        """
         return self.status == Status.OK.value
 
     @classmethod
@@ -207,7 +296,18 @@ class StrideResult:
         return result
 
     def to_dict(self, trajectory: bool = False) -> dict[str, Any]:
-        """The result as JSON-ready data (the trajectory only on request)."""
+        """The result as JSON-ready data (the trajectory only on request).
+
+        Parameters
+        ----------
+        trajectory : bool
+            Include the samples.
+
+        Returns
+        -------
+        dict
+            Every field by name (lists for the samples).
+        """
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "trajectory"}
         if trajectory and self.trajectory is not None:
             out["trajectory"] = {k: np.asarray(v).tolist() for k, v in self.trajectory.items()}
@@ -216,7 +316,26 @@ class StrideResult:
 
 def public_jacobian(out: np.ndarray, leg) -> list | None:
     """d(next height, next speed)/d(height, speed, angle [rad], stiffness) from the core's
-    output (which differentiates by ln(stiffness)); None when it was not computed."""
+    output (which differentiates by ln(stiffness)); None when it was not computed.
+
+    Parameters
+    ----------
+    out : numpy.ndarray
+        The core's output vector.
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg (its stiffness converts the last column).
+
+    Returns
+    -------
+    list or None
+        2 x 4 nested list.
+
+    Examples
+    --------
+    >>> import numpy as np, segslip
+    >>> public_jacobian(np.full(44, np.nan), segslip.StraightLeg(20.0)) is None
+    True
+    """
     matrix = out[st.O_JACOBIAN:st.O_JACOBIAN + 8].reshape(2, 4).copy()
     if not np.all(np.isfinite(matrix)):
         return None
@@ -404,11 +523,22 @@ class ApexMap(NamedTuple):
 
     @property
     def ok(self) -> bool:
-        """True when the stride completed."""
+        """True when the stride completed.
+
+        Returns
+        -------
+        bool
+        """
         return self.status == "ok"
 
     def to_dict(self) -> dict[str, Any]:
-        """The record as JSON-ready data."""
+        """The record as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            Every field by name.
+        """
         return dict(self._asdict())
 
 
@@ -559,7 +689,28 @@ def si_stride(robot, height: float, speed: float, touchdown_angle: float, leg=No
 
     ``leg`` defaults to a straight leg of this robot's relative stiffness; a leg given
     must have touchdown stiffness equal to it. Returns the dimensionless result and its
-    SI counterparts."""
+    SI counterparts.
+
+    Parameters
+    ----------
+    robot : Robot
+        Mass, leg length, gravity and relative stiffness.
+    height, speed : float
+        Apex [m], [m/s].
+    touchdown_angle : float
+        [deg].
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg, optional
+        Defaults to a straight leg of the robot's relative stiffness.
+    ground : Ground, optional
+        The compliant ground.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> robot = segslip.Robot(mass=80.0, leg_length=1.0, stiffness=20.0 * 80.0 * 9.81)
+    >>> sorted(segslip.si_stride(robot, 1.05, 1.6 * 9.81 ** 0.5, 27.0))
+    ['dimensionless', 'si']
+    """
     r = robot.relative_stiffness
     leg = StraightLeg(r) if leg is None else leg
     if not math.isclose(leg.touchdown_stiffness, r, rel_tol=1e-9):
