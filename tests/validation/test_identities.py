@@ -47,35 +47,45 @@ def test_equal_placement_is_a_straight_leg():
     check_row("I2", worst)
 
 
-def test_inverse_ratio_symmetries():
-    """I3: rotational leg under lambda -> 1/lambda; I4: linear leg under
-    (lambda, p1, p2) -> (1/lambda, p2, p1)."""
+def test_rotational_leg_inverse_ratio_symmetry():
+    """I3: the rotational leg is unchanged under lambda -> 1/lambda (the knee sees only
+    the product l1 l2 and l1^2 + l2^2)."""
     rotational = max(float(np.max(np.abs(_apex(RotationalKneeLeg(20.0, x, 100.0))
                                         - _apex(RotationalKneeLeg(20.0, 1.0 / x, 100.0)))))
                      for x in (0.5, 0.8, 1.7))
+    check_row("I3", rotational)
+
+
+def test_linear_leg_inverse_ratio_and_swap_symmetry():
+    """I4: the linear leg is unchanged under (lambda, p1, p2) -> (1/lambda, p2, p1)."""
     linear = max(float(np.max(np.abs(_apex(LinearKneeLeg(20.0, x, 105.0, attachment=(p1, p2)))
                                     - _apex(LinearKneeLeg(20.0, 1.0 / x, 105.0, attachment=(p2, p1))))))
                  for x, (p1, p2) in ((0.6, (0.3, 0.9)), (1.8, (0.7, 0.2))))
-    check_row("I3", rotational)
     check_row("I4", linear)
 
 
-def test_passive_map_conserves_energy_and_touchdown_stiffness_is_r():
-    """I5: |E' - E| over the three default legs and several apex states; I6: every
-    knee leg under the touchdown normalisation has -dF/dl = r at l = 1 (central
-    difference of the leg force, step 1e-5: truncation ~1e-10 of r)."""
+def test_passive_map_conserves_energy():
+    """I5: |E' - E| over the three default legs and several apex states (the passive
+    map is conservative: the dampers and the ground only measure losses)."""
     drift = 0.0
     for leg in (StraightLeg(), LinearKneeLeg(), RotationalKneeLeg()):
         for height, speed, angle in ((1.05, 1.6, 25.0), (1.2, 2.5, 30.0), (1.0, 1.0, 15.0)):
             result = stride(leg, height, speed, angle)
             if result.ok:
                 drift = max(drift, abs(result.apex_speed**2 / 2 + result.apex_height - speed**2 / 2 - height))
+    check_row("I5", drift)
+
+
+def test_touchdown_normalisation_gives_stiffness_r():
+    """I6: every knee leg under the touchdown normalisation has -dF/dl = r at l = 1
+    (central difference of the leg force, step 1e-5: truncation of order h^2 times the
+    third derivative, ~1e-9 of r, plus rounding ~1e-16/h; the page's bound 1e-7 leaves
+    margin)."""
     stiffness_error = 0.0
     step = 1e-5
     for leg in (LinearKneeLeg(20.0, 0.7, 95.0, attachment=(0.8, 0.3)), RotationalKneeLeg(20.0, 1.4, 120.0)):
         slope = (leg.force(1.0 - step) - leg.force(1.0 + step)) / (2 * step)
         stiffness_error = max(stiffness_error, abs(slope / 20.0 - 1.0))
-    check_row("I5", drift)
     check_row("I6", stiffness_error)
 
 
