@@ -77,7 +77,20 @@ def _axes(grid: dict, name: str) -> dict:
 
 
 def plane_definitions(grid: dict, damping: str, normalization: str) -> dict[str, tuple[str, dict, dict]]:
-    """Each plane as (leg kind, fixed values, axes), the TOML layout's content."""
+    """Each plane of the study as (leg kind, fixed values, axes).
+
+    Parameters
+    ----------
+    grid : dict
+        One of ``GRIDS`` (points per axis).
+    damping, normalization : str
+        The dynamics options of the planes.
+
+    Returns
+    -------
+    dict
+        Plane name -> (kind, fixed, axes), as ``SweepSpec.create`` takes them.
+    """
     common = {**DEFAULT_GAIT, "damping": damping, "normalization": normalization}
     attachment = {"p1": DEFAULT_ATTACHMENT[0], "p2": DEFAULT_ATTACHMENT[1]}
     return {"linear_lambda_phi0": ("linear-knee", {**common, **attachment}, _axes(grid, "linear_lambda_phi0")),
@@ -87,7 +100,22 @@ def plane_definitions(grid: dict, damping: str, normalization: str) -> dict[str,
 
 def spec_toml(kind: str, fixed: dict, axes: dict) -> str:
     """A sweep spec in the TOML layout ``segslip sweep``/``optimize`` read, with the
-    default index options written out."""
+    default index options written out.
+
+    Parameters
+    ----------
+    kind : str
+        Leg kind.
+    fixed : dict
+        Flat fixed values (leg, ``speed``/``height``, ``ground_*``).
+    axes : dict
+        Axis name -> ``{start, stop, num, scale}``.
+
+    Returns
+    -------
+    str
+        The TOML text; ``load_spec`` of it gives the same spec (same hash).
+    """
     def value(v):
         if isinstance(v, str):
             return f'"{v}"'
