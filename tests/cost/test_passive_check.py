@@ -25,6 +25,7 @@ def test_actuated_stride_energy_balance(leg):
 
 
 def test_spring_energy_is_the_integral_of_the_force():
+    """Route: scipy quad of the force law from l to the rest length."""
     leg = segslip.LinearKneeLeg(20.0, 0.8, 110.0, attachment=(0.4, 0.7))
     for length in (0.8, 0.9, 1.05):
         work, _ = quad(leg.force, length, 1.0, epsabs=1e-14, epsrel=1e-13)
@@ -35,7 +36,7 @@ def test_spring_energy_is_the_integral_of_the_force():
 def test_no_damping_no_actuation_matches_passive_stride_on_stiff_ground():
     """Without damper or actuator, with a very stiff ground, the actuated model is the
     passive runner: the ground deflection is O(F/rg)."""
-    leg = segslip.StraightLeg(20.0)
+    leg = segslip.StraightLeg(20.0, damping_ratio=0.0)
     ground = segslip.Ground(stiffness_ratio=1e5, damping_ratio=0.5)
     actuated = cost.actuated_stride(leg, 1.05, 1.6, 27.0, 0.0, ground)
     passive = segslip.stride(leg, 1.05, 1.6, 27.0, ground)
@@ -61,6 +62,7 @@ def test_error_tends_to_zero_with_damping():
 
 
 def test_passive_check_needs_ground_damping():
+    """Route: constructed invalid input (the massless junction needs bg > 0)."""
     with pytest.raises(ValueError, match="ground damping_ratio"):
         cost.passive_check(segslip.StraightLeg(20.0, damping_ratio=0.1),
                            ground=segslip.Ground(damping_ratio=0.0))
