@@ -4,7 +4,9 @@ Requests: apex (speed, height) pairs of running gaits, solve the touchdown angle
 "Return map and fixed points"). The compiled route is ``segslip.gaits.fixed_point_batch``
 (one core: ``parallel=False``; and all cores); the scipy route is
 ``segslip.gaits.fixed_point(..., backend="scipy")`` (scipy strides, brentq) on a subset
-of the same requests. Numba compile time (or the cache load) is reported on its own.
+of the same requests; single ``fixed_point()`` calls beside the thorough search (the route
+``fixed_point`` took before its first-gait search). Numba compile time (or the cache
+load) is reported on its own.
 
     python benchmarks/bench_fixedpoint.py [--n 400] [--scipy 6]
 """
@@ -51,6 +53,8 @@ def main() -> None:
     p1 = packed(legs["straight"], 1)
     gaits.fixed_point_batch(p1, speeds[:1], heights[:1], parallel=False)
     gaits.fixed_point_batch(p1, speeds[:1], heights[:1], parallel=True)
+    gaits.fixed_point(legs["straight"], speed=1.6, height=1.05)
+    gaits.search_fixed_points(legs["straight"], speed=1.6, height=1.05)
     print(f"numba compile / cache load: {time.perf_counter() - start:.2f} s (not in the rates below)")
 
     rates = {}
@@ -71,6 +75,25 @@ def main() -> None:
               f"strides per fixed point {serial['evaluations'].mean():.1f} "
               f"(Newton {serial['iterations'][ok].mean():.1f}); max residual {serial['residual'][ok].max():.1e}")
 
+    # single calls: fixed_point() (first-gait search) beside the thorough search (the route
+    # fixed_point took before) and the scipy route, same requests (straight leg)
+    leg = legs["straight"]
+    k = min(50, args.n)
+    t_fast = t_thorough = math.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        fast = [gaits.fixed_point(leg, speed=float(speeds[i]), height=float(heights[i])) for i in range(k)]
+        t_fast = min(t_fast, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        thorough = [gaits.search_fixed_points(leg, speed=float(speeds[i]), height=float(heights[i])).best
+                    for i in range(k)]
+        t_thorough = min(t_thorough, time.perf_counter() - t0)
+    same = sum(a.ok == b.ok and (not a.ok or abs(a.touchdown_angle_deg - b.touchdown_angle_deg) < 1e-9)
+               for a, b in zip(fast, thorough))
+    print(f"straight         fixed_point(): {t_fast / k * 1e3:7.3f} ms per call; thorough search "
+          f"{t_thorough / k * 1e3:7.3f} ms (ratio {t_thorough / t_fast:4.1f}x); same root in {same} of {k}")
+    single_rate = k / t_fast
+
     # the scipy route on the first requests of the same set (straight leg)
     leg = legs["straight"]
     m = min(args.scipy, args.n)
@@ -85,6 +108,7 @@ def main() -> None:
     print(f"straight         scipy route: {scipy_rate:9.2f} fixed points/s ({m} requests); "
           f"largest angle difference to the compiled solver {worst:.1e} deg")
     print(f"ratio compiled (one core) / scipy, straight leg: {rates['straight'] / scipy_rate:.0f}x")
+    print(f"ratio fixed_point() / scipy, straight leg: {single_rate / scipy_rate:.0f}x")
     for name in ("linear-knee", "rotational-knee"):
         print(f"knee leg cost relative to straight ({name}): {rates['straight'] / rates[name]:.2f}x slower")
 
