@@ -66,9 +66,11 @@ def main() -> None:
     run_sweep(spec(2), None, workers=1, progress=False)  # compile or load the numba cache
     print(f"numba compile / cache load: {time.perf_counter() - t0:.2f} s")
 
-    results = {}
+    results, parent_cpu = {}, {}
     for workers in (1, 2):
+        cpu = time.process_time()
         run = run_sweep(grid, None, workers=workers, progress=False)
+        parent_cpu[workers] = time.process_time() - cpu
         results[workers] = run
         print(f"in memory, {workers} worker(s), chunks of {auto_chunk_size(grid.size, workers)}: {grid.size} points "
               f"in {run.seconds:.2f} s = {grid.size / run.seconds:,.0f} points/s  ({run.counts})")
@@ -76,7 +78,9 @@ def main() -> None:
                for v in results[1].dataset.data_vars)
     print(f"scaling 1 -> 2 workers: {results[1].seconds / results[2].seconds:.2f}x; bit-for-bit equal: {same}")
     with tempfile.TemporaryDirectory() as folder:
+        cpu = time.process_time()
         run = run_sweep(grid, f"{folder}/bench.zarr", workers=2, progress=False)
+        cpu = time.process_time() - cpu
         t_verify = time.perf_counter()
         whole = verify_store(f"{folder}/bench.zarr").ok
         t_verify = time.perf_counter() - t_verify
@@ -86,6 +90,9 @@ def main() -> None:
               f"creation, one sync per chunk, index, reading back verified); store overhead "
               f"{run.seconds - results[2].seconds:+.2f} s vs in memory; equal to in memory: {same}; "
               f"verify {t_verify:.2f} s ({'ok' if whole else 'NOT OK'})")
+        # CPU time of this (the writing) process: robust to other load on the machine
+        print(f"parent-process CPU, 2 workers: store {cpu:.2f} s vs in memory {parent_cpu[2]:.2f} s: the store "
+              f"costs {(cpu - parent_cpu[2]) / grid.size * 1e6:.1f} us of CPU per point")
         startup(folder)
 
     rng = np.random.default_rng(0)

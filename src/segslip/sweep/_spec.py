@@ -495,12 +495,14 @@ class SweepSpec:
         labels = dict(typed or {})
         for index in corners:
             values = {"leg": self.kind, **{k: v for k, v in self.point(index).items() if v is not None}}
-            try:
-                build_leg(values, typed=labels)
-                build_ground(values, typed=labels)
-            except ValueError as error:
-                where = ", ".join(f"{a.name}={values[a.name]:g}" for a in self.axes)
-                raise ValueError(f"{error}" + (f" (at the grid corner {where})" if where else "")) from None
+            for table, build in (("[leg]", build_leg), ("[ground]", build_ground)):
+                try:
+                    build(values, typed=labels)
+                except ValueError as error:
+                    where = ", ".join(f"{a.name}={values[a.name]:g}" for a in self.axes)
+                    # a check across settings names no single key: name the TOML table
+                    text = str(error) if not labels or str(error).startswith("[") else f"{table} {error}"
+                    raise ValueError(text + (f" (at the grid corner {where})" if where else "")) from None
 
 
 def _leg_table(kind: str, leg: dict) -> tuple[dict[str, Any], dict[str, str]]:
