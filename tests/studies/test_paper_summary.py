@@ -97,6 +97,9 @@ def test_passive_error_is_passive_check_of_the_optimum(study):
     # a root solve to 1e-12 on the same inputs: agreement to 1e-9 relative
     assert summary["passive_check"]["relative_error"] == pytest.approx(check.relative_error, rel=1e-9)
     assert f"by {abs(100 * check.relative_error):.2g} %" in _first_screen(out)
+    straight = passive_check(segslip.StraightLeg(20.0, damping_ratio=0.1), speed=1.6, height=1.05)
+    assert summary["passive_check_straight"]["relative_error"] == pytest.approx(straight.relative_error, rel=1e-9)
+    assert f"(the straight leg's by {abs(100 * straight.relative_error):.2g} %)" in _first_screen(out)
 
 
 def test_one_pi_per_optimum(study):

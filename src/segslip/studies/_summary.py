@@ -131,9 +131,12 @@ def _passive_line(s: dict) -> str:
         reason = passive.get("reason") if passive else "not run"
         return f"- **Passive premise:** not checked ({reason})."
     verb = "overstates" if passive["relative_error"] > 0 else "understates"
+    straight = s.get("passive_check_straight") or {}
+    beside = (f" (the straight leg's by {abs(100 * straight['relative_error']):.2g} %)"
+              if straight.get("relative_error") is not None else "")
     return (f"- **Passive premise:** at the default damping ratio {passive['damping_ratio']:g} the passive estimate "
             f"e* = {_fmt(passive['passive_cost'])} of this design {verb} the cost of the actuated lossy gait "
-            f"({_fmt(passive['actuated_cost'])}) by {abs(100 * passive['relative_error']):.2g} % "
+            f"({_fmt(passive['actuated_cost'])}) by {abs(100 * passive['relative_error']):.2g} %{beside} "
             "(segslip.cost.passive_check); every map here ranks designs by the passive e*.")
 
 

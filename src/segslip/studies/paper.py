@@ -411,6 +411,7 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
     default = (DEFAULT_OPTIONS["damping"], DEFAULT_OPTIONS["normalization"])
     with _Executor(workers) as executor:
         baseline = executor.submit(straight_baseline)
+        straight_passive = executor.submit(passive_error, "straight", {})
         datasets, fixed_points, files = _run_planes(executor, out, sizes, say)
         combos, count = _optima(datasets, executor)
         fixed_points += count
@@ -430,6 +431,7 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
         cost_only, count = _cost_only(cost_only_jobs)
         fixed_points += count
         baseline, passive = baseline.result(), (passive.result() if passive is not None else None)
+        straight_passive = straight_passive.result()
     for name in PLANES:
         files += figure_plane(out, name, datasets[(name, *default)][1], best[name], plane_title(name, DEFAULT_GAIT),
                               baseline.get("cost_of_locomotion"))
@@ -450,6 +452,7 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
         "cost_only_optimum": cost_only,
         "straight_baseline": baseline,
         "passive_check": passive,
+        "passive_check_straight": straight_passive,
         "optima": combos,
         "sensitivity": sensitivity,
         "facts": facts,
