@@ -6,23 +6,18 @@ Modules: ``_spec`` (``Axis``, ``SweepSpec``, ``load_spec``: validation through
 (``run_sweep``: in-process, a process pool, or Dask), ``_store`` (the resumable,
 verified Zarr store), ``_layout`` (its Zarr v3 files), ``_files`` (durable writes that
 follow no link), ``_optimize`` (the bounded optimiser).
-
-Loaded lazily: ``segslip verify`` and the store checks read a store without loading
-numba.
 """
 
-import lazy_loader as _lazy
+from ._chunks import DEFAULT_CHUNK_SIZE, auto_chunk_size, chunk_blocks, chunk_shape_for
+from ._evaluate import mobility_from, performance_index_array, rest_knee_angles, with_options
+from ._execute import SweepRun, limit_threads, local_workers, process_pool, run_sweep
+from ._optimize import OBJECTIVES, OptimumResult, optimize, refine_optimum
+from ._outputs import OUTPUTS, make_dataset
+from ._spec import MAX_GRID_POINTS, Axis, SweepSpec, load_spec, make_axis, max_grid_points
+from ._store import BOOKKEEPING, StoreReport, SweepStore, check_target, chunk_name, open_store, verify_store
 
-__getattr__, __dir__, __all__ = _lazy.attach(
-    __name__,
-    submod_attrs={
-        "_chunks": ["DEFAULT_CHUNK_SIZE", "auto_chunk_size", "chunk_blocks", "chunk_shape_for"],
-        "_evaluate": ["mobility_from", "performance_index_array", "rest_knee_angles", "with_options"],
-        "_execute": ["SweepRun", "limit_threads", "local_workers", "process_pool", "run_sweep"],
-        "_optimize": ["OBJECTIVES", "OptimumResult", "optimize", "refine_optimum"],
-        "_outputs": ["OUTPUTS", "make_dataset"],
-        "_spec": ["MAX_GRID_POINTS", "Axis", "SweepSpec", "load_spec", "make_axis", "max_grid_points"],
-        "_store": ["BOOKKEEPING", "StoreReport", "SweepStore", "check_target", "chunk_name", "open_store",
-                   "verify_store"],
-    },
-)
+__all__ = ["BOOKKEEPING", "DEFAULT_CHUNK_SIZE", "MAX_GRID_POINTS", "OBJECTIVES", "OUTPUTS", "Axis", "OptimumResult",
+           "StoreReport", "SweepRun", "SweepSpec", "SweepStore", "auto_chunk_size", "check_target", "chunk_blocks",
+           "chunk_name", "chunk_shape_for", "limit_threads", "load_spec", "local_workers", "make_axis",
+           "make_dataset", "max_grid_points", "mobility_from", "open_store", "optimize", "performance_index_array",
+           "process_pool", "refine_optimum", "rest_knee_angles", "run_sweep", "verify_store", "with_options"]
