@@ -240,7 +240,12 @@ def test_fixed_point_gait_and_extras():
     assert extras["mobility"] == pytest.approx(cost.mobility_of(leg, own), rel=1e-8)  # same gait, two solvers
 
 
-@pytest.mark.parametrize("leg", _legs()[1:], ids=lambda leg: leg.kind)
+MOBILITY_LEGS = _legs()[1:] + [  # phi0 = 100 deg: here the stance minimum is at the deepest compression
+    segslip.LinearKneeLeg(20.0, 1.0, 100.0, attachment=(0.4, 0.7), damping_ratio=0.1),
+    segslip.RotationalKneeLeg(20.0, 1.3, 100.0, damping_ratio=0.1)]
+
+
+@pytest.mark.parametrize("leg", MOBILITY_LEGS, ids=lambda leg: f"{leg.kind}-{leg.knee_angle:g}")
 def test_mobility_options_against_the_independent_stride(leg):
     """Route: ``independent_stride`` gives the deepest compression (scipy event at
     l_dot = 0) and the stance integral of l1 l2 sin phi (quadrature); omega over the
@@ -254,6 +259,8 @@ def test_mobility_options_against_the_independent_stride(leg):
     reach = (m.thigh + m.shank) ** 2 / 4.0
     lengths = np.linspace(expected["min_leg_length"], 1.0, 2001)
     omega = np.array([m.thigh * m.shank * abs(math.sin(m.knee_angle(l))) for l in lengths])
+    if leg.knee_angle == 100.0:
+        assert omega.argmin() == 0  # the case where l_min decides omega
     # l_min agrees to 1e-9 and omega is Lipschitz in l with constant ~2: 1e-8 leaves margin
     for units, scale in (("leg_length", 1.0), ("reach", reach)):
         assert cost.mobility_of(leg, result, "stance_min", units) == pytest.approx(omega.min() / scale, abs=1e-8)
