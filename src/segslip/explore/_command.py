@@ -4,6 +4,7 @@ fast; Panel, Bokeh and numba load when the command runs."""
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -39,12 +40,18 @@ def explore_command(
     except OSError as error:  # the port is taken
         _fail(f"--port {port}: cannot listen on 127.0.0.1 ({error.strerror or error})")
     typer.echo(f"segslip explore: serving {running.url} (Ctrl-C stops)")
+    signal.signal(signal.SIGTERM, _interrupt)  # a plain kill stops it as cleanly as Ctrl-C
     try:
-        running.server.join()
+        while running.server.is_alive():  # short joins: a signal is handled between them
+            running.server.join(0.5)
     except KeyboardInterrupt:
         typer.echo("segslip explore: stopped", err=True)
     finally:
         running.stop()
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
 
 
 def register(app: typer.Typer) -> None:

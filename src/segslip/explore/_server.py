@@ -71,8 +71,10 @@ class Running:
         try:
             self.server.stop()
         finally:
+            # queued work is dropped; a running task (at worst a first-time numba compile) ends
+            # on its own: threads are not waited for here, the worker process is
             for pool in self.pools:
-                pool.shutdown(wait=True, cancel_futures=True)
+                pool.shutdown(wait=isinstance(pool, ProcessPoolExecutor), cancel_futures=True)
 
 
 def start(store=None, *, port: int | None = None, open_browser: bool = False, threaded: bool = True,
@@ -116,7 +118,7 @@ def start(store=None, *, port: int | None = None, open_browser: bool = False, th
 
     server = pn.serve({"/": app}, port=port, address=HOST, websocket_origin=[f"{HOST}:{port}", f"localhost:{port}"],
                       show=open_browser, start=True, threaded=threaded, title="segslip explore",
-                      print_url=False)
+                      print_url=False, verbose=False)
     url = f"http://{HOST}:{port}/"
     if threaded:
         _wait_listening(port)
