@@ -582,9 +582,10 @@ def _interval_brackets(q, mode, a, b, xs, codes, rs, i, n_scan, n_boundary, prob
 
 
 @jit
-def _converge(p, q, mode, a, b, xl, rl, xh, rh, out, traj, subs):
+def _converge(p, p_apex, q, mode, a, b, xl, rl, xh, rh, out, traj, subs):
     """The root in the cheap-stride bracket [xl, xh]: Illinois on ``q`` down to
-    |h' - h| ~ 1e-7, Newton on the exact Jacobian of ``p`` (the leg's tolerances), and the
+    |h' - h| ~ 1e-7, Newton on the exact Jacobian of ``p`` (the leg's tolerances; its first
+step on ``p_apex``, ``p`` without the loss integrals), and the
     safeguarded Newton of ``solve`` on the accurate bracket ends when that fails.
     Returns (found, x, r, speed mismatch, strides on q, strides on p); ``out`` holds the
     stride at x when found."""
@@ -592,12 +593,14 @@ def _converge(p, q, mode, a, b, xl, rl, xh, rh, out, traj, subs):
     r = np.nan
     mismatch = np.nan
     full = 0
-    for _n in range(6):
-        code, r, dr, mismatch = evaluate(p, mode, x, a, b, out, traj)
+    for n in range(6):
+        # the first step, from |h' - h| ~ 1e-6 (the cheap strides' accuracy), needs the
+        # exact slope but not the losses: the apex map alone, half the steps
+        code, r, dr, mismatch = evaluate(p_apex if n == 0 else p, mode, x, a, b, out, traj)
         full += 1
         if code != st.OK:
             break
-        if abs(r) <= NEWTON_TOL:
+        if abs(r) <= NEWTON_TOL and n > 0:
             return True, x, r, mismatch, cheap, full
         x_new = x - r / dr
         if not (xl <= x_new <= xh):
@@ -643,6 +646,8 @@ def solve_first(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_
     out = np.empty(st.N_OUT)
     q = loose_copy(p)
     q[P_SENSITIVITY] = 0.0
+    p_apex = p.copy()
+    p_apex[P_LOSSES] = 0.0
     subs = np.empty((2, 6))
     found = np.empty((2, 6))
     xs, codes, rs, _drs = _scan(q, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj)
@@ -663,8 +668,8 @@ def solve_first(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_
         for k in range(count):
             if status != NO_FIXED_POINT:
                 break
-            ok, xk, rk, mk, cheap, full = _converge(p, q, mode, a, b, found[k, 0], found[k, 1], found[k, 3],
-                                                   found[k, 4], out, traj, subs)
+            ok, xk, rk, mk, cheap, full = _converge(p, p_apex, q, mode, a, b, found[k, 0], found[k, 1],
+                                                   found[k, 3], found[k, 4], out, traj, subs)
             evaluations += cheap
             newton += full
             if not ok:
