@@ -462,7 +462,9 @@ def test_store_is_plain_zarr_read_by_zarr_and_xarray(tmp_path, spec_path, refere
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         with xr.open_zarr(store) as plain:
-            _identical(reference, plain.load())
+            plain = plain.load()
+            _identical(reference, plain)
+            assert open_store(store).identical(plain)  # segslip's own decoder: same values, coords, attributes
             assert json.loads(plain.attrs["options"])["damping_ratio"] == 0.1  # settings by their options names
 
 

@@ -808,11 +808,42 @@ def open_store(path, *, verify: bool = True):
                                                      f"{report.chunks_total} chunks done)")
             raise ValueError(f"the store {str(root)!r} cannot be read: {state}; see segslip verify {root}, and "
                              "repair it by rerunning its sweep with --resume")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # consolidated metadata of Zarr v3 is an extension
-        with os_errors("read the store", root):
+    with os_errors("read the store", root):
+        if verify and _direct_encoders(root) is not None:
+            return _read_layout(root)  # our own layout, just verified: decode it directly
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # consolidated metadata of Zarr v3 is an extension
             with xr.open_zarr(root, consolidated=None, chunks=None) as dataset:
                 return dataset.load()
+
+
+def _read_layout(root: Path):
+    """The Dataset of a store in this module's layout, decoded here (the same values and
+    attributes as ``xarray.open_zarr``, without zarr's per-array machinery)."""
+    import xarray as xr
+
+    info = _read_spec_file(root)
+    shape, chunk_shape = tuple(info["shape"]), tuple(info["chunk_shape"])
+    blocks = chunk_blocks(shape, chunk_shape)
+    codec = next(iter(_direct_encoders(root).values()))[1]
+
+    def attributes(name: str) -> dict:
+        meta = _json_file(root / name / "zarr.json", "array metadata")
+        return {k: v for k, v in meta.get("attributes", {}).items() if k != "_FillValue"}
+
+    variables = {}
+    for name, (dtype, _, _) in OUTPUTS.items():
+        values = np.full(shape, fill_value(dtype), dtype=dtype)
+        for index, slices in blocks:
+            chunk = decode_chunk(read_plain(root / name / chunk_key(index)), chunk_shape, dtype, codec)
+            values[slices] = chunk[tuple(slice(0, s.stop - s.start) for s in slices)]
+        variables[name] = (tuple(info["axes"]), values, attributes(name))
+    coords = {}
+    for axis, n in zip(info["axes"], shape):
+        values = decode_chunk(read_plain(root / axis / chunk_key((0,))), (n,), "float64", codec)
+        coords[axis] = (axis, values, attributes(axis))
+    root_meta = _json_file(root / "zarr.json", "the store's root metadata")
+    return xr.Dataset(variables, coords=coords, attrs=root_meta.get("attributes", {}))
 
 
 def check_target(path, spec: SweepSpec, *, resume: bool = False, overwrite: bool = False) -> None:
