@@ -76,22 +76,23 @@ def test_session_click_returns_gait_and_reason():
     assert not failing.gait_image.visible
 
 
-@pytest.mark.parametrize("name, value, leg_keyword", [("stiffness", -1.0, "stiffness"),
-                                                      ("damping_ratio", -0.5, "damping_ratio"),
-                                                      ("p1", 1.5, "attachment")])
-def test_bad_control_value_shows_the_library_message(name, value, leg_keyword):
-    """A bad control value shows the leg class's own ValueError text (route: that class
-    called here with the same value)."""
+@pytest.mark.parametrize("name, value, flag", [("stiffness", -1.0, "--stiffness"),
+                                               ("damping_ratio", -0.5, "--damping-ratio"),
+                                               ("p1", 1.5, "--p1"), ("height", 0.0, "--height")])
+def test_bad_control_value_shows_the_cli_message(name, value, flag):
+    """A bad control value shows the message the CLI prints for the same value, with the
+    setting's name where the CLI names its flag (route: segslip fixedpoint run here)."""
     from segslip.explore import ExploreSession
 
     session = ExploreSession(live=False)
     session.widgets[name].value = value
-    kwargs = {"stiffness": 20.0, "damping_ratio": 0.1, "attachment": (0.3, 0.6)}
-    kwargs[leg_keyword] = (value, 0.6) if leg_keyword == "attachment" else value
-    with pytest.raises(ValueError) as expected:
-        segslip.LinearKneeLeg(segment_ratio=1.0, knee_angle=110.0, **kwargs)
     assert session.message.visible
-    assert html.unescape(session.message.object) == str(expected.value)
+    shown = html.unescape(session.message.object)
+    done = subprocess.run([sys.executable, "-m", "segslip", "fixedpoint", flag, str(value)], capture_output=True,
+                          text=True)
+    assert done.returncode == 2
+    rule = shown.split(name, 1)[1]  # "must be ..., got ..." after the name
+    assert shown.startswith(name) and rule.strip() and done.stderr.strip().endswith(rule)
 
 
 def test_downloads_parse_back_into_the_same_design():

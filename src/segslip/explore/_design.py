@@ -31,7 +31,9 @@ MAP_QUANTITIES: dict[str, tuple[str, str, str | None]] = {
     "peak knee torque": ("peak_knee_torque", "peak knee torque [m g l0]", "min"),
 }
 PLANE_KINDS = ("linear-knee", "rotational-knee")
-STANCE_INSTANTS = ("touchdown", "mid-stance", "liftoff")
+#: the controls checked by their setting's declaration, in the order of the page
+VALIDATED = ("stiffness", "speed", "height", "damping_ratio", "p1", "p2", "normalization", "damping",
+             "ground_stiffness_ratio", "ground_damping_ratio", "ground_storage", "omega_at", "omega_units")
 
 
 def _default(name: str) -> Any:
@@ -111,11 +113,16 @@ class DesignControls:
         return Robot(mass=mass, leg_length=length, stiffness=self.stiffness * mass * 9.81 / length)
 
     def validate(self) -> None:
-        """Raise the library's ValueError for the first bad value (leg, ground, gait, robot)."""
+        """Raise the library's ValueError for the first bad value: each setting checked by
+        its declaration (``segslip.model.options.check``, the CLI's own check, naming the
+        setting), then the leg, ground and robot built."""
+        check.choice("leg kind", self.kind, PLANE_KINDS)
+        for name in VALIDATED:
+            if name in ("p1", "p2") and self.kind != "linear-knee":
+                continue
+            options.check(name, getattr(self, name))
         self.leg(1.0, 110.0)
         self.ground()
-        for name in ("speed", "height", "omega_at", "omega_units"):
-            options.check(name, getattr(self, name))
         self.robot()
 
     def fixed(self) -> dict[str, Any]:
