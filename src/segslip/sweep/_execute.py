@@ -9,10 +9,12 @@ interrupt prints one line from the parent and no worker tracebacks.
 from __future__ import annotations
 
 import contextlib
+import multiprocessing
 import os
 import signal
 import sys
 import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from typing import Any, Iterator
 
@@ -85,9 +87,6 @@ def process_pool(workers: int | None) -> Iterator[Any]:
     if count <= 1:
         yield None
         return
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     pool = ProcessPoolExecutor(count, mp_context=multiprocessing.get_context(method), initializer=_worker_init)
     clean = False
@@ -109,8 +108,6 @@ def _work(args):
 def _iter_pool(tasks, pool) -> Iterator:
     """Results as they finish; those finished together in submission order, so that an
     interrupted run keeps every chunk that finished before the failing one."""
-    from concurrent.futures import FIRST_COMPLETED, wait
-
     futures = [pool.submit(_work, t) for t in tasks]
     order = {id(f): k for k, f in enumerate(futures)}
     pending = set(futures)

@@ -4,6 +4,7 @@ symbolic link, SHA-256 of a file, and OS errors turned into one-line messages.""
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import errno
 import hashlib
 import os
@@ -57,8 +58,6 @@ def fsync_path(path: Path) -> None:
 
 def _libc_syncfs():
     try:
-        import ctypes
-
         function = ctypes.CDLL(None, use_errno=True).syncfs
     except (OSError, AttributeError):  # not Linux: fall back to sync()
         return None

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
 
+from .._version import __version__
 from ..model import Status
 
 if TYPE_CHECKING:  # type hints only: reading a store needs no leg model
@@ -80,8 +81,6 @@ def dataset_attributes(spec: SweepSpec) -> dict:
     -------
     dict
     """
-    from .._version import __version__
-
     settings = spec.settings()
     return {
         "title": f"segslip sweep ({spec.kind} leg)",

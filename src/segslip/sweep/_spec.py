@@ -40,12 +40,15 @@ import hashlib
 import itertools
 import json
 import os
+import tomllib
 from dataclasses import dataclass
 from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 
+from ..cost import performance_index
 from ..model import build_ground, build_leg, options
+from ..stride_map import DEFAULT_TOLERANCES
 
 _settings = options  # the module, under a name the parameter ``options`` of create() does not hide
 
@@ -220,8 +223,6 @@ def _plain(value):
 def _index_options(given: Mapping[str, Any], typed: Mapping[str, str]) -> dict[str, Any]:
     """The performance-index options (docs/model.md "Mobility and performance index"),
     defaults filled in from ``segslip.model.options``, each validated."""
-    from ..cost import performance_index
-
     unknown = sorted(set(given) - set(INDEX_SETTINGS))
     if unknown:
         raise ValueError(f"unknown option(s) {unknown} (valid: {', '.join(INDEX_SETTINGS)})")
@@ -430,8 +431,6 @@ class SweepSpec:
 
     def to_dict(self) -> dict:
         """The canonical form: every value resolved (recorded in stores and summaries)."""
-        from ..stride_map import DEFAULT_TOLERANCES
-
         return {"kind": self.kind, "fixed": dict(self.fixed), "axes": {a.name: a.to_dict() for a in self.axes},
                 "options": dict(self.options),
                 "solver": {"scan_points": SCAN_POINTS, "boundary_steps": BOUNDARY_STEPS,
@@ -543,8 +542,6 @@ def load_spec(path) -> SweepSpec:
     ValueError
         A missing or unreadable file, bad TOML or a bad spec, naming the file or the key.
     """
-    import tomllib
-
     try:
         with open(path, "rb") as handle:
             data = tomllib.load(handle)
