@@ -167,7 +167,8 @@ def test_resume_with_another_chunk_size_equals_an_uninterrupted_run(tmp_path):
         run_sweep(spec, out, chunk_size=2, executor=_InterruptedExecutor(2), progress=False)
     resumed = run_sweep(spec, out, workers=1, chunk_size=5, resume=True, progress=False)
     assert resumed.chunks_skipped >= 1 and resumed.chunks_computed >= 1
-    assert resumed.chunks_skipped + resumed.chunks_computed == 5  # 9 points in chunks of 2 (3 x 1 and 3 x 2 blocks)
+    # the store keeps its chunks of 1 x 2 (3 x 2 = 6 blocks), not chunk_size 5's 1 x 3 (3 blocks)
+    assert resumed.chunks_skipped + resumed.chunks_computed == 6
     for name in OUTPUTS:
         if name in ("iterations", "evaluations"):
             continue
