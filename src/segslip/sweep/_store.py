@@ -243,6 +243,8 @@ class StoreReport:
         Everything else wrong (spec, markers, metadata, foreign files).
     complete : bool
         Whether the store is finished (the performance index is written and verified).
+    marked_complete : bool
+        Whether its ``complete`` marker is there (finished once, maybe damaged since).
     """
 
     path: str
@@ -251,6 +253,7 @@ class StoreReport:
     bad_chunks: list = field(default_factory=list)
     problems: list = field(default_factory=list)
     complete: bool = False
+    marked_complete: bool = False
 
     @property
     def ok(self) -> bool:
@@ -261,7 +264,8 @@ class StoreReport:
         """The report as lines of text (``segslip verify`` prints it)."""
         lines = [f"store {self.path}: " + ("OK" if self.ok else "NOT OK"),
                  f"  chunks: {self.chunks_done} of {self.chunks_total} verified done"
-                 + ("" if self.complete else "; the store is not finished (performance index not written)")]
+                 + ("" if self.complete else "; finished once, damaged since" if self.marked_complete
+                    else "; the store is not finished (performance index not written)")]
         lines += [f"  bad chunk {b}" for b in self.bad_chunks]
         lines += [f"  problem: {p}" for p in self.problems]
         if self.bad_chunks or (self.chunks_total and not self.complete):
@@ -768,6 +772,7 @@ def verify_store(path) -> StoreReport:
             report.chunks_done += 1
         elif reason != "not computed":
             report.bad_chunks.append(f"{chunk_name(index)}: {reason}")
+    report.marked_complete = complete
     if complete:
         index_problems = _complete_problems(root)
         report.problems += [f"performance index: {p}" for p in index_problems]
