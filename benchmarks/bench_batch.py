@@ -30,13 +30,16 @@ from segslip._core import stance as st
 from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
 
 
+CLOCK = time.perf_counter  # --cpu-time: time.process_time (a loaded machine's queueing left out)
+
+
 def best(function, repeats: int = 5) -> float:
-    """Best wall time [s] of ``repeats`` calls."""
+    """Best time [s] of ``repeats`` calls on ``CLOCK``."""
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = CLOCK()
         function()
-        times.append(time.perf_counter() - start)
+        times.append(CLOCK() - start)
     return min(times)
 
 
@@ -127,9 +130,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=2000, help="points per batch")
     parser.add_argument("--scipy", type=int, default=3, help="calls of the scipy routes (slow)")
+    parser.add_argument("--cpu-time", action="store_true",
+                        help="time on the process CPU clock (for a shared, loaded machine; parallel rates "
+                             "then count CPU seconds of all threads)")
     args = parser.parse_args()
+    global CLOCK
+    if args.cpu_time:
+        CLOCK = time.process_time
     leg = segslip.StraightLeg(20.0)
-    print(f"segslip {segslip.__version__}, {leg}")
+    print(f"segslip {segslip.__version__}, {leg}; clock {CLOCK.__name__}")
     print(f"numba compile / cache load: {compile_all(leg):.2f} s (outside every timed region)")
     bench_single(leg, args.scipy)
     bench_strides(leg, args.n, args.scipy)

@@ -287,14 +287,6 @@ class StrideResult:
         """
         return self.status == Status.OK.value
 
-    @classmethod
-    def _from_fields(cls, fields: dict) -> "StrideResult":
-        # every field at once, without the frozen __init__'s per-field object.__setattr__
-        # (a fifth of a single stride() call); the record stays immutable afterwards
-        result = object.__new__(cls)
-        result.__dict__.update(fields)
-        return result
-
     def to_dict(self, trajectory: bool = False) -> dict[str, Any]:
         """The result as JSON-ready data (the trajectory only on request).
 
@@ -351,10 +343,6 @@ def _reason(status: Status, values: list, inputs: dict) -> str:
     return f"{status.message} (at stance time {values[st.O_EVENT_TIME]:.6g})"
 
 
-def _finite_or_none(values: list) -> list:
-    return [v if v - v == 0.0 else None for v in values]  # v - v is NaN for inf and NaN
-
-
 def result_from_core(out: np.ndarray, leg, ground: Ground, inputs: dict, options: dict,
                      trajectory: dict | None = None) -> StrideResult:
     """Turn the core's output vector into a StrideResult (shared by both backends).
@@ -393,33 +381,40 @@ def result_from_core(out: np.ndarray, leg, ground: Ground, inputs: dict, options
     'no_touchdown'
     """
     values = out.tolist()
-    status = _STATUS_BY_CODE[int(values[st.O_STATUS])]
-    reason = _reason(status, values, inputs)
+    code = int(values[st.O_STATUS])
+    status = _STATUS_BY_CODE[code]
     fall_time = values[st.O_FALL_TIME]
-    fall_time = fall_time if fall_time - fall_time == 0.0 else None
     touchdown = values[st.O_TOUCHDOWN:st.O_TOUCHDOWN + 4]
-    touchdown = dict(zip(_STATE_KEYS, touchdown)) if all(v - v == 0.0 for v in touchdown) else None
     liftoff = values[st.O_LIFTOFF:st.O_LIFTOFF + 4]
-    liftoff = dict(zip(_STATE_KEYS, liftoff)) if all(v - v == 0.0 for v in liftoff) else None
-    fields = {"status": status.value, "reason": reason, "fall_time": fall_time, "touchdown": touchdown,
-              "liftoff": liftoff, "steps": int(values[st.O_STEPS]), "inputs": inputs, "options": options,
-              "trajectory": trajectory, "ground_loss": None, "cost_of_locomotion": None, "jacobian": None}
-    if status is Status.OK:
-        numbers = dict(zip(_SLOT_FIELDS, _finite_or_none([values[slot] for slot in _SLOTS])))
-        damping_loss, stored = numbers["ground_damping_loss"], numbers["ground_stored"]
-        ground_loss = damping_loss + (stored if ground.storage == "lost" else 0.0)
+    # every field at once, without the frozen __init__'s per-field object.__setattr__ (a
+    # fifth of a single stride() call); the record stays immutable afterwards
+    result = object.__new__(StrideResult)
+    fields = result.__dict__
+    fields["status"] = _STATUS_NAME[code]
+    fields["reason"] = _STATUS_MESSAGE[code] if code == st.OK else _reason(status, values, inputs)
+    fields["fall_time"] = fall_time if fall_time - fall_time == 0.0 else None
+    fields["touchdown"] = (dict(zip(_STATE_KEYS, touchdown)) if sum(touchdown) - sum(touchdown) == 0.0
+                           else None)  # a sum is NaN when any term is NaN or inf
+    fields["liftoff"] = dict(zip(_STATE_KEYS, liftoff)) if sum(liftoff) - sum(liftoff) == 0.0 else None
+    fields["steps"] = int(values[st.O_STEPS])
+    fields["inputs"] = inputs
+    fields["options"] = options
+    fields["trajectory"] = trajectory
+    fields["jacobian"] = None
+    if code == st.OK:
+        fields.update(zip(_SLOT_FIELDS, [v if v - v == 0.0 else None for v in map(values.__getitem__, _SLOTS)]))
+        ground_loss = fields["ground_damping_loss"] + (fields["ground_stored"] if ground.storage == "lost" else 0.0)
         fields["ground_loss"] = ground_loss
         fields["cost_of_locomotion"] = (values[st.O_LEG_LOSS] + ground_loss) / values[st.O_STRIDE_LENGTH]
-        numbers["min_knee_angle_deg"] = (math.degrees(numbers["min_knee_angle_deg"])
-                                         if numbers["min_knee_angle_deg"] is not None else None)
+        knee = fields["min_knee_angle_deg"]
+        fields["min_knee_angle_deg"] = math.degrees(knee) if knee is not None else None
         if leg.segment_lengths is None:
-            numbers["stance_mobility_integral"] = None
+            fields["stance_mobility_integral"] = None
         if options.get("jacobian"):
             fields["jacobian"] = public_jacobian(out, leg)
     else:
-        numbers = dict.fromkeys(_SLOT_FIELDS)
-    fields.update(numbers)
-    return StrideResult._from_fields(fields)
+        fields.update(_NO_NUMBERS)
+    return result
 
 
 # StrideResult fields read from one core slot each when the stride completed
@@ -434,6 +429,7 @@ _SLOT_FIELD_PAIRS = (
 _SLOT_FIELDS = tuple(name for name, _ in _SLOT_FIELD_PAIRS)
 _SLOTS = tuple(slot for _, slot in _SLOT_FIELD_PAIRS)
 _STATE_KEYS = ("x", "y", "xd", "yd")
+_NO_NUMBERS = dict.fromkeys(_SLOT_FIELDS + ("ground_loss", "cost_of_locomotion"))
 
 
 def _trajectory(leg, out: np.ndarray, rows: np.ndarray, height: float, speed: float,
@@ -582,6 +578,8 @@ def packed_for(leg, ground: Ground, tolerances: Tolerances, sensitivity: bool = 
 
 _NO_TRAJECTORY = np.empty((0, st.N_TRAJ_COLS))  # the kernel writes no rows into it
 _STATUS_BY_CODE = {member.code: member for member in Status}  # Status.from_code without its scan
+_STATUS_NAME = {member.code: member.value for member in Status}
+_STATUS_MESSAGE = {member.code: member.message for member in Status}
 
 
 def _apex_map(out: np.ndarray, leg, height: float, angle_deg: float, jacobian: bool) -> ApexMap:
