@@ -146,3 +146,16 @@ def test_store_is_shown_and_its_cells_solved_with_its_settings(tmp_path):
     result = session.click(1, 2).result(timeout=60)
     gait = segslip.fixed_point(segslip.LinearKneeLeg(25.0, 1.4, 125.0), speed=1.4, height=1.05)
     assert result.numbers["touchdown_angle_deg"] == gait.touchdown_angle_deg
+
+
+def test_store_without_the_plane_exits_2_naming_what_is_missing(tmp_path):
+    """A store that does not sweep knee_angle: one line naming the missing axis, exit 2
+    (route: the store's own axes, chosen here)."""
+    from segslip.sweep import SweepSpec, run_sweep
+
+    spec = SweepSpec.create("linear-knee", axes={"segment_ratio": [0.9, 1.1]})
+    run_sweep(spec, tmp_path / "line.zarr", workers=1, progress=False)
+    done = subprocess.run([sys.executable, "-m", "segslip", "explore", str(tmp_path / "line.zarr")],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and "does not sweep knee_angle" in done.stderr

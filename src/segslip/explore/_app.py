@@ -572,12 +572,28 @@ def si_html(result: DesignResult) -> str:
     return f"<div class='segslip-si-table'>{title}<table style='font-size:90%'>{rows}</table></div>"
 
 
-def create_app(plane: Plane | None = None, *, process_pool=None, workers=None, sessions: list | None = None):
+def create_app(plane: Plane | None = None, *, process_pool=None, workers=None, sessions: list | None = None,
+               live_axes: dict | None = None):
     """A Panel app factory for ``pn.serve``: a new ``ExploreSession`` per tab.
 
-    ``sessions`` (optional list) collects the sessions (for tests and the load check)."""
+    Parameters
+    ----------
+    plane : Plane, optional
+        A stored plane; None computes planes live.
+    process_pool, workers : executors, optional
+        Shared by every tab (see ``ExploreSession``).
+    sessions : list, optional
+        Collects the sessions (the tests and the load check read them).
+    live_axes : dict, optional
+        Axes of live planes (default: the paper's).
+
+    Returns
+    -------
+    callable
+        Makes one tab's page.
+    """
     def app():
-        session = ExploreSession(plane, process_pool=process_pool, workers=workers)
+        session = ExploreSession(plane, process_pool=process_pool, workers=workers, live_axes=live_axes)
         if sessions is not None:
             sessions.append(session)
         return session.layout()

@@ -97,7 +97,7 @@ def start(store=None, *, port: int | None = None, open_browser: bool = False, th
     """
     import panel as pn
 
-    from ._app import ExploreSession
+    from ._app import create_app
     from ._plane import open_plane
 
     plane = open_plane(store) if store is not None else None
@@ -110,12 +110,7 @@ def start(store=None, *, port: int | None = None, open_browser: bool = False, th
     workers = ThreadPoolExecutor(2, thread_name_prefix="segslip-explore")
     workers.submit(_warm_up)  # the first click should not pay for loading matplotlib and scipy
     sessions: list = []
-
-    def app():
-        session = ExploreSession(plane, process_pool=pool, workers=workers, live_axes=live_axes)
-        sessions.append(session)
-        return session.layout()
-
+    app = create_app(plane, process_pool=pool, workers=workers, sessions=sessions, live_axes=live_axes)
     server = pn.serve({"/": app}, port=port, address=HOST, websocket_origin=[f"{HOST}:{port}", f"localhost:{port}"],
                       show=open_browser, start=True, threaded=threaded, title="segslip explore",
                       print_url=False, verbose=False)
