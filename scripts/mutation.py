@@ -203,7 +203,9 @@ def main() -> int:
     print(f"working copy: {work}")
     for stale in (work / "session.sqlite",):
         stale.unlink(missing_ok=True)
-    for tests in {tuple(subset) for subset in [_COST, *SUBSETS.values()]}:
+    sources = [str(f.relative_to(work)) for name in args.files
+               for f in ([work / name] if name.endswith(".py") else sorted((work / name).rglob("*.py")))]
+    for tests in {tuple(subset_for(source)) for source in sources}:
         # baseline: every subset passes on the unmutated copy, or a "kill" would mean nothing
         cache = seeded_cache(work / "numba-pristine", None)
         done = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests],
