@@ -21,7 +21,7 @@ from .._core import legforce as core
 from .._core import stance as st
 from ..model import validate as check
 from ..stride_map import (BACKENDS, DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, core_parameters,
-                          packed_for)
+                          packed_for, stride_reference)
 from ._request import GaitRequest, resolve_request
 from ._result import FixedPoint, GaitSearch, _fixed_point_from_out, _no_fixed_point_reason, _options
 
@@ -74,8 +74,6 @@ def _solve_scipy(leg, ground, request: GaitRequest, scan_points: int, boundary_s
                  options: dict) -> tuple[list[FixedPoint], str]:
     """The independent route: scipy strides, sign-change brackets, brentq."""
     from scipy.optimize import brentq
-
-    from ..stride_map import stride_reference
 
     p = core_parameters(leg, ground, DEFAULT_TOLERANCES, sensitivity=False)
     out = np.empty(st.N_OUT)

@@ -20,6 +20,7 @@ from .._core import legforce as core
 from .._core import stance as st
 from ..model import Ground, LinearKneeLeg, RotationalKneeLeg, StraightLeg
 from ..model import Status
+from ._reference import stride_reference
 
 BACKENDS = ("compiled", "scipy")
 _LEG_TYPES = (StraightLeg, LinearKneeLeg, RotationalKneeLeg)
@@ -664,8 +665,6 @@ def stride(leg, height: float, speed: float, touchdown_angle: float, ground: Gro
         else:
             st.stride_kernel(p, height, speed, angle, out, _NO_TRAJECTORY, 0)
     else:
-        from ._reference import stride_reference
-
         rows = stride_reference(p, height, speed, angle, out, dense_samples=400 if trajectory else 0,
                                 leg=leg)
     options = {
