@@ -225,3 +225,27 @@ def test_knee_constants_follow_the_model_definitions():
             assert leg.segment_lengths == pytest.approx((model.thigh, model.shank), rel=1e-14)
             for length in (0.95, 0.8):
                 assert leg.force(length) == pytest.approx(model.force(length), rel=1e-12)
+
+
+@pytest.mark.parametrize("ratio,angle", [(1.5, 0.5), (0.5, 0.4), (2000.0, 90.0)])
+def test_linkage_that_barely_shortens_is_refused(ratio, angle):
+    """Route: docs/model.md geometry in the test: l2 = 1/sqrt(lambda^2 + 1 - 2 lambda cos phi0),
+    l1 = lambda l2; the knee folds at l = |l1 - l2|, so the leg can shorten by 1 - |l1 - l2|,
+    here below 1e-3 l0 (the documented minimum): the leg is refused, naming that margin."""
+    shank = 1.0 / math.sqrt(ratio**2 + 1.0 - 2.0 * ratio * math.cos(math.radians(angle)))
+    margin = 1.0 - abs(ratio * shank - shank)
+    assert margin < 1e-3
+    for build in (LinearKneeLeg, RotationalKneeLeg):
+        with pytest.raises(ValueError, match="shorten by only"):
+            build(20.0, ratio, angle)
+
+
+@pytest.mark.parametrize("ratio,angle", [(1.5, 2.0), (1.5, 1.5)])
+def test_linkage_that_shortens_enough_is_accepted(ratio, angle):
+    """Route: the same margin 1 - |l1 - l2| computed in the test is above 1e-3 here, and the
+    leg's own feasible range agrees with it."""
+    shank = 1.0 / math.sqrt(ratio**2 + 1.0 - 2.0 * ratio * math.cos(math.radians(angle)))
+    margin = 1.0 - abs(ratio * shank - shank)
+    assert margin > 1e-3
+    leg = RotationalKneeLeg(20.0, ratio, angle)
+    assert 1.0 - leg.feasible_range[0] == pytest.approx(margin, rel=1e-9)  # cos near 1: cancellation ~1e-12
