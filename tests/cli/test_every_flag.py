@@ -127,3 +127,27 @@ def test_the_tree_has_the_flags_of_issue_9():
         assert (("fixedpoint",), new) in spellings and (("fixedpoint",), old) in spellings
     for path in (("family",), ("sweep",), ("paper",), ("plot", "gait"), ("animate",)):
         assert (path, "--out") in spellings and (path, "--output") in spellings
+
+
+def test_every_setting_flag_shows_the_declared_range_and_default():
+    """Each option of a model setting (matched by its flag in the click tree) shows the
+    range and the default declared in segslip.model.options, read here directly; only
+    `stride`'s touchdown angle has its own documented default (25 deg)."""
+    from segslip.model import options
+
+    by_flag = {setting.flag: setting for setting in options.SETTINGS.values()}
+    seen = set()
+    for path, param, spelling in CASES:
+        setting = by_flag.get(spelling)
+        if setting is None:
+            continue
+        seen.add(setting.name)
+        assert set(param.opts) | set(param.secondary_opts) >= {setting.flag, *setting.aliases}
+        assert f"Valid: {setting.range_text}." in param.help, (path, spelling, param.help)
+        if path == ("stride",) and setting.name == "touchdown_angle":
+            assert "Default: 25." in param.help
+        elif setting.default is not None:
+            default = f"{setting.default:g}" if isinstance(setting.default, float) else str(setting.default)
+            assert f"Default: {default}." in param.help, (path, spelling, param.help)
+    leg_gait_ground = {s.name for s in options.SETTINGS.values() if s.group in ("leg", "gait", "ground")}
+    assert seen == leg_gait_ground  # every leg, gait and ground setting is on the command line
