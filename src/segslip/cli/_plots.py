@@ -34,6 +34,12 @@ def _out_option(default: str, kinds: str) -> object:
                                        help=f"File to write ({kinds}). Default: {default}.", show_default=False)]
 
 
+GaitOut = _out_option("gait.png", ".png, .pdf, .svg")
+LegsOut = _out_option("legs.png", ".png, .pdf, .svg")
+FamilyOut = _out_option("family.png", ".png, .pdf, .svg")
+SweepOut = _out_option("sweep.png", ".png, .pdf, .svg")
+AnimationOut = _out_option("gait.gif", ".gif with Pillow, or .mp4 with ffmpeg")
+
 KneeSideOpt = Annotated[str, typer.Option("--knee-side", metavar="[forward|backward]",
                                           help="Which side of the hip-foot line the knee is drawn: forward "
                                                "(running direction, paper Fig. 1) or backward. Default: forward.",
@@ -86,7 +92,7 @@ def _gait_stride(given):
 
 @with_options(*LEG, *GROUND, "height", "speed", "touchdown_angle", *_FIGURE)
 def plot_gait_command(given, knee_side: KneeSideOpt = "forward",
-                      out: _out_option("gait.png", ".png, .pdf, .svg") = "gait.png") -> None:
+                      out: GaitOut = "gait.png") -> None:
     """Hip path over one stride with the leg at touchdown, mid-stance and liftoff; leg
     force, knee angle and knee torque against time. Without --touchdown-angle: the
     periodic gait at --speed and --height.
@@ -169,7 +175,7 @@ def plot_legs_command(
         "--design", metavar="KIND[:name=value,...]",
         help="A leg design, repeatable: KIND straight, linear-knee or rotational-knee, names "
              + ", ".join(_DESIGN_NAMES) + ". Default: one of each kind.")] = None,
-    out: _out_option("legs.png", ".png, .pdf, .svg") = "legs.png",
+    out: LegsOut = "legs.png",
 ) -> None:
     """Force-length and stiffness-length curves of several leg designs on one figure.
 
@@ -207,7 +213,7 @@ def plot_family_command(
                                                      "(default: value, the varied parameter).")] = None,
     no_eigenvalues: Annotated[bool, typer.Option("--no-eigenvalues", help="Leave out the eigenvalue panel.")]
     = False,
-    out: _out_option("family.png", ".png, .pdf, .svg") = "family.png",
+    out: FamilyOut = "family.png",
 ) -> None:
     """Bifurcation diagram of a family: stable and unstable branches, folds and period
     doublings marked.
@@ -287,7 +293,7 @@ def plot_sweep_command(
                                          help="Mark the optimum: auto (max for mobility, else min), min, max or "
                                               "none.")] = "auto",
     cmap: Annotated[str, typer.Option("--cmap", metavar="[viridis|cividis]", help="Colour map.")] = "viridis",
-    out: _out_option("sweep.png", ".png, .pdf, .svg") = "sweep.png",
+    out: SweepOut = "sweep.png",
 ) -> None:
     """Heat map or contours of a sweep variable over two axes (others fixed by --at),
     failures in their own colour, the optimum marked.
@@ -330,7 +336,7 @@ def plot_sweep_command(
 @with_options(*LEG, *GROUND, "height", "speed", "touchdown_angle", "strides", "frames_per_stride", "fps",
               "deflection_scale", "dpi", defaults={"dpi": ANIMATION_DPI})
 def animate_command(given, knee_side: KneeSideOpt = "forward",
-                    out: _out_option("gait.gif", ".gif with Pillow, or .mp4 with ffmpeg") = "gait.gif") -> None:
+                    out: AnimationOut = "gait.gif") -> None:
     """Stick-figure animation of several strides: thigh, shank and spring drawn.
     Without --touchdown-angle: the periodic gait at --speed and --height.
 
