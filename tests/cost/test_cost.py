@@ -292,3 +292,14 @@ def test_performance_index_against_a_plain_loop():
                 assert got == pytest.approx(want, rel=1e-14)  # the same few operations: rounding
         best = min(usable, key=lambda i: expected[i])
         assert pi.best_index == best and pi.min_cost == min_e and pi.max_mobility == max_w
+
+
+def test_mobility_options_given_as_runtime_strings():
+    """Route: option values read from a TOML file or the command line are strings built at
+    run time (not interned literals); "touchdown" so built must still need no gait and
+    equal the closed form l1 l2 sin phi0 / ((l1 + l2)^2 / 4) computed here."""
+    leg = segslip.LinearKneeLeg(20.0, 1.2, 105.0, attachment=(0.3, 0.6))
+    option = "".join(["touch", "down"])
+    l1, l2 = leg.segment_lengths
+    expected = l1 * l2 * math.sin(math.radians(105.0)) / ((l1 + l2) ** 2 / 4.0)
+    assert cost.mobility_of(leg, None, omega_at=option) == pytest.approx(expected, rel=1e-12)

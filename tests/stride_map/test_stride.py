@@ -164,9 +164,12 @@ def test_vertical_hopping_has_closed_form_stance_time():
 
 
 def test_status_no_touchdown():
-    r = stride(StraightLeg(20.0), 0.8, 1.6, 30.0)  # cos 30 deg = 0.866 > 0.8
+    """Route: the apex 0.8 is below the touchdown height cos 30 deg = 0.866, so the foot
+    never lands and no stance step is integrated (steps = 0, nothing to report)."""
+    r = stride(StraightLeg(20.0), 0.8, 1.6, 30.0)
     assert r.status == Status.NO_TOUCHDOWN.value
     assert "never lands" in r.reason and r.apex_height is None
+    assert r.steps == 0 and r.stance_time is None and r.fall_time is None
 
 
 def test_status_hip_hits_ground():
