@@ -3,9 +3,11 @@
 Run: ``.venv/bin/python benchmarks/bench_stride.py [--strides N]``. Prints, per leg kind,
 microseconds per stride for the compiled batch kernel (with the loss integrals, and
 apex-only as the fixed-point scans use it), the public ``stride()`` call and the scipy
-backend, their ratios, and the largest apex difference; then the cold and warm
-numba start-up (import + first stride in a fresh process with an empty / filled cache).
-Compile time is never inside a timed region.
+backend, their ratios, the largest apex difference (full and apex-only kernel), the
+largest relative difference of the leg and ground losses, and the mean accepted steps of
+both kernels; then the cold and warm numba start-up (import + first stride in a fresh
+process with an empty / filled cache), whose difference is the compile time. Compile
+time is never inside a timed region.
 """
 
 from __future__ import annotations
@@ -73,7 +75,8 @@ def main() -> None:
     ground = segslip.Ground()
     print(f"segslip {segslip.__version__}, {n} strides per leg (scipy: {n_ref}), tolerances {DEFAULT_TOLERANCES}")
     print(f"{'leg':16} {'kernel us':>10} {'apex-only us':>13} {'stride() us':>12} {'scipy us':>10} "
-          f"{'ratio':>8} {'ratio apex':>11} {'max |d apex|':>13} {'apex-only':>10} {'ok':>6} {'steps':>6}")
+          f"{'ratio':>8} {'ratio apex':>11} {'max |d apex|':>13} {'apex-only':>10} {'rel d loss':>11} {'ok':>6} "
+          f"{'steps':>6} {'apex-only':>10}")
     kernel_times = {}
     radians = np.radians(angles)
     for name, leg in LEGS.items():
@@ -81,6 +84,7 @@ def main() -> None:
         apex_only, out_apex = kernel_time(core_parameters(leg, ground, DEFAULT_TOLERANCES, losses=False),
                                           heights, speeds, radians)
         kernel_times[name] = kernel
+        segslip.stride(leg, 1.05, 1.6, 25.0, ground)  # warm-up: load the compiled stride outside the timing
         start = time.perf_counter()
         api = [segslip.stride(leg, heights[i], speeds[i], angles[i], ground) for i in range(n)]
         api_us = (time.perf_counter() - start) / n * 1e6
@@ -93,18 +97,24 @@ def main() -> None:
         diffs_apex = [max(abs(out_apex[i, st.O_APEX_HEIGHT] - reference[i].apex_height),
                           abs(out_apex[i, st.O_APEX_SPEED] - reference[i].apex_speed))
                       for i in range(n_ref) if reference[i].ok and out_apex[i, st.O_STATUS] == st.OK]
+        # relative differences of the leg and the ground loss (zero losses compared absolutely)
+        diffs_loss = [abs(getattr(api[i], key) - getattr(reference[i], key)) / max(abs(getattr(reference[i], key)), 1e-14)
+                      for i in range(n_ref) if api[i].ok and reference[i].ok for key in ("leg_loss", "ground_loss")]
         ok = sum(r.ok for r in api)
         steps = float(np.mean(out[:, st.O_STEPS]))
+        steps_apex = float(np.mean(out_apex[:, st.O_STEPS]))
         print(f"{name:16} {kernel:10.2f} {apex_only:13.2f} {api_us:12.2f} {scipy_us:10.1f} {scipy_us / kernel:8.1f} "
               f"{scipy_us / apex_only:11.1f} {max(diffs, default=float('nan')):13.2e} "
-              f"{max(diffs_apex, default=float('nan')):10.2e} {ok:6d} {steps:6.1f}")
+              f"{max(diffs_apex, default=float('nan')):10.2e} {max(diffs_loss, default=float('nan')):11.2e} {ok:6d} "
+              f"{steps:6.1f} {steps_apex:10.1f}")
     straight = kernel_times["straight"]
     for name in ("linear-knee", "rotational-knee"):
         print(f"{name} / straight kernel time: {kernel_times[name] / straight:.2f}x")
     with tempfile.TemporaryDirectory() as cache:
         cold = startup(cache)
         warm = startup(cache)
-    print(f"import + first stride: cold numba cache {cold:.2f} s, warm cache {warm:.2f} s")
+    print(f"import + first stride: cold numba cache {cold:.2f} s, warm cache {warm:.2f} s "
+          f"(compile: {cold - warm:.2f} s)")
 
 
 if __name__ == "__main__":

@@ -58,34 +58,39 @@ def solution_update(y, K, h, out):
 
 
 @jit_inline
-def error_norm(y, y_new, K, h, rtol, atol, n_tight, loose_start, loose_end):
+def scaled_error_terms(y, y_new, K, k, rtol, atol):
+    """(err5^2, err3^2) of component k: the 5th- and 3rd-order error estimates over the
+    scale atol + rtol * max(|y_k|, |y_new_k|)."""
+    scale = atol + rtol * max(abs(y[k]), abs(y_new[k]))
+    e5 = 0.0
+    e3 = 0.0
+    for j in range(N_STAGES + 1):
+        e5 += E5[j] * K[j, k]
+        e3 += E3[j] * K[j, k]
+    return (e5 / scale) ** 2, (e3 / scale) ** 2
+
+
+@jit_inline
+def error_norm(y, y_new, K, h, n_tight, rtol, atol, loose_start, loose_end, loose_rtol, loose_atol):
     """Hairer's combined 5th/3rd-order error estimate, RMS-scaled over the controlled
-    components: ``[0, n_tight)`` at ``rtol[0]``/``atol[0]`` (the mechanical state) and
-    ``[loose_start, loose_end)`` at ``rtol[1]``/``atol[1]`` (loss integrals and the fast
-    ground state, whose accuracy need is looser and which would otherwise set the step
-    size). Components outside both (the sensitivities) ride along uncontrolled."""
+    components: ``[0, n_tight)`` at ``rtol``/``atol`` (the mechanical state) and
+    ``[loose_start, loose_end)`` at ``loose_rtol``/``loose_atol`` (loss integrals and the
+    fast ground state, whose accuracy need is looser and which would otherwise set the
+    step size). Components outside both (the sensitivities) ride along uncontrolled."""
     err5 = 0.0
     err3 = 0.0
-    n_controlled = n_tight + loose_end - loose_start
-    for i in range(n_tight + loose_end - loose_start):
-        if i < n_tight:
-            k = i
-            tier = 0
-        else:
-            k = loose_start + i - n_tight
-            tier = 1
-        scale = atol[tier] + rtol[tier] * max(abs(y[k]), abs(y_new[k]))
-        e5 = 0.0
-        e3 = 0.0
-        for j in range(N_STAGES + 1):
-            e5 += E5[j] * K[j, k]
-            e3 += E3[j] * K[j, k]
-        err5 += (e5 / scale) ** 2
-        err3 += (e3 / scale) ** 2
+    for k in range(n_tight):
+        term5, term3 = scaled_error_terms(y, y_new, K, k, rtol, atol)
+        err5 += term5
+        err3 += term3
+    for k in range(loose_start, loose_end):
+        term5, term3 = scaled_error_terms(y, y_new, K, k, loose_rtol, loose_atol)
+        err5 += term5
+        err3 += term3
     if err5 == 0.0 and err3 == 0.0:
         return 0.0
     denominator = err5 + 0.01 * err3
-    return abs(h) * err5 / np.sqrt(denominator * n_controlled)
+    return abs(h) * err5 / np.sqrt(denominator * (n_tight + loose_end - loose_start))
 
 
 @jit_inline

@@ -28,14 +28,17 @@ per function, all inlined into ``stride_kernel`` by numba:
 ``rejected_step_size`` (error control), ``detect_events`` / ``handle_events`` (events
 on the continuous extension), ``sample_step`` (trajectory rows), ``integrate_stance``
 (the step loop), ``liftoff`` (the next apex), ``record_losses`` and ``liftoff_jacobian``
-(the event-time correction of the sensitivities).
+(the event-time correction of the sensitivities). ``stride_kernel`` allocates the arrays
+once (``stance_workspace``); the step loop and the event locator run without numba's
+reference counting (``jit_no_refcount``), which would otherwise cost an atomic
+increment and decrement per inlined helper call and array.
 """
 
 import math
 
 import numpy as np
 
-from .jit import jit, jit_inline
+from .jit import jit, jit_inline, jit_no_refcount
 
 from . import dop853 as rk
 from .legforce import (
@@ -218,6 +221,19 @@ def event_value(event, z, p):
 
 
 @jit_inline
+def event_values(z, p, g):
+    """All of ``event_value`` into g at once (one square root for the three length events)."""
+    x = z[0]
+    y = z[1]
+    l = math.sqrt(x * x + y * y)
+    g[EV_LIFTOFF] = l - 1.0
+    g[EV_HIP_GROUND] = y
+    g[EV_FOLD] = l - p[P_L_MIN]
+    g[EV_OVEREXTEND] = l - p[P_L_MAX]
+    g[EV_COMPRESSION] = x * z[2] + y * z[3]
+
+
+@jit_inline
 def event_direction(event):
     """+1 if the event fires when its g rises through zero, -1 when it falls."""
     if event == EV_HIP_GROUND or event == EV_FOLD:
@@ -233,7 +249,7 @@ def crossed(direction, g_old, g_new):
     return g_old > 0.0 and g_new <= 0.0
 
 
-@jit
+@jit_no_refcount
 def locate_event(event, z_old, Q, p, g_old, g_new, work):
     """Fraction of the step at which event g crosses zero on the dense output
     (Illinois regula falsi, to the resolution of double precision; scipy's
@@ -330,12 +346,12 @@ def rk_step(p, t, z, h, K, z_new, work):
 
 
 @jit_inline
-def step_error(p, z, z_new, K, h, rtol, atol):
-    """Scaled error norm of the step (<= 1: accept): the hip state at the tight tier,
-    the loss block (when integrated) at the loose one, the sensitivities uncontrolled."""
+def step_error(p, z, z_new, K, h):
+    """Scaled error norm of the step (<= 1: accept): the hip state at (rtol, atol), the
+    loss block (when integrated) at (loss rtol, loss atol), the sensitivities uncontrolled."""
     loss = loss_offset(p)
     loose_end = z.shape[0] if p[P_LOSSES] > 0.0 else loss
-    return rk.error_norm(z, z_new, K, h, rtol, atol, N_MECH, loss, loose_end)
+    return rk.error_norm(z, z_new, K, h, N_MECH, p[P_RTOL], p[P_ATOL], loss, loose_end, p[P_RTOL_LOSS], p[P_ATOL_LOSS])
 
 
 @jit_inline
@@ -363,8 +379,8 @@ def dense_output(p, t, z, z_new, K, h, Q, work):
 def detect_events(p, z_new, g_old, g_new):
     """Fill g_new at the step's end; whether any event crossed zero in its direction."""
     any_event = False
+    event_values(z_new, p, g_new)
     for e in range(N_EVENTS):
-        g_new[e] = event_value(e, z_new, p)
         if crossed(event_direction(e), g_old[e], g_new[e]):
             any_event = True
     return any_event
@@ -431,24 +447,36 @@ def sample_step(p, t, h, z, Q, event_theta, samples_per_step, traj, rows, work):
 
 
 @jit_inline
-def integrate_stance(p, z, out, traj, samples_per_step):
-    """Integrate the stance from touchdown state ``z`` to the first terminal event.
+def stance_workspace(n):
+    """The stance's arrays for a state of n components, in one allocation per stride:
+    the state (zeros), the stages K, the dense-output coefficients Q, the step's end
+    state, a scratch state, and the event functions at the step's start and end."""
+    n_stages = rk.N_STAGES_EXTENDED * n
+    n_dense = rk.INTERPOLATOR_POWER * n
+    block = np.empty(n_stages + n_dense + 3 * n + 2 * N_EVENTS)
+    K = block[:n_stages].reshape((rk.N_STAGES_EXTENDED, n))
+    Q = block[n_stages:n_stages + n_dense].reshape((rk.INTERPOLATOR_POWER, n))
+    start = n_stages + n_dense
+    z = block[start:start + n]
+    z[:] = 0.0
+    z_new = block[start + n:start + 2 * n]
+    work = block[start + 2 * n:start + 3 * n]
+    g_old = block[start + 3 * n:start + 3 * n + N_EVENTS]
+    g_new = block[start + 3 * n + N_EVENTS:]
+    return z, K, Q, z_new, work, g_old, g_new
+
+
+@jit_no_refcount
+def integrate_stance(p, z, K, Q, z_new, work, g_old, g_new, traj, samples_per_step, out):
+    """Integrate the stance from touchdown state ``z`` to the first terminal event
+    (scipy's ``solve_ivp`` loop); the arrays are ``stance_workspace``'s.
 
     On return ``z`` holds the state at the end; writes the step counts and the end time
     into ``out``. Returns (status, end time, shortest leg length, trajectory rows); the
     status is OK at liftoff, else the failure that ended the stance."""
     n = z.shape[0]
     max_time = p[P_MAX_STANCE_TIME] if p[P_MAX_STANCE_TIME] > 0.0 else MAX_STANCE_TIME
-    rtol = np.array((p[P_RTOL], p[P_RTOL_LOSS]))
-    atol = np.array((p[P_ATOL], p[P_ATOL_LOSS]))
-    K = np.empty((rk.N_STAGES_EXTENDED, n))
-    Q = np.empty((rk.INTERPOLATOR_POWER, n))
-    z_new = np.empty(n)
-    work = np.empty(n)
-    g_old = np.empty(N_EVENTS)
-    g_new = np.empty(N_EVENTS)
-    for e in range(N_EVENTS):
-        g_old[e] = event_value(e, z, p)
+    event_values(z, p, g_old)
     g_old[EV_LIFTOFF] = -1.0  # l = 1 at touchdown and l_dot < 0: the stance starts inside
     stance_rhs(0.0, z, p, K, 0)
     t = 0.0
@@ -460,7 +488,7 @@ def integrate_stance(p, z, out, traj, samples_per_step):
     rejected = 0
     while t < max_time and steps < MAX_STEPS:
         rk_step(p, t, z, h, K, z_new, work)
-        error = step_error(p, z, z_new, K, h, rtol, atol)
+        error = step_error(p, z, z_new, K, h)
         if not (error <= 1.0):  # also catches NaN from a stage past a singularity
             rejected += 1
             h = rejected_step_size(h, error)
@@ -618,12 +646,13 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
         out[i] = np.nan
     out[O_STEPS] = 0.0
     out[O_REJECTED] = 0.0
-    z = np.zeros(state_size(p))
+    z, K, Q, z_new, work, g_old, g_new = stance_workspace(state_size(p))
     fall_time, foot_x = touchdown(p, height, speed, touchdown_angle, z, out)
     if not fall_time == fall_time:
         out[O_STATUS] = NO_TOUCHDOWN
         return 0
-    status, stance_time, min_length, rows = integrate_stance(p, z, out, traj, samples_per_step)
+    status, stance_time, min_length, rows = integrate_stance(p, z, K, Q, z_new, work, g_old, g_new, traj,
+                                                             samples_per_step, out)
     if status == OK:
         status = liftoff(p, z, stance_time, fall_time, foot_x, min_length, out)
     if status == OK:
