@@ -1,7 +1,7 @@
 """Lossy, actuated stance dynamics for the check of the passive approximation
 (``segslip.cost.passive_check``; beyond the paper, docs/model.md "Losses" premise).
 
-Unlike the passive stance (``_stance``), the leg damper and the ground act back on the
+Unlike the passive stance (``stance``), the leg damper and the ground act back on the
 hip here. The ground is a spring-damper in series with the leg along the leg axis,
 joined to it by a massless junction: with L the distance from the hip to the original
 contact point and lg >= 0 the ground deflection, the leg length is l = L + lg and the
