@@ -67,13 +67,11 @@ print(int(out[st.O_STATUS]), out[st.O_APEX_HEIGHT])
 """
 
 
-@pytest.mark.xfail(strict=True, reason="scipy's solve_ivp never returns on a NaN right-hand side (its step "
-                   "size becomes NaN and the min-step check never fires); the scipy backend must stop "
-                   "it itself and report step_size_underflow")
 def test_reference_step_size_underflow_on_a_nan_force_law():
     """Route: a force law that is NaN everywhere cannot be integrated by any step size; the
-    compiled backend says ``step_size_underflow`` and the scipy backend must too (run in a
-    subprocess with a time bound, since today it never returns)."""
+    compiled backend says ``step_size_underflow`` and the scipy backend must too. It runs in
+    a subprocess with a time bound: scipy's solve_ivp alone never returns on a NaN
+    right-hand side (its step size becomes NaN and its minimum-step check never fires)."""
     import subprocess
     import sys
 
