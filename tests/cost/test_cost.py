@@ -303,3 +303,5 @@ def test_mobility_options_given_as_runtime_strings():
     l1, l2 = leg.segment_lengths
     expected = l1 * l2 * math.sin(math.radians(105.0)) / ((l1 + l2) ** 2 / 4.0)
     assert cost.mobility_of(leg, None, omega_at=option) == pytest.approx(expected, rel=1e-12)
+    units = "".join(["re", "ach"])
+    assert cost.mobility_of(leg, None, omega_at=option, omega_units=units) == pytest.approx(expected, rel=1e-12)
