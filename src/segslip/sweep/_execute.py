@@ -9,6 +9,7 @@ interrupt prints one line from the parent and no worker tracebacks.
 from __future__ import annotations
 
 import contextlib
+import functools
 import multiprocessing
 import os
 import signal
@@ -24,7 +25,7 @@ from ._chunks import auto_chunk_size, block_size, chunk_blocks, chunk_shape_for
 from ._evaluate import compute_block, index_of
 from ._outputs import OUTPUTS, fill_value, make_dataset, status_counts
 from ._spec import SweepSpec
-from ._store import SweepStore
+from ._store import SweepStore, open_store
 
 
 def limit_threads() -> None:
@@ -187,7 +188,7 @@ class SweepRun:
         Chunks of a resumed store that failed verification and were recomputed.
     """
 
-    dataset: Any
+    dataset: Any  # the Dataset, or a function that loads it (a store's, read on first use)
     counts: dict
     chunks_computed: int
     chunks_skipped: int
@@ -195,6 +196,13 @@ class SweepRun:
     seconds: float
     backend: str
     repaired: list = field(default_factory=list)
+
+    def __getattribute__(self, name: str):
+        value = object.__getattribute__(self, name)
+        if name == "dataset" and callable(value):  # a store's dataset: load it once, when first asked
+            value = value()
+            object.__setattr__(self, "dataset", value)
+        return value
 
     def summary(self) -> str:
         """One line: points, rate, backend, chunks, repairs and statuses."""
@@ -327,10 +335,12 @@ def _run(spec: SweepSpec, store, workers: int, chunk_size: int, client, executor
     finally:
         bar.close()
     if store is not None:
-        dataset = store.finalize(lambda ds: index_of(spec, ds["cost_of_locomotion"], ds["mobility"]))
+        status = store.finalize(lambda ds: index_of(spec, ds["cost_of_locomotion"], ds["mobility"]))
+        dataset = functools.partial(open_store, store.path, verify=False)  # just verified by finalize
     else:
         arrays["performance_index"] = index_of(spec, arrays["cost_of_locomotion"], arrays["mobility"])
         dataset = make_dataset(spec, arrays)
-    return SweepRun(dataset, status_counts(dataset["status"].values), len(tasks), len(blocks) - len(tasks),
+        status = arrays["status"]
+    return SweepRun(dataset, status_counts(status), len(tasks), len(blocks) - len(tasks),
                     n_points, 0.0, _backend(client, executor, workers, tasks),
                     list(store.repaired) if store is not None else [])

@@ -487,8 +487,8 @@ class SweepStore:
 
         Returns
         -------
-        xarray.Dataset
-            The finished store, verified and loaded.
+        numpy.ndarray
+            The status of every point (the store is verified; ``open_store`` loads it).
         """
         missing = [i for i, _ in chunk_blocks(self.spec.shape, self.chunk_shape) if i not in self.done_chunks()]
         if missing:
@@ -496,7 +496,12 @@ class SweepStore:
         if not self.is_complete():
             with os_errors("finish the store", self.path, "the finished chunks are kept: continue with --resume"):
                 self._write_index(index_function)
-        return open_store(self.path)
+        report = verify_store(self.path)
+        if not report.ok:
+            found = "; ".join((report.bad_chunks + report.problems)[:3])
+            raise ValueError(f"the store {str(self.path)!r} failed verification after writing ({found}): continue "
+                             "with --resume")
+        return self._read_whole("status", chunk_blocks(self.spec.shape, self.chunk_shape))
 
     def _write_index(self, index_function: Callable) -> None:
         link = links_on_the_way(self.path, Path("performance_index") / "c")
@@ -518,6 +523,9 @@ class SweepStore:
 
     def _read_whole(self, name: str, blocks) -> np.ndarray:
         """A whole output array from its verified chunk files."""
+        if self._encoders() is None:
+            raise ValueError(f"the store {str(self.path)!r} was not laid out by this segslip: recompute it with "
+                             "--overwrite")
         dtype = OUTPUTS[name][0]
         out = np.full(self.spec.shape, fill_value(dtype), dtype=dtype)
         for index, slices in blocks:
@@ -814,8 +822,8 @@ def open_store(path, *, verify: bool = True):
             raise ValueError(f"the store {str(root)!r} cannot be read: {state}; see segslip verify {root}, and "
                              "repair it by rerunning its sweep with --resume")
     with os_errors("read the store", root):
-        if verify and _direct_encoders(root) is not None:
-            return _read_layout(root)  # our own layout, just verified: decode it directly
+        if _direct_encoders(root) is not None:
+            return _read_layout(root)  # our own layout: decode it directly
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # consolidated metadata of Zarr v3 is an extension
             with xr.open_zarr(root, consolidated=None, chunks=None) as dataset:
