@@ -41,6 +41,8 @@ def test_knee_torque_by_virtual_work(leg):
 
 @pytest.mark.parametrize("leg", LEGS, ids=lambda leg: f"{leg.kind}-{leg.knee_angle:g}")
 def test_axial_and_shear_by_projection(leg):
+    """Route: F projected onto segment unit vectors built here from the two circles
+    (dot product: axial; cross product: shear), for the thigh and the shank."""
     loads = cost.internal_forces(leg, LENGTHS)
     l1, l2 = leg.segment_lengths
     for i, l in enumerate(LENGTHS):
@@ -54,6 +56,8 @@ def test_axial_and_shear_by_projection(leg):
         assert loads["shank_axial"][i] == pytest.approx(f * axis @ shank, rel=1e-9, abs=1e-12)
         cross = abs(axis[0] * shank[1] - axis[1] * shank[0])
         assert loads["shank_shear"][i] == pytest.approx(f * cross, rel=1e-9, abs=1e-12)
+        cross = abs(axis[0] * thigh[1] - axis[1] * thigh[0])
+        assert loads["thigh_shear"][i] == pytest.approx(f * cross, rel=1e-9, abs=1e-12)
     # moment balance of the shank about the knee (rotational spring): shear * l2 = torque
     if isinstance(leg, segslip.RotationalKneeLeg):
         assert np.allclose(loads["shank_shear"] * l2, loads["knee_torque"], rtol=1e-9, atol=1e-12)
