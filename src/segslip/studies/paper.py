@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from ..model import options
-from ..sweep import SweepSpec, refine_optimum, run_sweep, with_options
+from ..sweep import SweepSpec, local_workers, process_pool, refine_optimum, run_sweep, with_options
 from ._figures import PANELS, dynamics_figure, figure_dynamics, figure_plane, plane_figure  # noqa: F401 (public here)
 from ._summary import headline_sentence, markdown, plane_title
 
@@ -159,26 +159,20 @@ def _is_default(combo: dict) -> bool:
 
 @dataclass
 class _Executor:
-    """One process pool for every sweep of the study (started once)."""
+    """One process pool for every sweep of the study (started once): the sweeps' own
+    ``segslip.sweep.process_pool``, whose workers ignore Ctrl-C."""
 
     workers: int
     pool: Any = None
+    _context: Any = None
 
     def __enter__(self):
-        if self.workers > 1:
-            import multiprocessing
-            from concurrent.futures import ProcessPoolExecutor
-
-            from ..sweep import limit_threads
-
-            method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-            self.pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context(method),
-                                            initializer=limit_threads)
+        self._context = process_pool(self.workers)
+        self.pool = self._context.__enter__()
         return self
 
     def __exit__(self, *exc):
-        if self.pool is not None:
-            self.pool.shutdown(cancel_futures=True)
+        return self._context.__exit__(*exc)
 
     def sweep(self, spec: SweepSpec, out=None):
         return run_sweep(spec, out, workers=1, executor=self.pool, chunk_size=_chunk_size(spec, self.workers),
@@ -398,7 +392,6 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
         The summary (also written as ``summary.json``).
     """
     from .._version import __version__
-    from ..sweep import local_workers
 
     if grid not in GRIDS:
         raise ValueError(f"grid must be one of {', '.join(map(repr, GRIDS))}; got {grid!r}")
