@@ -17,6 +17,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from ..gaits import FAMILY_COLUMNS, GaitTable
 from ._style import PALETTE, STABLE_COLOR, UNSTABLE_COLOR, flatten_axes, label, new_figure, style
 
 #: the marked point kinds of a family's ``point`` column
@@ -27,7 +28,6 @@ _BOOL_COLUMNS = ("stable",)
 
 
 def _family_columns() -> tuple[str, ...]:
-    from ..gaits import FAMILY_COLUMNS
 
     return tuple(FAMILY_COLUMNS)
 
@@ -77,7 +77,6 @@ def read_family(path):
     >>> read_family(path).rows == table.rows
     True
     """
-    from ..gaits import GaitTable
 
     path = Path(path)
     columns = _family_columns()

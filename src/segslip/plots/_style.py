@@ -17,6 +17,8 @@ import math
 from pathlib import Path
 from typing import Mapping
 
+import numpy as np
+
 #: Okabe-Ito palette (colour-blind safe), in the order lines are drawn
 PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000")
 STABLE_COLOR = "#0072B2"
@@ -216,7 +218,6 @@ def save(fig, path, *, dpi: int = 150) -> Path:
 
 def flatten_axes(axes, counts: tuple[int, ...], what: str) -> list:
     """The given Axes as a flat list, refused unless their number is one of ``counts``."""
-    import numpy as np
 
     flat = list(np.ravel(np.asarray(axes, dtype=object)))
     if len(flat) not in counts:

@@ -9,6 +9,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ..model import Status
 from ._style import FAILURE_COLOR, label, new_figure, style
 
 #: variables whose best value is the largest one (all others: the smallest)
@@ -24,7 +25,6 @@ FLAT_COLOUR_SPAN = 0.10
 
 
 def _ok_code() -> int:
-    from ..model import Status
 
     return Status.OK.code
 
@@ -303,7 +303,6 @@ def failure_reasons(dataset, data, bad, x, y, at) -> str:
     """The status names of the failed cells of a slice, comma-separated."""
     if "status" not in dataset.data_vars:
         return "non-finite value"
-    from ..model import Status
 
     table = {int(k): v for k, v in Status.table().items()}
     codes = np.asarray(_status_slice(dataset, data, dict(at or {}), x, y).values)[bad]

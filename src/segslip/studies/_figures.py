@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..model import Status
+from ..plots import new_figure, plot_sweep, save, style
 from ._words import DAMPING_WORDS, NORMALIZATION_WORDS
 
 PANELS = ("cost_of_locomotion", "mobility", "performance_index")
@@ -20,7 +22,6 @@ REFINED = {"performance_index": "refined PI optimum"}
 
 
 def _save_both(fig, out: Path, stem: str) -> list[Path]:
-    from ..plots import save
 
     return [save(fig, out / f"{stem}.{suffix}") for suffix in ("png", "pdf")]
 
@@ -72,7 +73,6 @@ def plane_figure(dataset, default: dict, title: str, baseline: float | None = No
         Panels in the order of ``PANELS``; gids ``optimum``/``ties`` (each map's best
         cells) and ``refined_optimum`` (PI map only).
     """
-    from ..plots import new_figure, plot_sweep, style
 
     x, y = ("segment_ratio", "knee_angle") if "segment_ratio" in dataset.dims else ("p1", "p2")
     with style():
@@ -95,7 +95,6 @@ def figure_plane(out: Path, name: str, dataset, default: dict, title: str, basel
 
 
 def _shared_range(datasets: dict) -> tuple[float, float]:
-    from ..model import Status
 
     values = []
     for _spec, dataset, _counts in datasets.values():
@@ -124,7 +123,6 @@ def dynamics_figure(datasets: dict, title: str):
     -------
     matplotlib.figure.Figure
     """
-    from ..plots import new_figure, plot_sweep, style
 
     chosen = {key: datasets[("linear_lambda_phi0", *key)] for key in itertools.product(DAMPING_WORDS,
                                                                                        NORMALIZATION_WORDS)}

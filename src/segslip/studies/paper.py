@@ -22,13 +22,17 @@ import itertools
 import json
 import math
 import time
+from concurrent.futures import Future
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..model import options
+from .._version import __version__
+from ..cost import cost_of, passive_check
+from ..gaits import fixed_point
+from ..model import build_ground, build_leg, options
 from ..sweep import SweepSpec, local_workers, process_pool, refine_optimum, run_sweep, with_options
 from ._figures import PANELS, dynamics_figure, figure_dynamics, figure_plane, plane_figure  # noqa: F401 (public here)
 from ._summary import headline_sentence, markdown, plane_title
@@ -181,8 +185,6 @@ class _Executor:
     def submit(self, function, *args):
         """Run ``function(*args)`` in the pool (beside the sweeps), or here without one."""
         if self.pool is None:
-            from concurrent.futures import Future
-
             future: Future = Future()
             future.set_result(function(*args))
             return future
@@ -324,9 +326,6 @@ def straight_baseline(gait: dict | None = None) -> dict:
     dict
         ``cost_of_locomotion``, ``touchdown_angle_deg``, ``eigenvalue``, ``status``.
     """
-    from ..cost import cost_of
-    from ..gaits import fixed_point
-    from ..model import build_ground, build_leg
 
     gait = {**DEFAULT_GAIT, **(gait or {})}
     leg = build_leg({"leg": "straight", "stiffness": gait["stiffness"], "damping_ratio": gait["damping_ratio"]})
@@ -340,8 +339,6 @@ def straight_baseline(gait: dict | None = None) -> dict:
 def passive_error(kind: str, leg_values: dict, gait: dict | None = None) -> dict:
     """The passive estimate e* against the actuated lossy gait at the same apex
     (``segslip.cost.passive_check``) for one design at the default gait."""
-    from ..cost import passive_check
-    from ..model import build_ground, build_leg
 
     gait = {**DEFAULT_GAIT, **(gait or {})}
     leg = build_leg({"leg": kind, "stiffness": gait["stiffness"], "damping_ratio": gait["damping_ratio"],
@@ -391,7 +388,6 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
     dict
         The summary (also written as ``summary.json``).
     """
-    from .._version import __version__
 
     if grid not in GRIDS:
         raise ValueError(f"grid must be one of {', '.join(map(repr, GRIDS))}; got {grid!r}")
