@@ -105,27 +105,56 @@ def test_fast_fixed_point_is_the_smallest_root_of_a_fine_scan(leg, speed, height
     _check(leg, speed, height)
 
 
-def test_two_roots_at_one_energy_the_first_is_returned():
-    """Two gaits at E = 2.33, 24 deg (tests/gaits/test_gaits.py): the fine scan over the
-    apex height at that energy (written here) finds both; fixed_point returns the lower."""
-    leg = segslip.StraightLeg(20.0)
-    energy, angle = 2.33, 24.0
-    lowest = math.cos(math.radians(angle)) + 1e-6
-    heights = np.linspace(lowest, energy - 1e-6, FINE_POINTS)
-
+def smallest_height_by_fine_scan(leg, angle, energy):
+    """The smallest apex height with h' = h at fixed energy and touchdown angle [deg]
+    (speed = sqrt(2 (E - h))), and how many sign changes the fine grid sees; sign changes
+    refined by brentq on the full stride, failure boundaries bisected for a root beside
+    them."""
     def residual(h, losses=False):
-        result = segslip.stride(leg, h, math.sqrt(2.0 * (energy - h)), angle, losses=losses)
+        result = segslip.stride(leg, h, math.sqrt(max(2.0 * (energy - h), 0.0)), angle, losses=losses)
         return result.apex_height - h if result.ok else math.nan
 
+    heights = np.linspace(math.cos(math.radians(angle)) + 1e-9, energy - 1e-9, FINE_POINTS)
     values = [residual(h) for h in heights]
-    roots = [brentq(lambda h: residual(h, True), heights[i], heights[i + 1], xtol=1e-15)
-             for i in range(FINE_POINTS - 1)
-             if math.isfinite(values[i]) and math.isfinite(values[i + 1]) and (values[i] < 0) != (values[i + 1] < 0)]
-    assert len(roots) == 2
+    roots = []
+    for i in range(FINE_POINTS - 1):
+        r0, r1 = values[i], values[i + 1]
+        if math.isfinite(r0) and math.isfinite(r1):
+            if (r0 < 0.0) != (r1 < 0.0):
+                roots.append(brentq(lambda h: residual(h, True), heights[i], heights[i + 1], xtol=1e-15))
+        elif math.isfinite(r0) != math.isfinite(r1):
+            ok, bad = (heights[i], heights[i + 1]) if math.isfinite(r0) else (heights[i + 1], heights[i])
+            r_ok, edge = (r0 if math.isfinite(r0) else r1), ok
+            for _ in range(2 * BOUNDARY_HALVINGS):
+                middle = 0.5 * (edge + bad)
+                value = residual(middle)
+                if not math.isfinite(value):
+                    bad = middle
+                elif (value < 0.0) != (r_ok < 0.0):
+                    roots.append(brentq(lambda h: residual(h, True), *sorted((ok, middle)), xtol=1e-15))
+                    break
+                else:
+                    edge = middle
+    return (min(roots) if roots else None), len(roots)
+
+
+@pytest.mark.parametrize("leg,angle,energy,count", [
+    # two gaits at E = 2.33, 24 deg (tests/gaits/test_gaits.py)
+    (segslip.StraightLeg(20.0), 24.0, 2.33, 2),
+    # the first root 7e-6 above the touchdown height, beside the no-stride region (a drawn
+    # case of tests/property/test_gaits_properties.py): ten halvings of the coarse grid
+    # step do not reach it, the secant-guided extra halvings do
+    (segslip.LinearKneeLeg(18.25, 1.0, 110.0, attachment=(0.4, 0.6)), 23.5, 3.5, 2),
+])
+def test_energy_mode_returns_the_lowest_root_of_a_fine_scan(leg, angle, energy, count):
+    """Independent route: the fine scan over the apex height at that energy (written
+    here). |h' - h| <= 1e-12 on both routes and dG/dh = eig - 1 is at least of order 1
+    here, so the heights agree within 1e-10."""
+    lowest, found_count = smallest_height_by_fine_scan(leg, angle, energy)
+    assert found_count == count
     found = segslip.fixed_point(leg, touchdown_angle=angle, energy=energy)
-    # |h' - h| <= 1e-12 on both routes, slope dG/dh = eig - 1 of order 1: heights within 1e-10
-    assert found.apex_height == pytest.approx(roots[0], abs=1e-10)
-    assert found.n_solutions == 2
+    assert found.apex_height == pytest.approx(lowest, abs=1e-10)
+    assert found.n_solutions == count
 
 
 LEGS = hs.one_of(

@@ -52,7 +52,8 @@ RESIDUAL_TOL = 1e-12  # accepted |next height - height| (the solved condition)
 SPEED_MISMATCH_TOL = 1e-10
 NEWTON_TOL = 2e-14  # Newton stops on |h' - h| below this (well under RESIDUAL_TOL)
 MAX_NEWTON = 60
-EXTREMUM_STEPS = 16  # secant steps on r' looking for a hidden pair of roots
+EXTREMUM_STEPS = 16
+BOUNDARY_EXTRA = 40  # solve_first: halvings beyond n_boundary while the secant heads for zero  # secant steps on r' looking for a hidden pair of roots
 
 # slots of the per-row summary vector
 S_STATUS = 0
@@ -362,6 +363,43 @@ def _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad, n_boundary, out
 
 
 @jit
+def _probe_boundary_on(p_scan, mode, a, b, x_ok, r_ok, x_bad, n_boundary, n_extra, out, traj):
+    """``_probe_boundary`` (``n_boundary`` halvings), then up to ``n_extra`` more while the
+    secant through the last two completing strides heads for zero before the failing
+    point, or while no stride beyond ``x_ok`` has completed: a root closer to the boundary than ``n_boundary`` halvings resolve (an apex
+    height within 1e-5 of the touchdown height, say) is then still bracketed, and a
+    residual that stays clear of zero costs no extra stride.
+    Returns (x_edge, r_edge, strides used) as ``_probe_boundary``."""
+    x_edge = x_ok
+    r_edge = r_ok
+    x_prev = np.nan
+    r_prev = np.nan
+    used = 0
+    for k in range(n_boundary + n_extra):
+        if k >= n_boundary and x_edge != x_ok:
+            # (while nothing beyond x_ok has completed, the halving goes on: the
+            # completing side is narrower than n_boundary halvings resolve)
+            if not (math.isfinite(x_prev) and r_edge != r_prev):
+                break
+            x_zero = x_edge - r_edge * (x_edge - x_prev) / (r_edge - r_prev)
+            if not (min(x_edge, x_bad) <= x_zero <= max(x_edge, x_bad)):
+                break  # the residual does not head for zero before the boundary
+        xm = 0.5 * (x_edge + x_bad)
+        code, rm, _dm, _m = evaluate(p_scan, mode, xm, a, b, out, traj)
+        used += 1
+        if code == st.OK:
+            x_prev = x_edge
+            r_prev = r_edge
+            x_edge = xm
+            r_edge = rm
+            if (r_edge < 0.0) != (r_ok < 0.0):
+                break
+        else:
+            x_bad = xm
+    return x_edge, r_edge, used
+
+
+@jit
 def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, max_refine, roots, summary,
           first_out):
     """All fixed points of ``mode`` with the unknown in [lower, upper].
@@ -558,7 +596,7 @@ def _hidden_pair(q, mode, a, b, xs, codes, rs, i, n_scan, out, traj, found):
 def _interval_brackets(q, mode, a, b, xs, codes, rs, i, n_scan, n_boundary, probe, out, traj, found):
     """Brackets (in increasing x) of roots inside grid interval (i, i + 1) on the cheap
     strides ``q``: a sign change; a hidden pair (``_hidden_pair``); or, when ``probe``,
-    a root beside a failure boundary (``_probe_boundary``). Returns (count, strides)."""
+    a root beside a failure boundary (``_probe_boundary_on``). Returns (count, strides)."""
     ok_left = codes[i] == st.OK
     ok_right = codes[i + 1] == st.OK
     if ok_left and ok_right:
@@ -570,8 +608,8 @@ def _interval_brackets(q, mode, a, b, xs, codes, rs, i, n_scan, n_boundary, prob
         return 0, 0
     k_ok = i if ok_left else i + 1
     k_bad = i + 1 if ok_left else i
-    x_edge, r_edge, _d, used = _probe_boundary(q, mode, a, b, xs[k_ok], rs[k_ok], np.nan, xs[k_bad], n_boundary,
-                                               out, traj)
+    x_edge, r_edge, used = _probe_boundary_on(q, mode, a, b, xs[k_ok], rs[k_ok], xs[k_bad], n_boundary,
+                                              BOUNDARY_EXTRA, out, traj)
     if x_edge == xs[k_ok] or (r_edge < 0.0) == (rs[k_ok] < 0.0):
         return 0, used
     if xs[k_ok] < x_edge:
