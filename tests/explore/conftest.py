@@ -34,8 +34,13 @@ def error_log():
 @pytest.fixture(scope="package")
 def server(error_log):
     """The page on a free port of 127.0.0.1, live plane over ``TEST_AXES``."""
+    from segslip.explore import DesignControls, compute_plane, solve_design
     from segslip.explore._server import start
 
+    # compile (or load) the numba kernels here once, so the page's worker process loads
+    # them from the cache instead of compiling them while the browser waits
+    compute_plane(DesignControls(), axes={"segment_ratio": [1.0], "knee_angle": [110.0]})
+    solve_design(DesignControls(), 1.0, 110.0)
     running = start(None, live_axes=TEST_AXES)
     yield running
     running.stop()

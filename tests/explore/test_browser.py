@@ -120,9 +120,19 @@ def click_cell(driver, session, row: int, column: int, timeout: float = 30.0) ->
     return shown, time.perf_counter() - start
 
 
+_PAGE_FAILURE: list[str] = []
+
+
 @pytest.fixture(scope="module")
 def page(browser, server):
-    open_page(browser, server)
+    """The page with its map; a page that never showed its map fails every test at once."""
+    if _PAGE_FAILURE:
+        pytest.fail(f"the page did not open (first attempt: {_PAGE_FAILURE[0]})")
+    try:
+        open_page(browser, server)
+    except AssertionError as error:
+        _PAGE_FAILURE.append(str(error))
+        raise
     return browser
 
 

@@ -159,3 +159,19 @@ def test_store_without_the_plane_exits_2_naming_what_is_missing(tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and "does not sweep knee_angle" in done.stderr
+
+
+def test_result_for_a_closed_tab_is_dropped_without_error():
+    """A plane that arrives after its tab was closed (Bokeh destroyed the document) is
+    dropped quietly: no exception, no error counted (route: a document that refuses
+    callbacks, as a destroyed one does)."""
+    from segslip.explore import ExploreSession
+
+    class DestroyedDocument:
+        def add_next_tick_callback(self, callback):
+            raise AttributeError("'DocumentCallbackManager' object has no attribute '_change_callbacks'")
+
+    session = ExploreSession(live=False)
+    session._doc = DestroyedDocument()
+    session._ui(session._say, "late")
+    assert session.closed and session.counts["errors"] == 0

@@ -133,6 +133,7 @@ class ExploreSession:
         self.design: DesignResult | None = None
         self.pins: list[DesignResult] = []
         self._plane_job: Future | None = None
+        self.closed = False  # set when the tab's document is gone
         self._build_widgets(plane.controls if plane is not None else DesignControls())
         self._build_map()
         self._build_design_panel()
@@ -261,8 +262,14 @@ class ExploreSession:
 
         if self._doc is None:
             guarded()
-        else:
+            return
+        if self.closed:
+            return
+        try:
             self._doc.add_next_tick_callback(guarded)
+        except Exception:  # the tab was closed and Bokeh destroyed its document: nobody to show it to
+            self.closed = True
+            LOG.debug("segslip explore: result for a closed tab dropped")
 
     def _next(self, what: str) -> int:
         with self._lock:
