@@ -249,3 +249,26 @@ def test_linkage_that_shortens_enough_is_accepted(ratio, angle):
     assert margin > 1e-3
     leg = RotationalKneeLeg(20.0, ratio, angle)
     assert 1.0 - leg.feasible_range[0] == pytest.approx(margin, rel=1e-9)  # cos near 1: cancellation ~1e-12
+
+
+def _runtime(text: str) -> str:
+    """The same characters as a string built at run time (as a TOML or CLI value is), not
+    an interned literal: an option must be compared by value."""
+    return "".join(list(text))
+
+
+@pytest.mark.parametrize("build,options", [
+    (LinearKneeLeg, {"normalization": "knee", "damping": "knee"}),
+    (RotationalKneeLeg, {"damping": "direct", "damper": 0.37}),
+    (RotationalKneeLeg, {"normalization": "knee", "damping": "reflected"}),
+])
+def test_options_given_as_runtime_strings(build, options):
+    """Route: the constants of tests/conftest.py ``model_leg`` (docs/model.md formulas) for
+    the leg built with the option strings made at run time."""
+    from conftest import model_leg
+
+    given = {k: _runtime(v) if isinstance(v, str) else v for k, v in options.items()}
+    leg = build(20.0, 1.2, 105.0, damping_ratio=0.2, **given)
+    model = model_leg(leg)
+    assert leg.spring_constant == pytest.approx(model.spring, rel=1e-12)  # rounding only
+    assert leg.damper_coefficient == pytest.approx(model.damper, rel=1e-12)
