@@ -7,7 +7,9 @@ backend, their ratios, the largest apex difference (full and apex-only kernel), 
 largest relative difference of the leg and ground losses, and the mean accepted steps of
 both kernels; then the cold and warm numba start-up (import + first stride in a fresh
 process with an empty / filled cache), whose difference is the compile time. Compile
-time is never inside a timed region.
+time is never inside a timed region. In-process timings are the CPU time of this thread
+(``time.thread_time``), so other processes sharing the machine do not inflate them; the
+start-up figures are wall time.
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ import numpy as np
 
 import segslip
 from segslip._core import stance as st
+
+CLOCK = time.thread_time  # CPU time of this thread: robust to other load on the machine
 from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
 
 LEGS = {
@@ -41,9 +45,9 @@ def kernel_time(p: np.ndarray, heights, speeds, radians, repeats: int = 5) -> tu
     st.stride_batch_serial(params[:2], heights[:2], speeds[:2], radians[:2], out[:2])  # compile / load
     best = math.inf
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = CLOCK()
         st.stride_batch_serial(params, heights, speeds, radians, out)
-        best = min(best, time.perf_counter() - start)
+        best = min(best, CLOCK() - start)
     return best / n * 1e6, out
 
 
@@ -85,13 +89,13 @@ def main() -> None:
                                           heights, speeds, radians)
         kernel_times[name] = kernel
         segslip.stride(leg, 1.05, 1.6, 25.0, ground)  # warm-up: load the compiled stride outside the timing
-        start = time.perf_counter()
+        start = CLOCK()
         api = [segslip.stride(leg, heights[i], speeds[i], angles[i], ground) for i in range(n)]
-        api_us = (time.perf_counter() - start) / n * 1e6
+        api_us = (CLOCK() - start) / n * 1e6
         segslip.stride(leg, 1.05, 1.6, 25.0, ground, backend="scipy")  # warm-up
-        start = time.perf_counter()
+        start = CLOCK()
         reference = [segslip.stride(leg, heights[i], speeds[i], angles[i], ground, backend="scipy") for i in range(n_ref)]
-        scipy_us = (time.perf_counter() - start) / n_ref * 1e6
+        scipy_us = (CLOCK() - start) / n_ref * 1e6
         diffs = [max(abs(api[i].apex_height - reference[i].apex_height), abs(api[i].apex_speed - reference[i].apex_speed))
                  for i in range(n_ref) if api[i].ok and reference[i].ok]
         diffs_apex = [max(abs(out_apex[i, st.O_APEX_HEIGHT] - reference[i].apex_height),
