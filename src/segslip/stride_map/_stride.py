@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import operator
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
@@ -403,7 +404,7 @@ def result_from_core(out: np.ndarray, leg, ground: Ground, inputs: dict, options
     fields["trajectory"] = trajectory
     fields["jacobian"] = None
     if code == st.OK:
-        fields.update(zip(_SLOT_FIELDS, [v if v - v == 0.0 else None for v in map(values.__getitem__, _SLOTS)]))
+        fields.update(zip(_SLOT_FIELDS, [v if v - v == 0.0 else None for v in _SLOT_VALUES(values)]))
         ground_loss = fields["ground_damping_loss"] + (fields["ground_stored"] if ground.storage == "lost" else 0.0)
         fields["ground_loss"] = ground_loss
         fields["cost_of_locomotion"] = (values[st.O_LEG_LOSS] + ground_loss) / values[st.O_STRIDE_LENGTH]
@@ -430,6 +431,7 @@ _SLOT_FIELD_PAIRS = (
 _SLOT_FIELDS = tuple(name for name, _ in _SLOT_FIELD_PAIRS)
 _SLOTS = tuple(slot for _, slot in _SLOT_FIELD_PAIRS)
 _STATE_KEYS = ("x", "y", "xd", "yd")
+_SLOT_VALUES = operator.itemgetter(*_SLOTS)
 _NO_NUMBERS = dict.fromkeys(_SLOT_FIELDS + ("ground_loss", "cost_of_locomotion"))
 
 
