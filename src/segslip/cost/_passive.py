@@ -294,6 +294,8 @@ def periodic_actuated_gait(leg, speed: float, height: float, ground: Ground | No
     angle0, gain0 = start
 
     def residual(unknowns):
+        if not 0.0 <= unknowns[0] < 90.0:  # the solver stepped off the touchdown angles a leg can have
+            return np.array([1.0, 1.0])
         result = actuated_stride(leg, height, speed, unknowns[0], max(unknowns[1], 0.0), ground)
         if not result.ok:
             return np.array([1.0, 1.0])  # pushes the solver back toward completing strides
@@ -301,6 +303,8 @@ def periodic_actuated_gait(leg, speed: float, height: float, ground: Ground | No
 
     solution = root(residual, np.array([angle0, gain0]), method="hybr", options={"xtol": 1e-12})
     angle, gain = float(solution.x[0]), float(max(solution.x[1], 0.0))
+    if not 0.0 <= angle < 90.0:
+        return None
     final = actuated_stride(leg, height, speed, angle, gain, ground)
     if not final.ok:
         return None
