@@ -51,6 +51,9 @@ def test_axial_and_shear_by_projection(leg):
         thigh = (hip - knee) / l1
         shank = (knee - foot) / l2
         f = loads["leg_force"][i]
+        # the knee angle between the segment vectors (acos of a dot product, ~1e-8 deg)
+        between = math.degrees(math.acos(float(-thigh @ shank)))
+        assert loads["knee_angle_deg"][i] == pytest.approx(between, abs=1e-6)
         # same geometry by vectors instead of the law of cosines: rounding only
         assert loads["thigh_axial"][i] == pytest.approx(f * axis @ thigh, rel=1e-9, abs=1e-12)
         assert loads["shank_axial"][i] == pytest.approx(f * axis @ shank, rel=1e-9, abs=1e-12)

@@ -272,3 +272,17 @@ def test_options_given_as_runtime_strings(build, options):
     model = model_leg(leg)
     assert leg.spring_constant == pytest.approx(model.spring, rel=1e-12)  # rounding only
     assert leg.damper_coefficient == pytest.approx(model.damper, rel=1e-12)
+
+
+@pytest.mark.parametrize("leg", [LinearKneeLeg(20.0, 1.4, 100.0, attachment=(0.3, 0.6)),
+                                 RotationalKneeLeg(20.0, 0.6, 125.0)])
+def test_mobility_at_any_length_is_the_closed_form(leg):
+    """Route: eq. 18 in the test, omega = l1 l2 |sin phi| with phi from the law of cosines
+    and l1, l2 from docs/model.md's geometry (tests/conftest.py ``model_leg``)."""
+    from conftest import model_leg
+
+    m = model_leg(leg)
+    for length in (0.97, 0.85, 0.75):
+        omega = m.thigh * m.shank * abs(math.sin(m.knee_angle(length)))
+        assert leg.mobility(length, units="leg_length") == pytest.approx(omega, rel=1e-12)  # rounding
+        assert leg.mobility(length) == pytest.approx(omega / ((m.thigh + m.shank) ** 2 / 4), rel=1e-12)
