@@ -209,7 +209,7 @@ def core_parameters(leg, ground: Ground, tolerances: Tolerances, sensitivity: bo
 # the keys a stride reports on every surface (CLI table and JSON, fixed points' to_dict)
 STRIDE_KEYS = ("status", "reason", "apex_height", "apex_speed", "stance_time", "stride_time", "stride_length",
                "mean_speed", "peak_force", "min_knee_angle_deg", "leg_loss", "ground_loss",
-               "cost_of_locomotion")
+               "cost_of_locomotion", "losses_exceed_energy")
 
 @dataclass(frozen=True)
 class StrideResult:
@@ -289,6 +289,23 @@ class StrideResult:
         """
         return self.status == Status.OK.value
 
+    @property
+    def losses_exceed_energy(self) -> bool | None:
+        """True when the stride's losses exceed the gait's whole mechanical energy
+        E = speed^2/2 + height at the apex given (docs/model.md "Losses and cost of
+        locomotion"): the losses are evaluated on the passive trajectory, and a gait
+        that would lose more than it has is far outside the passive premise, whatever
+        the status says. None when the losses were not computed.
+
+        Returns
+        -------
+        bool or None
+        """
+        if self.leg_loss is None or self.ground_loss is None:
+            return None
+        energy = 0.5 * self.inputs["speed"] ** 2 + self.inputs["height"]
+        return bool(self.leg_loss + self.ground_loss > energy)
+
     def to_dict(self, trajectory: bool = False) -> dict[str, Any]:
         """The result as JSON-ready data (the trajectory only on request).
 
@@ -303,6 +320,7 @@ class StrideResult:
             Every field by name (lists for the samples).
         """
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "trajectory"}
+        out["losses_exceed_energy"] = self.losses_exceed_energy
         if trajectory and self.trajectory is not None:
             out["trajectory"] = {k: np.asarray(v).tolist() for k, v in self.trajectory.items()}
         return out
