@@ -16,8 +16,14 @@ from segslip.stride_map import Tolerances
 def test_fixed_point_not_converged_when_the_integrator_drifts_more_than_the_bound():
     """Route: conservation of energy. At rtol = 1e-6 one stride's energy error (measured
     here on the apex map) exceeds SPEED_MISMATCH_TOL, so no root can satisfy the speed
-    condition and the solver must say ``not_converged``, naming both bounds."""
-    loose = Tolerances(rtol=1e-6, atol=1e-6, loss_rtol=1e-6, loss_atol=1e-6)
+    condition and the solver must say ``not_converged``, naming both bounds.
+
+    Validation now refuses loss tolerances this loose (they make the ground loss wrong
+    by ~1e-2), so the record is built past it, as the core-level tests reach
+    ``leg_overextended``: the solver's own not_converged path is what is tested."""
+    loose = object.__new__(Tolerances)
+    for name, value in {"rtol": 1e-6, "atol": 1e-6, "loss_rtol": 1e-6, "loss_atol": 1e-6}.items():
+        object.__setattr__(loose, name, value)
     leg = segslip.StraightLeg(20.0)
     drift = segslip.stride(leg, 1.05, 1.6, 25.0, tolerances=loose)
     assert abs(0.5 * drift.apex_speed**2 + drift.apex_height - (0.5 * 1.6**2 + 1.05)) > fpc.SPEED_MISMATCH_TOL

@@ -30,3 +30,11 @@ def test_flag_follows_the_losses_against_the_energy():
 def test_flag_is_none_without_losses():
     failed = segslip.stride(segslip.StraightLeg(20.0), 0.5, 1.6, 25.0)  # apex below touchdown
     assert failed.status == "no_touchdown" and failed.losses_exceed_energy is None
+
+
+@pytest.mark.parametrize("name, value", [("loss_rtol", 1e-4), ("loss_atol", 1e-6), ("rtol", 1e-2)])
+def test_tolerances_that_spoil_the_losses_are_refused(name, value):
+    """Route: measured accuracy (``Tolerances`` docstring): at loss_rtol 1e-4 the ground
+    loss is off by 6e-4, at loss_atol 1e-6 by 1.4e-2, so both are refused by name."""
+    with pytest.raises(ValueError, match=name):
+        segslip.Tolerances(**{name: value})

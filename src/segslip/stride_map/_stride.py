@@ -30,6 +30,10 @@ _FLIGHT_SAMPLES = 25
 _REFERENCE_TOLERANCES = {"rtol": 1e-12, "atol": 1e-12, "loss_atol": 1e-16}  # _scipy_backend's
 
 
+#: the loosest tolerance allowed for each (see ``Tolerances``: where the losses stay accurate)
+TOLERANCE_LIMITS = {"rtol": 1e-3, "atol": 1e-3, "loss_rtol": 1e-6, "loss_atol": 1e-10}
+
+
 @dataclass(frozen=True)
 class Tolerances:
     """Error control of the compiled integrator.
@@ -38,12 +42,24 @@ class Tolerances:
     ``loss_atol`` the loss integrals and the fast ground state, which need only ~1e-8
     relative accuracy and would otherwise set the step size.
 
+    The allowed ranges keep the losses accurate. Measured against a converged
+    reference (rtol 1e-13, loss_rtol 1e-13, loss_atol 1e-16) on straight and knee
+    legs at three gaits, the ground loss is within 3.4e-6 relative up to
+    ``loss_rtol = 1e-6`` and within 1.0e-6 up to ``loss_atol = 1e-10``; looser, it
+    degrades fast (6e-4 at loss_rtol 1e-4, 1.4e-2 at loss_atol 1e-6, and negative
+    ground losses were seen at 1e-3). The hip tolerances matter only where the losses
+    are off (the apex map alone): there the energy drift per stride is 4e-7 at
+    rtol = atol = 1e-6 and 1e-2 at 1e-3, which the fixed-point solver's full-accuracy
+    Newton step then removes.
+
     Attributes
     ----------
     rtol, atol : float
         Relative and absolute tolerance of the hip state, in (0, 1e-3].
-    loss_rtol, loss_atol : float
-        Those of the loss integrals and the ground state.
+    loss_rtol : float
+        Relative tolerance of the loss integrals and the ground state, in (0, 1e-6].
+    loss_atol : float
+        Their absolute tolerance, in (0, 1e-10].
 
     Examples
     --------
@@ -57,8 +73,8 @@ class Tolerances:
     loss_atol: float = 1e-13
 
     def __post_init__(self) -> None:
-        for name in ("rtol", "atol", "loss_rtol", "loss_atol"):
-            check.in_range(name, getattr(self, name), 0.0, 1e-3, high_open=False)
+        for name, loosest in TOLERANCE_LIMITS.items():
+            check.in_range(name, getattr(self, name), 0.0, loosest, high_open=False)
 
     def to_dict(self) -> dict:
         """Returns
