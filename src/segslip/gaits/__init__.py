@@ -8,14 +8,14 @@ gaits as one labelled dataset), ``_table`` (``GaitTable``), ``_family`` (continu
 """
 
 from ._family import FAMILY_COLUMNS, GAIT_PARAMETERS, LEG_PARAMETERS, VARY, family
-from ._fixed_point import fixed_point, fixed_point_batch, fixed_points, search_fixed_points
+from ._fixed_point import LIMITS, fixed_point, fixed_point_batch, fixed_points, search_fixed_points
 from ._grid import GAIT_FIELDS, fixed_point_grid
 from ._request import MODE_NAMES, GaitRequest, resolve_request
 from ._result import FixedPoint, GaitSearch
 from ._stability import STABILITY_COLUMNS, StabilityWindows, eigenvalue_map, stability_windows
 from ._table import GaitTable
 
-__all__ = ["GAIT_FIELDS", "fixed_point_grid", "FAMILY_COLUMNS", "GAIT_PARAMETERS", "LEG_PARAMETERS", "MODE_NAMES", "STABILITY_COLUMNS", "VARY",
+__all__ = ["LIMITS", "GAIT_FIELDS", "fixed_point_grid", "FAMILY_COLUMNS", "GAIT_PARAMETERS", "LEG_PARAMETERS", "MODE_NAMES", "STABILITY_COLUMNS", "VARY",
            "FixedPoint", "GaitRequest", "GaitSearch", "GaitTable", "StabilityWindows", "eigenvalue_map",
            "family", "fixed_point", "fixed_point_batch", "fixed_points", "resolve_request",
            "search_fixed_points", "stability_windows"]

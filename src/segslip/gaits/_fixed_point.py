@@ -25,6 +25,11 @@ from ..stride_map import (BACKENDS, DEFAULT_TOLERANCES, Tolerances, check_ground
 from ._request import GaitRequest, resolve_request
 from ._result import FixedPoint, GaitSearch, _fixed_point_from_out, _no_fixed_point_reason, _options
 
+#: bounds on the work one call may ask for, read at call time (raise one here for more):
+#: scan points of a search (10,000 take about 1 s for the straight leg), touchdown angles
+#: of a stability-window scan (each a fixed-point search)
+LIMITS = {"scan_points": 20_000, "stability_angles": 20_000}
+
 SCAN_POINTS = {"compiled": 181, "scipy": 41}
 # the first-gait search of fixed_point and of the sweeps: 16 cheap strides over the
 # range, failure boundaries below the first root bisected 10 times
@@ -170,8 +175,9 @@ def _prepare(leg, ground, backend, tolerances, scan_points):
         raise ValueError(f"tolerances must be a segslip.Tolerances, got {tolerances!r}")
     if scan_points is None:
         scan_points = SCAN_POINTS[backend]
-    if isinstance(scan_points, bool) or not isinstance(scan_points, (int, np.integer)) or not 3 <= scan_points <= 100_000:
-        raise ValueError(f"scan_points must be an integer in [3, 100000], got {scan_points!r}")
+    if isinstance(scan_points, bool) or not isinstance(scan_points, (int, np.integer)) or not 3 <= scan_points <= LIMITS["scan_points"]:
+        raise ValueError(f"scan_points must be an integer in [3, {LIMITS['scan_points']}], got {scan_points!r} (the limit "
+                         "keeps one search to a few seconds; raise segslip.gaits.LIMITS['scan_points'] for more)")
     return ground, tolerances, int(scan_points)
 
 
@@ -395,8 +401,9 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
                          f"got {speeds.shape[0]} and {heights.shape[0]}")
     if not np.all(params[:, core.P_SENSITIVITY] > 0.0):
         raise ValueError("params rows must request the Jacobian: core_parameters(..., sensitivity=True)")
-    if not 3 <= int(scan_points) <= 100_000:
-        raise ValueError(f"scan_points must be in [3, 100000], got {scan_points!r}")
+    if not 3 <= int(scan_points) <= LIMITS["scan_points"]:
+        raise ValueError(f"scan_points must be in [3, {LIMITS['scan_points']}], got {scan_points!r} (raise "
+                         "segslip.gaits.LIMITS['scan_points'] for more)")
     if not 0 <= int(boundary_steps) <= 60:
         raise ValueError(f"boundary_steps must be in [0, 60], got {boundary_steps!r}")
     status = np.empty(n, dtype=np.int64)

@@ -14,9 +14,11 @@ from .._core import stance as st
 from ..model import Status
 from ..model import validate as check
 from ..stride_map import DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, core_parameters
+from ._fixed_point import LIMITS
 from ._request import _EDGE, HEIGHT_SPAN
 from ._result import _finite
 from ._table import GaitTable
+
 
 # ---------------------------------------------------------------- stability
 
@@ -135,7 +137,12 @@ def stability_windows(leg, *, energy=None, speed=None, height=None, angles=(1.0,
     if not lo_deg < hi_deg:
         raise ValueError(f"angles must be increasing (from, to), got {angles!r}")
     step = check.in_range("step", step, 0.0, hi_deg - lo_deg, high_open=False)
-    grid = np.linspace(lo_deg, hi_deg, int(round((hi_deg - lo_deg) / step)) + 1)
+    count = int(round((hi_deg - lo_deg) / step)) + 1
+    if count > LIMITS["stability_angles"]:
+        raise ValueError(f"step {step!r} deg over [{lo_deg:g}, {hi_deg:g}] deg means {count} touchdown angles, more "
+                         f"than the limit {LIMITS['stability_angles']} (raise segslip.gaits.LIMITS['stability_angles'], or give a "
+                         "larger step: the window edges are bisected to ~step/2^14 anyway)")
+    grid = np.linspace(lo_deg, hi_deg, count)
     p = core_parameters(leg, ground, tolerances, sensitivity=True)
 
     def scan(angle_values):
