@@ -11,6 +11,7 @@ import numpy as np
 
 from .._core import stance as st
 from ..model import validate as check
+from ..stride_map import check_leg
 from ._gait import _field, _gait_ok
 
 OMEGA_AT = ("stance_min", "touchdown", "stance_mean")
@@ -110,6 +111,7 @@ def mobility_of(leg, gait: Any = None, omega_at: str = "stance_min", omega_units
     """
     check.choice("omega_at", omega_at, OMEGA_AT)
     check.choice("omega_units", omega_units, OMEGA_UNITS)
+    check_leg(leg)
     if leg.segment_lengths is None:
         return None
     l1, l2 = leg.segment_lengths

@@ -127,7 +127,7 @@ class Setting:
                 raise ValueError(f"{label} must be {self.range_text}; got {value!r}")
             return str(text)
         if self.kind == "bool":
-            if isinstance(value, bool) or type(value).__name__ == "bool_":
+            if _is_boolean(value):
                 return bool(value)
             raise ValueError(f"{label} must be true or false, got {value!r}")
         number = real_number(label, value)
@@ -141,13 +141,19 @@ class Setting:
         return number
 
 
+def _is_boolean(value: Any) -> bool:
+    """Python's bool or numpy's (``numpy.bool``, named ``bool_`` before numpy 2),
+    without importing numpy."""
+    return isinstance(value, bool) or (type(value).__module__ == "numpy" and type(value).__name__ in ("bool", "bool_"))
+
+
 def real_number(label: str, value: Any) -> float:
     """A finite real number, or a ValueError naming ``label``.
 
     Booleans (Python's and numpy's) are refused: ``True`` is not a stiffness. A numpy
     scalar or 0-d array counts as its number; a longer array is refused by name.
     """
-    if isinstance(value, bool) or type(value).__name__ == "bool_":
+    if _is_boolean(value):
         raise ValueError(f"{label} must be a real number, got {value!r}")
     shape = getattr(value, "shape", None)
     if shape not in (None, ()):

@@ -6,15 +6,20 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
+from .options import Setting, real_number
+
+SETTING_BOOL = Setting("flag", False, "leg", "a switch", kind="bool")
+
 
 def real(name: str, value: object) -> float:
-    """A finite real number (bool rejected: ``True`` is not a stiffness)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) and not hasattr(value, "__float__"):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
-    number = float(value)  # type: ignore[arg-type]
-    if not math.isfinite(number):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return number
+    """A finite real number (Python's and numpy's bools refused: ``True`` is not a
+    stiffness; a longer array refused by name)."""
+    return real_number(name, value)
+
+
+def boolean(name: str, value: object) -> bool:
+    """True or False (Python's or numpy's), nothing else: ``"yes"`` is refused."""
+    return SETTING_BOOL.check(value, name)
 
 
 def positive(name: str, value: object) -> float:

@@ -680,6 +680,9 @@ def stride(leg, height: float, speed: float, touchdown_angle: float, ground: Gro
         tolerances = DEFAULT_TOLERANCES
     elif not isinstance(tolerances, Tolerances):
         raise ValueError(f"tolerances must be a segslip.Tolerances, got {tolerances!r}")
+    if jacobian is not False or trajectory is not False:  # the fast path skips the checks of plain defaults
+        jacobian = check.boolean("jacobian", jacobian)
+        trajectory = check.boolean("trajectory", trajectory)
     if jacobian and backend != "compiled":
         raise ValueError('jacobian=True needs backend="compiled" (the variational equations)')
     if losses is not True:
