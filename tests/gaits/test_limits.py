@@ -20,3 +20,16 @@ def test_stability_step_too_fine_is_refused_before_allocation():
     assert angles > LIMITS["stability_angles"]
     with pytest.raises(ValueError, match=r"step 1e-09 .*stability_angles"):
         stability_windows(segslip.StraightLeg(), speed=1.6, height=1.05, step=step)
+
+
+def test_sample_counts_over_the_limit_are_refused_by_name():
+    """Route: the limit read from ``segslip.model.validate.MAX_SAMPLES``."""
+    from segslip.cost import peak_internal_forces
+    from segslip.model import validate
+
+    leg = segslip.LinearKneeLeg()
+    gait = fixed_point(leg, speed=1.6, height=1.05)
+    with pytest.raises(ValueError, match="samples must be in"):
+        peak_internal_forces(leg, gait, samples=validate.MAX_SAMPLES + 1)
+    with pytest.raises(ValueError, match="num must be in"):
+        leg.force_length_curve(num=10**12)

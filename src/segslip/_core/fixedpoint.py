@@ -36,7 +36,6 @@ MODE_ANGLE = 0
 MODE_HEIGHT_AT_ENERGY = 1
 MODE_HEIGHT_AT_SPEED = 2
 MODE_SPEED = 3
-N_MODES = 4
 
 # statuses beyond the stride's (segslip.status.Status carries their names)
 NO_FIXED_POINT = 100

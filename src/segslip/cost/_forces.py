@@ -8,7 +8,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .._core import legforce as core
-from ..model import Ground, RotationalKneeLeg, Status, make_leg
+from ..model import Ground, RotationalKneeLeg, Status, make_leg, validate
 from ._gait import _field, _gait_ok, find_fixed_point
 from ._losses import cost_of
 from ._mobility import mobility_of
@@ -130,7 +130,7 @@ def peak_internal_forces(leg, gait: Any, samples: int = 2001) -> dict | None:
     if not _gait_ok(gait):
         return None
     shortest = float(_field(gait, "min_leg_length"))
-    grid = np.linspace(shortest, 1.0, int(samples))
+    grid = np.linspace(shortest, 1.0, validate.samples("samples", samples))
     loads = internal_forces(leg, grid)
     peaks = {}
     step = grid[1] - grid[0] if grid.size > 1 else 0.0

@@ -98,7 +98,7 @@ class _Leg:
     def force_length_curve(self, num: int = 200) -> tuple[np.ndarray, np.ndarray]:
         """(l, F(l)) from the shortest feasible length (or 0.3) to the free length 1."""
         low = max(self.feasible_range[0], 0.3)
-        lengths = np.linspace(low + 1e-9, 1.0, int(num))
+        lengths = np.linspace(low + 1e-9, 1.0, check.samples("num", num))
         return lengths, np.asarray(self.force(lengths))
 
     # ---- packing for the compiled core ----

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
-from .options import Setting, real_number
+from .options import Setting, _is_boolean, real_number
 
 SETTING_BOOL = Setting("flag", False, "leg", "a switch", kind="bool")
 
@@ -59,3 +59,20 @@ def choice(name: str, value: object, options: Iterable[str]) -> str:
     if value not in options:
         raise ValueError(f"{name} must be one of {', '.join(map(repr, options))}; got {value!r}")
     return str(value)
+
+
+#: most samples one curve or peak search may take (each is a force-law evaluation);
+#: read at call time, so raising it here raises it everywhere
+MAX_SAMPLES = 1_000_000
+
+
+def samples(name: str, value: object) -> int:
+    """A sample count: an integer in [2, MAX_SAMPLES], refused by name before any array
+    is allocated."""
+    if _is_boolean(value) or not float(real(name, value)).is_integer():
+        raise ValueError(f"{name} must be an integer sample count, got {value!r}")
+    count = int(value)  # type: ignore[arg-type]
+    if not 2 <= count <= MAX_SAMPLES:
+        raise ValueError(f"{name} must be in [2, {MAX_SAMPLES}], got {value!r} (raise "
+                         "segslip.model.validate.MAX_SAMPLES for more)")
+    return count
