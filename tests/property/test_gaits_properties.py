@@ -65,13 +65,16 @@ def test_energy_mode_roots_keep_the_energy(stiffness, angle, energy):
         result = stride(leg, h, point.apex_speed, angle)
         assert abs(result.apex_height - h) <= HEIGHT_BOUND
         slopes = []
-        for step in (2e-6, 1e-6):
+        for step in (2e-6, 1e-6, 5e-7):
             after = [stride(leg, h + d, math.sqrt(2.0 * (energy - h - d)), angle) for d in (step, -step)]
             assume(all(a.ok for a in after))  # a root within 2e-6 of a failure boundary
             slopes.append((after[0].apex_height - after[1].apex_height) / (2.0 * step))
-        slope = (4.0 * slopes[1] - slopes[0]) / 3.0  # Richardson: the step^2 error cancels
-        # left: truncation ~step^4 h^(5), and integrator noise 1e-13/step ~1e-7
-        assert abs(point.eigenvalue - slope) <= 1e-5 * max(1.0, abs(slope))
+        # Richardson (the step^2 error cancels) at two levels; their difference estimates the
+        # extrapolation's own error, which grows where the map is steep (slopes up to ~60
+        # beside a failure boundary); 1e-5 relative covers the integrator noise 1e-13/step
+        coarse = (4.0 * slopes[1] - slopes[0]) / 3.0
+        slope = (4.0 * slopes[2] - slopes[1]) / 3.0
+        assert abs(point.eigenvalue - slope) <= 1e-5 * max(1.0, abs(slope)) + 10.0 * abs(coarse - slope)
 
 
 @given(stiffness=stg.lists(stiffnesses, min_size=2, max_size=5), speed=speeds, height=heights)
