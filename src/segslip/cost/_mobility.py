@@ -75,7 +75,8 @@ def mobility_array(data: Mapping[str, Any], rest_knee_angle, omega_at: str = "st
                 cos_phi = np.clip((l1**2 + l2**2 - shortest**2) / (2.0 * l1 * l2), -1.0, 1.0)
                 omega = np.where(ok, np.minimum(l1 * l2 * np.sqrt(1.0 - cos_phi**2), at_rest), np.nan)
             else:
-                omega = np.where(ok, np.asarray(data["stance_mobility_integral"], dtype=float)
+                # a straight leg's core integral is 0, not NaN: its mobility is undefined
+                omega = np.where(ok & np.isfinite(l1), np.asarray(data["stance_mobility_integral"], dtype=float)
                                  / np.asarray(data["stance_time"], dtype=float), np.nan)
         if omega_units == "reach":
             omega = omega / ((l1 + l2) ** 2 / 4.0)
