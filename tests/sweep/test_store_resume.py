@@ -18,27 +18,7 @@ from segslip.cli import app
 from segslip.sweep import BOOKKEEPING, open_store
 from segslip.sweep import OUTPUTS, load_spec, run_sweep
 
-SPEC = """
-[leg]
-kind = "linear-knee"
-attachment = [0.3, 0.6]
-[axes]
-segment_ratio = { start = 0.6, stop = 1.6, num = 6, scale = "log" }
-knee_angle = { start = 80, stop = 140, num = 4 }
-"""
-CHUNK = 4  # 24 points -> 6 chunks of 4
-
-
-@pytest.fixture(scope="module")
-def spec_path(tmp_path_factory):
-    path = tmp_path_factory.mktemp("spec") / "spec.toml"
-    path.write_text(SPEC)
-    return path
-
-
-@pytest.fixture(scope="module")
-def uninterrupted(spec_path):
-    return run_sweep(load_spec(spec_path), None, workers=1, progress=False).dataset
+from store_cases import CHUNK, SPEC, spec_path, uninterrupted  # noqa: F401 (fixtures)
 
 
 def _identical(a, b):

@@ -19,27 +19,12 @@ from typer.testing import CliRunner
 from segslip.cli import app
 from segslip.sweep import BOOKKEEPING, OUTPUTS, load_spec, open_store, run_sweep, verify_store
 
-SPEC = """
-[leg]
-kind = "linear-knee"
-attachment = [0.3, 0.6]
-[axes]
-segment_ratio = { start = 0.6, stop = 1.6, num = 6, scale = "log" }
-knee_angle = { start = 80, stop = 140, num = 4 }
-"""
-CHUNK = 4  # 24 points -> 6 chunks of 4
+from store_cases import CHUNK, SPEC, spec_path, uninterrupted  # noqa: F401 (fixtures)
 
 
 @pytest.fixture(scope="module")
-def spec_path(tmp_path_factory):
-    path = tmp_path_factory.mktemp("spec") / "spec.toml"
-    path.write_text(SPEC)
-    return path
-
-
-@pytest.fixture(scope="module")
-def reference(spec_path):
-    return run_sweep(load_spec(spec_path), None, workers=1, progress=False).dataset
+def reference(uninterrupted):
+    return uninterrupted
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,28 @@
+"""The small sweep both store test files run: its spec, chunk size and fixtures (a
+module of its own, not a conftest, so it does not shadow tests/conftest.py)."""
+
+import pytest
+
+from segslip.sweep import load_spec, run_sweep
+
+SPEC = """
+[leg]
+kind = "linear-knee"
+attachment = [0.3, 0.6]
+[axes]
+segment_ratio = { start = 0.6, stop = 1.6, num = 6, scale = "log" }
+knee_angle = { start = 80, stop = 140, num = 4 }
+"""
+CHUNK = 4  # 24 points -> 6 chunks of 4
+
+
+@pytest.fixture(scope="module")
+def spec_path(tmp_path_factory):
+    path = tmp_path_factory.mktemp("spec") / "spec.toml"
+    path.write_text(SPEC)
+    return path
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(spec_path):
+    return run_sweep(load_spec(spec_path), None, workers=1, progress=False).dataset
