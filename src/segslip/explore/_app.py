@@ -108,6 +108,8 @@ class ExploreSession:
         Where gaits and pictures are computed (shared); None makes one of two threads.
     live_axes : dict, optional
         Axes of the live plane (default: the paper's 40 x 45).
+    document : bokeh.document.Document, optional
+        The tab's page (the app factory passes it); without one, updates apply at once.
 
     Examples
     --------
@@ -117,8 +119,11 @@ class ExploreSession:
     """
 
     def __init__(self, plane: Plane | None = None, *, process_pool=None, workers: ThreadPoolExecutor | None = None,
-                 live: bool = True, live_axes: dict | None = None) -> None:
-        self._doc = pn.state.curdoc if pn.state.curdoc is not None and pn.state.curdoc.session_context else None
+                 live: bool = True, live_axes: dict | None = None, document=None) -> None:
+        # the page's document only when the server made this session for a tab: taken from
+        # pn.state here, a session built outside a tab could pick up a running server's
+        # document and send its updates to that page instead of its own panels
+        self._doc = document if document is not None and document.session_context else None
         self._pool = process_pool
         self._workers = workers or ThreadPoolExecutor(2, thread_name_prefix="segslip-explore")
         # animations take seconds: their own thread, so clicks never queue behind them
@@ -600,7 +605,8 @@ def create_app(plane: Plane | None = None, *, process_pool=None, workers=None, s
         Makes one tab's page.
     """
     def app():
-        session = ExploreSession(plane, process_pool=process_pool, workers=workers, live_axes=live_axes)
+        session = ExploreSession(plane, process_pool=process_pool, workers=workers, live_axes=live_axes,
+                                 document=pn.state.curdoc)
         if sessions is not None:
             sessions.append(session)
         return session.layout()
