@@ -335,42 +335,23 @@ def _scan(p_scan, mode, a, b, lower, upper, n_scan, summary, first_out, out, tra
 
 
 @jit
-def _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad, n_boundary, out, traj):
+def _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad, n_boundary, n_extra, out, traj):
     """Bisect from the completing grid stride ``x_ok`` toward the failing one ``x_bad``
     until the residual changes sign (a root beside the failure boundary) or
     ``n_boundary`` halvings. Every boundary is probed: next to a collapse the residual
     can turn and cross zero within a fraction of a grid step (rotational knees near
     phi0 ~ 135 deg), where no secant from the grid predicts it.
+
+    Then up to ``n_extra`` more halvings while the secant through the last two
+    completing strides heads for zero before the failing point, or while no stride
+    beyond ``x_ok`` has completed: a root closer to the boundary than ``n_boundary``
+    halvings resolve (an apex height within 1e-5 of the touchdown height, say) is then
+    still bracketed, and a residual that stays clear of zero costs no extra stride.
+    ``n_extra = 0`` is the plain bisection.
     Returns (x_edge, r_edge, dr_edge, strides used); x_edge = x_ok when nothing completed."""
     x_edge = x_ok
     r_edge = r_ok
     d_edge = d_ok
-    used = 0
-    for _k in range(n_boundary):
-        xm = 0.5 * (x_edge + x_bad)
-        code, rm, dm, _m = evaluate(p_scan, mode, xm, a, b, out, traj)
-        used += 1
-        if code == st.OK:
-            x_edge = xm
-            r_edge = rm
-            d_edge = dm
-            if (r_edge < 0.0) != (r_ok < 0.0):
-                break
-        else:
-            x_bad = xm
-    return x_edge, r_edge, d_edge, used
-
-
-@jit
-def _probe_boundary_on(p_scan, mode, a, b, x_ok, r_ok, x_bad, n_boundary, n_extra, out, traj):
-    """``_probe_boundary`` (``n_boundary`` halvings), then up to ``n_extra`` more while the
-    secant through the last two completing strides heads for zero before the failing
-    point, or while no stride beyond ``x_ok`` has completed: a root closer to the boundary than ``n_boundary`` halvings resolve (an apex
-    height within 1e-5 of the touchdown height, say) is then still bracketed, and a
-    residual that stays clear of zero costs no extra stride.
-    Returns (x_edge, r_edge, strides used) as ``_probe_boundary``."""
-    x_edge = x_ok
-    r_edge = r_ok
     x_prev = np.nan
     r_prev = np.nan
     used = 0
@@ -384,18 +365,19 @@ def _probe_boundary_on(p_scan, mode, a, b, x_ok, r_ok, x_bad, n_boundary, n_extr
             if not (min(x_edge, x_bad) <= x_zero <= max(x_edge, x_bad)):
                 break  # the residual does not head for zero before the boundary
         xm = 0.5 * (x_edge + x_bad)
-        code, rm, _dm, _m = evaluate(p_scan, mode, xm, a, b, out, traj)
+        code, rm, dm, _m = evaluate(p_scan, mode, xm, a, b, out, traj)
         used += 1
         if code == st.OK:
             x_prev = x_edge
             r_prev = r_edge
             x_edge = xm
             r_edge = rm
+            d_edge = dm
             if (r_edge < 0.0) != (r_ok < 0.0):
                 break
         else:
             x_bad = xm
-    return x_edge, r_edge, used
+    return x_edge, r_edge, d_edge, used
 
 
 @jit
@@ -452,7 +434,7 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, max_refine, r
                 r_ok = rs[i + 1]
                 d_ok = drs[i + 1]
             x_edge, r_edge, d_edge, used = _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad,
-                                                           n_boundary, out, traj)
+                                                           n_boundary, 0, out, traj)
             evaluations += used
             if x_edge != x_ok and (r_edge < 0.0) != (r_ok < 0.0):
                 _put(brackets, n_brackets, x_ok, r_ok, d_ok, x_edge, r_edge, d_edge)
@@ -595,7 +577,7 @@ def _hidden_pair(q, mode, a, b, xs, codes, rs, i, n_scan, out, traj, found):
 def _interval_brackets(q, mode, a, b, xs, codes, rs, i, n_scan, n_boundary, probe, out, traj, found):
     """Brackets (in increasing x) of roots inside grid interval (i, i + 1) on the cheap
     strides ``q``: a sign change; a hidden pair (``_hidden_pair``); or, when ``probe``,
-    a root beside a failure boundary (``_probe_boundary_on``). Returns (count, strides)."""
+    a root beside a failure boundary (``_probe_boundary``). Returns (count, strides)."""
     ok_left = codes[i] == st.OK
     ok_right = codes[i + 1] == st.OK
     if ok_left and ok_right:
@@ -607,8 +589,8 @@ def _interval_brackets(q, mode, a, b, xs, codes, rs, i, n_scan, n_boundary, prob
         return 0, 0
     k_ok = i if ok_left else i + 1
     k_bad = i + 1 if ok_left else i
-    x_edge, r_edge, used = _probe_boundary_on(q, mode, a, b, xs[k_ok], rs[k_ok], xs[k_bad], n_boundary,
-                                              BOUNDARY_EXTRA, out, traj)
+    x_edge, r_edge, _d_edge, used = _probe_boundary(q, mode, a, b, xs[k_ok], rs[k_ok], np.nan, xs[k_bad],
+                                                    n_boundary, BOUNDARY_EXTRA, out, traj)
     if x_edge == xs[k_ok] or (r_edge < 0.0) == (rs[k_ok] < 0.0):
         return 0, used
     if xs[k_ok] < x_edge:
