@@ -74,7 +74,7 @@ class DesignControls:
     'linear-knee'
     """
 
-    kind: str = "linear-knee"
+    kind: str = field(default_factory=lambda: _default("leg"))
     stiffness: float = field(default_factory=lambda: _default("stiffness"))
     speed: float = field(default_factory=lambda: _default("speed"))
     height: float = field(default_factory=lambda: _default("height"))
