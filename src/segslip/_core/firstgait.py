@@ -1,0 +1,191 @@
+"""The first (smallest-x) fixed point with the scan evaluated on demand (docs/model.md
+"Return map and fixed points").
+
+``solve_first_on_demand`` is ``fixedpoint.solve_first`` with one change: the coarse scan's
+points are evaluated in increasing x only as the interval search reaches them, instead
+of all before it. Every scan point is a pure function of (leg, x), so each value the
+search reads is the same number ``solve_first`` reads, the intervals are examined in the
+same order with the same brackets, failure-boundary probes and refinements, and the
+first gait (its x, status, residual, speed mismatch, eigenvalue, full-accuracy stride
+count and stride) is the same, bit for bit.
+
+What the scan beyond the first gait's interval would add is only bookkeeping: the
+count of brackets above it (``n_solutions``), the statuses of those grid points, and the
+strides they cost. With ``count_all`` the search goes on to the end as ``solve_first``
+does (every output equal to it, the counts included); without it, it stops at the first
+gait and reports the brackets up to it.
+
+Why no warm start from a neighbouring design: a neighbour can predict the interval of
+the first root, but proving that no smaller root exists needs the sign of every scan
+point below it and a probe of every failure boundary there, which is exactly the part
+of the scan this search evaluates; the prediction would save nothing.
+
+The numba cache of this module depends on ``fixedpoint`` and ``stance``; after a change
+there, delete the project's ``*.nbi``/``*.nbc`` files (numba checks only this file's
+modification time).
+"""
+
+import numpy as np
+from numba import prange
+
+from . import stance as st
+from .fixedpoint import (
+    N_STRIDE_CODES,
+    NO_FIXED_POINT,
+    NOT_CONVERGED,
+    RESIDUAL_TOL,
+    S_COUNTS,
+    S_EVALUATIONS,
+    S_N_BRACKETS,
+    S_N_ROOTS,
+    S_OK_MAX,
+    S_OK_MIN,
+    S_STATUS,
+    SPEED_MISMATCH_TOL,
+    N_SUMMARY,
+    _converge,
+    _interval_brackets,
+    energy_eigenvalue,
+    evaluate,
+    gait_state,
+    loose_copy,
+)
+from .jit import jit, jit_parallel
+from .legforce import P_LOSSES, P_SENSITIVITY
+
+
+@jit
+def _reset(summary, first_out):
+    """``summary`` and ``first_out`` as ``fixedpoint._scan`` leaves them before its grid."""
+    for i in range(summary.shape[0]):
+        summary[i] = 0.0
+    summary[S_OK_MIN] = np.inf
+    summary[S_OK_MAX] = -np.inf
+    for i in range(st.N_OUT):
+        first_out[i] = np.nan
+
+
+@jit
+def _scan_upto(q, mode, a, b, lower, upper, n_scan, last, done, xs, codes, rs, summary, out, traj):
+    """Scan points ``done .. last`` (capped at the grid's end) with the arithmetic of
+    ``fixedpoint._scan``, counted into ``summary``; returns the new number done."""
+    stop = min(last, n_scan - 1)
+    for i in range(done, stop + 1):
+        x = lower + (upper - lower) * i / (n_scan - 1)
+        xs[i] = x
+        code, r, _dr, _m = evaluate(q, mode, x, a, b, out, traj)
+        codes[i] = code
+        rs[i] = r
+        if 0 <= code < N_STRIDE_CODES:
+            summary[S_COUNTS + code] += 1.0
+        if code == st.OK:
+            summary[S_OK_MIN] = min(summary[S_OK_MIN], r)
+            summary[S_OK_MAX] = max(summary[S_OK_MAX], r)
+    return max(done, stop + 1)
+
+
+@jit
+def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count_all, summary, first_out):
+    """``fixedpoint.solve_first`` with the scan evaluated as the search reaches it.
+
+    Parameters are those of ``solve_first`` plus ``count_all``: True goes on past the
+    first gait (every output equal to ``solve_first``'s); False stops there
+    (``summary[S_N_BRACKETS]`` then counts the brackets up to the first gait, the scan
+    counts only the points evaluated). The first gait is the same either way.
+
+    Returns (status, x, residual, speed mismatch, eigenvalue, strides at the leg's
+    tolerances), as ``solve_first``."""
+    traj = np.empty((0, st.N_TRAJ_COLS))
+    out = np.empty(st.N_OUT)
+    q = loose_copy(p)
+    q[P_SENSITIVITY] = 0.0
+    p_apex = p.copy()
+    p_apex[P_LOSSES] = 0.0
+    subs = np.empty((2, 6))
+    found = np.empty((2, 6))
+    xs = np.empty(n_scan)
+    codes = np.empty(n_scan, dtype=np.int64)
+    rs = np.empty(n_scan)
+    _reset(summary, first_out)
+    # an interval (i, i + 1) reads grid points up to i + 2 (``_hidden_pair``)
+    done = _scan_upto(q, mode, a, b, lower, upper, n_scan, 1, 0, xs, codes, rs, summary, out, traj)
+    evaluations = 0
+    n_brackets = 0
+    status = NO_FIXED_POINT
+    x = np.nan
+    r = np.nan
+    mismatch = np.nan
+    eig = np.nan
+    newton = 0
+    for i in range(n_scan - 1):
+        searching = status == NO_FIXED_POINT
+        if not (searching or count_all):
+            break
+        done = _scan_upto(q, mode, a, b, lower, upper, n_scan, i + 2, done, xs, codes, rs, summary, out, traj)
+        count, used = _interval_brackets(q, mode, a, b, xs, codes, rs, i, n_scan, n_boundary, searching, out,
+                                         traj, found)
+        evaluations += used
+        n_brackets += count
+        for k in range(count):
+            if status != NO_FIXED_POINT:
+                break
+            ok, xk, rk, mk, cheap, full = _converge(p, p_apex, q, mode, a, b, found[k, 0], found[k, 1],
+                                                   found[k, 3], found[k, 4], out, traj, subs)
+            evaluations += cheap
+            newton += full
+            if not ok:
+                continue
+            x = xk
+            r = rk
+            mismatch = mk
+            _height, speed, _angle = gait_state(mode, x, a, b)
+            eig = energy_eigenvalue(out, speed)
+            status = st.OK
+            if not (abs(r) <= RESIDUAL_TOL and abs(mismatch) <= SPEED_MISMATCH_TOL):
+                status = NOT_CONVERGED
+            for j in range(st.N_OUT):
+                first_out[j] = out[j]
+    summary[S_N_BRACKETS] = n_brackets
+    summary[S_STATUS] = status
+    summary[S_N_ROOTS] = 1 if status != NO_FIXED_POINT else 0
+    summary[S_EVALUATIONS] = done + evaluations + newton
+    return status, x, abs(r), mismatch, eig, newton
+
+
+@jit
+def _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, status, x, residual,
+         mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
+    # one leg for every row (params has one row) or one per row
+    p = params[i] if params.shape[0] > 1 else params[0]
+    summary = np.empty(N_SUMMARY)
+    code, xi, ri, mi, eig, used = solve_first_on_demand(p, modes[i], a_values[i], b_values[i], lowers[i],
+                                                        uppers[i], n_scan, n_boundary, count_all, summary,
+                                                        outs[i])
+    status[i] = code
+    x[i] = xi
+    residual[i] = ri
+    mismatch[i] = mi
+    eigenvalue[i] = eig
+    strides[i] = used
+    n_brackets[i] = int(summary[S_N_BRACKETS])
+    evaluations[i] = int(summary[S_EVALUATIONS])
+
+
+@jit_parallel
+def first_rows_parallel(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, count_all, status, x,
+                        residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
+    """``solve_first_on_demand`` on every row, rows in parallel; the arguments of
+    ``fixedpoint.solve_first_rows_parallel`` plus ``count_all``. Each row depends only on
+    its inputs."""
+    for i in prange(a_values.shape[0]):
+        _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, status, x,
+             residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
+
+
+@jit
+def first_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, count_all, status, x,
+                      residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
+    """The same as ``first_rows_parallel`` on one thread."""
+    for i in range(a_values.shape[0]):
+        _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, status, x,
+             residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
