@@ -7,7 +7,17 @@ Modules: ``_gait`` (what is read from a gait), ``_losses`` (``CostRecord``, ``co
 (internal forces and their peaks), ``_passive`` (the actuated lossy gait, the passive check).
 """
 
-from ._forces import PEAK_KEYS, gait_extras, internal_forces, knee_angle_load_table, peak_internal_forces, peak_knee_torque
+from ._forces import (
+    LOAD_PEAKS,
+    PEAK_KEYS,
+    gait_extras,
+    internal_forces,
+    knee_angle_load_table,
+    peak_internal_forces,
+    peak_knee_torque,
+    peak_loads,
+    peak_loads_array,
+)
 from ._gait import find_fixed_point
 from ._losses import CostRecord, cost_of
 from ._mobility import (
@@ -31,8 +41,9 @@ from ._passive import (
     periodic_actuated_gait,
 )
 
-__all__ = ["ACTUATED_ATOL", "ACTUATED_RTOL", "OMEGA_AT", "OMEGA_UNITS", "PEAK_KEYS", "PI_FORMS", "ActuatedStride",
+__all__ = ["ACTUATED_ATOL", "ACTUATED_RTOL", "LOAD_PEAKS", "OMEGA_AT", "OMEGA_UNITS", "PEAK_KEYS", "PI_FORMS", "ActuatedStride",
            "CostRecord", "PassiveCheck", "PerformanceIndex", "actuated_stride", "cost_of", "find_fixed_point",
            "gait_extras", "internal_forces", "knee_angle_load_table", "mobility_array", "mobility_of",
-           "passive_check", "passive_check_table", "peak_internal_forces", "peak_knee_torque", "performance_index",
+           "passive_check", "passive_check_table", "peak_internal_forces", "peak_knee_torque", "peak_loads",
+           "peak_loads_array", "performance_index",
            "performance_index_array", "periodic_actuated_gait"]

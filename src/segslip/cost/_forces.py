@@ -8,6 +8,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .._core import legforce as core
+from .._core import loads as loads_core
 from ..model import Ground, RotationalKneeLeg, Status, make_leg, validate
 from ._gait import _field, _gait_ok, find_fixed_point
 from ._losses import cost_of
@@ -148,7 +149,8 @@ def peak_internal_forces(leg, gait: Any, samples: int = 2001) -> dict | None:
 
 
 def peak_knee_torque(leg, gait: Any) -> float | None:
-    """Peak |knee torque| over the gait's stance [m g l0] (0 for a straight leg).
+    """Peak |knee torque| over the gait's stance [m g l0] (0 for a straight leg), by the
+    fast route ``peak_loads``.
 
     Parameters
     ----------
@@ -169,7 +171,7 @@ def peak_knee_torque(leg, gait: Any) -> float | None:
     >>> segslip.cost.peak_knee_torque(leg, segslip.stride(leg, 1.05, 1.6, 27.0))
     0.0
     """
-    peaks = peak_internal_forces(leg, gait)
+    peaks = peak_loads(leg, gait)
     return None if peaks is None else peaks["peak_knee_torque"]
 
 
@@ -208,6 +210,100 @@ def gait_extras(leg, gait: Any, omega_at: str = "stance_min", omega_units: str =
         "mobility": mobility_of(leg, gait, omega_at, omega_units) if record.status == Status.OK.value else None,
         "peak_knee_torque": peak_knee_torque(leg, gait),
     }
+
+
+# ------------------------------------------ fast peaks: many designs at once
+#: The peak internal loads of a gait (and optional sweep outputs): name -> (long name,
+#: units, the ``internal_forces`` key whose peak |value| it is).
+LOAD_PEAKS: dict[str, tuple[str, str, str]] = {
+    "peak_knee_torque": ("peak knee torque over the stance", "m g l0", "knee_torque"),
+    "peak_thigh_axial": ("peak thigh axial force over the stance", "m g", "thigh_axial"),
+    "peak_shank_axial": ("peak shank axial force over the stance", "m g", "shank_axial"),
+}
+#: Grid intervals per design over [min leg length, 1] before the golden-section refinement.
+LOAD_GRID_INTERVALS = 32
+#: Golden-section steps on the bracket of two grid cells around the grid's best point
+#: (0.618^28 ~ 1.4e-6 of it, ~1e-8 l0: the peak value's error is quadratic in that,
+#: ~1e-14 relative; a peak at an end of the range is a grid point, exact).
+LOAD_GOLDEN_STEPS = 28
+_LOAD_COLUMNS = {"knee_torque": loads_core.LOAD_KNEE_TORQUE, "thigh_axial": loads_core.LOAD_THIGH_AXIAL,
+                 "shank_axial": loads_core.LOAD_SHANK_AXIAL}
+
+
+def peak_loads_array(rows, min_leg_length, names: Sequence[str] = tuple(LOAD_PEAKS)) -> dict[str, np.ndarray]:
+    """Peak knee torque and segment axial forces of many gaits at once (docs/model.md
+    "Internal forces"): the sweep outputs ``LOAD_PEAKS``.
+
+    Every load of the massless leg is a function of the leg length alone, and the
+    passive stance sweeps l continuously from 1 down to ``min_leg_length`` and back, so
+    the peak over the stance is exactly the peak of |load(l)| over [min leg length, 1]:
+    a grid of ``LOAD_GRID_INTERVALS`` cells per leg, refined around its largest value by
+    ``LOAD_GOLDEN_STEPS`` golden-section steps (compiled, ``segslip._core.loads``; to
+    rounding where the grid resolves the curve's maxima, which the tests check against
+    scans 100 times finer). The knee torque is F d, d = l1 l2 sin(phi)/l the knee's
+    distance from the hip-foot line; the axial forces F cos(alpha1), F cos(alpha2). The damper
+    does not act in the passive gait (docs/model.md "Ground": the passive premise), so
+    it adds no load; in the actuated gait it would add b (dq/dl)^2 l_dot to F.
+
+    Parameters
+    ----------
+    rows : array_like, shape (n, N_PARAMS)
+        Packed legs (``leg.packed()``, or a sweep's parameter rows).
+    min_leg_length : array_like, shape (n,)
+        Each gait's shortest leg length [l0]; NaN for a failed gait.
+    names : sequence of str
+        Which of ``LOAD_PEAKS`` to compute.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        name -> peak [m g l0] or [m g]; NaN where ``min_leg_length`` is not finite.
+
+    Examples
+    --------
+    >>> import numpy as np, segslip
+    >>> leg = segslip.RotationalKneeLeg(20.0, 1.0, 110.0)
+    >>> peaks = segslip.cost.peak_loads_array(np.stack([leg.packed()] * 2), [0.9, np.nan])
+    >>> abs(peaks["peak_knee_torque"][0] - leg.knee_torque(0.9)) < 1e-9, bool(np.isnan(peaks["peak_knee_torque"][1]))
+    (True, True)
+    """
+    rows = np.ascontiguousarray(np.atleast_2d(np.asarray(rows, dtype=float)))
+    shortest = np.ascontiguousarray(np.atleast_1d(np.asarray(min_leg_length, dtype=float)))
+    if rows.shape[0] != shortest.shape[0]:
+        raise ValueError(f"rows has {rows.shape[0]} legs but min_leg_length {shortest.shape[0]} lengths")
+    table = np.empty((shortest.shape[0], loads_core.N_LOADS))
+    loads_core.peak_loads_rows(rows, shortest, LOAD_GRID_INTERVALS, LOAD_GOLDEN_STEPS, table)
+    return {name: table[:, _LOAD_COLUMNS[LOAD_PEAKS[name][2]]].copy() for name in names}
+
+
+def peak_loads(leg, gait: Any) -> dict | None:
+    """Peak knee torque and segment axial forces of one gait (``peak_loads_array``).
+
+    Parameters
+    ----------
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg.
+    gait : StrideResult or FixedPoint
+        The gait (a fixed point carries its stride).
+
+    Returns
+    -------
+    dict or None
+        ``peak_knee_torque`` [m g l0], ``peak_thigh_axial``, ``peak_shank_axial`` [m g];
+        None for a failed gait.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> leg = segslip.LinearKneeLeg(20.0, 1.0, 110.0)
+    >>> peaks = segslip.cost.peak_loads(leg, segslip.fixed_point(leg, speed=1.6, height=1.05))
+    >>> sorted(peaks)
+    ['peak_knee_torque', 'peak_shank_axial', 'peak_thigh_axial']
+    """
+    if not _gait_ok(gait):
+        return None
+    peaks = peak_loads_array(leg._p, [float(_field(gait, "min_leg_length"))])
+    return {name: float(values[0]) for name, values in peaks.items()}
 
 
 # ------------------------------------------------- growth of the loads with phi0
