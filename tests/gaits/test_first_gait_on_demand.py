@@ -1,0 +1,105 @@
+"""The first-gait search with its scan evaluated on demand
+(``segslip._core.firstgait.solve_first_on_demand``) returns what the scan-everything-first
+search (``segslip._core.fixedpoint.solve_first``, the route of ``fixed_point``) returns.
+
+Independent route: ``solve_first`` itself, a separate implementation that evaluates all
+16 scan points before it examines any interval; the new search reads the same scan
+values lazily, so both must agree bit for bit (no tolerance: the same floating-point
+operations on the same numbers). The cases are those of tests/gaits/test_fast_fixed_point.py
+where several roots exist or a root sits next to a failure boundary (each checked there
+against an exhaustive fine scan), and drawn legs and gaits. Stopping at the first gait
+(``count_all=False``) may only change the bookkeeping of the scan above it (bracket
+count, grid status counts, stride count), never the gait.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as hs
+
+import segslip
+from segslip._core import fixedpoint as fpc
+from segslip._core import firstgait as fg
+from segslip._core import stance as st
+from segslip.gaits import resolve_request
+from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
+
+SCAN_POINTS = 16  # the route of fixed_point (gaits FIRST_SCAN_POINTS, sweep SCAN_POINTS)
+BOUNDARY_STEPS = 10
+
+# (returned tuple, summary, stride at the root) of each search
+GAIT = slice(0, 6)  # status, x, residual, speed mismatch, eigenvalue, full-accuracy strides
+
+
+def _solve(function, leg, *extra, **request):
+    gait = resolve_request(**request)
+    p = core_parameters(leg, segslip.Ground(), DEFAULT_TOLERANCES, sensitivity=True)
+    summary = np.empty(fpc.N_SUMMARY)
+    out = np.empty(st.N_OUT)
+    result = function(p, gait.mode, gait.a, gait.b, gait.lower, gait.upper, SCAN_POINTS, BOUNDARY_STEPS, *extra,
+                      summary, out)
+    return np.array(result, dtype=float), summary, out
+
+
+def _assert_same(case, leg, **request):
+    reference, ref_summary, ref_out = _solve(fpc.solve_first, leg, **request)
+    counted, summary, out = _solve(fg.solve_first_on_demand, leg, True, **request)
+    first, first_summary, first_out = _solve(fg.solve_first_on_demand, leg, False, **request)
+    # count_all: every output, the counts included
+    np.testing.assert_array_equal(counted, reference, err_msg=case)
+    np.testing.assert_array_equal(summary, ref_summary, err_msg=case)
+    np.testing.assert_array_equal(out, ref_out, err_msg=case)
+    # stopping at the first gait: the same gait and stride; the scan above it unread
+    np.testing.assert_array_equal(first[GAIT], reference[GAIT], err_msg=case)
+    np.testing.assert_array_equal(first_out, ref_out, err_msg=case)
+    assert first_summary[fpc.S_STATUS] == ref_summary[fpc.S_STATUS]
+    assert first_summary[fpc.S_EVALUATIONS] <= ref_summary[fpc.S_EVALUATIONS]
+    assert first_summary[fpc.S_N_BRACKETS] <= ref_summary[fpc.S_N_BRACKETS]
+    if reference[0] == fpc.NO_FIXED_POINT:  # no gait: the whole scan was read either way
+        np.testing.assert_array_equal(first_summary, ref_summary, err_msg=case)
+    return reference, ref_summary, first_summary
+
+
+@pytest.mark.parametrize("leg,request_", [
+    # a root within 1 deg of the hip_hits_ground boundary (rotational knee, phi0 134-136 deg)
+    (segslip.RotationalKneeLeg(20.0, 1.0, 134.0, damping_ratio=0.1), dict(speed=1.6, height=1.05)),
+    (segslip.RotationalKneeLeg(20.0, 1.0, 136.0, damping_ratio=0.1), dict(speed=1.6, height=1.05)),
+    (segslip.RotationalKneeLeg(20.0, 1.0, 150.0), dict(speed=1.6, height=1.05)),  # no gait
+    (segslip.StraightLeg(20.0), dict(speed=1.6, height=1.05)),
+    (segslip.StraightLeg(20.0), dict(speed=0.2, height=0.95)),  # no gait: the hip hits the ground
+    (segslip.StraightLeg(20.0), dict(speed=0.5, height=1.0)),  # bounce-back roots only
+    (segslip.LinearKneeLeg(20.0, 1.0, 110.0, attachment=(0.3, 0.6)), dict(speed=1.6, height=1.05)),
+    (segslip.LinearKneeLeg(20.0, 1.3, 100.0, attachment=(0.3, 0.7)), dict(speed=2.4, height=1.15)),
+    # two gaits at E = 2.33 and 24 deg (tests/gaits/test_gaits.py): the lower must be returned
+    (segslip.StraightLeg(20.0), dict(touchdown_angle=24.0, energy=2.33)),
+    (segslip.StraightLeg(20.0), dict(touchdown_angle=30.0, energy=2.0)),
+    (segslip.StraightLeg(20.0), dict(touchdown_angle=25.0, speed=1.6)),
+    (segslip.StraightLeg(20.0), dict(touchdown_angle=24.0, height=1.1)),
+])
+def test_on_demand_scan_returns_the_same_first_gait(leg, request_):
+    _assert_same((leg, request_), leg, **request_)
+
+
+def test_a_second_gait_above_the_first_is_not_taken():
+    """Two gaits at E = 2.33, 24 deg: the full scan resolves both brackets; the search
+    that stops at the first returns the lower one (the same as the full scan's) without
+    reading the bracket of the upper one."""
+    reference, ref_summary, first_summary = _assert_same("two roots", segslip.StraightLeg(20.0), touchdown_angle=24.0,
+                                                         energy=2.33)
+    assert reference[0] == st.OK
+    assert ref_summary[fpc.S_N_BRACKETS] == 2
+    assert first_summary[fpc.S_N_BRACKETS] == 1
+
+
+@settings(max_examples=25)
+@given(kind=hs.sampled_from(["straight", "linear", "rotational"]), stiffness=hs.floats(8.0, 40.0),
+       ratio=hs.floats(0.5, 2.0), knee=hs.floats(70.0, 160.0), speed=hs.floats(0.3, 3.0),
+       height=hs.floats(0.85, 1.25))
+def test_drawn_legs_and_gaits(kind, stiffness, ratio, knee, speed, height):
+    if kind == "straight":
+        leg = segslip.StraightLeg(stiffness)
+    elif kind == "linear":
+        leg = segslip.LinearKneeLeg(stiffness, ratio, knee, attachment=(0.3, 0.6))
+    else:
+        leg = segslip.RotationalKneeLeg(stiffness, ratio, knee)
+    _assert_same((leg, speed, height), leg, speed=speed, height=height)
