@@ -149,5 +149,5 @@ def test_every_setting_flag_shows_the_declared_range_and_default():
         elif setting.default is not None:
             default = f"{setting.default:g}" if isinstance(setting.default, float) else str(setting.default)
             assert f"Default: {default}." in param.help, (path, spelling, param.help)
-    leg_gait_ground = {s.name for s in options.SETTINGS.values() if s.group in ("leg", "gait", "ground")}
-    assert seen == leg_gait_ground  # every leg, gait and ground setting is on the command line
+    leg_gait_ground = {s.name for s in options.SETTINGS.values() if s.group in ("leg", "gait", "ground", "robot")}
+    assert seen == leg_gait_ground  # every leg, gait, ground and robot setting is on the command line

@@ -13,26 +13,27 @@ from typing import Annotated
 
 import typer
 
-from ._options import (EXIT_NO_FIXED_POINT, GAIT, GROUND, LEG, MAX_SCANNED_ANGLES, JsonOpt, add_command,
-                       check_output_file, print_json, print_table, with_options)
+from ._options import (EXIT_NO_FIXED_POINT, GAIT, GROUND, LEG, MAX_SCANNED_ANGLES, ROBOT, SI_GAIT, JsonOpt,
+                       add_command, check_output_file, print_json, print_table, with_options)
 
 _FAMILY_VARY = ("touchdown_angle", "speed", "height", "energy", "stiffness", "knee_angle", "segment_ratio")
 
 
-def _point_json(point, leg) -> dict:
+def _point_json(point, leg, given=None) -> dict:
     """A fixed point as the CLI shows it: stride and gait keys plus the cost keys (leg
-    and ground losses, e*, mobility at stance_min in reach units, peak knee torque)."""
+    and ground losses, e*, mobility at stance_min in reach units, peak knee torque),
+    and their SI values when ``given`` has a robot."""
     from ..cost import gait_extras
 
     data = point.to_dict()
     data.pop("options", None)
     data.update(gait_extras(leg, point))
-    return data
+    return data if given is None else given.si_output(data, leg)
 
 
-def _show_points(search, leg, as_json: bool) -> None:
+def _show_points(search, leg, as_json: bool, given=None) -> None:
     points = search.points
-    data = {"fixed_points": [_point_json(point, leg) for point in points]}
+    data = {"fixed_points": [_point_json(point, leg, given) for point in points]}
     if not points:
         none = search.best
         data.update(status=none.status, reason=none.reason)
@@ -41,12 +42,12 @@ def _show_points(search, leg, as_json: bool) -> None:
         return
     for k, point in enumerate(points):
         typer.echo(f"# fixed point {k + 1} of {len(points)}")
-        print_table(_point_json(point, leg))
+        print_table(_point_json(point, leg, given))
     if not points:
         print_table({"status": data["status"], "reason": data["reason"]})
 
 
-@with_options(*LEG, *GROUND, *GAIT)
+@with_options(*LEG, *GROUND, *GAIT, *ROBOT, *SI_GAIT)
 def fixedpoint_command(
     given,
     all_points: Annotated[bool, typer.Option("--all", help="Every fixed point, as {\"fixed_points\": [...]}.")]
@@ -56,7 +57,10 @@ def fixedpoint_command(
     """A periodic gait: give --speed and --height (or one with --energy) to solve the
     touchdown angle, or --touchdown-angle with one of --energy, --speed, --height. What
     is not given is filled in from the default apex (--speed 1.6 --height 1.05; with
-    only --touchdown-angle, its energy 2.33). Exit 3 when no fixed point exists.
+    only --touchdown-angle, its energy 2.33). Exit 3 when no fixed point exists. With
+    a robot (--mass --leg-length --leg-stiffness, optional --gravity) the apex may be
+    given in SI (--speed-mps, --height-m), r follows from the robot, and the output adds
+    SI values (keys ending _m, _s, _mps, _n, _j, _w, _mm, _n_per_m, ...).
 
     \f
     Parameters
@@ -77,9 +81,9 @@ def fixedpoint_command(
     leg = given.leg()
     search = search_fixed_points(leg, ground=given.ground(), **given.gait())
     if all_points:
-        _show_points(search, leg, as_json)
+        _show_points(search, leg, as_json, given)
     else:
-        shown = _point_json(search.best, leg)
+        shown = _point_json(search.best, leg, given)
         (print_json if as_json else print_table)(shown)
     if not search.points:
         raise typer.Exit(EXIT_NO_FIXED_POINT)

@@ -45,6 +45,11 @@ EXIT_INTERRUPTED = 130
 LEG = tuple(s.name for s in settings.SETTINGS.values() if s.group == "leg")
 GROUND = tuple(s.name for s in settings.SETTINGS.values() if s.group == "ground")
 GAIT = ("speed", "height", "touchdown_angle", "energy")
+#: the robot in SI (``--mass --leg-length --leg-stiffness --gravity``) and the gait in SI
+#: (``--speed-mps --height-m``, with a robot only): docs/model.md "Units"
+ROBOT = settings.ROBOT_SETTINGS
+SI_GAIT = tuple(settings.SI_GAIT)
+ROBOT_NEEDS = "the robot: --mass, --leg-length and --leg-stiffness"
 #: the touchdown angle of ``segslip stride`` when none is given [deg] (a stride needs one;
 #: the fixed-point commands solve it instead)
 STRIDE_TOUCHDOWN_ANGLE = 25.0
@@ -499,6 +504,42 @@ class Given:
     values: dict
     typed: dict
 
+    def robot(self):
+        """The robot of ``--mass --leg-length --leg-stiffness [--gravity]``, or None
+        (``segslip.model.units.robot_from_settings``).
+
+        Returns
+        -------
+        segslip.Robot or None
+
+        Examples
+        --------
+        >>> Given({"mass": 20.0, "leg_length": 0.5, "leg_stiffness": 7848.0}, {}).robot().relative_stiffness
+        20.0
+        """
+        from ..model.units import robot_from_settings
+
+        return robot_from_settings(self.values, self.typed, needs=ROBOT_NEEDS)
+
+    def model_values(self) -> dict:
+        """The values in the model's units: ``--speed-mps``/``--height-m`` converted to
+        speed and height (once), the stiffness r = k l0/(m g) from the robot, the robot's
+        own settings left out (``segslip.model.units.model_values``).
+
+        Returns
+        -------
+        dict
+
+        Examples
+        --------
+        >>> given = Given({"mass": 20.0, "leg_length": 0.5, "leg_stiffness": 7848.0, "height_m": 0.525}, {})
+        >>> given.model_values()
+        {'height': 1.05, 'stiffness': 20.0}
+        """
+        from ..model.units import model_values
+
+        return model_values(self.values, self.robot(), self.typed, needs=ROBOT_NEEDS)
+
     def get(self, name: str) -> Any:
         """The value given for ``name``, else its declared default.
 
@@ -520,6 +561,47 @@ class Given:
             return self.values[name]
         return settings.SETTINGS[name].default if name in settings.SETTINGS else LIMITS[name].default
 
+    def model_value(self, name: str) -> Any:
+        """Like ``get``, in the model's units (``model_values``): ``speed`` is the one
+        given by ``--speed`` or ``--speed-mps``, else its default.
+
+        Examples
+        --------
+        >>> Given({"mass": 20.0, "leg_length": 0.5, "leg_stiffness": 7848.0, "height_m": 0.525}, {}).model_value(
+        ...     "height")
+        1.05
+        """
+        values = self.model_values()
+        return values[name] if name in values else Given({}, {}).get(name)
+
+    def si_output(self, data: Mapping[str, Any], leg=None) -> dict:
+        """``data`` with, when a robot is given, its SI companions
+        (``segslip.model.units.si_companions``) and the leg's design in SI
+        (``design_in_si``) after it; ``data`` as it is without a robot.
+
+        Parameters
+        ----------
+        data : mapping
+            Dimensionless result keys (a stride's, a fixed point's).
+        leg : optional
+            The leg, for its design in SI.
+
+        Returns
+        -------
+        dict
+        """
+        robot = self.robot()
+        if robot is None:
+            return dict(data)
+        from ..model.units import design_in_si, si_companions
+
+        out = {**data, "mass_kg": robot.mass, "leg_length_m": robot.leg_length,
+               "leg_stiffness_n_per_m": robot.stiffness, "gravity_mps2": robot.gravity}
+        out.update(si_companions(robot, data))
+        if leg is not None:
+            out.update(design_in_si(robot, leg))
+        return out
+
     def leg(self):
         """The leg (``segslip.model.build_leg``, defaults filled in).
 
@@ -529,7 +611,7 @@ class Given:
         """
         from ..model import build_leg
 
-        return build_leg(self._settings(LEG), typed=self.typed)
+        return build_leg(self._settings(LEG, self.model_values()), typed=self.typed)
 
     def ground(self):
         """The ground (``segslip.model.build_ground``, defaults filled in).
@@ -548,10 +630,12 @@ class Given:
         See ``fill_gait``; ``solved`` names gait parameters the command supplies itself
         (the varied parameter of a family).
         """
-        return fill_gait({k: self.values[k] for k in GAIT if k in self.values}, solved)
+        values = self.model_values()
+        return fill_gait({k: values[k] for k in GAIT if k in values}, solved)
 
-    def _settings(self, names: Sequence[str]) -> dict:
-        return {name: self.values[name] for name in names if name in self.values}
+    def _settings(self, names: Sequence[str], values: Mapping[str, Any] | None = None) -> dict:
+        values = self.values if values is None else values
+        return {name: values[name] for name in names if name in values}
 
 
 def fill_gait(given: Mapping[str, float], solved: Sequence[str] = ()) -> dict:

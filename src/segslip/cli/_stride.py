@@ -4,16 +4,18 @@ from __future__ import annotations
 
 import typer
 
-from ._options import (GROUND, LEG, STRIDE_TOUCHDOWN_ANGLE, JsonOpt, add_command, print_json, print_table,
-                       with_options)
+from ._options import (GROUND, LEG, ROBOT, SI_GAIT, STRIDE_TOUCHDOWN_ANGLE, JsonOpt, add_command, print_json,
+                       print_table, with_options)
 
 
-@with_options(*LEG, *GROUND, "height", "speed", "touchdown_angle",
+@with_options(*LEG, *GROUND, "height", "speed", "touchdown_angle", *ROBOT, *SI_GAIT,
               defaults={"touchdown_angle": STRIDE_TOUCHDOWN_ANGLE},
               helps={"touchdown_angle": "Touchdown angle of the leg from the vertical."})
 def stride_command(given, as_json: JsonOpt = False) -> None:
     """One stride from an apex state: next apex, times, losses, cost of locomotion.
-    Without --touchdown-angle the stride starts at 25 deg.
+    Without --touchdown-angle the stride starts at 25 deg. With a robot (--mass
+    --leg-length --leg-stiffness) the apex may be given in SI (--speed-mps, --height-m)
+    and the output adds SI values (keys ending _m, _s, _mps, _n, _j, _w).
 
     \f
     Parameters
@@ -32,9 +34,9 @@ def stride_command(given, as_json: JsonOpt = False) -> None:
 
     leg, ground = given.leg(), given.ground()
     angle = given.values.get("touchdown_angle", STRIDE_TOUCHDOWN_ANGLE)
-    result = stride(leg, given.get("height"), given.get("speed"), angle, ground)
+    result = stride(leg, given.model_value("height"), given.model_value("speed"), angle, ground)
     data = result.to_dict()
-    shown = {key: data[key] for key in STRIDE_KEYS}
+    shown = given.si_output({key: data[key] for key in STRIDE_KEYS})
     (print_json if as_json else print_table)(shown)
 
 

@@ -36,7 +36,7 @@ OMEGA_AT = ("stance_min", "touchdown", "stance_mean")
 OMEGA_UNITS = ("reach", "leg_length")
 PI_FORMS = ("signed", "literal")
 
-GROUPS = ("leg", "gait", "ground", "index")
+GROUPS = ("leg", "gait", "ground", "index", "robot")
 
 
 @dataclass(frozen=True)
@@ -50,7 +50,8 @@ class Setting:
     default : object
         The default on every surface; None means "not given" (solved for, or unused).
     group : str
-        ``leg``, ``gait``, ``ground`` or ``index`` (the TOML table it belongs to).
+        ``leg``, ``gait``, ``ground``, ``index`` or ``robot`` (the TOML
+        table it belongs to; the index settings are the ``[options]`` table).
     help : str
         One line for ``--help`` and the docs.
     unit : str
@@ -199,6 +200,11 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
     Setting("touchdown_angle", None, "gait", "Touchdown angle of the leg from the vertical (solved when not "
             "given).", unit="deg", low=0.0, high=90.0, low_open=False, aliases=("--angle",)),
     Setting("energy", None, "gait", "Energy per unit weight E = speed^2/2 + height.", unit="l0", low=0.0),
+    # the gait in SI (a robot needed): converted to speed and height once, on input
+    Setting("speed_mps", None, "gait", "Apex forward speed in SI (needs the robot; converted to speed).",
+            unit="m/s", low=0.0, low_open=False),
+    Setting("height_m", None, "gait", "Apex height of the hip in SI (needs the robot; converted to height).",
+            unit="m", low=0.0),
     # ---- the ground (docs/model.md "Ground")
     Setting("ground_stiffness_ratio", 100.0, "ground", "Ground stiffness rg / r.", low=0.0),
     Setting("ground_damping_ratio", 0.5, "ground", "Ground damping ratio zeta_g.", low=0.0, low_open=False,
@@ -215,10 +221,23 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
             "+1 literal)."),
     Setting("form", "signed", "index", "Performance index form: signed weights, or the paper's literal sum.",
             kind="choice", choices=PI_FORMS),
+    # ---- the robot in SI (docs/model.md "Units"): optional; with it the gait may be given
+    # in SI and results carry SI companions. r = leg_stiffness * leg_length / (mass * gravity).
+    Setting("mass", None, "robot", "Robot body mass (with leg_length and leg_stiffness: the robot).",
+            unit="kg", low=0.0),
+    Setting("leg_length", None, "robot", "Robot free leg length l0 (hip to foot at rest).", unit="m", low=0.0),
+    Setting("leg_stiffness", None, "robot", "Robot leg stiffness at touchdown k (the knee spring's own "
+            "constant with normalization=knee); gives r = k l0/(m g).", unit="N/m", low=0.0),
+    Setting("gravity", 9.81, "robot", "Gravitational acceleration g of the robot's world.", unit="m/s^2",
+            low=0.0),
 )}
 
 #: the default gait: apex speed and height (the study's; the paper states none)
 DEFAULT_GAIT = {"speed": SETTINGS["speed"].default, "height": SETTINGS["height"].default}
+#: the settings of a robot in SI (``segslip.model.Robot``)
+ROBOT_SETTINGS = ("mass", "leg_length", "leg_stiffness", "gravity")
+#: gait settings given in SI -> (the dimensionless setting, the quantity of ``Robot.unit``)
+SI_GAIT = {"speed_mps": ("speed", "speed"), "height_m": ("height", "length")}
 #: the default spring placement of a linear knee leg (p1 != p2: at p1 = p2 the leg is a straight spring)
 DEFAULT_ATTACHMENT = (SETTINGS["p1"].default, SETTINGS["p2"].default)
 
@@ -238,7 +257,7 @@ def check(name: str, value: Any, typed: str | None = None) -> Any:
 
 def defaults(group: str | None = None) -> dict[str, Any]:
     """Every setting's default, or those of one group (``leg``, ``gait``, ``ground``,
-    ``index``)."""
+    ``index``, ``robot``)."""
     return {s.name: s.default for s in SETTINGS.values() if group is None or s.group == group}
 
 
