@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
-from typing import Annotated
+import sys
+from contextlib import contextmanager
+from typing import Annotated, Iterator
 
 import typer
 
@@ -30,6 +32,47 @@ def _print_rows(rows: list[dict], leg, given) -> None:
         typer.echo("  ".join(f"{_shown(v):>12}" for v in values))
 
 
+@contextmanager
+def case_progress(total: int, enabled: bool | None = None) -> Iterator:
+    """A rich progress bar of the check's cases on stderr (only when stderr is a
+    terminal, so neither piped output nor ``--json`` carries it).
+
+    Parameters
+    ----------
+    total : int
+        Number of cases.
+    enabled : bool, optional
+        Force the bar on or off (default: whether stderr is a terminal).
+
+    Yields
+    ------
+    callable or None
+        ``progress(done, total, row)`` for ``passive_check_table``, or None when off.
+
+    Examples
+    --------
+    >>> with case_progress(3, enabled=False) as progress:
+    ...     progress is None
+    True
+    """
+    if not (sys.stderr.isatty() if enabled is None else enabled):
+        yield None
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    bar = Progress(TextColumn("check-passive"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.description}"),
+                   TimeElapsedColumn(), console=Console(stderr=True), transient=True)
+    task = bar.add_task("solving", total=total)
+
+    def progress(done: int, total: int, row: dict) -> None:
+        bar.update(task, completed=done, description=f"zeta {row['zeta']:g}, rg/r {row['ground_stiffness_ratio']:g}: "
+                   f"{row['status']}")
+
+    with bar:
+        yield progress
+
+
 @with_options(*_LEG_OPTIONS, "ground_damping_ratio", "height", "speed")
 def check_passive_command(
     given,
@@ -43,7 +86,7 @@ def check_passive_command(
 ) -> None:
     """Passive estimate e* vs the actuator work per distance of the real lossy gait
     (damper and ground in the dynamics): relative error by damping ratio and ground
-    stiffness.
+    stiffness. A progress bar on stderr when it is a terminal.
 
     \f
     Parameters
@@ -68,8 +111,10 @@ def check_passive_command(
     leg = given.leg()  # validates every leg option; the table rebuilds it at each damping ratio
     options = {key: tuple(value) if isinstance(value, list) else value for key, value in leg.to_dict().items()
                if key not in ("kind", "stiffness", "damping_ratio", "damper")}
-    rows = passive_check_table(leg.kind, leg.stiffness, damping_ratios, ground_stiffness_ratios,
-                               given.get("ground_damping_ratio"), given.get("speed"), given.get("height"), **options)
+    with case_progress(len(damping_ratios) * len(ground_stiffness_ratios)) as progress:
+        rows = passive_check_table(leg.kind, leg.stiffness, damping_ratios, ground_stiffness_ratios,
+                                   given.get("ground_damping_ratio"), given.get("speed"), given.get("height"),
+                                   progress=progress, **options)
     if as_json:
         typer.echo(json.dumps({"rows": rows, "options": {"leg": leg.kind, "stiffness": leg.stiffness,
                                                           "ground_damping_ratio": given.get("ground_damping_ratio"),

@@ -6,11 +6,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
 from .._core import actuated as ac
+from .._core import actuated_stance as ast
 from .._core import legforce as core
 from .._core import stance as st
 from ..model import Ground, Status, make_leg
@@ -106,50 +107,30 @@ def _actuated_parameters(leg, ground: Ground) -> np.ndarray:
     return p
 
 
-def actuated_stride(leg, height: float, speed: float, touchdown_angle: float, actuator_gain: float,
-                    ground: Ground | None = None) -> ActuatedStride:
-    """One stride with the leg damper and the ground in the dynamics and an actuator of
-    gain ``actuator_gain`` (the spring force is scaled by 1 + gain during
-    decompression). Integrated with scipy's Radau (rtol 1e-10) on the compiled RHS.
+#: Routes of the actuated stance: compiled DOP853 (the default), or scipy's Radau on the
+#: compiled right-hand side (the reference the tests and benchmarks/bench_passive.py use).
+INTEGRATORS = ("compiled", "radau")
+_INTEGRATOR_NAMES = {"compiled": "compiled DOP853", "radau": "scipy Radau"}
+_CORE_FAILURES = {ast.EV_HIP_GROUND: Status.HIP_HITS_GROUND, ast.EV_FOLD: Status.LEG_FOLDED,
+                  ast.EV_OVEREXTEND: Status.LEG_OVEREXTENDED}
 
-    Parameters
-    ----------
-    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
-        The leg.
-    height, speed, touchdown_angle : float
-        Apex height [l0], speed [sqrt(g l0)], touchdown angle [deg].
-    actuator_gain : float
-        u >= 0: the spring force is scaled by 1 + u in decompression.
-    ground : Ground, optional
-        The compliant ground (its damping ratio must be > 0).
 
-    Returns
-    -------
-    ActuatedStride
-        The stride and its energy balance (docs/model.md "Losses").
+def _stance_compiled(p, gain, z):
+    """(status or None at liftoff, stance time, end state): the compiled DOP853 route."""
+    event, t_end = ast.actuated_stance(p, gain, z, st.MAX_STANCE_TIME, ACTUATED_RTOL, ACTUATED_ATOL)
+    if event == ast.EV_LIFTOFF:
+        return None, t_end, z
+    if event == ast.NO_EVENT:
+        return Status.NO_LIFTOFF, t_end, z
+    if event == ast.STEP_UNDERFLOW:
+        return Status.STEP_SIZE_UNDERFLOW, t_end, z
+    return _CORE_FAILURES[event], t_end, z
 
-    Examples
-    --------
-    >>> import segslip
-    >>> result = segslip.cost.actuated_stride(segslip.StraightLeg(20.0), 1.05, 1.6, 27.0, 0.0)
-    >>> result.energy_change < 0.0  # no actuation: the losses drain the apex energy
-    True
-    """
+
+def _stance_radau(p, gain, z):
+    """(status or None at liftoff, stance time, end state): scipy Radau (the reference)."""
     from scipy.integrate import solve_ivp
 
-    check_leg(leg)
-    ground = check_ground(ground)
-    height, speed, angle_deg = check_apex(height, speed, touchdown_angle)
-    gain = check.non_negative("actuator_gain", actuator_gain)
-    p = _actuated_parameters(leg, ground)
-    angle = math.radians(angle_deg)
-    drop = height - math.cos(angle)
-    if not drop > 0.0:
-        return ActuatedStride(Status.NO_TOUCHDOWN.value, Status.NO_TOUCHDOWN.message)
-    fall_time = math.sqrt(2.0 * drop)
-    foot_x = speed * fall_time + math.sin(angle)
-    z = np.zeros(ac.N_STATE)
-    z[:4] = (-math.sin(angle), math.cos(angle), speed, -fall_time)
     l_min, l_max = p[core.P_L_MIN], p[core.P_L_MAX]
     buffer = np.empty(ac.N_STATE)
     t0 = 0.0
@@ -181,30 +162,89 @@ def actuated_stride(leg, height: float, speed: float, touchdown_angle: float, ac
                              atol=ACTUATED_ATOL, events=events)
         hits = [i for i in range(len(events)) if solution.t_events[i].size]
         if not hits:
-            status = Status.NO_LIFTOFF if solution.status == 0 else Status.STEP_SIZE_UNDERFLOW
-            return ActuatedStride(status.value, status.message)
+            return (Status.NO_LIFTOFF if solution.status == 0 else Status.STEP_SIZE_UNDERFLOW), t0, z
         first = min(hits, key=lambda i: solution.t_events[i][0])
         t0 = float(solution.t_events[first][0])
         z = solution.y_events[first][0].copy()
         if first in (1, 2, 3):
-            status = (Status.HIP_HITS_GROUND, Status.LEG_FOLDED, Status.LEG_OVEREXTENDED)[first - 1]
-            return ActuatedStride(status.value, f"{status.message} (at stance time {t0:.6g})")
+            return (Status.HIP_HITS_GROUND, Status.LEG_FOLDED, Status.LEG_OVEREXTENDED)[first - 1], t0, z
         if first == 0:
             break  # liftoff (possibly before the turn when the gait barely compresses)
+    return None, t0, z
+
+
+def actuated_stride(leg, height: float, speed: float, touchdown_angle: float, actuator_gain: float,
+                    ground: Ground | None = None, integrator: str = "compiled") -> ActuatedStride:
+    """One stride with the leg damper and the ground in the dynamics and an actuator of
+    gain ``actuator_gain`` (the spring force is scaled by 1 + gain during
+    decompression), integrated at rtol 1e-10, atol 1e-12 on every state component.
+
+    Parameters
+    ----------
+    leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
+        The leg.
+    height, speed, touchdown_angle : float
+        Apex height [l0], speed [sqrt(g l0)], touchdown angle [deg].
+    actuator_gain : float
+        u >= 0: the spring force is scaled by 1 + u in decompression.
+    ground : Ground, optional
+        The compliant ground (its damping ratio must be > 0).
+    integrator : {"compiled", "radau"}
+        ``compiled``: DOP853 with located events in compiled code
+        (``segslip._core.actuated_stance``); ``radau``: scipy's Radau on the compiled
+        right-hand side, the slower reference (about 100 times slower).
+
+    Returns
+    -------
+    ActuatedStride
+        The stride and its energy balance (docs/model.md "Losses").
+
+    Examples
+    --------
+    >>> import segslip
+    >>> result = segslip.cost.actuated_stride(segslip.StraightLeg(20.0), 1.05, 1.6, 27.0, 0.0)
+    >>> result.energy_change < 0.0  # no actuation: the losses drain the apex energy
+    True
+    """
+    check_leg(leg)
+    ground = check_ground(ground)
+    height, speed, angle_deg = check_apex(height, speed, touchdown_angle)
+    gain = check.non_negative("actuator_gain", actuator_gain)
+    stance = {"compiled": _stance_compiled, "radau": _stance_radau}[check.choice("integrator", integrator,
+                                                                                  INTEGRATORS)]
+    p = _actuated_parameters(leg, ground)
+    angle = math.radians(angle_deg)
+    drop = height - math.cos(angle)
+    if not drop > 0.0:
+        return ActuatedStride(Status.NO_TOUCHDOWN.value, Status.NO_TOUCHDOWN.message)
+    fall_time = math.sqrt(2.0 * drop)
+    foot_x = speed * fall_time + math.sin(angle)
+    z = np.zeros(ac.N_STATE)
+    z[:4] = (-math.sin(angle), math.cos(angle), speed, -fall_time)
+    failure, t0, z = stance(p, gain, z)
+    if failure is not None:
+        if failure in (Status.NO_LIFTOFF, Status.STEP_SIZE_UNDERFLOW):
+            return ActuatedStride(failure.value, failure.message)
+        return ActuatedStride(failure.value, f"{failure.message} (at stance time {t0:.6g})")
+    return _after_liftoff(p, z, t0, height, speed, fall_time, foot_x)
+
+
+def _after_liftoff(p, z, stance_time, height, speed, fall_time, foot_x) -> ActuatedStride:
+    """The rise to the apex and the energy balance from the liftoff state z."""
     x_lo, y_lo, xd_lo, yd_lo = z[:4]
     if not yd_lo > 0.0:
         return ActuatedStride(Status.LIFTOFF_DESCENDING.value, Status.LIFTOFF_DESCENDING.message)
     if not xd_lo > 0.0:
         return ActuatedStride(Status.BOUNCES_BACKWARD.value, Status.BOUNCES_BACKWARD.message)
     apex_height = y_lo + 0.5 * yd_lo**2
-    stride_time = fall_time + t0 + yd_lo
+    stride_time = fall_time + stance_time + yd_lo
     stride_length = foot_x + x_lo + xd_lo * yd_lo
     lg = z[ac.S_LG]
     stored = 0.5 * p[core.P_GROUND_STIFFNESS] * lg * lg
     spring_left = ac.spring_energy(p, math.hypot(x_lo, y_lo) + lg)
     energy_change = (0.5 * xd_lo**2 + apex_height) - (0.5 * speed**2 + height)
-    numbers = (apex_height, xd_lo, t0, stride_time, stride_length, z[ac.S_ACTUATOR_WORK], z[ac.S_LEG_LOSS],
-               z[ac.S_GROUND_LOSS], stored, spring_left, energy_change)
+    numbers = (apex_height, xd_lo, stance_time, stride_time, stride_length, z[ac.S_ACTUATOR_WORK],
+               z[ac.S_LEG_LOSS], z[ac.S_GROUND_LOSS], stored, spring_left, energy_change)
     return ActuatedStride(Status.OK.value, Status.OK.message, *map(float, numbers))
 
 
@@ -265,7 +305,7 @@ def _touchdown_angle_of(gait) -> float:
 
 
 def periodic_actuated_gait(leg, speed: float, height: float, ground: Ground | None = None,
-                           start: tuple[float, float] | None = None):
+                           start: tuple[float, float] | None = None, integrator: str = "compiled"):
     """Touchdown angle [deg] and actuator gain making the actuated lossy stride
     periodic at apex (height, speed) (scipy.optimize.root, hybrid Powell).
     Returns (angle, gain, stride, residual) or None.
@@ -280,6 +320,8 @@ def periodic_actuated_gait(leg, speed: float, height: float, ground: Ground | No
         The compliant ground.
     start : (float, float)
         First guess (touchdown angle [deg], gain).
+    integrator : {"compiled", "radau"}
+        The route of each stride (``actuated_stride``).
 
     Examples
     --------
@@ -296,7 +338,7 @@ def periodic_actuated_gait(leg, speed: float, height: float, ground: Ground | No
     def residual(unknowns):
         if not 0.0 <= unknowns[0] < 90.0:  # the solver stepped off the touchdown angles a leg can have
             return np.array([1.0, 1.0])
-        result = actuated_stride(leg, height, speed, unknowns[0], max(unknowns[1], 0.0), ground)
+        result = actuated_stride(leg, height, speed, unknowns[0], max(unknowns[1], 0.0), ground, integrator)
         if not result.ok:
             return np.array([1.0, 1.0])  # pushes the solver back toward completing strides
         return np.array([result.apex_height - height, result.apex_speed - speed])
@@ -305,7 +347,7 @@ def periodic_actuated_gait(leg, speed: float, height: float, ground: Ground | No
     angle, gain = float(solution.x[0]), float(max(solution.x[1], 0.0))
     if not 0.0 <= angle < 90.0:
         return None
-    final = actuated_stride(leg, height, speed, angle, gain, ground)
+    final = actuated_stride(leg, height, speed, angle, gain, ground, integrator)
     if not final.ok:
         return None
     miss = float(math.hypot(final.apex_height - height, final.apex_speed - speed))
@@ -313,7 +355,7 @@ def periodic_actuated_gait(leg, speed: float, height: float, ground: Ground | No
 
 
 def passive_check(leg, speed: float = 1.6, height: float = 1.05, ground: Ground | None = None,
-                  passive_gait=None, tolerance: float = 1e-8) -> PassiveCheck:
+                  passive_gait=None, tolerance: float = 1e-8, integrator: str = "compiled") -> PassiveCheck:
     """Check the paper's premise (docs/model.md "Losses"): compare e* evaluated on the
     passive fixed point with the actuator work per distance of the real lossy gait
     (damper and ground in the dynamics, ``actuated_stride``) made periodic at the same
@@ -331,6 +373,9 @@ def passive_check(leg, speed: float = 1.6, height: float = 1.05, ground: Ground 
         The passive gait, if already solved.
     tolerance : float
         Largest accepted periodicity miss of the actuated gait.
+    integrator : {"compiled", "radau"}
+        The route of the actuated strides (``actuated_stride``); the two agree to ~1e-9
+        relative in the costs (tests/cost/test_passive_fast.py).
 
     Returns
     -------
@@ -349,7 +394,8 @@ def passive_check(leg, speed: float = 1.6, height: float = 1.05, ground: Ground 
     height = check.positive("height", height)
     inputs = {"speed": speed, "height": height}
     options = {"leg": leg.to_dict(), "ground": ground.to_dict(), "actuator": "spring force x (1 + gain) in decompression",
-               "integrator": f"scipy Radau rtol={ACTUATED_RTOL:g} atol={ACTUATED_ATOL:g}"}
+               "integrator": f"{_INTEGRATOR_NAMES[check.choice('integrator', integrator, INTEGRATORS)]} "
+                             f"rtol={ACTUATED_RTOL:g} atol={ACTUATED_ATOL:g}"}
     _actuated_parameters(leg, ground)  # validates the ground damper
     passive = passive_gait if passive_gait is not None else find_fixed_point(leg, speed, height, ground)
     if passive is None or not _gait_ok(passive):
@@ -361,7 +407,7 @@ def passive_check(leg, speed: float = 1.6, height: float = 1.05, ground: Ground 
     # where it does u times the spring energy at deepest compression
     deepest = ac.spring_energy(leg._p, float(_field(passive, "min_leg_length")))
     gain0 = record.total_loss / deepest if deepest > 0 else 0.0
-    found = periodic_actuated_gait(leg, speed, height, ground, (passive_angle, gain0))
+    found = periodic_actuated_gait(leg, speed, height, ground, (passive_angle, gain0), integrator)
     if found is None or found[3] > tolerance:
         status = Status.NOT_CONVERGED
         return PassiveCheck(status.value, "the actuated lossy gait did not become periodic"
@@ -379,6 +425,7 @@ def passive_check_table(kind: str = "straight", stiffness: float = 20.0,
                         damping_ratios: Sequence[float] = (0.02, 0.05, 0.1, 0.2),
                         ground_stiffness_ratios: Sequence[float] = (20.0, 100.0, 1000.0),
                         ground_damping_ratio: float = 0.5, speed: float = 1.6, height: float = 1.05,
+                        progress: Callable[[int, int, dict], None] | None = None, integrator: str = "compiled",
                         **leg_options) -> list[dict]:
     """``passive_check`` over damping ratio x ground stiffness ratio: one row each with
     zeta, ground_stiffness_ratio, status, passive_cost, actuated_cost, relative_error.
@@ -395,6 +442,10 @@ def passive_check_table(kind: str = "straight", stiffness: float = 20.0,
         zeta_g of every ground.
     speed, height : float
         The apex.
+    progress : callable, optional
+        Called as ``progress(done, total, row)`` after each row (a progress display).
+    integrator : {"compiled", "radau"}
+        The route of the actuated strides (``actuated_stride``).
     **leg_options
         Further keywords of ``segslip.make_leg``.
 
@@ -415,10 +466,12 @@ def passive_check_table(kind: str = "straight", stiffness: float = 20.0,
         for ratio in ground_stiffness_ratios:
             leg = make_leg(kind, stiffness=stiffness, damping_ratio=float(zeta), **leg_options)
             ground = Ground(stiffness_ratio=float(ratio), damping_ratio=ground_damping_ratio)
-            result = passive_check(leg, speed, height, ground)
+            result = passive_check(leg, speed, height, ground, integrator=integrator)
             rows.append({"zeta": float(zeta), "ground_stiffness_ratio": float(ratio), "status": result.status,
                          "passive_cost": result.passive_cost, "actuated_cost": result.actuated_cost,
                          "relative_error": result.relative_error,
                          "touchdown_angle_shift_deg": None if result.actuated_touchdown_angle_deg is None
                          else result.actuated_touchdown_angle_deg - result.passive_touchdown_angle_deg})
+            if progress is not None:
+                progress(len(rows), len(damping_ratios) * len(ground_stiffness_ratios), rows[-1])
     return rows
