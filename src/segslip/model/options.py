@@ -36,7 +36,8 @@ OMEGA_AT = ("stance_min", "touchdown", "stance_mean")
 OMEGA_UNITS = ("reach", "leg_length")
 PI_FORMS = ("signed", "literal")
 
-GROUPS = ("leg", "gait", "ground", "index", "robot")
+#: ``outputs``: optional sweep outputs (TOML ``[options]`` of a sweep spec, like ``index``)
+GROUPS = ("leg", "gait", "ground", "index", "outputs", "robot")
 
 
 @dataclass(frozen=True)
@@ -50,7 +51,7 @@ class Setting:
     default : object
         The default on every surface; None means "not given" (solved for, or unused).
     group : str
-        ``leg``, ``gait``, ``ground``, ``index`` or ``robot`` (the TOML
+        ``leg``, ``gait``, ``ground``, ``index``, ``outputs`` or ``robot`` (the TOML
         table it belongs to; the index settings are the ``[options]`` table).
     help : str
         One line for ``--help`` and the docs.
@@ -221,6 +222,14 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
             "+1 literal)."),
     Setting("form", "signed", "index", "Performance index form: signed weights, or the paper's literal sum.",
             kind="choice", choices=PI_FORMS),
+    # ---- stability in design (docs/model.md "Stability in design")
+    Setting("require_stable", False, "index", "Rank only self-stable designs: the index, the best cell and the "
+            "optimiser skip a design whose |eigenvalue| is not below 1 - stability_margin.", kind="bool"),
+    Setting("stability_margin", 0.0, "index", "Margin of require_stable: a design counts when |eigenvalue| <= "
+            "1 - margin (|eigenvalue| < 1 at margin 0).", low=0.0, high=1.0, low_open=False),
+    # ---- optional sweep outputs (segslip.sweep.OPTIONAL_OUTPUTS says which setting adds which output)
+    Setting("stable_window", False, "outputs", "Also store stable_window_deg, the width of the self-stable "
+            "touchdown-angle window at the gait's energy (a scan of touchdown angles per design).", kind="bool"),
     # ---- the robot in SI (docs/model.md "Units"): optional; with it the gait may be given
     # in SI and results carry SI companions. r = leg_stiffness * leg_length / (mass * gravity).
     Setting("mass", None, "robot", "Robot body mass (with leg_length and leg_stiffness: the robot).",

@@ -13,18 +13,18 @@ import itertools
 import math
 import os
 import time
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
 from .._core import legforce as core
 from .._core import stance as st
 from ..cost import mobility_array, performance_index_array
-from ..gaits import fixed_point_batch
-from ..model import build_ground, build_leg
+from ..gaits import fixed_point_batch, stable_window_widths
+from ..model import build_ground, build_leg, options
 from ..stride_map import DEFAULT_TOLERANCES, core_parameters
-from ._outputs import dataset_attributes
-from ._spec import BOUNDARY_STEPS, SCAN_POINTS, SweepSpec
+from ._outputs import OPTIONAL_OUTPUTS, dataset_attributes, fill_value
+from ._spec import BOUNDARY_STEPS, OUTPUT_SETTINGS, SCAN_POINTS, WINDOW_SCAN, SweepSpec
 
 _SLOTS = (("fall_time", st.O_FALL_TIME), ("stance_time", st.O_STANCE_TIME), ("rise_time", st.O_RISE_TIME),
           ("stride_time", st.O_STRIDE_TIME), ("stride_length", st.O_STRIDE_LENGTH),
@@ -75,12 +75,19 @@ def point_rows(spec: SweepSpec, values_list: Sequence[Mapping[str, Any]]):
     heights = np.empty(len(values_list))
     storages = []
     cache: dict = {}
+    grounds: dict = {}  # a plane of leg designs has one ground: built (and packed into rows) once
+    ground_names = tuple(options.defaults("ground"))
     for i, values in enumerate(values_list):
         given = {"leg": spec.kind, **{k: v for k, v in values.items() if v is not None}}
         key = tuple(sorted((k, v) for k, v in given.items() if k not in ("speed", "height")))
         row = cache.get(key)
         if row is None:
-            row = core_parameters(build_leg(given), build_ground(given), DEFAULT_TOLERANCES, sensitivity=True)
+            leg = build_leg(given)  # checks every given value, the ground's among them
+            ground_key = tuple(given.get(name) for name in ground_names)
+            ground = grounds.get(ground_key)
+            if ground is None:
+                ground = grounds[ground_key] = build_ground(given)
+            row = core_parameters(leg, ground, DEFAULT_TOLERANCES, sensitivity=True)
             cache[key] = row
         rows[i] = row
         speeds[i] = values["speed"]
@@ -166,15 +173,114 @@ def compute_block(spec: SweepSpec, slices: Sequence[slice]) -> dict[str, np.ndar
     opts = spec.option_values
     data = solve_points(rows, speeds, heights, np.array([s == "lost" for s in storages]), opts["omega_at"],
                         opts["omega_units"])
+    data.update(optional_outputs(spec, points, rows, data))
     if delay > 0:
         time.sleep(delay)
     return {name: values.reshape(block_shape) for name, values in data.items()}
 
 
-def index_of(spec: SweepSpec, cost, omega) -> np.ndarray:
-    """The performance index (eq. 19) over the whole grid under the spec's options."""
+def admissible(spec: SweepSpec, eigenvalue) -> np.ndarray:
+    """Which designs the spec lets the index, the best cell and the optimiser consider
+    (docs/model.md "Stability in design"): every design with a gait, or with
+    ``require_stable`` only the self-stable ones, |eigenvalue| <= 1 - stability_margin
+    (|eigenvalue| < 1 at margin 0). A design without an eigenvalue (no gait) is never
+    admissible; at margin 0 a design on the edge (|eigenvalue| = 1) is not either.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    eigenvalue : array_like
+        The energy-level eigenvalue per design (NaN where no gait).
+
+    Returns
+    -------
+    numpy.ndarray of bool
+    """
     opts = spec.option_values
+    size = np.abs(np.asarray(eigenvalue, dtype=float))
+    with np.errstate(invalid="ignore"):
+        if not opts["require_stable"]:
+            return np.isfinite(size)
+        margin = float(opts["stability_margin"])
+        return size < 1.0 if margin == 0.0 else size <= 1.0 - margin
+
+
+def index_of(spec: SweepSpec, cost, omega, eigenvalue=None) -> np.ndarray:
+    """The performance index (eq. 19) over the whole grid under the spec's options.
+
+    With ``require_stable`` a design that is not self-stable (``admissible``) is treated
+    like a failed one: its index is NaN, and it takes no part in the normalisers min(e*)
+    and max(omega) either, so the index ranks the admissible designs among themselves.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    cost, omega : array_like
+        e* and omega per design.
+    eigenvalue : array_like, optional
+        Needed with ``require_stable``.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
+    opts = spec.option_values
+    cost = np.asarray(cost, dtype=float)
+    omega = np.asarray(omega, dtype=float)
+    if opts["require_stable"]:
+        if eigenvalue is None:
+            raise ValueError("require_stable needs the eigenvalue of every design")
+        keep = admissible(spec, eigenvalue)
+        cost, omega = np.where(keep, cost, np.nan), np.where(keep, omega, np.nan)
     return performance_index_array(cost, omega, opts["w_e"], opts["w_omega"], opts["form"])
+
+
+# ---------------------------------------------------------------- optional outputs
+def _stable_window(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows: np.ndarray,
+                   data: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """``stable_window_deg``: the total width of the self-stable touchdown-angle windows
+    at each ok design's gait energy E = speed^2/2 + height (the apex the sweep gives),
+    scanned over ``WINDOW_SCAN`` (``segslip.gaits.stable_window_widths``, the scan of
+    ``segslip.stability_windows``); NaN where the design has no gait."""
+    ok = np.asarray(data["status"]) == st.OK
+    energies = np.array([0.5 * p["speed"] ** 2 + p["height"] for p in points])
+    out = np.full(len(points), fill_value(OPTIONAL_OUTPUTS["stable_window_deg"].dtype))
+    if np.any(ok):
+        out[ok] = stable_window_widths(rows[ok], energies[ok], angles=WINDOW_SCAN["angles"],
+                                       step=WINDOW_SCAN["step"], scan_points=WINDOW_SCAN["scan_points"])
+    return {"stable_window_deg": out}
+
+
+#: optional output name -> the function computing it (see ``OPTIONAL_OUTPUTS``)
+OPTIONAL_COMPUTE: dict[str, Callable[..., dict[str, np.ndarray]]] = {
+    "stable_window_deg": _stable_window,
+}
+
+
+def optional_outputs(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows: np.ndarray,
+                     data: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The optional outputs the spec asks for (``SweepSpec.outputs``) at these points.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    points : sequence of mapping
+        Each point's settings.
+    rows : numpy.ndarray
+        Their compiled-solver rows (``point_rows``).
+    data : mapping
+        Their standard outputs.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        One flat array per optional output (a function that computes several runs once).
+    """
+    found: dict[str, np.ndarray] = {}
+    for name in spec.outputs:
+        if name in OPTIONAL_OUTPUTS and name not in found:
+            found.update(OPTIONAL_COMPUTE[name](spec, points, rows, data))
+    return found
 
 
 def rest_knee_angles(spec: SweepSpec, dataset=None) -> np.ndarray:
@@ -194,19 +300,21 @@ def rest_knee_angles(spec: SweepSpec, dataset=None) -> np.ndarray:
 
 def with_options(spec: SweepSpec, dataset, **options) -> tuple[SweepSpec, Any]:
     """The spec and dataset under other index options (omega_at, omega_units, w_e,
-    w_omega, form): mobility and the index are recomputed from the stored outputs, no
+    w_omega, form, require_stable, stability_margin): mobility and the index are recomputed from the stored outputs, no
     fixed point is solved again (the dynamics options need a new sweep).
 
     Returns
     -------
     tuple of (SweepSpec, xarray.Dataset)
     """
+    if new_outputs := sorted(set(options) & set(OUTPUT_SETTINGS)):
+        raise ValueError(f"{', '.join(new_outputs)} changes what a sweep stores, not the index: run a new sweep")
     new_spec = spec.replace(options=options)
     opts = new_spec.option_values
     data = {name: dataset[name].values for name in ("status", "thigh_length", "shank_length", "min_leg_length",
                                                     "stance_mobility_integral", "stance_time")}
     mobility = mobility_array(data, rest_knee_angles(spec), opts["omega_at"], opts["omega_units"])
-    index = index_of(new_spec, dataset["cost_of_locomotion"].values, mobility)
+    index = index_of(new_spec, dataset["cost_of_locomotion"].values, mobility, dataset["eigenvalue"].values)
     new = dataset.copy()
     new["mobility"] = (dataset["mobility"].dims, mobility, dataset["mobility"].attrs)
     new["performance_index"] = (dataset["performance_index"].dims, index, dataset["performance_index"].attrs)

@@ -23,7 +23,7 @@ import numpy as np
 
 from ._chunks import auto_chunk_size, block_size, chunk_blocks, chunk_shape_for
 from ._evaluate import compute_block, index_of
-from ._outputs import OUTPUTS, fill_value, make_dataset, status_counts
+from ._outputs import fill_value, make_dataset, outputs_for, status_counts
 from ._spec import SweepSpec
 from ._store import SweepStore, open_store
 
@@ -321,7 +321,7 @@ def _run(spec: SweepSpec, store, workers: int, chunk_size: int, client, executor
     tasks = [(spec, index, slices) for index, slices in blocks if index not in done]
     arrays = None
     if store is None:
-        arrays = {name: np.full(spec.shape, fill_value(d), dtype=d) for name, (d, _, _) in OUTPUTS.items()}
+        arrays = {name: np.full(spec.shape, fill_value(d), dtype=d) for name, (d, _, _) in outputs_for(spec).items()}
     n_points = sum(block_size(t[2]) for t in tasks)
     bar = _Progress(n_points, "sweep", progress)
     try:
@@ -335,10 +335,11 @@ def _run(spec: SweepSpec, store, workers: int, chunk_size: int, client, executor
     finally:
         bar.close()
     if store is not None:
-        status = store.finalize(lambda ds: index_of(spec, ds["cost_of_locomotion"], ds["mobility"]))
+        status = store.finalize(lambda ds: index_of(spec, ds["cost_of_locomotion"], ds["mobility"], ds["eigenvalue"]))
         dataset = functools.partial(open_store, store.path, verify=False)  # just verified by finalize
     else:
-        arrays["performance_index"] = index_of(spec, arrays["cost_of_locomotion"], arrays["mobility"])
+        arrays["performance_index"] = index_of(spec, arrays["cost_of_locomotion"], arrays["mobility"],
+                                               arrays["eigenvalue"])
         dataset = make_dataset(spec, arrays)
         status = arrays["status"]
     return SweepRun(dataset, status_counts(status), len(tasks), len(blocks) - len(tasks),

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from ._outputs import OUTPUTS, coordinates, dataset_attributes, fill_value
+from ._outputs import coordinates, dataset_attributes, fill_value, outputs_for
 from ._files import write_new
 
 if TYPE_CHECKING:
@@ -83,7 +83,7 @@ def write_layout(folder: Path, spec: SweepSpec, chunk_shape: Sequence[int], grou
     consolidated metadata (metadata never changes after creation); not yet durable."""
     dims = spec.axis_names
     nodes: dict[str, dict] = {}
-    for name, (dtype, long_name, units) in OUTPUTS.items():
+    for name, (dtype, long_name, units) in outputs_for(spec).items():
         nodes[name] = array_metadata(spec.shape, chunk_shape, dtype, dims, {"long_name": long_name, "units": units})
     codec = _codec()
     for name, (dim, values, attributes) in coordinates(spec).items():

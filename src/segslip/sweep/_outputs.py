@@ -5,17 +5,19 @@ without loading the solver)."""
 from __future__ import annotations
 
 import json
-from typing import TYPE_CHECKING, Mapping
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping, Sequence, Union
 
 import numpy as np
 
 from .._version import __version__
 from ..model import Status
 
-if TYPE_CHECKING:  # type hints only: reading a store needs no leg model
-    from ._spec import SweepSpec
+# (no import of ._spec here, not even for type hints: _spec imports this module; a
+# ``spec`` argument is a segslip.sweep.SweepSpec)
 
-#: stored outputs: name -> (dtype, long name, units); floats are NaN where status != ok
+#: the standard outputs, stored by every sweep: name -> (dtype, long name, units); floats
+#: are NaN where status != ok (optional outputs: ``OPTIONAL_OUTPUTS``)
 OUTPUTS: dict[str, tuple[str, str, str]] = {
     "status": ("int16", "status code (see the status_table attribute)", ""),
     "touchdown_angle_deg": ("float64", "touchdown angle of the gait", "deg"),
@@ -49,8 +51,121 @@ OUTPUTS: dict[str, tuple[str, str, str]] = {
     "performance_index": ("float64", "performance index PI (eq. 19, least is best)", ""),
 }
 INT_FILL = -1
-#: the outputs a chunk writes (the performance index is written once, over the whole grid)
-CHUNK_OUTPUTS = tuple(name for name in OUTPUTS if name != "performance_index")
+#: the output written once over the whole grid, after every chunk (not by a chunk)
+GRID_OUTPUT = "performance_index"
+#: the standard outputs a chunk writes (the performance index is written once, over the whole grid)
+CHUNK_OUTPUTS = tuple(name for name in OUTPUTS if name != GRID_OUTPUT)
+
+
+@dataclass(frozen=True)
+class OptionalOutput:
+    """An output a sweep stores only when its spec asks for it.
+
+    Parameters
+    ----------
+    dtype, long_name, units : str
+        As for ``OUTPUTS``.
+    enabled_by : str or callable
+        The name of a boolean setting of ``segslip.model.options`` read from the spec's
+        options (``[options] stable_window = true``), or a function ``spec -> bool`` (for
+        a request that is not one setting, e.g. a section of the spec).
+    """
+
+    dtype: str
+    long_name: str
+    units: str
+    enabled_by: Union[str, Callable[[Any], bool]]
+
+    def enabled(self, spec) -> bool:
+        """Whether ``spec`` asks for this output."""
+        if callable(self.enabled_by):
+            return bool(self.enabled_by(spec))
+        return bool(spec.option_values.get(self.enabled_by, False))
+
+
+#: Optional outputs, stored only when the spec asks for them (``outputs_for``).
+#:
+#: Adding one takes two steps:
+#:
+#: 1. one entry here: ``"name": OptionalOutput(dtype, long name, units, enabled_by)``, where
+#:    ``enabled_by`` is a boolean setting declared in ``segslip.model.options`` (group
+#:    ``outputs``: it is then a ``[options]`` key of a spec, a ``SweepSpec.create(...,
+#:    options=...)`` keyword and a store attribute) or a function ``spec -> bool``;
+#: 2. the code computing it: a function in ``_evaluate.OPTIONAL_COMPUTE`` under the same
+#:    name, ``f(spec, points, rows, data) -> {name: array, ...}`` (points: each point's
+#:    settings; rows: the compiled solver's parameter rows; data: the standard outputs
+#:    of the points, ``status`` among them). One function may return several outputs of
+#:    one computation (register it under each name; it runs once). Fill non-ok points
+#:    with ``fill_value(dtype)``.
+#:
+#: Everything else follows: the store's arrays, chunk writes, ``verify_store`` (which
+#: checks exactly the outputs a store records), resume (the spec's ``outputs`` are part
+#: of its hash, so a store made with other outputs is refused) and the dataset.
+OPTIONAL_OUTPUTS: dict[str, OptionalOutput] = {
+    "stable_window_deg": OptionalOutput("float64", "total width of the self-stable touchdown-angle windows at the "
+                                        "gait's energy (segslip.stability_windows)", "deg", "stable_window"),
+}
+
+
+def output_table(name: str) -> tuple[str, str, str]:
+    """(dtype, long name, units) of a standard or optional output.
+
+    Raises
+    ------
+    ValueError
+        An output this segslip does not know (a store made by another version).
+    """
+    if name in OUTPUTS:
+        return OUTPUTS[name]
+    if name in OPTIONAL_OUTPUTS:
+        extra = OPTIONAL_OUTPUTS[name]
+        return extra.dtype, extra.long_name, extra.units
+    raise ValueError(f"unknown sweep output {name!r} (this segslip knows {', '.join([*OUTPUTS, *OPTIONAL_OUTPUTS])})")
+
+
+def outputs_for(spec) -> dict[str, tuple[str, str, str]]:
+    """The outputs a sweep of ``spec`` stores: the standard ``OUTPUTS`` (in their order)
+    and then the optional ones it asks for (in ``OPTIONAL_OUTPUTS`` order).
+
+    Parameters
+    ----------
+    spec : SweepSpec
+
+    Returns
+    -------
+    dict
+        name -> (dtype, long name, units).
+
+    Examples
+    --------
+    >>> from segslip.sweep import SweepSpec
+    >>> "stable_window_deg" in outputs_for(SweepSpec.create(options={"stable_window": True}))
+    True
+    """
+    chosen = dict(OUTPUTS)
+    chosen.update({name: output_table(name) for name, extra in OPTIONAL_OUTPUTS.items() if extra.enabled(spec)})
+    return chosen
+
+
+def chunk_outputs(names: Sequence[str]) -> tuple[str, ...]:
+    """The outputs among ``names`` that each chunk writes (all but the performance index)."""
+    return tuple(name for name in names if name != GRID_OUTPUT)
+
+
+def stored_outputs(spec_dict: Mapping[str, Any]) -> tuple[str, ...]:
+    """The outputs of a store from its recorded canonical spec (``SweepSpec.to_dict``):
+    its ``outputs`` list, or the standard outputs for a store made before specs recorded
+    them.
+
+    Raises
+    ------
+    ValueError
+        A recorded output this segslip does not know.
+    """
+    names = tuple(spec_dict.get("outputs") or OUTPUTS)
+    for name in names:
+        output_table(name)
+    return names
 
 
 def fill_value(dtype: str):
@@ -72,7 +187,7 @@ def status_counts(status: np.ndarray) -> dict[str, int]:
 AXIS_UNITS = {"knee_angle": "deg", "speed": "sqrt(g l0)", "height": "l0"}
 
 
-def dataset_attributes(spec: SweepSpec) -> dict:
+def dataset_attributes(spec) -> dict:
     """Store attributes: the full spec, every setting under its ``segslip.model.options``
     name, the package version and the status table (JSON strings, so any Zarr or netCDF
     reader keeps them).
@@ -89,19 +204,20 @@ def dataset_attributes(spec: SweepSpec) -> dict:
         "options": json.dumps({**settings, "pi_formula": "PI = w_omega*omega/max(omega) + w_e*e*/min(e*), least "
                                "is best"}, sort_keys=True),
         "axes": json.dumps(list(spec.axis_names)),
+        "outputs": json.dumps(list(outputs_for(spec))),
         "segslip_version": __version__,
         "status_table": json.dumps({str(k): v for k, v in Status.table().items()}),
         "model": "docs/model.md (passive fixed point, losses eqs. 13-17, mobility eq. 18, index eq. 19)",
     }
 
 
-def coordinates(spec: SweepSpec) -> dict:
+def coordinates(spec) -> dict:
     """The axes as xarray coordinates (values, units, scale)."""
     return {a.name: (a.name, np.asarray(a.values, dtype=float), {"units": AXIS_UNITS.get(a.name, ""),
                                                                   "scale": a.scale}) for a in spec.axes}
 
 
-def make_dataset(spec: SweepSpec, arrays: Mapping[str, np.ndarray]):
+def make_dataset(spec, arrays: Mapping[str, np.ndarray]):
     """The labelled xarray Dataset of a sweep from its output arrays.
 
     Returns
@@ -111,6 +227,6 @@ def make_dataset(spec: SweepSpec, arrays: Mapping[str, np.ndarray]):
     import xarray as xr
 
     dims = spec.axis_names
-    variables = {name: (dims, np.asarray(arrays[name]), {"long_name": OUTPUTS[name][1], "units": OUTPUTS[name][2]})
-                 for name in OUTPUTS}
+    variables = {name: (dims, np.asarray(arrays[name]), {"long_name": long_name, "units": units})
+                 for name, (_, long_name, units) in outputs_for(spec).items()}
     return xr.Dataset(variables, coords=coordinates(spec), attrs=dataset_attributes(spec))

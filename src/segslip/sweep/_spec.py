@@ -28,6 +28,9 @@ The TOML form (every key optional)::
     w_e = 1.0
     w_omega = -1.0
     form = "signed"               # signed | literal
+    require_stable = false        # rank only self-stable designs (docs/model.md "Stability in design")
+    stability_margin = 0.0        # with require_stable: |eigenvalue| <= 1 - margin
+    stable_window = false         # also store stable_window_deg (optional outputs: OPTIONAL_OUTPUTS)
     [axes]                        # any numeric setting by its name
     segment_ratio = { start = 0.4, stop = 2.5, num = 40, scale = "log" }
     knee_angle = { start = 60, stop = 170, num = 45 }
@@ -49,6 +52,7 @@ import numpy as np
 from ..cost import performance_index
 from ..model import build_ground, build_leg, options
 from ..stride_map import DEFAULT_TOLERANCES
+from ._outputs import outputs_for
 
 _settings = options  # the module, under a name the parameter ``options`` of create() does not hide
 
@@ -62,7 +66,13 @@ MAX_POINTS_VARIABLE = "SEGSLIP_MAX_GRID_POINTS"
 
 GAIT_SETTINGS = ("speed", "height")
 GROUND_SETTINGS = ("ground_stiffness_ratio", "ground_damping_ratio", "ground_storage")
-INDEX_SETTINGS = ("omega_at", "omega_units", "w_e", "w_omega", "form")
+INDEX_SETTINGS = ("omega_at", "omega_units", "w_e", "w_omega", "form", "require_stable", "stability_margin")
+#: the optional-output requests (settings of group ``outputs``), also in ``[options]``
+OUTPUT_SETTINGS = tuple(s.name for s in options.SETTINGS.values() if s.group == "outputs")
+SPEC_OPTIONS = INDEX_SETTINGS + OUTPUT_SETTINGS
+#: the touchdown-angle scan of the ``stable_window_deg`` output: the defaults of
+#: ``segslip.stability_windows`` (angles [deg], step [deg], apex-height scan points)
+WINDOW_SCAN = {"angles": (1.0, 89.0), "step": 0.5, "scan_points": 121}
 SECTIONS = ("leg", "gait", "ground", "options", "axes")
 
 
@@ -221,14 +231,18 @@ def _plain(value):
 
 # --------------------------------------------------------------------------- the spec
 def _index_options(given: Mapping[str, Any], typed: Mapping[str, str]) -> dict[str, Any]:
-    """The performance-index options (docs/model.md "Mobility and performance index"),
-    defaults filled in from ``segslip.model.options``, each validated."""
-    unknown = sorted(set(given) - set(INDEX_SETTINGS))
+    """The performance-index options (docs/model.md "Mobility and performance index",
+    "Stability in design") and the optional-output requests, defaults filled in from
+    ``segslip.model.options``, each validated."""
+    unknown = sorted(set(given) - set(SPEC_OPTIONS))
     if unknown:
-        raise ValueError(f"unknown option(s) {unknown} (valid: {', '.join(INDEX_SETTINGS)})")
-    chosen = {name: given.get(name, options.SETTINGS[name].default) for name in INDEX_SETTINGS}
-    for name in ("omega_at", "omega_units", "form"):
+        raise ValueError(f"unknown option(s) {unknown} (valid: {', '.join(SPEC_OPTIONS)})")
+    chosen = {name: given.get(name, options.SETTINGS[name].default) for name in SPEC_OPTIONS}
+    for name in ("omega_at", "omega_units", "form", "require_stable", "stability_margin", *OUTPUT_SETTINGS):
         chosen[name] = options.check(name, chosen[name], typed=typed.get(name))
+    if chosen["stability_margin"] > 0.0 and not chosen["require_stable"]:
+        raise ValueError(f"{typed.get('stability_margin', 'stability_margin')} = {chosen['stability_margin']:g} "
+                         f"applies only with {typed.get('require_stable', 'require_stable')} = true: give both")
     if chosen["w_omega"] is None:
         chosen["w_omega"] = -1.0 if chosen["form"] == "signed" else 1.0
     for name in ("w_e", "w_omega"):
@@ -323,7 +337,9 @@ class SweepSpec:
         axes : mapping or sequence of Axis, optional
             Setting name -> range table or list of values.
         options : mapping, optional
-            Index options: ``omega_at``, ``omega_units``, ``w_e``, ``w_omega``, ``form``.
+            Index options: ``omega_at``, ``omega_units``, ``w_e``, ``w_omega``, ``form``,
+            ``require_stable``, ``stability_margin``; and the optional-output requests
+            (``stable_window``: see ``segslip.sweep.OPTIONAL_OUTPUTS``).
         typed : mapping, optional
             Setting name -> what the user typed (a TOML key), named in errors.
 
@@ -407,6 +423,19 @@ class SweepSpec:
         return dict(self.options)
 
     @property
+    def outputs(self) -> tuple[str, ...]:
+        """The outputs a sweep of this spec stores: the standard ones and the optional
+        ones its options ask for (``segslip.sweep.outputs_for``; part of the spec hash,
+        so a store is resumed only with the same outputs).
+
+        Examples
+        --------
+        >>> SweepSpec.create(options={"stable_window": True}).outputs[-1]
+        'stable_window_deg'
+        """
+        return tuple(outputs_for(self))
+
+    @property
     def axis_names(self) -> tuple[str, ...]:
         """The swept settings, in axis order."""
         return tuple(a.name for a in self.axes)
@@ -432,9 +461,11 @@ class SweepSpec:
     def to_dict(self) -> dict:
         """The canonical form: every value resolved (recorded in stores and summaries)."""
         return {"kind": self.kind, "fixed": dict(self.fixed), "axes": {a.name: a.to_dict() for a in self.axes},
-                "options": dict(self.options),
+                "options": dict(self.options), "outputs": list(self.outputs),
                 "solver": {"scan_points": SCAN_POINTS, "boundary_steps": BOUNDARY_STEPS,
-                           "tolerances": DEFAULT_TOLERANCES.to_dict()}}
+                           "tolerances": DEFAULT_TOLERANCES.to_dict(),
+                           **({"stable_window": {**WINDOW_SCAN, "angles": list(WINDOW_SCAN["angles"])}}
+                              if "stable_window_deg" in self.outputs else {})}}
 
     def canonical_json(self) -> str:
         """``to_dict`` as compact JSON with sorted keys."""

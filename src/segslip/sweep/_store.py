@@ -2,7 +2,9 @@
 never invents data and never deletes what segslip did not make.
 
 Layout (a normal Zarr v3 group, readable by ``xarray.open_zarr(path)``): one variable
-per output (``segslip.sweep.OUTPUTS``), coordinates = the sweep axes, attributes = the
+per output of the spec (``segslip.sweep.outputs_for``: the standard ``OUTPUTS`` and the
+``OPTIONAL_OUTPUTS`` it asks for; the list is recorded in the spec, so verification
+checks exactly those and a resume with other outputs is refused), coordinates = the sweep axes, attributes = the
 full spec and every setting by its ``segslip.model.options`` name. Each zarr chunk is one
 unit of work. Bookkeeping lives in the sub-group ``_segslip`` (a zarr group, so readers
 ignore it):
@@ -50,7 +52,7 @@ from typing import TYPE_CHECKING, Callable, Sequence
 import numpy as np
 
 from ._chunks import chunk_blocks
-from ._outputs import CHUNK_OUTPUTS, OUTPUTS, fill_value
+from ._outputs import GRID_OUTPUT, chunk_outputs, fill_value, output_table, stored_outputs
 from ._layout import chunk_key, decode_chunk, encode_chunk, write_layout
 from ._files import fsync_path, links_on_the_way, os_errors, read_plain, sha256_of, sync_filesystem, write_new
 
@@ -357,7 +359,7 @@ class SweepStore:
         try:
             with os_errors("create the store", path, "nothing was written"):
                 lock = _take_lock(building / BOOKKEEPING / "lock", building)
-                names = list(OUTPUTS) + list(spec.axis_names)
+                names = list(spec.outputs) + list(spec.axis_names)
                 write_new(building / BOOKKEEPING / IDENTITY, json.dumps(
                     {"made_by": "segslip", "store_format": STORE_FORMAT, "entries": names}, indent=1).encode(),
                     durable=False)  # durable with the metadata, by _write_empty's sync
@@ -414,11 +416,12 @@ class SweepStore:
             raise ValueError(f"the store {str(self.path)!r} has corrupt metadata ({'; '.join(metadata[:3])}): "
                              "recompute it with --overwrite")
         complete_ok = True
+        names = chunk_outputs(self.spec.outputs)
         for index, _ in chunk_blocks(self.spec.shape, self.chunk_shape):
-            reason = _chunk_problem(self.path, index)
+            reason = _chunk_problem(self.path, index, names)
             if reason is not None and reason != "not computed":
                 self.repaired.append(f"{chunk_name(index)}: {reason}")
-                _forget_chunk(self.path, index)
+                _forget_chunk(self.path, index, names)
                 complete_ok = False
         if self.is_complete() and (not complete_ok or _complete_problems(self.path)):
             (self.path / BOOKKEEPING / "complete").unlink()
@@ -471,7 +474,7 @@ class SweepStore:
 
     def _write_encoded(self, name: str, key: Path, values: np.ndarray) -> str:
         """Encode one chunk (``encode_chunk``), write it atomically, return its SHA-256."""
-        payload = encode_chunk(values, self.chunk_shape, OUTPUTS[name][0], self._codec)
+        payload = encode_chunk(values, self.chunk_shape, output_table(name)[0], self._codec)
         chunk_file = self.path / name / key
         chunk_file.parent.mkdir(parents=True, exist_ok=True)
         write_new(chunk_file, payload, durable=False)
@@ -511,13 +514,13 @@ class SweepStore:
             raise ValueError(f"the store {str(self.path)!r} was not laid out by this segslip: recompute it with "
                              "--overwrite")
         blocks = chunk_blocks(self.spec.shape, self.chunk_shape)
-        inputs = {name: self._read_whole(name, blocks) for name in ("cost_of_locomotion", "mobility")}
+        inputs = {name: self._read_whole(name, blocks) for name in ("cost_of_locomotion", "mobility", "eigenvalue")}
         values = np.asarray(index_function(inputs), dtype=float)
         files = {}
         for index, slices in blocks:
-            relative = Path("performance_index") / chunk_key(index)
+            relative = Path(GRID_OUTPUT) / chunk_key(index)
             (self.path / relative).parent.mkdir(parents=True, exist_ok=True)
-            files[str(relative)] = self._write_encoded("performance_index", chunk_key(index), values[slices])
+            files[str(relative)] = self._write_encoded(GRID_OUTPUT, chunk_key(index), values[slices])
         sync_filesystem(self.path)  # the index and the last chunk's marker, before "complete"
         write_new(self.path / BOOKKEEPING / "complete", json.dumps({"files": files}, indent=0).encode())
 
@@ -526,7 +529,7 @@ class SweepStore:
         if self._encoders() is None:
             raise ValueError(f"the store {str(self.path)!r} was not laid out by this segslip: recompute it with "
                              "--overwrite")
-        dtype = OUTPUTS[name][0]
+        dtype = output_table(name)[0]
         out = np.full(self.spec.shape, fill_value(dtype), dtype=dtype)
         for index, slices in blocks:
             chunk = decode_chunk(read_plain(self.path / name / chunk_key(index)), self.chunk_shape, dtype,
@@ -552,14 +555,23 @@ class SweepStore:
             self.close()
 
 
+def _outputs_of(path: Path) -> tuple[str, ...]:
+    """The outputs the store at ``path`` records (``stored_outputs`` of its spec.json)."""
+    return stored_outputs(_read_spec_file(path)["spec"])
+
+
 def _direct_encoders(path: Path) -> dict | None:
     """The encoders of ``SweepStore._write_encoded`` from each output's zarr.json (the
     ``_layout`` chain: little-endian bytes + zstd), or None if any output uses another
     codec chain (such a store is refused rather than written with the wrong codec)."""
     from numcodecs import Zstd
 
+    try:
+        names = chunk_outputs(_outputs_of(path))
+    except (ValueError, OSError):
+        return None
     table = {}
-    for name in CHUNK_OUTPUTS:
+    for name in names:
         try:
             meta = _json_file(path / name / "zarr.json", "array metadata")
         except (ValueError, OSError):
@@ -569,9 +581,10 @@ def _direct_encoders(path: Path) -> dict | None:
             return None
         endian = codecs[0].get("configuration", {}).get("endian", "little")
         config = codecs[1].get("configuration", {})
-        if endian != "little" or meta.get("data_type") != OUTPUTS[name][0]:
+        dtype = output_table(name)[0]
+        if endian != "little" or meta.get("data_type") != dtype:
             return None
-        table[name] = (np.dtype(OUTPUTS[name][0]).newbyteorder("<"),
+        table[name] = (np.dtype(dtype).newbyteorder("<"),
                        Zstd(level=int(config.get("level", 0)), checksum=bool(config.get("checksum", False))))
     return table
 
@@ -670,9 +683,10 @@ def _check_files(root: Path, files: dict, skip=()) -> list[str]:
     return problems
 
 
-def _chunk_problem(root: Path, index: Sequence[int]) -> str | None:
+def _chunk_problem(root: Path, index: Sequence[int], names: Sequence[str]) -> str | None:
     """None when the chunk is done and every file matches its marker's SHA-256; else
-    ``not computed`` or what is wrong."""
+    ``not computed`` or what is wrong. ``names``: the chunk outputs the store records
+    (its marker must list exactly those)."""
     marker = root / BOOKKEEPING / "done" / chunk_name(index)
     if not marker.exists() and not marker.is_symlink():
         return "not computed"
@@ -681,7 +695,7 @@ def _chunk_problem(root: Path, index: Sequence[int]) -> str | None:
     except (ValueError, OSError) as error:
         return str(error)
     files = recorded.get("files")
-    if not isinstance(files, dict) or set(files) != set(CHUNK_OUTPUTS):
+    if not isinstance(files, dict) or set(files) != set(names):
         return f"done-marker {str(marker)!r} is corrupt (it does not list the chunk's files)"
     key = chunk_key(index)
     for name, expected in files.items():
@@ -697,10 +711,10 @@ def _chunk_problem(root: Path, index: Sequence[int]) -> str | None:
     return None
 
 
-def _forget_chunk(root: Path, index: Sequence[int]) -> None:
+def _forget_chunk(root: Path, index: Sequence[int], names: Sequence[str]) -> None:
     """Drop a bad chunk's marker and its files (regular files of our own store)."""
     (root / BOOKKEEPING / "done" / chunk_name(index)).unlink(missing_ok=True)
-    for name in CHUNK_OUTPUTS:
+    for name in names:
         chunk_file = root / name / chunk_key(index)
         if chunk_file.is_file() and not chunk_file.is_symlink():
             chunk_file.unlink()
@@ -772,10 +786,15 @@ def verify_store(path) -> StoreReport:
     if not (root / BOOKKEEPING / "done").is_dir():
         report.problems.append(f"the {BOOKKEEPING}/done folder is missing")
         return report
+    try:
+        names = chunk_outputs(stored_outputs(info["spec"]))
+    except ValueError as error:
+        report.problems.append(str(error))
+        return report
     blocks = chunk_blocks(tuple(info["shape"]), tuple(info["chunk_shape"]))
     report.chunks_total = len(blocks)
     for index, _ in blocks:
-        reason = _chunk_problem(root, index)
+        reason = _chunk_problem(root, index, names)
         if reason is None:
             report.chunks_done += 1
         elif reason != "not computed":
@@ -845,7 +864,8 @@ def _read_layout(root: Path):
         return {k: v for k, v in meta.get("attributes", {}).items() if k != "_FillValue"}
 
     variables = {}
-    for name, (dtype, _, _) in OUTPUTS.items():
+    for name in stored_outputs(info["spec"]):
+        dtype = output_table(name)[0]
         values = np.full(shape, fill_value(dtype), dtype=dtype)
         for index, slices in blocks:
             chunk = decode_chunk(read_plain(root / name / chunk_key(index)), chunk_shape, dtype, codec)
