@@ -18,8 +18,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as hs
 
 import segslip
-from segslip._core import fixedpoint as fpc
 from segslip._core import firstgait as fg
+from segslip._core import fixedpoint as fpc
 from segslip._core import stance as st
 from segslip.gaits import resolve_request
 from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters

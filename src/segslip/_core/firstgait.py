@@ -31,6 +31,7 @@ from numba import prange
 from . import stance as st
 from .fixedpoint import (
     N_STRIDE_CODES,
+    N_SUMMARY,
     NO_FIXED_POINT,
     NOT_CONVERGED,
     RESIDUAL_TOL,
@@ -42,7 +43,6 @@ from .fixedpoint import (
     S_OK_MIN,
     S_STATUS,
     SPEED_MISMATCH_TOL,
-    N_SUMMARY,
     _converge,
     _interval_brackets,
     energy_eigenvalue,
