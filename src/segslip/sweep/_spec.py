@@ -50,7 +50,8 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 
 from ..cost import performance_index
-from ..model import build_ground, build_leg, options
+from ..model import Robot, build_ground, build_leg, options
+from ..model.units import model_values, robot_from_settings
 from ..stride_map import DEFAULT_TOLERANCES
 from ._outputs import outputs_for
 
@@ -73,7 +74,9 @@ SPEC_OPTIONS = INDEX_SETTINGS + OUTPUT_SETTINGS
 #: the touchdown-angle scan of the ``stable_window_deg`` output: the defaults of
 #: ``segslip.stability_windows`` (angles [deg], step [deg], apex-height scan points)
 WINDOW_SCAN = {"angles": (1.0, 89.0), "step": 0.5, "scan_points": 121}
-SECTIONS = ("leg", "gait", "ground", "options", "axes")
+SECTIONS = ("leg", "gait", "ground", "options", "axes", "robot")
+#: the gait in SI (``[gait] speed_mps``, ``height_m``; with a ``[robot]`` only)
+SI_GAIT_SETTINGS = tuple(options.SI_GAIT)
 
 
 def max_grid_points() -> int:
@@ -308,6 +311,12 @@ class SweepSpec:
         The swept settings, in order.
     options : tuple of (str, object)
         Performance-index options, sorted by name.
+    robot : Robot, optional
+        The robot in SI (``[robot]``): the gait may then be given in SI, ``stiffness`` is
+        its r = k l0/(m g), and the store carries SI companions of the outputs.
+    si_gait : tuple of (str, float or Axis)
+        The gait values given in SI (``speed_mps``, ``height_m``), as given: recorded
+        beside ``fixed``/``axes``, which hold them converted (once) to the model's units.
 
     Examples
     --------
@@ -320,12 +329,15 @@ class SweepSpec:
     fixed: tuple[tuple[str, Any], ...]
     axes: tuple[Axis, ...]
     options: tuple[tuple[str, Any], ...]
+    robot: Robot | None = None
+    si_gait: tuple[tuple[str, Any], ...] = ()
 
     # ---- construction ----
     @classmethod
     def create(cls, kind: str | None = None, *, fixed: Mapping[str, Any] | None = None,
                axes: Mapping[str, Any] | Sequence[Axis] | None = None, options: Mapping[str, Any] | None = None,
-               typed: Mapping[str, str] | None = None) -> "SweepSpec":
+               typed: Mapping[str, str] | None = None, robot: Robot | Mapping[str, Any] | None = None
+               ) -> "SweepSpec":
         """A spec from flat setting names.
 
         Parameters
@@ -342,6 +354,11 @@ class SweepSpec:
             (``stable_window``: see ``segslip.sweep.OPTIONAL_OUTPUTS``).
         typed : mapping, optional
             Setting name -> what the user typed (a TOML key), named in errors.
+        robot : Robot or mapping, optional
+            The robot, or its settings (``mass``, ``leg_length``, ``leg_stiffness``,
+            ``gravity``). With it ``fixed`` and ``axes`` may give ``speed_mps`` [m/s] and
+            ``height_m`` [m] instead of ``speed`` and ``height`` (converted once, here),
+            and ``stiffness`` follows from it (docs/model.md "Units").
 
         Returns
         -------
@@ -351,15 +368,23 @@ class SweepSpec:
         ------
         ValueError
             Naming the setting (or ``typed``) and its valid range.
+
+        Examples
+        --------
+        >>> robot = {"mass": 20.0, "leg_length": 0.5, "leg_stiffness": 7848.0}
+        >>> spec = SweepSpec.create(fixed={"speed_mps": 3.5, "height_m": 0.525}, robot=robot)
+        >>> round(spec.fixed_values["speed"], 4), spec.fixed_values["height"], spec.fixed_values["stiffness"]
+        (1.5803, 1.05, 20.0)
         """
         typed = dict(typed or {})
         kind = _settings.check("leg", _settings.SETTINGS["leg"].default if kind is None else kind,
                                 typed=typed.get("leg"))
+        robot, fixed, axes, si_gait = _robot_inputs(kind, robot, fixed, axes, typed)
         axis_list = _axes_of(kind, axes, typed)
         resolved = _fixed_settings(kind, dict(fixed or {}), [a.name for a in axis_list], typed)
         index = _index_options(dict(options or {}), typed)
         spec = cls(kind, tuple(sorted((k, _plain(v)) for k, v in resolved.items())), tuple(axis_list),
-                   tuple(sorted(index.items())))
+                   tuple(sorted(index.items())), robot, si_gait)
         spec.validate(typed)
         return spec
 
@@ -397,8 +422,8 @@ class SweepSpec:
                              f"got {kind!r}")
         fixed, typed = _leg_table(kind, leg)
         for key, value in data.get("gait", {}).items():
-            if key not in GAIT_SETTINGS:
-                raise ValueError(f"[gait] unknown key {key!r} (valid: {', '.join(GAIT_SETTINGS)})")
+            if key not in GAIT_SETTINGS + SI_GAIT_SETTINGS:
+                raise ValueError(f"[gait] unknown key {key!r} (valid: {', '.join(GAIT_SETTINGS + SI_GAIT_SETTINGS)})")
             fixed[key], typed[key] = value, f"[gait] {key}"
         for key, value in data.get("ground", {}).items():
             name = key if key.startswith("ground_") else f"ground_{key}"
@@ -409,7 +434,8 @@ class SweepSpec:
         typed.update({key: f"[options] {key}" for key in index})
         axes = dict(data.get("axes", {}))
         typed.update({key: f"[axes] {key}" for key in axes})
-        return cls.create(kind, fixed=fixed, axes=axes, options=index, typed=typed)
+        robot = _robot_table(data.get("robot"), typed)
+        return cls.create(kind, fixed=fixed, axes=axes, options=index, typed=typed, robot=robot)
 
     # ---- views ----
     @property
@@ -456,6 +482,9 @@ class SweepSpec:
         swept one (recorded as the store's attributes)."""
         out: dict[str, Any] = {"leg": self.kind, **self.fixed_values, **self.option_values}
         out.update({name: "axis" for name in self.axis_names})
+        if self.robot is not None:
+            out.update(self.robot.settings())
+            out.update({name: "axis" if isinstance(value, Axis) else value for name, value in self.si_gait})
         return dict(sorted(out.items()))
 
     def to_dict(self) -> dict:
@@ -465,7 +494,8 @@ class SweepSpec:
                 "solver": {"scan_points": SCAN_POINTS, "boundary_steps": BOUNDARY_STEPS,
                            "tolerances": DEFAULT_TOLERANCES.to_dict(),
                            **({"stable_window": {**WINDOW_SCAN, "angles": list(WINDOW_SCAN["angles"])}}
-                              if "stable_window_deg" in self.outputs else {})}}
+                              if "stable_window_deg" in self.outputs else {})},
+                **_robot_record(self)}
 
     def canonical_json(self) -> str:
         """``to_dict`` as compact JSON with sorted keys."""
@@ -501,7 +531,9 @@ class SweepSpec:
         merged = {**self.option_values, **(options or {})}
         if options and "form" in options and "w_omega" not in options:
             merged["w_omega"] = None  # the form's own default weight (signed -1, literal +1)
-        return SweepSpec.create(kind, fixed=new_fixed, axes=list(new_axes.values()), options=merged)
+        _restore_si_gait(self.si_gait, new_fixed, new_axes, set(fixed or {}) | set(axes or {}))
+        return SweepSpec.create(kind, fixed=new_fixed, axes=list(new_axes.values()), options=merged,
+                                robot=self.robot)
 
     # ---- points ----
     def point(self, index: Sequence[int]) -> dict[str, Any]:
@@ -587,3 +619,85 @@ def load_spec(path) -> SweepSpec:
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"spec file {str(path)!r} is not valid TOML: {error}") from None
     return SweepSpec.from_dict(data)
+
+
+# --------------------------------------------------------------------------- the robot
+def _robot_table(table: Mapping[str, Any] | None, typed: dict) -> dict | None:
+    """The ``[robot]`` table's settings (their TOML keys added to ``typed``), or None."""
+    if table is None:
+        return None
+    unknown = sorted(set(table) - set(options.ROBOT_SETTINGS))
+    if unknown:
+        raise ValueError(f"[robot] unknown key(s) {unknown} (valid: {', '.join(options.ROBOT_SETTINGS)})")
+    typed.update({key: f"[robot] {key}" for key in table})
+    return dict(table)
+
+
+_ROBOT_NEEDS = "a robot ([robot] mass, leg_length, leg_stiffness; robot= in Python)"
+
+
+def _robot_inputs(kind: str, robot, fixed: Mapping[str, Any] | None, axes, typed: Mapping[str, str]):
+    """(robot, fixed, axes, si_gait): the robot built, the gait given in SI converted to
+    the model's units once (fixed values by ``segslip.model.units.model_values``, axes
+    value by value with the same division), ``stiffness`` set to the robot's r, and the
+    SI inputs as given (docs/model.md "Units")."""
+    if robot is not None and not isinstance(robot, Robot):
+        if not isinstance(robot, Mapping):
+            raise ValueError(f"robot must be a segslip.Robot or a mapping of {', '.join(options.ROBOT_SETTINGS)}, "
+                             f"got {robot!r}")
+        robot = robot_from_settings(robot, typed, needs="[robot] mass, leg_length and leg_stiffness")
+    fixed = dict(fixed or {})
+    items = list(axes.items()) if isinstance(axes, Mapping) else [(a.name, a) for a in (axes or ())]
+    axis_names = {name for name, _ in items}
+    for name in set(options.ROBOT_SETTINGS) & (set(fixed) | axis_names):
+        raise ValueError(f"{typed.get(name, name)}: {name} is a setting of the robot: give it in [robot] "
+                         "(robot= in Python)")
+    si_gait: dict[str, Any] = {}
+    for si_name, (name, _) in options.SI_GAIT.items():
+        given = [key for key in (name, si_name) if key in fixed or key in axis_names]
+        if len(given) == 2 or (si_name in fixed and si_name in axis_names):
+            raise ValueError(f"give either {typed.get(name, name)} or {typed.get(si_name, si_name)}, not both "
+                             f"({si_name} is {name} in SI)")
+        if si_name in fixed:
+            si_gait[si_name] = options.check(si_name, fixed[si_name], typed.get(si_name))
+    if robot is not None and "stiffness" in axis_names:
+        raise ValueError(f"{typed.get('stiffness', 'axis stiffness')} cannot be swept with a robot: r = k l0/(m g) "
+                         "follows from its leg_stiffness (one spec per robot, or no robot)")
+    converted = model_values({**fixed, "leg": kind}, robot, typed, needs=_ROBOT_NEEDS)
+    converted.pop("leg")
+    new_items = []
+    for name, definition in items:
+        if name in options.SI_GAIT:
+            label = typed.get(name, f"axis {name}")
+            if robot is None:
+                raise ValueError(f"{label} is in {options.SETTINGS[name].unit} and needs {_ROBOT_NEEDS}")
+            axis = make_axis(name, definition, label)
+            model_name, quantity = options.SI_GAIT[name]
+            si_gait[name] = axis
+            values = robot.from_si(np.asarray(axis.values, dtype=float), quantity)
+            name, definition = model_name, Axis(model_name, tuple(float(v) for v in values), axis.scale)
+        new_items.append((name, definition))
+    return robot, converted, dict(new_items), tuple(sorted(si_gait.items()))
+
+
+def _robot_record(spec: SweepSpec) -> dict:
+    """The robot and the SI gait inputs in the canonical spec (absent without a robot, so
+    that a spec without one keeps its hash)."""
+    if spec.robot is None:
+        return {}
+    return {"robot": spec.robot.settings(),
+            "si_gait": {name: value.to_dict() if isinstance(value, Axis) else value for name, value in spec.si_gait}}
+
+
+def _restore_si_gait(si_gait, new_fixed: dict, new_axes: dict, changed: set) -> None:
+    """In ``replace``: a gait value given in SI and not changed is passed on as given (in
+    SI), so the new spec converts and records it as the old one did."""
+    for si_name, value in si_gait:
+        name = options.SI_GAIT[si_name][0]
+        if name in changed:
+            continue
+        if isinstance(value, Axis) and name in new_axes:
+            new_axes[name] = value
+        elif not isinstance(value, Axis) and name in new_fixed:
+            del new_fixed[name]
+            new_fixed[si_name] = value
