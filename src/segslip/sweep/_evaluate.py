@@ -23,7 +23,8 @@ from ..cost import mobility_array, performance_index_array
 from ..gaits import fixed_point_batch, stable_window_widths
 from ..model import build_ground, build_leg, options
 from ..stride_map import DEFAULT_TOLERANCES, core_parameters
-from ._outputs import OPTIONAL_OUTPUTS, dataset_attributes, fill_value
+from ._outputs import OPTIONAL_OUTPUTS, SI_OUTPUTS, dataset_attributes, fill_value
+from ._si import si_outputs
 from ._spec import BOUNDARY_STEPS, OUTPUT_SETTINGS, SCAN_POINTS, WINDOW_SCAN, SweepSpec
 
 _SLOTS = (("fall_time", st.O_FALL_TIME), ("stance_time", st.O_STANCE_TIME), ("rise_time", st.O_RISE_TIME),
@@ -254,6 +255,7 @@ def _stable_window(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows: n
 #: optional output name -> the function computing it (see ``OPTIONAL_OUTPUTS``)
 OPTIONAL_COMPUTE: dict[str, Callable[..., dict[str, np.ndarray]]] = {
     "stable_window_deg": _stable_window,
+    **{name: si_outputs for name in SI_OUTPUTS},  # the SI companions: one call gives them all
 }
 
 

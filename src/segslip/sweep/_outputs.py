@@ -12,6 +12,7 @@ import numpy as np
 
 from .._version import __version__
 from ..model import Status
+from ..model.units import DERIVED_COMPANIONS, SI_COMPANIONS, SI_UNITS
 
 # (no import of ._spec here, not even for type hints: _spec imports this module; a
 # ``spec`` argument is a segslip.sweep.SweepSpec)
@@ -105,6 +106,24 @@ OPTIONAL_OUTPUTS: dict[str, OptionalOutput] = {
     "stable_window_deg": OptionalOutput("float64", "total width of the self-stable touchdown-angle windows at the "
                                         "gait's energy (segslip.stability_windows)", "deg", "stable_window"),
 }
+
+
+def _has_robot(spec) -> bool:
+    """Whether the spec has a ``[robot]``: its outputs then get SI companions."""
+    return getattr(spec, "robot", None) is not None
+
+
+#: the SI companions of the standard outputs, stored when the spec has a ``[robot]``
+#: (docs/model.md "Units"; ``segslip.model.units.si_companions``, computed per chunk from
+#: the points' own outputs): SI name -> (the output it converts, "" for a derived one; SI unit)
+SI_OUTPUTS: dict[str, tuple[str, str]] = {
+    **{si: (name, SI_UNITS[quantity]) for name, (si, quantity) in SI_COMPANIONS.items() if name in OUTPUTS},
+    **{si: ("", SI_UNITS[quantity]) for si, quantity in DERIVED_COMPANIONS.items()},
+}
+_DERIVED_LONG_NAMES = {"energy_per_stride_j": "energy lost per stride, leg + ground (eq. 17's numerator)",
+                       "mean_power_w": "mean power lost: energy per stride / stride time"}
+OPTIONAL_OUTPUTS.update({si: OptionalOutput("float64", f"{OUTPUTS[name][1]} (SI)" if name else _DERIVED_LONG_NAMES[si],
+                                            unit, _has_robot) for si, (name, unit) in SI_OUTPUTS.items()})
 
 
 def output_table(name: str) -> tuple[str, str, str]:
