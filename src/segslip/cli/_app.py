@@ -2,10 +2,10 @@
 modules registered on it.
 
 Each command group lives in its own module (``_stride``, ``_gaits``, ``_cost``,
-``_sweep``, ``_plots``), which imports the shared declarations of ``_options`` and never
-this module, so the package has no import circle. Bad input is one line on stderr and
-exit code 2 (``_options.SegslipGroup``); numerical failures are results (a status and a
-reason), not errors.
+``_loads``, ``_sweep``, ``_plots``), which imports the shared declarations of
+``_options`` and never this module, so the package has no import circle. Bad input
+is one line on stderr and exit code 2 (``_options.SegslipGroup``); numerical failures
+are results (a status and a reason), not errors.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import sys
 import typer
 
 from .._version import __version__
-from . import _cost, _gaits, _plots, _stride, _sweep
+from . import _cost, _gaits, _loads, _plots, _stride, _sweep
 from ._options import EXIT_INTERRUPTED, SegslipGroup
 
 app = typer.Typer(cls=SegslipGroup, add_completion=False, no_args_is_help=True, rich_markup_mode=None,
@@ -37,7 +37,7 @@ def _root(version: bool = typer.Option(False, "--version", callback=_version_cal
 
 def _register_command_modules() -> None:
     # each concept's commands live beside it; this module owns only the app
-    for module in (_stride, _gaits, _cost, _sweep, _plots):
+    for module in (_stride, _gaits, _cost, _loads, _sweep, _plots):
         module.register(app)
     _register_plugins()
 

@@ -3,7 +3,7 @@ families, sweep maps and animations, in one shared style.
 
 Modules: ``_style`` (palette, rc style, labels, figure creation, saving, size
 ``LIMITS``), ``_leg`` (the leg as drawn), ``_gait`` (``plot_gait``), ``_legs``
-(``plot_legs``), ``_family`` (``plot_family``, ``read_family``), ``_sweep``
+(``plot_legs``), ``_loads`` (``plot_knee_angle_loads``), ``_family`` (``plot_family``, ``read_family``), ``_sweep``
 (``sweep_slice``, ``plot_sweep``), ``_animate`` (``animate``).
 """
 
@@ -12,11 +12,12 @@ from ._family import family_markers, family_stability, plot_family, read_family
 from ._gait import plot_gait, stance_instants
 from ._leg import knee_position, leg_drawing
 from ._legs import plot_legs
+from ._loads import plot_knee_angle_loads
 from ._style import (FAILURE_COLOR, KNEE_SIDES, LABELS, LIMITS, PALETTE, STABLE_COLOR, UNSTABLE_COLOR, new_figure,
                      save, style)
 from ._sweep import plot_sweep, sweep_slice
 
 __all__ = ["FAILURE_COLOR", "KNEE_SIDES", "LABELS", "LIMITS", "PALETTE", "STABLE_COLOR", "UNSTABLE_COLOR", "animate",
            "animation_frames", "family_markers", "family_stability", "knee_position", "leg_drawing", "new_figure",
-           "plot_family", "plot_gait", "plot_legs", "plot_sweep", "read_family", "save", "stance_instants", "style",
+           "plot_family", "plot_gait", "plot_knee_angle_loads", "plot_legs", "plot_sweep", "read_family", "save", "stance_instants", "style",
            "sweep_slice"]

@@ -76,6 +76,11 @@ LABELS = {
     "stride_length": r"stride length [l0]",
     "leg_loss": r"leg loss [m g l0]",
     "ground_loss": r"ground loss [m g l0]",
+    # the internal loads (docs/model.md "Internal forces"): peaks of |value| over the stance
+    "peak_knee_torque": r"peak knee torque $|\tau|_{max}$ [m g l0]",
+    "peak_thigh_axial": r"peak thigh axial force [m g]",
+    "peak_shank_axial": r"peak shank axial force [m g]",
+    "peak_leg_force": r"peak leg force [m g]",
 }
 
 

@@ -1,0 +1,137 @@
+"""Command ``segslip loads``: how the internal loads of the passive gait grow as the rest
+knee angle approaches 0 deg or 180 deg (docs/model.md "Internal forces";
+``segslip.cost.knee_angle_load_table``)."""
+
+from __future__ import annotations
+
+import csv
+import json
+from typing import Annotated, Optional
+
+import typer
+
+from ._options import GROUND, LEG, JsonOpt, add_command, check_output_file, json_number, number_list, with_options
+
+_DEFAULT_ANGLES = "5,10,20,40,60,90,110,130,150,165,175,179"
+_COLUMNS = ("knee_angle", "status", "peak_leg_force", "peak_knee_torque", "peak_thigh_axial", "peak_shank_axial",
+            "peak_spring_force", "peak_knee_joint_force")
+_UNITS = {"knee_angle": "deg", "peak_knee_torque": "m g l0"}  # the others: m g
+
+
+def _units(kind: str) -> dict:
+    """Column -> unit; the rotational knee spring's own load is a torque."""
+    units = {key: _UNITS.get(key, "m g") for key in _COLUMNS if key != "status"}
+    if kind == "rotational-knee":
+        units["peak_spring_force"] = "m g l0"
+    return units
+_SUFFIXES = (".csv", ".png", ".pdf", ".svg")
+#: the leg settings besides the varied rest knee angle
+_LEG_OPTIONS = tuple(name for name in LEG if name != "knee_angle")
+
+
+def _shown(value) -> str:
+    return "-" if value is None else (f"{value:.6g}" if isinstance(value, float) else str(value))
+
+
+def _print_rows(rows: list[dict], leg, speed: float, height: float) -> None:
+    typer.echo(f"# leg {leg.kind}, r = {leg.stiffness:g}, lambda = {leg.segment_ratio:g}, passive gait at apex "
+               f"speed {speed:g}, height {height:g}; peaks of |load| over the stance")
+    spring = "torque [m g l0]" if leg.kind == "rotational-knee" else "force [m g]"
+    typer.echo(f"# knee torque [m g l0], forces [m g], spring {spring}; '-' where no gait exists at that rest "
+               "knee angle")
+    header = ("phi0_deg", "status", "leg_force", "knee_torque", "thigh_axial", "shank_axial", "spring_force",
+              "knee_joint")
+    typer.echo("  ".join(f"{h:>14}" for h in header))
+    for row in rows:
+        typer.echo("  ".join(f"{_shown(row[key]):>14}" for key in _COLUMNS))
+
+
+def _write_csv(rows: list[dict], path, kind: str) -> None:
+    units = _units(kind)
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow([f"{key} [{units[key]}]" if key in units else key for key in _COLUMNS])
+        for row in rows:
+            writer.writerow(["" if row[key] is None else row[key] for key in _COLUMNS])
+
+
+def _write_figure(rows: list[dict], path, leg) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    from ..plots import plot_knee_angle_loads, save
+
+    title = f"{leg.kind}, r = {leg.stiffness:g}, $\\lambda$ = {leg.segment_ratio:g}"
+    save(plot_knee_angle_loads(rows, title=title), path)
+
+
+@with_options(*_LEG_OPTIONS, *GROUND, "speed", "height")
+def loads_command(
+    given,
+    knee_angles: Annotated[str, typer.Option("--knee-angles", metavar="LIST",
+                                             help="Rest knee angles phi0 [deg], comma-separated, each in (0, 180). "
+                                                  "Default: " + _DEFAULT_ANGLES + ".", show_default=False)]
+    = _DEFAULT_ANGLES,
+    out: Annotated[Optional[str], typer.Option("--out", "--output", "-o", metavar="PATH",
+                                               help="Also write the table (.csv) or its figure (.png, .pdf, .svg).",
+                                               show_default=False)] = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Peak knee torque, leg force and segment axial forces of the passive gait at
+    --speed and --height, by rest knee angle: how the loads grow as the knee nears its
+    folded (0 deg) or straight (180 deg) position. The other leg options hold for every
+    row; the knee spring is re-normalised at each rest angle (--normalization).
+
+    \f
+    Parameters
+    ----------
+    given : Given
+        The leg (a knee leg), the ground and the apex.
+    knee_angles : str
+        Comma-separated rest knee angles [deg].
+    out : str, optional
+        A CSV file or a figure.
+    as_json : bool
+        Print JSON.
+
+    Examples
+    --------
+    ``segslip loads --leg rotational-knee --knee-angles 10,90,170 --json``
+    """
+    from ..cost import knee_angle_load_table
+
+    angles = number_list("--knee-angles", knee_angles, "knee_angle")
+    path = None if out is None else check_output_file("--out", out, _SUFFIXES)
+    leg = given.leg()  # validates every leg option
+    if leg.segment_lengths is None:
+        raise ValueError(f"--leg {leg.kind}: the loads command needs a knee leg (linear-knee or rotational-knee)")
+    options = {key: tuple(value) if isinstance(value, list) else value for key, value in leg.to_dict().items()
+               if key not in ("kind", "stiffness", "segment_ratio", "knee_angle")}
+    speed, height = given.get("speed"), given.get("height")
+    rows = knee_angle_load_table(leg.kind, leg.stiffness, leg.segment_ratio, angles, speed, height, given.ground(),
+                                 **options)
+    rows = [{key: row[key] for key in _COLUMNS} for row in rows]
+    if path is not None:
+        if path.suffix.lower() == ".csv":
+            _write_csv(rows, path, leg.kind)
+        else:
+            _write_figure(rows, path, leg)
+    if as_json:
+        data = {"rows": [{k: json_number(v) for k, v in row.items()} for row in rows],
+                "units": _units(leg.kind),
+                "options": {"leg": leg.kind, "stiffness": leg.stiffness, "segment_ratio": leg.segment_ratio,
+                            "speed": speed, "height": height, **options}}
+        typer.echo(json.dumps(data, indent=2))
+    else:
+        _print_rows(rows, leg, speed, height)
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``loads`` to the app.
+
+    Parameters
+    ----------
+    app : typer.Typer
+        The ``segslip`` app.
+    """
+    add_command(app, "loads", loads_command)
