@@ -3,8 +3,8 @@ families, sweep maps and animations, in one shared style.
 
 Modules: ``_style`` (palette, rc style, labels, figure creation, saving, size
 ``LIMITS``), ``_leg`` (the leg as drawn), ``_gait`` (``plot_gait``), ``_legs``
-(``plot_legs``), ``_loads`` (``plot_knee_angle_loads``), ``_family`` (``plot_family``, ``read_family``), ``_sweep``
-(``sweep_slice``, ``plot_sweep``), ``_animate`` (``animate``).
+(``plot_legs``), ``_loads`` (``plot_knee_angle_loads``), ``_family`` (``plot_family``,
+``read_family``), ``_sweep`` (``sweep_slice``, ``plot_sweep``), ``_animate`` (``animate``).
 """
 
 from ._animate import animate, animation_frames
@@ -19,5 +19,6 @@ from ._sweep import plot_sweep, sweep_slice
 
 __all__ = ["FAILURE_COLOR", "KNEE_SIDES", "LABELS", "LIMITS", "PALETTE", "STABLE_COLOR", "UNSTABLE_COLOR", "animate",
            "animation_frames", "family_markers", "family_stability", "knee_position", "leg_drawing", "new_figure",
-           "plot_family", "plot_gait", "plot_knee_angle_loads", "plot_legs", "plot_sweep", "read_family", "save", "stance_instants", "style",
+           "plot_family", "plot_gait", "plot_knee_angle_loads", "plot_legs", "plot_sweep", "read_family", "save",
+           "stance_instants", "style",
            "sweep_slice"]
