@@ -54,3 +54,28 @@ def test_a_nan_error_quarters_the_step(h):
 def test_accepted_step_factor_follows_scipy(error):
     """The growth factor after an accepted step, scipy's formula (rounding only)."""
     assert dop853.step_factor(error) == pytest.approx(_scipy_accepted_factor(error), rel=1e-15)
+
+
+def test_a_stance_whose_every_step_is_nan_quarters_down_to_the_minimum_step():
+    """End to end in the kernel: a NaN leg damper makes the loss block of every trial
+    step NaN (the error estimate is NaN from the first step), so the kernel retries with
+    quarter steps from its first step 0.05 / sqrt(r) (docs: ``initial_step``) until one is
+    below MIN_STEP = 1e-14, then says ``step_size_underflow`` at stance time 0 with no
+    accepted step. Independent route: the closed form of that sequence, the count n of
+    quarterings with 0.05 / sqrt(r) / 4^n < 1e-14, computed here."""
+    import numpy as np
+
+    import segslip
+    from segslip._core import legforce
+    from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
+
+    stiffness = 20.0
+    p = core_parameters(segslip.StraightLeg(stiffness, damping_ratio=0.1), segslip.Ground(), DEFAULT_TOLERANCES)
+    p[legforce.P_DAMPER] = np.nan
+    out = np.empty(stance.N_OUT)
+    stance.stride_kernel(p, 1.05, 1.6, math.radians(25.0), out, np.empty((0, stance.N_TRAJ_COLS)), 0)
+    first = 0.05 / math.sqrt(stiffness)
+    quarterings = math.floor(math.log(first / 1e-14, 4)) + 1  # first / 4^n < 1e-14 <= first / 4^(n-1)
+    assert int(out[stance.O_STATUS]) == stance.STEP_SIZE_UNDERFLOW
+    assert out[stance.O_REJECTED] == quarterings and out[stance.O_STEPS] == 0
+    assert out[stance.O_EVENT_TIME] == 0.0
