@@ -23,6 +23,7 @@ import argparse
 import json
 import os
 import random
+import re
 import shutil
 import sqlite3
 import subprocess
@@ -33,26 +34,50 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 TARGETS = ["src/segslip/_core/legforce.py", "src/segslip/_core/stance.py", "src/segslip/_core/dop853.py",
-           "src/segslip/_core/fixedpoint.py", "src/segslip/_core/actuated.py", "src/segslip/model/legs.py",
-           "src/segslip/cost"]
+           "src/segslip/_core/fixedpoint.py", "src/segslip/_core/actuated.py", "src/segslip/_core/actuated_stance.py",
+           "src/segslip/_core/loads.py", "src/segslip/model/legs.py", "src/segslip/cost"]
 COPIED = ["src", "tests", "pyproject.toml", "README.md", "docs"]
 
-#: _core module -> the _core modules that import it (directly or through another)
-DEPENDENTS = {"legforce": {"stance", "fixedpoint", "actuated"}, "dop853": {"stance", "fixedpoint"},
-              "dop853_tableau": {"dop853", "stance", "fixedpoint"}, "stance": {"fixedpoint"},
-              "fixedpoint": set(), "actuated": set(), "jit": {"legforce", "dop853", "stance", "fixedpoint",
-                                                            "actuated"}}
+
+def core_dependents(core: Path) -> dict[str, set[str]]:
+    """_core module -> the _core modules that import it, directly or through another (read
+    from their ``from .x import`` and ``from . import x`` lines, so a new module is never
+    missed: a stale numba cache entry of a dependent would run the unmutated code)."""
+    imports = {}
+    for path in core.glob("*.py"):
+        text = path.read_text()
+        direct = set(re.findall(r"^from \.(\w+) import", text, re.M))
+        for names in re.findall(r"^from \. import (.+)$", text, re.M):
+            direct |= {name.split(" as ")[0].strip(" ()") for name in names.split(",")}
+        imports[path.stem] = direct
+
+    def reaches(module: str, target: str, seen: set) -> bool:
+        for name in imports.get(module, ()):
+            if name == target or (name not in seen and reaches(name, target, seen | {name})):
+                return True
+        return False
+
+    return {target: {m for m in imports if m != target and reaches(m, target, {m})} for target in imports}
+
+
+DEPENDENTS = core_dependents(REPO / "src" / "segslip" / "_core")
 
 _STRIDE = ["tests/stride_map/test_stride_independent.py", "tests/stride_map/test_stride.py",
-           "tests/stride_map/test_reference_failures.py::test_reference_leg_overextended_where_the_leg_first_reaches_its_cut_length"]
-_LEGS = ["tests/model/test_legs.py", "tests/model/test_units.py", "tests/stride_map/test_stride_independent.py"]
-_GAITS = ["tests/gaits/test_gaits.py", "tests/property/test_gaits_properties.py"]
-_COST = ["tests/cost/test_cost.py", "tests/cost/test_internal_forces.py", "tests/cost/test_failure_outcomes.py",
-         "tests/cost/test_passive_check.py"]
+           "tests/stride_map/test_reference_failures.py::test_reference_leg_overextended_where_the_leg_first_reaches_its_cut_length",
+           "tests/core/test_step_size_rule.py"]
+_LEGS = ["tests/model/test_legs.py", "tests/model/test_units.py", "tests/model/test_segment_limits.py",
+         "tests/stride_map/test_stride_independent.py"]
+_GAITS = ["tests/gaits/test_gaits.py", "tests/gaits/test_hidden_pairs_and_counts.py", "tests/gaits/test_families.py",
+          "tests/property/test_gaits_properties.py"]
+_ACTUATED = ["tests/cost/test_passive_check.py", "tests/cost/test_failure_outcomes.py",
+             "tests/cost/test_actuated_no_liftoff.py", "tests/cost/test_passive_fast.py"]
+_COST = ["tests/cost/test_cost.py", "tests/cost/test_internal_forces.py", "tests/cost/test_loads.py",
+         "tests/cost/test_table_defaults.py", *_ACTUATED]
 #: which tests run for a mutant of a file (by file stem)
-SUBSETS = {"legforce": _STRIDE + ["tests/model/test_legs.py"], "stance": _STRIDE, "dop853": _STRIDE,
-           "fixedpoint": _GAITS, "actuated": ["tests/cost/test_passive_check.py", "tests/cost/test_failure_outcomes.py"],
-           "legs": _LEGS}
+SUBSETS = {"legforce": _STRIDE + ["tests/model/test_legs.py", "tests/cost/test_loads.py"], "stance": _STRIDE,
+           "dop853": _STRIDE + ["tests/core/test_dop853_tableau.py", "tests/cost/test_actuated_no_liftoff.py"],
+           "fixedpoint": _GAITS, "actuated": _ACTUATED, "actuated_stance": _ACTUATED,
+           "loads": ["tests/cost/test_loads.py", "tests/cost/test_internal_forces.py"], "legs": _LEGS}
 
 
 def subset_for(path: str) -> list[str]:
