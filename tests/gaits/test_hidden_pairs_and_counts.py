@@ -142,8 +142,8 @@ def valley_roots():
 
 def test_hidden_valley_pair_both_searches(valley_roots):
     """Energy mode: the two gaits 0.03 apart in apex height sit inside one interval of a
-    16-point scan with the residual positive at both its ends. fixed_point returns the
-    lower one, the thorough search on that grid both. Independent route: brentq on the
+    16-point scan with the residual positive at both its ends. fixed_point's first-gait
+    search returns the lower one, the thorough search on that grid both. Independent route: brentq on the
     public stride's residual over a fine scan."""
     request, (low, high) = valley_roots
     assert _same_interval(np.linspace(request.lower, request.upper, 16), low, high)  # premise
@@ -151,6 +151,7 @@ def test_hidden_valley_pair_both_searches(valley_roots):
     # slope of h' - h at the roots ~0.05 per unit height and both resolve |h' - h| to
     # ~1e-12: heights agree to ~1e-10; 1e-8 is the margin
     assert point.status == "ok" and point.apex_height == pytest.approx(low, abs=1e-8)
+    assert point.options["search"] == "first"  # the first-gait search itself, not its thorough fallback
     points = gaits.fixed_points(VALLEY_LEG, touchdown_angle=VALLEY_ANGLE, energy=VALLEY_ENERGY, scan_points=16)
     assert [p.apex_height for p in points] == pytest.approx([low, high], abs=1e-8)
 
