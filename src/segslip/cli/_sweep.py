@@ -8,8 +8,8 @@ from typing import Annotated, Optional
 
 import typer
 
-from ._options import (EXIT_INTERRUPTED, JsonOpt, add_command, check_input_file, check_output_folder, print_json,
-                       print_table, with_options)
+from ._options import (EXIT_INTERRUPTED, ROBOT, SI_GAIT, JsonOpt, add_command, check_input_file,
+                       check_output_folder, print_json, print_table, with_options)
 
 _OBJECTIVES = ("performance_index", "cost_of_locomotion")
 _GRIDS = ("default", "small")
@@ -50,6 +50,25 @@ def _looks_like_address(text: str) -> bool:
     return bool(target) and (not colon or (bool(host) and port.isdigit()))
 
 
+def _load_spec(spec_path: str, given):
+    """The spec, with the command line's robot (--mass --leg-length --leg-stiffness
+    --gravity) over its ``[robot]`` table and --speed-mps/--height-m over its ``[gait]``,
+    key by key; errors name the flag that gave a value."""
+    from ..sweep import load_spec
+
+    overrides = {"robot": {name: given.values[name] for name in ROBOT if name in given.values},
+                 "gait": {name: given.values[name] for name in SI_GAIT if name in given.values}}
+    return load_spec(check_input_file("SPEC.toml", spec_path), overrides=overrides, labels=given.typed)
+
+
+def _optimum_in_si(spec, result) -> dict:
+    """``optimum <key>`` -> value of the optimum in SI (``segslip.sweep.optimum_in_si``),
+    empty without a robot."""
+    from ..sweep import optimum_in_si
+
+    return {f"optimum {key}": value for key, value in (optimum_in_si(spec, result) or {}).items()}
+
+
 def _refuse_early(spec, out, resume: bool, overwrite: bool, chunk_size: int) -> None:
     """The store checks that need no computation, before any worker starts."""
     if resume and overwrite:
@@ -62,7 +81,7 @@ def _refuse_early(spec, out, resume: bool, overwrite: bool, chunk_size: int) -> 
     check_target(out, spec, resume=resume, overwrite=overwrite)  # reads only: takes no lock, writes nothing
 
 
-@with_options("processes", "workers", "chunk_size")
+@with_options("processes", "workers", "chunk_size", *ROBOT, *SI_GAIT)
 def sweep_command(
     given,
     spec_path: SpecArg,
@@ -74,6 +93,9 @@ def sweep_command(
     scheduler: SchedulerOpt = None,
 ) -> None:
     """Run a design sweep into a Zarr store (chunks on local cores or Dask; resumable).
+    The robot options (--mass --leg-length --leg-stiffness --gravity, --speed-mps
+    --height-m) replace the spec's [robot] and [gait] keys; with a robot the store adds
+    SI companions of the outputs.
 
     \f
     Parameters
@@ -93,9 +115,9 @@ def sweep_command(
     --------
     ``segslip sweep spec.toml --out sweep.zarr --processes 2``
     """
-    from ..sweep import load_spec, run_sweep
+    from ..sweep import run_sweep
 
-    spec = load_spec(check_input_file("SPEC.toml", spec_path))
+    spec = _load_spec(spec_path, given)
     store = check_output_folder("--out", out)
     chunk_size = given.values.get("chunk_size")  # None: segslip.sweep.auto_chunk_size
     _refuse_early(spec, store, resume, overwrite, chunk_size)
@@ -116,7 +138,7 @@ def sweep_command(
     typer.echo(str(store))
 
 
-@with_options("processes")
+@with_options("processes", *ROBOT, *SI_GAIT)
 def optimize_command(
     given,
     spec_path: Annotated[str, typer.Argument(metavar="SPEC.toml", help="The sweep spec (TOML): its axes are "
@@ -127,6 +149,9 @@ def optimize_command(
     as_json: JsonOpt = False,
 ) -> None:
     """Bounded continuous optimum of a spec: its grid's best cell, refined (Nelder-Mead).
+    With a robot (the spec's [robot], or --mass --leg-length --leg-stiffness) the optimum
+    is also given in SI: segments and spring ends [mm], knee spring [N/m] and damper
+    [N s/m], touchdown angle [deg], peak knee torque [N m], mean power [W] ("si" in --json).
 
     \f
     Parameters
@@ -144,14 +169,18 @@ def optimize_command(
     --------
     ``segslip optimize spec.toml --objective cost_of_locomotion --json``
     """
-    from ..sweep import load_spec, optimize
+    from ..sweep import optimize
 
     if objective not in _OBJECTIVES:
         raise ValueError(f"--objective must be one of {', '.join(_OBJECTIVES)}, got {objective!r}")
-    spec = load_spec(check_input_file("SPEC.toml", spec_path))
+    spec = _load_spec(spec_path, given)
     result = optimize(spec, objective, workers=given.values.get("processes"))
+    in_si = _optimum_in_si(spec, result)
     if as_json:
-        print_json(result.to_dict())
+        data = result.to_dict()
+        if in_si:
+            data["si"] = {key.removeprefix("optimum "): value for key, value in in_si.items()}
+        print_json(data)
         return
     shown = {"objective": result.objective}
     shown.update({f"optimum {k}": v for k, v in result.parameters.items()})
@@ -161,6 +190,7 @@ def optimize_command(
     shown.update({"best cell value": result.grid_value, "grid fixed points": result.grid_points,
                   "optimizer fixed points": result.fixed_points,
                   "on boundary": ", ".join(result.on_boundary) or "-", "converged": str(result.converged)})
+    shown.update(in_si)
     print_table(shown)
 
 

@@ -12,12 +12,13 @@ from ._chunks import DEFAULT_CHUNK_SIZE, auto_chunk_size, chunk_blocks, chunk_sh
 from ._evaluate import mobility_from, performance_index_array, rest_knee_angles, with_options
 from ._execute import SweepRun, limit_threads, local_workers, process_pool, run_sweep
 from ._optimize import OBJECTIVES, OptimumResult, optimize, refine_optimum
-from ._outputs import OPTIONAL_OUTPUTS, OUTPUTS, OptionalOutput, make_dataset, outputs_for
+from ._outputs import OPTIONAL_OUTPUTS, OUTPUTS, SI_OUTPUTS, OptionalOutput, make_dataset, outputs_for
+from ._si import optimum_in_si
 from ._spec import MAX_GRID_POINTS, Axis, SweepSpec, load_spec, make_axis, max_grid_points
 from ._store import BOOKKEEPING, StoreReport, SweepStore, check_target, chunk_name, open_store, verify_store
 
-__all__ = ["BOOKKEEPING", "DEFAULT_CHUNK_SIZE", "MAX_GRID_POINTS", "OBJECTIVES", "OPTIONAL_OUTPUTS", "OUTPUTS", "Axis", "OptimumResult",
+__all__ = ["BOOKKEEPING", "DEFAULT_CHUNK_SIZE", "MAX_GRID_POINTS", "OBJECTIVES", "OPTIONAL_OUTPUTS", "OUTPUTS", "SI_OUTPUTS", "Axis", "OptimumResult",
            "StoreReport", "SweepRun", "SweepSpec", "SweepStore", "auto_chunk_size", "check_target", "chunk_blocks",
            "chunk_name", "chunk_shape_for", "limit_threads", "load_spec", "local_workers", "make_axis",
-           "make_dataset", "max_grid_points", "OptionalOutput", "outputs_for", "mobility_from", "open_store", "optimize", "performance_index_array",
+           "make_dataset", "max_grid_points", "OptionalOutput", "outputs_for", "mobility_from", "open_store", "optimize", "optimum_in_si", "performance_index_array",
            "process_pool", "refine_optimum", "rest_knee_angles", "run_sweep", "verify_store", "with_options"]

@@ -244,8 +244,10 @@ def _index_options(given: Mapping[str, Any], typed: Mapping[str, str]) -> dict[s
     for name in ("omega_at", "omega_units", "form", "require_stable", "stability_margin", *OUTPUT_SETTINGS):
         chosen[name] = options.check(name, chosen[name], typed=typed.get(name))
     if chosen["stability_margin"] > 0.0 and not chosen["require_stable"]:
-        raise ValueError(f"{typed.get('stability_margin', 'stability_margin')} = {chosen['stability_margin']:g} "
-                         f"applies only with {typed.get('require_stable', 'require_stable')} = true: give both")
+        margin = typed.get("stability_margin", "stability_margin")
+        switch = typed.get("require_stable") or ("[options] require_stable" if margin.startswith("[options]")
+                                                 else "require_stable")
+        raise ValueError(f"{margin} = {chosen['stability_margin']:g} applies only with {switch} = true: give both")
     if chosen["w_omega"] is None:
         chosen["w_omega"] = -1.0 if chosen["form"] == "signed" else 1.0
     for name in ("w_e", "w_omega"):
@@ -389,13 +391,16 @@ class SweepSpec:
         return spec
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "SweepSpec":
-        """A spec from the TOML layout (tables leg, gait, ground, options, axes).
+    def from_dict(cls, data: Mapping[str, Any], labels: Mapping[str, str] | None = None) -> "SweepSpec":
+        """A spec from the TOML layout (tables leg, gait, ground, options, axes, robot).
 
         Parameters
         ----------
         data : mapping
             The parsed TOML.
+        labels : mapping, optional
+            Setting name -> how errors name it, over the TOML keys (e.g. the command-line
+            flag that gave the value: ``segslip sweep --mass``).
 
         Returns
         -------
@@ -435,6 +440,7 @@ class SweepSpec:
         axes = dict(data.get("axes", {}))
         typed.update({key: f"[axes] {key}" for key in axes})
         robot = _robot_table(data.get("robot"), typed)
+        typed.update(labels or {})
         return cls.create(kind, fixed=fixed, axes=axes, options=index, typed=typed, robot=robot)
 
     # ---- views ----
@@ -588,13 +594,19 @@ def _leg_table(kind: str, leg: dict) -> tuple[dict[str, Any], dict[str, str]]:
     return fixed, typed
 
 
-def load_spec(path) -> SweepSpec:
+def load_spec(path, *, overrides: Mapping[str, Mapping[str, Any]] | None = None,
+              labels: Mapping[str, str] | None = None) -> SweepSpec:
     """A spec from a TOML file.
 
     Parameters
     ----------
     path : str or path-like
         The TOML file.
+    overrides : mapping, optional
+        Table name -> keys that replace (or add to) the file's, key by key, e.g.
+        ``{"robot": {"mass": 25.0}}`` (the command line's robot and SI gait options).
+    labels : mapping, optional
+        Setting name -> how errors name an overriding value (its flag).
 
     Returns
     -------
@@ -618,7 +630,11 @@ def load_spec(path) -> SweepSpec:
         raise ValueError(f"spec file {str(path)!r} is not valid TOML: {error}") from None
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"spec file {str(path)!r} is not valid TOML: {error}") from None
-    return SweepSpec.from_dict(data)
+    for table, values in (overrides or {}).items():
+        current = data.get(table, {})
+        if values and isinstance(current, Mapping):  # a table that is not one: from_dict refuses it
+            data[table] = {**current, **values}
+    return SweepSpec.from_dict(data, labels)
 
 
 # --------------------------------------------------------------------------- the robot
