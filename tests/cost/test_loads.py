@@ -185,3 +185,62 @@ def test_straight_leg_carries_the_leg_force_and_no_torque():
     assert fast["peak_knee_torque"] == 0.0
     assert fast["peak_thigh_axial"] == pytest.approx(expected, rel=1e-14)  # one product: rounding
     assert fast["peak_shank_axial"] == pytest.approx(expected, rel=1e-14)
+
+
+def test_sweep_outputs_equal_per_design_calls(tmp_path):
+    """Independent route: each design of a small sweep rebuilt here, its fixed point
+    solved by ``segslip.fixed_point`` and its peaks by ``cost.peak_internal_forces`` (the
+    numpy scan of 2,001 lengths refined by scipy's bounded Brent, not the compiled
+    kernel); a store written to disk and read back carries the same numbers."""
+    from segslip.sweep import SweepSpec, open_store, run_sweep
+
+    axes = {"segment_ratio": [0.7, 1.0, 1.4], "knee_angle": [25.0, 70.0, 120.0]}
+    spec = SweepSpec.create("rotational-knee", axes=axes, options={"internal_loads": True})
+    data = run_sweep(spec, tmp_path / "loads.zarr", workers=1, chunk_size=4, progress=False).dataset
+    stored = open_store(tmp_path / "loads.zarr")
+    assert {"peak_knee_torque", "peak_thigh_axial", "peak_shank_axial"} <= set(stored.data_vars)
+    assert stored["peak_knee_torque"].attrs["units"] == cost.LOAD_PEAKS["peak_knee_torque"][1]
+    assert stored["peak_thigh_axial"].attrs["units"] == cost.LOAD_PEAKS["peak_thigh_axial"][1]
+    compared = 0
+    for i, ratio in enumerate(data["segment_ratio"].values):
+        for j, angle in enumerate(data["knee_angle"].values):
+            leg = segslip.RotationalKneeLeg(20.0, float(ratio), float(angle))
+            gait = segslip.fixed_point(leg, speed=1.6, height=1.05)
+            cell = {name: float(data[name].values[i, j]) for name in cost.LOAD_PEAKS}
+            if not gait.ok:
+                assert all(np.isnan(value) for value in cell.values())
+                continue
+            reference = cost.peak_internal_forces(leg, gait)
+            for name in cost.LOAD_PEAKS:
+                # the same gait (the sweep's points equal fixed_point to 1e-9 deg); two
+                # maximisers of one smooth curve: rounding plus Brent's xatol 1e-12
+                assert cell[name] == pytest.approx(reference[name], rel=1e-9), (ratio, angle, name)
+                assert float(stored[name].values[i, j]) == cell[name]
+            compared += 1
+    assert compared >= 6  # most of the plane has gaits, so the comparison is not vacuous
+
+
+def test_load_maps_carry_their_units(tmp_path):
+    """Independent route: the units declared in ``cost.LOAD_PEAKS`` appear in the map's
+    colour-bar label, and ``segslip plot sweep`` draws each load from a store."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    from typer.testing import CliRunner
+
+    from segslip.cli import app
+    from segslip.plots import plot_sweep
+    from segslip.sweep import SweepSpec, run_sweep
+
+    spec = SweepSpec.create("linear-knee", axes={"segment_ratio": [0.8, 1.2], "knee_angle": [90.0, 130.0]},
+                            options={"internal_loads": True})
+    store = tmp_path / "maps.zarr"
+    data = run_sweep(spec, store, workers=1, progress=False).dataset
+    for name, (_, units, _) in cost.LOAD_PEAKS.items():
+        fig = plot_sweep(data, name)
+        labels = [ax.get_ylabel() for ax in fig.axes] + [ax.get_xlabel() for ax in fig.axes]
+        assert any(f"[{units}]" in text for text in labels), (name, labels)
+        out = tmp_path / f"{name}.png"
+        result = CliRunner().invoke(app, ["plot", "sweep", str(store), name, "--out", str(out)])
+        assert result.exit_code == 0, result.output
+        assert out.read_bytes()[:4] == b"\x89PNG"

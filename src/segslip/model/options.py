@@ -230,6 +230,9 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
     # ---- optional sweep outputs (segslip.sweep.OPTIONAL_OUTPUTS says which setting adds which output)
     Setting("stable_window", False, "outputs", "Also store stable_window_deg, the width of the self-stable "
             "touchdown-angle window at the gait's energy (a scan of touchdown angles per design).", kind="bool"),
+    Setting("internal_loads", False, "outputs", "Also store peak_knee_torque, peak_thigh_axial and "
+            "peak_shank_axial, the peak internal loads over the stance (docs/model.md \"Internal forces\").",
+            kind="bool"),
     # ---- the robot in SI (docs/model.md "Units"): optional; with it the gait may be given
     # in SI and results carry SI companions. r = leg_stiffness * leg_length / (mass * gravity).
     Setting("mass", None, "robot", "Robot body mass (with leg_length and leg_stiffness: the robot).",

@@ -19,7 +19,7 @@ import numpy as np
 
 from .._core import legforce as core
 from .._core import stance as st
-from ..cost import mobility_array, performance_index_array
+from ..cost import LOAD_PEAKS, mobility_array, peak_loads_array, performance_index_array
 from ..gaits import fixed_point_batch, stable_window_widths
 from ..model import build_ground, build_leg, options
 from ..stride_map import DEFAULT_TOLERANCES, core_parameters
@@ -252,9 +252,18 @@ def _stable_window(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows: n
     return {"stable_window_deg": out}
 
 
+def _internal_loads(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows: np.ndarray,
+                    data: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The peak internal loads over each ok design's stance (``segslip.cost.peak_loads_array``:
+    peaks of |load(l)| over [min leg length, 1]); NaN where the design has no gait."""
+    shortest = np.where(np.asarray(data["status"]) == st.OK, data["min_leg_length"], np.nan)
+    return peak_loads_array(rows, shortest, tuple(LOAD_PEAKS))
+
+
 #: optional output name -> the function computing it (see ``OPTIONAL_OUTPUTS``)
 OPTIONAL_COMPUTE: dict[str, Callable[..., dict[str, np.ndarray]]] = {
     "stable_window_deg": _stable_window,
+    **{name: _internal_loads for name in LOAD_PEAKS},  # one call gives all three
     **{name: si_outputs for name in SI_OUTPUTS},  # the SI companions: one call gives them all
 }
 

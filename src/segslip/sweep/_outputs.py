@@ -105,6 +105,10 @@ class OptionalOutput:
 OPTIONAL_OUTPUTS: dict[str, OptionalOutput] = {
     "stable_window_deg": OptionalOutput("float64", "total width of the self-stable touchdown-angle windows at the "
                                         "gait's energy (segslip.stability_windows)", "deg", "stable_window"),
+    # the internal loads (segslip.cost.LOAD_PEAKS, written out here: this module loads no numba)
+    "peak_knee_torque": OptionalOutput("float64", "peak knee torque over the stance", "m g l0", "internal_loads"),
+    "peak_thigh_axial": OptionalOutput("float64", "peak thigh axial force over the stance", "m g", "internal_loads"),
+    "peak_shank_axial": OptionalOutput("float64", "peak shank axial force over the stance", "m g", "internal_loads"),
 }
 
 
