@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import inspect
 
+import pytest
 import typer
 
 from segslip import cost
@@ -67,3 +68,27 @@ def test_knee_angle_load_table_defaults():
     assert 0.0 < angles[0] <= 10.0 and 170.0 <= angles[-1] < 180.0
     for angle in angles:
         options.check("knee_angle", float(angle))
+
+
+def test_a_passive_check_table_row_is_its_own_case():
+    """One row of the table (a knee leg with non-default options, zeta 0.1, rg/r 100):
+    its passive e* is that of the passive fixed point of the same leg and ground
+    (``cost_of``), its relative error and touchdown-angle shift follow from its own
+    costs and from ``passive_check``'s two angles by their definitions (written here),
+    so the leg options, the damping ratio and the ground reach each case."""
+    import segslip
+
+    knee = {"segment_ratio": 1.2, "knee_angle": 100.0, "attachment": (0.3, 0.6)}
+    (row,) = cost.passive_check_table("linear-knee", 20.0, (0.1,), (100.0,), 0.5, 1.6, 1.05, **knee)
+    leg = segslip.LinearKneeLeg(20.0, damping_ratio=0.1, **knee)
+    ground = segslip.Ground(stiffness_ratio=100.0, damping_ratio=0.5)
+    gait = segslip.fixed_point(leg, speed=1.6, height=1.05, ground=ground)
+    assert row["status"] == "ok" and row["zeta"] == 0.1 and row["ground_stiffness_ratio"] == 100.0
+    # the same deterministic fixed point and quadratures: equal to rounding
+    assert row["passive_cost"] == pytest.approx(cost.cost_of(gait).cost_of_locomotion, rel=1e-12)
+    expected_error = (row["passive_cost"] - row["actuated_cost"]) / row["actuated_cost"]
+    assert row["relative_error"] == pytest.approx(expected_error, rel=1e-12)  # its definition, rounding
+    check = cost.passive_check(leg, 1.6, 1.05, ground)
+    shift = check.actuated_touchdown_angle_deg - check.passive_touchdown_angle_deg
+    assert row["touchdown_angle_shift_deg"] == pytest.approx(shift, rel=1e-9, abs=1e-12)  # same solve, rounding
+    assert check.passive_touchdown_angle_deg == pytest.approx(gait.touchdown_angle_deg, abs=1e-12)
