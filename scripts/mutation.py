@@ -64,7 +64,7 @@ DEPENDENTS = core_dependents(REPO / "src" / "segslip" / "_core")
 
 _STRIDE = ["tests/stride_map/test_stride_independent.py", "tests/stride_map/test_stride.py",
            "tests/stride_map/test_reference_failures.py::test_reference_leg_overextended_where_the_leg_first_reaches_its_cut_length",
-           "tests/core/test_step_size_rule.py"]
+           "tests/core/test_step_size_rule.py", "tests/stride_map/test_step_counts.py"]
 _LEGS = ["tests/model/test_legs.py", "tests/model/test_units.py", "tests/model/test_segment_limits.py",
          "tests/stride_map/test_stride_independent.py"]
 _GAITS = ["tests/gaits/test_gaits.py", "tests/gaits/test_hidden_pairs_and_counts.py", "tests/gaits/test_families.py",
