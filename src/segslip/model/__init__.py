@@ -14,6 +14,7 @@ __getattr__, __dir__, __all__ = _lazy.attach(
         "legs": ["DAMPING_RULES", "GROUND_STORAGE", "LEG_KINDS", "NORMALIZATIONS", "Ground", "Leg",
                  "LinearKneeLeg", "RotationalKneeLeg", "StraightLeg", "build_ground", "build_leg", "make_leg"],
         "status": ["Status"],
-        "units": ["QUANTITIES", "Robot"],
+        "units": ["QUANTITIES", "SI_COMPANIONS", "Robot", "design_in_si", "model_values", "robot_from_settings",
+                  "si_companions"],
     },
 )

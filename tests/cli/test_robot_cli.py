@@ -1,0 +1,177 @@
+"""CLI: the robot in SI on fixedpoint, stride, sweep and optimize (issue 12, item 2).
+
+Independent routes: the conversions are written here from their definitions (docs/model.md
+"Units": speed in sqrt(g l0), lengths in l0, time sqrt(l0/g), force m g, energy m g l0,
+power m g sqrt(g l0), r = k l0/(m g)), and the numbers they are applied to come from the
+library's API called with those converted values (``fixed_point``, ``stride``), or from
+the fixed-point identity (a periodic gait's apex speed is the speed asked for).
+"""
+
+import json
+import math
+
+import pytest
+from typer.testing import CliRunner
+
+from segslip import LinearKneeLeg, StraightLeg, stride
+from segslip.cli import app
+from segslip.gaits import fixed_point
+
+runner = CliRunner()
+MASS, LEG, K, G = 20.0, 0.5, 7848.0, 9.81  # the tutorial's robot
+ROBOT_FLAGS = ("--mass", "20", "--leg-length", "0.5", "--leg-stiffness", "7848")
+R = K * LEG / (MASS * G)  # 20.000 to rounding
+SPEED_UNIT, TIME_UNIT = math.sqrt(G * LEG), math.sqrt(LEG / G)
+FORCE_UNIT, ENERGY_UNIT, POWER_UNIT = MASS * G, MASS * G * LEG, MASS * G * math.sqrt(G * LEG)
+# segslip's units are products of powers, the test's written otherwise: each side rounds
+# up to 3 times, a converted value once more, so both agree to 8 eps < 2e-15 relative
+RTOL = 2e-15
+
+
+def run(*args):
+    return runner.invoke(app, list(args))
+
+
+def test_fixedpoint_with_a_robot_is_the_api_fixed_point_at_the_converted_gait():
+    """`fixedpoint` with robot flags and the apex in SI gives the fixed point of
+    ``fixed_point(LinearKneeLeg(r), speed=v/sqrt(g l0), height=h/l0)``, the conversions
+    done here. The angle agrees to 1e-9 deg: the inputs differ by at most an ulp (two
+    routes of rounding), which moves the solved angle by ~1e-14 deg, and both Newton
+    solves stop at residual <= 1e-12 in height (~1e-10 deg)."""
+    result = run("fixedpoint", *ROBOT_FLAGS, "--speed-mps", "3.5", "--height-m", "0.525", "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    api = fixed_point(LinearKneeLeg(R), speed=3.5 / SPEED_UNIT, height=0.525 / LEG)
+    assert api.ok and data["status"] == "ok"
+    assert abs(data["touchdown_angle_deg"] - api.touchdown_angle_deg) <= 1e-9
+    assert math.isclose(data["eigenvalue"], api.eigenvalue, rel_tol=1e-7)  # finite-difference eigenvalue
+    # SI companions: the printed dimensionless value times the unit from the definitions
+    for si_key, key, unit in (("stride_time_s", "stride_time", TIME_UNIT), ("stance_time_s", "stance_time", TIME_UNIT),
+                              ("stride_length_m", "stride_length", LEG), ("peak_force_n", "peak_force", FORCE_UNIT),
+                              ("leg_loss_j", "leg_loss", ENERGY_UNIT), ("apex_height_m", "apex_height", LEG),
+                              ("peak_knee_torque_nm", "peak_knee_torque", ENERGY_UNIT)):
+        assert math.isclose(data[si_key], data[key] * unit, rel_tol=RTOL), si_key
+    loss = data["leg_loss"] + data["ground_loss"]
+    assert math.isclose(data["energy_per_stride_j"], loss * ENERGY_UNIT, rel_tol=RTOL)
+    assert math.isclose(data["mean_power_w"], loss / data["stride_time"] * POWER_UNIT, rel_tol=RTOL)
+    # the fixed point's identity: its apex speed is the speed asked for (1e-11: its tolerance)
+    assert math.isclose(data["apex_speed_mps"], 3.5, rel_tol=1e-11)
+    # the design in SI: segment lengths in mm from the leg's own (l0 = 500 mm)
+    l1, l2 = LinearKneeLeg(R).segment_lengths
+    assert math.isclose(data["thigh_mm"], l1 * 500.0, rel_tol=RTOL)
+    assert math.isclose(data["spring_shank_end_mm"], 0.6 * l2 * 500.0, rel_tol=RTOL)
+
+
+def test_fixedpoint_without_a_robot_prints_no_si_keys():
+    """Without robot flags the output is the dimensionless one only."""
+    data = json.loads(run("fixedpoint", "--leg", "straight", "--json").output)
+    assert not [key for key in data if key.endswith(("_m", "_s", "_j", "_w", "_n", "_mps", "_mm"))]
+
+
+def test_stride_with_a_robot_matches_the_api_stride_and_the_units():
+    """`stride` with the apex in SI is ``stride`` at the converted apex (the straight
+    leg of r = k l0/(m g)); its SI keys are its values times the units."""
+    result = run("stride", "--leg", "straight", *ROBOT_FLAGS, "--speed-mps", "3.5", "--height-m", "0.525",
+                 "--touchdown-angle", "27", "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    api = stride(StraightLeg(R), 0.525 / LEG, 3.5 / SPEED_UNIT, 27.0)
+    # one ulp of input (the two roundings of the conversion) moves a stride by ~1e-15
+    assert math.isclose(data["apex_height"], api.apex_height, rel_tol=1e-12)
+    assert math.isclose(data["stride_time_s"], data["stride_time"] * TIME_UNIT, rel_tol=RTOL)
+    assert math.isclose(data["apex_speed_mps"], data["apex_speed"] * SPEED_UNIT, rel_tol=RTOL)
+    assert data["mass_kg"] == MASS and data["leg_stiffness_n_per_m"] == K
+
+
+@pytest.mark.parametrize("args,message", [
+    (("--mass", "-1", "--leg-length", "0.5", "--leg-stiffness", "7848"), "--mass must be > 0, got -1"),
+    (("--mass", "20", "--leg-length", "0", "--leg-stiffness", "7848"), "--leg-length: leg_length must be > 0"),
+    (("--speed-mps", "3.5",), "--speed-mps: speed_mps is in m/s and needs the robot: --mass, --leg-length and "
+                              "--leg-stiffness"),
+    ((*ROBOT_FLAGS, "--speed", "1.5", "--speed-mps", "3.5"), "give either --speed or --speed-mps"),
+    ((*ROBOT_FLAGS, "--height-m", "0.5", "--height", "1.0"), "give either --height or --height-m"),
+    (("--mass", "20"), "--mass is given but the robot also needs leg_length, leg_stiffness"),
+    ((*ROBOT_FLAGS, "--stiffness", "25"), "--stiffness = 25 disagrees with the robot's --leg-stiffness"),
+])
+def test_bad_robot_flags_are_one_line_exit_2(args, message):
+    """Bad robot input on `fixedpoint`: exit 2, one line on stderr naming the flag typed."""
+    result = run("fixedpoint", *args)
+    assert result.exit_code == 2, result.output
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], result.output
+
+
+ROBOT_SPEC = """
+[robot]
+mass = 20.0
+leg_length = 0.5
+leg_stiffness = 7848.0
+[leg]
+kind = "linear-knee"
+[gait]
+speed_mps = 3.5
+height_m = 0.525
+[axes]
+knee_angle = [100.0, 110.0]
+"""
+
+
+def test_sweep_spec_with_a_bad_robot_is_one_line_exit_2(tmp_path):
+    """`[robot] leg_length = 0` in a spec, an SI gait without a robot, and a flag giving
+    a value the spec gives otherwise: exit 2, one line naming the TOML key or the flag."""
+    bad = tmp_path / "bad.toml"
+    bad.write_text(ROBOT_SPEC.replace("leg_length = 0.5", "leg_length = 0"))
+    result = run("sweep", str(bad), "--out", str(tmp_path / "s.zarr"))
+    assert result.exit_code == 2 and "[robot] leg_length must be > 0, got 0" in result.output, result.output
+    assert len(result.output.strip().splitlines()) == 1
+    no_robot = tmp_path / "no_robot.toml"
+    no_robot.write_text(ROBOT_SPEC[ROBOT_SPEC.index("[leg]"):])
+    result = run("optimize", str(no_robot))
+    assert result.exit_code == 2 and "[gait] speed_mps is in m/s and needs a robot" in result.output, result.output
+    dimensionless = tmp_path / "dimensionless.toml"
+    dimensionless.write_text(ROBOT_SPEC.replace("speed_mps = 3.5", "speed = 1.58"))
+    result = run("optimize", str(dimensionless), "--speed-mps", "3.0")
+    assert result.exit_code == 2, result.output
+    assert "give either [gait] speed or --speed-mps: speed_mps, not both" in result.output
+
+
+def test_robot_flags_give_a_spec_its_robot(tmp_path):
+    """A spec without [robot] run with the robot flags is the spec with that [robot]
+    table: the same canonical spec (so the same hash and store)."""
+    from segslip.cli._sweep import _load_spec
+    from segslip.cli._options import given_values
+    from segslip.sweep import load_spec
+
+    with_robot, without = tmp_path / "with.toml", tmp_path / "without.toml"
+    with_robot.write_text(ROBOT_SPEC)
+    without.write_text(ROBOT_SPEC[ROBOT_SPEC.index("[leg]"):])
+    given = given_values({"mass": "20", "leg_length": "0.5", "leg_stiffness": "7848"})
+    assert _load_spec(str(without), given).canonical_json() == load_spec(with_robot).canonical_json()
+
+
+def test_optimize_reports_the_optimum_in_si(tmp_path):
+    """`optimize --json` with a robot adds "si": the optimum's segments and spring ends
+    from the leg built at the optimum (l0 = 500 mm), the knee spring from its constant
+    (r_k m g / l0), the touchdown angle of ``fixed_point`` at the optimum, the mean power
+    from its losses (definitions written here)."""
+    path = tmp_path / "robot.toml"
+    path.write_text(ROBOT_SPEC)
+    result = run("optimize", str(path), "--processes", "1", "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    si, knee = data["si"], data["parameters"]["knee_angle"]
+    leg = LinearKneeLeg(R, 1.0, knee)
+    l1, l2 = leg.segment_lengths
+    assert math.isclose(si["thigh_mm"], l1 * 500.0, rel_tol=RTOL) and math.isclose(si["shank_mm"], l2 * 500.0,
+                                                                                    rel_tol=RTOL)
+    assert math.isclose(si["spring_thigh_end_mm"], 0.3 * l1 * 500.0, rel_tol=RTOL)
+    assert math.isclose(si["knee_spring_n_per_m"], leg.spring_constant * MASS * G / LEG, rel_tol=RTOL)
+    assert math.isclose(si["knee_damper_ns_per_m"], leg.damper_coefficient * MASS * math.sqrt(G / LEG), rel_tol=RTOL)
+    gait = fixed_point(leg, speed=3.5 / SPEED_UNIT, height=0.525 / LEG)
+    assert abs(si["touchdown_angle_deg"] - gait.touchdown_angle_deg) <= 1e-9  # as in the fixedpoint test
+    loss = gait.stride.leg_loss + gait.stride.ground_loss
+    # the two gaits agree to the solver's tolerance; the power to 1e-9 relative
+    assert math.isclose(si["mean_power_w"], loss / gait.stride.stride_time * POWER_UNIT, rel_tol=1e-9)
+    assert si["peak_knee_torque_nm"] > 0.0 and si["speed_mps"] == pytest.approx(3.5, rel=1e-15)
+    table = run("optimize", str(path), "--processes", "1")
+    assert "optimum thigh_mm" in table.output and "optimum mean_power_w" in table.output
