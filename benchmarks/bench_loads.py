@@ -3,8 +3,8 @@ sweep outputs) against the scan-and-refine route (``peak_internal_forces``: 2,00
 lengths in Python, each peak refined by scipy's bounded Brent), in one process.
 
 Run: ``.venv/bin/python benchmarks/bench_loads.py [--n 2000]``. Prints microseconds per
-design for both routes, their ratio, and the largest relative difference between them. Numba compile (or cache load) time is reported first,
-outside the timed regions.
+design for both routes, their ratio, and the largest relative difference between them.
+Numba compile (or cache load) time is reported first, outside the timed regions.
 """
 
 from __future__ import annotations
