@@ -68,8 +68,10 @@ def _rows(kernel, extra, params, heights, speeds):
 
 
 ROUTES = (("present: solve_first (scan first)", fpc.solve_first_rows_serial, ()),
-          ("on demand, count_all (same outputs)", fg.first_rows_serial, (True,)),
-          ("on demand, stop at the first gait", fg.first_rows_serial, (False,)))
+          ("on demand, count_all (same outputs)", fg.first_rows_serial, (True, False)),
+          ("on demand, stop at the first gait", fg.first_rows_serial, (False, False)),
+          ("on demand, count_all, lean Newton", fg.first_rows_serial, (True, True)),
+          ("on demand, first gait, lean Newton", fg.first_rows_serial, (False, True)))
 
 
 def compile_all(params) -> float:
@@ -93,10 +95,12 @@ def bench_search(label: str, params, heights, speeds) -> None:
         base = base or rate
         if reference is None:
             reference = result
-        same = all(np.array_equal(a, b, equal_nan=True) for a, b in zip(result[:6], reference[:6]))
+        same = all(np.array_equal(a, b, equal_nan=True) for a, b in zip(result[:5], reference[:5]))
         ok = result[0] == st.OK
+        both = ok & (reference[0] == st.OK)
+        worst = np.degrees(np.max(np.abs(result[1][both] - reference[1][both]), initial=0.0))
         print(f"  {name:38s} {rate:8.0f}  ratio {rate / base:4.2f}x  strides per gait {result[7].mean():5.1f} "
-              f"(full accuracy {result[5][ok].mean():3.1f})  gait bit for bit: {same}")
+              f"(full accuracy {result[5][ok].mean():3.1f})  gait bit for bit: {same} (angle {worst:.0e} deg)")
 
 
 def bench_strides(params) -> None:
@@ -170,8 +174,8 @@ def bench_startup(folder: str) -> None:
     path = Path(folder)
     (path / "small.toml").write_text('[leg]\nkind = "linear-knee"\n[axes]\nsegment_ratio = [0.8, 1.0, 1.2, 1.4]\n'
                                      'knee_angle = [90, 100, 110, 120]\n')
-    (path / "floor.py").write_text("from numba import njit\n\n\n@njit(cache=True)\ndef one(x):\n    return x + 1.0\n\n\n"
-                                   "one(1.0)\n")
+    (path / "floor.py").write_text("from numba import njit\n\n\n@njit(cache=True)\ndef one(x):\n"
+                                   "    return x + 1.0\n\n\none(1.0)\n")
     _fresh([sys.executable, "floor.py"], folder, 1)  # its cache
     sweep = _fresh([sys.executable, "-m", "segslip.cli", "sweep", "small.toml", "--out", "small{k}.zarr"], folder)
     floor = _fresh([sys.executable, "floor.py"], folder)

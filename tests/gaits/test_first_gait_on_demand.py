@@ -9,7 +9,8 @@ operations on the same numbers). The cases are those of tests/gaits/test_fast_fi
 where several roots exist or a root sits next to a failure boundary (each checked there
 against an exhaustive fine scan), and drawn legs and gaits. Stopping at the first gait
 (``count_all=False``) may only change the bookkeeping of the scan above it (bracket
-count, grid status counts, stride count), never the gait.
+count, grid status counts, stride count), never the gait. The lean Newton
+(``lean=True``) must converge on the same root (compared within the tolerances said).
 """
 
 import numpy as np
@@ -43,8 +44,8 @@ def _solve(function, leg, *extra, **request):
 
 def _assert_same(case, leg, **request):
     reference, ref_summary, ref_out = _solve(fpc.solve_first, leg, **request)
-    counted, summary, out = _solve(fg.solve_first_on_demand, leg, True, **request)
-    first, first_summary, first_out = _solve(fg.solve_first_on_demand, leg, False, **request)
+    counted, summary, out = _solve(fg.solve_first_on_demand, leg, True, False, **request)
+    first, first_summary, first_out = _solve(fg.solve_first_on_demand, leg, False, False, **request)
     # count_all: every output, the counts included
     np.testing.assert_array_equal(counted, reference, err_msg=case)
     np.testing.assert_array_equal(summary, ref_summary, err_msg=case)
@@ -57,7 +58,24 @@ def _assert_same(case, leg, **request):
     assert first_summary[fpc.S_N_BRACKETS] <= ref_summary[fpc.S_N_BRACKETS]
     if reference[0] == fpc.NO_FIXED_POINT:  # no gait: the whole scan was read either way
         np.testing.assert_array_equal(first_summary, ref_summary, err_msg=case)
+    _assert_lean_same_root(case, reference, leg, **request)
     return reference, ref_summary, first_summary
+
+
+def _assert_lean_same_root(case, reference, leg, **request):
+    """The lean Newton (one stride without the variational equations) converges on the
+    same root: same status, residual within RESIDUAL_TOL. Both routes run Newton on the
+    same stride to |h' - h| <= NEWTON_TOL = 2e-14 from x differing by ~1e-20 (the slope
+    error of the lean step times its ~1e-12 size), so their roots differ by an ulp or
+    none; 1e-9 deg is the issue's bound for "the same root"."""
+    for count_all in (True, False):
+        lean, _summary, _out = _solve(fg.solve_first_on_demand, leg, count_all, True, **request)
+        assert lean[0] == reference[0], case
+        if reference[0] == st.OK:
+            assert abs(np.degrees(lean[1] - reference[1])) <= 1e-9, case
+            assert lean[2] <= fpc.RESIDUAL_TOL, case
+            # the eigenvalue from the exact Jacobian at roots ~1e-12 apart
+            assert lean[4] == pytest.approx(reference[4], rel=1e-9, abs=1e-12), case
 
 
 @pytest.mark.parametrize("leg,request_", [

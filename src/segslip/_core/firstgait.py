@@ -30,8 +30,10 @@ from numba import prange
 
 from . import stance as st
 from .fixedpoint import (
+    MAX_NEWTON,
     N_STRIDE_CODES,
     N_SUMMARY,
+    NEWTON_TOL,
     NO_FIXED_POINT,
     NOT_CONVERGED,
     RESIDUAL_TOL,
@@ -44,7 +46,10 @@ from .fixedpoint import (
     S_STATUS,
     SPEED_MISMATCH_TOL,
     _converge,
+    _illinois,
     _interval_brackets,
+    _refine,
+    _valley,
     energy_eigenvalue,
     evaluate,
     gait_state,
@@ -85,13 +90,79 @@ def _scan_upto(q, mode, a, b, lower, upper, n_scan, last, done, xs, codes, rs, s
 
 
 @jit
-def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count_all, summary, first_out):
+def _accurate_ends(p, mode, a, b, xl, xh, out, traj, subs):
+    """The end of ``fixedpoint._converge`` when its Newton steps leave the bracket: the
+    safeguarded Newton of ``_refine`` on the accurate bracket ends (split by ``_valley``
+    when they no longer bracket). Returns (found, x, r, speed mismatch, strides)."""
+    cl, rl, dl, _m = evaluate(p, mode, xl, a, b, out, traj)
+    ch, rh, dh, _m = evaluate(p, mode, xh, a, b, out, traj)
+    full = 2
+    if cl != st.OK or ch != st.OK:
+        return False, np.nan, np.nan, np.nan, full
+    if (rl < 0.0) == (rh < 0.0):
+        count, used = _valley(p, mode, a, b, xl, rl, dl, xh, rh, dh, out, traj, subs)
+        full += used
+        if count == 0:
+            return False, np.nan, np.nan, np.nan, full
+        xh = subs[0, 3]
+        rh = subs[0, 4]
+        dh = subs[0, 5]
+    x, r, mismatch, used, code = _refine(p, mode, a, b, xl, rl, dl, xh, rh, dh, out, traj, MAX_NEWTON)
+    full += used
+    return code == st.OK or int(out[st.O_STATUS]) == st.OK, x, r, mismatch, full
+
+
+@jit
+def _converge_lean(p, p_apex, p_plain, q, mode, a, b, xl, rl, xh, rh, out, traj, subs):
+    """``fixedpoint._converge`` with its second full-accuracy stride run without the
+    variational equations (``p_plain``: about half the cost) and stepped with the slope
+    of its first (the apex map's, at |h' - h| ~ 1e-7 before).
+
+    The sensitivities are not in the step-size control, so ``p_plain`` gives the very
+    residual ``p`` gives at that x; the step it makes is ~1e-12, whose slope error
+    (~1e-8 relative) moves the next x by ~1e-20, below one ulp: the next x, and so the
+    accepted stride, are almost always those of ``_converge`` bit for bit, and always
+    the same root to |h' - h| <= NEWTON_TOL. The accepted stride is always on ``p``
+    (its Jacobian gives the eigenvalue). Returns as ``_converge``."""
+    x, cheap, _a, _b, _c, _e = _illinois(q, mode, a, b, xl, rl, xh, rh, out, traj, 1e-7, 40)
+    code, r, slope, mismatch = evaluate(p_apex, mode, x, a, b, out, traj)
+    full = 1
+    newton = code == st.OK and xl <= x - r / slope <= xh
+    if newton:
+        x = x - r / slope
+        code, r, _d, mismatch = evaluate(p_plain, mode, x, a, b, out, traj)
+        full += 1
+        # where _converge would stop (a failure, a step out of the bracket), so does this
+        newton = code == st.OK and (abs(r) <= NEWTON_TOL or xl <= x - r / slope <= xh)
+        if newton and abs(r) > NEWTON_TOL:
+            x = x - r / slope
+    if newton:
+        for _n in range(4):  # Newton on p, as _converge's steps after its second
+            code, r, dr, mismatch = evaluate(p, mode, x, a, b, out, traj)
+            full += 1
+            if code != st.OK:
+                break
+            if abs(r) <= NEWTON_TOL:
+                return True, x, r, mismatch, cheap, full
+            x_new = x - r / dr
+            if not (xl <= x_new <= xh):
+                break
+            x = x_new
+    found, x, r, mismatch, used = _accurate_ends(p, mode, a, b, xl, xh, out, traj, subs)
+    return found, x, r, mismatch, cheap, full + used
+
+
+@jit
+def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count_all, lean, summary, first_out):
     """``fixedpoint.solve_first`` with the scan evaluated as the search reaches it.
 
     Parameters are those of ``solve_first`` plus ``count_all``: True goes on past the
     first gait (every output equal to ``solve_first``'s); False stops there
     (``summary[S_N_BRACKETS]`` then counts the brackets up to the first gait, the scan
-    counts only the points evaluated). The first gait is the same either way.
+    counts only the points evaluated). The first gait is the same either way. And
+    ``lean``: each bracket converged by ``_converge_lean`` (one full-accuracy stride
+    without the variational equations; the same root, almost always bit for bit)
+    instead of ``fixedpoint._converge``.
 
     Returns (status, x, residual, speed mismatch, eigenvalue, strides at the leg's
     tolerances), as ``solve_first``."""
@@ -101,6 +172,8 @@ def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count
     q[P_SENSITIVITY] = 0.0
     p_apex = p.copy()
     p_apex[P_LOSSES] = 0.0
+    p_plain = p.copy()
+    p_plain[P_SENSITIVITY] = 0.0
     subs = np.empty((2, 6))
     found = np.empty((2, 6))
     xs = np.empty(n_scan)
@@ -129,8 +202,12 @@ def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count
         for k in range(count):
             if status != NO_FIXED_POINT:
                 break
-            ok, xk, rk, mk, cheap, full = _converge(p, p_apex, q, mode, a, b, found[k, 0], found[k, 1],
-                                                   found[k, 3], found[k, 4], out, traj, subs)
+            if lean:
+                ok, xk, rk, mk, cheap, full = _converge_lean(p, p_apex, p_plain, q, mode, a, b, found[k, 0],
+                                                             found[k, 1], found[k, 3], found[k, 4], out, traj, subs)
+            else:
+                ok, xk, rk, mk, cheap, full = _converge(p, p_apex, q, mode, a, b, found[k, 0], found[k, 1],
+                                                       found[k, 3], found[k, 4], out, traj, subs)
             evaluations += cheap
             newton += full
             if not ok:
@@ -153,13 +230,13 @@ def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count
 
 
 @jit
-def _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, status, x, residual,
-         mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
+def _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, lean, status, x,
+         residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
     # one leg for every row (params has one row) or one per row
     p = params[i] if params.shape[0] > 1 else params[0]
     summary = np.empty(N_SUMMARY)
     code, xi, ri, mi, eig, used = solve_first_on_demand(p, modes[i], a_values[i], b_values[i], lowers[i],
-                                                        uppers[i], n_scan, n_boundary, count_all, summary,
+                                                        uppers[i], n_scan, n_boundary, count_all, lean, summary,
                                                         outs[i])
     status[i] = code
     x[i] = xi
@@ -172,20 +249,20 @@ def _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundar
 
 
 @jit_parallel
-def first_rows_parallel(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, count_all, status, x,
-                        residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
+def first_rows_parallel(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, count_all, lean,
+                        status, x, residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
     """``solve_first_on_demand`` on every row, rows in parallel; the arguments of
-    ``fixedpoint.solve_first_rows_parallel`` plus ``count_all``. Each row depends only on
-    its inputs."""
+    ``fixedpoint.solve_first_rows_parallel`` plus ``count_all`` and ``lean``. Each row
+    depends only on its inputs."""
     for i in prange(a_values.shape[0]):
-        _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, status, x,
+        _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, lean, status, x,
              residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
 
 
 @jit
-def first_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, count_all, status, x,
-                      residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
+def first_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, count_all, lean,
+                      status, x, residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
     """The same as ``first_rows_parallel`` on one thread."""
     for i in range(a_values.shape[0]):
-        _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, status, x,
+        _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, lean, status, x,
              residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
