@@ -454,6 +454,9 @@ def setting_option(name: str, default_text: Any = None, help_text: str | None = 
     setting = settings.SETTINGS[name]
     default = setting.default if default_text is None else default_text
     shown = _help(help_text or setting.help, setting.unit, setting.range_text, default, setting.legs)
+    if setting.kind == "bool":  # a switch: --name / --no-name, None when neither is typed
+        off = "--no-" + setting.flag[2:]
+        return Annotated[Optional[bool], typer.Option(f"{setting.flag}/{off}", help=shown, show_default=False)]
     return Annotated[Optional[str], typer.Option(setting.flag, *setting.aliases, metavar=_metavar(setting),
                                                  help=shown, show_default=False)]
 
@@ -718,7 +721,7 @@ def given_values(raw: Mapping[str, Optional[str]]) -> Given:
         typed[name] = named
         if name in settings.SETTINGS:
             setting = settings.SETTINGS[name]
-            value = text if setting.kind == "choice" else parse_number(named, text)
+            value = text if setting.kind in ("choice", "bool") else parse_number(named, text)
             values[name] = setting.check(value, named)
         else:
             values[name] = LIMITS[name].check(text, named)

@@ -69,6 +69,25 @@ def _optimum_in_si(spec, result) -> dict:
     return {f"optimum {key}": value for key, value in (optimum_in_si(spec, result) or {}).items()}
 
 
+#: the spec options a command line may set over the spec's ``[options]``
+_SWEEP_OPTIONS = ("require_stable", "stability_margin", "stable_window")
+_OPTIMIZE_OPTIONS = ("require_stable", "stability_margin")
+
+
+def _with_command_options(spec, given):
+    """The spec with the spec options typed on the command line (``--require-stable``,
+    ``--stability-margin``, ``--stable-window``) over its ``[options]``."""
+    chosen = {name: given.values[name] for name in _SWEEP_OPTIONS if name in given.values}
+    if not chosen:
+        return spec
+    merged = {**spec.option_values, **chosen}
+    if merged["stability_margin"] > 0.0 and not merged["require_stable"]:
+        named = given.typed.get("stability_margin", "[options] stability_margin")
+        raise ValueError(f"{named} {merged['stability_margin']:g} applies only with --require-stable (or [options] "
+                         "require_stable = true): give both")
+    return spec.replace(options=chosen)
+
+
 def _refuse_early(spec, out, resume: bool, overwrite: bool, chunk_size: int) -> None:
     """The store checks that need no computation, before any worker starts."""
     if resume and overwrite:
@@ -81,7 +100,7 @@ def _refuse_early(spec, out, resume: bool, overwrite: bool, chunk_size: int) -> 
     check_target(out, spec, resume=resume, overwrite=overwrite)  # reads only: takes no lock, writes nothing
 
 
-@with_options("processes", "workers", "chunk_size", *ROBOT, *SI_GAIT)
+@with_options("processes", "workers", "chunk_size", *ROBOT, *SI_GAIT, *_SWEEP_OPTIONS)
 def sweep_command(
     given,
     spec_path: SpecArg,
@@ -117,7 +136,7 @@ def sweep_command(
     """
     from ..sweep import run_sweep
 
-    spec = _load_spec(spec_path, given)
+    spec = _with_command_options(_load_spec(spec_path, given), given)
     store = check_output_folder("--out", out)
     chunk_size = given.values.get("chunk_size")  # None: segslip.sweep.auto_chunk_size
     _refuse_early(spec, store, resume, overwrite, chunk_size)
@@ -138,7 +157,7 @@ def sweep_command(
     typer.echo(str(store))
 
 
-@with_options("processes", *ROBOT, *SI_GAIT)
+@with_options("processes", *ROBOT, *SI_GAIT, *_OPTIMIZE_OPTIONS)
 def optimize_command(
     given,
     spec_path: Annotated[str, typer.Argument(metavar="SPEC.toml", help="The sweep spec (TOML): its axes are "
@@ -168,12 +187,14 @@ def optimize_command(
     Examples
     --------
     ``segslip optimize spec.toml --objective cost_of_locomotion --json``
+
+    ``segslip optimize spec.toml --require-stable --stability-margin 0.02``
     """
     from ..sweep import optimize
 
     if objective not in _OBJECTIVES:
         raise ValueError(f"--objective must be one of {', '.join(_OBJECTIVES)}, got {objective!r}")
-    spec = _load_spec(spec_path, given)
+    spec = _with_command_options(_load_spec(spec_path, given), given)
     result = optimize(spec, objective, workers=given.values.get("processes"))
     in_si = _optimum_in_si(spec, result)
     if as_json:
@@ -185,11 +206,16 @@ def optimize_command(
     shown = {"objective": result.objective}
     shown.update({f"optimum {k}": v for k, v in result.parameters.items()})
     shown.update({"value": result.value, "cost_of_locomotion": result.cost_of_locomotion,
-                  "mobility": result.mobility})
+                  "mobility": result.mobility, "eigenvalue": result.eigenvalue,
+                  "stable": "-" if result.stable is None else str(result.stable),
+                  "require_stable": str(result.options["require_stable"]),
+                  "stability_margin": result.options["stability_margin"],
+                  "excluded cells (not stable enough)": result.excluded_cells})
     shown.update({f"best cell {k}": v for k, v in result.grid_parameters.items()})
     shown.update({"best cell value": result.grid_value, "grid fixed points": result.grid_points,
                   "optimizer fixed points": result.fixed_points,
-                  "on boundary": ", ".join(result.on_boundary) or "-", "converged": str(result.converged)})
+                  "on boundary": ", ".join(result.on_boundary) or "-",
+                  "ties": result.ties.get("description", "-"), "converged": str(result.converged)})
     shown.update(in_si)
     print_table(shown)
 

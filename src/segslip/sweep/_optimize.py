@@ -1,5 +1,7 @@
 """The bounded continuous optimiser: the best cell of a sweep, refined by Nelder-Mead
-with bounds (docs/model.md "Mobility and performance index", eq. 19)."""
+with bounds (docs/model.md "Mobility and performance index", eq. 19), under the spec's
+stability requirement (docs/model.md "Stability in design"), with the optimum's
+eigenvalue and the grid cells that tie with the best."""
 
 from __future__ import annotations
 
@@ -9,11 +11,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._evaluate import point_rows, solve_points
+from ._evaluate import admissible, point_rows, solve_points
 from ._execute import run_sweep
 from ._spec import SweepSpec
 
 OBJECTIVES = ("performance_index", "cost_of_locomotion")
+#: Grid cells whose objective is within TIE_RTOL (relative to the objective's scale) of
+#: the best tie with it. e* is integrated to loss_rtol = 1e-9 and the gait solved to a
+#: residual of ~1e-12 (``segslip.stride_map.DEFAULT_TOLERANCES``), so one design reached
+#: by two parameter sets (p1 = p2: the same straight spring) gives objectives that agree
+#: to ~1e-9; 1e-6 is a thousand times that, and far below the differences between
+#: distinct neighbouring cells of any useful grid (1e-4 and more).
+TIE_RTOL = 1e-6
+#: how many tied cells ``OptimumResult.ties`` lists by their parameters
+TIES_LISTED = 20
+#: the objective Nelder-Mead sees at a design without a gait, and (plus |eigenvalue|,
+#: so the search is pushed towards stability) at one the stability requirement excludes:
+#: worse than any admissible design
+FAILED_VALUE = 2e6
+EXCLUDED_VALUE = 1e6
 
 
 @dataclass(frozen=True)
@@ -37,11 +53,23 @@ class OptimumResult:
     on_boundary : list of str
         Axes where the optimum sits on the grid's edge.
     converged : bool
-        scipy's verdict.
+        scipy's verdict, and False when other grid cells tie with the best (the answer is
+        then not unique: see ``ties``).
     message : str
-        scipy's message.
+        scipy's message, and a word on the ties and the stability requirement.
     options : dict
-        Index options and the grid's normalisers.
+        Index options (``require_stable`` and ``stability_margin`` among them) and the
+        grid's normalisers.
+    eigenvalue : float or None
+        The energy-level eigenvalue of the refined optimum's gait.
+    stable : bool or None
+        Whether that gait is self-stable (|eigenvalue| < 1).
+    ties : dict
+        The grid cells whose objective is within ``TIE_RTOL`` of the best cell's:
+        ``count``, ``rtol``, ``description`` (in words, e.g. "the whole p1 = p2 diagonal
+        ties (9 cells)") and ``cells`` (the first ``TIES_LISTED``, axis name -> value).
+    excluded_cells : int
+        Grid cells with a gait that the stability requirement excluded.
     """
 
     objective: str
@@ -57,6 +85,10 @@ class OptimumResult:
     converged: bool
     message: str
     options: dict
+    eigenvalue: float | None = None
+    stable: bool | None = None
+    ties: dict = dataclasses.field(default_factory=dict)
+    excluded_cells: int = 0
 
     def to_dict(self) -> dict:
         """Every field as a plain dict."""
@@ -108,14 +140,20 @@ class _Objective:
                                 self.opts["omega_units"])
             self.count += 1
             cost, omega = float(data["cost_of_locomotion"][0]), float(data["mobility"][0])
+            eigenvalue = float(data["eigenvalue"][0])
             value = cost if self.objective == "cost_of_locomotion" else (
                 self.opts["w_omega"] * omega / self.max_omega + self.opts["w_e"] * cost / self.min_cost)
-            self._cache[key] = {"value": value, "cost": cost, "omega": omega, "point": point}
+            self._cache[key] = {"value": value, "cost": cost, "omega": omega, "point": point,
+                                "eigenvalue": eigenvalue, "admissible": bool(admissible(self.spec, [eigenvalue])[0])}
         return self._cache[key]
 
     def scalar(self, z) -> float:
-        value = self.evaluate(z)["value"]
-        return value if math.isfinite(value) else 1e6  # a failed design is worse than any gait
+        found = self.evaluate(z)
+        if not math.isfinite(found["value"]):
+            return FAILED_VALUE  # a failed design is worse than any gait
+        if not found["admissible"]:  # excluded by require_stable: worse than any admissible design
+            return EXCLUDED_VALUE + abs(found["eigenvalue"])
+        return found["value"]
 
 
 def _minimize(goal: _Objective, z0: np.ndarray, xatol: float, fatol: float, max_evaluations: int):
@@ -134,6 +172,86 @@ def _minimize(goal: _Objective, z0: np.ndarray, xatol: float, fatol: float, max_
     return np.clip(result.x, 0.0, 1.0), bool(result.success), str(result.message)
 
 
+def _grid_objective(spec: SweepSpec, dataset, objective: str) -> tuple[np.ndarray, np.ndarray]:
+    """The objective over the grid with the cells the stability requirement excludes set
+    to NaN (treated like failed cells), and the mask of the excluded cells that have a
+    gait."""
+    values = np.asarray(dataset[objective].values, dtype=float)
+    eigenvalue = np.asarray(dataset["eigenvalue"].values, dtype=float)
+    keep = admissible(spec, eigenvalue)
+    excluded = ~keep & np.isfinite(eigenvalue)
+    return np.where(keep, values, np.nan), excluded
+
+
+def _tie_scale(spec: SweepSpec, objective: str, best: float) -> float:
+    """The magnitude the tie tolerance is relative to: |best|, and for the index at least
+    the sum of |weights| (each normalised term of eq. 19 is of order its weight, and the
+    best index can be near 0)."""
+    if objective == "cost_of_locomotion":
+        return abs(best)
+    opts = spec.option_values
+    return max(abs(best), abs(opts["w_e"]) + abs(opts["w_omega"]))
+
+
+def _describe_ties(spec: SweepSpec, cells: np.ndarray) -> str:
+    """The tied cells in words: one cell, the whole p1 = p2 diagonal of a p1 x p2 plane
+    (there the spring is a straight one whatever p: every diagonal cell is one design),
+    a whole axis, or a count."""
+    count = len(cells)
+    if count == 1:
+        return "no other cell ties: the best cell is unique"
+    names = spec.axis_names
+    if "p1" in names and "p2" in names:
+        i, j = names.index("p1"), names.index("p2")
+        p1 = np.asarray(spec.axes[i].values)[cells[:, i]]
+        p2 = np.asarray(spec.axes[j].values)[cells[:, j]]
+        common = set(spec.axes[i].values) & set(spec.axes[j].values)
+        if np.all(np.isclose(p1, p2, rtol=0.0, atol=1e-12)) and len(set(p1.tolist())) == len(common):
+            rest = [k for k in range(len(names)) if k not in (i, j)]
+            if all(len(set(cells[:, k].tolist())) == 1 for k in rest):
+                return f"the whole p1 = p2 diagonal ties ({count} cells: the same straight spring)"
+    varying = [k for k in range(len(names)) if len(set(cells[:, k].tolist())) > 1]
+    if len(varying) == 1 and count == len(spec.axes[varying[0]].values):
+        return f"the whole {names[varying[0]]} axis ties ({count} cells)"
+    return f"{count} cells tie"
+
+
+def _ties(spec: SweepSpec, values: np.ndarray, best: tuple, objective: str) -> dict:
+    """The grid cells whose objective is within ``TIE_RTOL`` of the best cell's."""
+    best_value = float(values[best])
+    tolerance = TIE_RTOL * _tie_scale(spec, objective, best_value)
+    with np.errstate(invalid="ignore"):
+        cells = np.argwhere(np.abs(values - best_value) <= tolerance)
+    listed = [{a.name: a.values[int(i)] for a, i in zip(spec.axes, cell)} for cell in cells[:TIES_LISTED]]
+    return {"count": int(len(cells)), "rtol": TIE_RTOL, "tolerance": tolerance,
+            "description": _describe_ties(spec, cells), "cells": listed}
+
+
+def _normalisers(dataset, excluded: np.ndarray) -> tuple[float, float]:
+    """min(e*) and max(omega) over the cells the index uses (excluded cells left out, as
+    in ``index_of``)."""
+    cost = np.asarray(dataset["cost_of_locomotion"].values, dtype=float)
+    omega = np.asarray(dataset["mobility"].values, dtype=float)
+    usable = np.isfinite(cost) & np.isfinite(omega) & ~excluded
+    if not usable.any():
+        return math.nan, math.nan
+    return float(np.min(cost[usable])), float(np.max(omega[usable]))
+
+
+def _search(goal: _Objective, z0: np.ndarray, best_value: float, xatol: float, fatol: float,
+            max_evaluations: int) -> tuple[np.ndarray, dict, bool, str]:
+    """Nelder-Mead from the best cell; the result re-checked: a design that is failed,
+    excluded by the stability requirement or worse than the best cell is replaced by the
+    best cell itself."""
+    if not goal.axes:
+        return z0, goal.evaluate(z0), True, "no axis to optimise"
+    z_best, converged, message = _minimize(goal, z0, xatol, fatol, max_evaluations)
+    found = goal.evaluate(z_best)
+    if not (math.isfinite(found["value"]) and found["admissible"] and found["value"] <= best_value):
+        z_best, found = z0, goal.evaluate(z0)  # never report worse than the best cell
+    return z_best, found, converged, message
+
+
 def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index", *,
                    xatol: float = 1e-4, fatol: float = 1e-9, max_evaluations: int = 400) -> OptimumResult:
     """Refine the best cell of a finished sweep with a bounded continuous optimiser.
@@ -142,6 +260,14 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
     points are simply worse than any gait). Bounds are each axis's range (log axes are
     searched in log space); the index uses the sweep's own min(e*) and max(omega) as its
     normalisers (eq. 19 over the grid), so the refined PI is comparable with the map.
+
+    With the spec's ``require_stable`` (docs/model.md "Stability in design") a design
+    whose |eigenvalue| exceeds 1 - ``stability_margin`` (or reaches 1 at margin 0) is
+    treated like a failed one: it cannot be the best cell, it takes no part in the
+    normalisers, and Nelder-Mead sees it as worse than any admissible design (a penalty
+    growing with |eigenvalue|, so the search is pushed back towards stability). The
+    design returned is checked again and is never excluded: if the search ends on an
+    excluded or worse design, the best cell is returned.
 
     Parameters
     ----------
@@ -157,35 +283,44 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
     Returns
     -------
     OptimumResult
-        Never worse than the best cell.
+        Never worse than the best cell; with its eigenvalue, its stability and the grid
+        cells that tie with the best (``converged`` is False when there are ties).
+
+    Examples
+    --------
+    >>> from segslip.sweep import SweepSpec, run_sweep
+    >>> spec = SweepSpec.create(axes={"knee_angle": [100.0, 110.0]}, options={"require_stable": True})
+    >>> found = refine_optimum(spec, run_sweep(spec, workers=1, progress=False).dataset)  # doctest: +SKIP
+    >>> found.stable  # doctest: +SKIP
+    True
     """
     _check_objective(objective)
     opts = spec.option_values
-    values = np.asarray(dataset[objective].values, dtype=float)
+    values, excluded = _grid_objective(spec, dataset, objective)
     if not np.any(np.isfinite(values)):
-        return OptimumResult(objective, {}, None, None, None, {}, None, 0, int(values.size), [], False,
-                             "no grid point has a finite objective", opts)
+        why = "no grid point has a finite objective" + (
+            f" ({int(excluded.sum())} cells with a gait excluded by require_stable)" if excluded.any() else "")
+        return OptimumResult(objective, {}, None, None, None, {}, None, 0, int(values.size), [], False, why, opts,
+                             excluded_cells=int(excluded.sum()))
     best = np.unravel_index(int(np.nanargmin(values)), values.shape)
     grid_parameters = {a.name: a.values[i] for a, i in zip(spec.axes, best)}
-    usable = np.isfinite(dataset["cost_of_locomotion"].values) & np.isfinite(dataset["mobility"].values)
-    min_cost = float(np.min(dataset["cost_of_locomotion"].values[usable])) if usable.any() else math.nan
-    max_omega = float(np.max(dataset["mobility"].values[usable])) if usable.any() else math.nan
+    min_cost, max_omega = _normalisers(dataset, excluded)
     goal = _Objective(spec, best, objective, min_cost, max_omega)
-    z0 = goal.unit(grid_parameters)
-    if not goal.axes:
-        z_best, converged, message = z0, True, "no axis to optimise"
-        found = goal.evaluate(z0)
-    else:
-        z_best, converged, message = _minimize(goal, z0, xatol, fatol, max_evaluations)
-        found = goal.evaluate(z_best)
-        if not (math.isfinite(found["value"]) and found["value"] <= float(values[best])):
-            z_best, found = z0, goal.evaluate(z0)  # never report worse than the best cell
+    z_best, found, converged, message = _search(goal, goal.unit(grid_parameters), float(values[best]), xatol,
+                                                fatol, max_evaluations)
+    ties = _ties(spec, values, best, objective)
+    if ties["count"] > 1:
+        converged = False
+        message = f"{message}; not a unique optimum: {ties['description']}"
     edge = [a.name for a, z in zip(goal.axes, z_best) if z <= 1e-3 or z >= 1.0 - 1e-3]
+    eigenvalue = _finite_or_none(found["eigenvalue"])
     return OptimumResult(objective, {a.name: found["point"][a.name] for a in goal.axes},
                          _finite_or_none(found["value"]), _finite_or_none(found["cost"]),
                          _finite_or_none(found["omega"]), grid_parameters, _finite_or_none(values[best]),
                          goal.count, int(values.size), edge, converged, message,
-                         {**opts, "min_cost_of_grid": min_cost, "max_mobility_of_grid": max_omega})
+                         {**opts, "min_cost_of_grid": min_cost, "max_mobility_of_grid": max_omega},
+                         eigenvalue, None if eigenvalue is None else abs(eigenvalue) < 1.0, ties,
+                         int(excluded.sum()))
 
 
 def optimize(spec: SweepSpec, objective: str = "performance_index", *, workers: int | None = None,

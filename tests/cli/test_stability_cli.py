@@ -1,0 +1,137 @@
+"""``segslip optimize`` and ``segslip sweep`` with ``--require-stable``,
+``--stability-margin`` and ``--stable-window`` (docs/cli.md, docs/model.md "Stability in
+design").
+
+Independent routes: the optimum's gait solved again by ``segslip.fixed_point`` on a leg
+built in the test; the p1 = p2 identity of the linear knee leg (one straight spring on
+the whole diagonal); the declared ranges of ``segslip.model.options``.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+import segslip
+from segslip.cli import app
+from segslip.sweep import open_store, verify_store
+
+runner = CliRunner()
+
+# a 3 x 3 piece of the tutorial's 20 kg robot plane (docs/tutorial.md) around its
+# unconstrained optimum, whose best cell here is not self-stable
+ROBOT_SPEC = """
+[leg]
+kind = "linear-knee"
+stiffness = 20.0
+attachment = [0.3, 0.6]
+damping_ratio = 0.1
+[gait]
+speed = 1.5803
+height = 1.05
+[axes]
+segment_ratio = [1.0, 1.077, 1.15]
+knee_angle = [100.0, 105.6, 111.0]
+"""
+
+PLACEMENT_SPEC = """
+[leg]
+kind = "linear-knee"
+knee_angle = 110.0
+[axes]
+p1 = [0.3, 0.6, 0.9]
+p2 = [0.3, 0.6, 0.9]
+"""
+
+
+def _spec(tmp_path, text, name="spec.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+def _eigenvalue(parameters):
+    leg = segslip.LinearKneeLeg(stiffness=20.0, segment_ratio=parameters["segment_ratio"],
+                                knee_angle=parameters["knee_angle"], attachment=(0.3, 0.6), damping_ratio=0.1)
+    return segslip.fixed_point(leg, speed=1.5803, height=1.05).eigenvalue
+
+
+def test_optimize_json_reports_eigenvalue_stability_options_and_ties(tmp_path):
+    """Route: ``segslip.fixed_point`` at the reported optimum: without the requirement
+    the optimum is unstable and says so; with ``--require-stable`` its |eig| < 1, the
+    unstable best cell is not the best cell, and the options used are in the JSON."""
+    spec = _spec(tmp_path, ROBOT_SPEC)
+    free = runner.invoke(app, ["optimize", spec, "--json", "--processes", "1"])
+    assert free.exit_code == 0, free.output
+    free = json.loads(free.output)
+    assert free["stable"] is False and abs(_eigenvalue(free["parameters"])) > 1.0
+    assert free["options"]["require_stable"] is False and free["ties"]["count"] == 1
+    stable = runner.invoke(app, ["optimize", spec, "--json", "--processes", "1", "--require-stable"])
+    assert stable.exit_code == 0, stable.output
+    stable = json.loads(stable.output)
+    assert stable["stable"] is True and abs(_eigenvalue(stable["parameters"])) < 1.0
+    # the same solver at the same design: the reported eigenvalue is the gait's to round-off
+    assert stable["eigenvalue"] == pytest.approx(_eigenvalue(stable["parameters"]), abs=1e-9)
+    assert stable["grid_parameters"] != free["grid_parameters"] and stable["excluded_cells"] > 0
+    assert stable["options"]["require_stable"] is True and stable["options"]["stability_margin"] == 0.0
+
+
+def test_optimize_text_names_the_ties_of_the_placement_plane(tmp_path):
+    """Route: p1 = p2 is one straight spring whatever p, so on a p1 x p2 plane the whole
+    diagonal is one design: the text says so and does not claim convergence."""
+    result = runner.invoke(app, ["optimize", _spec(tmp_path, PLACEMENT_SPEC), "--objective", "cost_of_locomotion",
+                                 "--processes", "1"])
+    assert result.exit_code == 0, result.output
+    lines = {line.split("  ")[0]: line for line in result.output.splitlines()}
+    assert "the whole p1 = p2 diagonal ties (3 cells" in lines["ties"]
+    assert lines["converged"].split()[-1] == "False"
+    assert lines["stable"].split()[-1] in ("True", "False") and "eigenvalue" in lines
+
+
+@pytest.mark.parametrize("args, toml, named", [
+    (["--stability-margin", "1.5"], "", "--stability-margin"),
+    (["--stability-margin", "-0.1", "--require-stable"], "", "--stability-margin"),
+    ([], "[options]\nrequire_stable = true\nstability_margin = -1\n", "[options] stability_margin"),
+    ([], "[options]\nrequire_stable = 1\n", "[options] require_stable"),
+    (["--stability-margin", "0.1"], "", "stability_margin 0.1 applies only with --require-stable"),
+])
+def test_bad_stability_values_are_one_line_errors(tmp_path, args, toml, named):
+    """Route: the declared ranges (margin in [0, 1); require_stable true or false; a
+    margin only with the requirement): exit 2, one line naming what was typed."""
+    spec = _spec(tmp_path, PLACEMENT_SPEC + toml if toml else ROBOT_SPEC)
+    for command in (["optimize", spec, "--processes", "1"],
+                    ["sweep", spec, "--out", str(tmp_path / "s.zarr"), "--processes", "1"]):
+        result = runner.invoke(app, [*command, *args])
+        assert result.exit_code == 2, (command, args, result.output)
+        message = result.output.strip()
+        assert named in message and "\n" not in message and "Traceback" not in message
+    assert not (tmp_path / "s.zarr").exists()
+
+
+def test_sweep_with_stable_window_and_require_stable_resumes_and_refuses_other_outputs(tmp_path):
+    """Route: the store's bookkeeping read back: the flags reach the store (its
+    attributes and the optional array), the store verifies, the same command resumes,
+    and the command without --stable-window is refused (other outputs, another spec)."""
+    spec = _spec(tmp_path, """
+[leg]
+kind = "straight"
+[axes]
+stiffness = [18.0, 22.0]
+""")
+    out = str(tmp_path / "w.zarr")
+    command = ["sweep", spec, "--out", out, "--processes", "1", "--chunk-size", "1", "--stable-window",
+               "--require-stable", "--stability-margin", "0.01"]
+    assert runner.invoke(app, command).exit_code == 0
+    assert verify_store(out).ok
+    data = open_store(out)
+    assert "stable_window_deg" in data.data_vars and (data.stable_window_deg.values > 0).all()
+    options = json.loads(data.attrs["options"])
+    assert options["stable_window"] is True and options["require_stable"] is True
+    assert options["stability_margin"] == 0.01
+    again = runner.invoke(app, [*command, "--resume"])
+    assert again.exit_code == 0, again.output
+    assert "0 chunks computed, 2 already done" in again.output
+    other = runner.invoke(app, ["sweep", spec, "--out", out, "--processes", "1", "--resume"])
+    assert other.exit_code == 2 and "outputs" in other.output and "refusing to resume" in other.output
