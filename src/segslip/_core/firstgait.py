@@ -15,6 +15,17 @@ strides they cost. With ``count_all`` the search goes on to the end as ``solve_f
 does (every output equal to it, the counts included); without it, it stops at the first
 gait and reports the brackets up to it.
 
+``lean`` converges each bracket with one full-accuracy stride run without the
+variational equations (``_converge_lean``, half the cost of one with them): the same
+root, x within an ulp of ``solve_first``'s (equal bit for bit at ~99 % of points).
+
+Measured (benchmarks/bench_first_gait.py, one core, CPU time): stopping at the first
+gait 1.13-1.14x the gaits per second of ``solve_first``, lean Newton 1.11x, both
+1.25-1.30x; ``count_all`` alone 1.0x. Of the ~34 strides of a gait, 16 are the scan,
+~12 the probe of the failure boundary below the gait and ~3 Illinois steps (cheap
+strides, ~3.5 us each), and 3 at full accuracy (~14 + 2 x 40 us): together about half
+and half of its time.
+
 Why no warm start from a neighbouring design: a neighbour can predict the interval of
 the first root, but proving that no smaller root exists needs the sign of every scan
 point below it and a probe of every failure boundary there, which is exactly the part
