@@ -70,13 +70,13 @@ def _optimum_in_si(spec, result) -> dict:
 
 
 #: the spec options a command line may set over the spec's ``[options]``
-_SWEEP_OPTIONS = ("require_stable", "stability_margin", "stable_window")
+_SWEEP_OPTIONS = ("require_stable", "stability_margin", "stable_window", "internal_loads")
 _OPTIMIZE_OPTIONS = ("require_stable", "stability_margin")
 
 
 def _with_command_options(spec, given):
     """The spec with the spec options typed on the command line (``--require-stable``,
-    ``--stability-margin``, ``--stable-window``) over its ``[options]``."""
+    ``--stability-margin``, ``--stable-window``, ``--internal-loads``) over its ``[options]``."""
     chosen = {name: given.values[name] for name in _SWEEP_OPTIONS if name in given.values}
     if not chosen:
         return spec
