@@ -31,6 +31,7 @@ The TOML form (every key optional)::
     require_stable = false        # rank only self-stable designs (docs/model.md "Stability in design")
     stability_margin = 0.0        # with require_stable: |eigenvalue| <= 1 - margin
     stable_window = false         # also store stable_window_deg (optional outputs: OPTIONAL_OUTPUTS)
+    internal_loads = false        # also store peak_knee_torque, peak_thigh_axial, peak_shank_axial
     [axes]                        # any numeric setting by its name
     segment_ratio = { start = 0.4, stop = 2.5, num = 40, scale = "log" }
     knee_angle = { start = 60, stop = 170, num = 45 }
