@@ -121,3 +121,38 @@ def test_drawn_legs_and_gaits(kind, stiffness, ratio, knee, speed, height):
     else:
         leg = segslip.RotationalKneeLeg(stiffness, ratio, knee)
     _assert_same((leg, speed, height), leg, speed=speed, height=height)
+
+
+def _batch(kernel, extra, params, speeds, heights):
+    n = speeds.size
+    result = {"status": np.empty(n, dtype=np.int64), "touchdown_angle": np.full(n, np.nan),
+              "eigenvalue": np.full(n, np.nan), "residual": np.full(n, np.nan),
+              "iterations": np.zeros(n, dtype=np.int64), "n_solutions": np.zeros(n, dtype=np.int64),
+              "evaluations": np.zeros(n, dtype=np.int64), "stride_out": np.empty((n, st.N_OUT))}
+    kernel(params, speeds, heights, SCAN_POINTS, BOUNDARY_STEPS, *extra, result["status"], result["touchdown_angle"],
+           result["eigenvalue"], result["residual"], result["iterations"], result["n_solutions"],
+           result["evaluations"], result["stride_out"])
+    return result
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_batch_kernels_equal_fixed_point_batch(parallel):
+    """``firstgait.batch_*`` with count_all equals ``segslip.gaits.fixed_point_batch``
+    (the sweeps' present kernel) in every output bit for bit, over straight and knee legs
+    with gaits, no gait (speed 0.2 at h = 0.95, the hip hits the ground) and an invalid
+    row (height 0); stopping at the first gait keeps every output but the counts."""
+    legs = [segslip.StraightLeg(20.0), segslip.LinearKneeLeg(20.0, 1.0, 110.0, attachment=(0.3, 0.6)),
+            segslip.RotationalKneeLeg(20.0, 1.0, 134.0, damping_ratio=0.1)]
+    speeds = np.array([0.2, 1.2, 1.6, 2.4, 1.6])
+    heights = np.array([0.95, 1.0, 1.05, 1.15, 0.0])
+    for leg in legs:
+        p = core_parameters(leg, segslip.Ground(), DEFAULT_TOLERANCES, sensitivity=True)
+        params = np.ascontiguousarray(np.broadcast_to(p, (speeds.size, p.size)))
+        reference = segslip.gaits.fixed_point_batch(params, speeds, heights, parallel=parallel)
+        kernel = fg.batch_parallel if parallel else fg.batch_serial
+        counted = _batch(kernel, (True, False), params, speeds, heights)
+        first = _batch(kernel, (False, False), params, speeds, heights)
+        for name, expected in reference.items():
+            np.testing.assert_array_equal(counted[name], expected, err_msg=f"{leg} {name}")
+            if name not in ("n_solutions", "evaluations"):
+                np.testing.assert_array_equal(first[name], expected, err_msg=f"{leg} {name}")

@@ -42,6 +42,7 @@ from numba import prange
 from . import stance as st
 from .fixedpoint import (
     MAX_NEWTON,
+    MODE_ANGLE,
     N_STRIDE_CODES,
     N_SUMMARY,
     NEWTON_TOL,
@@ -61,6 +62,7 @@ from .fixedpoint import (
     _interval_brackets,
     _refine,
     _valley,
+    angle_range,
     energy_eigenvalue,
     evaluate,
     gait_state,
@@ -277,3 +279,50 @@ def first_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan,
     for i in range(a_values.shape[0]):
         _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, lean, status, x,
              residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
+
+
+@jit
+def _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_all, lean, status, angle, eigenvalue, residual,
+               iterations, n_solutions, evaluations, stride_out):
+    """``fixedpoint._batch_row`` on ``solve_first_on_demand`` (the touchdown angle at the
+    row's apex speed and height)."""
+    summary = np.empty(N_SUMMARY)
+    height = heights[i]
+    speed = speeds[i]
+    if not (height > 0.0 and speed >= 0.0):
+        status[i] = NO_FIXED_POINT
+        n_solutions[i] = 0
+        for j in range(st.N_OUT):
+            stride_out[i, j] = np.nan
+        return
+    lower, upper = angle_range(height)
+    code, x, res, _mismatch, eig, newton = solve_first_on_demand(params[i], MODE_ANGLE, height, speed, lower, upper,
+                                                                 n_scan, n_boundary, count_all, lean, summary,
+                                                                 stride_out[i])
+    status[i] = code
+    n_solutions[i] = int(summary[S_N_BRACKETS]) if code != NO_FIXED_POINT else 0
+    evaluations[i] = int(summary[S_EVALUATIONS])
+    iterations[i] = newton
+    if code != NO_FIXED_POINT:
+        angle[i] = x
+        eigenvalue[i] = eig
+        residual[i] = res
+
+
+@jit_parallel
+def batch_parallel(params, speeds, heights, n_scan, n_boundary, count_all, lean, status, angle, eigenvalue, residual,
+                   iterations, n_solutions, evaluations, stride_out):
+    """``fixedpoint.fixed_point_batch_parallel`` on ``solve_first_on_demand``: its
+    arguments plus ``count_all`` and ``lean`` (True, False: every output the same)."""
+    for i in prange(speeds.shape[0]):
+        _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_all, lean, status, angle, eigenvalue,
+                   residual, iterations, n_solutions, evaluations, stride_out)
+
+
+@jit
+def batch_serial(params, speeds, heights, n_scan, n_boundary, count_all, lean, status, angle, eigenvalue, residual,
+                 iterations, n_solutions, evaluations, stride_out):
+    """The same as ``batch_parallel`` on one thread."""
+    for i in range(speeds.shape[0]):
+        _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_all, lean, status, angle, eigenvalue,
+                   residual, iterations, n_solutions, evaluations, stride_out)
