@@ -86,8 +86,8 @@ def test_stride_with_a_robot_matches_the_api_stride_and_the_units():
 @pytest.mark.parametrize("args,message", [
     (("--mass", "-1", "--leg-length", "0.5", "--leg-stiffness", "7848"), "--mass must be > 0, got -1"),
     (("--mass", "20", "--leg-length", "0", "--leg-stiffness", "7848"), "--leg-length: leg_length must be > 0"),
-    (("--speed-mps", "3.5",), "--speed-mps: speed_mps is in m/s and needs the robot: --mass, --leg-length and "
-                              "--leg-stiffness"),
+    (("--speed-mps", "3.5",), ("--speed-mps: speed_mps is in m/s and needs the robot: --mass, --leg-length and "
+                               "--leg-stiffness")),
     ((*ROBOT_FLAGS, "--speed", "1.5", "--speed-mps", "3.5"), "give either --speed or --speed-mps"),
     ((*ROBOT_FLAGS, "--height-m", "0.5", "--height", "1.0"), "give either --height or --height-m"),
     (("--mass", "20"), "--mass is given but the robot also needs leg_length, leg_stiffness"),
@@ -138,8 +138,8 @@ def test_sweep_spec_with_a_bad_robot_is_one_line_exit_2(tmp_path):
 def test_robot_flags_give_a_spec_its_robot(tmp_path):
     """A spec without [robot] run with the robot flags is the spec with that [robot]
     table: the same canonical spec (so the same hash and store)."""
-    from segslip.cli._sweep import _load_spec
     from segslip.cli._options import given_values
+    from segslip.cli._sweep import _load_spec
     from segslip.sweep import load_spec
 
     with_robot, without = tmp_path / "with.toml", tmp_path / "without.toml"

@@ -166,7 +166,8 @@ def test_the_robot_from_a_toml_file(tmp_path):
 
 
 @pytest.mark.parametrize("table,message", [
-    ({"robot": {**TUTORIAL, "leg_length": 0}}, r"^\[robot\] leg_length must be > 0, got 0 \(valid range: \(0, inf\)\)$"),
+    ({"robot": {**TUTORIAL, "leg_length": 0}},
+     r"^\[robot\] leg_length must be > 0, got 0 \(valid range: \(0, inf\)\)$"),
     ({"robot": {**TUTORIAL, "mass": -1}}, r"^\[robot\] mass must be > 0, got -1"),
     ({"gait": {"speed_mps": 3.5}}, r"^\[gait\] speed_mps is in m/s and needs a robot"),
     ({"axes": {"height_m": [0.5, 0.6]}}, r"^\[axes\] height_m is in m and needs a robot"),

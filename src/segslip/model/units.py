@@ -202,10 +202,10 @@ def robot_from_settings(values: Mapping[str, Any], typed: Mapping[str, str] | No
     --------
     >>> robot_from_settings({"mass": 20.0, "leg_length": 0.5, "leg_stiffness": 7848.0}).relative_stiffness
     20.0
-    >>> robot_from_settings({"mass": 20.0}, {"mass": "--mass"}, needs="--mass, --leg-length, --leg-stiffness")
+    >>> robot_from_settings({"mass": 20.0}, {"mass": "--mass"}, needs="the robot's three flags")
     Traceback (most recent call last):
         ...
-    ValueError: --mass is given but the robot also needs leg_length, leg_stiffness (give --mass, --leg-length, --leg-stiffness)
+    ValueError: --mass is given but the robot also needs leg_length, leg_stiffness (give the robot's three flags)
     """
     typed = dict(typed or {})
     given = {name: values[name] for name in options.ROBOT_SETTINGS if values.get(name) is not None}
