@@ -205,3 +205,19 @@ def test_bad_stability_options_name_the_key():
         SweepSpec.from_dict({"options": {"require_stable": "yes"}})
     with pytest.raises(ValueError, match=r"applies only with \[options\] require_stable = true"):
         SweepSpec.from_dict({"options": {"stability_margin": 0.1}})
+
+
+def test_a_store_without_an_outputs_list_reads_as_the_standard_outputs(tmp_path):
+    """Route: a store as segslip wrote it before specs listed their outputs (the list
+    removed from its recorded spec, here): it verifies and reads with exactly OUTPUTS."""
+    import json
+
+    spec = SweepSpec.create("straight", axes={"stiffness": [18.0, 22.0]})
+    out = tmp_path / "old.zarr"
+    run_sweep(spec, out, workers=1, progress=False)
+    spec_file = out / "_segslip" / "spec.json"
+    info = json.loads(spec_file.read_text())
+    del info["spec"]["outputs"]
+    spec_file.write_text(json.dumps(info))
+    assert verify_store(out).ok
+    assert set(open_store(out).data_vars) == set(OUTPUTS)

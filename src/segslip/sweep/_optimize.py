@@ -13,7 +13,7 @@ import numpy as np
 
 from ._evaluate import admissible, point_rows, solve_points
 from ._execute import run_sweep
-from ._spec import SweepSpec
+from ._spec import OUTPUT_SETTINGS, SweepSpec
 
 OBJECTIVES = ("performance_index", "cost_of_locomotion")
 #: Grid cells whose objective is within TIE_RTOL (relative to the objective's scale) of
@@ -326,7 +326,12 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
 def optimize(spec: SweepSpec, objective: str = "performance_index", *, workers: int | None = None,
              chunk_size: int | None = None, client=None, progress: bool | None = False) -> OptimumResult:
     """The bounded continuous optimum of a spec: its grid is swept (the start point and
-    the index's normalisers), then the best cell is refined (``refine_optimum``).
+    the index's normalisers), then the best cell is refined (``refine_optimum``), under
+    the spec's ``require_stable`` and ``stability_margin`` (docs/model.md "Stability in
+    design").
+
+    The grid is swept without the spec's optional outputs (``OPTIONAL_OUTPUTS``, such
+    as ``stable_window_deg``): the optimum needs only the standard ones.
 
     Parameters
     ----------
@@ -338,8 +343,18 @@ def optimize(spec: SweepSpec, objective: str = "performance_index", *, workers: 
     Returns
     -------
     OptimumResult
-        ``fixed_points`` counts the optimiser's fixed points, ``grid_points`` the sweep's.
+        ``fixed_points`` counts the optimiser's fixed points, ``grid_points`` the sweep's;
+        ``eigenvalue``, ``stable`` and ``ties`` describe the answer.
+
+    Examples
+    --------
+    >>> from segslip.sweep import SweepSpec
+    >>> spec = SweepSpec.create(axes={"knee_angle": [100.0, 110.0, 120.0]}, options={"require_stable": True})
+    >>> found = optimize(spec, workers=1)  # doctest: +SKIP
+    >>> found.stable, found.ties["count"]  # doctest: +SKIP
+    (True, 1)
     """
     _check_objective(objective)
-    run = run_sweep(spec, None, workers=workers, chunk_size=chunk_size, client=client, progress=progress)
+    grid_spec = spec.replace(options={name: False for name in OUTPUT_SETTINGS})
+    run = run_sweep(grid_spec, None, workers=workers, chunk_size=chunk_size, client=client, progress=progress)
     return refine_optimum(spec, run.dataset, objective)
