@@ -187,3 +187,13 @@ def test_bad_robot_input_names_what_was_typed(table, message):
     """Bad robot input: one ValueError naming the TOML key(s) as typed and what is valid."""
     with pytest.raises(ValueError, match=message):
         SweepSpec.from_dict(table)
+
+
+def test_robot_settings_belong_to_the_robot_argument():
+    """A robot setting given as a fixed value or an axis is refused by name (it is the
+    robot's, not the leg's), and so is a robot of the wrong type."""
+    with pytest.raises(ValueError, match=r"^mass is a setting of the robot: give it in \[robot\]"):
+        SweepSpec.create(fixed={"mass": 20.0})
+    with pytest.raises(ValueError, match=r"^robot must be a segslip.Robot or a mapping"):
+        SweepSpec.create(robot=20.0)
+    assert SweepSpec.create(robot=Robot(20.0, 0.5, 7848.0)).robot == Robot(20.0, 0.5, 7848.0)

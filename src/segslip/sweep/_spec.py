@@ -666,9 +666,10 @@ def _robot_inputs(kind: str, robot, fixed: Mapping[str, Any] | None, axes, typed
     fixed = dict(fixed or {})
     items = list(axes.items()) if isinstance(axes, Mapping) else [(a.name, a) for a in (axes or ())]
     axis_names = {name for name, _ in items}
-    for name in set(options.ROBOT_SETTINGS) & (set(fixed) | axis_names):
-        raise ValueError(f"{typed.get(name, name)}: {name} is a setting of the robot: give it in [robot] "
-                         "(robot= in Python)")
+    misplaced = [name for name in options.ROBOT_SETTINGS if name in fixed or name in axis_names]
+    if misplaced:
+        name = misplaced[0]
+        raise ValueError(f"{typed.get(name, name)} is a setting of the robot: give it in [robot] (robot= in Python)")
     si_gait: dict[str, Any] = {}
     for si_name, (name, _) in options.SI_GAIT.items():
         given = [key for key in (name, si_name) if key in fixed or key in axis_names]
