@@ -17,8 +17,9 @@ liftoff with the spring. Contact ends when the contact force G = gain F_s - b_ef
 returns to zero.
 
 State: X, Y, Xd, Yd (hip about the contact point), lg, actuator work, leg damper loss,
-ground damper loss. Called from scipy's implicit Radau (the junction is stiff when the
-ground damper is small); the right-hand side is compiled.
+ground damper loss. Integrated by the compiled DOP853 of ``actuated_stance``; scipy's
+implicit Radau drives the same right-hand side as the reference route (the junction is
+stiff only when the ground damper is small).
 """
 
 import math
