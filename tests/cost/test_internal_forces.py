@@ -113,7 +113,9 @@ def test_peaks_over_the_stance():
     assert peaks["peak_knee_torque"] == pytest.approx(expected, rel=1e-9)  # same min length, rounding
     samples = np.abs(result.trajectory["knee_torque"]).max()
     assert samples <= peaks["peak_knee_torque"] * (1 + 1e-12)  # samples cannot exceed the peak
-    assert cost.peak_knee_torque(leg, result) == peaks["peak_knee_torque"]
+    # peak_knee_torque takes the compiled route (grid + golden section), this the scan +
+    # bounded Brent: two maximisers of one smooth curve agree to rounding
+    assert cost.peak_knee_torque(leg, result) == pytest.approx(peaks["peak_knee_torque"], rel=1e-12)
 
 
 def test_peaks_of_a_failed_gait_are_none():
