@@ -103,8 +103,9 @@ class OptionalOutput:
 #: checks exactly the outputs a store records), resume (the spec's ``outputs`` are part
 #: of its hash, so a store made with other outputs is refused) and the dataset.
 OPTIONAL_OUTPUTS: dict[str, OptionalOutput] = {
-    "stable_window_deg": OptionalOutput("float64", "total width of the self-stable touchdown-angle windows at the "
-                                        "gait's energy (segslip.stability_windows)", "deg", "stable_window"),
+    # the total width of the self-stable touchdown-angle windows at the gait's energy
+    # (segslip.stability_windows' scan; docs/model.md "Stability in design")
+    "stable_window_deg": OptionalOutput("float64", "self-stable touchdown-angle window", "deg", "stable_window"),
     # the internal loads (segslip.cost.LOAD_PEAKS, written out here: this module loads no numba)
     "peak_knee_torque": OptionalOutput("float64", "peak knee torque over the stance", "m g l0", "internal_loads"),
     "peak_thigh_axial": OptionalOutput("float64", "peak thigh axial force over the stance", "m g", "internal_loads"),
