@@ -221,3 +221,17 @@ def test_a_store_without_an_outputs_list_reads_as_the_standard_outputs(tmp_path)
     spec_file.write_text(json.dumps(info))
     assert verify_store(out).ok
     assert set(open_store(out).data_vars) == set(OUTPUTS)
+
+
+def test_refine_optimum_applies_the_spec_requirement_to_an_unconstrained_dataset():
+    """Route: the same answer from two datasets: one swept without the requirement and
+    one with it (the index is recomputed under the spec's options in both), so the best
+    cell and the optimum agree exactly."""
+    from segslip.sweep import refine_optimum
+
+    free_spec = SweepSpec.create(fixed=ROBOT_FIXED, axes=ROBOT_AXES)
+    stable_spec = free_spec.replace(options={"require_stable": True})
+    free_data = run_sweep(free_spec, workers=1, progress=False).dataset
+    stable_data = run_sweep(stable_spec, workers=1, progress=False).dataset
+    a, b = refine_optimum(stable_spec, free_data), refine_optimum(stable_spec, stable_data)
+    assert a.grid_parameters == b.grid_parameters and a.parameters == b.parameters and a.stable is True

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._evaluate import admissible, point_rows, solve_points
+from ._evaluate import admissible, index_of, point_rows, solve_points
 from ._execute import run_sweep
 from ._spec import OUTPUT_SETTINGS, SweepSpec
 
@@ -176,8 +176,11 @@ def _grid_objective(spec: SweepSpec, dataset, objective: str) -> tuple[np.ndarra
     """The objective over the grid with the cells the stability requirement excludes set
     to NaN (treated like failed cells), and the mask of the excluded cells that have a
     gait."""
-    values = np.asarray(dataset[objective].values, dtype=float)
     eigenvalue = np.asarray(dataset["eigenvalue"].values, dtype=float)
+    if objective == "performance_index":  # under this spec's options, whatever the dataset's were
+        values = index_of(spec, dataset["cost_of_locomotion"].values, dataset["mobility"].values, eigenvalue)
+    else:
+        values = np.asarray(dataset[objective].values, dtype=float)
     keep = admissible(spec, eigenvalue)
     excluded = ~keep & np.isfinite(eigenvalue)
     return np.where(keep, values, np.nan), excluded
