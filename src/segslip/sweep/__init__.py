@@ -1,8 +1,8 @@
 """Design sweeps (docs/model.md "Return map and fixed points" at every grid point).
 
 Modules: ``_spec`` (``Axis``, ``SweepSpec``, ``load_spec``: validation through
-``segslip.model.options``), ``_outputs`` (what is stored: the standard and the optional outputs, the dataset), ``_evaluate``
-(points and their outputs), ``_chunks`` (how a grid is cut), ``_execute``
+``segslip.model.options``), ``_outputs`` (what is stored: the standard and the optional
+outputs, the dataset), ``_evaluate`` (points and their outputs), ``_chunks`` (how a grid is cut), ``_execute``
 (``run_sweep``: in-process, a process pool, or Dask), ``_store`` (the resumable,
 verified Zarr store), ``_layout`` (its Zarr v3 files), ``_files`` (durable writes that
 follow no link), ``_optimize`` (the bounded optimiser).
@@ -17,8 +17,9 @@ from ._si import optimum_in_si
 from ._spec import MAX_GRID_POINTS, Axis, SweepSpec, load_spec, make_axis, max_grid_points
 from ._store import BOOKKEEPING, StoreReport, SweepStore, check_target, chunk_name, open_store, verify_store
 
-__all__ = ["BOOKKEEPING", "DEFAULT_CHUNK_SIZE", "MAX_GRID_POINTS", "OBJECTIVES", "OPTIONAL_OUTPUTS", "OUTPUTS", "SI_OUTPUTS", "Axis", "OptimumResult",
-           "StoreReport", "SweepRun", "SweepSpec", "SweepStore", "auto_chunk_size", "check_target", "chunk_blocks",
-           "chunk_name", "chunk_shape_for", "limit_threads", "load_spec", "local_workers", "make_axis",
-           "make_dataset", "max_grid_points", "OptionalOutput", "outputs_for", "mobility_from", "open_store", "optimize", "optimum_in_si", "performance_index_array",
+__all__ = ["BOOKKEEPING", "DEFAULT_CHUNK_SIZE", "MAX_GRID_POINTS", "OBJECTIVES", "OPTIONAL_OUTPUTS", "OUTPUTS",
+           "SI_OUTPUTS", "Axis", "OptimumResult", "OptionalOutput", "StoreReport", "SweepRun", "SweepSpec",
+           "SweepStore", "auto_chunk_size", "check_target", "chunk_blocks", "chunk_name", "chunk_shape_for",
+           "limit_threads", "load_spec", "local_workers", "make_axis", "make_dataset", "max_grid_points",
+           "mobility_from", "open_store", "optimize", "optimum_in_si", "outputs_for", "performance_index_array",
            "process_pool", "refine_optimum", "rest_knee_angles", "run_sweep", "verify_store", "with_options"]
