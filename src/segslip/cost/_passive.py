@@ -192,7 +192,8 @@ def actuated_stride(leg, height: float, speed: float, touchdown_angle: float, ac
     integrator : {"compiled", "radau"}
         ``compiled``: DOP853 with located events in compiled code
         (``segslip._core.actuated_stance``); ``radau``: scipy's Radau on the compiled
-        right-hand side, the slower reference (about 100 times slower).
+        right-hand side, the reference (about 3,000 times slower a stride:
+        benchmarks/bench_passive.py).
 
     Returns
     -------
