@@ -264,7 +264,7 @@ def peak_loads_array(rows, min_leg_length, names: Sequence[str] = tuple(LOAD_PEA
     >>> import numpy as np, segslip
     >>> leg = segslip.RotationalKneeLeg(20.0, 1.0, 110.0)
     >>> peaks = segslip.cost.peak_loads_array(np.stack([leg.packed()] * 2), [0.9, np.nan])
-    >>> abs(peaks["peak_knee_torque"][0] - leg.knee_torque(0.9)) < 1e-9, bool(np.isnan(peaks["peak_knee_torque"][1]))
+    >>> bool(abs(peaks["peak_knee_torque"][0] - leg.knee_torque(0.9)) < 1e-9), bool(np.isnan(peaks["peak_knee_torque"][1]))
     (True, True)
     """
     rows = np.ascontiguousarray(np.atleast_2d(np.asarray(rows, dtype=float)))
