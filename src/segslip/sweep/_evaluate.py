@@ -325,7 +325,8 @@ def with_options(spec: SweepSpec, dataset, **options) -> tuple[SweepSpec, Any]:
     data = {name: dataset[name].values for name in ("status", "thigh_length", "shank_length", "min_leg_length",
                                                     "stance_mobility_integral", "stance_time")}
     mobility = mobility_array(data, rest_knee_angles(spec), opts["omega_at"], opts["omega_units"])
-    index = index_of(new_spec, dataset["cost_of_locomotion"].values, mobility, dataset["eigenvalue"].values)
+    eigenvalue = dataset["eigenvalue"].values if "eigenvalue" in dataset.data_vars else None  # needed by require_stable
+    index = index_of(new_spec, dataset["cost_of_locomotion"].values, mobility, eigenvalue)
     new = dataset.copy()
     new["mobility"] = (dataset["mobility"].dims, mobility, dataset["mobility"].attrs)
     new["performance_index"] = (dataset["performance_index"].dims, index, dataset["performance_index"].attrs)

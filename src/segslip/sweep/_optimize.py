@@ -175,15 +175,23 @@ def _minimize(goal: _Objective, z0: np.ndarray, xatol: float, fatol: float, max_
 def _grid_objective(spec: SweepSpec, dataset, objective: str) -> tuple[np.ndarray, np.ndarray]:
     """The objective over the grid with the cells the stability requirement excludes set
     to NaN (treated like failed cells), and the mask of the excluded cells that have a
-    gait."""
-    eigenvalue = np.asarray(dataset["eigenvalue"].values, dtype=float)
+    gait. A dataset without ``eigenvalue`` is accepted when the spec does not require
+    stability (nothing is excluded)."""
+    required = spec.option_values["require_stable"]
+    if "eigenvalue" not in dataset.data_vars:
+        if required:
+            raise ValueError("require_stable needs the sweep's eigenvalue, which the dataset does not hold")
+        eigenvalue = None
+    else:
+        eigenvalue = np.asarray(dataset["eigenvalue"].values, dtype=float)
     if objective == "performance_index":  # under this spec's options, whatever the dataset's were
         values = index_of(spec, dataset["cost_of_locomotion"].values, dataset["mobility"].values, eigenvalue)
     else:
         values = np.asarray(dataset[objective].values, dtype=float)
+    if not required:
+        return values, np.zeros(values.shape, dtype=bool)
     keep = admissible(spec, eigenvalue)
-    excluded = ~keep & np.isfinite(eigenvalue)
-    return np.where(keep, values, np.nan), excluded
+    return np.where(keep, values, np.nan), ~keep & np.isfinite(eigenvalue)
 
 
 def _tie_scale(spec: SweepSpec, objective: str, best: float) -> float:
