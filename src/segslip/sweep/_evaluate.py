@@ -182,10 +182,11 @@ def compute_block(spec: SweepSpec, slices: Sequence[slice]) -> dict[str, np.ndar
 
 def admissible(spec: SweepSpec, eigenvalue) -> np.ndarray:
     """Which designs the spec lets the index, the best cell and the optimiser consider
-    (docs/model.md "Stability in design"): every design with a gait, or with
-    ``require_stable`` only the self-stable ones, |eigenvalue| <= 1 - stability_margin
-    (|eigenvalue| < 1 at margin 0). A design without an eigenvalue (no gait) is never
-    admissible; at margin 0 a design on the edge (|eigenvalue| = 1) is not either.
+    (docs/model.md "Stability in design"): every design (a failed one is left out by its
+    NaN objective), or with ``require_stable`` only the self-stable ones, |eigenvalue| <=
+    1 - stability_margin (|eigenvalue| < 1 at margin 0). Under the requirement a design
+    without an eigenvalue is not admissible, and at margin 0 one on the edge
+    (|eigenvalue| = 1) is not either.
 
     Parameters
     ----------
@@ -201,7 +202,7 @@ def admissible(spec: SweepSpec, eigenvalue) -> np.ndarray:
     size = np.abs(np.asarray(eigenvalue, dtype=float))
     with np.errstate(invalid="ignore"):
         if not opts["require_stable"]:
-            return np.isfinite(size)
+            return np.ones(size.shape, dtype=bool)
         margin = float(opts["stability_margin"])
         return size < 1.0 if margin == 0.0 else size <= 1.0 - margin
 
