@@ -28,6 +28,8 @@ def test_every_file_is_produced(paper_out):
     expected = {"summary.md", "summary.json", "paper-manifest.json"}
     for plane in ("linear_lambda_phi0", "linear_p1_p2", "rotational_lambda_phi0"):
         expected |= {f"fig_{plane}.png", f"fig_{plane}.pdf", f"stores/{plane}.zarr"}
+    expected |= {f"fig_{name}.{suffix}" for name in ("linear_cost_by_option", "passive_premise")
+                 for suffix in ("png", "pdf")}
     assert expected <= set(manifest["files"])
     for name in manifest["files"]:
         path = out / name
@@ -51,7 +53,7 @@ def test_summary_covers_every_option_combination(paper_out):
         assert len({(c["omega_at"], c["omega_units"], c["weights"], c["damping"], c["normalization"])
                     for c in rows}) == combos
     assert {r["varied"] for r in summary["sensitivity"]} == {"default", "speed", "height", "damping_ratio",
-                                                            "ground_stiffness_ratio"}
+                                                            "ground_stiffness_ratio", "stiffness", "p2"}
     # docs/model.md identity: with p1 = p2 the leg is a straight leg of stiffness p^2 rk, so e* is the
     # same at every lambda, phi0 (spread at the integrator's loss tolerance, 1e-9 relative)
     assert summary["facts"]["p1_equals_p2"]["relative_spread"] < 1e-7

@@ -233,3 +233,103 @@ def test_summary_json_is_the_markdown_data(study):
     """Route: summary.json read back equals the returned summary (one source for both)."""
     out, summary = study
     assert json.loads((out / "summary.json").read_text())["default_optimum"] == summary["default_optimum"]
+
+
+def _row(summary, varied, value):
+    return next(r for r in summary["sensitivity"] if r["varied"] == varied and r["value"] == value)
+
+
+@pytest.mark.parametrize(("varied", "value"), [("stiffness", 30.0), ("p2", 0.9)])
+def test_r_and_placement_rows_are_the_optimum_of_their_own_spec(study, varied, value):
+    """Route: ``segslip.sweep.optimize`` (sweep + refinement, in this process) on the
+    row's spec gives the row's optimum and PI; and ``segslip.fixed_point`` of the leg built
+    here with r or p2 changed (not the sweep's batch solver) gives the row's e* at that
+    optimum, so the changed value reached the legs."""
+    from segslip.cost import cost_of
+    from segslip.sweep import optimize
+
+    out, summary = study
+    row = _row(summary, varied, value)
+    spec = paper.sensitivity_spec(paper.GRIDS["small"], varied, value)
+    found = optimize(spec, workers=1)
+    # one deterministic sweep and one deterministic Nelder-Mead: identical numbers
+    assert found.parameters == row["optimum"] and found.value == row["performance_index"]
+    r, p2 = (value, 0.6) if varied == "stiffness" else (20.0, value)
+    leg = segslip.LinearKneeLeg(r, segment_ratio=row["optimum"]["segment_ratio"],
+                                knee_angle=row["optimum"]["knee_angle"], attachment=(0.3, p2), damping_ratio=0.1)
+    point = segslip.fixed_point(leg, speed=1.6, height=1.05)
+    # the same root by two solvers at 1e-10 apex tolerance; e* agrees to 1e-8 relative
+    assert cost_of(point).cost_of_locomotion == pytest.approx(row["cost_of_locomotion"], rel=1e-8)
+    label = "r (leg stiffness, eq. 8)" if varied == "stiffness" else "p2 (spring end on the shank)"
+    assert f"| {label} | {value:.4g} |" in (out / "summary.md").read_text()
+
+
+def test_passive_map_cells_are_passive_check_calls(study):
+    """Route: ``segslip.cost.passive_check`` called in the test on two cells' legs (p1 = 0.3,
+    p2 = 0.6, default gait); the map's range is the min and max over its cells; the best
+    cells are the argmin of PI (eq. 19) recomputed here from the cells' costs and mobility."""
+    from segslip.cost import passive_check
+
+    out, summary = study
+    cells = summary["passive_map"]["cells"]
+    assert len(cells) == paper.GRIDS["small"]["passive"] ** 2
+    for cell in (cells[0], cells[-1]):
+        leg = segslip.LinearKneeLeg(20.0, segment_ratio=cell["segment_ratio"], knee_angle=cell["knee_angle"],
+                                    attachment=(0.3, 0.6), damping_ratio=0.1)
+        check = passive_check(leg, speed=1.6, height=1.05)
+        # the same deterministic root solve on the same inputs: equal to rounding
+        assert cell["relative_error"] == pytest.approx(check.relative_error, rel=1e-12)
+    errors = [c["relative_error"] for c in cells if c["relative_error"] is not None]
+    assert summary["passive_map"]["relative_error_min"] == min(errors)
+    assert summary["passive_map"]["relative_error_max"] == max(errors)
+    for cost, key in (("passive_cost", "passive_pi"), ("actuated_cost", "actuated_pi")):
+        values = [c[cost] for c in cells]
+        index = [c[cost] / min(values) - c["mobility"] / max(c["mobility"] for c in cells) for c in cells]
+        best = cells[int(np.argmin(index))]
+        assert summary["passive_map"]["best_cells"][key] == {"segment_ratio": best["segment_ratio"],
+                                                             "knee_angle": best["knee_angle"]}
+    survives = summary["passive_map"]["best_cells"]["passive_pi"] == summary["passive_map"]["best_cells"]["actuated_pi"]
+    assert summary["passive_map"]["pi_answer_survives"] == survives
+    screen = _first_screen(out)
+    assert f"error lies between {100 * min(errors):.3g} % and {100 * max(errors):.3g} %" in screen
+    assert ("the design answer survives" if survives else "the design answer moves") in screen
+
+
+def test_stable_optimum_eigenvalue_is_an_independent_fixed_point(study):
+    """Route: ``segslip.fixed_point`` called in the test at the reported self-stable and
+    unconstrained optima (leg built here); its eigenvalue equals the reported one and the
+    self-stable one has |eigenvalue| < 1."""
+    out, summary = study
+    stability = summary["stability"]
+    for what in ("unconstrained", "stable"):
+        row = stability[what]
+        leg = segslip.LinearKneeLeg(20.0, segment_ratio=row["optimum"]["segment_ratio"],
+                                    knee_angle=row["optimum"]["knee_angle"], attachment=(0.3, 0.6), damping_ratio=0.1)
+        point = segslip.fixed_point(leg, speed=1.6, height=1.05)
+        # the same public solver on the same inputs: equal to rounding
+        assert row["eigenvalue"] == pytest.approx(point.eigenvalue, rel=1e-12)
+        assert row["stable"] == (abs(point.eigenvalue) < 1.0)
+    assert abs(stability["stable"]["eigenvalue"]) < 1.0
+    assert f"eigenvalue {stability['unconstrained']['eigenvalue']:.4f}" in _first_screen(out)
+
+
+def test_passive_figure_marks_both_best_cells_on_the_index_panel(study):
+    """Route: the figure's artists by gid: the star is the least actuated PI of the map
+    (numpy argmin here), the circle the least passive PI; nothing is starred on the error
+    panel (an error is not ranked)."""
+    _out, summary = study
+    result = paper.passive_map_task({"fixed": {**paper.DEFAULT_GAIT, "p1": 0.3, "p2": 0.6},
+                                     "axes": {"segment_ratio": {"start": 0.4, "stop": 2.5, "num": 3, "scale": "log"},
+                                              "knee_angle": {"start": 60.0, "stop": 170.0, "num": 3}},
+                                     "gait": paper.DEFAULT_GAIT})
+    data = result["dataset"]
+    fig = paper.passive_map_figure(data, "t")
+    error_ax, index_ax = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    assert not [line for line in error_ax.get_lines() if line.get_gid() in ("optimum", "passive_optimum")]
+    for gid, variable in (("optimum", "actuated_performance_index"), ("passive_optimum", "performance_index")):
+        values = data[variable].values
+        i, j = np.unravel_index(int(np.nanargmin(values)), values.shape)
+        marker = next(line for line in index_ax.get_lines() if line.get_gid() == gid)
+        np.testing.assert_array_equal(marker.get_xydata(), [[float(data["segment_ratio"][i]),
+                                                             float(data["knee_angle"][j])]])
+    assert summary["passive_map"]["cells"] == result["cells"]

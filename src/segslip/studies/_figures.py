@@ -22,8 +22,16 @@ REFINED = {"performance_index": "refined PI optimum"}
 
 
 def _save_both(fig, out: Path, stem: str) -> list[Path]:
-
-    return [save(fig, out / f"{stem}.{suffix}") for suffix in ("png", "pdf")]
+    """The figure as .png, then as .pdf with the layout the first save computed (the
+    constrained layout is in figure fractions and points, the same for both; computing
+    it again would double the PDF's time) and the maps' cells rasterised."""
+    files = [save(fig, out / f"{stem}.png")]
+    fig.set_layout_engine("none")
+    for ax in fig.axes:  # the maps' cells as one image in the PDF (a vector quad per cell is slow and large)
+        for mesh in ax.collections:
+            if mesh.get_gid() == "values":
+                mesh.set_rasterized(True)
+    return files + [save(fig, out / f"{stem}.pdf")]
 
 
 def _mark_refined(ax, point: dict, x: str, y: str, label: str) -> None:
@@ -141,6 +149,60 @@ def dynamics_figure(datasets: dict, title: str):
         colorbar.set_label(r"cost of locomotion $e^*$ [-] (one scale for all four panels)")
         fig.suptitle(title)
     return fig
+
+
+def passive_map_figure(dataset, title: str):
+    """The passive premise over a coarse lambda x phi0 map: the passive estimate's error
+    against the actuated lossy gait, and PI with the actuated cost, its best cell
+    starred and the passive PI's best cell circled (does the design answer survive?).
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        ``passive_error_percent``, ``actuated_performance_index``, ``performance_index``
+        and ``status`` over ``segment_ratio`` x ``knee_angle``.
+    title : str
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two panels; gids ``optimum`` (actuated PI's best cell, right panel) and
+        ``passive_optimum`` (passive PI's best cell, right panel).
+    """
+
+    with style():
+        fig = new_figure((10.5, 4.4))
+        error_ax, index_ax = fig.subplots(1, 2)
+        plot_sweep(dataset, "passive_error_percent", x="segment_ratio", y="knee_angle", ax=error_ax, optimum=None,
+                   cmap="magma", title="passive e* / actuated e* - 1 [%]")
+        plot_sweep(dataset, "actuated_performance_index", x="segment_ratio", y="knee_angle", ax=index_ax,
+                   optimum="min", title="PI with the actuated cost (least is best)")
+        passive = _least_cell(dataset, "performance_index")
+        if passive is not None:
+            (marker,) = index_ax.plot([passive[0]], [passive[1]], marker="o", ms=11, mfc="none", mec="#D55E00",
+                                      mew=2.0, ls="none", zorder=7, label="best cell of PI with the passive cost")
+            marker.set_gid("passive_optimum")
+            handles = list(index_ax.get_legend().legend_handles) if index_ax.get_legend() else []
+            index_ax.legend(handles=handles + [marker], loc="upper center", bbox_to_anchor=(0.5, -0.18),
+                            frameon=False, fontsize=7)
+        fig.suptitle(title)
+    return fig
+
+
+def _least_cell(dataset, variable: str):
+    values = np.asarray(dataset[variable].values, dtype=float)
+    if "status" in dataset:
+        values = np.where(np.asarray(dataset["status"].values) == Status.OK.code, values, np.nan)
+    if not np.isfinite(values).any():
+        return None
+    i, j = np.unravel_index(int(np.nanargmin(values)), values.shape)
+    return float(dataset["segment_ratio"].values[i]), float(dataset["knee_angle"].values[j])
+
+
+def figure_passive_map(out: Path, dataset, title: str) -> list[Path]:
+    """``passive_map_figure`` saved as ``fig_passive_premise.png`` and ``.pdf``."""
+    return _save_both(passive_map_figure(dataset, title), out, "fig_passive_premise")
 
 
 def figure_dynamics(out: Path, datasets: dict, title: str) -> list[Path]:

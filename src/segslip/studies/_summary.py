@@ -4,8 +4,6 @@ target")."""
 
 from __future__ import annotations
 
-import math
-
 from ._words import WORDS
 
 AXIS_WORDS = {"segment_ratio": "thigh/shank", "knee_angle": "knee angle", "p1": "thigh attachment",
@@ -120,9 +118,54 @@ def _answer(s: dict) -> list[str]:
                      f"p1 = p2, where the knee leg acts as a straight spring: its {diagonal['cells']} cells tie, "
                      "so there is no single best placement.")
     lines.append(f"- **The paper's headline:** {s['headline']} {_holds_fails(s)}")
+    lines.append(_stability_line(s))
     lines.append(_passive_line(s))
+    lines.append(_r_line(s))
     lines.append(_pi_line(s))
     return lines
+
+
+def _eigen_words(row: dict) -> str:
+    if row.get("eigenvalue") is None:
+        return "no gait"
+    return (f"eigenvalue {row['eigenvalue']:.4f}, "
+            + ("self-stable" if row["stable"] else "not self-stable: it falls without control"))
+
+
+def _stability_line(s: dict) -> str:
+    """The recommended design's stability, and the best self-stable design beside it."""
+    stability = s.get("stability")
+    if not stability:
+        return "- **Self-stable?** not checked."
+    free, stable = stability["unconstrained"], stability["stable"]
+    text = f"- **Self-stable?** The recommended design's gait has {_eigen_words(free)} (|eigenvalue| < 1 is stable)"
+    if not stable.get("optimum"):
+        return text + "; no design on this plane is self-stable."
+    if free.get("stable") and stable["optimum"] == free["optimum"]:
+        return text + ", so it is also the best self-stable design."
+    return (text + f"; ranking only self-stable designs (PI normalised over the {stability['stable_cells']} "
+            f"self-stable cells of {stability['cells']}) gives {_where(stable['optimum'])} ({_eigen_words(stable)}, "
+            f"e* = {_fmt(stable['cost_of_locomotion'])}).")
+
+
+def _r_line(s: dict) -> str:
+    """How the optimum moves with r (eq. 8) and the spring placement (sensitivity rows)."""
+    rows = {(r["varied"], r["value"]): r for r in s["sensitivity"]}
+    moved = [f"r = {_fmt(value)}: {_where(r['optimum'])}" for (varied, value), r in sorted(rows.items(), key=_key)
+             if varied == "stiffness"]
+    placed = [f"p1 = {_fmt(value) if varied == 'p1' else _fmt(s['attachment_lambda_phi0_plane'][0])}, p2 = "
+              f"{_fmt(value) if varied == 'p2' else _fmt(s['attachment_lambda_phi0_plane'][1])}: {_where(r['optimum'])}"
+              for (varied, value), r in sorted(rows.items(), key=_key) if varied in ("p1", "p2")]
+    if not moved and not placed:
+        return "- **Leg stiffness and spring placement:** not varied."
+    return (f"- **Leg stiffness r (eq. 8) and spring placement:** at r = {_fmt(s['default_gait']['stiffness'])} the "
+            f"optimum is {_where(s['default_optimum']['linear_lambda_phi0']['optimum'])}; "
+            + "; ".join(moved + placed) + " (sensitivity table below).")
+
+
+def _key(item):
+    (varied, value), _row = item
+    return (varied, value if value is not None else 0.0)
 
 
 def _passive_line(s: dict) -> str:
@@ -137,7 +180,21 @@ def _passive_line(s: dict) -> str:
     return (f"- **Passive premise:** at the default damping ratio {passive['damping_ratio']:g} the passive estimate "
             f"e* = {_fmt(passive['passive_cost'])} of this design {verb} the cost of the actuated lossy gait "
             f"({_fmt(passive['actuated_cost'])}) by {abs(100 * passive['relative_error']):.2g} %{beside} "
-            "(segslip.cost.passive_check); every map here ranks designs by the passive e*.")
+            "(segslip.cost.passive_check); every map here ranks designs by the passive e*." + _survives(s))
+
+
+def _survives(s: dict) -> str:
+    """The coarse map's verdict: the error's range and whether the best cell moves."""
+    m = s.get("passive_map")
+    if not m or m.get("relative_error_min") is None:
+        return ""
+    best = m["best_cells"]
+    verdict = ("the design answer survives: PI with the actuated cost picks the same cell"
+               if m["pi_answer_survives"] else
+               f"the design answer moves: PI with the actuated cost picks {_where(best['actuated_pi'])} instead")
+    return (f" Over a coarse {m['grid']} map the error lies between {100 * m['relative_error_min']:.3g} % and "
+            f"{100 * m['relative_error_max']:.3g} %, and {verdict} ({_where(best['passive_pi'])} with the passive "
+            "cost; fig_passive_premise).")
 
 
 def _pi_line(s: dict) -> str:
@@ -182,16 +239,17 @@ def _point_text(point: dict) -> str:
 
 
 def _default_table(s: dict) -> list[str]:
-    lines = ["| plane | optimum | what | PI | e* | omega | on edge |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    lines = ["| plane | optimum | what | PI | e* | omega | eigenvalue | on edge | ties |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for plane, d in s["default_optimum"].items():
-        lines.append(f"| {plane} | {_point_text(d['optimum'])} | PI optimum | {_fmt(d['performance_index'])} | "
-                     f"{_fmt(d['cost_of_locomotion'])} | {_fmt(d['mobility'])} | {', '.join(d['on_boundary']) or '-'} |")
         c = s["cost_only_optimum"][plane]
-        lines.append(f"| {plane} | {_point_text(c['optimum'])} | least e* (w_omega = 0) | - | "
-                     f"{_fmt(c['cost_of_locomotion'])} | {_fmt(c['mobility'])} | {', '.join(c['on_boundary']) or '-'} |")
+        for row, what, index in ((d, "PI optimum", _fmt(d["performance_index"])), (c, "least e* (w_omega = 0)", "-")):
+            lines.append(f"| {plane} | {_point_text(row['optimum'])} | {what} | {index} | "
+                         f"{_fmt(row['cost_of_locomotion'])} | {_fmt(row['mobility'])} | {_fmt(row.get('eigenvalue'))} | "
+                         f"{', '.join(row['on_boundary']) or '-'} | {_ties_text(row.get('ties'))} |")
     base = s["straight_baseline"]
     lines.append(f"| straight leg (baseline) | touchdown angle {_fmt(base.get('touchdown_angle_deg'))} deg | same gait | "
-                 f"- | {_fmt(base.get('cost_of_locomotion'))} | - | - |")
+                 f"- | {_fmt(base.get('cost_of_locomotion'))} | - | {_fmt(base.get('eigenvalue'))} | - | - |")
     return lines
 
 
@@ -231,19 +289,74 @@ def _option_table(s: dict) -> list[str]:
     return lines
 
 
+VARIED_WORDS = {"default": "default", "speed": "apex speed", "height": "apex height",
+                "damping_ratio": "damping ratio", "ground_stiffness_ratio": "ground stiffness ratio",
+                "stiffness": "r (leg stiffness, eq. 8)", "p1": "p1 (spring end on the thigh)",
+                "p2": "p2 (spring end on the shank)"}
+
+
 def _sensitivity_table(s: dict) -> list[str]:
     lines = ["| varied | value | grid | lambda | phi0 [deg] | PI | e* | omega | e* spread | on edge |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in s["sensitivity"]:
         o = r["optimum"]
-        lines.append(f"| {r['varied']} | {_fmt(r['value'])} | {r['grid']} | {_fmt(o.get('segment_ratio'))} | "
+        lines.append(f"| {VARIED_WORDS.get(r['varied'], r['varied'])} | {_fmt(r['value'])} | {r['grid']} | "
+                     f"{_fmt(o.get('segment_ratio'))} | "
                      f"{_fmt(o.get('knee_angle'))} | {_fmt(r['performance_index'])} | "
                      f"{_fmt(r['cost_of_locomotion'])} | {_fmt(r['mobility'])} | {_fmt(r['cost_spread'], 3)} | "
                      f"{', '.join(r['on_boundary']) or '-'} |")
     return lines
 
 
+def _stability_table(s: dict) -> list[str]:
+    stability = s.get("stability")
+    if not stability:
+        return ["Not checked."]
+    lines = [f"A gait is self-stable when its return map's eigenvalue has |eigenvalue| < 1 (docs/model.md \"Return map "
+             f"and fixed points\"); {stability['stable_cells']} of the plane's {stability['cells']} grid cells are. "
+             f"Route: {stability['route']}.", "",
+             "| optimum | lambda | phi0 [deg] | PI | e* | omega | eigenvalue | stable | ties |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for what in ("unconstrained", "stable"):
+        r = stability[what]
+        o = r.get("optimum") or {}
+        lines.append(f"| {'PI optimum' if what == 'unconstrained' else 'self-stable PI optimum'} | "
+                     f"{_fmt(o.get('segment_ratio'))} | {_fmt(o.get('knee_angle'))} | {_fmt(r.get('performance_index'))} | "
+                     f"{_fmt(r.get('cost_of_locomotion'))} | {_fmt(r.get('mobility'))} | "
+                     f"{_fmt(r.get('eigenvalue'), 6)} | {'yes' if r.get('stable') else 'no'} | "
+                     f"{_ties_text(r.get('ties'))} |")
+    return lines
+
+
+def _ties_text(ties) -> str:
+    return (ties or {}).get("description") or "-"
+
+
+def _passive_table(s: dict) -> list[str]:
+    """The coarse map as a matrix: rows lambda, columns phi0, the passive estimate's error in %."""
+    m = s.get("passive_map")
+    if not m:
+        return ["Not checked."]
+    lambdas = sorted({c["segment_ratio"] for c in m["cells"]})
+    angles = sorted({c["knee_angle"] for c in m["cells"]})
+    error = {(c["segment_ratio"], c["knee_angle"]): c["relative_error"] for c in m["cells"]}
+    best = m["best_cells"]
+    lines = [f"segslip.cost.passive_check at every cell of a {m['grid']} lambda x phi0 map (linear knee, the plane's "
+             f"spring placement, default gait): the passive estimate's error (passive e* / actuated e* - 1) in %. PI "
+             f"(eq. 19, over these cells, mobility {m['mobility']}) picks {_where(best['passive_pi'])} with the passive "
+             f"cost and {_where(best['actuated_pi'])} with the actuated cost; the least e* lies at "
+             f"{_where(best['passive_cost'])} (passive) and {_where(best['actuated_cost'])} (actuated).", "",
+             "| lambda \\ phi0 [deg] | " + " | ".join(f"{a:.4g}" for a in angles) + " |",
+             "| --- | " + " | ".join("---" for _ in angles) + " |"]
+    for lam in lambdas:
+        cells = [error.get((lam, a)) for a in angles]
+        lines.append(f"| {lam:.3g} | " + " | ".join("-" if e is None else f"{100 * e:.2f}" for e in cells) + " |")
+    return lines
+
+
 FILES = [
+    "- `fig_passive_premise` (.png, .pdf): the passive estimate's error against the actuated lossy gait on the coarse "
+    "map, and PI with the actuated cost (star = its best cell, circle = the passive PI's best cell).",
     "- `fig_linear_lambda_phi0`, `fig_linear_p1_p2`, `fig_rotational_lambda_phi0` (.png, .pdf): e*, omega and PI "
     "maps under the default options; star = best cell of that map (dots and the word 'ties' where several cells "
     "are equal to rounding), circle = refined PI optimum (PI map only); grey = no gait (count and reasons in the "
@@ -271,5 +384,7 @@ def markdown(s: dict) -> str:
     lines += ["", "## Sensitivity of the default optimum (linear knee, lambda x phi0, default options)", "",
               "The default row is the plane's own optimum (same grid and PI as above); each varied row is its own "
               "sweep on the coarser grid, its PI normalised over that grid.", ""] + _sensitivity_table(s)
+    lines += ["", "## Self-stable optimum (linear knee, lambda x phi0, default options)", ""] + _stability_table(s)
+    lines += ["", "## The passive premise on a coarse map", ""] + _passive_table(s)
     lines += ["", "## Files", ""] + FILES + [""]
     return "\n".join(lines)

@@ -9,7 +9,14 @@ docs/model.md options (omega_at x omega_units x weights x damping x normalisatio
 sensitivity to the gait speed, apex height, damping ratio and ground stiffness, and
 whether "equal segments, about 110 deg" emerges. Beside the answer: the cost-only
 optimum (w_omega = 0), the straight leg at the same gait, and the error of the passive
-estimate against the actuated lossy gait (``segslip.cost.passive_check``).
+estimate against the actuated lossy gait (``segslip.cost.passive_check``), at the
+optimum and over a coarse lambda x phi0 map (does the design answer survive on the
+actuated cost?); the sensitivity also varies r (eq. 8) and the spring placement; the
+self-stable optimum (|eigenvalue| < 1) is reported beside the unconstrained one.
+
+Speed: every task (a whole sweep with its refinements and, for a stored plane, its
+figure; a sensitivity row; the passive map) goes to one process pool at once, largest
+first (``_Scheduler``), so both cores stay busy until the end.
 
 Every PI is eq. 19 normalised by its own grid's least e* and largest omega, so a PI
 value belongs to a grid: the study writes each default plane's spec (``specs/``) so that
@@ -18,11 +25,12 @@ value belongs to a grid: the study writes each default plane's spec (``specs/``)
 
 from __future__ import annotations
 
+import heapq
 import itertools
 import json
 import math
 import time
-from concurrent.futures import Future
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,12 +38,14 @@ from typing import Any
 import numpy as np
 
 from .._version import __version__
-from ..cost import cost_of, passive_check
-from ..gaits import fixed_point
-from ..model import build_ground, build_leg, options
-from ..sweep import SweepSpec, local_workers, process_pool, refine_optimum, run_sweep, with_options
-from ._figures import PANELS, dynamics_figure, figure_dynamics, figure_plane, plane_figure  # noqa: F401 (public here)
+from ..model import options
+from ..sweep import SweepSpec, local_workers, process_pool
+from ._figures import PANELS, dynamics_figure, passive_map_figure, plane_figure  # noqa: F401 (public here)
 from ._summary import headline_sentence, markdown, plane_title
+from ._tasks import (best_cell, dynamics_task, passive_map_task, plane_task, sensitivity_task, sweep_task,
+                     tie_words)
+from ._tasks import passive_error as _passive_error
+from ._tasks import straight_baseline as _straight_baseline
 
 _S = options.SETTINGS
 #: the default gait and leg of the study: every value from ``segslip.model.options``
@@ -47,15 +57,19 @@ P_PLANE_AT = {"segment_ratio": 1.0, "knee_angle": 110.0}  # the paper's claimed 
 
 GRIDS = {
     # lambda log-spaced symmetric about 1 (0.4 = 1/2.5), so lambda -> 1/lambda maps the grid onto itself
-    "default": {"lambda": 31, "phi0": 45, "p": 20, "sensitivity_lambda": 21, "sensitivity_phi0": 23},
-    "small": {"lambda": 5, "phi0": 5, "p": 4, "sensitivity_lambda": 3, "sensitivity_phi0": 3},
+    "default": {"lambda": 31, "phi0": 45, "p": 20, "sensitivity_lambda": 21, "sensitivity_phi0": 23, "passive": 8},
+    "small": {"lambda": 5, "phi0": 5, "p": 4, "sensitivity_lambda": 3, "sensitivity_phi0": 3, "passive": 3},
 }
 LAMBDA_RANGE = (0.4, 2.5)
 PHI0_RANGE = (60.0, 170.0)
 P_RANGE = (0.05, 1.0)
+#: the varied values of the sensitivity table: the gait, damping and ground, r (the relative leg
+#: stiffness, eq. 8) and the spring placement (p1, p2) of the lambda x phi0 plane
 SENSITIVITY = {"speed": (1.3, 1.9), "height": (1.0, 1.1), "damping_ratio": (0.05, 0.2),
-               "ground_stiffness_ratio": (30.0, 300.0)}
-SMALL_SENSITIVITY = {"speed": (1.9,), "height": (1.1,), "damping_ratio": (0.2,), "ground_stiffness_ratio": (30.0,)}
+               "ground_stiffness_ratio": (30.0, 300.0), "stiffness": (10.0, 15.0, 30.0, 40.0),
+               "p1": (0.15, 0.45), "p2": (0.45, 0.9)}
+SMALL_SENSITIVITY = {"speed": (1.9,), "height": (1.1,), "damping_ratio": (0.2,), "ground_stiffness_ratio": (30.0,),
+                     "stiffness": (30.0,), "p2": (0.9,)}
 
 OMEGA_AT = options.OMEGA_AT
 OMEGA_UNITS = options.OMEGA_UNITS
@@ -141,10 +155,6 @@ def spec_toml(kind: str, fixed: dict, axes: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _chunk_size(spec: SweepSpec, workers: int) -> int:
-    return max(16, math.ceil(spec.size / (4 * max(workers, 1))))
-
-
 def _spread(values: np.ndarray) -> dict:
     finite = values[np.isfinite(values)]
     if finite.size == 0:
@@ -163,7 +173,7 @@ def _is_default(combo: dict) -> bool:
 
 @dataclass
 class _Executor:
-    """One process pool for every sweep of the study (started once): the sweeps' own
+    """One process pool for every task of the study (started once): the sweeps' own
     ``segslip.sweep.process_pool``, whose workers ignore Ctrl-C."""
 
     workers: int
@@ -178,12 +188,8 @@ class _Executor:
     def __exit__(self, *exc):
         return self._context.__exit__(*exc)
 
-    def sweep(self, spec: SweepSpec, out=None):
-        return run_sweep(spec, out, workers=1, executor=self.pool, chunk_size=_chunk_size(spec, self.workers),
-                         overwrite=True, progress=False)
-
     def submit(self, function, *args):
-        """Run ``function(*args)`` in the pool (beside the sweeps), or here without one."""
+        """Run ``function(*args)`` in the pool, or here without one."""
         if self.pool is None:
             future: Future = Future()
             future.set_result(function(*args))
@@ -191,61 +197,166 @@ class _Executor:
         return self.pool.submit(function, *args)
 
 
-def _run_planes(executor: _Executor, out: Path, sizes: dict, say) -> tuple[dict, int, list[Path]]:
+class _Scheduler:
+    """The study's tasks in the pool, largest first (each task is a whole sweep with its
+    follow-ups, ``_tasks``), with at most ``workers + 1`` in flight: a task added later
+    (a figure waiting for its planes) runs next, not behind every queued task."""
+
+    def __init__(self, executor: _Executor, workers: int, say) -> None:
+        self.executor, self.depth, self.say = executor, workers + 1, say
+        self.waiting: list = []
+        self.running: dict = {}
+        self.results: dict = {}
+        self._order = itertools.count()
+
+    def add(self, key, function, job: dict, cost: float) -> None:
+        """Queue ``function(job)`` under ``key``; ``cost`` (about the fixed points it
+        solves) orders the queue."""
+        heapq.heappush(self.waiting, (-cost, next(self._order), key, function, job))
+
+    def run(self, on_result) -> dict:
+        """Run every task; ``on_result(key, result)`` may add tasks. Returns key -> result."""
+        while self.waiting or self.running:
+            while self.waiting and len(self.running) < self.depth:
+                _cost, _order, key, function, job = heapq.heappop(self.waiting)
+                self.running[self.executor.submit(function, job)] = key
+            done, _pending = wait(list(self.running), return_when=FIRST_COMPLETED)
+            for future in done:
+                key = self.running.pop(future)
+                self.results[key] = future.result()
+                on_result(key, self.results[key])
+        return self.results
+
+
+FIGURE_COST = 4000  # a figure (png + pdf) takes about as long as this many fixed points (1.2 s)
+
+
+def _combos(name: str, damping: str, normalization: str) -> list[tuple[dict, dict]]:
+    """(row, index options) of every index-option combination, the defaults first."""
+    rows = []
+    for omega_at, units, weights in itertools.product(OMEGA_AT, OMEGA_UNITS, WEIGHTS):
+        row = {"plane": name, "omega_at": omega_at, "omega_units": units, "weights": weights,
+               "damping": damping, "normalization": normalization}
+        rows.append((row, {"omega_at": omega_at, "omega_units": units, **WEIGHTS[weights]}))
+    return sorted(rows, key=lambda item: not _is_default(item[0]))
+
+
+def _plane_jobs(scheduler: _Scheduler, out: Path, sizes: dict) -> list[Path]:
     """Every plane under each dynamics option (damping x normalisation); the default
-    options' planes are stored, with their spec as TOML."""
-    datasets: dict[tuple, tuple] = {}
-    fixed_points = 0
+    options' planes are stored, with their spec as TOML, and drawn."""
     files: list[Path] = []
+    default = (DEFAULT_OPTIONS["damping"], DEFAULT_OPTIONS["normalization"])
     for damping, normalization in itertools.product(DAMPING, NORMALIZATION):
         for name, (kind, fixed, axes) in plane_definitions(sizes, damping, normalization).items():
-            spec = SweepSpec.create(kind, fixed=fixed, axes=axes)
-            store = None
-            if (damping, normalization) == (DEFAULT_OPTIONS["damping"], DEFAULT_OPTIONS["normalization"]):
-                store = out / "stores" / f"{name}.zarr"
-                store.parent.mkdir(exist_ok=True)
+            job = {"kind": kind, "fixed": fixed, "axes": axes, "store": None,
+                   "combos": _combos(name, damping, normalization)}
+            size = math.prod(axis["num"] for axis in axes.values())
+            if (damping, normalization) == default:
+                (out / "stores").mkdir(exist_ok=True)
                 (out / "specs").mkdir(exist_ok=True)
                 files.append(out / "specs" / f"{name}.toml")
                 files[-1].write_text(spec_toml(kind, fixed, axes))
-            run = executor.sweep(spec, store)
-            fixed_points += run.points_computed
-            datasets[(name, damping, normalization)] = (spec, run.dataset, run.counts)
-            say(f"{name} (damping {damping}, normalization {normalization}): {run.summary()}")
-    return datasets, fixed_points, files
+                job.update(store=out / "stores" / f"{name}.zarr", cost_only=True,
+                           figure=(out, name, plane_title(name, DEFAULT_GAIT), DEFAULT_GAIT))
+                size += FIGURE_COST
+                if name == "linear_lambda_phi0":
+                    job.update(stable=dict(job["combos"][0][1]), passive=(*DEFAULT_ATTACHMENT, DEFAULT_GAIT))
+            # measured: the placement plane's 12 refinements follow its diagonal valley (up to 2 s, as long as
+            # 6,000 grid points); the other planes' take about as long as 500
+            refinements = 6000 if name == "linear_p1_p2" else 500
+            scheduler.add(("plane", name, damping, normalization), plane_task, job, size + refinements)
+    return files
+
+
+def _sensitivity_axes(sizes: dict) -> dict:
+    return {"segment_ratio": {"start": LAMBDA_RANGE[0], "stop": LAMBDA_RANGE[1], "num": sizes["sensitivity_lambda"],
+                              "scale": "log"},
+            "knee_angle": {"start": PHI0_RANGE[0], "stop": PHI0_RANGE[1], "num": sizes["sensitivity_phi0"]}}
+
+
+def sensitivity_spec(sizes: dict, parameter: str, value: float) -> SweepSpec:
+    """The spec of one varied row of the sensitivity table: the linear-knee lambda x phi0
+    plane on the sensitivity grid with ``parameter`` set to ``value`` (``stiffness`` is
+    r, eq. 8; ``p1``/``p2`` the spring placement).
+
+    Parameters
+    ----------
+    sizes : dict
+        One of ``GRIDS``.
+    parameter : str
+        A key of ``SENSITIVITY``.
+    value : float
+        Its value.
+
+    Returns
+    -------
+    SweepSpec
+    """
+    base = {**DEFAULT_GAIT, "p1": DEFAULT_ATTACHMENT[0], "p2": DEFAULT_ATTACHMENT[1]}
+    return SweepSpec.create("linear-knee", fixed={**base, parameter: value}, axes=_sensitivity_axes(sizes))
+
+
+def _sensitivity_jobs(scheduler: _Scheduler, sizes: dict, grid: str) -> None:
+    base = {**DEFAULT_GAIT, "p1": DEFAULT_ATTACHMENT[0], "p2": DEFAULT_ATTACHMENT[1]}
+    size = sizes["sensitivity_lambda"] * sizes["sensitivity_phi0"]
+    for parameter, values in (SMALL_SENSITIVITY if grid == "small" else SENSITIVITY).items():
+        for value in values:
+            job = {"kind": "linear-knee", "fixed": {**base, parameter: value}, "axes": _sensitivity_axes(sizes)}
+            scheduler.add(("sensitivity", parameter, value), sensitivity_task, job, size * 1.1)
+
+
+def _passive_map_job(scheduler: _Scheduler, out: Path, sizes: dict) -> None:
+    n = sizes["passive"]
+    axes = {"segment_ratio": {"start": LAMBDA_RANGE[0], "stop": LAMBDA_RANGE[1], "num": n, "scale": "log"},
+            "knee_angle": {"start": PHI0_RANGE[0], "stop": PHI0_RANGE[1], "num": n}}
+    fixed = {**DEFAULT_GAIT, "p1": DEFAULT_ATTACHMENT[0], "p2": DEFAULT_ATTACHMENT[1]}
+    title = (f"Passive premise on a coarse {n} x {n} map: the passive estimate against the actuated lossy gait at "
+             f"the same apex\nlinear knee, p1 = {DEFAULT_ATTACHMENT[0]:g}, p2 = {DEFAULT_ATTACHMENT[1]:g}; gait r = "
+             f"{DEFAULT_GAIT['stiffness']:g}, apex speed {DEFAULT_GAIT['speed']:g}, apex height "
+             f"{DEFAULT_GAIT['height']:g}, damping ratio {DEFAULT_GAIT['damping_ratio']:g}")
+    scheduler.add(("passive_map",), passive_map_task, {"fixed": fixed, "axes": axes, "gait": DEFAULT_GAIT,
+                                                       "figure": (out, title)}, n * n * 4 + FIGURE_COST)
+
+
+def _facts_job(scheduler: _Scheduler) -> None:
+    axes = {"segment_ratio": {"start": LAMBDA_RANGE[0], "stop": LAMBDA_RANGE[1], "num": 5, "scale": "log"},
+            "knee_angle": {"start": PHI0_RANGE[0], "stop": PHI0_RANGE[1], "num": 5}}
+    scheduler.add(("p1_equals_p2",), sweep_task, {"kind": "linear-knee", "axes": axes,
+                                                  "fixed": {**DEFAULT_GAIT, "p1": 0.5, "p2": 0.5}}, 25)
+
+
+def _small_jobs(scheduler: _Scheduler) -> None:
+    scheduler.add(("baseline",), _call, (straight_baseline, DEFAULT_GAIT), 5)
+    scheduler.add(("passive_straight",), _call, (passive_error, "straight", {}, DEFAULT_GAIT), 5)
+
+
+def _call(job: tuple):
+    function, *args = job
+    return function(*args)
 
 
 def _optimum_row(optimum) -> dict:
     return {"grid_optimum": optimum.grid_parameters, "grid_value": optimum.grid_value,
             "optimum": optimum.parameters, "performance_index": optimum.value,
             "cost_of_locomotion": optimum.cost_of_locomotion, "mobility": optimum.mobility,
-            "on_boundary": optimum.on_boundary, "optimizer_fixed_points": optimum.fixed_points}
+            "on_boundary": optimum.on_boundary, "optimizer_fixed_points": optimum.fixed_points,
+            "eigenvalue": optimum.eigenvalue, "stable": optimum.stable, "ties": tie_words(optimum)}
 
 
-def _refine(spec: SweepSpec, dataset, objective: str = "performance_index"):
-    """``refine_optimum`` on a dataset without its attributes (a worker's argument)."""
-    return refine_optimum(spec, dataset, objective)
-
-
-def _optima(datasets: dict, executor: _Executor) -> tuple[list[dict], int]:
+def _optima(planes: dict) -> tuple[list[dict], int]:
     """The refined optimum under every option combination (index options recomputed
-    from the stored outputs; dynamics options from their own sweeps), refined in the
-    pool's workers (each refinement is independent and deterministic)."""
-    jobs = []
-    for (name, damping, normalization), (spec, dataset, counts) in datasets.items():
-        light = dataset[["status", "thigh_length", "shank_length", "min_leg_length", "stance_mobility_integral",
-                         "stance_time", "cost_of_locomotion", "mobility", "performance_index"]].load()
-        for omega_at, units, weights in itertools.product(OMEGA_AT, OMEGA_UNITS, WEIGHTS):
-            o_spec, o_data = with_options(spec, light, omega_at=omega_at, omega_units=units, **WEIGHTS[weights])
-            row = {"plane": name, "omega_at": omega_at, "omega_units": units, "weights": weights,
-                   "damping": damping, "normalization": normalization, "status_counts": counts}
-            jobs.append((row, executor.submit(_refine, o_spec, o_data)))
+    from the stored outputs; dynamics options from their own sweeps), in the order of
+    the planes and the option product."""
     combos, fixed_points = [], 0
-    for row, job in jobs:
-        optimum = job.result()
-        fixed_points += optimum.fixed_points
-        combos.append({**{k: v for k, v in row.items() if k != "status_counts"}, **_optimum_row(optimum),
-                       "emerges": _emerges(optimum.parameters) if "segment_ratio" in optimum.parameters else None,
-                       "status_counts": row["status_counts"]})
+    for result in planes.values():
+        rows = sorted(result["optima"], key=lambda item: (OMEGA_AT.index(item[0]["omega_at"]),
+                                                          OMEGA_UNITS.index(item[0]["omega_units"]),
+                                                          list(WEIGHTS).index(item[0]["weights"])))
+        for row, optimum in rows:
+            fixed_points += optimum.fixed_points
+            combos.append({**row, **_optimum_row(optimum),
+                           "emerges": _emerges(optimum.parameters) if "segment_ratio" in optimum.parameters
+                           else None, "status_counts": result["counts"]})
     return combos, fixed_points
 
 
@@ -263,57 +374,48 @@ def _diagonal_facts(dataset) -> dict:
             "diagonal_min_over_plane_min": float(diagonal.min() / plane_min) if diagonal.size and plane_min else None}
 
 
-def _facts(datasets: dict, executor: _Executor) -> tuple[dict, int]:
+def _facts(planes: dict, equal: dict) -> dict:
     """e* facts (docs/model.md "What an independent check found")."""
     facts: dict[str, Any] = {"cost_spread": []}
-    for (name, damping, normalization), (_spec, dataset, _counts) in datasets.items():
+    for (name, damping, normalization), result in planes.items():
         facts["cost_spread"].append({"plane": name, "damping": damping, "normalization": normalization,
-                                     **_spread(dataset["cost_of_locomotion"].values)})
-    axes = {"segment_ratio": {"start": LAMBDA_RANGE[0], "stop": LAMBDA_RANGE[1], "num": 5, "scale": "log"},
-            "knee_angle": {"start": PHI0_RANGE[0], "stop": PHI0_RANGE[1], "num": 5}}
-    equal_run = executor.sweep(SweepSpec.create("linear-knee", fixed={**DEFAULT_GAIT, "p1": 0.5, "p2": 0.5},
-                                                axes=axes))
+                                     **_spread(result["dataset"]["cost_of_locomotion"].values)})
     facts["p1_equals_p2"] = {"p1": 0.5, "p2": 0.5, "grid": "5 x 5 over the lambda x phi0 plane",
-                             **_spread(equal_run.dataset["cost_of_locomotion"].values),
-                             "touchdown_angle_deg": _spread(equal_run.dataset["touchdown_angle_deg"].values)}
+                             **_spread(equal["dataset"]["cost_of_locomotion"].values),
+                             "touchdown_angle_deg": _spread(equal["dataset"]["touchdown_angle_deg"].values)}
     default = (DEFAULT_OPTIONS["damping"], DEFAULT_OPTIONS["normalization"])
-    facts["p1_p2_diagonal"] = _diagonal_facts(datasets[("linear_p1_p2", *default)][1])
-    cost = datasets[("rotational_lambda_phi0", *default)][1]["cost_of_locomotion"].values
+    facts["p1_p2_diagonal"] = _diagonal_facts(planes[("linear_p1_p2", *default)]["dataset"])
+    cost = planes[("rotational_lambda_phi0", *default)]["dataset"]["cost_of_locomotion"].values
     mirrored = cost[::-1, :]
     both = np.isfinite(cost) & np.isfinite(mirrored)
     facts["rotational_symmetry"] = {
         "max_relative_difference_e_star_lambda_vs_1_over_lambda":
             float(np.max(np.abs(cost[both] - mirrored[both]) / np.abs(cost[both]))) if both.any() else None,
         "points_compared": int(both.sum())}
-    return facts, equal_run.points_computed
+    return facts
 
 
-def _sensitivity(executor: _Executor, sizes: dict, grid: str, default_combo: dict, plane_spread) -> tuple[list, int]:
-    """The default optimum as the gait, damping and ground vary. The default row IS the
-    plane's own optimum (same grid, same PI); the varied rows use the coarser
-    sensitivity grid, each PI normalised over its own grid."""
+def _sensitivity(results: dict, sizes: dict, default_combo: dict, plane_spread) -> tuple[list, int]:
+    """The default optimum as the gait, damping, ground, r and the spring placement vary.
+    The default row IS the plane's own optimum (same grid, same PI); the varied rows use
+    the coarser sensitivity grid, each PI normalised over its own grid."""
     rows = [{"varied": "default", "value": None, "grid": f"{sizes['lambda']} x {sizes['phi0']}",
              **{k: default_combo[k] for k in ("optimum", "performance_index", "cost_of_locomotion", "mobility",
                                               "on_boundary")},
              "cost_spread": plane_spread, "status_counts": default_combo["status_counts"]}]
     fixed_points = 0
-    axes = {"segment_ratio": {"start": LAMBDA_RANGE[0], "stop": LAMBDA_RANGE[1], "num": sizes["sensitivity_lambda"],
-                              "scale": "log"},
-            "knee_angle": {"start": PHI0_RANGE[0], "stop": PHI0_RANGE[1], "num": sizes["sensitivity_phi0"]}}
-    base = {**DEFAULT_GAIT, "p1": DEFAULT_ATTACHMENT[0], "p2": DEFAULT_ATTACHMENT[1]}
-    for parameter, values in (SMALL_SENSITIVITY if grid == "small" else SENSITIVITY).items():
-        for value in values:
-            spec = SweepSpec.create("linear-knee", fixed={**base, parameter: value}, axes=axes)
-            run = executor.sweep(spec)
-            optimum = refine_optimum(spec, run.dataset)
-            fixed_points += run.points_computed + optimum.fixed_points
-            rows.append({"varied": parameter, "value": value,
-                         "grid": f"{sizes['sensitivity_lambda']} x {sizes['sensitivity_phi0']}",
-                         "optimum": optimum.parameters, "performance_index": optimum.value,
-                         "cost_of_locomotion": optimum.cost_of_locomotion, "mobility": optimum.mobility,
-                         "on_boundary": optimum.on_boundary,
-                         "cost_spread": _spread(run.dataset["cost_of_locomotion"].values)["relative_spread"],
-                         "status_counts": run.counts})
+    keys = sorted((key for key in results if key[0] == "sensitivity"),
+                  key=lambda key: (list(SENSITIVITY).index(key[1]), key[2]))
+    for _kind, parameter, value in keys:
+        result = results[(_kind, parameter, value)]
+        optimum = result["optimum"]
+        fixed_points += result["points"] + optimum.fixed_points
+        rows.append({"varied": parameter, "value": value,
+                     "grid": f"{sizes['sensitivity_lambda']} x {sizes['sensitivity_phi0']}",
+                     "optimum": optimum.parameters, "performance_index": optimum.value,
+                     "cost_of_locomotion": optimum.cost_of_locomotion, "mobility": optimum.mobility,
+                     "on_boundary": optimum.on_boundary, "cost_spread": result["cost_spread"],
+                     "status_counts": result["counts"]})
     return rows, fixed_points
 
 
@@ -321,52 +423,88 @@ def straight_baseline(gait: dict | None = None) -> dict:
     """e* of the straight leg (same r, damping ratio and rule) at the same gait and
     ground: the baseline every knee design is compared with (issue: no baseline).
 
+    Parameters
+    ----------
+    gait : dict, optional
+        Values that replace ``DEFAULT_GAIT``'s.
+
     Returns
     -------
     dict
         ``cost_of_locomotion``, ``touchdown_angle_deg``, ``eigenvalue``, ``status``.
-    """
 
-    gait = {**DEFAULT_GAIT, **(gait or {})}
-    leg = build_leg({"leg": "straight", "stiffness": gait["stiffness"], "damping_ratio": gait["damping_ratio"]})
-    point = fixed_point(leg, speed=gait["speed"], height=gait["height"], ground=build_ground(gait))
-    record = cost_of(point)
-    return {"leg": leg.to_dict(), "status": point.status, "cost_of_locomotion": record.cost_of_locomotion,
-            "touchdown_angle_deg": point.touchdown_angle_deg if point.ok else None,
-            "eigenvalue": point.eigenvalue if point.ok else None}
+    Examples
+    --------
+    >>> round(straight_baseline()["cost_of_locomotion"], 4)
+    0.1458
+    """
+    return _straight_baseline({**DEFAULT_GAIT, **(gait or {})})
 
 
 def passive_error(kind: str, leg_values: dict, gait: dict | None = None) -> dict:
     """The passive estimate e* against the actuated lossy gait at the same apex
-    (``segslip.cost.passive_check``) for one design at the default gait."""
+    (``segslip.cost.passive_check``) for one design at the default gait.
 
-    gait = {**DEFAULT_GAIT, **(gait or {})}
-    leg = build_leg({"leg": kind, "stiffness": gait["stiffness"], "damping_ratio": gait["damping_ratio"],
-                     **leg_values})
-    check = passive_check(leg, speed=gait["speed"], height=gait["height"], ground=build_ground(gait))
-    return {"leg": leg.to_dict(), "status": check.status, "reason": check.reason,
-            "damping_ratio": gait["damping_ratio"], "passive_cost": check.passive_cost,
-            "actuated_cost": check.actuated_cost, "relative_error": check.relative_error}
+    Parameters
+    ----------
+    kind : str
+        Leg kind.
+    leg_values : dict
+        The leg's own values (segment ratio, knee angle, p1, p2, ...).
+    gait : dict, optional
+        Values that replace ``DEFAULT_GAIT``'s.
+
+    Returns
+    -------
+    dict
+        ``passive_cost``, ``actuated_cost``, ``relative_error``, ``status``, ``reason``.
+
+    Examples
+    --------
+    >>> round(passive_error("straight", {})["relative_error"], 2)
+    0.48
+    """
+    return _passive_error(kind, leg_values, {**DEFAULT_GAIT, **(gait or {})})
 
 
-def _cost_only_jobs(datasets: dict, executor: _Executor) -> dict:
-    """The cost-only optimum (least e*, w_omega = 0) of each default plane, submitted to
-    the pool (collected by ``_cost_only``)."""
-    jobs = {}
-    for name in PLANES:
-        spec, dataset, _counts = datasets[(name, DEFAULT_OPTIONS["damping"], DEFAULT_OPTIONS["normalization"])]
-        light = dataset[["status", "cost_of_locomotion", "mobility", "performance_index"]].load()
-        jobs[name] = executor.submit(_refine, spec, light, "cost_of_locomotion")
-    return jobs
+def _passive_map_summary(result: dict, sizes: dict) -> dict:
+    """The coarse map's error range and its best cells under the passive and the
+    actuated cost (PI and least e*): does the design answer survive?"""
+    data = result["dataset"]
+    error = np.asarray(data["passive_relative_error"].values, dtype=float)
+    finite = error[np.isfinite(error)]
+    best = {"passive_pi": best_cell(data, "performance_index"),
+            "actuated_pi": best_cell(data, "actuated_performance_index"),
+            "passive_cost": best_cell(data, "cost_of_locomotion"), "actuated_cost": best_cell(data, "actuated_cost")}
+    return {"grid": f"{sizes['passive']} x {sizes['passive']}", "cells": result["cells"],
+            "checked": int(finite.size), "relative_error_min": float(finite.min()) if finite.size else None,
+            "relative_error_max": float(finite.max()) if finite.size else None, "best_cells": best,
+            "pi_answer_survives": best["passive_pi"] == best["actuated_pi"] and best["passive_pi"] is not None,
+            "cost_answer_survives": best["passive_cost"] == best["actuated_cost"] and best["passive_cost"] is not None,
+            "mobility": "of the passive gait in both indices (the same apex)"}
 
 
-def _cost_only(jobs: dict) -> tuple[dict, int]:
-    out, fixed_points = {}, 0
-    for name, job in jobs.items():
-        optimum = job.result()
-        fixed_points += optimum.fixed_points
-        out[name] = {k: v for k, v in _optimum_row(optimum).items() if k != "performance_index"}
-    return out, fixed_points
+def _run_tasks(executor: _Executor, workers: int, out: Path, sizes: dict, grid: str, say) -> tuple[dict, list]:
+    """Every task of the study submitted at once, largest first; the dynamics figure as
+    soon as its four planes are in."""
+    scheduler = _Scheduler(executor, workers, say)
+    files = _plane_jobs(scheduler, out, sizes)
+    _sensitivity_jobs(scheduler, sizes, grid)
+    _passive_map_job(scheduler, out, sizes)
+    _facts_job(scheduler)
+    _small_jobs(scheduler)
+    linear = [("plane", "linear_lambda_phi0", *key) for key in itertools.product(DAMPING, NORMALIZATION)]
+
+    def on_result(key, result):
+        if key[0] == "plane":
+            say(f"{key[1]} (damping {key[2]}, normalization {key[3]}): {result['summary']}")
+        if key in linear and all(k in scheduler.results for k in linear):  # the last of the four
+            datasets = {k[1:]: (None, scheduler.results[k]["dataset"][["cost_of_locomotion", "status"]], None)
+                        for k in linear}
+            scheduler.add(("dynamics",), dynamics_task, {"out": out, "datasets": datasets, "title": DYNAMICS_TITLE},
+                          FIGURE_COST)
+
+    return scheduler.run(on_result), files
 
 
 def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log=None) -> dict:
@@ -397,65 +535,64 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
     out.mkdir(parents=True, exist_ok=True)
     workers = local_workers(workers)
     sizes = GRIDS[grid]
-    default = (DEFAULT_OPTIONS["damping"], DEFAULT_OPTIONS["normalization"])
     with _Executor(workers) as executor:
-        baseline = executor.submit(straight_baseline)
-        straight_passive = executor.submit(passive_error, "straight", {})
-        datasets, fixed_points, files = _run_planes(executor, out, sizes, say)
-        combos, count = _optima(datasets, executor)
-        fixed_points += count
-        say(f"optimum refined under {len(combos)} option combinations")
-        best = {c["plane"]: c for c in combos if _is_default(c)}
-        optimum = best["linear_lambda_phi0"]["optimum"]
-        passive = executor.submit(passive_error, "linear-knee", {**optimum, "p1": DEFAULT_ATTACHMENT[0],
-                                                                 "p2": DEFAULT_ATTACHMENT[1]}) if optimum else None
-        cost_only_jobs = _cost_only_jobs(datasets, executor)
-        facts, count = _facts(datasets, executor)
-        fixed_points += count
-        plane_spread = _spread(datasets[("linear_lambda_phi0", *default)][1]["cost_of_locomotion"].values)
-        sensitivity, count = _sensitivity(executor, sizes, grid, best["linear_lambda_phi0"],
-                                          plane_spread["relative_spread"])
-        fixed_points += count
-        say(f"sensitivity: {len(sensitivity)} sweeps")
-        cost_only, count = _cost_only(cost_only_jobs)
-        fixed_points += count
-        baseline, passive = baseline.result(), (passive.result() if passive is not None else None)
-        straight_passive = straight_passive.result()
-    for name in PLANES:
-        files += figure_plane(out, name, datasets[(name, *default)][1], best[name], plane_title(name, DEFAULT_GAIT),
-                              baseline.get("cost_of_locomotion"))
-    files += figure_dynamics(out, datasets, DYNAMICS_TITLE)
-    sentence, emerged = headline_sentence(combos, DEFAULT_OPTIONS)
-    summary = {
-        "study": "segslip paper: Chatzakos & Papadopoulos Fig. 2 analogues (docs/model.md)",
-        "grid": grid, "grid_sizes": sizes, "workers": workers,
-        "default_gait": DEFAULT_GAIT, "attachment_lambda_phi0_plane": list(DEFAULT_ATTACHMENT),
-        "p_plane_at": P_PLANE_AT, "default_options": DEFAULT_OPTIONS,
-        "emergence_criterion": {k: list(v) for k, v in EMERGES.items()},
-        "planes": {name: {"spec": datasets[(name, *default)][0].to_dict(),
-                          "status_counts": datasets[(name, *default)][2], "store": f"stores/{name}.zarr",
-                          "spec_toml": f"specs/{name}.toml"} for name in PLANES},
-        "default_optimum": {name: {k: best[name][k] for k in ("optimum", "grid_optimum", "performance_index",
-                                                              "cost_of_locomotion", "mobility", "on_boundary")}
-                            for name in PLANES},
-        "cost_only_optimum": cost_only,
-        "straight_baseline": baseline,
-        "passive_check": passive,
-        "passive_check_straight": straight_passive,
-        "optima": combos,
-        "sensitivity": sensitivity,
-        "facts": facts,
-        "headline": sentence,
-        "emerges_under": emerged,
-        "fixed_points": fixed_points,
-        "segslip_version": __version__,
-        "seconds": round(time.perf_counter() - started, 2),
-    }
+        results, files = _run_tasks(executor, workers, out, sizes, grid, say)
+    summary = _summary(results, sizes, grid, workers)
+    summary["seconds"] = round(time.perf_counter() - started, 2)
+    files += [f for key, result in results.items() if key[0] in ("plane", "passive_map")
+              for f in result.get("files", [])] + list(results[("dynamics",)])
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=_json_default))
     (out / "summary.md").write_text(markdown(summary))
     files += [out / "summary.json", out / "summary.md"]
     _write_manifest(out, files, grid, __version__)
     return summary
+
+
+def _summary(results: dict, sizes: dict, grid: str, workers: int) -> dict:
+    """summary.json's content from the tasks' results."""
+    default = (DEFAULT_OPTIONS["damping"], DEFAULT_OPTIONS["normalization"])
+    planes = {key[1:]: result for key, result in results.items() if key[0] == "plane"}
+    planes = {key: planes[key] for key in sorted(planes, key=lambda k: (DAMPING.index(k[1]),
+                                                                        NORMALIZATION.index(k[2]),
+                                                                        PLANES.index(k[0])))}
+    combos, fixed_points = _optima(planes)
+    best = {c["plane"]: c for c in combos if _is_default(c)}
+    main = planes[("linear_lambda_phi0", *default)]
+    plane_spread = _spread(main["dataset"]["cost_of_locomotion"].values)
+    sensitivity, count = _sensitivity(results, sizes, best["linear_lambda_phi0"], plane_spread["relative_spread"])
+    cost_only = {name: {k: v for k, v in _optimum_row(planes[(name, *default)]["cost_only"]).items()
+                        if k != "performance_index"} for name in PLANES}
+    passive_map = results[("passive_map",)]
+    fixed_points += (count + sum(p["points"] for p in planes.values()) + results[("p1_equals_p2",)]["points"]
+                     + sum(c["optimizer_fixed_points"] for c in cost_only.values()) + passive_map["points"])
+    sentence, emerged = headline_sentence(combos, DEFAULT_OPTIONS)
+    return {
+        "study": "segslip paper: Chatzakos & Papadopoulos Fig. 2 analogues (docs/model.md)",
+        "grid": grid, "grid_sizes": sizes, "workers": workers,
+        "default_gait": DEFAULT_GAIT, "attachment_lambda_phi0_plane": list(DEFAULT_ATTACHMENT),
+        "p_plane_at": P_PLANE_AT, "default_options": DEFAULT_OPTIONS,
+        "emergence_criterion": {k: list(v) for k, v in EMERGES.items()},
+        "planes": {name: {"spec": planes[(name, *default)]["spec"].to_dict(),
+                          "status_counts": planes[(name, *default)]["counts"], "store": f"stores/{name}.zarr",
+                          "spec_toml": f"specs/{name}.toml"} for name in PLANES},
+        "default_optimum": {name: {k: best[name][k] for k in ("optimum", "grid_optimum", "performance_index",
+                                                              "cost_of_locomotion", "mobility", "on_boundary",
+                                                              "eigenvalue", "stable", "ties")}
+                            for name in PLANES},
+        "cost_only_optimum": cost_only,
+        "stability": main.get("stable"),
+        "straight_baseline": results[("baseline",)],
+        "passive_check": main.get("passive"),
+        "passive_check_straight": results[("passive_straight",)],
+        "passive_map": _passive_map_summary(passive_map, sizes),
+        "optima": combos,
+        "sensitivity": sensitivity,
+        "facts": _facts(planes, results[("p1_equals_p2",)]),
+        "headline": sentence,
+        "emerges_under": emerged,
+        "fixed_points": fixed_points,
+        "segslip_version": __version__,
+    }
 
 
 def _write_manifest(out: Path, files: list[Path], grid: str, version: str) -> None:

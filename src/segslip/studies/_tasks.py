@@ -1,0 +1,266 @@
+"""The units of work of ``segslip paper``, each run whole in one worker of the study's
+process pool (or in this process without one): a sweep with everything that needs
+only its own data (refined optima under the index options, the figure of a stored
+plane), a sensitivity sweep and its optimum, the passive premise's coarse map, the
+figure of e* under the dynamics choices. A task returns plain values and light
+datasets, never a handle on a store.
+
+docs/model.md "The paper's headline, as a target", "Stability in design" and "Losses"
+(passive_check).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..cost import cost_of, passive_check, performance_index_array
+from ..gaits import fixed_point
+from ..model import Status, build_ground, build_leg
+from ..sweep import SweepSpec, refine_optimum, run_sweep, with_options
+
+#: the stored outputs the refinements and the figures read (the rest stays in the store)
+LIGHT = ("status", "thigh_length", "shank_length", "min_leg_length", "stance_mobility_integral", "stance_time",
+         "cost_of_locomotion", "mobility", "performance_index", "eigenvalue", "stable", "touchdown_angle_deg")
+
+
+def sweep_light(kind: str, fixed: dict, axes: dict, store=None):
+    """One sweep run whole in this process.
+
+    Parameters
+    ----------
+    kind, fixed, axes
+        As ``SweepSpec.create`` takes them.
+    store : Path, optional
+        Zarr store to write (overwritten), or None for memory only.
+
+    Returns
+    -------
+    tuple
+        (spec, light dataset (``LIGHT`` outputs, loaded), status counts, points computed,
+        the run's one-line summary).
+    """
+    spec = SweepSpec.create(kind, fixed=fixed, axes=axes)
+    run = run_sweep(spec, store, workers=1, overwrite=True, progress=False)
+    light = run.dataset[[name for name in LIGHT if name in run.dataset]].load()
+    return spec, light, run.counts, run.points_computed, run.summary()
+
+
+def refine_under(spec: SweepSpec, light, options: dict, objective: str = "performance_index"):
+    """``refine_optimum`` of a sweep under other index options (``with_options``:
+    mobility and PI recomputed from the stored outputs, no sweep again)."""
+    option_spec, option_data = with_options(spec, light, **options)
+    return refine_optimum(option_spec, option_data, objective)
+
+
+def straight_baseline(gait: dict) -> dict:
+    """e* of the straight leg (same r, damping ratio and rule) at the same gait and
+    ground: the baseline every knee design is compared with.
+
+    Parameters
+    ----------
+    gait : dict
+        Flat gait, leg and ground values (``paper.DEFAULT_GAIT``).
+
+    Returns
+    -------
+    dict
+        ``cost_of_locomotion``, ``touchdown_angle_deg``, ``eigenvalue``, ``status``.
+    """
+    leg = build_leg({"leg": "straight", "stiffness": gait["stiffness"], "damping_ratio": gait["damping_ratio"]})
+    point = fixed_point(leg, speed=gait["speed"], height=gait["height"], ground=build_ground(gait))
+    record = cost_of(point)
+    return {"leg": leg.to_dict(), "status": point.status, "cost_of_locomotion": record.cost_of_locomotion,
+            "touchdown_angle_deg": point.touchdown_angle_deg if point.ok else None,
+            "eigenvalue": point.eigenvalue if point.ok else None}
+
+
+def passive_error(kind: str, leg_values: dict, gait: dict) -> dict:
+    """The passive estimate e* against the actuated lossy gait at the same apex
+    (``segslip.cost.passive_check``) for one design.
+
+    Parameters
+    ----------
+    kind : str
+        Leg kind.
+    leg_values : dict
+        The leg's own values (segment ratio, knee angle, p1, p2, ...).
+    gait : dict
+        Flat gait, leg and ground values (``paper.DEFAULT_GAIT``).
+
+    Returns
+    -------
+    dict
+        ``passive_cost``, ``actuated_cost``, ``relative_error`` (passive / actuated - 1),
+        ``status`` and ``reason``.
+    """
+    leg = build_leg({"leg": kind, "stiffness": gait["stiffness"], "damping_ratio": gait["damping_ratio"],
+                     **leg_values})
+    check = passive_check(leg, speed=gait["speed"], height=gait["height"], ground=build_ground(gait))
+    return {"leg": leg.to_dict(), "status": check.status, "reason": check.reason,
+            "damping_ratio": gait["damping_ratio"], "passive_cost": check.passive_cost,
+            "actuated_cost": check.actuated_cost, "relative_error": check.relative_error}
+
+
+def plane_task(job: dict) -> dict:
+    """A plane of the study: its sweep (into its store for the default options), its
+    refined optimum under each index-option combination, and, for a stored plane, the
+    cost-only optimum, the figure, and what ``job`` asks besides (``stable``: the
+    self-stable optimum; ``passive``: the passive check at the default optimum).
+
+    Parameters
+    ----------
+    job : dict
+        ``kind``, ``fixed``, ``axes``, ``store``, ``combos`` (list of (row, index
+        options)), and optional ``cost_only``, ``figure`` ((out, name, title, gait)),
+        ``stable`` (index options), ``passive`` ((p1, p2, gait)).
+
+    Returns
+    -------
+    dict
+        ``spec``, ``dataset`` (light), ``counts``, ``points``, ``summary``, ``optima``
+        (OptimumResult per combo row), and the asked extras.
+    """
+    spec, light, counts, points, summary = sweep_light(job["kind"], job["fixed"], job["axes"], job.get("store"))
+    optima = [(row, refine_under(spec, light, options)) for row, options in job["combos"]]
+    result = {"spec": spec, "dataset": light, "counts": counts, "points": points, "summary": summary,
+              "optima": optima, "files": []}
+    default = optima[0][1]
+    if job.get("cost_only"):
+        result["cost_only"] = refine_optimum(spec, light, "cost_of_locomotion")
+    if job.get("stable") is not None:
+        result["stable"] = stable_optimum(spec, light, job["stable"], default)
+    if job.get("passive") and default.parameters:
+        p1, p2, gait = job["passive"]
+        result["passive"] = passive_error(spec.kind, {**default.parameters, "p1": p1, "p2": p2}, gait)
+    if job.get("figure"):
+        from ._figures import figure_plane
+
+        out, name, title, gait = job["figure"]
+        baseline = straight_baseline(gait)["cost_of_locomotion"]
+        best = {"optimum": default.parameters, "performance_index": default.value}
+        result["files"] = figure_plane(Path(out), name, light, best, title, baseline)
+    return result
+
+
+def stable_optimum(spec: SweepSpec, light, options: dict, unconstrained) -> dict:
+    """The self-stable optimum (|eigenvalue| < 1) beside the unconstrained one: the
+    refinement under the sweep's ``require_stable`` index option (``with_options``), which
+    ranks only self-stable designs (docs/model.md "Stability in design").
+
+    Returns
+    -------
+    dict
+        ``unconstrained`` and ``stable`` rows (optimum, PI, e*, omega, eigenvalue, stable,
+        ties), ``route`` and the count of self-stable grid cells.
+    """
+    stable_cells = np.asarray(light["stable"].values, dtype=bool)
+    found = refine_under(spec, light, {**options, "require_stable": True})
+    return {"unconstrained": stability_row(unconstrained), "stable": stability_row(found),
+            "route": "refine_optimum with require_stable = true (only |eigenvalue| < 1 is ranked)",
+            "stable_cells": int(stable_cells.sum()), "cells": int(stable_cells.size)}
+
+
+def stability_row(optimum) -> dict:
+    """An optimum with its gait's eigenvalue, stability and ties (``OptimumResult``)."""
+    return {"optimum": optimum.parameters, "grid_optimum": optimum.grid_parameters,
+            "performance_index": optimum.value, "cost_of_locomotion": optimum.cost_of_locomotion,
+            "mobility": optimum.mobility, "on_boundary": optimum.on_boundary, "eigenvalue": optimum.eigenvalue,
+            "stable": optimum.stable, "ties": tie_words(optimum)}
+
+
+def tie_words(optimum) -> dict:
+    """How many grid cells tie with the best, and in words (``OptimumResult.ties``)."""
+    ties = optimum.ties or {}
+    return {"count": ties.get("count"), "description": ties.get("description")}
+
+
+def sweep_task(job: dict) -> dict:
+    """A sweep alone (``sweep_light``): ``spec``, light ``dataset``, ``counts``, ``points``."""
+    spec, light, counts, points, summary = sweep_light(job["kind"], job["fixed"], job["axes"], job.get("store"))
+    return {"spec": spec, "dataset": light, "counts": counts, "points": points, "summary": summary}
+
+
+def sensitivity_task(job: dict) -> dict:
+    """One row of the sensitivity table: a sweep on the sensitivity grid with one value
+    changed, and its refined PI optimum (PI normalised over its own grid)."""
+    spec, light, counts, points, _summary = sweep_light(job["kind"], job["fixed"], job["axes"])
+    optimum = refine_optimum(spec, light)
+    cost = np.asarray(light["cost_of_locomotion"].values, dtype=float)
+    finite = cost[np.isfinite(cost)]
+    return {"optimum": optimum, "counts": counts, "points": points,
+            "cost_spread": float(finite.max() / finite.min() - 1.0) if finite.size else None}
+
+
+def passive_map_task(job: dict) -> dict:
+    """The passive premise over a coarse lambda x phi0 map: at every cell the passive
+    estimate e* against the actuated lossy gait (``passive_check``), and the PI best
+    cell with either cost (mobility from the passive gait in both, over the same cells).
+
+    Parameters
+    ----------
+    job : dict
+        ``fixed``, ``axes`` (the coarse grid), ``gait`` (flat gait values), optional
+        ``figure`` ((out, title)).
+
+    Returns
+    -------
+    dict
+        ``dataset`` (the coarse sweep with ``passive_relative_error``, ``actuated_cost``,
+        ``actuated_performance_index``), ``cells`` (one dict per cell), ``points``,
+        ``files``.
+    """
+    spec, light, _counts, points, _summary = sweep_light("linear-knee", job["fixed"], job["axes"])
+    names = [axis.name for axis in spec.axes]
+    cells, error, actuated = [], np.full(spec.shape, np.nan), np.full(spec.shape, np.nan)
+    for index in np.ndindex(*spec.shape):
+        where = {name: float(axis.values[i]) for name, axis, i in zip(names, spec.axes, index)}
+        leg = {k: spec.fixed_values[k] for k in ("p1", "p2")}
+        check = passive_error("linear-knee", {**leg, **where}, job["gait"])
+        cells.append({**where, **{k: check[k] for k in ("status", "passive_cost", "actuated_cost", "relative_error")},
+                      "mobility": _finite(light["mobility"].values[index])})
+        if check["relative_error"] is not None:
+            error[index], actuated[index] = check["relative_error"], check["actuated_cost"]
+    opts = spec.option_values
+    data = light.copy()
+    dims = light["cost_of_locomotion"].dims
+    data["passive_relative_error"] = (dims, error, {"long_name": "passive e* / actuated e* - 1", "units": "-"})
+    data["passive_error_percent"] = (dims, 100.0 * error, {"long_name": "passive e* / actuated e* - 1", "units": "%"})
+    data["actuated_cost"] = (dims, actuated, {"long_name": "actuated cost of locomotion e*", "units": "-"})
+    index = performance_index_array(actuated, np.asarray(light["mobility"].values, dtype=float), opts["w_e"],
+                                    opts["w_omega"], opts["form"])
+    data["actuated_performance_index"] = (dims, index, {"long_name": "PI with the actuated e*", "units": "-"})
+    result = {"spec": spec, "dataset": data, "cells": cells, "points": points + len(cells), "files": []}
+    if job.get("figure"):
+        from ._figures import figure_passive_map
+
+        out, title = job["figure"]
+        result["files"] = figure_passive_map(Path(out), data, title)
+    return result
+
+
+def _finite(value) -> float | None:
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def best_cell(dataset, variable: str) -> dict | None:
+    """The grid cell of least ``variable`` (NaN cells skipped), as axis -> value."""
+    values = np.asarray(dataset[variable].values, dtype=float)
+    ok = np.isfinite(values)
+    if "status" in dataset:
+        ok &= np.asarray(dataset["status"].values) == Status.OK.code
+    if not ok.any():
+        return None
+    index = np.unravel_index(int(np.argmin(np.where(ok, values, math.inf))), values.shape)
+    dims = dataset[variable].dims
+    return {dim: float(dataset[dim].values[i]) for dim, i in zip(dims, index)}
+
+
+def dynamics_task(job: dict) -> list:
+    """``figure_dynamics`` of the four linear-knee planes (light datasets)."""
+    from ._figures import figure_dynamics
+
+    return figure_dynamics(Path(job["out"]), job["datasets"], job["title"])
