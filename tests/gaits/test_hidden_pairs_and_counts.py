@@ -84,7 +84,7 @@ def test_hidden_peak_pair_first_gait_is_the_lower_root():
     0.01 deg scan."""
     low, _high = _peak_roots(*FIRST)
     point = segslip.fixed_point(PEAK_LEG, speed=FIRST[0], height=FIRST[1])
-    assert point.status == "ok" and point.options["search"] == "first"
+    assert point.status == "ok" and point.options.get("search") == "first"
     # the residual's slope at the root is ~0.08 per deg and both routes resolve it to
     # ~1e-11: the angles agree to ~1e-9 deg; 1e-7 deg leaves a margin
     assert point.touchdown_angle_deg == pytest.approx(low, abs=1e-7)
@@ -151,7 +151,7 @@ def test_hidden_valley_pair_both_searches(valley_roots):
     # slope of h' - h at the roots ~0.05 per unit height and both resolve |h' - h| to
     # ~1e-12: heights agree to ~1e-10; 1e-8 is the margin
     assert point.status == "ok" and point.apex_height == pytest.approx(low, abs=1e-8)
-    assert point.options["search"] == "first"  # the first-gait search itself, not its thorough fallback
+    assert point.options.get("search") == "first"  # the first-gait search itself, not its thorough fallback
     points = gaits.fixed_points(VALLEY_LEG, touchdown_angle=VALLEY_ANGLE, energy=VALLEY_ENERGY, scan_points=16)
     assert [p.apex_height for p in points] == pytest.approx([low, high], abs=1e-8)
 
@@ -185,12 +185,13 @@ _COUNTING = textwrap.dedent("""
     from segslip._core import legforce, stance
     from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
 
-    calls = {"all": 0, "jacobian": 0}
+    calls = {"all": 0, "full": 0}
     kernel = stance.stride_kernel
 
     def counting(p, *args):
         calls["all"] += 1
-        calls["jacobian"] += int(p[legforce.P_SENSITIVITY] > 0.0)
+        # at the leg's own tolerances (the scan's cheap strides run looser)
+        calls["full"] += int(p[legforce.P_RTOL] == DEFAULT_TOLERANCES.rtol)
         return kernel(p, *args)
 
     stance.stride_kernel = counting  # the solver calls it through the module (JIT off)
@@ -198,11 +199,11 @@ _COUNTING = textwrap.dedent("""
     for kind, args, speed, height in json.loads(sys.argv[1]):
         leg = segslip.make_leg(kind, **args)
         p = core_parameters(leg, segslip.Ground(), DEFAULT_TOLERANCES, sensitivity=True)
-        calls.update(all=0, jacobian=0)
+        calls.update(all=0, full=0)
         result = segslip.fixed_point_batch(p[None, :], np.array([speed]), np.array([height]), parallel=False)
         rows.append({"status": int(result["status"][0]), "evaluations": int(result["evaluations"][0]),
                      "iterations": int(result["iterations"][0]), "counted": calls["all"],
-                     "counted_jacobian": calls["jacobian"]})
+                     "counted_full": calls["full"]})
     print(json.dumps(rows))
 """)
 
@@ -217,8 +218,9 @@ COUNT_CASES = [
 
 
 def test_reported_stride_counts_equal_the_strides_run():
-    """``evaluations`` (all strides of a row) and ``iterations`` (strides at the leg's
-    tolerances, the ones with the Jacobian) of the first-gait search, over a plain root,
+    """``evaluations`` (all strides of a row) and ``iterations`` (full-accuracy strides:
+    at the leg's own tolerances, where the scan's cheap strides run looser) of the
+    first-gait search, over a plain root,
     a hidden pair, a row with no gait and a root beside a failure boundary. Independent
     route: a wrapper around the stride kernel counts the calls (numba's JIT disabled in a
     subprocess, so the solver's calls go through the module attribute)."""
@@ -230,4 +232,4 @@ def test_reported_stride_counts_equal_the_strides_run():
     assert [row["status"] for row in rows] == [0, 0, 100, 100, 0]  # premise: each case takes its path
     for row in rows:
         assert row["evaluations"] == row["counted"], row
-        assert row["iterations"] == row["counted_jacobian"], row
+        assert row["iterations"] == row["counted_full"], row
