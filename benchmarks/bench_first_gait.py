@@ -1,15 +1,17 @@
 """Where a first-gait search and a sweep point spend their time, and the on-demand scan
-beside the present route, in one process.
+beside the scan-first reference (the route before it), in one process.
 
 Run: ``.venv/bin/python benchmarks/bench_first_gait.py [--n 2000] [--num 200] [--skip-store]``.
 
 1. The first-gait search (``fixed_point``, ``fixed_point_grid`` and the sweeps use it) on
    a 2,000-point speed array and a 2,000-point height array of the straight leg and on
    a sample of the 200 x 200 linear-knee plane of ``bench_sweep.py``: gaits per CPU
-   second on one core of the present route (``fixedpoint.solve_first_rows_serial``: the
-   16-point scan first) beside ``firstgait.first_rows_serial`` (the scan on demand; with
-   ``count_all`` the same outputs, without it stopping at the first gait), the ratio,
-   and the mean strides per gait by kind (scan, cheap brackets/probes, full accuracy).
+   second on one core of the reference (``fixedpoint.solve_first_reference`` on every
+   row: the 16-point scan first, the route before the on-demand search) beside
+   ``firstgait.first_rows_serial`` (the scan on demand; with ``count_all`` the same
+   outputs, without it stopping at the first gait; ``count_all`` with the lean Newton is
+   the route of ``fixed_point``, ``fixed_point_grid`` and the sweeps), the ratio, and
+   the mean strides per gait by kind (scan, cheap brackets/probes, full accuracy).
 2. One stride of each kind the search runs (scan, apex with Jacobian, full), in us.
 3. A sweep point: building its leg (``point_rows``), the solve and outputs
    (``solve_points``), in us of CPU.
@@ -41,6 +43,7 @@ import segslip
 from segslip._core import firstgait as fg
 from segslip._core import fixedpoint as fpc
 from segslip._core import stance as st
+from segslip._core.jit import jit
 from segslip._core.legforce import P_LOSSES, P_SENSITIVITY
 from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
 from segslip.sweep import SweepSpec, run_sweep
@@ -67,10 +70,30 @@ def _rows(kernel, extra, params, heights, speeds):
     return result
 
 
-ROUTES = (("present: solve_first (scan first)", fpc.solve_first_rows_serial, ()),
+@jit
+def reference_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, status, x,
+                          residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
+    """``fpc.solve_first_reference`` on every row, one thread: the rows loop of
+    ``firstgait.first_rows_serial`` around the reference (the route before it)."""
+    summary = np.empty(fpc.N_SUMMARY)
+    for i in range(a_values.shape[0]):
+        p = params[i] if params.shape[0] > 1 else params[0]
+        code, xi, ri, mi, eig, used = fpc.solve_first_reference(p, modes[i], a_values[i], b_values[i], lowers[i],
+                                                                uppers[i], n_scan, n_boundary, summary, outs[i])
+        status[i] = code
+        x[i] = xi
+        residual[i] = ri
+        mismatch[i] = mi
+        eigenvalue[i] = eig
+        strides[i] = used
+        n_brackets[i] = int(summary[fpc.S_N_BRACKETS])
+        evaluations[i] = int(summary[fpc.S_EVALUATIONS])
+
+
+ROUTES = (("reference: scan first (the route before)", reference_rows_serial, ()),
           ("on demand, count_all (same outputs)", fg.first_rows_serial, (True, False)),
           ("on demand, stop at the first gait", fg.first_rows_serial, (False, False)),
-          ("on demand, count_all, lean Newton", fg.first_rows_serial, (True, True)),
+          ("on demand, count_all, lean (the route now)", fg.first_rows_serial, (True, True)),
           ("on demand, first gait, lean Newton", fg.first_rows_serial, (False, True)))
 
 
@@ -99,7 +122,7 @@ def bench_search(label: str, params, heights, speeds) -> None:
         ok = result[0] == st.OK
         both = ok & (reference[0] == st.OK)
         worst = np.degrees(np.max(np.abs(result[1][both] - reference[1][both]), initial=0.0))
-        print(f"  {name:38s} {rate:8.0f}  ratio {rate / base:4.2f}x  strides per gait {result[7].mean():5.1f} "
+        print(f"  {name:42s} {rate:8.0f}  ratio {rate / base:4.2f}x  strides per gait {result[7].mean():5.1f} "
               f"(full accuracy {result[5][ok].mean():3.1f})  gait bit for bit: {same} (angle {worst:.0e} deg)")
 
 

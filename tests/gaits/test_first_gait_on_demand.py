@@ -1,8 +1,9 @@
 """The first-gait search with its scan evaluated on demand
-(``segslip._core.firstgait.solve_first_on_demand``) returns what the scan-everything-first
-search (``segslip._core.fixedpoint.solve_first``, the route of ``fixed_point``) returns.
+(``segslip._core.firstgait.solve_first_on_demand``, the route of ``fixed_point``,
+``fixed_point_grid``, ``fixed_point_batch`` and the sweeps) returns what the
+scan-everything-first search (``segslip._core.fixedpoint.solve_first_reference``) returns.
 
-Independent route: ``solve_first`` itself, a separate implementation that evaluates all
+Independent route: ``solve_first_reference``, a separate implementation that evaluates all
 16 scan points before it examines any interval; the new search reads the same scan
 values lazily, so both must agree bit for bit (no tolerance: the same floating-point
 operations on the same numbers). The cases are those of tests/gaits/test_fast_fixed_point.py
@@ -43,7 +44,7 @@ def _solve(function, leg, *extra, **request):
 
 
 def _assert_same(case, leg, **request):
-    reference, ref_summary, ref_out = _solve(fpc.solve_first, leg, **request)
+    reference, ref_summary, ref_out = _solve(fpc.solve_first_reference, leg, **request)
     counted, summary, out = _solve(fg.solve_first_on_demand, leg, True, False, **request)
     first, first_summary, first_out = _solve(fg.solve_first_on_demand, leg, False, False, **request)
     # count_all: every output, the counts included
@@ -135,24 +136,83 @@ def _batch(kernel, extra, params, speeds, heights):
     return result
 
 
+def _reference_rows(params, speeds, heights):
+    """``fixed_point_batch``'s outputs built row by row from ``solve_first_reference`` at
+    the row's apex (``fpc.angle_range``); a row with height <= 0 or speed < 0 has no gait
+    and nothing run, as ``fixed_point_batch`` documents."""
+    n = speeds.size
+    result = {"status": np.full(n, fpc.NO_FIXED_POINT, dtype=np.int64), "touchdown_angle": np.full(n, np.nan),
+              "eigenvalue": np.full(n, np.nan), "residual": np.full(n, np.nan),
+              "iterations": np.zeros(n, dtype=np.int64), "n_solutions": np.zeros(n, dtype=np.int64),
+              "evaluations": np.zeros(n, dtype=np.int64), "stride_out": np.full((n, st.N_OUT), np.nan)}
+    summary = np.empty(fpc.N_SUMMARY)
+    for i in range(n):
+        if not (heights[i] > 0.0 and speeds[i] >= 0.0):
+            continue
+        lower, upper = fpc.angle_range(heights[i])
+        code, x, residual, _mismatch, eigenvalue, newton = fpc.solve_first_reference(
+            params[i], fpc.MODE_ANGLE, heights[i], speeds[i], lower, upper, SCAN_POINTS, BOUNDARY_STEPS, summary,
+            result["stride_out"][i])
+        result["status"][i] = code
+        result["iterations"][i] = newton
+        result["evaluations"][i] = int(summary[fpc.S_EVALUATIONS])
+        if code != fpc.NO_FIXED_POINT:
+            result["touchdown_angle"][i] = x
+            result["eigenvalue"][i] = eigenvalue
+            result["residual"][i] = residual
+            result["n_solutions"][i] = int(summary[fpc.S_N_BRACKETS])
+    return result
+
+
+BATCH_LEGS = [segslip.StraightLeg(20.0), segslip.LinearKneeLeg(20.0, 1.0, 110.0, attachment=(0.3, 0.6)),
+              segslip.RotationalKneeLeg(20.0, 1.0, 134.0, damping_ratio=0.1)]
+# gaits; no gait (speed 0.2 at h = 0.95: the hip hits the ground); an invalid row (height 0)
+BATCH_SPEEDS = np.array([0.2, 1.2, 1.6, 2.4, 1.6])
+BATCH_HEIGHTS = np.array([0.95, 1.0, 1.05, 1.15, 0.0])
+
+
+def _batch_params(leg):
+    p = core_parameters(leg, segslip.Ground(), DEFAULT_TOLERANCES, sensitivity=True)
+    return np.ascontiguousarray(np.broadcast_to(p, (BATCH_SPEEDS.size, p.size)))
+
+
 @pytest.mark.parametrize("parallel", [False, True])
-def test_batch_kernels_equal_fixed_point_batch(parallel):
-    """``firstgait.batch_*`` with count_all equals ``segslip.gaits.fixed_point_batch``
-    (the sweeps' present kernel) in every output bit for bit, over straight and knee legs
-    with gaits, no gait (speed 0.2 at h = 0.95, the hip hits the ground) and an invalid
-    row (height 0); stopping at the first gait keeps every output but the counts."""
-    legs = [segslip.StraightLeg(20.0), segslip.LinearKneeLeg(20.0, 1.0, 110.0, attachment=(0.3, 0.6)),
-            segslip.RotationalKneeLeg(20.0, 1.0, 134.0, damping_ratio=0.1)]
-    speeds = np.array([0.2, 1.2, 1.6, 2.4, 1.6])
-    heights = np.array([0.95, 1.0, 1.05, 1.15, 0.0])
-    for leg in legs:
-        p = core_parameters(leg, segslip.Ground(), DEFAULT_TOLERANCES, sensitivity=True)
-        params = np.ascontiguousarray(np.broadcast_to(p, (speeds.size, p.size)))
-        reference = segslip.gaits.fixed_point_batch(params, speeds, heights, parallel=parallel)
+def test_batch_kernels_equal_the_reference_row_by_row(parallel):
+    """``firstgait.batch_*`` equals ``solve_first_reference`` run row by row: with
+    count_all every output bit for bit; stopping at the first gait every output but the
+    counts. Independent route: the scan-everything-first reference, over straight and knee
+    legs with gaits, no gait and an invalid row."""
+    for leg in BATCH_LEGS:
+        params = _batch_params(leg)
+        reference = _reference_rows(params, BATCH_SPEEDS, BATCH_HEIGHTS)
         kernel = fg.batch_parallel if parallel else fg.batch_serial
-        counted = _batch(kernel, (True, False), params, speeds, heights)
-        first = _batch(kernel, (False, False), params, speeds, heights)
+        counted = _batch(kernel, (True, False), params, BATCH_SPEEDS, BATCH_HEIGHTS)
+        first = _batch(kernel, (False, False), params, BATCH_SPEEDS, BATCH_HEIGHTS)
         for name, expected in reference.items():
             np.testing.assert_array_equal(counted[name], expected, err_msg=f"{leg} {name}")
             if name not in ("n_solutions", "evaluations"):
                 np.testing.assert_array_equal(first[name], expected, err_msg=f"{leg} {name}")
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_fixed_point_batch_is_the_reference_with_the_lean_newton(parallel):
+    """``segslip.gaits.fixed_point_batch`` (count_all, lean Newton) against
+    ``solve_first_reference`` row by row. Independent route: the reference search. The
+    scan and its brackets are the same arithmetic, so status and n_solutions are equal
+    exactly; the root is the same to 1e-9 deg (the issue's bound for "the same root"; the
+    two Newton routes end ~1 ulp apart, see ``_assert_lean_same_root``), the residual
+    within RESIDUAL_TOL, and the eigenvalue, from the exact Jacobian at roots ~1e-12
+    apart, to 1e-9 relative."""
+    for leg in BATCH_LEGS:
+        params = _batch_params(leg)
+        reference = _reference_rows(params, BATCH_SPEEDS, BATCH_HEIGHTS)
+        lean = segslip.gaits.fixed_point_batch(params, BATCH_SPEEDS, BATCH_HEIGHTS, parallel=parallel)
+        np.testing.assert_array_equal(lean["status"], reference["status"], err_msg=str(leg))
+        np.testing.assert_array_equal(lean["n_solutions"], reference["n_solutions"], err_msg=str(leg))
+        ok = reference["status"] == st.OK
+        assert ok.any(), leg  # gaits exist on these rows, so the comparison is not empty
+        np.testing.assert_allclose(np.degrees(lean["touchdown_angle"][ok]),
+                                   np.degrees(reference["touchdown_angle"][ok]), rtol=0, atol=1e-9)
+        assert np.all(lean["residual"][ok] <= fpc.RESIDUAL_TOL), leg
+        np.testing.assert_allclose(lean["eigenvalue"][ok], reference["eigenvalue"][ok], rtol=1e-9, atol=1e-12)
+        assert np.all(np.isnan(lean["touchdown_angle"][~ok])), leg

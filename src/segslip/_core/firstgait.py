@@ -1,26 +1,27 @@
 """The first (smallest-x) fixed point with the scan evaluated on demand (docs/model.md
-"Return map and fixed points").
+"Return map and fixed points"): the route of ``segslip.fixed_point``, ``fixed_point_grid``,
+``fixed_point_batch`` and the design sweeps, all with ``count_all`` and ``lean`` True.
 
-``solve_first_on_demand`` is ``fixedpoint.solve_first`` with one change: the coarse scan's
+``solve_first_on_demand`` is ``fixedpoint.solve_first_reference`` with one change: the coarse scan's
 points are evaluated in increasing x only as the interval search reaches them, instead
 of all before it. Every scan point is a pure function of (leg, x), so each value the
-search reads is the same number ``solve_first`` reads, the intervals are examined in the
+search reads is the same number ``solve_first_reference`` reads, the intervals are examined in the
 same order with the same brackets, failure-boundary probes and refinements, and the
 first gait (its x, status, residual, speed mismatch, eigenvalue, full-accuracy stride
 count and stride) is the same, bit for bit.
 
 What the scan beyond the first gait's interval would add is only bookkeeping: the
 count of brackets above it (``n_solutions``), the statuses of those grid points, and the
-strides they cost. With ``count_all`` the search goes on to the end as ``solve_first``
+strides they cost. With ``count_all`` the search goes on to the end as ``solve_first_reference``
 does (every output equal to it, the counts included); without it, it stops at the first
 gait and reports the brackets up to it.
 
 ``lean`` converges each bracket with one full-accuracy stride run without the
 variational equations (``_converge_lean``, half the cost of one with them): the same
-root, x within an ulp of ``solve_first``'s (equal bit for bit at ~99 % of points).
+root, x within an ulp of ``solve_first_reference``'s (equal bit for bit at ~99 % of points).
 
 Measured (benchmarks/bench_first_gait.py, one core, CPU time): stopping at the first
-gait 1.13-1.14x the gaits per second of ``solve_first``, lean Newton 1.11x, both
+gait 1.13-1.14x the gaits per second of ``solve_first_reference``, lean Newton 1.11x, both
 1.25-1.30x; ``count_all`` alone 1.0x. Of the ~34 strides of a gait, 16 are the scan,
 ~12 the probe of the failure boundary below the gait and ~3 Illinois steps (cheap
 strides, ~3.5 us each), and 3 at full accuracy (~14 + 2 x 40 us): together about half
@@ -167,10 +168,10 @@ def _converge_lean(p, p_apex, p_plain, q, mode, a, b, xl, rl, xh, rh, out, traj,
 
 @jit
 def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count_all, lean, summary, first_out):
-    """``fixedpoint.solve_first`` with the scan evaluated as the search reaches it.
+    """``fixedpoint.solve_first_reference`` with the scan evaluated as the search reaches it.
 
-    Parameters are those of ``solve_first`` plus ``count_all``: True goes on past the
-    first gait (every output equal to ``solve_first``'s); False stops there
+    Parameters are those of ``solve_first_reference`` plus ``count_all``: True goes on past the
+    first gait (every output equal to ``solve_first_reference``'s); False stops there
     (``summary[S_N_BRACKETS]`` then counts the brackets up to the first gait, the scan
     counts only the points evaluated). The first gait is the same either way. And
     ``lean``: each bracket converged by ``_converge_lean`` (one full-accuracy stride
@@ -178,7 +179,7 @@ def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count
     instead of ``fixedpoint._converge``.
 
     Returns (status, x, residual, speed mismatch, eigenvalue, strides at the leg's
-    tolerances), as ``solve_first``."""
+    tolerances), as ``solve_first_reference``."""
     traj = np.empty((0, st.N_TRAJ_COLS))
     out = np.empty(st.N_OUT)
     q = loose_copy(p)
@@ -264,9 +265,10 @@ def _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundar
 @jit_parallel
 def first_rows_parallel(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, count_all, lean,
                         status, x, residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
-    """``solve_first_on_demand`` on every row, rows in parallel; the arguments of
-    ``fixedpoint.solve_first_rows_parallel`` plus ``count_all`` and ``lean``. Each row
-    depends only on its inputs."""
+    """``solve_first_on_demand`` on every row (mode, a, b, range), rows in parallel;
+    ``params`` has one row (one leg for all) or one per row. Each row depends only on its
+    inputs. Outputs per row: status, x, residual, speed mismatch, eigenvalue,
+    full-accuracy strides, brackets the scan resolved, all strides, the stride at x."""
     for i in prange(a_values.shape[0]):
         _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, lean, status, x,
              residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
@@ -284,8 +286,8 @@ def first_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan,
 @jit
 def _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_all, lean, status, angle, eigenvalue, residual,
                iterations, n_solutions, evaluations, stride_out):
-    """``fixedpoint._batch_row`` on ``solve_first_on_demand`` (the touchdown angle at the
-    row's apex speed and height)."""
+    """``solve_first_on_demand`` for the touchdown angle at the row's apex speed and
+    height; an infeasible row (height <= 0 or speed < 0) is ``NO_FIXED_POINT``."""
     summary = np.empty(N_SUMMARY)
     height = heights[i]
     speed = speeds[i]
@@ -312,8 +314,9 @@ def _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_all, lean, 
 @jit_parallel
 def batch_parallel(params, speeds, heights, n_scan, n_boundary, count_all, lean, status, angle, eigenvalue, residual,
                    iterations, n_solutions, evaluations, stride_out):
-    """``fixedpoint.fixed_point_batch_parallel`` on ``solve_first_on_demand``: its
-    arguments plus ``count_all`` and ``lean`` (True, False: every output the same)."""
+    """Touchdown angle of the gait at each row's apex (speed, height), rows in parallel
+    (``solve_first_on_demand``; ``params`` has one row per request); the kernel of
+    ``segslip.gaits.fixed_point_batch``."""
     for i in prange(speeds.shape[0]):
         _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_all, lean, status, angle, eigenvalue,
                    residual, iterations, n_solutions, evaluations, stride_out)

@@ -17,7 +17,9 @@ Algorithm: a scan of the unknown's feasible range on a grid; brackets from sign 
 from valleys of the residual between grid points (the exact derivative at the grid points
 reveals two close roots with no sign change between them), and from the last completing
 stride next to a failure boundary (located by bisection); then safeguarded Newton on the
-exact Jacobian (variational equations of ``_stance``) inside each bracket.
+exact Jacobian (variational equations of ``_stance``) inside each bracket (``solve``:
+every root). The first root only, the route of ``fixed_point`` and the sweeps, is
+``firstgait.solve_first_on_demand``; ``solve_first_reference`` here is its reference.
 
 The eigenvalue on the energy level (docs/model.md): with ``v = sqrt(2 (E - h))``,
 ``eig = dh'/dh - dh'/dv / v`` at the fixed point; the other eigenvalue of DF is 1.
@@ -52,7 +54,7 @@ SPEED_MISMATCH_TOL = 1e-10
 NEWTON_TOL = 2e-14  # Newton stops on |h' - h| below this (well under RESIDUAL_TOL)
 MAX_NEWTON = 60
 EXTREMUM_STEPS = 16
-BOUNDARY_EXTRA = 40  # solve_first: halvings beyond n_boundary while the secant heads for zero  # secant steps on r' looking for a hidden pair of roots
+BOUNDARY_EXTRA = 40  # first-gait search: halvings beyond n_boundary while the secant heads for zero
 
 # slots of the per-row summary vector
 S_STATUS = 0
@@ -646,9 +648,11 @@ step on ``p_apex``, ``p`` without the loss integrals), and the
 
 
 @jit
-def solve_first(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_out):
-    """The first (smallest-x) fixed point only: the route of ``segslip.fixed_point`` and of
-    the design sweeps.
+def solve_first_reference(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_out):
+    """The first (smallest-x) fixed point only, every scan point evaluated first: the
+    reference of ``firstgait.solve_first_on_demand`` (the route of ``segslip.fixed_point``,
+    ``fixed_point_grid`` and the design sweeps), kept for its tests and benchmark; no
+    package code calls it (docs/model.md "Return map and fixed points").
 
     A coarse scan of ``n_scan`` points with cheap strides (scan tolerances, no loss
     integrals, no sensitivities); grid intervals are then examined in increasing x for a
@@ -710,49 +714,6 @@ def solve_first(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_
     return status, x, abs(r), mismatch, eig, newton
 
 
-@jit
-def _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, eigenvalue, residual,
-               iterations, n_solutions, evaluations, stride_out):
-    summary = np.empty(N_SUMMARY)
-    height = heights[i]
-    speed = speeds[i]
-    if not (height > 0.0 and speed >= 0.0):
-        status[i] = NO_FIXED_POINT
-        n_solutions[i] = 0
-        for j in range(st.N_OUT):
-            stride_out[i, j] = np.nan
-        return
-    lower, upper = angle_range(height)
-    code, x, res, _mismatch, eig, newton = solve_first(params[i], MODE_ANGLE, height, speed, lower, upper,
-                                                       n_scan, n_boundary, summary, stride_out[i])
-    status[i] = code
-    n_solutions[i] = int(summary[S_N_BRACKETS]) if code != NO_FIXED_POINT else 0
-    evaluations[i] = int(summary[S_EVALUATIONS])
-    iterations[i] = newton
-    if code != NO_FIXED_POINT:
-        angle[i] = x
-        eigenvalue[i] = eig
-        residual[i] = res
-
-
-@jit_parallel
-def fixed_point_batch_parallel(params, speeds, heights, n_scan, n_boundary, status, angle, eigenvalue,
-                               residual, iterations, n_solutions, evaluations, stride_out):
-    """Touchdown angle of the gait at each row's apex (speed, height), rows in parallel."""
-    for i in prange(speeds.shape[0]):
-        _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, eigenvalue, residual,
-                   iterations, n_solutions, evaluations, stride_out)
-
-
-@jit
-def fixed_point_batch_serial(params, speeds, heights, n_scan, n_boundary, status, angle, eigenvalue,
-                             residual, iterations, n_solutions, evaluations, stride_out):
-    """The same as ``fixed_point_batch_parallel`` on one thread."""
-    for i in range(speeds.shape[0]):
-        _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, eigenvalue, residual,
-                   iterations, n_solutions, evaluations, stride_out)
-
-
 @jit_parallel
 def solve_batch(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, roots,
                 summaries, first_outs):
@@ -760,43 +721,6 @@ def solve_batch(params, modes, a_values, b_values, lowers, uppers, n_scan, n_bou
     for i in prange(a_values.shape[0]):
         solve(params[i], loose_copy(params[i]), modes[i], a_values[i], b_values[i], lowers[i], uppers[i],
               n_scan, n_boundary, MAX_ROOTS, roots[i], summaries[i], first_outs[i])
-
-
-@jit
-def _first_row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, status, x, residual,
-               mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
-    # one leg for every row (params has one row) or one per row
-    p = params[i] if params.shape[0] > 1 else params[0]
-    summary = np.empty(N_SUMMARY)
-    code, xi, ri, mi, eig, used = solve_first(p, modes[i], a_values[i], b_values[i], lowers[i], uppers[i], n_scan,
-                                              n_boundary, summary, outs[i])
-    status[i] = code
-    x[i] = xi
-    residual[i] = ri
-    mismatch[i] = mi
-    eigenvalue[i] = eig
-    strides[i] = used
-    n_brackets[i] = int(summary[S_N_BRACKETS])
-    evaluations[i] = int(summary[S_EVALUATIONS])
-
-
-@jit_parallel
-def solve_first_rows_parallel(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, status, x,
-                              residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
-    """``solve_first`` on every row (mode, a, b, range), rows in parallel; ``params`` has
-    one row (one leg for all) or one per row. Each row depends only on its inputs."""
-    for i in prange(a_values.shape[0]):
-        _first_row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, status, x, residual,
-                   mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
-
-
-@jit
-def solve_first_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, status, x,
-                            residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
-    """The same as ``solve_first_rows_parallel`` on one thread."""
-    for i in range(a_values.shape[0]):
-        _first_row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, status, x, residual,
-                   mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
 
 
 @jit_parallel

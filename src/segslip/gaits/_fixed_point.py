@@ -5,7 +5,8 @@ A stride only completes with a forward liftoff speed, so ``next height = height`
 completed stride means ``next speed = +speed``: bounce-back roots are never reported
 (the speed mismatch is part of the reported residual). The compiled route scans the
 unknown's feasible range and runs safeguarded Newton on the exact Jacobian
-(``segslip._core.fixedpoint``); ``backend="scipy"`` is the independent route (scipy
+(``segslip._core.fixedpoint``; the first gait alone, ``fixed_point`` and the batch solver:
+``segslip._core.firstgait``); ``backend="scipy"`` is the independent route (scipy
 strides, ``scipy.optimize.brentq``, eigenvalue by central differences).
 """
 
@@ -16,6 +17,7 @@ from typing import Callable
 
 import numpy as np
 
+from .._core import firstgait as fg
 from .._core import fixedpoint as fpc
 from .._core import legforce as core
 from .._core import stance as st
@@ -35,6 +37,13 @@ SCAN_POINTS = {"compiled": 181, "scipy": 41}
 # range, failure boundaries below the first root bisected 10 times
 FIRST_SCAN_POINTS = 16
 FIRST_BOUNDARY_STEPS = 10
+# ... the scan read on to its end (n_solutions counts every bracket it resolves, as the
+# thorough scan's grid does), and the lean Newton: its second full-accuracy stride without
+# the variational equations (the same residual; the root within an ulp, docs/model.md
+# "Return map and fixed points"). fixed_point, fixed_point_grid, fixed_point_batch and
+# the sweeps all use these, so their points agree bit for bit.
+FIRST_COUNT_ALL = True
+FIRST_LEAN = True
 FIRST_SAME_ROOT = 1e-9  # relative distance of two converged unknowns taken as one root
 BOUNDARY_STEPS = {"compiled": 40, "scipy": 20}
 SCIPY_EIGENVALUE_STEP = 1e-5  # central difference of the 1-D map at fixed energy
@@ -269,10 +278,11 @@ def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=No
     returned.
 
     The compiled route without ``scan_points`` looks for that first gait only
-    (``segslip._core.fixedpoint.solve_first``, as the design sweeps do): a coarse scan of
-    FIRST_SCAN_POINTS cheap strides, refined where the residual changes sign, where its
-    parabola dips through zero between grid points, and beside failure boundaries below
-    the first root; then Newton on the exact Jacobian. ``n_solutions`` then counts the
+    (``segslip._core.firstgait.solve_first_on_demand``, as the design sweeps do): a coarse
+    scan of FIRST_SCAN_POINTS cheap strides, refined where the residual changes sign,
+    where its parabola dips through zero between grid points, and beside failure
+    boundaries below the first root; then Newton on the exact Jacobian (its second
+    full-accuracy stride without the variational equations). ``n_solutions`` then counts the
     roots that scan resolved. When it finds none, the thorough search of
     ``search_fixed_points`` runs (every root, or the reason there is none). With
     ``scan_points`` given, or ``backend="scipy"``, the thorough search answers.
@@ -324,21 +334,22 @@ def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=No
 
 
 def _first_core(leg, ground, request: GaitRequest, tolerances: Tolerances):
-    """``solve_first`` on one request: (status, x, residual, speed mismatch, eigenvalue,
-    strides, roots the scan resolved, stride at x), or None when it converged on none."""
+    """The first-gait search (``firstgait.solve_first_on_demand``) on one request: (status,
+    x, residual, speed mismatch, eigenvalue, strides, roots the scan resolved, stride at
+    x), or None when it converged on none."""
     p = packed_for(leg, ground, tolerances, sensitivity=True)
     summary = np.empty(fpc.N_SUMMARY)
     out = np.empty(st.N_OUT)
-    code, x, residual, mismatch, eigenvalue, strides = fpc.solve_first(
+    code, x, residual, mismatch, eigenvalue, strides = fg.solve_first_on_demand(
         p, request.mode, request.a, request.b, request.lower, request.upper, FIRST_SCAN_POINTS,
-        FIRST_BOUNDARY_STEPS, summary, out)
+        FIRST_BOUNDARY_STEPS, FIRST_COUNT_ALL, FIRST_LEAN, summary, out)
     if code != st.OK:
         return None
     return code, x, residual, mismatch, eigenvalue, strides, int(summary[fpc.S_N_BRACKETS]), out
 
 
 def _first_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances) -> FixedPoint | None:
-    """The first gait by ``solve_first``; None when it converged on none."""
+    """The first gait by the first-gait search (``_first_core``); None when it converged on none."""
     first = _first_core(leg, ground, request, tolerances)
     if first is None:
         return None
@@ -355,7 +366,8 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
     "Return map and fixed points"); the design sweeps' kernel.
 
     Each row is solved on its own by the first-gait search of ``fixed_point``
-    (``segslip._core.fixedpoint.solve_first``), so its result depends only on that row:
+    (``segslip._core.firstgait.solve_first_on_demand``, the same settings, so a row equals
+    the ``fixed_point`` call at its speed and height), so its result depends only on that row:
     identical bit for bit whatever the batch size, chunking or threading. Rows without a
     fixed point have NaN numbers and a status saying why (no thorough fallback here).
 
@@ -414,9 +426,9 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
     evaluations = np.zeros(n, dtype=np.int64)
     n_solutions = np.zeros(n, dtype=np.int64)
     stride_out = np.empty((n, st.N_OUT))
-    kernel = fpc.fixed_point_batch_parallel if parallel else fpc.fixed_point_batch_serial
-    kernel(params, speeds, heights, int(scan_points), int(boundary_steps), status, angle, eigenvalue, residual,
-           iterations, n_solutions, evaluations, stride_out)
+    kernel = fg.batch_parallel if parallel else fg.batch_serial
+    kernel(params, speeds, heights, int(scan_points), int(boundary_steps), FIRST_COUNT_ALL, FIRST_LEAN, status,
+           angle, eigenvalue, residual, iterations, n_solutions, evaluations, stride_out)
     return {"status": status, "touchdown_angle": angle, "eigenvalue": eigenvalue, "residual": residual,
             "iterations": iterations, "evaluations": evaluations, "n_solutions": n_solutions,
             "stride_out": stride_out}

@@ -3,7 +3,7 @@
 
 The same modes as ``fixed_point``; the given arrays broadcast against each other. Every
 point is solved by the route of ``fixed_point``: the compiled first-gait search
-(``segslip._core.fixedpoint.solve_first``, rows on all cores) and, where it converges on
+(``segslip._core.firstgait.solve_first_on_demand``, rows on all cores) and, where it converges on
 none, ``fixed_point`` itself (the thorough search, with the reason). So each point equals
 the single call at that point, field by field.
 """
@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 
+from .._core import firstgait as fg
 from .._core import fixedpoint as fpc
 from .._core import stance as st
 from ..model import Status
@@ -30,7 +31,7 @@ from ..stride_map import (
     status_attributes,
     stride_fields,
 )
-from ._fixed_point import FIRST_BOUNDARY_STEPS, FIRST_SCAN_POINTS, fixed_point
+from ._fixed_point import FIRST_BOUNDARY_STEPS, FIRST_COUNT_ALL, FIRST_LEAN, FIRST_SCAN_POINTS, fixed_point
 from ._request import _EDGE, HEIGHT_SPAN, MODE_NAMES, SPEED_MAX
 
 #: FixedPoint's own fields in a grid dataset (beside the stride's, ``STRIDE_FIELDS``)
@@ -104,15 +105,15 @@ def _solve_rows(p, modes, a, b, lower, upper, parallel: bool) -> dict:
               "mismatch": np.empty(n), "eigenvalue": np.empty(n), "strides": np.empty(n, dtype=np.int64),
               "n_brackets": np.empty(n, dtype=np.int64), "evaluations": np.empty(n, dtype=np.int64),
               "out": np.empty((n, st.N_OUT))}
-    kernel = fpc.solve_first_rows_parallel if parallel else fpc.solve_first_rows_serial
+    kernel = fg.first_rows_parallel if parallel else fg.first_rows_serial
     kernel(p[None, :], modes.astype(np.int64), a, b, lower, upper, FIRST_SCAN_POINTS, FIRST_BOUNDARY_STEPS,
-           result["status"], result["x"], result["residual"], result["mismatch"], result["eigenvalue"],
-           result["strides"], result["n_brackets"], result["evaluations"], result["out"])
+           FIRST_COUNT_ALL, FIRST_LEAN, result["status"], result["x"], result["residual"], result["mismatch"],
+           result["eigenvalue"], result["strides"], result["n_brackets"], result["evaluations"], result["out"])
     return result
 
 
 def _fields_from_rows(mode: int, a, b, rows: dict, leg, ground) -> dict:
-    """FixedPoint's fields on the rows ``solve_first`` converged on (``_fixed_point_from_out``)."""
+    """FixedPoint's fields on the rows the first-gait search converged on (``_fixed_point_from_out``)."""
     height, speed, angle = _gait_state(mode, rows["x"], a, b)
     eigenvalue = np.where(np.isfinite(rows["eigenvalue"]), rows["eigenvalue"], np.nan)
     fields = stride_fields(rows["out"], ground.storage == "lost", leg.segment_lengths is not None)
