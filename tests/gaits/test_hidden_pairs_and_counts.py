@@ -52,9 +52,12 @@ def _same_interval(grid: np.ndarray, first: float, second: float) -> bool:
 # ---- a peak: h' - h < 0 on both scan points, > 0 between two close angles ----
 PEAK_LEG = segslip.StraightLeg(12.0)
 # two apexes near the speed where the pair merges (fold); both pairs sit inside the
-# 16-point scan interval (60, 66) deg. FIRST: the first-gait scan's parabolas see it.
-# THOROUGH: the scan interval above ends in failing strides, so no parabola reaches it;
-# the thorough search's exact slopes at the scan points do.
+# 16-point scan interval (60, 66) deg. FIRST: the scan stride at 66 deg hits the ground,
+# and the first-gait search finds the lower root by probing that failure boundary.
+# THOROUGH: both scan values negative (-0.139, -0.017); the parabola through 54, 60, 66
+# deg puts its vertex beyond 66 deg and the other needs the failing stride at 72 deg, so
+# the first-gait search misses it (xfail below); the thorough search's exact slopes at
+# the scan points see it. (The first-gait parabola is exercised by the valley below.)
 FIRST = (3.1, 1.2)
 THOROUGH = (3.21, 1.05)
 
@@ -79,9 +82,9 @@ def _batch(speed: float, height: float) -> dict:
 
 def test_hidden_peak_pair_first_gait_is_the_lower_root():
     """fixed_point's first-gait search itself (not its thorough fallback) and the sweeps'
-    batch return the lower root of a pair with no scan point between (both scan values
-    negative). Independent route: brentq on the public stride's residual over a
-    0.01 deg scan."""
+    batch return the lower root of a pair with no scan point between (the upper end of
+    its scan interval fails: found by the boundary probe). Independent route: brentq on
+    the public stride's residual over a 0.01 deg scan."""
     low, _high = _peak_roots(*FIRST)
     point = segslip.fixed_point(PEAK_LEG, speed=FIRST[0], height=FIRST[1])
     assert point.status == "ok" and point.options.get("search") == "first"
@@ -107,9 +110,9 @@ def test_hidden_peak_pair_thorough_search_finds_both():
     assert point.touchdown_angle_deg == pytest.approx(roots[0], abs=1e-7)
 
 
-@pytest.mark.xfail(strict=True, reason="known limitation: the first-gait scan's parabolas miss a hidden pair "
-                   "whose upper neighbour interval ends in a failing stride (fixed_point falls back to the "
-                   "thorough search; the sweeps' batch reports no_fixed_point)")
+@pytest.mark.xfail(strict=True, reason="known limitation: the first-gait scan misses a hidden pair when one "
+                   "parabola's vertex falls outside the interval and the other needs a failing stride "
+                   "(fixed_point falls back to the thorough search; the sweeps' batch reports no_fixed_point)")
 def test_hidden_peak_pair_next_to_a_failure_boundary_in_the_batch():
     """Recorded limitation (strict xfail, so a fix shows up): the THOROUGH pair in the
     sweeps' batch. Independent route: brentq on the public stride's residual."""
