@@ -62,9 +62,9 @@ FIRST = (3.1, 1.2)
 THOROUGH = (3.21, 1.05)
 
 
-def _peak_roots(speed: float, height: float) -> list[float]:
+def _peak_roots(speed: float, height: float, leg=PEAK_LEG) -> list[float]:
     def residual(angle_deg: float) -> float:
-        s = segslip.stride(PEAK_LEG, height, speed, angle_deg, losses=False)
+        s = segslip.stride(leg, height, speed, angle_deg, losses=False)
         return s.apex_height - height if s.status == "ok" else math.nan
 
     # 0.01 deg grid over every completing angle: the two roots are ~2 deg apart
@@ -75,8 +75,8 @@ def _peak_roots(speed: float, height: float) -> list[float]:
     return roots
 
 
-def _batch(speed: float, height: float) -> dict:
-    p = core_parameters(PEAK_LEG, segslip.Ground(), DEFAULT_TOLERANCES, sensitivity=True)
+def _batch(speed: float, height: float, leg=PEAK_LEG) -> dict:
+    p = core_parameters(leg, segslip.Ground(), DEFAULT_TOLERANCES, sensitivity=True)
     return gaits.fixed_point_batch(p[None, :], np.array([speed]), np.array([height]))
 
 
@@ -94,6 +94,22 @@ def test_hidden_peak_pair_first_gait_is_the_lower_root():
     batch = _batch(*FIRST)
     assert batch["status"][0] == 0
     assert math.degrees(batch["touchdown_angle"][0]) == pytest.approx(low, abs=1e-7)  # as above
+
+
+def test_hidden_peak_pair_seen_by_the_scan_parabola():
+    """r = 20, apex (0.98, 5.15): the pair (64.10, 67.51 deg) inside the scan interval
+    (63.83, 69.06) deg whose ends both complete with h' - h < 0 (-0.004, -0.057): only
+    the parabola through neighbouring scan values can reveal it. fixed_point's first-gait
+    search and the sweeps' batch return the lower root. Independent route: brentq on the
+    public stride's residual."""
+    leg = segslip.StraightLeg(20.0)
+    low, _high = _peak_roots(5.15, 0.98, leg)
+    point = segslip.fixed_point(leg, speed=5.15, height=0.98)
+    assert point.options.get("search") == "first"
+    assert point.touchdown_angle_deg == pytest.approx(low, abs=1e-7)  # as above
+    batch = _batch(5.15, 0.98, leg)
+    assert batch["status"][0] == 0
+    assert math.degrees(batch["touchdown_angle"][0]) == pytest.approx(low, abs=1e-7)
 
 
 def test_hidden_peak_pair_thorough_search_finds_both():
