@@ -141,9 +141,10 @@ def dynamics_figure(datasets: dict, title: str):
         mesh = None
         for ax, (damping, normalization) in zip(axes.ravel(), chosen):
             _spec, dataset, _counts = chosen[(damping, normalization)]
+            grid = " x ".join(str(n) for n in dataset["cost_of_locomotion"].shape)
             plot_sweep(dataset, "cost_of_locomotion", x="segment_ratio", y="knee_angle", ax=ax, vmin=vmin,
                        vmax=vmax, colorbar=False,
-                       title=f"{DAMPING_WORDS[damping]};\n{NORMALIZATION_WORDS[normalization]}")
+                       title=f"{DAMPING_WORDS[damping]};\n{NORMALIZATION_WORDS[normalization]} ({grid} grid)")
             mesh = next(c for c in ax.collections if c.get_gid() == "values")
         colorbar = fig.colorbar(mesh, ax=axes.ravel().tolist(), shrink=0.8)
         colorbar.set_label(r"cost of locomotion $e^*$ [-] (one scale for all four panels)")

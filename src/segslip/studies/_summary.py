@@ -278,12 +278,12 @@ def _facts(s: dict) -> list[str]:
 
 
 def _option_table(s: dict) -> list[str]:
-    lines = ["| plane | damping | normalization | omega_at | omega_units | weights | optimum | PI | e* | omega | "
-             "on edge | failed cells |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = ["| plane | damping | normalization | omega_at | omega_units | weights | grid | optimum | PI | e* | omega | "
+             "on edge | failed cells |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for c in s["optima"]:
         failed = sum(n for k, n in c["status_counts"].items() if k != "ok")
         lines.append(f"| {c['plane']} | {c['damping']} | {c['normalization']} | {c['omega_at']} | "
-                     f"{c['omega_units']} | {c['weights']} | {_point_text(c['optimum'])} | "
+                     f"{c['omega_units']} | {c['weights']} | {c.get('grid', '-')} | {_point_text(c['optimum'])} | "
                      f"{_fmt(c['performance_index'])} | {_fmt(c['cost_of_locomotion'])} | {_fmt(c['mobility'])} | "
                      f"{', '.join(c['on_boundary']) or '-'} | {failed} |")
     return lines
@@ -380,7 +380,10 @@ def markdown(s: dict) -> str:
               "boundary.", "", "## Default options", ""]
     lines += _default_table(s)
     lines += ["", "## What decides the optimum (docs/model.md 'What an independent check found')", ""] + _facts(s)
-    lines += ["", "## Optimum under every option combination", ""] + _option_table(s)
+    lines += ["", "## Optimum under every option combination", "",
+              "The default dynamics options' planes are the stored ones above; the other dynamics options' planes "
+              "are swept on the coarser grid of the 'grid' column (it starts each refinement and normalises its PI; "
+              "the refined optima move by about 0.1 %).", ""] + _option_table(s)
     lines += ["", "## Sensitivity of the default optimum (linear knee, lambda x phi0, default options)", "",
               "The default row is the plane's own optimum (same grid and PI as above); each varied row is its own "
               "sweep on the coarser grid, its PI normalised over that grid.", ""] + _sensitivity_table(s)

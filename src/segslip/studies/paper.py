@@ -57,8 +57,13 @@ P_PLANE_AT = {"segment_ratio": 1.0, "knee_angle": 110.0}  # the paper's claimed 
 
 GRIDS = {
     # lambda log-spaced symmetric about 1 (0.4 = 1/2.5), so lambda -> 1/lambda maps the grid onto itself
-    "default": {"lambda": 31, "phi0": 45, "p": 20, "sensitivity_lambda": 21, "sensitivity_phi0": 23, "passive": 8},
-    "small": {"lambda": 5, "phi0": 5, "p": 4, "sensitivity_lambda": 3, "sensitivity_phi0": 3, "passive": 3},
+    # the planes of the other dynamics options (other_*) and the sensitivity grid only start their
+    # refinements and normalise their PI: on coarser grids the refined optima agree with the finer grids'
+    # to about 3 digits and every headline count is unchanged (measured), at a third of the time
+    "default": {"lambda": 31, "phi0": 45, "p": 20, "other_lambda": 21, "other_phi0": 23, "other_p": 14,
+                "sensitivity_lambda": 15, "sensitivity_phi0": 17, "passive": 8},
+    "small": {"lambda": 5, "phi0": 5, "p": 4, "other_lambda": 4, "other_phi0": 4, "other_p": 3,
+              "sensitivity_lambda": 3, "sensitivity_phi0": 3, "passive": 3},
 }
 LAMBDA_RANGE = (0.4, 2.5)
 PHI0_RANGE = (60.0, 170.0)
@@ -87,10 +92,11 @@ DYNAMICS_TITLE = (f"Cost of locomotion e* of the linear knee leg (p1 = {DEFAULT_
                   f"p2 = {DEFAULT_ATTACHMENT[1]:g}) under the four dynamics choices, on one colour scale")
 
 
-def _axes(grid: dict, name: str) -> dict:
-    lam = {"start": LAMBDA_RANGE[0], "stop": LAMBDA_RANGE[1], "num": grid["lambda"], "scale": "log"}
-    phi = {"start": PHI0_RANGE[0], "stop": PHI0_RANGE[1], "num": grid["phi0"]}
-    p_axis = {"start": P_RANGE[0], "stop": P_RANGE[1], "num": grid["p"]}
+def _axes(grid: dict, name: str, other_dynamics: bool = False) -> dict:
+    prefix = "other_" if other_dynamics else ""
+    lam = {"start": LAMBDA_RANGE[0], "stop": LAMBDA_RANGE[1], "num": grid[prefix + "lambda"], "scale": "log"}
+    phi = {"start": PHI0_RANGE[0], "stop": PHI0_RANGE[1], "num": grid[prefix + "phi0"]}
+    p_axis = {"start": P_RANGE[0], "stop": P_RANGE[1], "num": grid[prefix + "p"]}
     return {"p1": p_axis, "p2": dict(p_axis)} if name == "linear_p1_p2" else {"segment_ratio": lam, "knee_angle": phi}
 
 
@@ -107,13 +113,16 @@ def plane_definitions(grid: dict, damping: str, normalization: str) -> dict[str,
     Returns
     -------
     dict
-        Plane name -> (kind, fixed, axes), as ``SweepSpec.create`` takes them.
+        Plane name -> (kind, fixed, axes), as ``SweepSpec.create`` takes them: the
+        default dynamics on the grid's main axes, the other dynamics options on its
+        ``other_*`` axes.
     """
     common = {**DEFAULT_GAIT, "damping": damping, "normalization": normalization}
     attachment = {"p1": DEFAULT_ATTACHMENT[0], "p2": DEFAULT_ATTACHMENT[1]}
-    return {"linear_lambda_phi0": ("linear-knee", {**common, **attachment}, _axes(grid, "linear_lambda_phi0")),
-            "linear_p1_p2": ("linear-knee", {**common, **P_PLANE_AT}, _axes(grid, "linear_p1_p2")),
-            "rotational_lambda_phi0": ("rotational-knee", common, _axes(grid, "rotational_lambda_phi0"))}
+    other = (damping, normalization) != (DEFAULT_OPTIONS["damping"], DEFAULT_OPTIONS["normalization"])
+    return {"linear_lambda_phi0": ("linear-knee", {**common, **attachment}, _axes(grid, "linear_lambda_phi0", other)),
+            "linear_p1_p2": ("linear-knee", {**common, **P_PLANE_AT}, _axes(grid, "linear_p1_p2", other)),
+            "rotational_lambda_phi0": ("rotational-knee", common, _axes(grid, "rotational_lambda_phi0", other))}
 
 
 def spec_toml(kind: str, fixed: dict, axes: dict) -> str:
@@ -209,16 +218,16 @@ class _Scheduler:
         self.results: dict = {}
         self._order = itertools.count()
 
-    def add(self, key, function, job: dict, cost: float) -> None:
-        """Queue ``function(job)`` under ``key``; ``cost`` (about the fixed points it
-        solves) orders the queue."""
-        heapq.heappush(self.waiting, (-cost, next(self._order), key, function, job))
+    def add(self, key, function, job: dict, seconds: float) -> None:
+        """Queue ``function(job)`` under ``key``; ``seconds`` (its rough CPU time) orders
+        the queue."""
+        heapq.heappush(self.waiting, (-seconds, next(self._order), key, function, job))
 
     def run(self, on_result) -> dict:
         """Run every task; ``on_result(key, result)`` may add tasks. Returns key -> result."""
         while self.waiting or self.running:
             while self.waiting and len(self.running) < self.depth:
-                _cost, _order, key, function, job = heapq.heappop(self.waiting)
+                _seconds, _order, key, function, job = heapq.heappop(self.waiting)
                 self.running[self.executor.submit(function, job)] = key
             done, _pending = wait(list(self.running), return_when=FIRST_COMPLETED)
             for future in done:
@@ -228,7 +237,17 @@ class _Scheduler:
         return self.results
 
 
-FIGURE_COST = 4000  # a figure (png + pdf) takes about as long as this many fixed points (1.2 s)
+#: rough CPU seconds of the tasks on one core (measured; they only order the queue, largest first)
+FIGURE_SECONDS = 1.2  # a figure, png and pdf
+POINT_SECONDS = 3e-4  # a grid point of a sweep
+#: the placement plane with the knee's damper and spring: 3 of 4 cells have no gait (each a full scan) and
+#: its refinements cross them (2.5 s measured)
+SLOW_PLANES = {("linear_p1_p2", "knee", "knee"): 2.5}
+
+
+def _plane_seconds(name: str, damping: str, normalization: str, size: int) -> float:
+    return SLOW_PLANES.get((name, damping, normalization), size * POINT_SECONDS + 0.2)
+
 
 
 def _combos(name: str, damping: str, normalization: str) -> list[tuple[dict, dict]]:
@@ -250,7 +269,7 @@ def _plane_jobs(scheduler: _Scheduler, out: Path, sizes: dict) -> list[Path]:
         for name, (kind, fixed, axes) in plane_definitions(sizes, damping, normalization).items():
             job = {"kind": kind, "fixed": fixed, "axes": axes, "store": None,
                    "combos": _combos(name, damping, normalization)}
-            size = math.prod(axis["num"] for axis in axes.values())
+            seconds = _plane_seconds(name, damping, normalization, math.prod(axis["num"] for axis in axes.values()))
             if (damping, normalization) == default:
                 (out / "stores").mkdir(exist_ok=True)
                 (out / "specs").mkdir(exist_ok=True)
@@ -258,13 +277,10 @@ def _plane_jobs(scheduler: _Scheduler, out: Path, sizes: dict) -> list[Path]:
                 files[-1].write_text(spec_toml(kind, fixed, axes))
                 job.update(store=out / "stores" / f"{name}.zarr", cost_only=True,
                            figure=(out, name, plane_title(name, DEFAULT_GAIT), DEFAULT_GAIT))
-                size += FIGURE_COST
+                seconds += FIGURE_SECONDS
                 if name == "linear_lambda_phi0":
                     job.update(stable=dict(job["combos"][0][1]), passive=(*DEFAULT_ATTACHMENT, DEFAULT_GAIT))
-            # measured: the placement plane's 12 refinements follow its diagonal valley (up to 2 s, as long as
-            # 6,000 grid points); the other planes' take about as long as 500
-            refinements = 6000 if name == "linear_p1_p2" else 500
-            scheduler.add(("plane", name, damping, normalization), plane_task, job, size + refinements)
+            scheduler.add(("plane", name, damping, normalization), plane_task, job, seconds)
     return files
 
 
@@ -302,7 +318,7 @@ def _sensitivity_jobs(scheduler: _Scheduler, sizes: dict, grid: str) -> None:
     for parameter, values in (SMALL_SENSITIVITY if grid == "small" else SENSITIVITY).items():
         for value in values:
             job = {"kind": "linear-knee", "fixed": {**base, parameter: value}, "axes": _sensitivity_axes(sizes)}
-            scheduler.add(("sensitivity", parameter, value), sensitivity_task, job, size * 1.1)
+            scheduler.add(("sensitivity", parameter, value), sensitivity_task, job, size * POINT_SECONDS + 0.05)
 
 
 def _passive_map_job(scheduler: _Scheduler, out: Path, sizes: dict) -> None:
@@ -315,19 +331,19 @@ def _passive_map_job(scheduler: _Scheduler, out: Path, sizes: dict) -> None:
              f"{DEFAULT_GAIT['stiffness']:g}, apex speed {DEFAULT_GAIT['speed']:g}, apex height "
              f"{DEFAULT_GAIT['height']:g}, damping ratio {DEFAULT_GAIT['damping_ratio']:g}")
     scheduler.add(("passive_map",), passive_map_task, {"fixed": fixed, "axes": axes, "gait": DEFAULT_GAIT,
-                                                       "figure": (out, title)}, n * n * 4 + FIGURE_COST)
+                                                       "figure": (out, title)}, n * n * 2e-3 + FIGURE_SECONDS)
 
 
 def _facts_job(scheduler: _Scheduler) -> None:
     axes = {"segment_ratio": {"start": LAMBDA_RANGE[0], "stop": LAMBDA_RANGE[1], "num": 5, "scale": "log"},
             "knee_angle": {"start": PHI0_RANGE[0], "stop": PHI0_RANGE[1], "num": 5}}
     scheduler.add(("p1_equals_p2",), sweep_task, {"kind": "linear-knee", "axes": axes,
-                                                  "fixed": {**DEFAULT_GAIT, "p1": 0.5, "p2": 0.5}}, 25)
+                                                  "fixed": {**DEFAULT_GAIT, "p1": 0.5, "p2": 0.5}}, 0.01)
 
 
 def _small_jobs(scheduler: _Scheduler) -> None:
-    scheduler.add(("baseline",), _call, (straight_baseline, DEFAULT_GAIT), 5)
-    scheduler.add(("passive_straight",), _call, (passive_error, "straight", {}, DEFAULT_GAIT), 5)
+    scheduler.add(("baseline",), _call, (straight_baseline, DEFAULT_GAIT), 0.01)
+    scheduler.add(("passive_straight",), _call, (passive_error, "straight", {}, DEFAULT_GAIT), 0.01)
 
 
 def _call(job: tuple):
@@ -354,7 +370,8 @@ def _optima(planes: dict) -> tuple[list[dict], int]:
                                                           list(WEIGHTS).index(item[0]["weights"])))
         for row, optimum in rows:
             fixed_points += optimum.fixed_points
-            combos.append({**row, **_optimum_row(optimum),
+            combos.append({**row, "grid": " x ".join(str(n) for n in result["dataset"]["cost_of_locomotion"].shape),
+                           **_optimum_row(optimum),
                            "emerges": _emerges(optimum.parameters) if "segment_ratio" in optimum.parameters
                            else None, "status_counts": result["counts"]})
     return combos, fixed_points
@@ -502,7 +519,7 @@ def _run_tasks(executor: _Executor, workers: int, out: Path, sizes: dict, grid: 
             datasets = {k[1:]: (None, scheduler.results[k]["dataset"][["cost_of_locomotion", "status"]], None)
                         for k in linear}
             scheduler.add(("dynamics",), dynamics_task, {"out": out, "datasets": datasets, "title": DYNAMICS_TITLE},
-                          FIGURE_COST)
+                          FIGURE_SECONDS)
 
     return scheduler.run(on_result), files
 
