@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cost import cost_of, passive_check, performance_index_array
+from ..cost import cost_of, mobility_of, passive_check, performance_index_array
 from ..gaits import fixed_point
 from ..model import Status, build_ground, build_leg
 from ..sweep import SweepSpec, refine_optimum, run_sweep, with_options
@@ -107,15 +107,15 @@ def passive_error(kind: str, leg_values: dict, gait: dict) -> dict:
 def plane_task(job: dict) -> dict:
     """A plane of the study: its sweep (into its store for the default options), its
     refined optimum under each index-option combination, and, for a stored plane, the
-    cost-only optimum, the figure, and what ``job`` asks besides (``stable``: the
-    self-stable optimum; ``passive``: the passive check at the default optimum).
+    cost-only optimum, the figure, and the self-stable optimum when ``job`` asks
+    (``stable``).
 
     Parameters
     ----------
     job : dict
         ``kind``, ``fixed``, ``axes``, ``store``, ``combos`` (list of (row, index
         options)), and optional ``cost_only``, ``figure`` ((out, name, title, gait)),
-        ``stable`` (index options), ``passive`` ((p1, p2, gait)).
+        ``stable`` (index options).
 
     Returns
     -------
@@ -132,9 +132,6 @@ def plane_task(job: dict) -> dict:
         result["cost_only"] = refine_optimum(spec, light, "cost_of_locomotion")
     if job.get("stable") is not None:
         result["stable"] = stable_optimum(spec, light, job["stable"], default)
-    if job.get("passive") and default.parameters:
-        p1, p2, gait = job["passive"]
-        result["passive"] = passive_error(spec.kind, {**default.parameters, "p1": p1, "p2": p2}, gait)
     if job.get("figure"):
         from ._figures import figure_plane
 
@@ -197,48 +194,89 @@ def sensitivity_task(job: dict) -> dict:
 def passive_map_task(job: dict) -> dict:
     """The passive premise over a coarse lambda x phi0 map: at every cell the passive
     estimate e* against the actuated lossy gait (``passive_check``), and the PI best
-    cell with either cost (mobility from the passive gait in both, over the same cells).
+    cell with either cost (mobility of the passive gait in both, over the same cells).
+
+    Each cell's gait is ``segslip.fixed_point`` (the single-gait solver, like
+    ``passive_check`` itself; no sweep), so on a cold numba cache this task compiles the
+    single-gait and actuated kernels while the other worker compiles the sweep's.
 
     Parameters
     ----------
     job : dict
-        ``fixed``, ``axes`` (the coarse grid), ``gait`` (flat gait values), optional
-        ``figure`` ((out, title)).
+        ``fixed``, ``axes`` (the coarse grid, as ``SweepSpec.create`` takes them), ``gait``
+        (flat gait values), optional ``figure`` ((out, title)).
 
     Returns
     -------
     dict
-        ``dataset`` (the coarse sweep with ``passive_relative_error``, ``actuated_cost``,
-        ``actuated_performance_index``), ``cells`` (one dict per cell), ``points``,
-        ``files``.
+        ``dataset`` (xarray: ``status``, ``cost_of_locomotion``, ``mobility``,
+        ``performance_index`` and the passive/actuated variables), ``cells`` (one dict per
+        cell), ``points``, ``files``.
     """
-    spec, light, _counts, points, _summary = sweep_light("linear-knee", job["fixed"], job["axes"])
-    names = [axis.name for axis in spec.axes]
-    cells, error, actuated = [], np.full(spec.shape, np.nan), np.full(spec.shape, np.nan)
-    for index in np.ndindex(*spec.shape):
-        where = {name: float(axis.values[i]) for name, axis, i in zip(names, spec.axes, index)}
-        leg = {k: spec.fixed_values[k] for k in ("p1", "p2")}
-        check = passive_error("linear-knee", {**leg, **where}, job["gait"])
-        cells.append({**where, **{k: check[k] for k in ("status", "passive_cost", "actuated_cost", "relative_error")},
-                      "mobility": _finite(light["mobility"].values[index])})
-        if check["relative_error"] is not None:
-            error[index], actuated[index] = check["relative_error"], check["actuated_cost"]
-    opts = spec.option_values
-    data = light.copy()
-    dims = light["cost_of_locomotion"].dims
-    data["passive_relative_error"] = (dims, error, {"long_name": "passive e* / actuated e* - 1", "units": "-"})
-    data["passive_error_percent"] = (dims, 100.0 * error, {"long_name": "passive e* / actuated e* - 1", "units": "%"})
-    data["actuated_cost"] = (dims, actuated, {"long_name": "actuated cost of locomotion e*", "units": "-"})
-    index = performance_index_array(actuated, np.asarray(light["mobility"].values, dtype=float), opts["w_e"],
-                                    opts["w_omega"], opts["form"])
-    data["actuated_performance_index"] = (dims, index, {"long_name": "PI with the actuated e*", "units": "-"})
-    result = {"spec": spec, "dataset": data, "cells": cells, "points": points + len(cells), "files": []}
+    spec = SweepSpec.create("linear-knee", fixed=job["fixed"], axes=job["axes"])
+    cells = [_passive_cell(spec, index, job["gait"]) for index in np.ndindex(*spec.shape)]
+    data = _passive_dataset(spec, cells)
+    result = {"spec": spec, "dataset": data, "cells": cells, "points": 2 * len(cells), "files": []}
     if job.get("figure"):
         from ._figures import figure_passive_map
 
         out, title = job["figure"]
         result["files"] = figure_passive_map(Path(out), data, title)
     return result
+
+
+def _passive_cell(spec: SweepSpec, index: tuple, gait: dict) -> dict:
+    """One cell of the passive map: the passive gait's e* and mobility, and passive_check."""
+    where = {axis.name: float(axis.values[i]) for axis, i in zip(spec.axes, index)}
+    values = {k: spec.fixed_values[k] for k in ("p1", "p2")}
+    leg = build_leg({"leg": spec.kind, "stiffness": gait["stiffness"], "damping_ratio": gait["damping_ratio"],
+                     **values, **where})
+    point = fixed_point(leg, speed=gait["speed"], height=gait["height"], ground=build_ground(gait))
+    opts = spec.option_values
+    omega = mobility_of(leg, point, omega_at=opts["omega_at"], omega_units=opts["omega_units"]) if point.ok else None
+    check = passive_error(spec.kind, {**values, **where}, gait)
+    return {"index": list(index), **where, "status": check["status"], "gait_status": point.status,
+            "passive_cost": check["passive_cost"], "actuated_cost": check["actuated_cost"],
+            "relative_error": check["relative_error"], "mobility": omega}
+
+
+def _passive_dataset(spec: SweepSpec, cells: list[dict]):
+    """The passive map's cells as a labelled dataset (the sweep's axis attributes), with
+    PI (eq. 19 over these cells) under the passive and under the actuated cost."""
+    import xarray as xr
+
+    def grid(name):
+        values = np.full(spec.shape, np.nan)
+        for cell in cells:
+            if cell[name] is not None:
+                values[tuple(cell["index"])] = cell[name]
+        return values
+
+    ok = np.isfinite(grid("relative_error")) & np.isfinite(grid("mobility"))
+    status = np.full(spec.shape, Status.OK.code, dtype=np.int16)
+    for cell in cells:  # the gait's failure, else the check's
+        failed = cell["gait_status"] if cell["gait_status"] != "ok" else cell["status"]
+        status[tuple(cell["index"])] = Status.from_name(failed).code if failed != "ok" else Status.OK.code
+    opts = spec.option_values
+    dims = tuple(axis.name for axis in spec.axes)
+    coords = {axis.name: (axis.name, np.asarray(axis.values, dtype=float), {"scale": axis.scale})
+              for axis in spec.axes}
+    passive, actuated, omega = (np.where(ok, grid(name), np.nan) for name in ("passive_cost", "actuated_cost",
+                                                                             "mobility"))
+    index = {name: performance_index_array(cost, omega, opts["w_e"], opts["w_omega"], opts["form"])
+             for name, cost in (("passive", passive), ("actuated", actuated))}
+    error = np.where(ok, grid("relative_error"), np.nan)
+    return xr.Dataset({
+        "status": (dims, status),
+        "cost_of_locomotion": (dims, passive, {"long_name": "passive cost of locomotion e*", "units": "-"}),
+        "mobility": (dims, omega, {"long_name": "mobility omega of the passive gait", "units": "-"}),
+        "performance_index": (dims, index["passive"], {"long_name": "PI with the passive e*", "units": "-"}),
+        "actuated_cost": (dims, actuated, {"long_name": "actuated cost of locomotion e*", "units": "-"}),
+        "actuated_performance_index": (dims, index["actuated"], {"long_name": "PI with the actuated e*",
+                                                                 "units": "-"}),
+        "passive_relative_error": (dims, error, {"long_name": "passive e* / actuated e* - 1", "units": "-"}),
+        "passive_error_percent": (dims, 100.0 * error, {"long_name": "passive e* / actuated e* - 1",
+                                                        "units": "%"})}, coords=coords)
 
 
 def _finite(value) -> float | None:

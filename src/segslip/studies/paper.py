@@ -218,16 +218,16 @@ class _Scheduler:
         self.results: dict = {}
         self._order = itertools.count()
 
-    def add(self, key, function, job: dict, seconds: float) -> None:
+    def add(self, key, function, job: dict, seconds: float, first: bool = False) -> None:
         """Queue ``function(job)`` under ``key``; ``seconds`` (its rough CPU time) orders
-        the queue."""
-        heapq.heappush(self.waiting, (-seconds, next(self._order), key, function, job))
+        the queue, after the tasks marked ``first``."""
+        heapq.heappush(self.waiting, (not first, -seconds, next(self._order), key, function, job))
 
     def run(self, on_result) -> dict:
         """Run every task; ``on_result(key, result)`` may add tasks. Returns key -> result."""
         while self.waiting or self.running:
             while self.waiting and len(self.running) < self.depth:
-                _seconds, _order, key, function, job = heapq.heappop(self.waiting)
+                _first, _seconds, _order, key, function, job = heapq.heappop(self.waiting)
                 self.running[self.executor.submit(function, job)] = key
             done, _pending = wait(list(self.running), return_when=FIRST_COMPLETED)
             for future in done:
@@ -279,8 +279,9 @@ def _plane_jobs(scheduler: _Scheduler, out: Path, sizes: dict) -> list[Path]:
                            figure=(out, name, plane_title(name, DEFAULT_GAIT), DEFAULT_GAIT))
                 seconds += FIGURE_SECONDS
                 if name == "linear_lambda_phi0":
-                    job.update(stable=dict(job["combos"][0][1]), passive=(*DEFAULT_ATTACHMENT, DEFAULT_GAIT))
-            scheduler.add(("plane", name, damping, normalization), plane_task, job, seconds)
+                    job.update(stable=dict(job["combos"][0][1]))
+            scheduler.add(("plane", name, damping, normalization), plane_task, job, seconds,
+                          first=(name, damping, normalization) in SLOW_PLANES)
     return files
 
 
@@ -330,8 +331,11 @@ def _passive_map_job(scheduler: _Scheduler, out: Path, sizes: dict) -> None:
              f"the same apex\nlinear knee, p1 = {DEFAULT_ATTACHMENT[0]:g}, p2 = {DEFAULT_ATTACHMENT[1]:g}; gait r = "
              f"{DEFAULT_GAIT['stiffness']:g}, apex speed {DEFAULT_GAIT['speed']:g}, apex height "
              f"{DEFAULT_GAIT['height']:g}, damping ratio {DEFAULT_GAIT['damping_ratio']:g}")
+    # first, beside the slowest plane: on a cold numba cache the two workers then compile different parts
+    # of the core at once (this task the single-gait and actuated kernels, the plane the sweep's)
     scheduler.add(("passive_map",), passive_map_task, {"fixed": fixed, "axes": axes, "gait": DEFAULT_GAIT,
-                                                       "figure": (out, title)}, n * n * 2e-3 + FIGURE_SECONDS)
+                                                       "figure": (out, title)}, n * n * 2e-3 + FIGURE_SECONDS,
+                  first=True)
 
 
 def _facts_job(scheduler: _Scheduler) -> None:
@@ -515,6 +519,10 @@ def _run_tasks(executor: _Executor, workers: int, out: Path, sizes: dict, grid: 
     def on_result(key, result):
         if key[0] == "plane":
             say(f"{key[1]} (damping {key[2]}, normalization {key[3]}): {result['summary']}")
+        if key == ("plane", "linear_lambda_phi0", DEFAULT_OPTIONS["damping"], DEFAULT_OPTIONS["normalization"]) \
+                and result["optima"][0][1].parameters:  # the passive check at the default optimum
+            leg = {**result["optima"][0][1].parameters, "p1": DEFAULT_ATTACHMENT[0], "p2": DEFAULT_ATTACHMENT[1]}
+            scheduler.add(("passive_optimum",), _call, (passive_error, "linear-knee", leg, DEFAULT_GAIT), 0.01)
         if key in linear and all(k in scheduler.results for k in linear):  # the last of the four
             datasets = {k[1:]: (None, scheduler.results[k]["dataset"][["cost_of_locomotion", "status"]], None)
                         for k in linear}
@@ -599,7 +607,7 @@ def _summary(results: dict, sizes: dict, grid: str, workers: int) -> dict:
         "cost_only_optimum": cost_only,
         "stability": main.get("stable"),
         "straight_baseline": results[("baseline",)],
-        "passive_check": main.get("passive"),
+        "passive_check": results.get(("passive_optimum",)),
         "passive_check_straight": results[("passive_straight",)],
         "passive_map": _passive_map_summary(passive_map, sizes),
         "optima": combos,
