@@ -198,14 +198,16 @@ def test_tutorial_shell_blocks_and_the_optimum(tutorial, tmp_path):
     are those quoted."""
     shutil.copytree(ROOT / "examples", tmp_path / "examples")
     commands = [c for block in _blocks(TUTORIAL, "bash") for c in _segslip_commands(block)]
-    assert len(commands) == 5
+    assert len(commands) == 6
     outputs = {}
     for command in commands:
+        key = "optimize stable" if "--require-stable" in command else command.split()[1]
         if command.startswith("segslip optimize"):
             command += " --json"
-        outputs[command.split()[1]] = _run_segslip(command, tmp_path)
+        outputs[key] = _run_segslip(command, tmp_path)
     assert (tmp_path / "best.png").is_file() and (tmp_path / "best.gif").is_file()
     assert (tmp_path / "robot_pi.png").is_file()
+    _check_stable_recommendation(tutorial, json.loads(outputs["optimize stable"]))
     optimum = json.loads(outputs["optimize"])
     ratio, knee = optimum["parameters"]["segment_ratio"], optimum["parameters"]["knee_angle"]
     _assert_quoted(TUTORIAL,
@@ -227,3 +229,47 @@ def test_tutorial_shell_blocks_and_the_optimum(tutorial, tmp_path):
                    f"touchdown angle of {gait.touchdown_angle_deg:.3f} deg",
                    f"**{gait.eigenvalue:.4f}: not self-stable**")
     assert not gait.stable
+
+
+def _check_stable_recommendation(tutorial, optimum: dict) -> None:
+    """Sections 6-7: the self-stable optimum (``--require-stable --stability-margin 0.02``)
+    as quoted, its SI table from the leg rebuilt here (``Robot.to_si``), and its eigenvalue
+    from ``segslip.fixed_point`` at the spec's exact SI gait; and the optimiser without the
+    margin runs onto the stability edge (the number the page quotes)."""
+    import segslip
+    from segslip.cost import cost_of
+    from segslip.sweep import load_spec, optimize
+
+    robot, r = tutorial["robot"], tutorial["r"]
+    ratio, knee = optimum["parameters"]["segment_ratio"], optimum["parameters"]["knee_angle"]
+    leg = segslip.LinearKneeLeg(r, ratio, knee, attachment=(0.3, 0.6), damping_ratio=0.1)
+    gait = segslip.fixed_point(leg, speed=robot.from_si(3.5, "speed"), height=robot.from_si(0.525, "length"))
+    # the optimiser's eigenvalue is its batch solver's; fixed_point finds the same root (1e-9 deg)
+    assert gait.eigenvalue == pytest.approx(optimum["eigenvalue"], abs=1e-6)
+    assert abs(gait.eigenvalue) <= 0.98 + 1e-6 and gait.stable
+    l1, l2 = (robot.to_si(x, "length") * 1000 for x in leg.segment_lengths)
+    a, c = (robot.to_si(x, "length") * 1000 for x in leg.attachment_lengths)
+    record = cost_of(gait.stride, robot)
+    grid = optimum["grid_parameters"]
+    _assert_quoted(TUTORIAL,
+                   f"Then {optimum['excluded_cells']}\nof the 1116 cells are excluded",
+                   f"(lambda = {grid['segment_ratio']:.3f}, phi0 = {grid['knee_angle']:g} deg)",
+                   f"({optimum['fixed_points']} more fixed points)",
+                   f"**lambda = {ratio:.3f}, phi0 = {knee:.1f} deg**\n(e* = {optimum['cost_of_locomotion']:.5f}, "
+                   f"omega = {optimum['mobility']:.4f}, eigenvalue {gait.eigenvalue:.4f})",
+                   f"| thigh / shank | {l1:.1f} mm / {l2:.1f} mm (lambda = {ratio:.3f}) |",
+                   f"| rest knee angle | {knee:.1f} deg |",
+                   f"{a:.1f} mm up the thigh and {c:.1f} mm down the shank",
+                   f"| knee spring | {robot.to_si(leg.spring_constant, 'stiffness'):,.0f} N/m".replace(",", " "),
+                   f"| knee damper | {robot.to_si(leg.damper_coefficient, 'damping'):.1f} N s/m",
+                   f"| touchdown angle | {gait.touchdown_angle_deg:.3f} deg, eigenvalue {gait.eigenvalue:.4f}",
+                   f"| peak knee torque | {optimum['si']['peak_knee_torque_nm']:.1f} N m |",
+                   f"| mean power | {record.si['mean_power_w']:.1f} W ({optimum['si']['energy_per_stride_j']:.2f} J "
+                   f"per stride), e* = {record.cost_of_locomotion:.5f} |")
+    # the SI companions the optimiser reports are the leg's own, converted here
+    assert optimum["si"]["thigh_mm"] == pytest.approx(l1, rel=1e-9)
+    assert optimum["si"]["knee_spring_n_per_m"] == pytest.approx(robot.to_si(leg.spring_constant, "stiffness"),
+                                                                 rel=1e-9)
+    edge = optimize(load_spec(ROOT / "examples" / "tutorial_20kg_robot.toml").replace(
+        options={"require_stable": True}), workers=1)
+    assert f"eigenvalue {edge.eigenvalue:.8f} here" in TUTORIAL and edge.stable
