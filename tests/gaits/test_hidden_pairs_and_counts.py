@@ -56,8 +56,9 @@ PEAK_LEG = segslip.StraightLeg(12.0)
 # and the first-gait search finds the lower root by probing that failure boundary.
 # THOROUGH: both scan values negative (-0.139, -0.017); the parabola through 54, 60, 66
 # deg puts its vertex beyond 66 deg and the other needs the failing stride at 72 deg, so
-# the first-gait search misses it (xfail below); the thorough search's exact slopes at
-# the scan points see it. (The first-gait parabola is exercised by the valley below.)
+# the first-gait search misses it; the thorough search's exact slopes at the scan points
+# see it, and fixed_point and the batch fall back on that search. (The first-gait
+# parabola is exercised by the valley below.)
 FIRST = (3.1, 1.2)
 THOROUGH = (3.21, 1.05)
 
@@ -75,9 +76,13 @@ def _peak_roots(speed: float, height: float, leg=PEAK_LEG) -> list[float]:
     return roots
 
 
-def _batch(speed: float, height: float, leg=PEAK_LEG) -> dict:
+def _batch_args(speed: float, height: float, leg=PEAK_LEG) -> tuple:
     p = core_parameters(leg, segslip.Ground(), DEFAULT_TOLERANCES, sensitivity=True)
-    return gaits.fixed_point_batch(p[None, :], np.array([speed]), np.array([height]))
+    return p[None, :], np.array([speed]), np.array([height])
+
+
+def _batch(speed: float, height: float, leg=PEAK_LEG) -> dict:
+    return gaits.fixed_point_batch(*_batch_args(speed, height, leg))
 
 
 def test_hidden_peak_pair_first_gait_is_the_lower_root():
@@ -126,15 +131,17 @@ def test_hidden_peak_pair_thorough_search_finds_both():
     assert point.touchdown_angle_deg == pytest.approx(roots[0], abs=1e-7)
 
 
-@pytest.mark.xfail(strict=True, reason="known limitation: the first-gait scan misses a hidden pair when one "
-                   "parabola's vertex falls outside the interval and the other needs a failing stride "
-                   "(fixed_point falls back to the thorough search; the sweeps' batch reports no_fixed_point)")
 def test_hidden_peak_pair_next_to_a_failure_boundary_in_the_batch():
-    """Recorded limitation (strict xfail, so a fix shows up): the THOROUGH pair in the
-    sweeps' batch. Independent route: brentq on the public stride's residual."""
+    """The THOROUGH pair in the sweeps' batch: the first-gait scan misses it (one
+    parabola's vertex outside the interval, the other needing a failing stride), so the
+    row falls back on the thorough search, as fixed_point does, and returns the lower
+    root. Independent route: brentq on the public stride's residual."""
     low, _high = _peak_roots(*THOROUGH)
+    first_only = gaits.fixed_point_batch(*_batch_args(*THOROUGH), fallback=False)
+    assert first_only["status"][0] == fpc.NO_FIXED_POINT  # premise: the first-gait search misses it
     batch = _batch(*THOROUGH)
-    assert batch["status"][0] == 0
+    assert batch["status"][0] == 0 and batch["fallback"][0]
+    # same slope and accuracy argument as above
     assert math.degrees(batch["touchdown_angle"][0]) == pytest.approx(low, abs=1e-7)
 
 
@@ -222,15 +229,16 @@ _COUNTING = textwrap.dedent("""
         result = segslip.fixed_point_batch(p[None, :], np.array([speed]), np.array([height]), parallel=False)
         rows.append({"status": int(result["status"][0]), "evaluations": int(result["evaluations"][0]),
                      "iterations": int(result["iterations"][0]), "counted": calls["all"],
-                     "counted_full": calls["full"]})
+                     "counted_full": calls["full"], "fallback": bool(result["fallback"][0]),
+                     "single_iterations": segslip.fixed_point(leg, speed=speed, height=height).iterations})
     print(json.dumps(rows))
 """)
 
 COUNT_CASES = [
     ("straight", {"stiffness": 20.0}, 1.6, 1.05),  # one sign change
     ("straight", {"stiffness": 12.0}, *FIRST),  # the hidden pair the parabola sees
-    ("straight", {"stiffness": 12.0}, 4.0, 1.05),  # above the fold: no gait, boundaries probed
-    ("straight", {"stiffness": 12.0}, *THOROUGH),  # a pair the parabolas miss (xfail above)
+    ("straight", {"stiffness": 12.0}, 4.0, 1.05),  # above the fold: no gait, boundaries probed, thorough fallback
+    ("straight", {"stiffness": 12.0}, *THOROUGH),  # a pair the parabolas miss: the thorough fallback finds it
     ("rotational-knee", {"stiffness": 20.0, "segment_ratio": 1.0, "knee_angle": 134.0, "damping_ratio": 0.1},
      1.6, 1.05),  # a root beside a collapse boundary (tests/gaits/test_gaits.py)
 ]
@@ -239,16 +247,23 @@ COUNT_CASES = [
 def test_reported_stride_counts_equal_the_strides_run():
     """``evaluations`` (all strides of a row) and ``iterations`` (full-accuracy strides:
     at the leg's own tolerances, where the scan's cheap strides run looser) of the
-    first-gait search, over a plain root,
-    a hidden pair, a row with no gait and a root beside a failure boundary. Independent
-    route: a wrapper around the stride kernel counts the calls (numba's JIT disabled in a
-    subprocess, so the solver's calls go through the module attribute)."""
+    first-gait search, over a plain root, a hidden pair, a row with no gait and a root
+    beside a failure boundary. On a row that falls back on the thorough search,
+    ``evaluations`` counts both searches' strides and the stride at the root, and
+    ``iterations`` is fixed_point's (the strides spent on the reported root, a part of
+    the full-accuracy ones). Independent route: a wrapper around the stride kernel counts
+    the calls (numba's JIT disabled in a subprocess, so the solver's calls go through the
+    module attribute)."""
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
     done = subprocess.run([sys.executable, "-c", _COUNTING, json.dumps(COUNT_CASES)], env=env,
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     rows = json.loads(done.stdout.strip().splitlines()[-1])
-    assert [row["status"] for row in rows] == [0, 0, 100, 100, 0]  # premise: each case takes its path
+    assert [row["status"] for row in rows] == [0, 0, 100, 0, 0]  # premise: each case takes its path
+    assert [row["fallback"] for row in rows] == [False, False, True, True, False]  # premise
     for row in rows:
         assert row["evaluations"] == row["counted"], row
-        assert row["iterations"] == row["counted_full"], row
+        if row["fallback"]:
+            assert row["iterations"] == row["single_iterations"] <= row["counted_full"], row
+        else:
+            assert row["iterations"] == row["counted_full"], row

@@ -361,15 +361,18 @@ def _first_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances) -
 
 
 def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_points: int = 16,
-                      boundary_steps: int = 10) -> dict[str, np.ndarray]:
+                      boundary_steps: int = 10, fallback: bool = True) -> dict[str, np.ndarray]:
     """Touchdown angle of the gait at each row's apex speed and height, compiled (docs/model.md
     "Return map and fixed points"); the design sweeps' kernel.
 
     Each row is solved on its own by the first-gait search of ``fixed_point``
     (``segslip._core.firstgait.solve_first_on_demand``, the same settings, so a row equals
     the ``fixed_point`` call at its speed and height), so its result depends only on that row:
-    identical bit for bit whatever the batch size, chunking or threading. Rows without a
-    fixed point have NaN numbers and a status saying why (no thorough fallback here).
+    identical bit for bit whatever the batch size, chunking or threading. A row on which that
+    search converges on no gait gets ``fixed_point``'s fallback (``_thorough_rows``): the
+    thorough search of ``search_fixed_points`` (181 scan points, every root) with the same
+    arguments, its first root and the stride there as ``fixed_point`` reports them. Rows
+    without a fixed point have NaN numbers and a status saying why.
 
     Parameters
     ----------
@@ -383,14 +386,21 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
         Coarse scan of the touchdown angle (cheap strides).
     boundary_steps : int
         Bisections of each failure boundary below the first root.
+    fallback : bool
+        The thorough search on the rows the first-gait search converged on none, as
+        ``fixed_point`` does (False: those rows keep the first-gait search's answer; for
+        benchmarks and tests of the first-gait search alone).
 
     Returns
     -------
     dict of str to numpy.ndarray
         ``status`` (codes of ``segslip.Status``), ``touchdown_angle`` [rad], ``eigenvalue``,
-        ``residual`` (|h' - h|), ``iterations`` (full-accuracy strides), ``evaluations``
-        (all strides of the row), ``n_solutions`` (roots the scan resolved), ``stride_out``
-        (N, N_OUT: the stride at the fixed point).
+        ``residual`` (|h' - h|), ``iterations`` (full-accuracy strides: of the first-gait
+        search, or on a fallback row the thorough search's strides on the reported root,
+        ``FixedPoint.iterations`` either way), ``evaluations`` (all strides of the row,
+        both searches and the stride at the root on a fallback row), ``n_solutions``
+        (roots the search resolved, ``FixedPoint.n_solutions``), ``stride_out`` (N, N_OUT:
+        the stride at the fixed point), ``fallback`` (bool: the thorough search answered).
 
     Examples
     --------
@@ -429,6 +439,60 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
     kernel = fg.batch_parallel if parallel else fg.batch_serial
     kernel(params, speeds, heights, int(scan_points), int(boundary_steps), FIRST_COUNT_ALL, FIRST_LEAN, status,
            angle, eigenvalue, residual, iterations, n_solutions, evaluations, stride_out)
-    return {"status": status, "touchdown_angle": angle, "eigenvalue": eigenvalue, "residual": residual,
-            "iterations": iterations, "evaluations": evaluations, "n_solutions": n_solutions,
-            "stride_out": stride_out}
+    result = {"status": status, "touchdown_angle": angle, "eigenvalue": eigenvalue, "residual": residual,
+              "iterations": iterations, "evaluations": evaluations, "n_solutions": n_solutions,
+              "stride_out": stride_out, "fallback": np.zeros(n, dtype=bool)}
+    if fallback:
+        # fixed_point falls back on every first-gait answer but ok (no gait, not converged);
+        # an infeasible row (height <= 0, speed < 0) is refused by fixed_point: left as it is
+        rows = np.flatnonzero((status != st.OK) & (heights > 0.0) & (speeds >= 0.0))
+        if rows.size:
+            _thorough_rows(params, speeds, heights, rows, parallel, result)
+    return result
+
+
+def _thorough_rows(params, speeds, heights, rows: np.ndarray, parallel: bool, result: dict) -> None:
+    """``fixed_point``'s fallback on the batch rows ``rows``, in place: the thorough search
+    (``fpc.solve`` with ``_solve_compiled``'s arguments: the leg's own packed row, its
+    ``loose_copy`` for the scan, SCAN_POINTS and BOUNDARY_STEPS of the compiled backend,
+    every root), then its first root's stride recomputed as ``_solve_compiled`` does. Each
+    row depends only on its own inputs (the parallel and the serial loop agree bit for bit)."""
+    m = rows.size
+    sub_params = np.ascontiguousarray(params[rows])
+    sub_heights, sub_speeds = heights[rows], speeds[rows]
+    ranges = [fpc.angle_range(float(h)) for h in sub_heights.tolist()]  # as resolve_request
+    lowers = np.array([r[0] for r in ranges])
+    uppers = np.array([r[1] for r in ranges])
+    roots = np.full((m, fpc.MAX_ROOTS, fpc.N_ROOT_COLS), np.nan)
+    summaries = np.empty((m, fpc.N_SUMMARY))
+    first_outs = np.empty((m, st.N_OUT))
+    scan_points, boundary_steps = SCAN_POINTS["compiled"], BOUNDARY_STEPS["compiled"]
+    if parallel:
+        fpc.solve_batch(sub_params, np.full(m, fpc.MODE_ANGLE, dtype=np.int64), sub_heights, sub_speeds, lowers,
+                        uppers, scan_points, boundary_steps, roots, summaries, first_outs)
+    else:
+        for k in range(m):
+            fpc.solve(sub_params[k], fpc.loose_copy(sub_params[k]), fpc.MODE_ANGLE, sub_heights[k], sub_speeds[k],
+                      lowers[k], uppers[k], scan_points, boundary_steps, fpc.MAX_ROOTS, roots[k], summaries[k],
+                      first_outs[k])
+    n_roots = summaries[:, fpc.S_N_ROOTS].astype(np.int64)
+    found = n_roots > 0
+    first = roots[:, 0, :]
+    outs = np.full((m, st.N_OUT), np.nan)
+    if np.any(found):
+        # the stride at the first root, as _solve_compiled recomputes it (stride_kernel, no trajectory)
+        stride_rows = fpc.stride_rows_parallel if parallel else fpc.stride_rows_serial
+        done = np.empty((int(found.sum()), st.N_OUT))
+        stride_rows(np.ascontiguousarray(sub_params[found]), sub_heights[found], sub_speeds[found],
+                    np.ascontiguousarray(first[found, fpc.R_X]), done)
+        outs[found] = done
+    nan = np.full(m, np.nan)
+    result["status"][rows] = np.where(found, first[:, fpc.R_STATUS], fpc.NO_FIXED_POINT).astype(np.int64)
+    result["touchdown_angle"][rows] = np.where(found, first[:, fpc.R_X], nan)
+    result["eigenvalue"][rows] = np.where(found, first[:, fpc.R_EIGENVALUE], nan)
+    result["residual"][rows] = np.where(found, first[:, fpc.R_RESIDUAL], nan)
+    result["iterations"][rows] = np.where(found, first[:, fpc.R_ITERATIONS], 0).astype(np.int64)
+    result["n_solutions"][rows] = n_roots
+    result["evaluations"][rows] += summaries[:, fpc.S_EVALUATIONS].astype(np.int64) + found
+    result["stride_out"][rows] = outs
+    result["fallback"][rows] = True
