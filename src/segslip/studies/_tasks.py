@@ -285,7 +285,27 @@ def _finite(value) -> float | None:
 
 
 def best_cell(dataset, variable: str) -> dict | None:
-    """The grid cell of least ``variable`` (NaN cells skipped), as axis -> value."""
+    """The grid cell of least ``variable`` (NaN cells and failed ``status`` skipped).
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        A sweep-like dataset (coordinates = axes).
+    variable : str
+        What to minimise.
+
+    Returns
+    -------
+    dict or None
+        Axis name -> value of the best cell; None when no cell is usable.
+
+    Examples
+    --------
+    >>> import numpy as np, xarray as xr
+    >>> data = xr.Dataset({"v": (("a",), np.array([2.0, np.nan, 1.0]))}, coords={"a": [0.1, 0.2, 0.3]})
+    >>> best_cell(data, "v")
+    {'a': 0.3}
+    """
     values = np.asarray(dataset[variable].values, dtype=float)
     ok = np.isfinite(values)
     if "status" in dataset:

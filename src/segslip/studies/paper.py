@@ -308,6 +308,12 @@ def sensitivity_spec(sizes: dict, parameter: str, value: float) -> SweepSpec:
     Returns
     -------
     SweepSpec
+
+    Examples
+    --------
+    >>> spec = sensitivity_spec(GRIDS["small"], "stiffness", 30.0)
+    >>> spec.fixed_values["stiffness"], spec.shape
+    (30.0, (3, 3))
     """
     base = {**DEFAULT_GAIT, "p1": DEFAULT_ATTACHMENT[0], "p2": DEFAULT_ATTACHMENT[1]}
     return SweepSpec.create("linear-knee", fixed={**base, parameter: value}, axes=_sensitivity_axes(sizes))
