@@ -31,6 +31,7 @@ from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
 #: phi0 = 115 deg, the thorough one does; at 140 deg the thorough one ends not_converged
 KNEE_PLANE = {"leg": "linear-knee", "stiffness": 20.0, "p1": 0.3, "p2": 0.6, "damping_ratio": 0.1,
               "normalization": "knee", "segment_ratio": 1.732862107887866}
+ROTATIONAL_PLANE = {"leg": "rotational-knee", "stiffness": 20.0, "damping_ratio": 0.1}
 
 # (leg settings, speed, height): rows that fall back on the thorough search, with what it finds
 FALLBACK_CASES = [
@@ -44,6 +45,10 @@ FALLBACK_CASES = [
     ({"leg": "rotational-knee", "stiffness": 10.767012968873894, "segment_ratio": 0.8175870296705904,
       "knee_angle": 129.95686609856463}, 0.8016114426642592, 1.0594274737458225, "ok"),
     ({**KNEE_PLANE, "knee_angle": 115.0}, 1.6, 1.05, "ok"),
+    # the study's rotational knee plane near collapse: every scan point beside the gait fails
+    # (liftoff_descending below, hip_hits_ground above), the window of completing strides is
+    # narrower than the 6 deg step of the 16-point scan; the 181-point scan sees it
+    ({**ROTATIONAL_PLANE, "segment_ratio": 1.0, "knee_angle": 135.0}, 1.6, 1.05, "ok"),
     ({**KNEE_PLANE, "knee_angle": 140.0}, 1.6, 1.05, "not_converged"),
 ]
 # a row the first-gait search answers itself, beside them in the batch
@@ -136,3 +141,20 @@ def test_batch_row_equals_fixed_point_over_drawn_legs_and_gaits(leg, speed, heig
     result = gaits.fixed_point_batch(p[None, :], np.array([speed]), np.array([height]), parallel=False)
     event("thorough fallback" if result["fallback"][0] else "first-gait search")
     _assert_row_equals_single(result, 0, leg, ground, speed, height)
+
+
+def test_batch_fallback_gaits_of_the_rotational_knee_are_symmetric_in_the_segment_ratio():
+    """Cells of the study's rotational knee plane (lambda = 0.4 and 1/0.4, phi0 = 142.5 and
+    145 deg) where only the thorough search finds the gait: the rotational leg is
+    unchanged under lambda -> 1/lambda (docs/model.md "What an independent check found",
+    Symmetries), so the touchdown angles agree. Independent route: that identity of the
+    model."""
+    cases = [({**ROTATIONAL_PLANE, "segment_ratio": ratio, "knee_angle": knee}, 1.6, 1.05, "ok")
+             for knee in (142.5, 145.0) for ratio in (0.4, 2.5)]
+    _, _, params, speeds, heights = _batch_of(cases, False)
+    result = gaits.fixed_point_batch(params, speeds, heights)
+    assert np.all(result["fallback"]) and np.all(result["status"] == 0)  # premise: the fallback answers
+    angles = np.degrees(result["touchdown_angle"])
+    # the two legs differ only by the rounding of l1, l2 (~1e-16); |h' - h| <= 1e-12 with a
+    # slope of order 0.1 per deg puts each root within ~1e-11 deg: 1e-9 deg is a margin
+    assert angles[0] == pytest.approx(angles[1], abs=1e-9) and angles[2] == pytest.approx(angles[3], abs=1e-9)
