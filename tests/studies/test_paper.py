@@ -28,7 +28,8 @@ def test_every_file_is_produced(paper_out):
     expected = {"summary.md", "summary.json", "paper-manifest.json"}
     for plane in ("linear_lambda_phi0", "linear_p1_p2", "rotational_lambda_phi0"):
         expected |= {f"fig_{plane}.png", f"fig_{plane}.pdf", f"stores/{plane}.zarr"}
-    expected |= {f"fig_{name}.{suffix}" for name in ("linear_cost_by_option", "passive_premise")
+    expected |= {f"fig_{name}.{suffix}" for name in ("linear_cost_by_option", "passive_premise",
+                                                                  "linear_lambda_phi0_loads")
                  for suffix in ("png", "pdf")}
     assert expected <= set(manifest["files"])
     for name in manifest["files"]:
@@ -111,3 +112,35 @@ def test_store_opens_with_xarray_and_plots(paper_out, tmp_path):
                                       "performance_index", "--output", str(target)])
     assert result.exit_code == 0, result.output
     assert target.stat().st_size > 0
+
+
+def test_internal_loads_of_the_recommended_plane(paper_out):
+    """Route: the loads at the plane's grid optimum against ``segslip.cost.peak_loads`` of an
+    independent ``fixed_point`` call at that cell (the same leg built in the test), and the
+    store's load map against the figure file and the summary's range."""
+    import numpy as np
+    import xarray as xr
+
+    import segslip
+    from segslip.cost import peak_loads
+    from segslip.studies.paper import DEFAULT_ATTACHMENT, DEFAULT_GAIT
+
+    out, _ = paper_out
+    summary = json.loads((out / "summary.json").read_text())
+    loads = summary["internal_loads"]
+    cell = loads["grid_optimum"]
+    leg = segslip.LinearKneeLeg(DEFAULT_GAIT["stiffness"], cell["segment_ratio"], cell["knee_angle"],
+                                attachment=DEFAULT_ATTACHMENT, damping_ratio=DEFAULT_GAIT["damping_ratio"])
+    ground = segslip.Ground(DEFAULT_GAIT["ground_stiffness_ratio"], DEFAULT_GAIT["ground_damping_ratio"],
+                            storage=DEFAULT_GAIT["ground_storage"])
+    gait = segslip.fixed_point(leg, speed=DEFAULT_GAIT["speed"], height=DEFAULT_GAIT["height"], ground=ground)
+    direct = peak_loads(leg, gait)
+    for name, value in loads["at_grid_optimum"].items():
+        # the sweep's gait equals fixed_point's to 1e-9 deg; the peak is exact to rounding (docs/model.md)
+        assert value == pytest.approx(direct[name], rel=1e-9), name
+    with xr.open_zarr(out / "stores" / "linear_lambda_phi0.zarr") as store:
+        torque = store["peak_knee_torque"].values
+    finite = torque[np.isfinite(torque)]
+    assert loads["range"]["peak_knee_torque"] == pytest.approx([finite.min(), finite.max()], rel=0, abs=0)
+    assert (out / "fig_linear_lambda_phi0_loads.png").exists()
+    assert "Internal loads" in (out / "summary.md").read_text()

@@ -102,6 +102,48 @@ def figure_plane(out: Path, name: str, dataset, default: dict, title: str, basel
     return _save_both(plane_figure(dataset, default, title, baseline), out, f"fig_{name}")
 
 
+LOAD_PANELS = ("peak_knee_torque", "peak_thigh_axial", "peak_shank_axial")
+LOAD_TITLES = {"peak_knee_torque": "peak knee torque over the stance",
+               "peak_thigh_axial": "peak thigh axial force", "peak_shank_axial": "peak shank axial force"}
+
+
+def loads_figure(dataset, default: dict, title: str):
+    """The internal loads over one lambda x phi0 plane (docs/model.md "Internal forces"):
+    peak knee torque [m g l0] and the peak axial forces of thigh and shank [m g] of each
+    design's passive gait, with the refined PI optimum circled on every panel (the design
+    the study recommends, so its loads can be read off).
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        The plane's sweep with the ``internal_loads`` outputs.
+    default : dict
+        Its refined PI optimum (``optimum`` point and ``performance_index``).
+    title : str
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Panels in the order of ``LOAD_PANELS``; gid ``refined_optimum`` on each.
+    """
+    with style():
+        fig = new_figure((13.5, 4.2))
+        for ax, variable in zip(fig.subplots(1, 3), LOAD_PANELS):
+            plot_sweep(dataset, variable, x="segment_ratio", y="knee_angle", ax=ax, title=LOAD_TITLES[variable],
+                       optimum=None)  # the least load is not a design goal: only the recommendation is marked
+            if default.get("optimum"):
+                _mark_refined(ax, default["optimum"], "segment_ratio", "knee_angle",
+                              f"refined PI optimum {default['performance_index']:.4g}")
+        fig.suptitle(title)
+    return fig
+
+
+def figure_loads(out: Path, name: str, dataset, default: dict, title: str) -> list[Path]:
+    """``loads_figure`` saved as ``fig_<name>_loads.png`` and ``.pdf``."""
+    return _save_both(loads_figure(dataset, default, title), out, f"fig_{name}_loads")
+
+
 def _shared_range(datasets: dict) -> tuple[float, float]:
 
     values = []

@@ -120,9 +120,26 @@ def _answer(s: dict) -> list[str]:
     lines.append(f"- **The paper's headline:** {s['headline']} {_holds_fails(s)}")
     lines.append(_stability_line(s))
     lines.append(_passive_line(s))
+    lines.append(_loads_line(s))
     lines.append(_r_line(s))
     lines.append(_pi_line(s))
     return lines
+
+
+def _loads_line(s: dict) -> str:
+    """The internal loads at the recommended design's cell and over the plane
+    (docs/model.md "Internal forces")."""
+    loads = s.get("internal_loads")
+    if not loads:
+        return "- **Internal loads:** not computed."
+    at, ranges = loads["at_grid_optimum"], loads["range"]
+    torque = ranges["peak_knee_torque"]
+    return (f"- **Internal loads** (peak over the stance, passive gait; fig_linear_lambda_phi0_loads): at the "
+            f"recommended design's grid cell ({_where(loads['grid_optimum'])}) the knee carries "
+            f"{_fmt(at['peak_knee_torque'])} m g l0 of torque, the thigh {_fmt(at['peak_thigh_axial'])} m g and the "
+            f"shank {_fmt(at['peak_shank_axial'])} m g along their axes; over the plane the peak knee torque spans "
+            f"{_fmt(torque[0])} to {_fmt(torque[1])} m g l0, largest where the knee is most folded "
+            "(`segslip loads` tabulates the growth towards 0 and 180 deg).")
 
 
 def _eigen_words(row: dict) -> str:

@@ -23,16 +23,17 @@ from ..sweep import SweepSpec, refine_optimum, run_sweep, with_options
 
 #: the stored outputs the refinements and the figures read (the rest stays in the store)
 LIGHT = ("status", "thigh_length", "shank_length", "min_leg_length", "stance_mobility_integral", "stance_time",
-         "cost_of_locomotion", "mobility", "performance_index", "eigenvalue", "stable", "touchdown_angle_deg")
+         "cost_of_locomotion", "mobility", "performance_index", "eigenvalue", "stable", "touchdown_angle_deg",
+         "peak_knee_torque", "peak_thigh_axial", "peak_shank_axial")
 
 
-def sweep_light(kind: str, fixed: dict, axes: dict, store=None):
+def sweep_light(kind: str, fixed: dict, axes: dict, store=None, options: dict | None = None):
     """One sweep run whole in this process.
 
     Parameters
     ----------
-    kind, fixed, axes
-        As ``SweepSpec.create`` takes them.
+    kind, fixed, axes, options
+        As ``SweepSpec.create`` takes them (``options``: e.g. ``internal_loads``).
     store : Path, optional
         Zarr store to write (overwritten), or None for memory only.
 
@@ -42,7 +43,7 @@ def sweep_light(kind: str, fixed: dict, axes: dict, store=None):
         (spec, light dataset (``LIGHT`` outputs, loaded), status counts, points computed,
         the run's one-line summary).
     """
-    spec = SweepSpec.create(kind, fixed=fixed, axes=axes)
+    spec = SweepSpec.create(kind, fixed=fixed, axes=axes, options=options)
     run = run_sweep(spec, store, workers=1, overwrite=True, progress=False)
     light = run.dataset[[name for name in LIGHT if name in run.dataset]].load()
     return spec, light, run.counts, run.points_computed, run.summary()
@@ -123,7 +124,8 @@ def plane_task(job: dict) -> dict:
         ``spec``, ``dataset`` (light), ``counts``, ``points``, ``summary``, ``optima``
         (OptimumResult per combo row), and the asked extras.
     """
-    spec, light, counts, points, summary = sweep_light(job["kind"], job["fixed"], job["axes"], job.get("store"))
+    spec, light, counts, points, summary = sweep_light(job["kind"], job["fixed"], job["axes"], job.get("store"),
+                                                       job.get("options"))
     optima = [(row, refine_under(spec, light, options)) for row, options in job["combos"]]
     result = {"spec": spec, "dataset": light, "counts": counts, "points": points, "summary": summary,
               "optima": optima, "files": []}
@@ -139,7 +141,34 @@ def plane_task(job: dict) -> dict:
         baseline = straight_baseline(gait)["cost_of_locomotion"]
         best = {"optimum": default.parameters, "performance_index": default.value}
         result["files"] = figure_plane(Path(out), name, light, best, title, baseline)
+        if "peak_knee_torque" in light:
+            from ._figures import figure_loads
+
+            result["files"] += figure_loads(Path(out), name, light, best, f"Internal loads: {title}")
+            result["loads"] = loads_summary(light, default)
     return result
+
+
+def loads_summary(light, default) -> dict:
+    """The internal loads of a plane (docs/model.md "Internal forces"): their range over
+    the plane's gaits, and the loads at the grid cell of the refined optimum (the cell the
+    refinement started from; the optimum itself is between cells).
+
+    Returns
+    -------
+    dict
+        ``range`` (name -> [least, largest] over ok cells), ``at_grid_optimum`` (name ->
+        value) and that cell.
+    """
+    cell = dict(default.grid_parameters)
+    at = light.sel({name: value for name, value in cell.items()}, method="nearest")
+    names = ("peak_knee_torque", "peak_thigh_axial", "peak_shank_axial")
+    ranges = {}
+    for name in names:
+        values = np.asarray(light[name].values, dtype=float)
+        finite = values[np.isfinite(values)]
+        ranges[name] = [float(finite.min()), float(finite.max())] if finite.size else [None, None]
+    return {"range": ranges, "grid_optimum": cell, "at_grid_optimum": {name: float(at[name]) for name in names}}
 
 
 def stable_optimum(spec: SweepSpec, light, options: dict, unconstrained) -> dict:
@@ -176,7 +205,8 @@ def tie_words(optimum) -> dict:
 
 def sweep_task(job: dict) -> dict:
     """A sweep alone (``sweep_light``): ``spec``, light ``dataset``, ``counts``, ``points``."""
-    spec, light, counts, points, summary = sweep_light(job["kind"], job["fixed"], job["axes"], job.get("store"))
+    spec, light, counts, points, summary = sweep_light(job["kind"], job["fixed"], job["axes"], job.get("store"),
+                                                       job.get("options"))
     return {"spec": spec, "dataset": light, "counts": counts, "points": points, "summary": summary}
 
 

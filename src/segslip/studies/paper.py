@@ -54,6 +54,8 @@ DEFAULT_GAIT = {"stiffness": _S["stiffness"].default, **options.DEFAULT_GAIT,
                                                        "ground_damping_ratio", "ground_storage")}}
 DEFAULT_ATTACHMENT = options.DEFAULT_ATTACHMENT  # p1 != p2: at p1 = p2 lambda and phi0 do not matter
 P_PLANE_AT = {"segment_ratio": 1.0, "knee_angle": 110.0}  # the paper's claimed optimum
+#: the recommended plane also stores the internal loads (peak knee torque, segment axial forces)
+LOAD_OPTIONS = {"internal_loads": True}
 
 GRIDS = {
     # lambda log-spaced symmetric about 1 (0.4 = 1/2.5), so lambda -> 1/lambda maps the grid onto itself
@@ -125,7 +127,7 @@ def plane_definitions(grid: dict, damping: str, normalization: str) -> dict[str,
             "rotational_lambda_phi0": ("rotational-knee", common, _axes(grid, "rotational_lambda_phi0", other))}
 
 
-def spec_toml(kind: str, fixed: dict, axes: dict) -> str:
+def spec_toml(kind: str, fixed: dict, axes: dict, extra_options: dict | None = None) -> str:
     """A sweep spec in the TOML layout ``segslip sweep``/``optimize`` read, with the
     default index options written out.
 
@@ -137,6 +139,8 @@ def spec_toml(kind: str, fixed: dict, axes: dict) -> str:
         Flat fixed values (leg, ``speed``/``height``, ``ground_*``).
     axes : dict
         Axis name -> ``{start, stop, num, scale}``.
+    extra_options : dict, optional
+        More ``[options]`` (e.g. ``internal_loads``).
 
     Returns
     -------
@@ -144,6 +148,8 @@ def spec_toml(kind: str, fixed: dict, axes: dict) -> str:
         The TOML text; ``load_spec`` of it gives the same spec (same hash).
     """
     def value(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
         if isinstance(v, str):
             return f'"{v}"'
         return str(v) if isinstance(v, int) and not isinstance(v, bool) else repr(float(v))
@@ -156,7 +162,7 @@ def spec_toml(kind: str, fixed: dict, axes: dict) -> str:
                 "gait": {k: fixed[k] for k in ("speed", "height")},
                 "ground": {k[len("ground_"):]: v for k, v in fixed.items() if k.startswith("ground_")},
                 "options": {"omega_at": DEFAULT_OPTIONS["omega_at"], "omega_units": DEFAULT_OPTIONS["omega_units"],
-                            **WEIGHTS[DEFAULT_OPTIONS["weights"]]}}
+                            **WEIGHTS[DEFAULT_OPTIONS["weights"]], **(extra_options or {})}}
     lines = ["# written by segslip paper: `segslip optimize` on this file gives the study's optimum and PI"]
     for section, items in sections.items():
         lines += ["", f"[{section}]"] + [f"{k} = {value(v)}" for k, v in items.items()]
@@ -274,12 +280,12 @@ def _plane_jobs(scheduler: _Scheduler, out: Path, sizes: dict) -> list[Path]:
                 (out / "stores").mkdir(exist_ok=True)
                 (out / "specs").mkdir(exist_ok=True)
                 files.append(out / "specs" / f"{name}.toml")
-                files[-1].write_text(spec_toml(kind, fixed, axes))
+                files[-1].write_text(spec_toml(kind, fixed, axes, LOAD_OPTIONS if name == "linear_lambda_phi0" else None))
                 job.update(store=out / "stores" / f"{name}.zarr", cost_only=True,
                            figure=(out, name, plane_title(name, DEFAULT_GAIT), DEFAULT_GAIT))
                 seconds += FIGURE_SECONDS
-                if name == "linear_lambda_phi0":
-                    job.update(stable=dict(job["combos"][0][1]))
+                if name == "linear_lambda_phi0":  # the recommended plane: its stability and its internal loads
+                    job.update(stable=dict(job["combos"][0][1]), options=LOAD_OPTIONS)
             scheduler.add(("plane", name, damping, normalization), plane_task, job, seconds,
                           first=(name, damping, normalization) in SLOW_PLANES)
     return files
@@ -612,6 +618,7 @@ def _summary(results: dict, sizes: dict, grid: str, workers: int) -> dict:
                             for name in PLANES},
         "cost_only_optimum": cost_only,
         "stability": main.get("stable"),
+        "internal_loads": main.get("loads"),
         "straight_baseline": results[("baseline",)],
         "passive_check": results.get(("passive_optimum",)),
         "passive_check_straight": results[("passive_straight",)],
