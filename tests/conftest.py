@@ -2,10 +2,11 @@
 
 Warnings raised by segslip itself are errors (pyproject filterwarnings).
 
-Hypothesis profiles: ``ci`` (selected when the environment has ``CI=true``):
-derandomised, no example database, no deadline, a modest number of examples, so a CI
-run is reproducible; ``dev`` (the default elsewhere): random draws, more examples.
-``HYPOTHESIS_PROFILE=<name>`` overrides either.
+Hypothesis profiles: ``ci`` (the default, on every machine): derandomised, no example
+database, no deadline, a modest number of examples, so the README's test command gives
+the same verdict on a newcomer's machine as in CI; ``dev`` (opt in with
+``HYPOTHESIS_PROFILE=dev``): random draws, more examples, the example database, for
+looking for new failures.
 
 ``independent_stride`` re-derives one stride from the model's definitions (docs/model.md
 "Bodies and phases", "Legs", "Losses", "Mobility") without any segslip code: its own
@@ -30,8 +31,7 @@ import segslip
 settings.register_profile("ci", derandomize=True, database=None, deadline=None, max_examples=30,
                           print_blob=True)
 settings.register_profile("dev", deadline=None, max_examples=150, print_blob=True)
-settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE",
-                                     "ci" if os.environ.get("CI", "").lower() == "true" else "dev"))
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 def total_energy(apex_height: float, apex_speed: float) -> float:
