@@ -182,7 +182,14 @@ def _hermite_extremum(x0, r0, d0, x1, r1, d1):
 def _refine(p, mode, a, b, xl, rl, dl, xh, rh, dh, out, traj, max_iter):
     """Safeguarded Newton (Newton inside a sign bracket, bisection when Newton leaves it
     or stalls). Returns (x, r, speed mismatch, evaluations, status); ``out`` holds the
-    stride at the returned x."""
+    stride at the returned x.
+
+    Where the loop ends without |r| <= NEWTON_TOL (the bracket collapsed to an ulp or
+    the budget ran out) the best completing iterate (smallest |r|) is returned, as
+    Brent's method returns its best end: near a collapse the apex height carries a noise
+    of a few 1e-12 from the adaptive step sequence (docs/model.md "Return map and fixed
+    points"), and the last iterate of a bracket shrinking inside that noise band is a
+    draw from it, not the iteration's best estimate."""
     # first point: the root of the cubic Hermite interpolant of the bracket (values and
     # exact slopes at both ends), which usually leaves two or three Newton steps
     x = _hermite_root(xl, rl, dl, xh, rh, dh)
@@ -197,12 +204,23 @@ def _refine(p, mode, a, b, xl, rl, dl, xh, rh, dh, out, traj, max_iter):
     status = -1
     r = np.nan
     mismatch = np.nan
+    best_x = np.nan
+    best_r = np.inf
+    best_signed = np.nan
+    best_mismatch = np.nan
+    best_out = np.empty(out.shape[0])
     while evaluations < max_iter:
         status, r, dr, mismatch = evaluate(p, mode, x, a, b, out, traj)
         evaluations += 1
         if status == st.OK:
             if abs(r) <= NEWTON_TOL:
                 return x, r, mismatch, evaluations, st.OK
+            if abs(r) < best_r:
+                best_x = x
+                best_r = abs(r)
+                best_signed = r
+                best_mismatch = mismatch
+                best_out[:] = out
             if (r < 0.0) == (rl < 0.0):
                 xl = x
                 rl = r
@@ -222,7 +240,14 @@ def _refine(p, mode, a, b, xl, rl, dl, xh, rh, dh, out, traj, max_iter):
         if abs(xh - xl) <= 4e-16 * max(1.0, abs(x)) or x_new == x:
             break
         x = x_new
-    # the bracket collapsed or the budget ran out: accept only a small enough residual
+    # the bracket collapsed or the budget ran out: the best completing iterate, accepted
+    # only with a small enough residual
+    if best_r < np.inf and (status != st.OK or best_x != x):
+        x = best_x
+        r = best_signed
+        mismatch = best_mismatch
+        out[:] = best_out
+        status = st.OK
     if status == st.OK and abs(r) <= RESIDUAL_TOL:
         return x, r, mismatch, evaluations, st.OK
     return x, r, mismatch, evaluations, NOT_CONVERGED
