@@ -38,7 +38,12 @@ ERROR_EXPONENT = -1.0 / 8.0
 @jit_inline
 def stage_state(y, K, stage, h, out):
     """out = y + h * sum_j A[stage, j] K[j], the argument of stage ``stage``."""
-    n = y.shape[0]
+    stage_state_head(y, K, stage, h, out, y.shape[0])
+
+
+@jit_inline
+def stage_state_head(y, K, stage, h, out, n):
+    """``stage_state`` for the first n components only."""
     for i in range(n):
         acc = 0.0
         for j in range(stage):
@@ -106,19 +111,24 @@ def dense_coefficients(y_old, y_new, K, h, Q):
     """Fill Q (7 x n) with the continuous-extension coefficients of one step.
 
     K must hold all 16 stages (the 3 extra ones computed by the caller)."""
-    n = y_old.shape[0]
-    for i in range(n):
-        delta = y_new[i] - y_old[i]
-        f_old = K[0, i]
-        f_new = K[N_STAGES, i]
-        Q[0, i] = delta
-        Q[1, i] = h * f_old - delta
-        Q[2, i] = 2.0 * delta - h * (f_new + f_old)
-        for r in range(INTERPOLATOR_POWER - 3):
-            acc = 0.0
-            for j in range(N_STAGES_EXTENDED):
-                acc += D[r, j] * K[j, i]
-            Q[3 + r, i] = h * acc
+    for i in range(y_old.shape[0]):
+        dense_coefficients_of(y_old, y_new, K, h, Q, i)
+
+
+@jit_inline
+def dense_coefficients_of(y_old, y_new, K, h, Q, i):
+    """Column i of ``dense_coefficients`` (K's 16 stages needed in column i only)."""
+    delta = y_new[i] - y_old[i]
+    f_old = K[0, i]
+    f_new = K[N_STAGES, i]
+    Q[0, i] = delta
+    Q[1, i] = h * f_old - delta
+    Q[2, i] = 2.0 * delta - h * (f_new + f_old)
+    for r in range(INTERPOLATOR_POWER - 3):
+        acc = 0.0
+        for j in range(N_STAGES_EXTENDED):
+            acc += D[r, j] * K[j, i]
+        Q[3 + r, i] = h * acc
 
 
 @jit_inline

@@ -3,7 +3,9 @@
 docs/model.md "Bodies and phases": ballistic flight in closed form; stance integrated in
 Cartesian coordinates about the foot with the DOP853 helpers of ``dop853``; liftoff
 and the failure events located on the step's continuous extension. The loss integrals
-(docs/model.md "Losses") and the one-way ground spring-damper ride along as extra states;
+(docs/model.md "Losses") and the force's integral over the step ride along as extra states;
+the ground spring-damper is advanced in closed form over each accepted step from that
+integral's continuous extension (``ground``; docs/model.md "Numerics");
 with ``P_SENSITIVITY`` set, the variational equations for the derivatives of the stance
 state with respect to (apex height, apex speed, touchdown angle, ln stiffness) ride along
 too, and the liftoff event-time correction makes the returned Jacobian of the next apex
@@ -13,14 +15,14 @@ State vector during stance (foot at the origin), in blocks:
     0..3        X, Y, Xd, Yd
     4..19       (with P_SENSITIVITY) d(X, Y, Xd, Yd)/d(height, speed, angle, ln stiffness),
                 one block of four per parameter
-    L + 0..4    (with P_LOSSES; L = 4 or 20) the loss block:
+    L + 0..2    (with P_LOSSES; L = 4 or 20) the loss block:
       L + 0     leg damper loss, integral of b (dq/dl l_dot)^2   (eq. 13)
-      L + 1     ground deflection lg                            (eq. 14)
-      L + 2     ground damper loss, integral of bg lg_dot^2      (eq. 15)
-      L + 3     work done on the ground, integral of F lg_dot   (a balance check)
-      L + 4     integral of l1 l2 |sin phi| dt (mobility, eq. 18, for its stance mean)
-The hip state is error-controlled at (rtol, atol), the loss block at the looser
-(loss rtol, loss atol); the sensitivities ride along on the same steps.
+      L + 1     integral of l1 l2 |sin phi| dt (mobility, eq. 18, for its stance mean)
+      L + 2     integral of F over the current step (reset to 0 at each step's start)
+The hip state is error-controlled at (rtol, atol), the two loss integrals at the looser
+(loss rtol, loss atol); the step's force integral and the sensitivities ride along on
+the same steps. The ground's deflection lg (eq. 14), its damper loss (eq. 15) and the
+work done on it (a balance check) live in the ``ground`` scratch array.
 
 The integrator reads like scipy's ``integrate/_ivp`` (``rk.py``, ``ivp.py``), one role
 per function, all inlined into ``stride_kernel`` by numba:
@@ -41,6 +43,7 @@ import numpy as np
 from .jit import jit, jit_inline, jit_no_refcount
 
 from . import dop853 as rk
+from . import ground as gr
 from .legforce import (
     P_GROUND_DAMPER,
     P_GROUND_STIFFNESS,
@@ -107,12 +110,17 @@ N_OUT = 44
 N_MECH = 4
 N_PARAMS_SENS = 4
 N_SENS = N_MECH * N_PARAMS_SENS
-N_LOSS = 5
+N_LOSS = 3
 LOSS_LEG = 0  # offsets inside the loss block
-LOSS_GROUND_DEFLECTION = 1
-LOSS_GROUND_DAMPING = 2
-LOSS_GROUND_WORK = 3
-LOSS_MOBILITY = 4
+LOSS_MOBILITY = 1
+LOSS_STEP_FORCE = 2  # the force's integral over the current step (the ground's forcing)
+N_LOSS_CONTROLLED = 2  # the leg loss and the mobility integral are error-controlled
+# With the losses on, the hip is held at a tenth of (rtol, atol) and the terminal state is
+# stepped to, not interpolated (``end_state``). The full stride is the one reported and
+# checked (energy conserved to 1e-10, a gait mapping to itself to 1e-11): at the apex
+# map's own steps and with the interpolated end its energy error reaches ~3e-10 on knee
+# legs, with both ~2e-12 (docs/model.md "Numerics").
+FULL_STRIDE_HIP_FACTOR = 0.1
 
 
 @jit_inline
@@ -166,16 +174,7 @@ def stance_rhs(t, z, p, out, row):
         l_dot = ux * xd + uy * yd
         q_dot = spring_rate_factor(p, l) * l_dot
         out[row, loss + LOSS_LEG] = p[P_DAMPER] * q_dot * q_dot
-        bg = p[P_GROUND_DAMPER]
-        lg = z[loss + LOSS_GROUND_DEFLECTION]
-        lg_dot = 0.0
-        if bg > 0.0:
-            lg_dot = (force - p[P_GROUND_STIFFNESS] * lg) / bg
-            if lg <= 0.0 and lg_dot < 0.0:
-                lg_dot = 0.0  # the ground only pushes
-        out[row, loss + LOSS_GROUND_DEFLECTION] = lg_dot
-        out[row, loss + LOSS_GROUND_DAMPING] = bg * lg_dot * lg_dot
-        out[row, loss + LOSS_GROUND_WORK] = force * lg_dot
+        out[row, loss + LOSS_STEP_FORCE] = force
         if int(p[P_KIND]) != STRAIGHT:
             cos_phi = knee_cosine(p, l)
             out[row, loss + LOSS_MOBILITY] = p[P_THIGH] * p[P_SHANK] * math.sqrt((1.0 - cos_phi) * (1.0 + cos_phi))
@@ -348,10 +347,16 @@ def rk_step(p, t, z, h, K, z_new, work):
 @jit_inline
 def step_error(p, z, z_new, K, h):
     """Scaled error norm of the step (<= 1: accept): the hip state at (rtol, atol), the
-    loss block (when integrated) at (loss rtol, loss atol), the sensitivities uncontrolled."""
+    leg-loss and mobility integrals (when integrated) at (loss rtol, loss atol); the
+    step's force integral and the sensitivities uncontrolled (the hip's steps carry them)."""
     loss = loss_offset(p)
-    loose_end = z.shape[0] if p[P_LOSSES] > 0.0 else loss
-    return rk.error_norm(z, z_new, K, h, N_MECH, p[P_RTOL], p[P_ATOL], loss, loose_end, p[P_RTOL_LOSS], p[P_ATOL_LOSS])
+    hip = 1.0
+    loose_end = loss
+    if p[P_LOSSES] > 0.0:
+        hip = FULL_STRIDE_HIP_FACTOR
+        loose_end = loss + N_LOSS_CONTROLLED
+    return rk.error_norm(z, z_new, K, h, N_MECH, hip * p[P_RTOL], hip * p[P_ATOL], loss, loose_end,
+                         p[P_RTOL_LOSS], p[P_ATOL_LOSS])
 
 
 @jit_inline
@@ -370,6 +375,26 @@ def dense_output(p, t, z, z_new, K, h, Q, work):
         rk.stage_state(z, K, s, h, work)
         stance_rhs(t + rk.C[s] * h, work, p, K, s)
     rk.dense_coefficients(z, z_new, K, h, Q)
+
+
+@jit_inline
+def force_extension(p, z, z_new, K, h, Q, work, column):
+    """The continuous extension of the step's force integral (state ``column``) alone, for
+    the ground on a step without events or samples: the three extra stages need only the
+    hip's stage state, its rates and the force there (the hip equations of
+    ``stance_rhs``), and Q only that column."""
+    for s in range(rk.N_STAGES + 1, rk.N_STAGES_EXTENDED):
+        rk.stage_state_head(z, K, s, h, work, N_MECH)
+        x = work[0]
+        y = work[1]
+        l = math.sqrt(x * x + y * y)
+        force = force_and_slope(p, l)[0]
+        K[s, 0] = work[2]
+        K[s, 1] = work[3]
+        K[s, 2] = force * x / l
+        K[s, 3] = force * y / l - 1.0
+        K[s, column] = force
+    rk.dense_coefficients_of(z, z_new, K, h, Q, column)
 
 
 # ---- events (scipy's find_active_events and handle_events) ----
@@ -413,6 +438,20 @@ def handle_events(p, z, Q, g_old, g_new, work, min_length):
 
 
 @jit_inline
+def end_state(p, t, z, h, event_theta, K, Q, z_new, work):
+    """The state at the terminal event, at fraction ``event_theta`` of the step, into z_new.
+
+    With the losses on (the stride that is reported), one more DOP853 step from the
+    step's start to the event (K[0] still holds f there): 8th order, where the continuous
+    extension is 7th order and its error dominated the next apex. The apex map alone
+    interpolates (a step less: its own accuracy suffices for the fixed-point scans)."""
+    if p[P_LOSSES] > 0.0:
+        rk_step(p, t, z, event_theta * h, K, z_new, work)
+    else:
+        rk.dense_eval(z, Q, event_theta, z_new, z.shape[0])
+
+
+@jit_inline
 def terminal_status(event):
     """The stride status a terminal stance event ends with."""
     if event == EV_LIFTOFF:
@@ -425,22 +464,48 @@ def terminal_status(event):
 
 
 @jit_inline
-def sample_step(p, t, h, z, Q, event_theta, samples_per_step, traj, rows, work):
+def sample_step(p, t, h, z, Q, event_theta, samples_per_step, traj, rows, work, ground):
     """Append ``samples_per_step`` dense rows (t, X, Y, Xd, Yd, lg) of the accepted
-    step, up to its end fraction ``event_theta``, while ``traj`` has room."""
+    step, up to its end fraction ``event_theta``, while ``traj`` has room (lg from the
+    ground's propagator over the step's first fraction theta)."""
     losses = p[P_LOSSES] > 0.0
-    deflection = loss_offset(p) + LOSS_GROUND_DEFLECTION
-    n = z.shape[0]
     for j in range(samples_per_step):
         theta = (j + 1.0) / samples_per_step * event_theta
         if rows < traj.shape[0]:
-            rk.dense_eval(z, Q, theta, work, n)
+            rk.dense_eval(z, Q, theta, work, N_MECH)
             traj[rows, 0] = t + theta * h
             for c in range(N_MECH):
                 traj[rows, 1 + c] = work[c]
-            traj[rows, 5] = work[deflection] if losses else 0.0
+            lg = 0.0
+            if losses:
+                lg = gr.ground_advance(p, ground[gr.G_DEFLECTION], h, theta, ground)[0]
+            traj[rows, 5] = lg
             rows += 1
     return rows
+
+
+@jit_inline
+def extend_step(p, t, z, z_new, K, h, Q, work, full, ground):
+    """The accepted step's continuous extension: of the whole state when ``full`` (events
+    or samples), else (with the losses on) of the force integral alone; then, with the
+    losses on, the step's force polynomial for the ground."""
+    step_force = loss_offset(p) + LOSS_STEP_FORCE
+    if full:
+        dense_output(p, t, z, z_new, K, h, Q, work)
+    elif p[P_LOSSES] > 0.0:
+        force_extension(p, z, z_new, K, h, Q, work, step_force)
+    if p[P_LOSSES] > 0.0:
+        gr.force_polynomial(Q, step_force, h, ground)
+
+
+@jit_inline
+def advance_ground(p, h, event_theta, ground):
+    """Carry the ground (deflection, damper loss, work) over the accepted step's first
+    ``event_theta`` with its exact propagator (``ground``; docs/model.md "Numerics")."""
+    lg, damping, work_done = gr.ground_advance(p, ground[gr.G_DEFLECTION], h, event_theta, ground)
+    ground[gr.G_DEFLECTION] = lg
+    ground[gr.G_DAMPING] += damping
+    ground[gr.G_WORK] += work_done
 
 
 # ---- the stance ----
@@ -450,10 +515,11 @@ def sample_step(p, t, h, z, Q, event_theta, samples_per_step, traj, rows, work):
 def stance_workspace(n):
     """The stance's arrays for a state of n components, in one allocation per stride:
     the state (zeros), the stages K, the dense-output coefficients Q, the step's end
-    state, a scratch state, and the event functions at the step's start and end."""
+    state, a scratch state, the event functions at the step's start and end, and the
+    ground's scratch (``ground``; deflection, loss and work zero at touchdown)."""
     n_stages = rk.N_STAGES_EXTENDED * n
     n_dense = rk.INTERPOLATOR_POWER * n
-    block = np.empty(n_stages + n_dense + 3 * n + 2 * N_EVENTS)
+    block = np.empty(n_stages + n_dense + 3 * n + 2 * N_EVENTS + gr.N_GROUND)
     K = block[:n_stages].reshape((rk.N_STAGES_EXTENDED, n))
     Q = block[n_stages:n_stages + n_dense].reshape((rk.INTERPOLATOR_POWER, n))
     start = n_stages + n_dense
@@ -462,14 +528,18 @@ def stance_workspace(n):
     z_new = block[start + n:start + 2 * n]
     work = block[start + 2 * n:start + 3 * n]
     g_old = block[start + 3 * n:start + 3 * n + N_EVENTS]
-    g_new = block[start + 3 * n + N_EVENTS:]
-    return z, K, Q, z_new, work, g_old, g_new
+    g_new = block[start + 3 * n + N_EVENTS:start + 3 * n + 2 * N_EVENTS]
+    ground = block[start + 3 * n + 2 * N_EVENTS:]
+    ground[:] = 0.0
+    return z, K, Q, z_new, work, g_old, g_new, ground
 
 
 @jit_no_refcount
-def integrate_stance(p, z, K, Q, z_new, work, g_old, g_new, traj, samples_per_step, out):
+def integrate_stance(p, z, K, Q, z_new, work, g_old, g_new, ground, traj, samples_per_step, out):
     """Integrate the stance from touchdown state ``z`` to the first terminal event
-    (scipy's ``solve_ivp`` loop); the arrays are ``stance_workspace``'s.
+    (scipy's ``solve_ivp`` loop); the arrays are ``stance_workspace``'s. With the losses
+    on, every accepted step builds its continuous extension, from which the ground is
+    advanced (``advance_ground``).
 
     On return ``z`` holds the state at the end; writes the step counts and the end time
     into ``out``. Returns (status, end time, shortest leg length, trajectory rows); the
@@ -498,16 +568,18 @@ def integrate_stance(p, z, K, Q, z_new, work, g_old, g_new, traj, samples_per_st
             continue
         steps += 1
         any_event = detect_events(p, z_new, g_old, g_new)
-        if any_event or samples_per_step > 0:
-            dense_output(p, t, z, z_new, K, h, Q, work)
+        extend_step(p, t, z, z_new, K, h, Q, work, any_event or samples_per_step > 0, ground)
         terminal = -1
         event_theta = 1.0
         if any_event:
             terminal, event_theta, min_length = handle_events(p, z, Q, g_old, g_new, work, min_length)
         if samples_per_step > 0:
-            rows = sample_step(p, t, h, z, Q, event_theta, samples_per_step, traj, rows, work)
+            rows = sample_step(p, t, h, z, Q, event_theta, samples_per_step, traj, rows, work, ground)
+        if p[P_LOSSES] > 0.0:
+            advance_ground(p, h, event_theta, ground)
+            z_new[loss_offset(p) + LOSS_STEP_FORCE] = 0.0  # the next step's force integral starts at 0
         if terminal >= 0:
-            rk.dense_eval(z, Q, event_theta, z_new, n)
+            end_state(p, t, z, h, event_theta, K, Q, z_new, work)
             t = t + event_theta * h
             status = terminal_status(terminal)
             for i in range(n):
@@ -565,14 +637,14 @@ def liftoff(p, z, stance_time, fall_time, foot_x, min_length, out):
 
 
 @jit_inline
-def record_losses(p, z, out):
+def record_losses(p, z, ground, out):
     """The loss integrals at liftoff (docs/model.md "Losses", eqs. 13-15, 18)."""
     loss = loss_offset(p)
     out[O_LEG_LOSS] = z[loss + LOSS_LEG]
-    out[O_GROUND_DAMPING_LOSS] = z[loss + LOSS_GROUND_DAMPING]
-    lg = z[loss + LOSS_GROUND_DEFLECTION]
+    out[O_GROUND_DAMPING_LOSS] = ground[gr.G_DAMPING]
+    lg = ground[gr.G_DEFLECTION]
     out[O_GROUND_STORED] = 0.5 * p[P_GROUND_STIFFNESS] * lg * lg
-    out[O_GROUND_WORK] = z[loss + LOSS_GROUND_WORK]
+    out[O_GROUND_WORK] = ground[gr.G_WORK]
     out[O_MOBILITY_INTEGRAL] = z[loss + LOSS_MOBILITY]
 
 
@@ -646,18 +718,18 @@ def stride_kernel(p, height, speed, touchdown_angle, out, traj, samples_per_step
         out[i] = np.nan
     out[O_STEPS] = 0.0
     out[O_REJECTED] = 0.0
-    z, K, Q, z_new, work, g_old, g_new = stance_workspace(state_size(p))
+    z, K, Q, z_new, work, g_old, g_new, ground = stance_workspace(state_size(p))
     fall_time, foot_x = touchdown(p, height, speed, touchdown_angle, z, out)
     if not fall_time == fall_time:
         out[O_STATUS] = NO_TOUCHDOWN
         return 0
-    status, stance_time, min_length, rows = integrate_stance(p, z, K, Q, z_new, work, g_old, g_new, traj,
-                                                             samples_per_step, out)
+    status, stance_time, min_length, rows = integrate_stance(p, z, K, Q, z_new, work, g_old, g_new, ground,
+                                                             traj, samples_per_step, out)
     if status == OK:
         status = liftoff(p, z, stance_time, fall_time, foot_x, min_length, out)
     if status == OK:
         if p[P_LOSSES] > 0.0:
-            record_losses(p, z, out)
+            record_losses(p, z, ground, out)
         if p[P_SENSITIVITY] > 0.0:
             liftoff_jacobian(p, stance_time, z, out)
     out[O_STATUS] = status

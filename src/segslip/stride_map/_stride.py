@@ -25,7 +25,7 @@ from ._reference import stride_reference
 
 BACKENDS = ("compiled", "scipy")
 _LEG_TYPES = (StraightLeg, LinearKneeLeg, RotationalKneeLeg)
-_DENSE_SAMPLES_PER_STEP = 8
+_DENSE_SAMPLES_PER_STEP = 20  # ~14 steps per stance: about 3e-3 apart in time
 _FLIGHT_SAMPLES = 25
 _REFERENCE_TOLERANCES = {"rtol": 1e-12, "atol": 1e-12, "loss_atol": 1e-16}  # _scipy_backend's
 
@@ -38,9 +38,10 @@ TOLERANCE_LIMITS = {"rtol": 1e-3, "atol": 1e-3, "loss_rtol": 1e-6, "loss_atol": 
 class Tolerances:
     """Error control of the compiled integrator.
 
-    ``rtol``/``atol`` govern the hip state (and so the apex map); ``loss_rtol`` and
-    ``loss_atol`` the loss integrals and the fast ground state, which need only ~1e-8
-    relative accuracy and would otherwise set the step size.
+    ``rtol``/``atol`` govern the hip state (and so the apex map; a stride with its
+    losses holds the hip at a tenth of them); ``loss_rtol`` and ``loss_atol`` the leg
+    damper and mobility integrals. The ground is advanced exactly over each step
+    (docs/model.md "Numerics") and sets no step size.
 
     The allowed ranges keep the losses accurate. Measured against a converged
     reference (rtol 1e-13, loss_rtol 1e-13, loss_atol 1e-16) on straight and knee
@@ -185,7 +186,7 @@ def check_apex(height: object, speed: object, touchdown_angle: object) -> tuple[
 def core_parameters(leg, ground: Ground, tolerances: Tolerances, sensitivity: bool = False,
                     losses: bool = True) -> np.ndarray:
     """The packed vector the compiled stride reads (``losses=False``: the apex map only,
-    about half the steps; fixed-point iterations use it).
+    about three quarters of the steps and a third of the time; fixed-point iterations use it).
 
     Parameters
     ----------
@@ -418,14 +419,21 @@ def result_from_core(out: np.ndarray, leg, ground: Ground, inputs: dict, options
     """
     values = out.tolist()
     code = int(values[st.O_STATUS])
+    # every field at once, without the frozen __init__'s per-field object.__setattr__ (a
+    # fifth of a single stride() call); the record stays immutable afterwards
+    result = object.__new__(StrideResult)
+    if code == st.OK:
+        completed = _completed_fields(values, leg, ground, inputs, options, trajectory)
+        if completed is not None:
+            object.__setattr__(result, "__dict__", completed)  # the record itself, not a copy of it
+            if options.get("jacobian"):
+                completed["jacobian"] = public_jacobian(out, leg)
+            return result
+    fields = result.__dict__
     status = _STATUS_BY_CODE[code]
     fall_time = values[st.O_FALL_TIME]
     touchdown = values[st.O_TOUCHDOWN:st.O_TOUCHDOWN + 4]
     liftoff = values[st.O_LIFTOFF:st.O_LIFTOFF + 4]
-    # every field at once, without the frozen __init__'s per-field object.__setattr__ (a
-    # fifth of a single stride() call); the record stays immutable afterwards
-    result = object.__new__(StrideResult)
-    fields = result.__dict__
     fields["status"] = _STATUS_NAME[code]
     fields["reason"] = _STATUS_MESSAGE[code] if code == st.OK else _reason(status, values, inputs)
     fields["fall_time"] = fall_time if fall_time - fall_time == 0.0 else None
@@ -453,6 +461,38 @@ def result_from_core(out: np.ndarray, leg, ground: Ground, inputs: dict, options
     return result
 
 
+def _completed_fields(values: list, leg, ground: Ground, inputs: dict, options: dict,
+                      trajectory: dict | None) -> dict | None:
+    """The fast path of ``result_from_core`` for a completed stride whose numbers are all
+    finite (the usual case): every field of the record (the Jacobian None), as one dict
+    display with constant keys, the cheapest way CPython builds it; None sends the caller
+    to the general path, which maps NaN to None."""
+    total = sum(_FAST_VALUES(values))  # every slot but the knee angle (NaN on a straight leg)
+    if not total - total == 0.0:  # a sum is NaN when any term is NaN or inf
+        return None
+    damping = values[st.O_GROUND_DAMPING_LOSS]
+    stored = values[st.O_GROUND_STORED]
+    ground_loss = damping + stored if ground.storage == "lost" else damping
+    knee = values[st.O_MIN_KNEE_ANGLE]
+    x, y, xd, yd, x_lo, y_lo, xd_lo, yd_lo = values[st.O_TOUCHDOWN:st.O_LIFTOFF + 4]
+    return {
+        "status": _OK_NAME, "reason": _OK_MESSAGE, "apex_height": values[st.O_APEX_HEIGHT],
+        "apex_speed": values[st.O_APEX_SPEED], "stance_time": values[st.O_STANCE_TIME],
+        "stride_time": values[st.O_STRIDE_TIME], "stride_length": values[st.O_STRIDE_LENGTH],
+        "mean_speed": values[st.O_MEAN_SPEED], "peak_force": values[st.O_PEAK_FORCE],
+        "min_knee_angle_deg": math.degrees(knee) if knee == knee else None,
+        "min_leg_length": values[st.O_MIN_LENGTH],
+        "stance_mobility_integral": None if type(leg) is StraightLeg else values[st.O_MOBILITY_INTEGRAL],
+        "leg_loss": values[st.O_LEG_LOSS], "ground_loss": ground_loss, "ground_damping_loss": damping,
+        "ground_stored": stored, "ground_work": values[st.O_GROUND_WORK],
+        "cost_of_locomotion": (values[st.O_LEG_LOSS] + ground_loss) / values[st.O_STRIDE_LENGTH],
+        "fall_time": values[st.O_FALL_TIME], "rise_time": values[st.O_RISE_TIME],
+        "touchdown": {"x": x, "y": y, "xd": xd, "yd": yd}, "liftoff": {"x": x_lo, "y": y_lo, "xd": xd_lo, "yd": yd_lo},
+        "steps": int(values[st.O_STEPS]), "inputs": inputs, "options": options, "jacobian": None,
+        "trajectory": trajectory,
+    }
+
+
 # StrideResult fields read from one core slot each when the stride completed
 _SLOT_FIELD_PAIRS = (
     ("apex_height", st.O_APEX_HEIGHT), ("apex_speed", st.O_APEX_SPEED), ("stance_time", st.O_STANCE_TIME),
@@ -467,6 +507,7 @@ _SLOTS = tuple(slot for _, slot in _SLOT_FIELD_PAIRS)
 _STATE_KEYS = ("x", "y", "xd", "yd")
 _SLOT_VALUES = operator.itemgetter(*_SLOTS)
 _NO_NUMBERS = dict.fromkeys(_SLOT_FIELDS + ("ground_loss", "cost_of_locomotion"))
+_FAST_VALUES = operator.itemgetter(*(slot for _, slot in _SLOT_FIELD_PAIRS if slot != st.O_MIN_KNEE_ANGLE))
 
 
 def _trajectory(leg, out: np.ndarray, rows: np.ndarray, height: float, speed: float,
@@ -617,6 +658,8 @@ _NO_TRAJECTORY = np.empty((0, st.N_TRAJ_COLS))  # the kernel writes no rows into
 _STATUS_BY_CODE = {member.code: member for member in Status}  # Status.from_code without its scan
 _STATUS_NAME = {member.code: member.value for member in Status}
 _STATUS_MESSAGE = {member.code: member.message for member in Status}
+_OK_NAME = _STATUS_NAME[st.OK]
+_OK_MESSAGE = _STATUS_MESSAGE[st.OK]
 
 
 def _apex_map(out: np.ndarray, leg, height: float, angle_deg: float, jacobian: bool) -> ApexMap:
@@ -657,7 +700,8 @@ def stride(leg, height: float, speed: float, touchdown_angle: float, ground: Gro
     losses : bool
         False: the apex map alone (compiled, no trajectory), returned as an ``ApexMap``;
         the same apex as the full stride to the integrator's tolerance (the loss
-        integrals do not feed back into the motion, but they share its step control).
+        integrals do not feed back into the motion; the full stride holds the hip at a
+        tenth of the tolerance, docs/model.md "Numerics").
 
     Returns
     -------
