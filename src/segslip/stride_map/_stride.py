@@ -25,7 +25,7 @@ from ._reference import stride_reference
 
 BACKENDS = ("compiled", "scipy")
 _LEG_TYPES = (StraightLeg, LinearKneeLeg, RotationalKneeLeg)
-_DENSE_SAMPLES_PER_STEP = 20  # ~14 steps per stance: about 3e-3 apart in time
+_DENSE_SAMPLES_PER_STEP = 20  # ~18 steps per stance: samples ~2e-3 apart in time
 _FLIGHT_SAMPLES = 25
 _REFERENCE_TOLERANCES = {"rtol": 1e-12, "atol": 1e-12, "loss_atol": 1e-16}  # _scipy_backend's
 
@@ -467,30 +467,35 @@ def _completed_fields(values: list, leg, ground: Ground, inputs: dict, options: 
     finite (the usual case): every field of the record (the Jacobian None), as one dict
     display with constant keys, the cheapest way CPython builds it; None sends the caller
     to the general path, which maps NaN to None."""
-    total = sum(_FAST_VALUES(values))  # every slot but the knee angle (NaN on a straight leg)
-    if not total - total == 0.0:  # a sum is NaN when any term is NaN or inf
-        return None
-    damping = values[st.O_GROUND_DAMPING_LOSS]
-    stored = values[st.O_GROUND_STORED]
+    (apex_height, apex_speed, fall_time, stance_time, rise_time, stride_time, stride_length, mean_speed,
+     peak_force, min_length, knee, leg_loss, damping, stored, work, x, y, xd, yd, x_lo, y_lo, xd_lo,
+     yd_lo) = values[st.O_APEX_HEIGHT:st.O_LIFTOFF + 4]  # the slots are contiguous (asserted below)
+    mobility = values[st.O_MOBILITY_INTEGRAL]
+    total = (apex_height + apex_speed + fall_time + stance_time + rise_time + stride_time + stride_length
+             + mean_speed + peak_force + min_length + leg_loss + damping + stored + work + mobility)
+    if not total - total == 0.0:  # a sum is NaN when any term is NaN or inf (the knee angle is
+        return None  # NaN on a straight leg, so it is left out)
     ground_loss = damping + stored if ground.storage == "lost" else damping
-    knee = values[st.O_MIN_KNEE_ANGLE]
-    x, y, xd, yd, x_lo, y_lo, xd_lo, yd_lo = values[st.O_TOUCHDOWN:st.O_LIFTOFF + 4]
     return {
-        "status": _OK_NAME, "reason": _OK_MESSAGE, "apex_height": values[st.O_APEX_HEIGHT],
-        "apex_speed": values[st.O_APEX_SPEED], "stance_time": values[st.O_STANCE_TIME],
-        "stride_time": values[st.O_STRIDE_TIME], "stride_length": values[st.O_STRIDE_LENGTH],
-        "mean_speed": values[st.O_MEAN_SPEED], "peak_force": values[st.O_PEAK_FORCE],
-        "min_knee_angle_deg": math.degrees(knee) if knee == knee else None,
-        "min_leg_length": values[st.O_MIN_LENGTH],
-        "stance_mobility_integral": None if type(leg) is StraightLeg else values[st.O_MOBILITY_INTEGRAL],
-        "leg_loss": values[st.O_LEG_LOSS], "ground_loss": ground_loss, "ground_damping_loss": damping,
-        "ground_stored": stored, "ground_work": values[st.O_GROUND_WORK],
-        "cost_of_locomotion": (values[st.O_LEG_LOSS] + ground_loss) / values[st.O_STRIDE_LENGTH],
-        "fall_time": values[st.O_FALL_TIME], "rise_time": values[st.O_RISE_TIME],
+        "status": _OK_NAME, "reason": _OK_MESSAGE, "apex_height": apex_height, "apex_speed": apex_speed,
+        "stance_time": stance_time, "stride_time": stride_time, "stride_length": stride_length,
+        "mean_speed": mean_speed, "peak_force": peak_force,
+        "min_knee_angle_deg": math.degrees(knee) if knee == knee else None, "min_leg_length": min_length,
+        "stance_mobility_integral": None if type(leg) is StraightLeg else mobility,
+        "leg_loss": leg_loss, "ground_loss": ground_loss, "ground_damping_loss": damping,
+        "ground_stored": stored, "ground_work": work, "cost_of_locomotion": (leg_loss + ground_loss) / stride_length,
+        "fall_time": fall_time, "rise_time": rise_time,
         "touchdown": {"x": x, "y": y, "xd": xd, "yd": yd}, "liftoff": {"x": x_lo, "y": y_lo, "xd": xd_lo, "yd": yd_lo},
         "steps": int(values[st.O_STEPS]), "inputs": inputs, "options": options, "jacobian": None,
         "trajectory": trajectory,
     }
+
+
+# the order of the slots _completed_fields unpacks in one go
+assert (st.O_APEX_HEIGHT, st.O_APEX_SPEED, st.O_FALL_TIME, st.O_STANCE_TIME, st.O_RISE_TIME, st.O_STRIDE_TIME,
+        st.O_STRIDE_LENGTH, st.O_MEAN_SPEED, st.O_PEAK_FORCE, st.O_MIN_LENGTH, st.O_MIN_KNEE_ANGLE, st.O_LEG_LOSS,
+        st.O_GROUND_DAMPING_LOSS, st.O_GROUND_STORED, st.O_GROUND_WORK, st.O_TOUCHDOWN,
+        st.O_LIFTOFF) == (*range(1, 17), 20)
 
 
 # StrideResult fields read from one core slot each when the stride completed
@@ -507,7 +512,6 @@ _SLOTS = tuple(slot for _, slot in _SLOT_FIELD_PAIRS)
 _STATE_KEYS = ("x", "y", "xd", "yd")
 _SLOT_VALUES = operator.itemgetter(*_SLOTS)
 _NO_NUMBERS = dict.fromkeys(_SLOT_FIELDS + ("ground_loss", "cost_of_locomotion"))
-_FAST_VALUES = operator.itemgetter(*(slot for _, slot in _SLOT_FIELD_PAIRS if slot != st.O_MIN_KNEE_ANGLE))
 
 
 def _trajectory(leg, out: np.ndarray, rows: np.ndarray, height: float, speed: float,
@@ -654,6 +658,26 @@ def packed_for(leg, ground: Ground, tolerances: Tolerances, sensitivity: bool = 
     return p
 
 
+_RECORDS: dict = {}  # ids of (leg, ground, tolerances) -> (those objects, their to_dict() records)
+
+
+def _records_for(leg, ground: Ground, tolerances: Tolerances) -> tuple[dict, dict, dict]:
+    """Fresh copies of ``leg.to_dict()``, ``ground.to_dict()`` and ``tolerances.to_dict()``
+    for a result's options, from records remembered per design (a shallow copy is a full
+    one when no value is a list; a leg with a list, e.g. knee attachments, is re-recorded)."""
+    key = (id(leg), id(ground), id(tolerances))
+    hit = _RECORDS.get(key)
+    if hit is None or hit[0] is not leg or hit[1] is not ground or hit[2] is not tolerances:
+        leg_record = leg.to_dict()
+        flat = not any(isinstance(value, list) for value in leg_record.values())
+        if len(_RECORDS) >= _PACKED_MAX:
+            _RECORDS.clear()
+        hit = _RECORDS[key] = (leg, ground, tolerances, leg_record if flat else None, ground.to_dict(),
+                               tolerances.to_dict())
+    leg_record = hit[3]
+    return (leg.to_dict() if leg_record is None else dict(leg_record)), dict(hit[4]), dict(hit[5])
+
+
 _NO_TRAJECTORY = np.empty((0, st.N_TRAJ_COLS))  # the kernel writes no rows into it
 _STATUS_BY_CODE = {member.code: member for member in Status}  # Status.from_code without its scan
 _STATUS_NAME = {member.code: member.value for member in Status}
@@ -750,11 +774,12 @@ def stride(leg, height: float, speed: float, touchdown_angle: float, ground: Gro
     else:
         rows = stride_reference(p, height, speed, angle, out, dense_samples=400 if trajectory else 0,
                                 leg=leg)
+    leg_record, ground_record, tolerance_record = _records_for(leg, ground, tolerances)
     options = {
-        "leg": leg.to_dict(),
-        "ground": ground.to_dict(),
+        "leg": leg_record,
+        "ground": ground_record,
         "backend": backend,
-        "tolerances": tolerances.to_dict() if backend == "compiled" else dict(_REFERENCE_TOLERANCES),
+        "tolerances": tolerance_record if backend == "compiled" else dict(_REFERENCE_TOLERANCES),
         "jacobian": jacobian,
     }
     inputs = {"height": height, "speed": speed, "touchdown_angle_deg": angle_deg}
