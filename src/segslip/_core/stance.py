@@ -335,6 +335,12 @@ def touchdown(p, height, speed, touchdown_angle, z, out):
 
 @jit_inline
 def rk_step(p, t, z, h, K, z_new, work):
+    """One DOP853 step attempt of the stance loop (``dop853_step``)."""
+    dop853_step(p, t, z, h, K, z_new, work)
+
+
+@jit_inline
+def dop853_step(p, t, z, h, K, z_new, work):
     """One DOP853 step from (t, z), K[0] = f(t, z): stages 1..11 into K, the 8th-order
     solution into ``z_new`` and its derivative into K[12] (first same as last)."""
     for s in range(1, rk.N_STAGES):
@@ -444,9 +450,10 @@ def end_state(p, t, z, h, event_theta, K, Q, z_new, work):
     With the losses on (the stride that is reported), one more DOP853 step from the
     step's start to the event (K[0] still holds f there): 8th order, where the continuous
     extension is 7th order and its error dominated the next apex. The apex map alone
-    interpolates (a step less: its own accuracy suffices for the fixed-point scans)."""
+    interpolates (a step less: its own accuracy suffices for the fixed-point scans). The
+    step to the event completes the last accepted step; it is not a step attempt."""
     if p[P_LOSSES] > 0.0:
-        rk_step(p, t, z, event_theta * h, K, z_new, work)
+        dop853_step(p, t, z, event_theta * h, K, z_new, work)
     else:
         rk.dense_eval(z, Q, event_theta, z_new, z.shape[0])
 
