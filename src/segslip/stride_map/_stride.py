@@ -147,7 +147,7 @@ def check_ground(ground: object) -> Ground:
     return ground
 
 
-_PLAIN = (float, int)
+_PLAIN = (float, int, np.float64)  # numpy's float64 is a float: an element of an array of apexes
 
 
 def check_apex(height: object, speed: object, touchdown_angle: object) -> tuple[float, float, float]:
