@@ -469,8 +469,8 @@ def _completed_fields(values: list, leg, ground: Ground, inputs: dict, options: 
     to the general path, which maps NaN to None."""
     (apex_height, apex_speed, fall_time, stance_time, rise_time, stride_time, stride_length, mean_speed,
      peak_force, min_length, knee, leg_loss, damping, stored, work, x, y, xd, yd, x_lo, y_lo, xd_lo,
-     yd_lo) = values[st.O_APEX_HEIGHT:st.O_LIFTOFF + 4]  # the slots are contiguous (asserted below)
-    mobility = values[st.O_MOBILITY_INTEGRAL]
+     yd_lo) = values[_APEX_TO_LIFTOFF]  # the slots are contiguous (asserted below)
+    mobility = values[_MOBILITY_SLOT]
     total = (apex_height + apex_speed + fall_time + stance_time + rise_time + stride_time + stride_length
              + mean_speed + peak_force + min_length + leg_loss + damping + stored + work + mobility)
     if not total - total == 0.0:  # a sum is NaN when any term is NaN or inf (the knee angle is
@@ -486,12 +486,15 @@ def _completed_fields(values: list, leg, ground: Ground, inputs: dict, options: 
         "ground_stored": stored, "ground_work": work, "cost_of_locomotion": (leg_loss + ground_loss) / stride_length,
         "fall_time": fall_time, "rise_time": rise_time,
         "touchdown": {"x": x, "y": y, "xd": xd, "yd": yd}, "liftoff": {"x": x_lo, "y": y_lo, "xd": xd_lo, "yd": yd_lo},
-        "steps": int(values[st.O_STEPS]), "inputs": inputs, "options": options, "jacobian": None,
+        "steps": int(values[_STEPS_SLOT]), "inputs": inputs, "options": options, "jacobian": None,
         "trajectory": trajectory,
     }
 
 
-# the order of the slots _completed_fields unpacks in one go
+# the order of the slots _completed_fields unpacks in one go (module constants: no lookups per call)
+_APEX_TO_LIFTOFF = slice(st.O_APEX_HEIGHT, st.O_LIFTOFF + 4)
+_MOBILITY_SLOT = st.O_MOBILITY_INTEGRAL
+_STEPS_SLOT = st.O_STEPS
 assert (st.O_APEX_HEIGHT, st.O_APEX_SPEED, st.O_FALL_TIME, st.O_STANCE_TIME, st.O_RISE_TIME, st.O_STRIDE_TIME,
         st.O_STRIDE_LENGTH, st.O_MEAN_SPEED, st.O_PEAK_FORCE, st.O_MIN_LENGTH, st.O_MIN_KNEE_ANGLE, st.O_LEG_LOSS,
         st.O_GROUND_DAMPING_LOSS, st.O_GROUND_STORED, st.O_GROUND_WORK, st.O_TOUCHDOWN,
