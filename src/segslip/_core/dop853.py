@@ -79,9 +79,9 @@ def scaled_error_terms(y, y_new, K, k, rtol, atol):
 def error_norm(y, y_new, K, h, n_tight, rtol, atol, loose_start, loose_end, loose_rtol, loose_atol):
     """Hairer's combined 5th/3rd-order error estimate, RMS-scaled over the controlled
     components: ``[0, n_tight)`` at ``rtol``/``atol`` (the mechanical state) and
-    ``[loose_start, loose_end)`` at ``loose_rtol``/``loose_atol`` (loss integrals and the
-    fast ground state, whose accuracy need is looser and which would otherwise set the
-    step size). Components outside both (the sensitivities) ride along uncontrolled."""
+    ``[loose_start, loose_end)`` at ``loose_rtol``/``loose_atol`` (the loss integrals,
+    whose accuracy need is looser). Components outside both (the sensitivities, the
+    step's force integral) ride along uncontrolled."""
     err5 = 0.0
     err3 = 0.0
     for k in range(n_tight):

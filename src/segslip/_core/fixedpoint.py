@@ -510,7 +510,7 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, max_refine, r
 @jit
 def loose_copy(p):
     """``p`` at the scan tolerances (SCAN_*) and without the loss integrals, for the
-    bracketing scan: it needs signs and slopes of h' - h only (half the steps)."""
+    bracketing scan: it needs signs and slopes of h' - h only (a third of the time)."""
     q = p.copy()
     q[P_LOSSES] = 0.0
     q[P_RTOL] = max(p[P_RTOL], SCAN_RTOL)
@@ -641,7 +641,7 @@ step on ``p_apex``, ``p`` without the loss integrals), and the
     full = 0
     for n in range(6):
         # the first step, from |h' - h| ~ 1e-6 (the cheap strides' accuracy), needs the
-        # exact slope but not the losses: the apex map alone, half the steps
+        # exact slope but not the losses: the apex map alone, a third of the time
         code, r, dr, mismatch = evaluate(p_apex if n == 0 else p, mode, x, a, b, out, traj)
         full += 1
         if code != st.OK:

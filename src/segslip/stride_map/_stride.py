@@ -570,7 +570,7 @@ class ApexMap(NamedTuple):
     """The apex-to-apex map alone: what ``stride(..., losses=False)`` returns.
 
     The same stride as ``StrideResult`` reports, integrated without the loss integrals
-    (about half the steps; docs/model.md "Return map and fixed points"): the next apex
+    (about a third of the time; docs/model.md "Return map and fixed points", "Numerics"): the next apex
     and the status, nothing else.
 
     Attributes
