@@ -9,12 +9,15 @@ both kernels; then the cold and warm numba start-up (import + first stride in a 
 process with an empty / filled cache), whose difference is the compile time. Compile
 time is never inside a timed region. In-process timings are the CPU time of this thread
 (``time.thread_time``), so other processes sharing the machine do not inflate them; the
-start-up figures are wall time.
+start-up figures are wall time. A full garbage collection precedes each timed loop of
+``stride()`` calls, so that a one-off collection of the heap left by the imports and the
+compilation is not charged to the first leg's strides (it was: ~8 us per stride).
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import math
 import os
 import subprocess
@@ -89,6 +92,7 @@ def main() -> None:
                                           heights, speeds, radians)
         kernel_times[name] = kernel
         segslip.stride(leg, 1.05, 1.6, 25.0, ground)  # warm-up: load the compiled stride outside the timing
+        gc.collect()
         start = CLOCK()
         api = [segslip.stride(leg, heights[i], speeds[i], angles[i], ground) for i in range(n)]
         api_us = (CLOCK() - start) / n * 1e6

@@ -666,19 +666,20 @@ _RECORDS: dict = {}  # ids of (leg, ground, tolerances) -> (those objects, their
 
 def _records_for(leg, ground: Ground, tolerances: Tolerances) -> tuple[dict, dict, dict]:
     """Fresh copies of ``leg.to_dict()``, ``ground.to_dict()`` and ``tolerances.to_dict()``
-    for a result's options, from records remembered per design (a shallow copy is a full
-    one when no value is a list; a leg with a list, e.g. knee attachments, is re-recorded)."""
+    for a result's options, from records remembered per design: a shallow copy, with each
+    list value (e.g. knee attachments) copied too, is a full copy of these flat records."""
     key = (id(leg), id(ground), id(tolerances))
     hit = _RECORDS.get(key)
     if hit is None or hit[0] is not leg or hit[1] is not ground or hit[2] is not tolerances:
         leg_record = leg.to_dict()
-        flat = not any(isinstance(value, list) for value in leg_record.values())
+        lists = tuple(name for name, value in leg_record.items() if isinstance(value, list))
         if len(_RECORDS) >= _PACKED_MAX:
             _RECORDS.clear()
-        hit = _RECORDS[key] = (leg, ground, tolerances, leg_record if flat else None, ground.to_dict(),
-                               tolerances.to_dict())
-    leg_record = hit[3]
-    return (leg.to_dict() if leg_record is None else dict(leg_record)), dict(hit[4]), dict(hit[5])
+        hit = _RECORDS[key] = (leg, ground, tolerances, leg_record, lists, ground.to_dict(), tolerances.to_dict())
+    leg_record = dict(hit[3])
+    for name in hit[4]:
+        leg_record[name] = list(leg_record[name])
+    return leg_record, dict(hit[5]), dict(hit[6])
 
 
 _NO_TRAJECTORY = np.empty((0, st.N_TRAJ_COLS))  # the kernel writes no rows into it
