@@ -8,6 +8,10 @@ root it finds is the gait ``fixed_point`` must return. Drawn legs can put a root
 window of completing strides narrower than a grid step of the thorough 181-point search
 (e.g. 0.2 deg between liftoff_descending and step_size_underflow); there the fast route
 must return what that search returns (the root ``fixed_point`` returned before it).
+Near a collapse (the knee folded to ~0.03 deg) the apex height carries a rounding noise of
+a few 1e-12 whatever the tolerances, so h' - h may not reach the solver's bound at any
+angle the iteration visits; ``fixed_point`` must then say ``not_converged`` at the fine
+scan's root, and the fine scan's own brentq root must miss the bound too.
 """
 
 import math
@@ -19,9 +23,15 @@ from hypothesis import strategies as hs
 from scipy.optimize import brentq
 
 import segslip
+from segslip._core import fixedpoint as fpc
 
 FINE_POINTS = 1200  # 0.075 deg over 0-90 deg: far finer than the solver's 16-point scan
 BOUNDARY_HALVINGS = 30
+# rounding floor of h' - h near a collapse: measured 5.4e-12 to 9.1e-12 peak (std ~2.7e-12)
+# over +-100 ulps of the angle at RotationalKneeLeg(10.0625, 1.38671875, 113.4375), 2.328125,
+# 1.0, the same at rtol 1e-9 to 1e-13 (rounding, not truncation); a jump of h' - h across
+# zero (no root) leaves residuals of the grid's size (>= 1e-6): 1e-10 separates the two
+ROUNDING_FLOOR = 1e-10
 # both routes solve h'(angle) = h on the same full stride to |h' - h| <= 1e-12 with a
 # slope dr/d(angle) of order 1 per radian, so their angles agree to ~1e-12 rad; brentq's
 # xtol is 1e-14 rad: 1e-8 deg is a wide margin above both
@@ -72,16 +82,27 @@ def _same(angle, other):
 
 
 def _check(leg, speed, height, strict=True):
-    """The fast route returns the fine scan's smallest root. Where the thorough
-    181-point search (the route before the fast one) misses that root too -- a window of
-    completing strides narrower than its grid step, next to a collapse -- the fast route
-    must return what the thorough search returns (``strict=False`` allows only that)."""
+    """The fast route returns the fine scan's smallest root. ``strict=False`` allows two
+    exceptions, each checked against the fine scan:
+
+    - ``fixed_point`` says not_converged at the fine scan's root (within ANGLE_TOL_DEG)
+      because h' - h there has a rounding floor above the solver's bound: the fine scan's
+      brentq root (an independent iteration) must miss the bound as well, and both
+      residuals must stay below ROUNDING_FLOOR (a floor, not a jump across zero);
+    - the thorough 181-point search (the route before the fast one) misses that root
+      too -- a window of completing strides narrower than its grid step, next to a
+      collapse -- and the fast route returns what the thorough search returns."""
     expected = smallest_root_by_fine_scan(leg, height, speed)
     found = segslip.fixed_point(leg, speed=speed, height=height)
     angle = found.touchdown_angle_deg if found.ok else None
     if _same(angle, expected):
         return "agrees with the fine scan"
     assert not strict, (leg, speed, height, expected, angle, found.reason)
+    if found.status == "not_converged" and _same(found.touchdown_angle_deg, expected):
+        scan_residual = abs(_residual(leg, height, speed, expected, losses=True))
+        assert fpc.RESIDUAL_TOL < scan_residual <= ROUNDING_FLOOR, (leg, speed, height, expected, scan_residual)
+        assert found.residual <= ROUNDING_FLOOR, (leg, speed, height, found.reason)
+        return "not_converged at the fine scan's root: a rounding floor above the bound"
     thorough = segslip.fixed_points(leg, speed=speed, height=height)
     previous = thorough[0].touchdown_angle_deg if thorough else None
     assert not _same(previous, expected), (leg, speed, height, expected, angle)
@@ -170,6 +191,25 @@ LEGS = hs.one_of(
 @given(leg=LEGS, speed=hs.floats(0.6, 3.0), height=hs.floats(0.95, 1.3))
 def test_fast_fixed_point_matches_a_fine_scan_over_drawn_legs_and_gaits(leg, speed, height):
     event(_check(leg, speed, height, strict=False))
+
+
+def test_a_root_at_a_rounding_floor_near_the_bound_converges():
+    """A drawn case near a collapse (knee folded to 0.046 deg at the root, 56.42 deg):
+    h' - h scatters by +-4e-12 between neighbouring angles (ulps apart); the safeguarded
+    Newton passed |h' - h| = 3.1e-14 and used to end on its last iterate, 2.2e-12,
+    not_converged. It returns its best iterate now; the fine scan's root (brentq, here)
+    is the independent route (ANGLE_TOL_DEG: both within the noise band of ~1e-14 rad)."""
+    assert _check(segslip.RotationalKneeLeg(10.0625, 1.390625, 113.5), 2.328125, 1.0) == "agrees with the fine scan"
+
+
+def test_a_root_below_a_rounding_floor_above_the_bound():
+    """A drawn case even closer to collapse (knee folded to 0.029 deg): h' - h scatters
+    by up to 9e-12 between neighbouring angles at any tolerance (rounding), no iterate of
+    the solver reaches 1e-12 (best 1.3e-12) and neither does brentq's root (2.0e-12):
+    ``fixed_point`` says not_converged at the fine scan's root. Recorded so that a better
+    solver (or a rounding-aware bound) shows up here."""
+    leg = segslip.RotationalKneeLeg(10.0625, 1.38671875, 113.4375)
+    assert _check(leg, 2.328125, 1.0, strict=False) == "not_converged at the fine scan's root: a rounding floor above the bound"
 
 
 def test_a_root_in_a_window_narrower_than_the_thorough_grid():
