@@ -11,7 +11,8 @@ must return what that search returns (the root ``fixed_point`` returned before i
 Near a collapse (the knee folded to ~0.03 deg) the apex height carries a rounding noise of
 a few 1e-12 whatever the tolerances, so h' - h may not reach the solver's bound at any
 angle the iteration visits; ``fixed_point`` must then say ``not_converged`` at the fine
-scan's root, and the fine scan's own brentq root must miss the bound too.
+scan's root, and h' - h at the angles within FLOOR_ULPS ulps of that root (measured here)
+must exceed the bound too.
 """
 
 import math
@@ -32,6 +33,10 @@ BOUNDARY_HALVINGS = 30
 # 1.0, the same at rtol 1e-9 to 1e-13 (rounding, not truncation); a jump of h' - h across
 # zero (no root) leaves residuals of the grid's size (>= 1e-6): 1e-10 separates the two
 ROUNDING_FLOOR = 1e-10
+# angles either side of the fine scan's root where the floor is measured: 20 ulps move
+# h' - h by slope * 20 ulp ~ 300 * 20 * 1.1e-16 ~ 7e-13 at these roots, a band inside the
+# noise Newton's last iterates visit
+FLOOR_ULPS = 20
 # both routes solve h'(angle) = h on the same full stride to |h' - h| <= 1e-12 with a
 # slope dr/d(angle) of order 1 per radian, so their angles agree to ~1e-12 rad; brentq's
 # xtol is 1e-14 rad: 1e-8 deg is a wide margin above both
@@ -86,9 +91,11 @@ def _check(leg, speed, height, strict=True):
     exceptions, each checked against the fine scan:
 
     - ``fixed_point`` says not_converged at the fine scan's root (within ANGLE_TOL_DEG)
-      because h' - h there has a rounding floor above the solver's bound: the fine scan's
-      brentq root (an independent iteration) must miss the bound as well, and both
-      residuals must stay below ROUNDING_FLOOR (a floor, not a jump across zero);
+      because h' - h there has a rounding floor above the solver's bound: the largest
+      |h' - h| at the angles within FLOOR_ULPS ulps of that root (strides run here) must
+      exceed the bound, be at least the residual ``fixed_point`` reports (its best
+      iterate lies in that noise), and stay below ROUNDING_FLOOR (a floor, not a jump
+      across zero);
     - the thorough 181-point search (the route before the fast one) misses that root
       too -- a window of completing strides narrower than its grid step, next to a
       collapse -- and the fast route returns what the thorough search returns."""
@@ -99,9 +106,11 @@ def _check(leg, speed, height, strict=True):
         return "agrees with the fine scan"
     assert not strict, (leg, speed, height, expected, angle, found.reason)
     if found.status == "not_converged" and _same(found.touchdown_angle_deg, expected):
-        scan_residual = abs(_residual(leg, height, speed, expected, losses=True))
-        assert fpc.RESIDUAL_TOL < scan_residual <= ROUNDING_FLOOR, (leg, speed, height, expected, scan_residual)
-        assert found.residual <= ROUNDING_FLOOR, (leg, speed, height, found.reason)
+        step = math.ulp(expected)
+        floor = max(abs(_residual(leg, height, speed, expected + k * step, losses=True))
+                    for k in range(-FLOOR_ULPS, FLOOR_ULPS + 1))
+        assert fpc.RESIDUAL_TOL < floor <= ROUNDING_FLOOR, (leg, speed, height, expected, floor)
+        assert found.residual <= floor, (leg, speed, height, floor, found.reason)
         return "not_converged at the fine scan's root: a rounding floor above the bound"
     thorough = segslip.fixed_points(leg, speed=speed, height=height)
     previous = thorough[0].touchdown_angle_deg if thorough else None
@@ -195,21 +204,23 @@ def test_fast_fixed_point_matches_a_fine_scan_over_drawn_legs_and_gaits(leg, spe
 
 def test_a_root_at_a_rounding_floor_near_the_bound_converges():
     """A drawn case near a collapse (knee folded to 0.046 deg at the root, 56.42 deg):
-    h' - h scatters by +-4e-12 between neighbouring angles (ulps apart); the safeguarded
-    Newton passed |h' - h| = 3.1e-14 and used to end on its last iterate, 2.2e-12,
+    h' - h scatters by +-5e-12 between neighbouring angles (ulps apart); the safeguarded
+    Newton passed |h' - h| = 1.5e-13 and used to end on its last iterate, 2.7e-12,
     not_converged. It returns its best iterate now; the fine scan's root (brentq, here)
     is the independent route (ANGLE_TOL_DEG: both within the noise band of ~1e-14 rad)."""
     assert _check(segslip.RotationalKneeLeg(10.0625, 1.390625, 113.5), 2.328125, 1.0) == "agrees with the fine scan"
 
 
 def test_a_root_below_a_rounding_floor_above_the_bound():
-    """A drawn case even closer to collapse (knee folded to 0.029 deg): h' - h scatters
-    by up to 9e-12 between neighbouring angles at any tolerance (rounding), no iterate of
-    the solver reaches 1e-12 (best 1.3e-12) and neither does brentq's root (2.0e-12):
-    ``fixed_point`` says not_converged at the fine scan's root. Recorded so that a better
-    solver (or a rounding-aware bound) shows up here."""
-    leg = segslip.RotationalKneeLeg(10.0625, 1.38671875, 113.4375)
-    assert _check(leg, 2.328125, 1.0, strict=False) == "not_converged at the fine scan's root: a rounding floor above the bound"
+    """Near a collapse (knee folded to ~0.03 deg) h' - h scatters by up to ~9e-12 between
+    neighbouring angles (rounding: the same at rtol 1e-9 to 1e-13), so whether an iterate
+    reaches 1e-12 is a draw from that noise. Here (found beside the drawn knees above)
+    the solver's best iterate had 1.5e-12, not_converged. Either outcome must pass the
+    lenient check: the fine scan's root, ok, or not_converged there with a floor above
+    the bound measured by strides within FLOOR_ULPS of it (the independent route)."""
+    leg = segslip.RotationalKneeLeg(10.0625, 1.39, 113.6)
+    assert _check(leg, 2.328125, 1.0, strict=False) in (
+        "agrees with the fine scan", "not_converged at the fine scan's root: a rounding floor above the bound")
 
 
 def test_a_root_in_a_window_narrower_than_the_thorough_grid():
