@@ -218,7 +218,7 @@ def test_a_root_below_a_rounding_floor_above_the_bound():
     the solver's best iterate had 1.5e-12, not_converged. Either outcome must pass the
     lenient check: the fine scan's root, ok, or not_converged there with a floor above
     the bound measured by strides within FLOOR_ULPS of it (the independent route)."""
-    leg = segslip.RotationalKneeLeg(10.0625, 1.39, 113.6)
+    leg = segslip.RotationalKneeLeg(10.0625, 1.39, 113.60000000000001)  # (113.6 converges: a noise draw)
     assert _check(leg, 2.328125, 1.0, strict=False) in (
         "agrees with the fine scan", "not_converged at the fine scan's root: a rounding floor above the bound")
 
