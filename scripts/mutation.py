@@ -7,7 +7,9 @@ mutates, with a fresh ``NUMBA_CACHE_DIR``: numba's on-disk cache is keyed by the
 file of each compiled function and does not notice edits to the modules it imports
 (``stance`` inlines ``legforce``), so a stale entry would run the unmutated code. The
 fresh directory is seeded only with the cache entries of ``_core`` modules that neither
-are the mutated module nor (transitively) import it, so those need not recompile.
+are the mutated module nor (transitively) import it. Since the core caches under a hash
+of all its sources (``segslip._core.jit``), a mutant of a ``_core`` file compiles the
+whole core afresh (slower, never stale); the seeds still serve mutants outside ``_core``.
 
 Usage::
 

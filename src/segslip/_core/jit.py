@@ -10,11 +10,101 @@ function, no call). ``jit_no_refcount`` compiles without numba's reference count
 it on, each inlined helper that binds an array costs an atomic incref/decref pair per
 call, about 40 % of an apex-only stride (measured with perf; ``benchmarks/bench_stride.py``).
 Such a function cannot allocate (numba refuses it at compile time).
+
+Where the cache lives: numba invalidates a cached function only when the file that
+defines it changes, not when a function it calls or inlines from another file does
+(``stance`` inlines ``legforce``, ``firstgait`` calls ``fixedpoint``). After an edit or a
+``git pull`` that touched only a callee, a stale entry would run the old code and give
+old numbers. So every compiled function of this package is cached in a directory named
+by a hash of all of ``_core``'s sources (``cache_directory``): any change to any of them
+starts a fresh cache, and an unchanged core finds its cache again. The directory is
+``_core/__pycache__/numba-<hash>`` when that is writable, else
+``$XDG_CACHE_HOME/segslip/numba-<hash>`` (``~/.cache`` by default); a ``NUMBA_CACHE_DIR``
+set by the user holds it as ``segslip-<hash>``. numba's global setting is changed only
+while a function of this package is being decorated, so other libraries' caches stay
+where numba puts them.
 """
 
-from numba import njit
+import hashlib
+import os
+from pathlib import Path
 
-jit = njit(cache=True, error_model="numpy")
-jit_inline = njit(cache=True, error_model="numpy", inline="always")
-jit_no_refcount = njit(cache=True, error_model="numpy", _nrt=False)
-jit_parallel = njit(cache=True, error_model="numpy", parallel=True)
+from numba import config, njit
+
+_HERE = Path(__file__).resolve().parent
+
+
+def source_hash(directory: Path = _HERE) -> str:
+    """A short SHA-256 of every ``.py`` file of the compiled core (names and bytes).
+
+    Parameters
+    ----------
+    directory : Path
+        The core's folder.
+
+    Returns
+    -------
+    str
+        16 hex digits; it changes whenever any core source changes.
+    """
+    digest = hashlib.sha256()
+    for path in sorted(directory.glob("*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()[:16]
+
+
+def _writable(directory: Path) -> bool:
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return False
+    return os.access(directory, os.W_OK)
+
+
+def cache_directory(directory: Path = _HERE, user_cache_dir: str = "") -> Path:
+    """Where this package's compiled functions are cached (see the module docstring).
+
+    Parameters
+    ----------
+    directory : Path
+        The core's folder (its sources are hashed).
+    user_cache_dir : str
+        ``NUMBA_CACHE_DIR`` as the user set it ("" when unset).
+
+    Returns
+    -------
+    Path
+    """
+    name = source_hash(directory)
+    if user_cache_dir:
+        return Path(user_cache_dir) / f"segslip-{name}"
+    local = directory / "__pycache__" / f"numba-{name}"
+    if _writable(local):
+        return local
+    home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(home) / "segslip" / f"numba-{name}"
+
+
+CACHE_DIR = str(cache_directory(user_cache_dir=config.CACHE_DIR or ""))
+
+
+def _cached(**options):
+    """``njit(cache=True, error_model="numpy", **options)`` cached in ``CACHE_DIR`` (numba
+    picks a function's cache locator when the function is decorated)."""
+    decorate = njit(cache=True, error_model="numpy", **options)
+
+    def apply(function):
+        previous = config.CACHE_DIR
+        config.CACHE_DIR = CACHE_DIR
+        try:
+            return decorate(function)
+        finally:
+            config.CACHE_DIR = previous
+
+    return apply
+
+
+jit = _cached()
+jit_inline = _cached(inline="always")
+jit_no_refcount = _cached(_nrt=False)
+jit_parallel = _cached(parallel=True)
