@@ -154,6 +154,8 @@ def bench_point_cost(grid: SweepSpec) -> None:
     rows, speeds, heights, storages = point_rows(grid, points)
     t_rows = time.process_time() - start
     lost = np.array([s == "lost" for s in storages])
+    # once untimed: a row that falls back on the thorough search compiles it on first use
+    solve_points(rows, speeds, heights, lost, options["omega_at"], options["omega_units"])
     start = time.process_time()
     solve_points(rows, speeds, heights, lost, options["omega_at"], options["omega_units"])
     t_solve = time.process_time() - start
