@@ -454,7 +454,7 @@ def _sensitivity(results: dict, sizes: dict, default_combo: dict, plane_spread) 
 
 def straight_baseline(gait: dict | None = None) -> dict:
     """e* of the straight leg (same r, damping ratio and rule) at the same gait and
-    ground: the baseline every knee design is compared with (issue: no baseline).
+    ground: the baseline every knee design is compared with.
 
     Parameters
     ----------
