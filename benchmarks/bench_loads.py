@@ -15,16 +15,9 @@ import time
 import numpy as np
 
 import segslip
+from _timing import best  # benchmarks/ is on the path when a benchmark runs as a script
 from segslip import cost
 
-
-def best(function, repeats: int = 3) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def main() -> None:

@@ -19,16 +19,9 @@ import argparse
 import time
 
 import segslip
+from _timing import best  # benchmarks/ is on the path when a benchmark runs as a script
 from segslip import cost
 
-
-def best(function, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def main() -> None:

@@ -18,17 +18,10 @@ import time
 import numpy as np
 
 import segslip
+from _timing import best  # benchmarks/ is on the path when a benchmark runs as a script
 from segslip.gaits import stable_window_widths
 from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
 
-
-def best(function, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def main() -> None:
