@@ -333,23 +333,53 @@ def _add_root(roots, n_roots, mode, a, b, x, r, mismatch, used, code, out, first
 
 
 @jit
+def _evaluate_cheap_first(p_scan, cheap, mode, x, a, b, out, traj):
+    """``evaluate`` on ``p_scan`` where a failure is expected: the stride without the
+    variational equations first (``cheap``, about half the cost), and with them only when
+    it completes. The sensitivities are not in the step-size control, so both give the
+    same status and residual bit for bit; the slope comes from the second. Returns
+    ``evaluate``'s tuple and the strides run (1 or 2)."""
+    code, r, dr, mismatch = evaluate(cheap, mode, x, a, b, out, traj)
+    if code != st.OK:
+        return code, r, dr, mismatch, 1
+    code, r, dr, mismatch = evaluate(p_scan, mode, x, a, b, out, traj)
+    return code, r, dr, mismatch, 2
+
+
+@jit
 def _scan(p_scan, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj):
-    """The unknown's range on an even grid: (xs, stride codes, r = h' - h, dr/dx).
-    Resets ``summary`` and ``first_out`` and counts the grid's statuses into ``summary``."""
+    """The unknown's range on an even grid: (xs, stride codes, r = h' - h, dr/dx, strides
+    run). Resets ``summary`` and ``first_out`` and counts the grid's statuses into
+    ``summary``.
+
+    Failures come in runs along the grid (a whole range of angles makes the hip hit the
+    ground, say), and a failing stride integrated with the variational equations costs
+    twice one without: after a failed grid stride the next is run without them first
+    (``_evaluate_cheap_first``), which gives the same codes, residuals and slopes for a
+    fraction of the cost on a grid that mostly fails (a design with no gait)."""
     for i in range(summary.shape[0]):
         summary[i] = 0.0
     summary[S_OK_MIN] = np.inf
     summary[S_OK_MAX] = -np.inf
     for i in range(st.N_OUT):
         first_out[i] = np.nan
+    cheap = p_scan.copy()
+    cheap[P_SENSITIVITY] = 0.0
+    sensitive = p_scan[P_SENSITIVITY] > 0.0
     xs = np.empty(n_scan)
     codes = np.empty(n_scan, dtype=np.int64)
     rs = np.empty(n_scan)
     drs = np.empty(n_scan)
+    strides = 0
     for i in range(n_scan):
         x = lower + (upper - lower) * i / (n_scan - 1)
         xs[i] = x
-        code, r, dr, _m = evaluate(p_scan, mode, x, a, b, out, traj)
+        if sensitive and (i == 0 or codes[i - 1] != st.OK):
+            code, r, dr, _m, used = _evaluate_cheap_first(p_scan, cheap, mode, x, a, b, out, traj)
+        else:
+            code, r, dr, _m = evaluate(p_scan, mode, x, a, b, out, traj)
+            used = 1
+        strides += used
         codes[i] = code
         rs[i] = r
         drs[i] = dr
@@ -358,7 +388,7 @@ def _scan(p_scan, mode, a, b, lower, upper, n_scan, summary, first_out, out, tra
         if code == st.OK:
             summary[S_OK_MIN] = min(summary[S_OK_MIN], r)
             summary[S_OK_MAX] = max(summary[S_OK_MAX], r)
-    return xs, codes, rs, drs
+    return xs, codes, rs, drs, strides
 
 
 @jit
@@ -375,7 +405,14 @@ def _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad, n_boundary, n_e
     halvings resolve (an apex height within 1e-5 of the touchdown height, say) is then
     still bracketed, and a residual that stays clear of zero costs no extra stride.
     ``n_extra = 0`` is the plain bisection.
+
+    The halvings run without the variational equations (about half of them fail, and
+    only the slope at the last completing one is returned); with ``p_scan`` asking for
+    them, that one stride is run again with them: the same residual, and the slope
+    ``p_scan`` gives there.
     Returns (x_edge, r_edge, dr_edge, strides used); x_edge = x_ok when nothing completed."""
+    cheap = p_scan.copy()
+    cheap[P_SENSITIVITY] = 0.0
     x_edge = x_ok
     r_edge = r_ok
     d_edge = d_ok
@@ -392,18 +429,20 @@ def _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad, n_boundary, n_e
             if not (min(x_edge, x_bad) <= x_zero <= max(x_edge, x_bad)):
                 break  # the residual does not head for zero before the boundary
         xm = 0.5 * (x_edge + x_bad)
-        code, rm, dm, _m = evaluate(p_scan, mode, xm, a, b, out, traj)
+        code, rm, _dm, _m = evaluate(cheap, mode, xm, a, b, out, traj)
         used += 1
         if code == st.OK:
             x_prev = x_edge
             r_prev = r_edge
             x_edge = xm
             r_edge = rm
-            d_edge = dm
             if (r_edge < 0.0) != (r_ok < 0.0):
                 break
         else:
             x_bad = xm
+    if x_edge != x_ok and p_scan[P_SENSITIVITY] > 0.0:
+        _code, _r, d_edge, _m = evaluate(p_scan, mode, x_edge, a, b, out, traj)
+        used += 1
     return x_edge, r_edge, d_edge, used
 
 
@@ -423,8 +462,7 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, max_refine, r
     for a root beside it. Depends only on its arguments (no state between calls)."""
     traj = np.empty((0, st.N_TRAJ_COLS))
     out = np.empty(st.N_OUT)
-    xs, codes, rs, drs = _scan(p_scan, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj)
-    evaluations = n_scan
+    xs, codes, rs, drs, evaluations = _scan(p_scan, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj)
 
     # ---- brackets: (xl, rl, dl, xh, rh, dh) with rl, rh of opposite signs ----
     brackets = np.empty((MAX_BRACKETS, 6))
@@ -698,8 +736,7 @@ def solve_first_reference(p, mode, a, b, lower, upper, n_scan, n_boundary, summa
     p_apex[P_LOSSES] = 0.0
     subs = np.empty((2, 6))
     found = np.empty((2, 6))
-    xs, codes, rs, _drs = _scan(q, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj)
-    evaluations = n_scan
+    xs, codes, rs, _drs, evaluations = _scan(q, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj)
     n_brackets = 0
     status = NO_FIXED_POINT
     x = np.nan
