@@ -5,7 +5,10 @@ microseconds per stride for the compiled batch kernel (with the loss integrals, 
 apex-only as the fixed-point scans use it), the public ``stride()`` call and the scipy
 backend, their ratios, the largest apex difference (full and apex-only kernel), the
 largest relative difference of the leg and ground losses, and the mean accepted steps of
-both kernels; then the cold and warm numba start-up (import + first stride in a fresh
+both kernels; then the public calls beside their kernels: ``stride()`` with its default
+losses over the kernel with losses, and ``stride(..., losses=False)`` over the apex-only
+kernel (the per-call cost of the Python layer: checks, packed parameters, the result
+record); then the cold and warm numba start-up (import + first stride in a fresh
 process with an empty / filled cache), whose difference is the compile time. Compile
 time is never inside a timed region. In-process timings are the CPU time of this thread
 (``time.thread_time``), so other processes sharing the machine do not inflate them; the
@@ -84,7 +87,7 @@ def main() -> None:
     print(f"{'leg':16} {'kernel us':>10} {'apex-only us':>13} {'stride() us':>12} {'scipy us':>10} "
           f"{'ratio':>8} {'ratio apex':>11} {'max |d apex|':>13} {'apex-only':>10} {'rel d loss':>11} {'ok':>6} "
           f"{'steps':>6} {'apex-only':>10}")
-    kernel_times = {}
+    kernel_times, public = {}, []
     radians = np.radians(angles)
     for name, leg in LEGS.items():
         kernel, out = kernel_time(core_parameters(leg, ground, DEFAULT_TOLERANCES), heights, speeds, radians)
@@ -96,6 +99,12 @@ def main() -> None:
         start = CLOCK()
         api = [segslip.stride(leg, heights[i], speeds[i], angles[i], ground) for i in range(n)]
         api_us = (CLOCK() - start) / n * 1e6
+        segslip.stride(leg, 1.05, 1.6, 25.0, ground, losses=False)  # warm-up
+        gc.collect()
+        start = CLOCK()
+        api_apex = [segslip.stride(leg, heights[i], speeds[i], angles[i], ground, losses=False) for i in range(n)]
+        api_apex_us = (CLOCK() - start) / n * 1e6
+        public.append((name, api_us, kernel, api_apex_us, apex_only))
         segslip.stride(leg, 1.05, 1.6, 25.0, ground, backend="scipy")  # warm-up
         start = CLOCK()
         reference = [segslip.stride(leg, heights[i], speeds[i], angles[i], ground, backend="scipy") for i in range(n_ref)]
@@ -115,6 +124,11 @@ def main() -> None:
               f"{scipy_us / apex_only:11.1f} {max(diffs, default=float('nan')):13.2e} "
               f"{max(diffs_apex, default=float('nan')):10.2e} {max(diffs_loss, default=float('nan')):11.2e} {ok:6d} "
               f"{steps:6.1f} {steps_apex:10.1f}")
+    print(f"\n{'public call':16} {'stride() us':>12} {'kernel us':>10} {'x kernel':>9} "
+          f"{'losses=False us':>16} {'apex-only us':>13} {'x kernel':>9}")
+    for name, api_us, kernel, api_apex_us, apex_only in public:
+        print(f"{name:16} {api_us:12.2f} {kernel:10.2f} {api_us / kernel:9.2f} {api_apex_us:16.2f} "
+              f"{apex_only:13.2f} {api_apex_us / apex_only:9.2f}")
     straight = kernel_times["straight"]
     for name in ("linear-knee", "rotational-knee"):
         print(f"{name} / straight kernel time: {kernel_times[name] / straight:.2f}x")

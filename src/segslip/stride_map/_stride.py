@@ -688,6 +688,7 @@ _STATUS_NAME = {member.code: member.value for member in Status}
 _STATUS_MESSAGE = {member.code: member.message for member in Status}
 _OK_NAME = _STATUS_NAME[st.OK]
 _OK_MESSAGE = _STATUS_MESSAGE[st.OK]
+_OK_CODE = float(st.OK)
 
 
 def _apex_map(out: np.ndarray, leg, height: float, angle_deg: float, jacobian: bool) -> ApexMap:
@@ -698,6 +699,105 @@ def _apex_map(out: np.ndarray, leg, height: float, angle_deg: float, jacobian: b
                        int(out[st.O_STEPS]), public_jacobian(out, leg) if jacobian else None)
     reason = _reason(status, out.tolist(), {"height": height, "touchdown_angle_deg": angle_deg})
     return ApexMap(status.value, reason, None, None, int(out[st.O_STEPS]))
+
+
+_DEFAULT_DESIGNS: dict = {}  # (id(leg), id(ground)) -> the design's constants for default-option strides
+_TO_DEGREES = 180.0 / math.pi  # math.degrees(x) is x * (180 / pi), bit for bit (CPython's mathmodule.c)
+_TO_RADIANS = math.pi / 180.0  # and math.radians(x) is x * (pi / 180)
+_INF = math.inf
+_new_result = object.__new__
+_set_dict = object.__setattr__
+_kernel = st.stride_kernel
+_N_OUT = st.N_OUT
+
+
+def _default_design(leg, ground) -> tuple:
+    """The constants of default-option strides (the losses, ``DEFAULT_TOLERANCES``, no
+    Jacobian, no trajectory) of one (leg, ground as given), remembered by the objects'
+    ids like ``packed_for`` (the entry keeps them alive, so an id cannot be reused while
+    cached): the leg and the ground checked once, the packed vector, the options'
+    records, the two leg facts the record needs and the apex-only packed vector."""
+    key = (id(leg), id(ground))
+    hit = _DEFAULT_DESIGNS.get(key)
+    if hit is not None and hit[0] is leg and hit[1] is ground:
+        return hit
+    check_leg(leg)
+    resolved = check_ground(ground)
+    p = packed_for(leg, resolved, DEFAULT_TOLERANCES)
+    p_apex = packed_for(leg, resolved, DEFAULT_TOLERANCES, losses=False)
+    leg_record, ground_record, tolerance_record = _records_for(leg, resolved, DEFAULT_TOLERANCES)
+    lists = tuple(name for name, value in leg_record.items() if isinstance(value, list))
+    if len(_DEFAULT_DESIGNS) >= _PACKED_MAX:
+        _DEFAULT_DESIGNS.clear()
+    hit = _DEFAULT_DESIGNS[key] = (leg, ground, resolved, p, leg_record, lists, ground_record, tolerance_record,
+                                   resolved.storage == "lost", type(leg) is StraightLeg, p_apex)
+    return hit
+
+
+def _default_stride(leg, height, speed, touchdown_angle, ground) -> StrideResult:
+    """``stride()`` with its default options: the same checks, kernel call and record as
+    the general path (``check_apex``, ``result_from_core``), with the per-call work cut to
+    what a stride needs (one remembered design, the completed record built in place)."""
+    design = _DEFAULT_DESIGNS.get((id(leg), id(ground)))
+    if design is None or design[0] is not leg or design[1] is not ground:
+        design = _default_design(leg, ground)  # checks the leg, then the ground (the general order)
+    _, _, resolved, p, leg_record, lists, ground_record, tolerance_record, lost, straight, _ = design
+    if (type(height) in _PLAIN and type(speed) in _PLAIN and type(touchdown_angle) in _PLAIN
+            and 0.0 < height < _INF and 0.0 <= speed < _INF and 0.0 <= touchdown_angle < 90.0):
+        height, speed, angle_deg = float(height), float(speed), float(touchdown_angle)
+    else:
+        height, speed, angle_deg = check_apex(height, speed, touchdown_angle)
+    out = np.empty(_N_OUT)
+    _kernel(p, height, speed, angle_deg * _TO_RADIANS, out, _NO_TRAJECTORY, 0)
+    leg_copy = dict(leg_record)
+    for name in lists:
+        leg_copy[name] = list(leg_copy[name])
+    options = {"leg": leg_copy, "ground": dict(ground_record), "backend": "compiled",
+               "tolerances": dict(tolerance_record), "jacobian": False}
+    inputs = {"height": height, "speed": speed, "touchdown_angle_deg": angle_deg}
+    values = out.tolist()
+    if values[0] != _OK_CODE:
+        return result_from_core(out, leg, resolved, inputs, options)
+    (apex_height, apex_speed, fall_time, stance_time, rise_time, stride_time, stride_length, mean_speed,
+     peak_force, min_length, knee, leg_loss, damping, stored, work, x, y, xd, yd, x_lo, y_lo, xd_lo,
+     yd_lo) = values[_APEX_TO_LIFTOFF]
+    mobility = values[_MOBILITY_SLOT]
+    total = (apex_height + apex_speed + fall_time + stance_time + rise_time + stride_time + stride_length
+             + mean_speed + peak_force + min_length + leg_loss + damping + stored + work + mobility)
+    if not total - total == 0.0:  # a NaN or inf among them: the general path maps it to None
+        return result_from_core(out, leg, resolved, inputs, options)
+    ground_loss = damping + stored if lost else damping
+    result = _new_result(StrideResult)
+    _set_dict(result, "__dict__", {
+        "status": _OK_NAME, "reason": _OK_MESSAGE, "apex_height": apex_height, "apex_speed": apex_speed,
+        "stance_time": stance_time, "stride_time": stride_time, "stride_length": stride_length,
+        "mean_speed": mean_speed, "peak_force": peak_force,
+        "min_knee_angle_deg": knee * _TO_DEGREES if knee == knee else None, "min_leg_length": min_length,
+        "stance_mobility_integral": None if straight else mobility,
+        "leg_loss": leg_loss, "ground_loss": ground_loss, "ground_damping_loss": damping,
+        "ground_stored": stored, "ground_work": work, "cost_of_locomotion": (leg_loss + ground_loss) / stride_length,
+        "fall_time": fall_time, "rise_time": rise_time,
+        "touchdown": {"x": x, "y": y, "xd": xd, "yd": yd}, "liftoff": {"x": x_lo, "y": y_lo, "xd": xd_lo, "yd": yd_lo},
+        "steps": int(values[_STEPS_SLOT]), "inputs": inputs, "options": options, "jacobian": None,
+        "trajectory": None,
+    })
+    return result
+
+
+def _default_apex_map(leg, height, speed, touchdown_angle, ground) -> ApexMap:
+    """``stride(..., losses=False)`` with the other options at their defaults: the general
+    path's checks and ``_apex_map`` record over the remembered design's apex-only vector."""
+    design = _DEFAULT_DESIGNS.get((id(leg), id(ground)))
+    if design is None or design[0] is not leg or design[1] is not ground:
+        design = _default_design(leg, ground)  # checks the leg, then the ground (the general order)
+    if (type(height) in _PLAIN and type(speed) in _PLAIN and type(touchdown_angle) in _PLAIN
+            and 0.0 < height < _INF and 0.0 <= speed < _INF and 0.0 <= touchdown_angle < 90.0):
+        height, speed, angle_deg = float(height), float(speed), float(touchdown_angle)
+    else:
+        height, speed, angle_deg = check_apex(height, speed, touchdown_angle)
+    out = np.empty(_N_OUT)
+    _kernel(design[10], height, speed, angle_deg * _TO_RADIANS, out, _NO_TRAJECTORY, 0)
+    return _apex_map(out, leg, height, angle_deg, False)
 
 
 def stride(leg, height: float, speed: float, touchdown_angle: float, ground: Ground | None = None,
@@ -743,6 +843,11 @@ def stride(leg, height: float, speed: float, touchdown_angle: float, ground: Gro
     >>> result.status, round(result.apex_height, 6)
     ('ok', 1.04616)
     """
+    if trajectory is False and jacobian is False and tolerances is None and backend == "compiled":
+        if losses is True:
+            return _default_stride(leg, height, speed, touchdown_angle, ground)
+        if losses is False:
+            return _default_apex_map(leg, height, speed, touchdown_angle, ground)
     check_leg(leg)
     ground = check_ground(ground)
     height, speed, angle_deg = check_apex(height, speed, touchdown_angle)
