@@ -1,10 +1,11 @@
 """Figures (matplotlib, imported only when a figure is drawn): gaits, leg force laws,
 families, sweep maps and animations, in one shared style.
 
-Modules: ``_style`` (palette, rc style, labels, figure creation, saving, size
-``LIMITS``), ``_leg`` (the leg as drawn), ``_gait`` (``plot_gait``), ``_legs``
-(``plot_legs``), ``_loads`` (``plot_knee_angle_loads``), ``_family`` (``plot_family``,
-``read_family``), ``_sweep`` (``sweep_slice``, ``plot_sweep``), ``_animate`` (``animate``).
+Modules: ``_style`` (palette, rc style, labels, figure creation, saving: ``save``, and
+``save_all`` with one layout for several formats, size ``LIMITS``), ``_leg`` (the leg as
+drawn), ``_gait`` (``plot_gait``), ``_legs`` (``plot_legs``), ``_loads``
+(``plot_knee_angle_loads``), ``_family`` (``plot_family``, ``read_family``), ``_sweep``
+(``sweep_slice``, ``plot_sweep``), ``_animate`` (``animate``).
 """
 
 from ._animate import animate, animation_frames
@@ -14,11 +15,11 @@ from ._leg import knee_position, leg_drawing
 from ._legs import plot_legs
 from ._loads import plot_knee_angle_loads
 from ._style import (FAILURE_COLOR, KNEE_SIDES, LABELS, LIMITS, PALETTE, STABLE_COLOR, UNSTABLE_COLOR, new_figure,
-                     save, style)
+                     save, save_all, style)
 from ._sweep import plot_sweep, sweep_slice
 
 __all__ = ["FAILURE_COLOR", "KNEE_SIDES", "LABELS", "LIMITS", "PALETTE", "STABLE_COLOR", "UNSTABLE_COLOR", "animate",
            "animation_frames", "family_markers", "family_stability", "knee_position", "leg_drawing", "new_figure",
            "plot_family", "plot_gait", "plot_knee_angle_loads", "plot_legs", "plot_sweep", "read_family", "save",
-           "stance_instants", "style",
+           "save_all", "stance_instants", "style",
            "sweep_slice"]

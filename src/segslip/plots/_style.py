@@ -195,7 +195,8 @@ def new_figure(figsize: tuple[float, float]):
 def save(fig, path, *, dpi: int = 150) -> Path:
     """Save a figure at a fixed pixel size (figure size x dpi; no tight cropping).
 
-    The pixel count is checked against ``LIMITS["pixels"]`` before rendering.
+    The pixel count is checked against ``LIMITS["pixels"]`` before rendering. A PNG is
+    drawn once (``save_all``), not laid out in a draw of its own first.
 
     Parameters
     ----------
@@ -211,14 +212,105 @@ def save(fig, path, *, dpi: int = 150) -> Path:
     Path
         ``path``.
     """
+    return save_all(fig, [path], dpi=dpi)[0]
+
+
+def save_all(fig, paths, *, dpi: int = 150) -> list[Path]:
+    """Save one figure to several files (e.g. .png and .pdf) with one layout.
+
+    ``Figure.savefig`` draws a figure twice: once without output to run its layout
+    engine, then again to write the file, and does both again for every format. Here
+    a first PNG is drawn once by Agg, the constrained layout running inside that draw
+    as it does on screen, and written from the canvas's buffer as ``savefig`` writes
+    it; the layout engine is then switched off, so each later file is drawn once at
+    the positions already found (figure fractions and points: the same in every
+    format), and switched back on at the end. The files are those ``savefig`` writes
+    one by one (the same PNG pixels; measured by ``benchmarks/bench_figures.py``).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    paths : sequence of str or Path
+        Output files; each suffix picks its format (.png, .pdf, .svg).
+    dpi : int
+        Pixels per inch (of the PNG, and of any rasterised artist in a vector file).
+
+    Returns
+    -------
+    list of Path
+        ``paths``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> fig = new_figure((2.0, 1.0))
+    >>> _ = fig.subplots().plot([0, 1], [1, 0])
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> [p.name for p in save_all(fig, [folder / "a.png", folder / "a.pdf"], dpi=100)]
+    ['a.png', 'a.pdf']
+    """
+    check_pixels(fig.get_size_inches(), dpi)
+    paths = [Path(p) for p in paths]
+    _agg_canvas(fig)
+    engine = fig.get_layout_engine()
+    try:
+        for index, path in enumerate(paths):
+            if index == 0 and _one_draw_png(fig, path):
+                _write_png(fig, path, dpi)
+            else:
+                fig.savefig(path, dpi=dpi)
+            if index == 0 and engine is not None:
+                _without_layout_engine(fig)
+    finally:
+        if engine is not None and fig.get_layout_engine() is not engine:
+            fig.set_layout_engine(engine)
+    return paths
+
+
+def _agg_canvas(fig):
+    """The figure's canvas, an Agg one when it had none that can draw."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    check_pixels(fig.get_size_inches(), dpi)
-    path = Path(path)
     if fig.canvas is None or type(fig.canvas).__name__ == "FigureCanvasBase":
         FigureCanvasAgg(fig)
-    fig.savefig(path, dpi=dpi)
-    return path
+    return fig.canvas
+
+
+def _one_draw_png(fig, path: Path) -> bool:
+    """Whether ``path`` can be written from one Agg draw exactly as ``savefig`` would
+    write it: a PNG, an Agg canvas, and no savefig setting that changes the draw."""
+    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    rc = matplotlib.rcParams
+    return (path.suffix.lower() == ".png" and isinstance(fig.canvas, FigureCanvasAgg)
+            and rc["savefig.facecolor"] == "auto" and rc["savefig.edgecolor"] == "auto"
+            and not rc["savefig.transparent"] and rc["savefig.bbox"] in (None, "standard"))
+
+
+def _write_png(fig, path: Path, dpi: float) -> None:
+    """One Agg draw at ``dpi`` (the layout engine runs inside it), written as
+    ``FigureCanvasAgg.print_png`` writes its buffer."""
+    import matplotlib.image
+
+    figure_dpi = fig.dpi
+    fig.dpi = dpi
+    try:
+        fig.canvas.draw()
+        matplotlib.image.imsave(path, fig.canvas.buffer_rgba(), format="png", origin="upper", dpi=dpi)
+    finally:
+        fig.dpi = figure_dpi
+
+
+def _without_layout_engine(fig) -> None:
+    """Remove the figure's layout engine, keeping the positions it found.
+    (``set_layout_engine("none")`` leaves a placeholder engine, for which ``savefig``
+    still draws the figure once without output before drawing it for the file.)"""
+    import matplotlib
+
+    with matplotlib.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+        fig.set_layout_engine(None)
 
 
 def flatten_axes(axes, counts: tuple[int, ...], what: str) -> list:

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model import Status
-from ..plots import new_figure, plot_sweep, save, style
+from ..plots import new_figure, plot_sweep, save_all, style
 from ._words import DAMPING_WORDS, NORMALIZATION_WORDS
 
 PANELS = ("cost_of_locomotion", "mobility", "performance_index")
@@ -21,17 +21,21 @@ PANEL_TITLES = {"cost_of_locomotion": "cost of locomotion e* (least is best)",
 REFINED = {"performance_index": "refined PI optimum"}
 
 
+#: the collections drawn as one image each in the PDF: the maps' cells and their failed
+#: cells (a vector quad per cell is slow to write and to open, and large); text, lines,
+#: markers and colour bars stay vector
+RASTERISED = ("values", "failures")
+
+
 def _save_both(fig, out: Path, stem: str) -> list[Path]:
-    """The figure as .png, then as .pdf with the layout the first save computed (the
-    constrained layout is in figure fractions and points, the same for both; computing
-    it again would double the PDF's time) and the maps' cells rasterised."""
-    files = [save(fig, out / f"{stem}.png")]
-    fig.set_layout_engine("none")
-    for ax in fig.axes:  # the maps' cells as one image in the PDF (a vector quad per cell is slow and large)
+    """The figure as .png, then as .pdf with the layout the PNG's one draw computed
+    (``plots.save_all``: the constrained layout is in figure fractions and points, the
+    same for both) and the maps' cells rasterised at the PNG's dpi."""
+    for ax in fig.axes:
         for mesh in ax.collections:
-            if mesh.get_gid() == "values":
-                mesh.set_rasterized(True)
-    return files + [save(fig, out / f"{stem}.pdf")]
+            if mesh.get_gid() in RASTERISED:
+                mesh.set_rasterized(True)  # no effect on the PNG: Agg draws everything as pixels
+    return save_all(fig, [out / f"{stem}.png", out / f"{stem}.pdf"])
 
 
 def _mark_refined(ax, point: dict, x: str, y: str, label: str) -> None:
