@@ -1,6 +1,7 @@
 """What the paper's figures draw, read back from the figure objects: each panel's colour
 mesh holds the dataset's values in the cell around each grid point, failed cells are
-exactly the grey ones, and each option panel of the dynamics figure shows its own sweep.
+exactly the grey ones, and each option panel of the dynamics figure shows its own sweep;
+the saved plane figure's PNG size and the PDF's images (read from its bytes).
 
 Independent route: the QuadMesh's colour array and cell corners
 (``get_array``/``get_coordinates``) compared, grid point by grid point, with the sweep's
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 
 import matplotlib
 import numpy as np
@@ -116,3 +118,31 @@ def test_dynamics_figure_panels_show_their_own_option_sweep():
                   and NORMALIZATION_WORDS[normalization] in ax.get_title()]
         assert len(titled) == 1, (damping, normalization)
         _assert_mesh_shows(titled[0], dataset, "cost_of_locomotion", "segment_ratio", "knee_angle")
+
+
+def test_plane_figure_files_png_size_and_pdf_images_only_for_the_maps(rotational, tmp_path):
+    """The saved plane figure (``figure_plane``, PNG and PDF with one layout): the PNG is
+    13.5 x 4.2 in at 150 dpi = 2025 x 630 px; the PDF's images, read from its bytes, are
+    the three maps (each its coloured and grey cells in one opaque image: no soft mask)
+    and the three colour bars' strips, each as large as its Axes at 150 dpi to within
+    1 px (the raster is cut to whole pixels around the Axes' edges); its text is text
+    (a font object)."""
+    from PIL import Image
+
+    from segslip.studies import _figures
+
+    files = _figures.figure_plane(tmp_path, "rotational_lambda_phi0", rotational, {}, "t", 0.15)
+    assert [p.name for p in files] == ["fig_rotational_lambda_phi0.png", "fig_rotational_lambda_phi0.pdf"]
+    with Image.open(files[0]) as image:
+        assert image.size == (2025, 630)
+    data = files[1].read_bytes()
+    assert data[:5] == b"%PDF-" and b"/Type /Font" in data
+    images = re.findall(rb"/Subtype /Image /Width (\d+) /Height (\d+)\s*/ColorSpace (/DeviceGray|\[ /Indexed)", data)
+    assert not [i for i in images if i[2] == b"/DeviceGray"]  # no soft mask: every map image is opaque
+    fig = paper.plane_figure(rotational, {}, "t", 0.15)  # the same figure, laid out as the files were
+    fig.savefig(tmp_path / "layout.png", dpi=150)
+    expected = sorted((ax.get_position().width * 2025, ax.get_position().height * 630) for ax in fig.axes)
+    found = sorted((int(w), int(h)) for w, h, _space in images)
+    assert len(found) == len(expected) == 6
+    for (w, h), (ew, eh) in zip(found, expected):
+        assert abs(w - ew) <= 1.0 and abs(h - eh) <= 1.0
