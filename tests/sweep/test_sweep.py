@@ -120,3 +120,23 @@ def test_optimizer_refines_the_best_cell(tiny):
     for name, axis in zip(spec.axis_names, spec.axes):
         assert min(axis.values) <= result.parameters[name] <= max(axis.values)
     assert math.isfinite(result.cost_of_locomotion)
+
+
+def test_refinements_sharing_their_gaits_give_what_each_gives_alone(tiny):
+    """Refinements of one sweep under other index options that share a ``gaits`` memo
+    return what each returns alone, field for field (the identity: a gait depends only on
+    the design, never on omega_at, omega_units or the weights), while the memo holds fewer
+    designs than they evaluated together (the second refinement re-used the first's)."""
+    from segslip.sweep import refine_optimum
+
+    spec, data = tiny
+    combos = [{}, {"omega_at": "touchdown"}, {"omega_units": "leg_length", "w_e": 0.7}]
+    gaits: dict = {}
+    evaluated = 0
+    for options in combos:
+        option_spec, option_data = with_options(spec, data, **options)
+        alone = refine_optimum(option_spec, option_data)
+        shared = refine_optimum(option_spec, option_data, gaits=gaits)
+        assert shared.to_dict() == alone.to_dict()
+        evaluated += shared.fixed_points
+    assert 0 < len(gaits) < evaluated

@@ -98,16 +98,31 @@ def point_rows(spec: SweepSpec, values_list: Sequence[Mapping[str, Any]]):
 
 
 def solve_points(rows: np.ndarray, speeds: np.ndarray, heights: np.ndarray, storage_lost: np.ndarray,
-                 omega_at: str, omega_units: str) -> dict[str, np.ndarray]:
+                 omega_at: str, omega_units: str, gaits: dict | None = None) -> dict[str, np.ndarray]:
     """Fixed points of many rows (serial compiled kernel, each row on its own) and their
     outputs (``CHUNK_OUTPUTS``).
+
+    ``gaits``, when given, keeps each row's fixed point by its exact inputs (packed leg,
+    speed, height): a row met before is not solved again. The fixed point does not depend
+    on the index options (``omega_at``, ``omega_units``, the ground's storage rule), which
+    only enter the outputs computed from it here.
 
     Returns
     -------
     dict of str to numpy.ndarray
     """
-    result = fixed_point_batch(rows, speeds, heights, parallel=False, scan_points=SCAN_POINTS,
-                               boundary_steps=BOUNDARY_STEPS)
+    if gaits is None:
+        result = fixed_point_batch(rows, speeds, heights, parallel=False, scan_points=SCAN_POINTS,
+                                   boundary_steps=BOUNDARY_STEPS)
+        return outputs_from_batch(rows, result, storage_lost, omega_at, omega_units)
+    keys = [(row.tobytes(), float(speed), float(height)) for row, speed, height in zip(rows, speeds, heights)]
+    new = [i for i, key in enumerate(keys) if key not in gaits]
+    if new:
+        solved = fixed_point_batch(rows[new], speeds[new], heights[new], parallel=False, scan_points=SCAN_POINTS,
+                                   boundary_steps=BOUNDARY_STEPS)
+        for j, i in enumerate(new):
+            gaits[keys[i]] = {name: values[j] for name, values in solved.items()}
+    result = {name: np.stack([gaits[key][name] for key in keys]) for name in gaits[keys[0]]}
     return outputs_from_batch(rows, result, storage_lost, omega_at, omega_units)
 
 
