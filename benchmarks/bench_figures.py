@@ -12,7 +12,9 @@ call (saving changes its layout engine and rasterisation) and timed in CPU secon
 (``time.process_time``: the study runs its figures in busy worker processes, so CPU is
 what they cost), best of ``--repeats``; the first draw in the process (fonts,
 mathtext) is done before timing. Prints CPU s per figure by both routes, their ratio,
-the file sizes of both routes, and whether the two PNGs are the same pixels.
+the file sizes of both routes, whether the two PNGs are the same pixels, and the
+figure draws and constrained-layout runs of each route (counted: CPU times on a shared
+machine are noisy).
 
     python benchmarks/bench_figures.py [--grid small] [--repeats 3]
 """
@@ -32,6 +34,31 @@ matplotlib.use("Agg")
 
 from segslip.studies import _figures, paper  # noqa: E402 (after choosing the backend)
 from segslip.sweep import SweepSpec, run_sweep  # noqa: E402
+
+
+def count_draws(save) -> tuple[int, int]:
+    """(figure draws, constrained-layout runs) of one call of ``save(fig)``: the work the
+    routes differ in, counted, as CPU times on a shared machine are noisy."""
+    from matplotlib.figure import Figure
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
+    counts = [0, 0]
+    draw, execute = Figure.draw, ConstrainedLayoutEngine.execute
+
+    def counted_draw(self, renderer):
+        counts[0] += 1
+        return draw(self, renderer)
+
+    def counted_execute(self, fig):
+        counts[1] += 1
+        return execute(self, fig)
+
+    Figure.draw, ConstrainedLayoutEngine.execute = counted_draw, counted_execute
+    try:
+        save()
+    finally:
+        Figure.draw, ConstrainedLayoutEngine.execute = draw, execute
+    return counts[0], counts[1]
 
 
 def previous_route(fig, out: Path, stem: str) -> list[Path]:
@@ -86,17 +113,20 @@ def study_figures(grid: str) -> dict:
     return builders
 
 
-def _cpu(build, save, repeats: int) -> tuple[float, float]:
-    """Best CPU time of building the figure, and of saving it (each call on a new one)."""
-    built, saved = [], []
+def _cpu(build, saves, repeats: int) -> list[float]:
+    """Best CPU time of building the figure, then of each way of saving it (each on a
+    new figure), the ways taking turns within every repeat (the machine's load then
+    weighs on both alike)."""
+    times = [[] for _ in range(len(saves) + 1)]
     for _ in range(repeats):
-        start = time.process_time()
-        fig = build()
-        middle = time.process_time()
-        save(fig)
-        saved.append(time.process_time() - middle)
-        built.append(middle - start)
-    return min(built), min(saved)
+        for index, save in enumerate(saves):
+            start = time.process_time()
+            fig = build()
+            middle = time.process_time()
+            save(fig)
+            times[index + 1].append(time.process_time() - middle)
+            times[0].append(middle - start)
+    return [min(t) for t in times]
 
 
 def main() -> None:
@@ -116,16 +146,19 @@ def main() -> None:
     print(f"first figure in the process (fonts, mathtext): {time.process_time() - start:.2f} CPU s (not timed)")
     print("CPU s to build each figure, and to save it as PNG + PDF by the previous route and now")
     print(f"{'figure':34s} {'build':>6s} {'previous':>9s} {'now':>6s} {'ratio':>6s}  PNG kB prev/now  "
-          f"PDF kB prev/now  same PNG pixels")
+          f"PDF kB prev/now  same PNG pixels  draws (layouts) prev/now")
     totals = np.zeros(2)
     for stem, build in builders.items():
-        built, before = _cpu(build, lambda fig: previous_route(fig, old, stem), args.repeats)
-        _built, after = _cpu(build, lambda fig: _figures._save_both(fig, new, stem), args.repeats)
+        built, before, after = _cpu(build, [lambda fig: previous_route(fig, old, stem),
+                                            lambda fig: _figures._save_both(fig, new, stem)], args.repeats)
         totals += (before, after)
         same = np.array_equal(matplotlib.image.imread(old / f"{stem}.png"), matplotlib.image.imread(new / f"{stem}.png"))
         sizes = [(d / f"{stem}.{ext}").stat().st_size / 1e3 for ext in ("png", "pdf") for d in (old, new)]
+        draws = [count_draws(lambda: route(build())) for route in (lambda fig: previous_route(fig, old, stem),
+                                                                   lambda fig: _figures._save_both(fig, new, stem))]
         print(f"{stem:34s} {built:6.3f} {before:9.3f} {after:6.3f} {before / after:6.2f}  "
-              f"{sizes[0]:6.0f} {sizes[1]:6.0f}   {sizes[2]:6.0f} {sizes[3]:6.0f}   {same}")
+              f"{sizes[0]:6.0f} {sizes[1]:6.0f}   {sizes[2]:6.0f} {sizes[3]:6.0f}   {str(same):15s}  "
+              f"{draws[0][0]} ({draws[0][1]}) / {draws[1][0]} ({draws[1][1]})")
     print(f"{'all (saving only, CPU s)':34s} {'':6s} {totals[0]:9.3f} {totals[1]:6.3f} {totals[0] / totals[1]:6.2f}")
     print(f"files in {folder}")
 
