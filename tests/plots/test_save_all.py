@@ -54,14 +54,21 @@ def test_png_is_the_savefig_png_and_layout_of_the_figure(tmp_path):
     """The PNG: figure size x dpi pixels (8 x 3.5 in at 150 dpi = 1200 x 525), and pixel
     for pixel what ``savefig`` writes for the same figure (exact: the same Agg renderer
     and the same layout algorithm on the same inputs); every Axes (panels and colour
-    bars) at the position ``savefig``'s layout gives it (exact, for the same reason)."""
+    bars) at the position ``savefig``'s layout gives it (exact, for the same reason).
+    An animated line is drawn in both (premise: it changes the pixels)."""
     reference, fig = _map_figure(), _map_figure()
+    for figure in (reference, fig):  # an animated artist: savefig draws it, so must save_all
+        figure.axes[0].plot([0.5, 2.0], [80.0, 160.0], color="red", lw=3, animated=True)
     reference.savefig(tmp_path / "reference.png", dpi=DPI)
     files = plots.save_all(fig, [tmp_path / "map.png", tmp_path / "map.pdf"], dpi=DPI)
     assert [p.name for p in files] == ["map.png", "map.pdf"]
     with Image.open(tmp_path / "map.png") as image, Image.open(tmp_path / "reference.png") as expected:
         assert image.size == (1200, 525)
         assert np.array_equal(np.asarray(image), np.asarray(expected))
+        plain = _map_figure()
+        plain.savefig(tmp_path / "plain.png", dpi=DPI)
+        with Image.open(tmp_path / "plain.png") as without:
+            assert not np.array_equal(np.asarray(without), np.asarray(expected))  # premise
     assert [ax.get_position().bounds for ax in fig.axes] == [ax.get_position().bounds for ax in reference.axes]
     assert fig.get_layout_engine() is not None  # the figure lays itself out again if it is changed
 

@@ -294,12 +294,14 @@ def _write_png(fig, path: Path, dpi: float) -> None:
     ``FigureCanvasAgg.print_png`` writes its buffer."""
     import matplotlib.image
 
-    figure_dpi = fig.dpi
+    canvas, figure_dpi = fig.canvas, fig.dpi
     fig.dpi = dpi
+    canvas._is_saving = True  # as savefig marks it (``canvas.is_saving()``): animated artists are drawn too
     try:
-        fig.canvas.draw()
-        matplotlib.image.imsave(path, fig.canvas.buffer_rgba(), format="png", origin="upper", dpi=dpi)
+        canvas.draw()
+        matplotlib.image.imsave(path, canvas.buffer_rgba(), format="png", origin="upper", dpi=dpi)
     finally:
+        canvas._is_saving = False
         fig.dpi = figure_dpi
 
 
