@@ -218,14 +218,15 @@ def save(fig, path, *, dpi: int = 150) -> Path:
 def save_all(fig, paths, *, dpi: int = 150) -> list[Path]:
     """Save one figure to several files (e.g. .png and .pdf) with one layout.
 
-    ``Figure.savefig`` draws a figure twice: once without output to run its layout
-    engine, then again to write the file, and does both again for every format. Here
-    a first PNG is drawn once by Agg, the constrained layout running inside that draw
-    as it does on screen, and written from the canvas's buffer as ``savefig`` writes
-    it; the layout engine is then switched off, so each later file is drawn once at
-    the positions already found (figure fractions and points: the same in every
-    format), and switched back on at the end. The files are those ``savefig`` writes
-    one by one (the same PNG pixels; measured by ``benchmarks/bench_figures.py``).
+    ``Figure.savefig`` draws a figure with a layout engine twice: once without output
+    to lay it out, then again to write the file, and does both again for every format.
+    Here a first PNG is drawn once by Agg, the constrained layout running inside that
+    draw as it does on screen, and written from the canvas's buffer as ``savefig``
+    writes it (the same pixels); the layout engine is then switched off, so each later
+    file is drawn once at the positions already found (figure fractions and points:
+    the same in every format, where ``savefig`` alone would lay a PDF out again from
+    text extents at 72 dpi, equal up to rounding), and switched back on at the end.
+    ``benchmarks/bench_figures.py`` measures the saving.
 
     Parameters
     ----------
