@@ -247,9 +247,10 @@ def save_all(fig, paths, *, dpi: int = 150) -> list[Path]:
     >>> import tempfile, pathlib
     >>> fig = new_figure((2.0, 1.0))
     >>> _ = fig.subplots().plot([0, 1], [1, 0])
-    >>> folder = pathlib.Path(tempfile.mkdtemp())
-    >>> [p.name for p in save_all(fig, [folder / "a.png", folder / "a.pdf"], dpi=100)]
-    ['a.png', 'a.pdf']
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     files = save_all(fig, [pathlib.Path(folder) / "a.png", pathlib.Path(folder) / "a.pdf"], dpi=100)
+    ...     [(p.name, p.stat().st_size > 0) for p in files]
+    [('a.png', True), ('a.pdf', True)]
     """
     check_pixels(fig.get_size_inches(), dpi)
     paths = [Path(p) for p in paths]
