@@ -702,6 +702,7 @@ def _apex_map(out: np.ndarray, leg, height: float, angle_deg: float, jacobian: b
 
 
 _DEFAULT_DESIGNS: dict = {}  # (id(leg), id(ground)) -> the design's constants for default-option strides
+_LAST_DESIGN: dict = {}  # id(leg) -> the design last used with that leg (one id to look up per call)
 _TO_DEGREES = 180.0 / math.pi  # math.degrees(x) is x * (180 / pi), bit for bit (CPython's mathmodule.c)
 _TO_RADIANS = math.pi / 180.0  # and math.radians(x) is x * (pi / 180)
 _INF = math.inf
@@ -720,6 +721,7 @@ def _default_design(leg, ground) -> tuple:
     key = (id(leg), id(ground))
     hit = _DEFAULT_DESIGNS.get(key)
     if hit is not None and hit[0] is leg and hit[1] is ground:
+        _LAST_DESIGN[key[0]] = hit
         return hit
     check_leg(leg)
     resolved = check_ground(ground)
@@ -729,8 +731,10 @@ def _default_design(leg, ground) -> tuple:
     lists = tuple(name for name, value in leg_record.items() if isinstance(value, list))
     if len(_DEFAULT_DESIGNS) >= _PACKED_MAX:
         _DEFAULT_DESIGNS.clear()
-    hit = _DEFAULT_DESIGNS[key] = (leg, ground, resolved, p, leg_record, lists, ground_record, tolerance_record,
-                                   resolved.storage == "lost", type(leg) is StraightLeg, p_apex)
+        _LAST_DESIGN.clear()
+    hit = _DEFAULT_DESIGNS[key] = _LAST_DESIGN[key[0]] = (
+        leg, ground, resolved, p, leg_record, lists, ground_record, tolerance_record, resolved.storage == "lost",
+        type(leg) is StraightLeg, p_apex)
     return hit
 
 
@@ -738,7 +742,7 @@ def _default_stride(leg, height, speed, touchdown_angle, ground) -> StrideResult
     """``stride()`` with its default options: the same checks, kernel call and record as
     the general path (``check_apex``, ``result_from_core``), with the per-call work cut to
     what a stride needs (one remembered design, the completed record built in place)."""
-    design = _DEFAULT_DESIGNS.get((id(leg), id(ground)))
+    design = _LAST_DESIGN.get(id(leg))
     if design is None or design[0] is not leg or design[1] is not ground:
         design = _default_design(leg, ground)  # checks the leg, then the ground (the general order)
     _, _, resolved, p, leg_record, lists, ground_record, tolerance_record, lost, straight, _ = design
@@ -749,11 +753,11 @@ def _default_stride(leg, height, speed, touchdown_angle, ground) -> StrideResult
         height, speed, angle_deg = check_apex(height, speed, touchdown_angle)
     out = np.empty(_N_OUT)
     _kernel(p, height, speed, angle_deg * _TO_RADIANS, out, _NO_TRAJECTORY, 0)
-    leg_copy = dict(leg_record)
+    leg_copy = leg_record.copy()  # fresh copies: a result's options are its own
     for name in lists:
         leg_copy[name] = list(leg_copy[name])
-    options = {"leg": leg_copy, "ground": dict(ground_record), "backend": "compiled",
-               "tolerances": dict(tolerance_record), "jacobian": False}
+    options = {"leg": leg_copy, "ground": ground_record.copy(), "backend": "compiled",
+               "tolerances": tolerance_record.copy(), "jacobian": False}
     inputs = {"height": height, "speed": speed, "touchdown_angle_deg": angle_deg}
     values = out.tolist()
     if values[0] != _OK_CODE:
@@ -787,7 +791,7 @@ def _default_stride(leg, height, speed, touchdown_angle, ground) -> StrideResult
 def _default_apex_map(leg, height, speed, touchdown_angle, ground) -> ApexMap:
     """``stride(..., losses=False)`` with the other options at their defaults: the general
     path's checks and ``_apex_map`` record over the remembered design's apex-only vector."""
-    design = _DEFAULT_DESIGNS.get((id(leg), id(ground)))
+    design = _LAST_DESIGN.get(id(leg))
     if design is None or design[0] is not leg or design[1] is not ground:
         design = _default_design(leg, ground)  # checks the leg, then the ground (the general order)
     if (type(height) in _PLAIN and type(speed) in _PLAIN and type(touchdown_angle) in _PLAIN
