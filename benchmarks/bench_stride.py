@@ -14,7 +14,9 @@ time is never inside a timed region. In-process timings are the CPU time of this
 (``time.thread_time``), so other processes sharing the machine do not inflate them; the
 start-up figures are wall time. A full garbage collection precedes each timed loop of
 ``stride()`` calls, so that a one-off collection of the heap left by the imports and the
-compilation is not charged to the first leg's strides (it was: ~8 us per stride).
+compilation is not charged to the first leg's strides (it was: ~8 us per stride). The
+kernels and the public calls are timed in interleaved rounds over the same strides, the
+best of each kept (``--rounds``).
 """
 
 from __future__ import annotations
@@ -57,6 +59,21 @@ def kernel_time(p: np.ndarray, heights, speeds, radians, repeats: int = 5) -> tu
     return best / n * 1e6, out
 
 
+def public_time(leg, ground, heights, speeds, angles, losses: bool, repeats: int = 3) -> tuple[float, list]:
+    """Best-of-``repeats`` microseconds per ``segslip.stride()`` call over the same strides
+    as the kernel (the same best-of estimator as ``kernel_time``; the results of each pass
+    are kept, as a user's loop keeps them), and the last pass's results."""
+    n = heights.size
+    best = math.inf
+    for _ in range(repeats):
+        results = None
+        gc.collect()  # the heap left by the previous pass is not charged to this one
+        start = CLOCK()
+        results = [segslip.stride(leg, heights[i], speeds[i], angles[i], ground, losses=losses) for i in range(n)]
+        best = min(best, CLOCK() - start)
+    return best / n * 1e6, results
+
+
 def requests(n: int, seed: int = 7):
     """Apex states around the paper's gait that complete a stride."""
     rng = np.random.default_rng(seed)
@@ -78,6 +95,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--strides", type=int, default=1000)
     parser.add_argument("--scipy-strides", type=int, default=None, help="default: the same as --strides")
+    parser.add_argument("--rounds", type=int, default=4,
+                        help="interleaved rounds of the kernel and public timings (best of them is kept)")
     args = parser.parse_args()
     n = args.strides
     n_ref = args.scipy_strides or n
@@ -90,20 +109,19 @@ def main() -> None:
     kernel_times, public = {}, []
     radians = np.radians(angles)
     for name, leg in LEGS.items():
-        kernel, out = kernel_time(core_parameters(leg, ground, DEFAULT_TOLERANCES), heights, speeds, radians)
-        apex_only, out_apex = kernel_time(core_parameters(leg, ground, DEFAULT_TOLERANCES, losses=False),
-                                          heights, speeds, radians)
-        kernel_times[name] = kernel
         segslip.stride(leg, 1.05, 1.6, 25.0, ground)  # warm-up: load the compiled stride outside the timing
-        gc.collect()
-        start = CLOCK()
-        api = [segslip.stride(leg, heights[i], speeds[i], angles[i], ground) for i in range(n)]
-        api_us = (CLOCK() - start) / n * 1e6
-        segslip.stride(leg, 1.05, 1.6, 25.0, ground, losses=False)  # warm-up
-        gc.collect()
-        start = CLOCK()
-        api_apex = [segslip.stride(leg, heights[i], speeds[i], angles[i], ground, losses=False) for i in range(n)]
-        api_apex_us = (CLOCK() - start) / n * 1e6
+        segslip.stride(leg, 1.05, 1.6, 25.0, ground, losses=False)
+        kernel = apex_only = api_us = api_apex_us = math.inf
+        for _ in range(args.rounds):  # interleaved, so that a burst of load on the machine hits both sides
+            kernel_us, out = kernel_time(core_parameters(leg, ground, DEFAULT_TOLERANCES), heights, speeds,
+                                         radians, repeats=2)
+            apex_us, out_apex = kernel_time(core_parameters(leg, ground, DEFAULT_TOLERANCES, losses=False),
+                                            heights, speeds, radians, repeats=2)
+            call_us, api = public_time(leg, ground, heights, speeds, angles, losses=True, repeats=1)
+            call_apex_us, _ = public_time(leg, ground, heights, speeds, angles, losses=False, repeats=1)
+            kernel, apex_only = min(kernel, kernel_us), min(apex_only, apex_us)
+            api_us, api_apex_us = min(api_us, call_us), min(api_apex_us, call_apex_us)
+        kernel_times[name] = kernel
         public.append((name, api_us, kernel, api_apex_us, apex_only))
         segslip.stride(leg, 1.05, 1.6, 25.0, ground, backend="scipy")  # warm-up
         start = CLOCK()

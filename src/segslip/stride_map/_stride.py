@@ -147,7 +147,8 @@ def check_ground(ground: object) -> Ground:
     return ground
 
 
-_PLAIN = (float, int, np.float64)  # numpy's float64 is a float: an element of an array of apexes
+# numpy's float64 is a float: an element of an array of apexes (a set: one hash per look-up, whatever the type)
+_PLAIN = frozenset((float, int, np.float64))
 
 
 def check_apex(height: object, speed: object, touchdown_angle: object) -> tuple[float, float, float]:
