@@ -149,6 +149,7 @@ def check_ground(ground: object) -> Ground:
 
 # numpy's float64 is a float: an element of an array of apexes (a set: one hash per look-up, whatever the type)
 _PLAIN = frozenset((float, int, np.float64))
+_FLOATS = frozenset((float, np.float64))
 
 
 def check_apex(height: object, speed: object, touchdown_angle: object) -> tuple[float, float, float]:
@@ -756,6 +757,18 @@ def _record_template() -> dict:
 _RECORD_TEMPLATE = _record_template()
 
 
+def _apex(height, speed, touchdown_angle) -> tuple[float, float, float]:
+    """``check_apex`` for the default calls: floats (numpy's float64 among them) converted
+    first and compared as Python floats (a numpy scalar's comparison costs several times
+    a float's); anything else, or out of range, through ``check_apex`` as given, so that
+    its message shows what the user typed."""
+    if type(height) in _FLOATS and type(speed) in _FLOATS and type(touchdown_angle) in _FLOATS:
+        apex = float(height), float(speed), float(touchdown_angle)
+        if 0.0 < apex[0] < _INF and 0.0 <= apex[1] < _INF and 0.0 <= apex[2] < 90.0:
+            return apex
+    return check_apex(height, speed, touchdown_angle)
+
+
 def _default_stride(leg, height, speed, touchdown_angle, ground) -> StrideResult:
     """``stride()`` with its default options: the same checks, kernel call and record as
     the general path (``check_apex``, ``result_from_core``), with the per-call work cut to
@@ -765,11 +778,7 @@ def _default_stride(leg, height, speed, touchdown_angle, ground) -> StrideResult
     if design is None or design[0] is not leg or design[1] is not ground:
         design = _default_design(leg, ground)  # checks the leg, then the ground (the general order)
     _, _, resolved, p, leg_record, lists, ground_record, tolerance_record, lost, straight, _ = design
-    if (type(height) in _PLAIN and type(speed) in _PLAIN and type(touchdown_angle) in _PLAIN
-            and 0.0 < height < _INF and 0.0 <= speed < _INF and 0.0 <= touchdown_angle < 90.0):
-        height, speed, angle_deg = float(height), float(speed), float(touchdown_angle)
-    else:
-        height, speed, angle_deg = check_apex(height, speed, touchdown_angle)
+    height, speed, angle_deg = _apex(height, speed, touchdown_angle)
     out = np.empty(_N_OUT)
     _kernel(p, height, speed, angle_deg * _TO_RADIANS, out, _NO_TRAJECTORY, 0)
     leg_copy = leg_record.copy()  # fresh copies: a result's options are its own
@@ -825,11 +834,7 @@ def _default_apex_map(leg, height, speed, touchdown_angle, ground) -> ApexMap:
     design = _LAST_DESIGN.get(id(leg))
     if design is None or design[0] is not leg or design[1] is not ground:
         design = _default_design(leg, ground)  # checks the leg, then the ground (the general order)
-    if (type(height) in _PLAIN and type(speed) in _PLAIN and type(touchdown_angle) in _PLAIN
-            and 0.0 < height < _INF and 0.0 <= speed < _INF and 0.0 <= touchdown_angle < 90.0):
-        height, speed, angle_deg = float(height), float(speed), float(touchdown_angle)
-    else:
-        height, speed, angle_deg = check_apex(height, speed, touchdown_angle)
+    height, speed, angle_deg = _apex(height, speed, touchdown_angle)
     out = np.empty(_N_OUT)
     _kernel(design[10], height, speed, angle_deg * _TO_RADIANS, out, _NO_TRAJECTORY, 0)
     return _apex_map(out, leg, height, angle_deg, False)
