@@ -712,6 +712,7 @@ _new_result = object.__new__
 _set_dict = object.__setattr__
 _kernel = st.stride_kernel
 _N_OUT = st.N_OUT
+_SPARE_OUT: list = []  # output vectors a finished default call has read out (one per thread at most in use)
 
 
 def _default_design(leg, ground) -> tuple:
@@ -779,7 +780,7 @@ def _default_stride(leg, height, speed, touchdown_angle, ground) -> StrideResult
         design = _default_design(leg, ground)  # checks the leg, then the ground (the general order)
     _, _, resolved, p, leg_record, lists, ground_record, tolerance_record, lost, straight, _ = design
     height, speed, angle_deg = _apex(height, speed, touchdown_angle)
-    out = np.empty(_N_OUT)
+    out = _SPARE_OUT.pop() if _SPARE_OUT else np.empty(_N_OUT)
     _kernel(p, height, speed, angle_deg * _TO_RADIANS, out, _NO_TRAJECTORY, 0)
     leg_copy = leg_record.copy()  # fresh copies: a result's options are its own
     for name in lists:
@@ -798,6 +799,7 @@ def _default_stride(leg, height, speed, touchdown_angle, ground) -> StrideResult
              + mean_speed + peak_force + min_length + leg_loss + damping + stored + work + mobility)
     if not total - total == 0.0:  # a NaN or inf among them: the general path maps it to None
         return result_from_core(out, leg, resolved, inputs, options)
+    _SPARE_OUT.append(out)  # read out into values: the next call may reuse it
     ground_loss = damping + stored if lost else damping
     fields = _RECORD_TEMPLATE.copy()  # a split table: the values alone, the keys shared with the class
     fields["apex_height"] = apex_height
@@ -835,9 +837,11 @@ def _default_apex_map(leg, height, speed, touchdown_angle, ground) -> ApexMap:
     if design is None or design[0] is not leg or design[1] is not ground:
         design = _default_design(leg, ground)  # checks the leg, then the ground (the general order)
     height, speed, angle_deg = _apex(height, speed, touchdown_angle)
-    out = np.empty(_N_OUT)
+    out = _SPARE_OUT.pop() if _SPARE_OUT else np.empty(_N_OUT)
     _kernel(design[10], height, speed, angle_deg * _TO_RADIANS, out, _NO_TRAJECTORY, 0)
-    return _apex_map(out, leg, height, angle_deg, False)
+    apex_map = _apex_map(out, leg, height, angle_deg, False)  # Python numbers: out is free again
+    _SPARE_OUT.append(out)
+    return apex_map
 
 
 def stride(leg, height: float, speed: float, touchdown_angle: float, ground: Ground | None = None,
