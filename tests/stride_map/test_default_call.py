@@ -118,3 +118,14 @@ def test_angle_conversions_equal_math_module():
     for angle in np.random.default_rng(3).uniform(0.0, 180.0, 100_000).tolist() + [0.0, 25.0, 89.999]:
         assert angle * _TO_RADIANS == math.radians(angle)
         assert angle * _TO_DEGREES == math.degrees(angle)
+
+
+def test_default_calls_from_threads_equal_serial_general_route():
+    """Route: the general route, called serially; default calls from four threads at once
+    (sharing the remembered designs and the spare output vectors) give the same records."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    cases = [(leg, *apex) for leg in LEGS for apex in APEXES] * 5
+    with ThreadPoolExecutor(4) as pool:
+        threaded = list(pool.map(lambda case: vars(stride(*case)), cases))
+    assert threaded == [vars(general(*case, None)) for case in cases]

@@ -712,7 +712,18 @@ _new_result = object.__new__
 _set_dict = object.__setattr__
 _kernel = st.stride_kernel
 _N_OUT = st.N_OUT
-_SPARE_OUT: list = []  # output vectors a finished default call has read out (one per thread at most in use)
+_SPARE_OUT: list = []  # output vectors finished default calls have read out (as many as ran at once)
+
+
+def _output_vector() -> np.ndarray:
+    """A spare output vector, or a new one (the kernel sets every slot before it runs,
+    so a reused vector gives the same record): reusing it saves an allocation and keeps
+    the vector in cache, about 0.5 us a call in a loop. A pop, not a test then a pop: two
+    threads may race for the last one."""
+    try:
+        return _SPARE_OUT.pop()
+    except IndexError:
+        return np.empty(_N_OUT)
 
 
 def _default_design(leg, ground) -> tuple:
@@ -780,7 +791,7 @@ def _default_stride(leg, height, speed, touchdown_angle, ground) -> StrideResult
         design = _default_design(leg, ground)  # checks the leg, then the ground (the general order)
     _, _, resolved, p, leg_record, lists, ground_record, tolerance_record, lost, straight, _ = design
     height, speed, angle_deg = _apex(height, speed, touchdown_angle)
-    out = _SPARE_OUT.pop() if _SPARE_OUT else np.empty(_N_OUT)
+    out = _output_vector()
     _kernel(p, height, speed, angle_deg * _TO_RADIANS, out, _NO_TRAJECTORY, 0)
     leg_copy = leg_record.copy()  # fresh copies: a result's options are its own
     for name in lists:
@@ -837,7 +848,7 @@ def _default_apex_map(leg, height, speed, touchdown_angle, ground) -> ApexMap:
     if design is None or design[0] is not leg or design[1] is not ground:
         design = _default_design(leg, ground)  # checks the leg, then the ground (the general order)
     height, speed, angle_deg = _apex(height, speed, touchdown_angle)
-    out = _SPARE_OUT.pop() if _SPARE_OUT else np.empty(_N_OUT)
+    out = _output_vector()
     _kernel(design[10], height, speed, angle_deg * _TO_RADIANS, out, _NO_TRAJECTORY, 0)
     apex_map = _apex_map(out, leg, height, angle_deg, False)  # Python numbers: out is free again
     _SPARE_OUT.append(out)
