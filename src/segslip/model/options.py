@@ -162,7 +162,10 @@ def real_number(label: str, value: Any) -> float:
         raise ValueError(f"{label} must be a single real number, got an array of shape {tuple(shape)}")
     if isinstance(value, str) or not hasattr(value, "__float__"):
         raise ValueError(f"{label} must be a real number, got {value!r}")
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # an int beyond float's range (10**400): not finite either
+        raise ValueError(f"{label} must be finite, got an integer of {len(str(abs(int(value))))} digits") from None
     if not math.isfinite(number):
         raise ValueError(f"{label} must be finite, got {value!r}")
     return number

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import operator
+import sys
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
@@ -150,6 +151,8 @@ def check_ground(ground: object) -> Ground:
 # numpy's float64 is a float: an element of an array of apexes (a set: one hash per look-up, whatever the type)
 _PLAIN = frozenset((float, int, np.float64))
 _FLOATS = frozenset((float, np.float64))
+# the largest finite float: an int beyond it (10**400) compares below inf but has no float
+_LARGEST = sys.float_info.max
 
 
 def check_apex(height: object, speed: object, touchdown_angle: object) -> tuple[float, float, float]:
@@ -176,7 +179,7 @@ def check_apex(height: object, speed: object, touchdown_angle: object) -> tuple[
     """
     # plain in-range Python numbers skip the general checks (a single call's overhead)
     if (type(height) in _PLAIN and type(speed) in _PLAIN and type(touchdown_angle) in _PLAIN
-            and 0.0 < height < math.inf and 0.0 <= speed < math.inf and 0.0 <= touchdown_angle < 90.0):
+            and 0.0 < height <= _LARGEST and 0.0 <= speed <= _LARGEST and 0.0 <= touchdown_angle < 90.0):
         return float(height), float(speed), float(touchdown_angle)
     return (
         check.positive("height", height),
