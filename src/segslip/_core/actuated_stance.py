@@ -124,7 +124,7 @@ def integrate_phase(p, gain, phase, z, t, max_time, rtol, atol, h):
     g_new = np.empty(N_EVENTS)
     for e in range(n_events):
         g_old[e] = event_value(e, z, p, gain, phase)
-    rhs_into(p, gain, phase, z, K, 0)
+    rhs_into(p, gain, phase, z, K, np.int64(0))  # int64, as its other calls: one version
     steps = 0
     while t < max_time and steps < MAX_STEPS:
         h = min(h, max_time - t + 1e-12)

@@ -149,6 +149,11 @@ MAX_STANCE_TIME = 50.0  # default bound, in sqrt(l0/g); a stance is ~pi/sqrt(r)
 MAX_STEPS = 100_000
 MIN_STEP = 1e-14
 
+# constant integer arguments of compiled calls as np.int64, not Python ints: numba types a
+# literal int passed to a compiled function as its own type (Literal[int](0)) and compiles
+# the callee once more for it beside the int64 version (the stride kernel: ~20 s)
+NO_SAMPLES = np.int64(0)  # samples_per_step of a stride without trajectory
+
 
 @jit_inline
 def stance_rhs(t, z, p, out, row):
@@ -434,7 +439,7 @@ def handle_events(p, z, Q, g_old, g_new, work, min_length):
             if theta < event_theta or terminal < 0:
                 event_theta = theta
                 terminal = e
-    e = EV_COMPRESSION
+    e = np.int64(EV_COMPRESSION)  # int64 as in the loop above: one compiled locate_event
     if crossed(1.0, g_old[e], g_new[e]):
         theta = locate_event(e, z, Q, p, g_old[e], g_new[e], work)
         if terminal < 0 or theta <= event_theta:
