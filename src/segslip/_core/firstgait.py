@@ -195,7 +195,9 @@ def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count
     rs = np.empty(n_scan)
     _reset(summary, first_out)
     # an interval (i, i + 1) reads grid points up to i + 2 (``_hidden_pair``)
-    done = _scan_upto(q, mode, a, b, lower, upper, n_scan, 1, 0, xs, codes, rs, summary, out, traj)
+    # (int64 bounds, as the loop's: one compiled _scan_upto, see ``stance.NO_SAMPLES``)
+    done = _scan_upto(q, mode, a, b, lower, upper, n_scan, np.int64(1), np.int64(0), xs, codes, rs, summary,
+                      out, traj)
     evaluations = 0
     n_brackets = 0
     status = NO_FIXED_POINT
@@ -298,9 +300,10 @@ def _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_all, lean, 
             stride_out[i, j] = np.nan
         return
     lower, upper = angle_range(height)
-    code, x, res, _mismatch, eig, newton = solve_first_on_demand(params[i], MODE_ANGLE, height, speed, lower, upper,
-                                                                 n_scan, n_boundary, count_all, lean, summary,
-                                                                 stride_out[i])
+    # the mode as an int64, as the other callers pass it: a literal would compile the whole search again
+    code, x, res, _mismatch, eig, newton = solve_first_on_demand(params[i], np.int64(MODE_ANGLE), height, speed,
+                                                                 lower, upper, n_scan, n_boundary, count_all, lean,
+                                                                 summary, stride_out[i])
     status[i] = code
     n_solutions[i] = int(summary[S_N_BRACKETS]) if code != NO_FIXED_POINT else 0
     evaluations[i] = int(summary[S_EVALUATIONS])

@@ -105,7 +105,7 @@ def evaluate(p, mode, x, a, b, out, traj):
 
     dr/dx comes from the exact Jacobian ``out[O_JACOBIAN]`` (``p`` must request it)."""
     height, speed, angle = gait_state(mode, x, a, b)
-    st.stride_kernel(p, height, speed, angle, out, traj, 0)
+    st.stride_kernel(p, height, speed, angle, out, traj, st.NO_SAMPLES)
     status = int(out[st.O_STATUS])
     if status != st.OK:
         return status, np.nan, np.nan, np.nan
@@ -498,8 +498,9 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, max_refine, r
                 x_bad = xs[i]
                 r_ok = rs[i + 1]
                 d_ok = drs[i + 1]
+            # n_extra an int64 as in _interval_brackets: one compiled version (``stance.NO_SAMPLES``)
             x_edge, r_edge, d_edge, used = _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad,
-                                                           n_boundary, 0, out, traj)
+                                                           n_boundary, np.int64(0), out, traj)
             evaluations += used
             if x_edge != x_ok and (r_edge < 0.0) != (r_ok < 0.0):
                 _put(brackets, n_brackets, x_ok, r_ok, d_ok, x_edge, r_edge, d_edge)
@@ -655,7 +656,7 @@ def _interval_brackets(q, mode, a, b, xs, codes, rs, i, n_scan, n_boundary, prob
     k_ok = i if ok_left else i + 1
     k_bad = i + 1 if ok_left else i
     x_edge, r_edge, _d_edge, used = _probe_boundary(q, mode, a, b, xs[k_ok], rs[k_ok], np.nan, xs[k_bad],
-                                                    n_boundary, BOUNDARY_EXTRA, out, traj)
+                                                    n_boundary, np.int64(BOUNDARY_EXTRA), out, traj)
     if x_edge == xs[k_ok] or (r_edge < 0.0) == (rs[k_ok] < 0.0):
         return 0, used
     if xs[k_ok] < x_edge:
@@ -792,7 +793,7 @@ def stride_rows_parallel(params, heights, speeds, touchdown_angles, out):
     for i in prange(heights.shape[0]):
         traj = np.empty((0, st.N_TRAJ_COLS))
         p = params[i] if params.shape[0] > 1 else params[0]
-        st.stride_kernel(p, heights[i], speeds[i], touchdown_angles[i], out[i], traj, 0)
+        st.stride_kernel(p, heights[i], speeds[i], touchdown_angles[i], out[i], traj, st.NO_SAMPLES)
 
 
 @jit
@@ -801,4 +802,4 @@ def stride_rows_serial(params, heights, speeds, touchdown_angles, out):
     traj = np.empty((0, st.N_TRAJ_COLS))
     for i in range(heights.shape[0]):
         p = params[i] if params.shape[0] > 1 else params[0]
-        st.stride_kernel(p, heights[i], speeds[i], touchdown_angles[i], out[i], traj, 0)
+        st.stride_kernel(p, heights[i], speeds[i], touchdown_angles[i], out[i], traj, st.NO_SAMPLES)
