@@ -55,6 +55,9 @@ NEWTON_TOL = 2e-14  # Newton stops on |h' - h| below this (well under RESIDUAL_T
 MAX_NEWTON = 60
 EXTREMUM_STEPS = 16
 BOUNDARY_EXTRA = 40  # first-gait search: halvings beyond n_boundary while the secant heads for zero
+# full search: of its n_boundary halvings toward a failure boundary, the first PLAIN_HALVINGS
+# always, the rest only while the secant heads for zero (``_probe_boundary``)
+PLAIN_HALVINGS = 10
 
 # slots of the per-row summary vector
 S_STATUS = 0
@@ -499,8 +502,9 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, max_refine, r
                 r_ok = rs[i + 1]
                 d_ok = drs[i + 1]
             # n_extra an int64 as in _interval_brackets: one compiled version (``stance.NO_SAMPLES``)
-            x_edge, r_edge, d_edge, used = _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad,
-                                                           n_boundary, np.int64(0), out, traj)
+            plain = min(n_boundary, PLAIN_HALVINGS)
+            x_edge, r_edge, d_edge, used = _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad, plain,
+                                                           n_boundary - plain, out, traj)
             evaluations += used
             if x_edge != x_ok and (r_edge < 0.0) != (r_ok < 0.0):
                 _put(brackets, n_brackets, x_ok, r_ok, d_ok, x_edge, r_edge, d_edge)
