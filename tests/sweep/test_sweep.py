@@ -126,7 +126,7 @@ def test_refinements_sharing_their_gaits_give_what_each_gives_alone(tiny):
     """Refinements of one sweep under other index options that share a ``gaits`` memo
     return what each returns alone, field for field (the identity: a gait depends only on
     the design, never on omega_at, omega_units or the weights), while the memo holds fewer
-    designs than they evaluated together (the second refinement re-used the first's)."""
+    fixed points than they evaluated together (the second refinement re-used the first's)."""
     from segslip.sweep import refine_optimum
 
     spec, data = tiny
@@ -139,4 +139,5 @@ def test_refinements_sharing_their_gaits_give_what_each_gives_alone(tiny):
         shared = refine_optimum(option_spec, option_data, gaits=gaits)
         assert shared.to_dict() == alone.to_dict()
         evaluated += shared.fixed_points
-    assert 0 < len(gaits) < evaluated
+    solved = [key for key in gaits if isinstance(key[0], bytes)]  # the fixed points (the rest: packed designs)
+    assert 0 < len(solved) < evaluated

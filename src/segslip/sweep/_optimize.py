@@ -11,11 +11,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..model import options
 from ._evaluate import admissible, index_of, point_rows, solve_points
 from ._execute import run_sweep
 from ._spec import OUTPUT_SETTINGS, SweepSpec
 
 OBJECTIVES = ("performance_index", "cost_of_locomotion")
+#: the settings a design's packed row, gait and storage rule depend on (not the index options)
+_DESIGN_SETTINGS = frozenset(name for name, setting in options.SETTINGS.items()
+                             if setting.group in ("leg", "gait", "ground", "robot"))
 #: Grid cells whose objective is within TIE_RTOL (relative to the objective's scale) of
 #: the best tie with it. e* is integrated to loss_rtol = 1e-9 and the gait solved to a
 #: residual of ~1e-12 (``segslip.stride_map.DEFAULT_TOLERANCES``), so one design reached
@@ -133,11 +137,22 @@ class _Objective:
         point.update({a.name: (math.exp(v) if lg else float(v)) for a, lg, v in zip(self.axes, self.logs, raw)})
         return point
 
+    def _packed(self, point: dict):
+        """``point_rows`` of one point, kept in the shared memo by the point's design (its
+        leg, gait, ground and robot settings): refinements under other index options
+        meet the same designs."""
+        design = ("design", self.spec.kind, *sorted((name, value) for name, value in point.items()
+                                                    if name in _DESIGN_SETTINGS))
+        packed = self.gaits.get(design)
+        if packed is None:
+            packed = self.gaits[design] = point_rows(self.spec, [point])
+        return packed
+
     def evaluate(self, z) -> dict:
         key = tuple(np.round(np.asarray(z, dtype=float), 15))
         if key not in self._cache:
             point = self.point_of(z)
-            rows, speeds, heights, storages = point_rows(self.spec, [point])
+            rows, speeds, heights, storages = self._packed(point)
             data = solve_points(rows, speeds, heights, np.array([storages[0] == "lost"]), self.opts["omega_at"],
                                 self.opts["omega_units"], self.gaits)
             self.count += 1
@@ -294,8 +309,9 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
     max_evaluations : int
         Most fixed points the optimiser may solve.
     gaits : dict, optional
-        Fixed points already solved, kept by their exact inputs (``solve_points``) and
-        filled in here: refinements of one sweep under other index options
+        A memo filled in here: the fixed points solved, kept by their exact inputs
+        (``solve_points``), and the designs packed for the solver, kept by their leg,
+        gait, ground and robot settings; refinements of one sweep under other index options
         (``with_options``) that share it solve each design once, since a gait does not
         depend on the index options. Counts (``fixed_points``) are of the designs
         evaluated, whether solved here or before.
