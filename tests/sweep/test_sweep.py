@@ -122,8 +122,8 @@ def test_optimizer_refines_the_best_cell(tiny):
     assert math.isfinite(result.cost_of_locomotion)
 
 
-def test_refinements_sharing_their_gaits_give_what_each_gives_alone(tiny):
-    """Refinements of one sweep under other index options that share a ``gaits`` memo
+def test_refinements_sharing_a_memo_give_what_each_gives_alone(tiny):
+    """Refinements of one sweep under other index options that share a ``memo``
     return what each returns alone, field for field (the identity: a gait depends only on
     the design, never on omega_at, omega_units or the weights), while the memo holds fewer
     fixed points than they evaluated together (the second refinement re-used the first's)."""
@@ -131,13 +131,13 @@ def test_refinements_sharing_their_gaits_give_what_each_gives_alone(tiny):
 
     spec, data = tiny
     combos = [{}, {"omega_at": "touchdown"}, {"omega_units": "leg_length", "w_e": 0.7}]
-    gaits: dict = {}
+    memo: dict = {}
     evaluated = 0
     for options in combos:
         option_spec, option_data = with_options(spec, data, **options)
         alone = refine_optimum(option_spec, option_data)
-        shared = refine_optimum(option_spec, option_data, gaits=gaits)
+        shared = refine_optimum(option_spec, option_data, memo=memo)
         assert shared.to_dict() == alone.to_dict()
         evaluated += shared.fixed_points
-    solved = [key for key in gaits if isinstance(key[0], bytes)]  # the fixed points (the rest: packed designs)
+    solved = [key for key in memo if isinstance(key[0], bytes)]  # the fixed points (the rest: packed designs)
     assert 0 < len(solved) < evaluated

@@ -414,8 +414,10 @@ def _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad, n_boundary, n_e
     them, that one stride is run again with them: the same residual, and the slope
     ``p_scan`` gives there.
     Returns (x_edge, r_edge, dr_edge, strides used); x_edge = x_ok when nothing completed."""
-    cheap = p_scan.copy()
-    cheap[P_SENSITIVITY] = 0.0
+    cheap = p_scan
+    if p_scan[P_SENSITIVITY] > 0.0:  # (the first-gait search's strides carry none: no copy)
+        cheap = p_scan.copy()
+        cheap[P_SENSITIVITY] = 0.0
     x_edge = x_ok
     r_edge = r_ok
     d_edge = d_ok

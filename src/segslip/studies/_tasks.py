@@ -50,12 +50,12 @@ def sweep_light(kind: str, fixed: dict, axes: dict, store=None, options: dict | 
 
 
 def refine_under(spec: SweepSpec, light, options: dict, objective: str = "performance_index",
-                 gaits: dict | None = None):
+                 memo: dict | None = None):
     """``refine_optimum`` of a sweep under other index options (``with_options``:
-    mobility and PI recomputed from the stored outputs, no sweep again); ``gaits`` is
+    mobility and PI recomputed from the stored outputs, no sweep again); ``memo`` is
     shared between the refinements of one sweep (``refine_optimum``)."""
     option_spec, option_data = with_options(spec, light, **options)
-    return refine_optimum(option_spec, option_data, objective, gaits=gaits)
+    return refine_optimum(option_spec, option_data, objective, memo=memo)
 
 
 def straight_baseline(gait: dict) -> dict:
@@ -128,15 +128,15 @@ def plane_task(job: dict) -> dict:
     """
     spec, light, counts, points, summary = sweep_light(job["kind"], job["fixed"], job["axes"], job.get("store"),
                                                        job.get("options"))
-    gaits: dict = {}  # the plane's designs solved once for all its refinements (the gait ignores index options)
-    optima = [(row, refine_under(spec, light, options, gaits=gaits)) for row, options in job["combos"]]
+    memo: dict = {}  # the plane's designs solved once for all its refinements (the gait ignores index options)
+    optima = [(row, refine_under(spec, light, options, memo=memo)) for row, options in job["combos"]]
     result = {"spec": spec, "dataset": light, "counts": counts, "points": points, "summary": summary,
               "optima": optima, "files": []}
     default = optima[0][1]
     if job.get("cost_only"):
-        result["cost_only"] = refine_optimum(spec, light, "cost_of_locomotion", gaits=gaits)
+        result["cost_only"] = refine_optimum(spec, light, "cost_of_locomotion", memo=memo)
     if job.get("stable") is not None:
-        result["stable"] = stable_optimum(spec, light, job["stable"], default, gaits)
+        result["stable"] = stable_optimum(spec, light, job["stable"], default, memo)
     if job.get("figure"):
         from ._figures import figure_plane
 
@@ -174,7 +174,7 @@ def loads_summary(light, default) -> dict:
     return {"range": ranges, "grid_optimum": cell, "at_grid_optimum": {name: float(at[name]) for name in names}}
 
 
-def stable_optimum(spec: SweepSpec, light, options: dict, unconstrained, gaits: dict | None = None) -> dict:
+def stable_optimum(spec: SweepSpec, light, options: dict, unconstrained, memo: dict | None = None) -> dict:
     """The self-stable optimum (|eigenvalue| < 1) beside the unconstrained one: the
     refinement under the sweep's ``require_stable`` index option (``with_options``), which
     ranks only self-stable designs (docs/model.md "Stability in design").
@@ -186,7 +186,7 @@ def stable_optimum(spec: SweepSpec, light, options: dict, unconstrained, gaits: 
         ties), ``route`` and the count of self-stable grid cells.
     """
     stable_cells = np.asarray(light["stable"].values, dtype=bool)
-    found = refine_under(spec, light, {**options, "require_stable": True}, gaits=gaits)
+    found = refine_under(spec, light, {**options, "require_stable": True}, memo=memo)
     return {"unconstrained": stability_row(unconstrained), "stable": stability_row(found),
             "route": "refine_optimum with require_stable = true (only |eigenvalue| < 1 is ranked)",
             "stable_cells": int(stable_cells.sum()), "cells": int(stable_cells.size)}

@@ -114,9 +114,9 @@ class _Objective:
     space); e* and omega normalised by the grid's own min(e*) and max(omega)."""
 
     def __init__(self, spec: SweepSpec, best: tuple, objective: str, min_cost: float, max_omega: float,
-                 gaits: dict | None = None) -> None:
+                 memo: dict | None = None) -> None:
         self.spec, self.best, self.objective = spec, best, objective
-        self.gaits = {} if gaits is None else gaits
+        self.memo = {} if memo is None else memo
         self.min_cost, self.max_omega = min_cost, max_omega
         self.opts = spec.option_values
         self.axes = [a for a in spec.axes if len(a.values) > 1]
@@ -143,9 +143,9 @@ class _Objective:
         meet the same designs."""
         design = ("design", self.spec.kind, *sorted((name, value) for name, value in point.items()
                                                     if name in _DESIGN_SETTINGS))
-        packed = self.gaits.get(design)
+        packed = self.memo.get(design)
         if packed is None:
-            packed = self.gaits[design] = point_rows(self.spec, [point])
+            packed = self.memo[design] = point_rows(self.spec, [point])
         return packed
 
     def evaluate(self, z) -> dict:
@@ -154,7 +154,7 @@ class _Objective:
             point = self.point_of(z)
             rows, speeds, heights, storages = self._packed(point)
             data = solve_points(rows, speeds, heights, np.array([storages[0] == "lost"]), self.opts["omega_at"],
-                                self.opts["omega_units"], self.gaits)
+                                self.opts["omega_units"], self.memo)
             self.count += 1
             cost, omega = float(data["cost_of_locomotion"][0]), float(data["mobility"][0])
             eigenvalue = float(data["eigenvalue"][0])
@@ -282,7 +282,7 @@ def _search(goal: _Objective, z0: np.ndarray, best_value: float, xatol: float, f
 
 def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index", *,
                    xatol: float = 1e-4, fatol: float = 1e-9, max_evaluations: int = 400,
-                   gaits: dict | None = None) -> OptimumResult:
+                   memo: dict | None = None) -> OptimumResult:
     """Refine the best cell of a finished sweep with a bounded continuous optimiser.
 
     ``scipy.optimize.minimize`` (Nelder-Mead with bounds: derivative-free, so failed
@@ -308,8 +308,8 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
         Nelder-Mead tolerances (on the unit box, and on the objective).
     max_evaluations : int
         Most fixed points the optimiser may solve.
-    gaits : dict, optional
-        A memo filled in here: the fixed points solved, kept by their exact inputs
+    memo : dict, optional
+        Filled in here: the fixed points solved, kept by their exact inputs
         (``solve_points``), and the designs packed for the solver, kept by their leg,
         gait, ground and robot settings; refinements of one sweep under other index options
         (``with_options``) that share it solve each design once, since a gait does not
@@ -341,7 +341,7 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
     best = np.unravel_index(int(np.nanargmin(values)), values.shape)
     grid_parameters = {a.name: a.values[i] for a, i in zip(spec.axes, best)}
     min_cost, max_omega = _normalisers(dataset, excluded)
-    goal = _Objective(spec, best, objective, min_cost, max_omega, gaits)
+    goal = _Objective(spec, best, objective, min_cost, max_omega, memo)
     z_best, found, converged, message = _search(goal, goal.unit(grid_parameters), float(values[best]), xatol,
                                                 fatol, max_evaluations)
     ties = _ties(spec, values, best, objective)
