@@ -336,6 +336,17 @@ def _add_root(roots, n_roots, mode, a, b, x, r, mismatch, used, code, out, first
 
 
 @jit
+def _without_sensitivities(p):
+    """``p`` itself when its strides carry no variational equations, else a copy without
+    them (the same steps, status and residual: they are not in the step-size control)."""
+    if p[P_SENSITIVITY] > 0.0:
+        q = p.copy()
+        q[P_SENSITIVITY] = 0.0
+        return q
+    return p
+
+
+@jit
 def _evaluate_cheap_first(p_scan, cheap, mode, x, a, b, out, traj):
     """``evaluate`` on ``p_scan`` where a failure is expected: the stride without the
     variational equations first (``cheap``, about half the cost), and with them only when
@@ -366,8 +377,7 @@ def _scan(p_scan, mode, a, b, lower, upper, n_scan, summary, first_out, out, tra
     summary[S_OK_MAX] = -np.inf
     for i in range(st.N_OUT):
         first_out[i] = np.nan
-    cheap = p_scan.copy()
-    cheap[P_SENSITIVITY] = 0.0
+    cheap = _without_sensitivities(p_scan)
     sensitive = p_scan[P_SENSITIVITY] > 0.0
     xs = np.empty(n_scan)
     codes = np.empty(n_scan, dtype=np.int64)
@@ -414,10 +424,7 @@ def _probe_boundary(p_scan, mode, a, b, x_ok, r_ok, d_ok, x_bad, n_boundary, n_e
     them, that one stride is run again with them: the same residual, and the slope
     ``p_scan`` gives there.
     Returns (x_edge, r_edge, dr_edge, strides used); x_edge = x_ok when nothing completed."""
-    cheap = p_scan
-    if p_scan[P_SENSITIVITY] > 0.0:  # (the first-gait search's strides carry none: no copy)
-        cheap = p_scan.copy()
-        cheap[P_SENSITIVITY] = 0.0
+    cheap = _without_sensitivities(p_scan)
     x_edge = x_ok
     r_edge = r_ok
     d_edge = d_ok

@@ -122,10 +122,7 @@ def solve_points(rows: np.ndarray, speeds: np.ndarray, heights: np.ndarray, stor
                                    boundary_steps=BOUNDARY_STEPS)
         for j, i in enumerate(new):
             gaits[keys[i]] = {name: values[j] for name, values in solved.items()}
-    if len(keys) == 1:  # the optimiser's one design: its arrays, without stacking
-        result = {name: np.asarray(value)[np.newaxis] for name, value in gaits[keys[0]].items()}
-    else:
-        result = {name: np.stack([gaits[key][name] for key in keys]) for name in gaits[keys[0]]}
+    result = {name: np.stack([gaits[key][name] for key in keys]) for name in gaits[keys[0]]}
     return outputs_from_batch(rows, result, storage_lost, omega_at, omega_units)
 
 
