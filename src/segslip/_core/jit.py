@@ -5,7 +5,10 @@ control and the event logic) instead of raising, which also drops a branch per d
 from the hot loops. ``cache=True`` keeps the compiled code on disk between processes.
 
 ``jit_inline`` inlines a helper into its caller at numba's IR level (one role per
-function, no call). ``jit_no_refcount`` compiles without numba's reference counting
+function, no call). numba types and compiles the inlined body again at every call site,
+and every compiled caller of a function optimises again all the code it links, so a
+large body called from several sites (the DOP853 step with its right-hand side) is a
+called ``jit_no_refcount`` function instead: half the compile, no slower. ``jit_no_refcount`` compiles without numba's reference counting
 (``_nrt=False``) for the step loops, which only touch arrays their caller allocated: with
 it on, each inlined helper that binds an array costs an atomic incref/decref pair per
 call, about 40 % of an apex-only stride (measured with perf; ``benchmarks/bench_stride.py``).

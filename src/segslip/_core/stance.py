@@ -344,10 +344,16 @@ def rk_step(p, t, z, h, K, z_new, work):
     dop853_step(p, t, z, h, K, z_new, work)
 
 
-@jit_inline
+@jit_no_refcount
 def dop853_step(p, t, z, h, K, z_new, work):
     """One DOP853 step from (t, z), K[0] = f(t, z): stages 1..11 into K, the 8th-order
-    solution into ``z_new`` and its derivative into K[12] (first same as last)."""
+    solution into ``z_new`` and its derivative into K[12] (first same as last).
+
+    Called, not inlined, like ``dense_output``: a call per step costs nothing measurable,
+    while inlining ``stance_rhs`` at every site of the step loop and ``end_state`` was
+    about 40 % of the stride kernel's compile, and each compiled caller of the kernel
+    optimises again all the code it links (compile of the kernel and the first-gait
+    search: 50 -> 30 CPU-s, strides as fast; ``jit.py``)."""
     for s in range(1, rk.N_STAGES):
         rk.stage_state(z, K, s, h, work)
         stance_rhs(t + rk.C[s] * h, work, p, K, s)
@@ -379,9 +385,10 @@ def rejected_step_size(h, error):
     return h * 0.25
 
 
-@jit_inline
+@jit_no_refcount
 def dense_output(p, t, z, z_new, K, h, Q, work):
-    """The step's continuous extension: the three extra stages, then Q."""
+    """The step's continuous extension: the three extra stages, then Q (called, not
+    inlined: see ``dop853_step``)."""
     for s in range(rk.N_STAGES + 1, rk.N_STAGES_EXTENDED):
         rk.stage_state(z, K, s, h, work)
         stance_rhs(t + rk.C[s] * h, work, p, K, s)
