@@ -69,7 +69,7 @@ from .fixedpoint import (
     gait_state,
     loose_copy,
 )
-from .jit import jit, jit_parallel
+from .jit import jit, jit_inline, jit_parallel
 from .legforce import P_LOSSES, P_SENSITIVITY
 
 
@@ -84,7 +84,7 @@ def _reset(summary, first_out):
         first_out[i] = np.nan
 
 
-@jit
+@jit_inline
 def _scan_upto(q, mode, a, b, lower, upper, n_scan, last, done, xs, codes, rs, summary, out, traj):
     """Scan points ``done .. last`` (capped at the grid's end) with the arithmetic of
     ``fixedpoint._scan``, counted into ``summary``; returns the new number done."""
@@ -103,7 +103,7 @@ def _scan_upto(q, mode, a, b, lower, upper, n_scan, last, done, xs, codes, rs, s
     return max(done, stop + 1)
 
 
-@jit
+@jit_inline
 def _accurate_ends(p, mode, a, b, xl, xh, out, traj, subs):
     """The end of ``fixedpoint._converge`` when its Newton steps leave the bracket: the
     safeguarded Newton of ``_refine`` on the accurate bracket ends (split by ``_valley``
@@ -126,7 +126,7 @@ def _accurate_ends(p, mode, a, b, xl, xh, out, traj, subs):
     return code == st.OK or int(out[st.O_STATUS]) == st.OK, x, r, mismatch, full
 
 
-@jit
+@jit_inline
 def _converge_lean(p, p_apex, p_plain, q, mode, a, b, xl, rl, xh, rh, out, traj, subs):
     """``fixedpoint._converge`` with its second full-accuracy stride run without the
     variational equations (``p_plain``: about half the cost) and stepped with the slope
@@ -245,7 +245,7 @@ def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count
     return status, x, abs(r), mismatch, eig, newton
 
 
-@jit
+@jit_inline
 def _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, lean, status, x,
          residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
     # one leg for every row (params has one row) or one per row
@@ -285,7 +285,7 @@ def first_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan,
              residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
 
 
-@jit
+@jit_inline
 def _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_all, lean, status, angle, eigenvalue, residual,
                iterations, n_solutions, evaluations, stride_out):
     """``solve_first_on_demand`` for the touchdown angle at the row's apex speed and

@@ -30,7 +30,7 @@ import math
 import numpy as np
 from numba import prange
 
-from .jit import jit, jit_parallel
+from .jit import jit, jit_inline, jit_parallel
 from . import stance as st
 from .legforce import P_ATOL, P_ATOL_LOSS, P_LOSSES, P_RTOL, P_RTOL_LOSS, P_SENSITIVITY
 
@@ -346,7 +346,7 @@ def _without_sensitivities(p):
     return p
 
 
-@jit
+@jit_inline
 def _evaluate_cheap_first(p_scan, cheap, mode, x, a, b, out, traj):
     """``evaluate`` on ``p_scan`` where a failure is expected: the stride without the
     variational equations first (``cheap``, about half the cost), and with them only when
@@ -617,7 +617,7 @@ def _illinois(q, mode, a, b, xl, rl, xh, rh, out, traj, tolerance, max_iter):
     return best_x, used, xl, rl, xh, rh
 
 
-@jit
+@jit_inline
 def _hidden_pair(q, mode, a, b, xs, codes, rs, i, n_scan, out, traj, found):
     """Two close roots inside the grid interval (i, i + 1), where h' - h keeps one sign at
     both ends? The parabola through three neighbouring grid values (i-1, i, i+1 or

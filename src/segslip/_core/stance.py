@@ -429,7 +429,7 @@ def detect_events(p, z_new, g_old, g_new):
     return any_event
 
 
-@jit_inline
+@jit_no_refcount
 def handle_events(p, z, Q, g_old, g_new, work, min_length):
     """Locate the crossed events on the continuous extension.
 
@@ -482,7 +482,7 @@ def terminal_status(event):
     return LEG_OVEREXTENDED
 
 
-@jit_inline
+@jit_no_refcount
 def sample_step(p, t, h, z, Q, event_theta, samples_per_step, traj, rows, work, ground):
     """Append ``samples_per_step`` dense rows (t, X, Y, Xd, Yd, lg) of the accepted
     step, up to its end fraction ``event_theta``, while ``traj`` has room (lg from the
@@ -554,6 +554,13 @@ def stance_workspace(n):
 
 
 @jit_no_refcount
+def initial_rates(z, p, K):
+    """K[0] = f(0, z), the rates at touchdown (a call once per stride: one inlined copy of
+    ``stance_rhs`` fewer to compile)."""
+    stance_rhs(0.0, z, p, K, 0)
+
+
+@jit_no_refcount
 def integrate_stance(p, z, K, Q, z_new, work, g_old, g_new, ground, traj, samples_per_step, out):
     """Integrate the stance from touchdown state ``z`` to the first terminal event
     (scipy's ``solve_ivp`` loop); the arrays are ``stance_workspace``'s. With the losses
@@ -567,7 +574,7 @@ def integrate_stance(p, z, K, Q, z_new, work, g_old, g_new, ground, traj, sample
     max_time = p[P_MAX_STANCE_TIME] if p[P_MAX_STANCE_TIME] > 0.0 else MAX_STANCE_TIME
     event_values(z, p, g_old)
     g_old[EV_LIFTOFF] = -1.0  # l = 1 at touchdown and l_dot < 0: the stance starts inside
-    stance_rhs(0.0, z, p, K, 0)
+    initial_rates(z, p, K)
     t = 0.0
     h = initial_step(p)
     min_length = np.inf
