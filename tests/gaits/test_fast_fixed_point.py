@@ -6,7 +6,7 @@ the unknown, every sign change refined by ``scipy.optimize.brentq`` on the full 
 and every failure boundary bisected toward the failure for a root beside it. The smallest
 root it finds is the gait ``fixed_point`` must return. Drawn legs can put a root in a
 window of completing strides narrower than a grid step of the thorough 181-point search
-(e.g. 0.2 deg between liftoff_descending and step_size_underflow); there the fast route
+(e.g. 0.2 deg between liftoff_descending and leg_folded); there the fast route
 must return what that search returns (the root ``fixed_point`` returned before it).
 Near a collapse (the knee folded to ~0.03 deg) the apex height carries a rounding noise of
 a few 1e-12 whatever the tolerances, so h' - h may not reach the solver's bound at any
@@ -225,7 +225,7 @@ def test_a_root_below_a_rounding_floor_above_the_bound():
 
 def test_a_root_in_a_window_narrower_than_the_thorough_grid():
     """A drawn case (rotational knee, 0.2 deg of completing strides between
-    liftoff_descending and step_size_underflow): the fine scan finds the root at ~64.96
+    liftoff_descending and leg_folded): the fine scan finds the root at ~64.96
     deg, the thorough search does not, and the fast route returns what that search
     returns (no gait). Recorded so that a better search shows up here."""
     leg = segslip.RotationalKneeLeg(22.676225127067063, 0.906794005193813, 122.08827081827752)

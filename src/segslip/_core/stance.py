@@ -59,7 +59,10 @@ from .legforce import (
     P_ATOL_LOSS,
     P_SENSITIVITY,
     P_SHANK,
+    P_REST_KNEE,
+    P_SPRING,
     P_THIGH,
+    ROTATIONAL_KNEE,
     STRAIGHT,
     force_and_slope,
     knee_angle,
@@ -148,6 +151,7 @@ N_EVENTS = 5
 MAX_STANCE_TIME = 50.0  # default bound, in sqrt(l0/g); a stance is ~pi/sqrt(r)
 MAX_STEPS = 100_000
 MIN_STEP = 1e-14
+FOLD_CHECK_DISTANCE = 1e-3  # [l0] from its fold, a rotational-knee leg is tested by fold_certain
 
 # constant integer arguments of compiled calls as np.int64, not Python ints: numba types a
 # literal int passed to a compiled function as its own type (Literal[int](0)) and compiles
@@ -553,6 +557,56 @@ def stance_workspace(n):
     return z, K, Q, z_new, work, g_old, g_new, ground
 
 
+@jit_inline
+def fold_barrier(p, l):
+    """U(l_min) - U(l) of a rotational knee spring, U = c (phi0 - phi)^2 / 2: the work the
+    leg must do against the spring to fold from length l, c phi (2 phi0 - phi) / 2."""
+    phi = math.acos(knee_cosine(p, l))
+    return 0.5 * p[P_SPRING] * phi * (2.0 * p[P_REST_KNEE] - phi)
+
+
+@jit_inline
+def fold_certain(p, z, g):
+    """Whether a rotational-knee leg at state ``z`` (event values ``g``) must reach its
+    fold: it is closing on it faster than everything between can stop it
+    (docs/model.md "Numerics").
+
+    The knee spring's force grows like 1/sqrt(l - l_min) at the fold, so error control
+    creeps toward it in ~100 step attempts (half of them rejected) until the fold event
+    or a step-size underflow ends the stance. Its potential ``c (phi0 - phi)^2 / 2`` is
+    finite there, so energy decides earlier: within FOLD_CHECK_DISTANCE, the leg folds
+    if half its closing speed squared exceeds twice the sum of the spring's barrier
+    ``U(l_min) - U(l)``, the gain of the tangential energy ``L^2 / (2 l^2)`` (L the
+    angular momentum about the foot, which gravity's torque changes by at most l per
+    unit time) and the largest rise of the hip, over the time the closing takes at
+    the speed left (at least 1/sqrt(2) of today's when the test passes), and the hip
+    cannot fall to the ground in that time (the other stance events cannot come first
+    while the leg closes)."""
+    if int(p[P_KIND]) != ROTATIONAL_KNEE or not p[P_L_MIN] > 0.0:
+        return False
+    distance = g[EV_FOLD]
+    if not (distance > 0.0 and distance < FOLD_CHECK_DISTANCE):
+        return False
+    l_min = p[P_L_MIN]
+    l = l_min + distance
+    closing = -g[EV_COMPRESSION] / l  # -l_dot
+    if not closing > 0.0:
+        return False
+    barrier = fold_barrier(p, l)
+    x = z[0]
+    y = z[1]
+    xd = z[2]
+    yd = z[3]
+    time_left = math.sqrt(2.0) * distance / closing
+    angular = abs(x * yd - y * xd)
+    angular_max = angular + l * time_left
+    tangential_gain = 0.5 * (angular_max * angular_max / (l_min * l_min) - angular * angular / (l * l))
+    rise = (math.sqrt(xd * xd + yd * yd) + time_left) * time_left
+    if not y > rise:  # the hip could reach the ground first: left to the integration
+        return False
+    return 0.5 * closing * closing > 2.0 * (barrier + tangential_gain + rise)
+
+
 @jit_no_refcount
 def initial_rates(z, p, K):
     """K[0] = f(0, z), the rates at touchdown (a call once per stride: one inlined copy of
@@ -608,6 +662,12 @@ def integrate_stance(p, z, K, Q, z_new, work, g_old, g_new, ground, traj, sample
             end_state(p, t, z, h, event_theta, K, Q, z_new, work)
             t = t + event_theta * h
             status = terminal_status(terminal)
+            for i in range(n):
+                z[i] = z_new[i]
+            break
+        if fold_certain(p, z_new, g_new):
+            t += h
+            status = LEG_FOLDED
             for i in range(n):
                 z[i] = z_new[i]
             break
