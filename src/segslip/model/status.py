@@ -25,7 +25,8 @@ class Status(enum.Enum):
     LEG_FOLDED = (
         "leg_folded",
         _codes.LEG_FOLDED,
-        "the knee folded past 0 deg during stance (leg shorter than |l1 - l2|)",
+        "the knee folds to 0 deg during stance (leg length |l1 - l2|), or a rotational knee closes on"
+        " its fold too fast to stop",
     )
     LEG_OVEREXTENDED = (
         "leg_overextended",
