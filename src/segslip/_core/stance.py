@@ -561,7 +561,7 @@ def stance_workspace(n):
 def fold_barrier(p, l):
     """U(l_min) - U(l) of a rotational knee spring, U = c (phi0 - phi)^2 / 2: the work the
     leg must do against the spring to fold from length l, c phi (2 phi0 - phi) / 2."""
-    phi = math.acos(knee_cosine(p, l))
+    phi = knee_angle(p, l)
     return 0.5 * p[P_SPRING] * phi * (2.0 * p[P_REST_KNEE] - phi)
 
 
