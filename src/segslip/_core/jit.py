@@ -11,11 +11,13 @@ large body called from several sites (the DOP853 step with its right-hand side) 
 called ``jit_no_refcount`` function instead: half the compile, no slower. The reverse
 holds for the searches' helpers that have one or two callers (``firstgait._scan_upto``,
 ``_batch_row``, ...): compiled on their own, each would link and optimise the whole
-stride kernel once more (about 0.9 s each), so they are inlined. ``jit_no_refcount`` compiles without numba's reference counting
-(``_nrt=False``) for the step loops, which only touch arrays their caller allocated: with
-it on, each inlined helper that binds an array costs an atomic incref/decref pair per
-call, about 40 % of an apex-only stride (measured with perf; ``benchmarks/bench_stride.py``).
-Such a function cannot allocate (numba refuses it at compile time).
+stride kernel once more (about 0.9 s each), so they are inlined.
+
+``jit_no_refcount`` compiles without numba's reference counting (``_nrt=False``) for the
+step loops, which only touch arrays their caller allocated: with it on, each inlined
+helper that binds an array costs an atomic incref/decref pair per call, about 40 % of an
+apex-only stride (measured with perf; ``benchmarks/bench_stride.py``). Such a function
+cannot allocate (numba refuses it at compile time).
 
 Where the cache lives: numba invalidates a cached function only when the file that
 defines it changes, not when a function it calls or inlines from another file does
