@@ -155,6 +155,10 @@ def real_number(label: str, value: Any) -> float:
     Booleans (Python's and numpy's) are refused: ``True`` is not a stiffness. A numpy
     scalar or 0-d array counts as its number; a longer array is refused by name.
     """
+    if type(value) is float:  # the common case (every point of a sweep): nothing to convert
+        if not math.isfinite(value):
+            raise ValueError(f"{label} must be finite, got {value!r}")
+        return value
     if _is_boolean(value):
         raise ValueError(f"{label} must be a real number, got {value!r}")
     shape = getattr(value, "shape", None)
@@ -278,7 +282,14 @@ def defaults(group: str | None = None) -> dict[str, Any]:
 
 def leg_settings(kind: str) -> tuple[str, ...]:
     """Names of the leg settings a leg of ``kind`` uses (besides ``leg`` itself)."""
-    return tuple(s.name for s in SETTINGS.values() if s.group == "leg" and s.name != "leg" and kind in s.legs)
+    names = _LEG_SETTINGS.get(kind)
+    if names is None:  # found once per kind: every leg a sweep builds asks
+        names = _LEG_SETTINGS[kind] = tuple(s.name for s in SETTINGS.values()
+                                            if s.group == "leg" and s.name != "leg" and kind in s.legs)
+    return names
+
+
+_LEG_SETTINGS: dict[str, tuple[str, ...]] = {}
 
 
 def resolve(values: Mapping[str, Any], typed: Mapping[str, str] | None = None) -> dict[str, Any]:
@@ -301,8 +312,21 @@ def resolve(values: Mapping[str, Any], typed: Mapping[str, str] | None = None) -
     unknown = sorted(set(values) - set(SETTINGS))
     if unknown:
         raise ValueError(f"unknown setting(s) {unknown} (valid: {', '.join(SETTINGS)})")
-    out: dict[str, Any] = {}
-    for name, setting in SETTINGS.items():
-        value = values.get(name, setting.default)
-        out[name] = None if value is None else setting.check(value, typed.get(name))
+    # the defaults in canonical form, in SETTINGS order; a given value replaces its slot
+    out = dict(_checked_defaults())
+    for name, value in values.items():
+        out[name] = None if value is None else SETTINGS[name].check(value, typed.get(name))
     return out
+
+
+_CHECKED_DEFAULTS: dict[str, Any] = {}
+
+
+def _checked_defaults() -> dict[str, Any]:
+    """Every setting's default as ``Setting.check`` returns it, checked on the first call
+    only: ``resolve`` runs once per design point in a sweep or an optimisation, and the
+    defaults' checks were most of its time."""
+    if not _CHECKED_DEFAULTS:
+        _CHECKED_DEFAULTS.update({name: None if setting.default is None else setting.check(setting.default)
+                                  for name, setting in SETTINGS.items()})
+    return _CHECKED_DEFAULTS

@@ -120,9 +120,12 @@ def solve_points(rows: np.ndarray, speeds: np.ndarray, heights: np.ndarray, stor
     if new:
         solved = fixed_point_batch(rows[new], speeds[new], heights[new], parallel=False, scan_points=SCAN_POINTS,
                                    boundary_steps=BOUNDARY_STEPS)
-        for j, i in enumerate(new):
-            gaits[keys[i]] = {name: values[j] for name, values in solved.items()}
-    result = {name: np.stack([gaits[key][name] for key in keys]) for name in gaits[keys[0]]}
+        for j, i in enumerate(new):  # one-row slices: a single point's result is read without stacking
+            gaits[keys[i]] = {name: values[j:j + 1] for name, values in solved.items()}
+    if len(keys) == 1:  # the optimiser's calls (outputs_from_batch only reads its arrays)
+        result = gaits[keys[0]]
+    else:
+        result = {name: np.concatenate([gaits[key][name] for key in keys]) for name in gaits[keys[0]]}
     return outputs_from_batch(rows, result, storage_lost, omega_at, omega_units)
 
 
@@ -136,10 +139,12 @@ def outputs_from_batch(rows, result, storage_lost, omega_at: str, omega_units: s
     """
     status = result["status"].astype(np.int16)
     ok = status == st.OK
-    out = result["stride_out"]
+    # every stride slot, NaN where there is no gait, one contiguous row per slot (one
+    # numpy call for all of them: a single point's outputs are mostly call overhead)
+    columns = np.where(ok, result["stride_out"].T, np.nan)
 
     def slot(index):
-        return np.where(ok, out[:, index], np.nan)
+        return columns[index]
 
     data: dict[str, np.ndarray] = {"status": status}
     data["touchdown_angle_deg"] = np.where(ok, np.degrees(result["touchdown_angle"]), np.nan)
