@@ -15,6 +15,10 @@ status, steps and time, and the ratio.
 Measured before the energy test, on the 733 rotational designs the study's full search
 ran (181 angles each, scan tolerances): folded strides 55.6 us with 48.7 accepted and
 58.7 rejected steps, 62 % of those scans' time; with it, 21.1 us, 22.6 and 18.2 steps.
+Widening the band it is tried in from 1e-3 to 0.05 (``FOLD_CHECK_DISTANCE``), over the
+study's 1,583 full-search designs: folded rotational strides 20.8 -> 10.1 us (22.2 + 17.5
+-> 11.2 + 6.5 steps), the full search 0.99 -> 0.88 ms a design; here, leg_folded at the
+scan tolerances 19.0 -> 9.2 us.
 
     python benchmarks/bench_fold.py [--ratios 15] [--angles 12] [--reference 2]
 """

@@ -103,7 +103,7 @@ def test_folds_wherever_the_test_says_so(leg):
     g = np.empty(st.N_EVENTS)
     certain = turned_back = 0
     for _ in range(50):
-        distance = 10.0 ** rng.uniform(-7.0, -3.0)
+        distance = 10.0 ** rng.uniform(-7.0, math.log10(st.FOLD_CHECK_DISTANCE))  # the whole band it is tested in
         l = l_min + distance
         lean = rng.uniform(-1.0, 1.0)  # leg angle from the vertical [rad]
         energy = st.fold_barrier(p, l) * 10.0 ** rng.uniform(math.log10(0.5), math.log10(20.0))

@@ -151,7 +151,7 @@ N_EVENTS = 5
 MAX_STANCE_TIME = 50.0  # default bound, in sqrt(l0/g); a stance is ~pi/sqrt(r)
 MAX_STEPS = 100_000
 MIN_STEP = 1e-14
-FOLD_CHECK_DISTANCE = 1e-3  # [l0] from its fold, a rotational-knee leg is tested by fold_certain
+FOLD_CHECK_DISTANCE = 5e-2  # [l0] from its fold, a rotational-knee leg is tested by fold_certain
 
 # constant integer arguments of compiled calls as np.int64, not Python ints: numba types a
 # literal int passed to a compiled function as its own type (Literal[int](0)) and compiles
