@@ -1,9 +1,11 @@
 """The units of work of ``segslip paper``, each run whole in one worker of the study's
 process pool (or in this process without one): a sweep with everything that needs
-only its own data (refined optima under the index options, the figure of a stored
-plane), a sensitivity sweep and its optimum, the passive premise's coarse map, the
-figure of e* under the dynamics choices. A task returns plain values and light
-datasets, never a handle on a store.
+only its own data (refined optima under the index options), a sensitivity sweep and
+its optimum, the passive premise's coarse map. A task returns plain values and light
+datasets, never a handle on a store. The figures (``plane_figures``,
+``passive_map_figures``, ``dynamics_figures``) are drawn from those results by one
+thread of the study's own process, so matplotlib's first-figure cost (fonts, mathtext,
+about a CPU second) is paid once, not by every worker.
 
 docs/model.md "The paper's headline, as a target", "Stability in design" and "Losses"
 (passive_check).
@@ -137,19 +139,33 @@ def plane_task(job: dict) -> dict:
         result["cost_only"] = refine_optimum(spec, light, "cost_of_locomotion", memo=memo)
     if job.get("stable") is not None:
         result["stable"] = stable_optimum(spec, light, job["stable"], default, memo)
-    if job.get("figure"):
-        from ._figures import figure_plane
-
+    if job.get("figure"):  # what its figures need; the study's one drawing thread draws them (plane_figures)
         out, name, title, gait = job["figure"]
-        baseline = straight_baseline(gait)["cost_of_locomotion"]
-        best = {"optimum": default.parameters, "performance_index": default.value}
-        result["files"] = figure_plane(Path(out), name, light, best, title, baseline)
+        result["figure"] = {"out": out, "name": name, "title": title,
+                            "baseline": straight_baseline(gait)["cost_of_locomotion"],
+                            "best": {"optimum": default.parameters, "performance_index": default.value}}
         if "peak_knee_torque" in light:
-            from ._figures import figure_loads
-
-            result["files"] += figure_loads(Path(out), name, light, best, f"Internal loads: {title}")
             result["loads"] = loads_summary(light, default)
     return result
+
+
+def plane_figures(result: dict) -> list[Path]:
+    """The figures of a stored plane from its ``plane_task`` result: the plane's map and,
+    when the plane has internal loads, their figure.
+
+    Returns
+    -------
+    list of Path
+        The files written (PNG and PDF of each figure).
+    """
+    from ._figures import figure_loads, figure_plane
+
+    figure, light = result["figure"], result["dataset"]
+    out, name, title, best = Path(figure["out"]), figure["name"], figure["title"], figure["best"]
+    files = figure_plane(out, name, light, best, title, figure["baseline"])
+    if "peak_knee_torque" in light:
+        files += figure_loads(out, name, light, best, f"Internal loads: {title}")
+    return files
 
 
 def loads_summary(light, default) -> dict:
@@ -250,12 +266,23 @@ def passive_map_task(job: dict) -> dict:
     cells = [_passive_cell(spec, index, job["gait"]) for index in np.ndindex(*spec.shape)]
     data = _passive_dataset(spec, cells)
     result = {"spec": spec, "dataset": data, "cells": cells, "points": 2 * len(cells), "files": []}
-    if job.get("figure"):
-        from ._figures import figure_passive_map
-
-        out, title = job["figure"]
-        result["files"] = figure_passive_map(Path(out), data, title)
+    if job.get("figure"):  # drawn by passive_map_figures, in the study's drawing thread
+        result["figure"] = job["figure"]
     return result
+
+
+def passive_map_figures(result: dict) -> list[Path]:
+    """The passive premise's figure from a ``passive_map_task`` result (its ``figure``:
+    (out, title)).
+
+    Returns
+    -------
+    list of Path
+    """
+    from ._figures import figure_passive_map
+
+    out, title = result["figure"]
+    return figure_passive_map(Path(out), result["dataset"], title)
 
 
 def _passive_cell(spec: SweepSpec, index: tuple, gait: dict) -> dict:
@@ -350,7 +377,7 @@ def best_cell(dataset, variable: str) -> dict | None:
     return {dim: float(dataset[dim].values[i]) for dim, i in zip(dims, index)}
 
 
-def dynamics_task(job: dict) -> list:
+def dynamics_figures(job: dict) -> list[Path]:
     """``figure_dynamics`` of the four linear-knee planes (light datasets)."""
     from ._figures import figure_dynamics
 

@@ -30,7 +30,7 @@ import itertools
 import json
 import math
 import time
-from concurrent.futures import FIRST_COMPLETED, Future, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -42,8 +42,8 @@ from ..model import options
 from ..sweep import SweepSpec, local_workers, process_pool
 from ._figures import PANELS, dynamics_figure, passive_map_figure, plane_figure  # noqa: F401 (public here)
 from ._summary import headline_sentence, markdown, plane_title
-from ._tasks import (best_cell, dynamics_task, passive_map_task, plane_task, sensitivity_task, sweep_task,
-                     tie_words)
+from ._tasks import (best_cell, dynamics_figures, passive_map_figures, passive_map_task, plane_figures, plane_task,
+                     sensitivity_task, sweep_task, tie_words)
 from ._tasks import passive_error as _passive_error
 from ._tasks import straight_baseline as _straight_baseline
 
@@ -212,6 +212,37 @@ class _Executor:
         return self.pool.submit(function, *args)
 
 
+class _Drawer:
+    """The study's figures, drawn one after another by one thread of this process while
+    the workers compute (at once, in the caller, without a pool). Drawing in one process
+    pays matplotlib's first-figure cost (fonts, mathtext: about a CPU second) once, where
+    drawing in the workers paid it in each (``benchmarks/bench_figures.py`` measures it)."""
+
+    def __init__(self, threaded: bool) -> None:
+        self._pool = ThreadPoolExecutor(1, thread_name_prefix="segslip-figures") if threaded else None
+        self._drawn: dict = {}
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+
+    def draw(self, key, function, *args) -> None:
+        """Draw ``function(*args)`` (it returns the files written) under ``key``."""
+        if self._pool is None:
+            future: Future = Future()
+            future.set_result(function(*args))
+        else:
+            future = self._pool.submit(function, *args)
+        self._drawn[key] = future
+
+    def files(self) -> dict:
+        """key -> the files drawn, once every figure is done (a drawing's error is raised here)."""
+        return {key: future.result() for key, future in self._drawn.items()}
+
+
 class _Scheduler:
     """The study's tasks in the pool, largest first (each task is a whole sweep with its
     follow-ups, ``_tasks``), with at most ``workers + 1`` in flight: a task added later
@@ -244,7 +275,9 @@ class _Scheduler:
 
 
 #: rough CPU seconds of the tasks on one core (measured; they only order the queue, largest first)
-FIGURE_SECONDS = 1.2  # a figure, png and pdf
+#: added to a task whose result is drawn: it goes earlier, so that its figure is drawn (in this
+#: process, ``_Drawer``) while the workers still compute
+FIGURE_SECONDS = 1.2
 POINT_SECONDS = 3e-4  # a grid point of a sweep
 #: the placement plane with the knee's damper and spring: 3 of 4 cells have no gait (each a full scan) and
 #: its refinements cross them (2.5 s measured)
@@ -518,8 +551,8 @@ def _passive_map_summary(result: dict, sizes: dict) -> dict:
 
 
 def _run_tasks(executor: _Executor, workers: int, out: Path, sizes: dict, grid: str, say) -> tuple[dict, list]:
-    """Every task of the study submitted at once, largest first; the dynamics figure as
-    soon as its four planes are in."""
+    """Every task of the study submitted at once, largest first; each figure drawn
+    (``_Drawer``) as soon as its data are in, the dynamics figure when its four planes are."""
     scheduler = _Scheduler(executor, workers, say)
     files = _plane_jobs(scheduler, out, sizes)
     _sensitivity_jobs(scheduler, sizes, grid)
@@ -531,6 +564,8 @@ def _run_tasks(executor: _Executor, workers: int, out: Path, sizes: dict, grid: 
     def on_result(key, result):
         if key[0] == "plane":
             say(f"{key[1]} (damping {key[2]}, normalization {key[3]}): {result['summary']}")
+        if key[0] in ("plane", "passive_map") and result.get("figure"):
+            drawer.draw(key, plane_figures if key[0] == "plane" else passive_map_figures, result)
         if key == ("plane", "linear_lambda_phi0", DEFAULT_OPTIONS["damping"], DEFAULT_OPTIONS["normalization"]) \
                 and result["optima"][0][1].parameters:  # the passive check at the default optimum
             leg = {**result["optima"][0][1].parameters, "p1": DEFAULT_ATTACHMENT[0], "p2": DEFAULT_ATTACHMENT[1]}
@@ -538,10 +573,17 @@ def _run_tasks(executor: _Executor, workers: int, out: Path, sizes: dict, grid: 
         if key in linear and all(k in scheduler.results for k in linear):  # the last of the four
             datasets = {k[1:]: (None, scheduler.results[k]["dataset"][["cost_of_locomotion", "status"]], None)
                         for k in linear}
-            scheduler.add(("dynamics",), dynamics_task, {"out": out, "datasets": datasets, "title": DYNAMICS_TITLE},
-                          FIGURE_SECONDS)
+            drawer.draw(("dynamics",), dynamics_figures, {"out": out, "datasets": datasets, "title": DYNAMICS_TITLE})
 
-    return scheduler.run(on_result), files
+    with _Drawer(threaded=executor.pool is not None) as drawer:
+        results = scheduler.run(on_result)
+        drawn = drawer.files()
+    for key, written in drawn.items():
+        if key == ("dynamics",):
+            results[key] = written
+        else:
+            results[key]["files"] = written
+    return results, files
 
 
 def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log=None) -> dict:
