@@ -16,6 +16,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ..cost import peak_loads_array
 from ..model import Status
 from ._design import MAP_QUANTITIES, PLANE_KINDS, DesignControls
 
@@ -23,8 +24,6 @@ PLANE_AXES = ("segment_ratio", "knee_angle")
 #: the paper's plane (its Fig. 2): lambda log-spaced 0.4..2.5, phi0 60..170 deg
 PAPER_AXES = {"segment_ratio": {"start": 0.4, "stop": 2.5, "num": 40, "scale": "log"},
               "knee_angle": {"start": 60.0, "stop": 170.0, "num": 45}}
-#: knee-torque samples per cell over l in [min leg length, 1] (massless leg: torque is a function of l)
-TORQUE_SAMPLES = 48
 
 
 @dataclass
@@ -87,16 +86,19 @@ def _reasons(status: np.ndarray) -> np.ndarray:
 
 def _peak_knee_torque(controls: DesignControls, segment_ratios, knee_angles, min_length) -> np.ndarray:
     """max |tau(l)| over l in [min leg length, 1] per cell (docs/model.md "Internal forces":
-    the massless leg's torque depends on l alone, and the stance sweeps that range)."""
+    the massless leg's torque depends on l alone, and the stance sweeps that range), by
+    the sweeps' own ``segslip.cost.peak_loads_array`` (compiled: a grid refined around
+    its largest value), so a map and a sweep with ``internal_loads`` agree."""
     out = np.full(min_length.shape, np.nan)
-    for row, knee_angle in enumerate(knee_angles):
-        for column, ratio in enumerate(segment_ratios):
-            shortest = min_length[row, column]
-            if not math.isfinite(shortest):
-                continue
-            leg = controls.leg(float(ratio), float(knee_angle))
-            lengths = np.linspace(shortest, 1.0, TORQUE_SAMPLES)
-            out[row, column] = float(np.max(np.abs(leg.knee_torque(lengths))))
+    cells = [(row, column) for row in range(len(knee_angles)) for column in range(len(segment_ratios))
+             if math.isfinite(min_length[row, column])]
+    if cells:
+        legs = np.array([controls.leg(float(segment_ratios[column]), float(knee_angles[row])).packed()
+                         for row, column in cells])
+        shortest = np.array([min_length[cell] for cell in cells])
+        peaks = peak_loads_array(legs, shortest, ("peak_knee_torque",))["peak_knee_torque"]
+        for cell, peak in zip(cells, peaks):
+            out[cell] = peak
     return out
 
 
@@ -144,10 +146,11 @@ def plane_from_dataset(dataset, controls: DesignControls | None = None, *, title
     for key, (variable, _, _) in MAP_QUANTITIES.items():
         if variable in data.data_vars:
             values[key] = np.where(status == Status.OK.code, np.asarray(data[variable].values, dtype=float), np.nan)
-    values["peak knee torque"] = _peak_knee_torque(controls, ratios, angles,
-                                                   np.where(status == Status.OK.code,
-                                                            np.asarray(data["min_leg_length"].values, float),
-                                                            np.nan))
+    if "peak knee torque" not in values:  # a sweep with internal_loads stored it (the same function)
+        values["peak knee torque"] = _peak_knee_torque(controls, ratios, angles,
+                                                       np.where(status == Status.OK.code,
+                                                                np.asarray(data["min_leg_length"].values, float),
+                                                                np.nan))
     options = spec_data.get("options", {})
     usable = np.isfinite(values["e*"]) & np.isfinite(values["mobility"])
     reference = {"w_e": float(options.get("w_e", 1.0)), "w_omega": float(options.get("w_omega", -1.0)),
