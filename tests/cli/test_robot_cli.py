@@ -175,3 +175,91 @@ def test_optimize_reports_the_optimum_in_si(tmp_path):
     assert si["peak_knee_torque_nm"] > 0.0 and si["speed_mps"] == pytest.approx(3.5, rel=1e-15)
     table = run("optimize", str(path), "--processes", "1")
     assert "optimum thigh_mm" in table.output and "optimum mean_power_w" in table.output
+
+
+# ---- loads, stability and family take the robot too
+
+
+def test_loads_with_a_robot_are_the_dimensionless_loads_times_their_units():
+    """`loads` with robot flags and the apex in SI gives the rows of the dimensionless
+    command at the converted apex (the same loads, to the ulp the two conversions may
+    differ by), and each load in SI is that row times m g (forces) or m g l0 (torques)."""
+    angles = ("--knee-angles", "60,110,170")
+    robot = run("loads", *ROBOT_FLAGS, "--speed-mps", "3.5", "--height-m", "0.525", *angles, "--json")
+    plain = run("loads", "--stiffness", repr(R), "--speed", repr(3.5 / SPEED_UNIT), "--height", repr(0.525 / LEG),
+                *angles, "--json")
+    assert robot.exit_code == 0 and plain.exit_code == 0, robot.output + plain.output
+    rows, expected = json.loads(robot.output)["rows"], json.loads(plain.output)["rows"]
+    assert len(rows) == 3 and all(row["status"] == "ok" for row in rows)
+    for row, other in zip(rows, expected):
+        # an ulp in the apex moves the peak loads by ~1e-15 relative; 1e-9 leaves room
+        # for the gait's own solve (its residual 1e-12) landing an ulp apart
+        assert math.isclose(row["peak_knee_torque"], other["peak_knee_torque"], rel_tol=1e-9)
+        for si_key, key, unit in (("peak_leg_force_n", "peak_leg_force", FORCE_UNIT),
+                                  ("peak_knee_torque_nm", "peak_knee_torque", ENERGY_UNIT),
+                                  ("peak_thigh_axial_n", "peak_thigh_axial", FORCE_UNIT),
+                                  ("peak_shank_axial_n", "peak_shank_axial", FORCE_UNIT),
+                                  ("peak_spring_force_n", "peak_spring_force", FORCE_UNIT),
+                                  ("peak_knee_joint_force_n", "peak_knee_joint_force", FORCE_UNIT)):
+            assert math.isclose(row[si_key], row[key] * unit, rel_tol=RTOL), si_key
+    data = json.loads(robot.output)
+    assert data["units"]["peak_knee_torque_nm"] == "N m" and data["robot"]["mass_kg"] == MASS
+
+
+def test_a_rotational_knee_spring_load_is_a_torque_in_si(tmp_path):
+    """The rotational knee's spring carries a torque: its SI column is N m (m g l0), in
+    the JSON and in the CSV's header."""
+    out = tmp_path / "loads.csv"
+    result = run("loads", "--leg", "rotational-knee", *ROBOT_FLAGS, "--knee-angles", "110", "--out", str(out),
+                 "--json")
+    assert result.exit_code == 0, result.output
+    row = json.loads(result.output)["rows"][0]
+    assert "peak_spring_force_n" not in row
+    assert math.isclose(row["peak_spring_torque_nm"], row["peak_spring_force"] * ENERGY_UNIT, rel_tol=RTOL)
+    header = out.read_text().splitlines()[0].split(",")
+    assert "peak_spring_torque_nm [N m]" in header and "peak_knee_joint_force_n [N]" in header
+
+
+def test_stability_with_a_robot_is_the_scan_at_the_converted_apex():
+    """The self-stable windows of a robot at an SI apex are those of the dimensionless
+    scan at the converted apex (1e-9 deg: an ulp in the apex moves a window edge far
+    less), and the energy in J is the dimensionless energy times m g l0."""
+    scan = ("--leg", "straight", "--from", "10", "--to", "40", "--step", "1", "--json")
+    robot = run("stability", *ROBOT_FLAGS, "--speed-mps", "3.5", "--height-m", "0.525", *scan)
+    plain = run("stability", "--stiffness", repr(R), "--speed", repr(3.5 / SPEED_UNIT), "--height",
+                repr(0.525 / LEG), *scan)
+    assert robot.exit_code == 0 and plain.exit_code == 0, robot.output + plain.output
+    data, other = json.loads(robot.output), json.loads(plain.output)
+    assert data["windows"] and len(data["windows"]) == len(other["windows"])
+    for window, expected in zip(data["windows"], other["windows"]):
+        assert window == pytest.approx(expected, abs=1e-9)
+    assert math.isclose(data["energy_j"], data["energy"] * ENERGY_UNIT, rel_tol=RTOL)
+    assert data["mass_kg"] == MASS
+
+
+def test_family_with_a_robot_adds_each_rows_si_values(tmp_path):
+    """A family's table with a robot: the rows of the dimensionless family at the
+    converted fixed apex, and each SI column the row's value times its unit."""
+    out, plain_out = tmp_path / "f.json", tmp_path / "g.json"
+    common = ("family", "--leg", "straight", "--vary", "speed", "--from", "1.5", "--to", "1.7", "--max-points", "4")
+    robot = run(*common, *ROBOT_FLAGS, "--height-m", "0.525", "--out", str(out))
+    plain = run(*common, "--stiffness", repr(R), "--height", repr(0.525 / LEG), "--out", str(plain_out))
+    assert robot.exit_code == 0 and plain.exit_code == 0, robot.output + plain.output
+    table, other = json.loads(out.read_text()), json.loads(plain_out.read_text())
+    assert table["meta"]["robot"]["leg_stiffness_n_per_m"] == K
+    assert len(table["rows"]) == len(other["rows"]) >= 2
+    for row, expected in zip(table["rows"], other["rows"]):
+        assert row["touchdown_angle_deg"] == pytest.approx(expected["touchdown_angle_deg"], abs=1e-9)
+        for si_key, key, unit in (("apex_speed_mps", "apex_speed", SPEED_UNIT), ("apex_height_m", "apex_height", LEG),
+                                  ("stride_time_s", "stride_time", TIME_UNIT),
+                                  ("stride_length_m", "stride_length", LEG), ("peak_force_n", "peak_force", FORCE_UNIT)):
+            assert math.isclose(row[si_key], row[key] * unit, rel_tol=RTOL), si_key
+
+
+@pytest.mark.parametrize("command", [("loads",), ("stability",), ("family", "--vary", "speed", "--from", "1.5",
+                                                                  "--to", "1.7", "--out", "f.csv")])
+def test_an_si_apex_without_a_robot_is_refused_on_every_command(command):
+    result = run(*command, "--speed-mps", "3.5")
+    assert result.exit_code == 2
+    assert "--speed-mps" in result.output and "needs the robot" in result.output
+    assert len(result.output.strip().splitlines()) == 1

@@ -96,7 +96,23 @@ def _vary_name(vary: str) -> str:
     return name
 
 
-@with_options(*LEG, *GROUND, *GAIT, "start", "stop", "max_points")
+def _family_in_si(table, robot):
+    """The family's table with each row's SI companions after its own columns
+    (``segslip.model.units.si_companions``: apex height and speed, times, stride length,
+    mean speed, peak force) and the robot in its ``meta``."""
+    from dataclasses import replace
+
+    from ..model.units import si_companions
+
+    rows = [{**row, **si_companions(robot, row)} for row in table.rows]
+    added = [key for key in (rows[0] if rows else si_companions(robot, dict.fromkeys(table.columns)))
+             if key not in table.columns]
+    robot_meta = {"mass_kg": robot.mass, "leg_length_m": robot.leg_length, "leg_stiffness_n_per_m": robot.stiffness,
+                  "gravity_mps2": robot.gravity}
+    return replace(table, columns=(*table.columns, *added), rows=tuple(rows), meta={**table.meta, "robot": robot_meta})
+
+
+@with_options(*LEG, *GROUND, *GAIT, "start", "stop", "max_points", *ROBOT, *SI_GAIT)
 def family_command(
     given,
     vary: Annotated[str, typer.Option("--vary", metavar="[" + "|".join(_FAMILY_VARY) + "]",
@@ -107,7 +123,11 @@ def family_command(
     """Continue the gaits along one parameter (--vary, --from, --to); write the table
     (CSV or JSON by the extension of --out) and print the folds and period-doubling
     points found. The other gait options fix the request as in `segslip fixedpoint`
-    (defaults filled in the same way); the varied one is not given as an option.
+    (defaults filled in the same way); the varied one is not given as an option. With a
+    robot (--mass --leg-length --leg-stiffness, optional --gravity) the fixed apex may
+    be given in SI (--speed-mps, --height-m), r follows from the robot, and the table
+    adds each row's SI values (columns ending _m, _s, _mps, _n); --from and --to stay in
+    the model's units.
 
     \f
     Parameters
@@ -134,6 +154,9 @@ def family_command(
     solved = (name,) if name in GAIT_PARAMETERS else ()
     table = family(leg, name, given.values["start"], given.values["stop"], ground=ground,
                    max_points=given.get("max_points"), **given.gait(solved))
+    robot = given.robot()
+    if robot is not None:
+        table = _family_in_si(table, robot)
     if path.suffix.lower() == ".csv":
         table.to_csv(path)
     else:
@@ -149,18 +172,21 @@ def family_command(
 
 
 def _stability_gait(given) -> dict:
-    """The gait energy of a stability scan: --energy, or --speed and --height with the
-    default apex filling in the one not given."""
-    gait = {name: given.values[name] for name in ("speed", "height", "energy") if name in given.values}
+    """The gait energy of a stability scan: --energy, or --speed and --height (or their
+    SI forms, converted) with the default apex filling in the one not given."""
+    values = given.model_values()
+    gait = {name: values[name] for name in ("speed", "height", "energy") if name in values}
     if "energy" in gait:
         return gait
-    return {"speed": given.get("speed"), "height": given.get("height")}
+    return {"speed": given.model_value("speed"), "height": given.model_value("height")}
 
 
-@with_options(*LEG, *GROUND, "speed", "height", "energy", "angle_from", "angle_to", "step")
+@with_options(*LEG, *GROUND, "speed", "height", "energy", "angle_from", "angle_to", "step", *ROBOT, *SI_GAIT)
 def stability_command(given, as_json: JsonOpt = False) -> None:
     """Touchdown-angle windows of self-stable running (|eig| < 1) at one gait energy
-    (--energy, or --speed and --height; defaults --speed 1.6 --height 1.05).
+    (--energy, or --speed and --height; defaults --speed 1.6 --height 1.05). With a
+    robot (--mass --leg-length --leg-stiffness, optional --gravity) the apex may be
+    given in SI (--speed-mps, --height-m) and r follows from the robot.
 
     \f
     Parameters
@@ -184,12 +210,19 @@ def stability_command(given, as_json: JsonOpt = False) -> None:
     leg = given.leg()
     report = stability_windows(leg, angles=(start, stop), step=step, ground=given.ground(),
                                **_stability_gait(given))
+    robot = given.robot()
     if as_json:
         data = report.to_dict()
         data.pop("options")
+        if robot is not None:  # the energy per unit mass and the robot it is for
+            data.update(mass_kg=robot.mass, leg_length_m=robot.leg_length, leg_stiffness_n_per_m=robot.stiffness,
+                        gravity_mps2=robot.gravity, energy_j=robot.to_si(report.energy, "energy"))
         typer.echo(json.dumps(data, indent=2))
         return
     typer.echo(f"# {leg.kind} leg, r = {leg.stiffness:g}, energy {report.energy:.8g}: self-stable touchdown angles")
+    if robot is not None:
+        typer.echo(f"# robot: mass {robot.mass:g} kg, leg length {robot.leg_length:g} m, leg stiffness "
+                   f"{robot.stiffness:g} N/m; energy {robot.to_si(report.energy, 'energy'):.6g} J")
     if not report.windows:
         typer.echo("no self-stable window in the scanned range")
     for lower, upper in report.windows:

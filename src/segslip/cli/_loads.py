@@ -10,7 +10,8 @@ from typing import Annotated, Optional
 
 import typer
 
-from ._options import GROUND, LEG, JsonOpt, add_command, check_output_file, json_number, number_list, with_options
+from ._options import (GROUND, LEG, ROBOT, SI_GAIT, JsonOpt, add_command, check_output_file, json_number,
+                       number_list, with_options)
 
 _DEFAULT_ANGLES = "5,10,20,40,60,90,110,130,150,165,175,179"
 _COLUMNS = ("knee_angle", "status", "peak_leg_force", "peak_knee_torque", "peak_thigh_axial", "peak_shank_axial",
@@ -24,6 +25,25 @@ def _units(kind: str) -> dict:
     if kind == "rotational-knee":
         units["peak_spring_force"] = "m g l0"
     return units
+
+
+def _si_columns(kind: str) -> dict:
+    """Load column -> (its SI column, the quantity of ``Robot.unit``): forces in N, the
+    knee torque (and a rotational knee spring's own load) in N m."""
+    from ..model.units import SI_COMPANIONS
+
+    spring = ("peak_spring_torque_nm", "torque") if kind == "rotational-knee" else ("peak_spring_force_n", "force")
+    return {key: spring if key == "peak_spring_force" else SI_COMPANIONS[key]
+            for key in _COLUMNS if key == "peak_spring_force" or key in SI_COMPANIONS}  # in _COLUMNS order
+
+
+def _with_si(rows: list[dict], robot, kind: str) -> list[dict]:
+    """Each row with its loads in SI after them (``robot.to_si``; None stays None)."""
+    columns = _si_columns(kind)
+    return [{**row, **{si: None if row[key] is None else robot.to_si(row[key], quantity)
+                       for key, (si, quantity) in columns.items()}} for row in rows]
+
+
 _SUFFIXES = (".csv", ".png", ".pdf", ".svg")
 #: the leg settings besides the varied rest knee angle
 _LEG_OPTIONS = tuple(name for name in LEG if name != "knee_angle")
@@ -46,13 +66,31 @@ def _print_rows(rows: list[dict], leg, speed: float, height: float) -> None:
         typer.echo("  ".join(f"{_shown(row[key]):>14}" for key in _COLUMNS))
 
 
-def _write_csv(rows: list[dict], path, kind: str) -> None:
+def _print_si_rows(rows: list[dict], robot, kind: str) -> None:
+    typer.echo(f"# in SI for the robot: mass {robot.mass:g} kg, leg length {robot.leg_length:g} m, leg stiffness "
+               f"{robot.stiffness:g} N/m, gravity {robot.gravity:g} m/s^2")
+    spring = "spring_Nm" if kind == "rotational-knee" else "spring_N"
+    header = ("phi0_deg", "leg_force_N", "knee_torque_Nm", "thigh_axial_N", "shank_axial_N", spring, "knee_joint_N")
+    typer.echo("  ".join(f"{h:>14}" for h in header))
+    columns = ["knee_angle"] + [si for si, _quantity in _si_columns(kind).values()]
+    for row in rows:
+        typer.echo("  ".join(f"{_shown(row[key]):>14}" for key in columns))
+
+
+def _write_csv(rows: list[dict], path, kind: str, robot=None) -> None:
+    from ..model.units import SI_UNITS
+
     units = _units(kind)
+    columns = list(_COLUMNS)
+    if robot is not None:  # the SI columns after the dimensionless ones
+        for si, quantity in _si_columns(kind).values():
+            columns.append(si)
+            units[si] = SI_UNITS[quantity]
     with open(path, "w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow([f"{key} [{units[key]}]" if key in units else key for key in _COLUMNS])
+        writer.writerow([f"{key} [{units[key]}]" if key in units else key for key in columns])
         for row in rows:
-            writer.writerow(["" if row[key] is None else row[key] for key in _COLUMNS])
+            writer.writerow(["" if row[key] is None else row[key] for key in columns])
 
 
 def _write_figure(rows: list[dict], path, leg) -> None:
@@ -65,7 +103,7 @@ def _write_figure(rows: list[dict], path, leg) -> None:
     save(plot_knee_angle_loads(rows, title=title), path)
 
 
-@with_options(*_LEG_OPTIONS, *GROUND, "speed", "height")
+@with_options(*_LEG_OPTIONS, *GROUND, "speed", "height", *ROBOT, *SI_GAIT)
 def loads_command(
     given,
     knee_angles: Annotated[str, typer.Option("--knee-angles", metavar="LIST",
@@ -80,7 +118,10 @@ def loads_command(
     """Peak knee torque, leg force and segment axial forces of the passive gait at
     --speed and --height, by rest knee angle: how the loads grow as the knee nears its
     folded (0 deg) or straight (180 deg) position. The other leg options hold for every
-    row; the knee spring is re-normalised at each rest angle (--normalization).
+    row; the knee spring is re-normalised at each rest angle (--normalization). With a
+    robot (--mass --leg-length --leg-stiffness, optional --gravity) the apex may be given
+    in SI (--speed-mps, --height-m), r follows from the robot, and the loads are also
+    given in N and N m (columns ending _n and _nm).
 
     \f
     Parameters
@@ -107,23 +148,34 @@ def loads_command(
         raise ValueError(f"--leg {leg.kind}: the loads command needs a knee leg (linear-knee or rotational-knee)")
     options = {key: tuple(value) if isinstance(value, list) else value for key, value in leg.to_dict().items()
                if key not in ("kind", "stiffness", "segment_ratio", "knee_angle")}
-    speed, height = given.get("speed"), given.get("height")
+    speed, height = given.model_value("speed"), given.model_value("height")  # --speed-mps/--height-m converted
+    robot = given.robot()
     rows = knee_angle_load_table(leg.kind, leg.stiffness, leg.segment_ratio, angles, speed, height, given.ground(),
                                  **options)
     rows = [{key: row[key] for key in _COLUMNS} for row in rows]
+    if robot is not None:
+        rows = _with_si(rows, robot, leg.kind)
     if path is not None:
         if path.suffix.lower() == ".csv":
-            _write_csv(rows, path, leg.kind)
+            _write_csv(rows, path, leg.kind, robot)
         else:
             _write_figure(rows, path, leg)
     if as_json:
-        data = {"rows": [{k: json_number(v) for k, v in row.items()} for row in rows],
-                "units": _units(leg.kind),
+        units = _units(leg.kind)
+        data = {"rows": [{k: json_number(v) for k, v in row.items()} for row in rows], "units": units,
                 "options": {"leg": leg.kind, "stiffness": leg.stiffness, "segment_ratio": leg.segment_ratio,
                             "speed": speed, "height": height, **options}}
+        if robot is not None:
+            from ..model.units import SI_UNITS
+
+            units.update({si: SI_UNITS[quantity] for si, quantity in _si_columns(leg.kind).values()})
+            data["robot"] = {"mass_kg": robot.mass, "leg_length_m": robot.leg_length,
+                             "leg_stiffness_n_per_m": robot.stiffness, "gravity_mps2": robot.gravity}
         typer.echo(json.dumps(data, indent=2))
     else:
         _print_rows(rows, leg, speed, height)
+        if robot is not None:
+            _print_si_rows(rows, robot, leg.kind)
 
 
 def register(app: typer.Typer) -> None:

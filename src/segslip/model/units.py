@@ -124,6 +124,10 @@ SI_COMPANIONS: dict[str, tuple[str, str]] = {
     "ground_work": ("ground_work_j", "energy"),
     "ground_loss": ("ground_loss_j", "energy"),
     "peak_knee_torque": ("peak_knee_torque_nm", "torque"),
+    "peak_leg_force": ("peak_leg_force_n", "force"),
+    "peak_thigh_axial": ("peak_thigh_axial_n", "force"),
+    "peak_shank_axial": ("peak_shank_axial_n", "force"),
+    "peak_knee_joint_force": ("peak_knee_joint_force_n", "force"),
 }
 #: companions derived from two outputs: the energy lost per stride (leg + ground, eq. 17's
 #: numerator) [J] and its mean over the stride time [W]
