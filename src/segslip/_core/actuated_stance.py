@@ -16,6 +16,7 @@ import numpy as np
 
 from . import dop853 as rk
 from .actuated import N_STATE, actuated_rhs, contact_force, leg_length
+from .illinois import illinois_point, illinois_update
 from .jit import jit
 from .legforce import P_L_MAX, P_L_MIN
 
@@ -78,23 +79,12 @@ def locate(event, z, Q, p, gain, phase, g_old, g_new, work):
     for _ in range(100):
         if hi - lo <= 4e-16:
             break
-        theta = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
-        if not (lo < theta < hi):
-            theta = 0.5 * (lo + hi)
+        theta = illinois_point(lo, hi, g_lo, g_hi)
         rk.dense_eval(z, Q, theta, work, N_STATE)
         g = event_value(event, work, p, gain, phase)
         if g == 0.0:
             return theta
-        if (g > 0.0) == (g_hi > 0.0):
-            hi, g_hi = theta, g
-            if side == -1:
-                g_lo *= 0.5
-            side = -1
-        else:
-            lo, g_lo = theta, g
-            if side == 1:
-                g_hi *= 0.5
-            side = 1
+        lo, hi, g_lo, g_hi, side = illinois_update(theta, g, (g > 0.0) == (g_hi > 0.0), lo, hi, g_lo, g_hi, side)
     return hi
 
 

@@ -30,6 +30,7 @@ import math
 import numpy as np
 from numba import prange
 
+from .illinois import illinois_point, illinois_update
 from .jit import jit, jit_inline, jit_parallel
 from . import stance as st
 from .legforce import P_ATOL, P_ATOL_LOSS, P_LOSSES, P_RTOL, P_RTOL_LOSS, P_SENSITIVITY
@@ -592,9 +593,7 @@ def _illinois(q, mode, a, b, xl, rl, xh, rh, out, traj, tolerance, max_iter):
     for _ in range(max_iter):
         if best_r < tolerance or abs(xh - xl) <= 1e-13 * max(1.0, abs(xl)):
             break
-        x = (xl * rh - xh * rl) / (rh - rl)
-        if not (min(xl, xh) < x < max(xl, xh)):
-            x = 0.5 * (xl + xh)
+        x = illinois_point(xl, xh, rl, rh)
         code, r, _d, _m = evaluate(q, mode, x, a, b, out, traj)
         used += 1
         if code != st.OK:
@@ -602,18 +601,7 @@ def _illinois(q, mode, a, b, xl, rl, xh, rh, out, traj, tolerance, max_iter):
         if abs(r) < best_r:
             best_r = abs(r)
             best_x = x
-        if (r < 0.0) == (rl < 0.0):
-            xl = x
-            rl = r
-            if side == -1:
-                rh *= 0.5
-            side = -1
-        else:
-            xh = x
-            rh = r
-            if side == 1:
-                rl *= 0.5
-            side = 1
+        xl, xh, rl, rh, side = illinois_update(x, r, (r < 0.0) != (rl < 0.0), xl, xh, rl, rh, side)
     return best_x, used, xl, rl, xh, rh
 
 

@@ -44,6 +44,7 @@ from .jit import jit, jit_inline, jit_no_refcount
 
 from . import dop853 as rk
 from . import ground as gr
+from .illinois import illinois_point, illinois_update
 from .legforce import (
     P_GROUND_DAMPER,
     P_GROUND_STIFFNESS,
@@ -270,25 +271,12 @@ def locate_event(event, z_old, Q, p, g_old, g_new, work):
     for _ in range(100):
         if hi - lo <= 4e-16:
             break
-        theta = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
-        if not (lo < theta < hi):
-            theta = 0.5 * (lo + hi)
+        theta = illinois_point(lo, hi, g_lo, g_hi)
         rk.dense_eval(z_old, Q, theta, work, N_MECH)
         g = event_value(event, work, p)
         if g == 0.0:
             return theta
-        if (g > 0.0) == (g_hi > 0.0):
-            hi = theta
-            g_hi = g
-            if side == -1:
-                g_lo *= 0.5
-            side = -1
-        else:
-            lo = theta
-            g_lo = g
-            if side == 1:
-                g_hi *= 0.5
-            side = 1
+        lo, hi, g_lo, g_hi, side = illinois_update(theta, g, (g > 0.0) == (g_hi > 0.0), lo, hi, g_lo, g_hi, side)
     # the root is bracketed in [lo, hi]: return the side past the crossing
     return hi
 
