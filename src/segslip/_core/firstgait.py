@@ -32,9 +32,9 @@ the first root, but proving that no smaller root exists needs the sign of every 
 point below it and a probe of every failure boundary there, which is exactly the part
 of the scan this search evaluates; the prediction would save nothing.
 
-The numba cache of this module depends on ``fixedpoint`` and ``stance``; after a change
-there, delete the project's ``*.nbi``/``*.nbc`` files (numba checks only this file's
-modification time).
+The compiled code of this module includes ``fixedpoint``'s, ``stance``'s and
+``illinois``'s; a change to any of them starts a fresh numba cache (``jit.py``: the cache
+directory is named by a hash of all of ``_core``'s sources).
 """
 
 import numpy as np
