@@ -9,9 +9,10 @@ the three planes of the default dynamics, the internal loads of the linear-knee
 plane, and the four dynamics options' linear-knee planes for the e*-by-option figure),
 swept once in memory before anything is timed. Each figure is built afresh for every
 call (saving changes its layout engine and rasterisation) and timed in CPU seconds
-(``time.process_time``: the study runs its figures in busy worker processes, so CPU is
-what they cost), best of ``--repeats``; the first draw in the process (fonts,
-mathtext) is done before timing. Prints CPU s per figure by both routes, their ratio,
+(``time.process_time``: the study draws its figures in one thread of its own process
+while both cores run the workers, so CPU is what they cost), best of ``--repeats``; the
+first draw in the process (fonts, mathtext: the cost the study pays once, in that
+thread) is done before timing and reported. Prints CPU s per figure by both routes, their ratio,
 the file sizes of both routes, whether the two PNGs are the same pixels, and the
 figure draws and constrained-layout runs of each route (counted: CPU times on a shared
 machine are noisy).
