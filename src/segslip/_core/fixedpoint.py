@@ -33,7 +33,7 @@ from numba import prange
 from .illinois import illinois_point, illinois_update
 from .jit import jit, jit_inline, jit_parallel
 from . import stance as st
-from .legforce import P_ATOL, P_ATOL_LOSS, P_LOSSES, P_RTOL, P_RTOL_LOSS, P_SENSITIVITY
+from .legforce import P_ATOL, P_ATOL_LOSS, P_LOSSES, P_NO_EXTREMA, P_RTOL, P_RTOL_LOSS, P_SENSITIVITY
 
 MODE_ANGLE = 0
 MODE_HEIGHT_AT_ENERGY = 1
@@ -562,10 +562,15 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, max_refine, r
 
 @jit
 def loose_copy(p):
-    """``p`` at the scan tolerances (SCAN_*) and without the loss integrals, for the
-    bracketing scan: it needs signs and slopes of h' - h only (a third of the time)."""
+    """``p`` at the scan tolerances (SCAN_*), without the loss integrals and without the
+    stance's extrema (``P_NO_EXTREMA``), for the bracketing scan: it needs signs and
+    slopes of h' - h only (a third of the time). The extrema change no step and no
+    apex; leaving out the deepest compression's location and the peak-force search takes
+    a scan stride from 3.2 to 2.9 us (straight leg) and from 3.6 to 3.1 us (linear knee),
+    6-8 % more gaits per CPU second (``benchmarks/bench_first_gait.py``)."""
     q = p.copy()
     q[P_LOSSES] = 0.0
+    q[P_NO_EXTREMA] = 1.0
     q[P_RTOL] = max(p[P_RTOL], SCAN_RTOL)
     q[P_ATOL] = max(p[P_ATOL], SCAN_ATOL)
     q[P_RTOL_LOSS] = max(p[P_RTOL_LOSS], SCAN_LOSS_RTOL)

@@ -34,7 +34,11 @@ P_RTOL_LOSS = 16  # relative tolerance of the loss integrals and the ground stat
 P_ATOL_LOSS = 17
 P_MAX_STANCE_TIME = 18  # time bound of a stance [sqrt(l0/g)]; <= 0 means the default
 P_LOSSES = 19  # 1.0: integrate the loss integrals and the ground (0.0: the apex map only)
-N_PARAMS = 20
+# 1.0: the stride's stance extrema (shortest leg, peak force, smallest knee angle) are not
+# found: the fixed-point scans' strides (``fixedpoint.loose_copy``), which read the status
+# and the apex only; those three outputs are then NaN
+P_NO_EXTREMA = 20
+N_PARAMS = 21
 
 # Keeps acos/sqrt finite when a trial stage overshoots a fold; the fold event fires.
 _COS_CLAMP = 1.0 - 1e-15

@@ -54,6 +54,7 @@ from .legforce import (
     P_L_MIN,
     P_LOSSES,
     P_MAX_STANCE_TIME,
+    P_NO_EXTREMA,
     P_ATOL,
     P_RTOL,
     P_RTOL_LOSS,
@@ -415,8 +416,9 @@ def detect_events(p, z_new, g_old, g_new):
     """Fill g_new at the step's end; whether any event crossed zero in its direction."""
     any_event = False
     event_values(z_new, p, g_new)
+    extrema = not p[P_NO_EXTREMA] > 0.0  # the deepest compression is an event only when asked for
     for e in range(N_EVENTS):
-        if crossed(event_direction(e), g_old[e], g_new[e]):
+        if crossed(event_direction(e), g_old[e], g_new[e]) and (extrema or e != EV_COMPRESSION):
             any_event = True
     return any_event
 
@@ -439,7 +441,7 @@ def handle_events(p, z, Q, g_old, g_new, work, min_length):
                 event_theta = theta
                 terminal = e
     e = np.int64(EV_COMPRESSION)  # int64 as in the loop above: one compiled locate_event
-    if crossed(1.0, g_old[e], g_new[e]):
+    if not p[P_NO_EXTREMA] > 0.0 and crossed(1.0, g_old[e], g_new[e]):
         theta = locate_event(e, z, Q, p, g_old[e], g_new[e], work)
         if terminal < 0 or theta <= event_theta:
             rk.dense_eval(z, Q, theta, work, N_MECH)
@@ -701,6 +703,8 @@ def liftoff(p, z, stance_time, fall_time, foot_x, min_length, out):
     out[O_STRIDE_TIME] = stride_time
     out[O_STRIDE_LENGTH] = stride_length
     out[O_MEAN_SPEED] = stride_length / stride_time
+    if p[P_NO_EXTREMA] > 0.0:
+        return OK  # the extrema were not asked for: left NaN
     if not min_length < np.inf:
         min_length = 1.0  # no interior minimum located (cannot happen after a touchdown)
     out[O_MIN_LENGTH] = min_length
