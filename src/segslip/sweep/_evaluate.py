@@ -120,12 +120,9 @@ def solve_points(rows: np.ndarray, speeds: np.ndarray, heights: np.ndarray, stor
     if new:
         solved = fixed_point_batch(rows[new], speeds[new], heights[new], parallel=False, scan_points=SCAN_POINTS,
                                    boundary_steps=BOUNDARY_STEPS)
-        for j, i in enumerate(new):  # one-row slices: a single point's result is read without stacking
+        for j, i in enumerate(new):  # one-row slices, joined below by one concatenate per output
             gaits[keys[i]] = {name: values[j:j + 1] for name, values in solved.items()}
-    if len(keys) == 1:  # the optimiser's calls (outputs_from_batch only reads its arrays)
-        result = gaits[keys[0]]
-    else:
-        result = {name: np.concatenate([gaits[key][name] for key in keys]) for name in gaits[keys[0]]}
+    result = {name: np.concatenate([gaits[key][name] for key in keys]) for name in gaits[keys[0]]}
     return outputs_from_batch(rows, result, storage_lost, omega_at, omega_units)
 
 
