@@ -24,6 +24,7 @@ ValueError: --zeta must be >= 0, got -0.1 (valid range: [0, inf))
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
@@ -156,9 +157,17 @@ def real_number(label: str, value: Any) -> float:
     scalar or 0-d array counts as its number; a longer array is refused by name.
     """
     if type(value) is float:  # the common case (every point of a sweep): nothing to convert
-        if not math.isfinite(value):
-            raise ValueError(f"{label} must be finite, got {value!r}")
-        return value
+        number = value
+    else:
+        number = _converted(label, value)
+    if not math.isfinite(number):
+        raise ValueError(f"{label} must be finite, got {value!r}")
+    return number
+
+
+def _converted(label: str, value: Any) -> float:
+    """``value`` as a float, refused by name when it is not one real number (see
+    ``real_number``)."""
     if _is_boolean(value):
         raise ValueError(f"{label} must be a real number, got {value!r}")
     shape = getattr(value, "shape", None)
@@ -167,12 +176,9 @@ def real_number(label: str, value: Any) -> float:
     if isinstance(value, str) or not hasattr(value, "__float__"):
         raise ValueError(f"{label} must be a real number, got {value!r}")
     try:
-        number = float(value)
+        return float(value)
     except OverflowError:  # an int beyond float's range (10**400): not finite either
         raise ValueError(f"{label} must be finite, got an integer of {len(str(abs(int(value))))} digits") from None
-    if not math.isfinite(number):
-        raise ValueError(f"{label} must be finite, got {value!r}")
-    return number
 
 
 _KNEE = ("linear-knee", "rotational-knee")
@@ -280,16 +286,10 @@ def defaults(group: str | None = None) -> dict[str, Any]:
     return {s.name: s.default for s in SETTINGS.values() if group is None or s.group == group}
 
 
+@functools.cache  # found once per kind: every leg a sweep builds asks
 def leg_settings(kind: str) -> tuple[str, ...]:
     """Names of the leg settings a leg of ``kind`` uses (besides ``leg`` itself)."""
-    names = _LEG_SETTINGS.get(kind)
-    if names is None:  # found once per kind: every leg a sweep builds asks
-        names = _LEG_SETTINGS[kind] = tuple(s.name for s in SETTINGS.values()
-                                            if s.group == "leg" and s.name != "leg" and kind in s.legs)
-    return names
-
-
-_LEG_SETTINGS: dict[str, tuple[str, ...]] = {}
+    return tuple(s.name for s in SETTINGS.values() if s.group == "leg" and s.name != "leg" and kind in s.legs)
 
 
 def resolve(values: Mapping[str, Any], typed: Mapping[str, str] | None = None) -> dict[str, Any]:
@@ -319,14 +319,10 @@ def resolve(values: Mapping[str, Any], typed: Mapping[str, str] | None = None) -
     return out
 
 
-_CHECKED_DEFAULTS: dict[str, Any] = {}
-
-
+@functools.cache
 def _checked_defaults() -> dict[str, Any]:
     """Every setting's default as ``Setting.check`` returns it, checked on the first call
     only: ``resolve`` runs once per design point in a sweep or an optimisation, and the
-    defaults' checks were most of its time."""
-    if not _CHECKED_DEFAULTS:
-        _CHECKED_DEFAULTS.update({name: None if setting.default is None else setting.check(setting.default)
-                                  for name, setting in SETTINGS.items()})
-    return _CHECKED_DEFAULTS
+    defaults' checks were most of its time. (Shared: ``resolve`` copies it.)"""
+    return {name: None if setting.default is None else setting.check(setting.default)
+            for name, setting in SETTINGS.items()}
