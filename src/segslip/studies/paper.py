@@ -186,6 +186,15 @@ def _is_default(combo: dict) -> bool:
     return all(combo[k] == v for k, v in DEFAULT_OPTIONS.items())
 
 
+def _run_in(pool, function, *args) -> Future:
+    """``function(*args)`` submitted to ``pool``, or run here at once when there is none."""
+    if pool is None:
+        future: Future = Future()
+        future.set_result(function(*args))
+        return future
+    return pool.submit(function, *args)
+
+
 @dataclass
 class _Executor:
     """One process pool for every task of the study (started once): the sweeps' own
@@ -205,11 +214,7 @@ class _Executor:
 
     def submit(self, function, *args):
         """Run ``function(*args)`` in the pool, or here without one."""
-        if self.pool is None:
-            future: Future = Future()
-            future.set_result(function(*args))
-            return future
-        return self.pool.submit(function, *args)
+        return _run_in(self.pool, function, *args)
 
 
 class _Drawer:
@@ -231,12 +236,7 @@ class _Drawer:
 
     def draw(self, key, function, *args) -> None:
         """Draw ``function(*args)`` (it returns the files written) under ``key``."""
-        if self._pool is None:
-            future: Future = Future()
-            future.set_result(function(*args))
-        else:
-            future = self._pool.submit(function, *args)
-        self._drawn[key] = future
+        self._drawn[key] = _run_in(self._pool, function, *args)
 
     def files(self) -> dict:
         """key -> the files drawn, once every figure is done (a drawing's error is raised here)."""
