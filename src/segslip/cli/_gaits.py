@@ -107,9 +107,8 @@ def _family_in_si(table, robot):
     rows = [{**row, **si_companions(robot, row)} for row in table.rows]
     added = [key for key in (rows[0] if rows else si_companions(robot, dict.fromkeys(table.columns)))
              if key not in table.columns]
-    robot_meta = {"mass_kg": robot.mass, "leg_length_m": robot.leg_length, "leg_stiffness_n_per_m": robot.stiffness,
-                  "gravity_mps2": robot.gravity}
-    return replace(table, columns=(*table.columns, *added), rows=tuple(rows), meta={**table.meta, "robot": robot_meta})
+    return replace(table, columns=(*table.columns, *added), rows=tuple(rows),
+                   meta={**table.meta, "robot": robot.si_record()})
 
 
 @with_options(*LEG, *GROUND, *GAIT, "start", "stop", "max_points", *ROBOT, *SI_GAIT)
@@ -215,8 +214,7 @@ def stability_command(given, as_json: JsonOpt = False) -> None:
         data = report.to_dict()
         data.pop("options")
         if robot is not None:  # the energy per unit mass and the robot it is for
-            data.update(mass_kg=robot.mass, leg_length_m=robot.leg_length, leg_stiffness_n_per_m=robot.stiffness,
-                        gravity_mps2=robot.gravity, energy_j=robot.to_si(report.energy, "energy"))
+            data.update(robot.si_record(), energy_j=robot.to_si(report.energy, "energy"))
         typer.echo(json.dumps(data, indent=2))
         return
     typer.echo(f"# {leg.kind} leg, r = {leg.stiffness:g}, energy {report.energy:.8g}: self-stable touchdown angles")

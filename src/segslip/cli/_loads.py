@@ -19,11 +19,16 @@ _COLUMNS = ("knee_angle", "status", "peak_leg_force", "peak_knee_torque", "peak_
 _UNITS = {"knee_angle": "deg", "peak_knee_torque": "m g l0"}  # the others: m g
 
 
-def _units(kind: str) -> dict:
-    """Column -> unit; the rotational knee spring's own load is a torque."""
+def _units(kind: str, robot=None) -> dict:
+    """Column -> unit; the rotational knee spring's own load is a torque. With a robot,
+    the SI columns (``_si_columns``) too."""
     units = {key: _UNITS.get(key, "m g") for key in _COLUMNS if key != "status"}
     if kind == "rotational-knee":
         units["peak_spring_force"] = "m g l0"
+    if robot is not None:
+        from ..model.units import SI_UNITS
+
+        units.update({si: SI_UNITS[quantity] for si, quantity in _si_columns(kind).values()})
     return units
 
 
@@ -78,14 +83,10 @@ def _print_si_rows(rows: list[dict], robot, kind: str) -> None:
 
 
 def _write_csv(rows: list[dict], path, kind: str, robot=None) -> None:
-    from ..model.units import SI_UNITS
-
-    units = _units(kind)
+    units = _units(kind, robot)
     columns = list(_COLUMNS)
     if robot is not None:  # the SI columns after the dimensionless ones
-        for si, quantity in _si_columns(kind).values():
-            columns.append(si)
-            units[si] = SI_UNITS[quantity]
+        columns += [si for si, _quantity in _si_columns(kind).values()]
     with open(path, "w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow([f"{key} [{units[key]}]" if key in units else key for key in columns])
@@ -161,16 +162,12 @@ def loads_command(
         else:
             _write_figure(rows, path, leg)
     if as_json:
-        units = _units(leg.kind)
-        data = {"rows": [{k: json_number(v) for k, v in row.items()} for row in rows], "units": units,
+        data = {"rows": [{k: json_number(v) for k, v in row.items()} for row in rows],
+                "units": _units(leg.kind, robot),
                 "options": {"leg": leg.kind, "stiffness": leg.stiffness, "segment_ratio": leg.segment_ratio,
                             "speed": speed, "height": height, **options}}
         if robot is not None:
-            from ..model.units import SI_UNITS
-
-            units.update({si: SI_UNITS[quantity] for si, quantity in _si_columns(leg.kind).values()})
-            data["robot"] = {"mass_kg": robot.mass, "leg_length_m": robot.leg_length,
-                             "leg_stiffness_n_per_m": robot.stiffness, "gravity_mps2": robot.gravity}
+            data["robot"] = robot.si_record()
         typer.echo(json.dumps(data, indent=2))
     else:
         _print_rows(rows, leg, speed, height)

@@ -598,8 +598,7 @@ class Given:
             return dict(data)
         from ..model.units import design_in_si, si_companions
 
-        out = {**data, "mass_kg": robot.mass, "leg_length_m": robot.leg_length,
-               "leg_stiffness_n_per_m": robot.stiffness, "gravity_mps2": robot.gravity}
+        out = {**data, **robot.si_record()}
         out.update(si_companions(robot, data))
         if leg is not None:
             out.update(design_in_si(robot, leg))

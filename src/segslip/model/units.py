@@ -74,6 +74,18 @@ class Robot:
         return {"mass": self.mass, "leg_length": self.leg_length, "leg_stiffness": self.stiffness,
                 "gravity": self.gravity}
 
+    def si_record(self) -> dict[str, float]:
+        """The robot as results record it, under SI keys: ``mass_kg``, ``leg_length_m``,
+        ``leg_stiffness_n_per_m``, ``gravity_mps2``.
+
+        Examples
+        --------
+        >>> Robot(20.0, 0.5, 7848.0).si_record()["leg_stiffness_n_per_m"]
+        7848.0
+        """
+        return {"mass_kg": self.mass, "leg_length_m": self.leg_length, "leg_stiffness_n_per_m": self.stiffness,
+                "gravity_mps2": self.gravity}
+
     @property
     def relative_stiffness(self) -> float:
         """r = k l0 / (m g) (eq. 8)."""
