@@ -412,11 +412,19 @@ def force_extension(p, z, z_new, K, h, Q, work, column):
 
 
 @jit_inline
+def extrema_wanted(p):
+    """Whether the stride finds its stance extrema (the deepest compression: shortest
+    leg, peak force, smallest knee angle); the scans' strides leave them out
+    (``P_NO_EXTREMA``)."""
+    return not p[P_NO_EXTREMA] > 0.0
+
+
+@jit_inline
 def detect_events(p, z_new, g_old, g_new):
     """Fill g_new at the step's end; whether any event crossed zero in its direction."""
     any_event = False
     event_values(z_new, p, g_new)
-    extrema = not p[P_NO_EXTREMA] > 0.0  # the deepest compression is an event only when asked for
+    extrema = extrema_wanted(p)  # the deepest compression is an event only when asked for
     for e in range(N_EVENTS):
         if crossed(event_direction(e), g_old[e], g_new[e]) and (extrema or e != EV_COMPRESSION):
             any_event = True
@@ -441,7 +449,7 @@ def handle_events(p, z, Q, g_old, g_new, work, min_length):
                 event_theta = theta
                 terminal = e
     e = np.int64(EV_COMPRESSION)  # int64 as in the loop above: one compiled locate_event
-    if not p[P_NO_EXTREMA] > 0.0 and crossed(1.0, g_old[e], g_new[e]):
+    if extrema_wanted(p) and crossed(1.0, g_old[e], g_new[e]):
         theta = locate_event(e, z, Q, p, g_old[e], g_new[e], work)
         if terminal < 0 or theta <= event_theta:
             rk.dense_eval(z, Q, theta, work, N_MECH)
@@ -703,8 +711,8 @@ def liftoff(p, z, stance_time, fall_time, foot_x, min_length, out):
     out[O_STRIDE_TIME] = stride_time
     out[O_STRIDE_LENGTH] = stride_length
     out[O_MEAN_SPEED] = stride_length / stride_time
-    if p[P_NO_EXTREMA] > 0.0:
-        return OK  # the extrema were not asked for: left NaN
+    if not extrema_wanted(p):
+        return OK  # left NaN
     if not min_length < np.inf:
         min_length = 1.0  # no interior minimum located (cannot happen after a touchdown)
     out[O_MIN_LENGTH] = min_length
