@@ -40,6 +40,11 @@ _DIMENSIONS = {
 QUANTITIES = tuple(_DIMENSIONS)
 
 
+#: a robot setting -> the key results record it under (``Robot.si_record``)
+_SI_RECORD_KEYS = {"mass": "mass_kg", "leg_length": "leg_length_m", "leg_stiffness": "leg_stiffness_n_per_m",
+                   "gravity": "gravity_mps2"}
+
+
 @dataclass(frozen=True)
 class Robot:
     """A robot in SI: body mass [kg], free leg length [m], leg stiffness [N/m], gravity [m/s^2]."""
@@ -75,16 +80,15 @@ class Robot:
                 "gravity": self.gravity}
 
     def si_record(self) -> dict[str, float]:
-        """The robot as results record it, under SI keys: ``mass_kg``, ``leg_length_m``,
-        ``leg_stiffness_n_per_m``, ``gravity_mps2``.
+        """``settings()`` as results record them, under SI keys (``mass_kg``,
+        ``leg_length_m``, ``leg_stiffness_n_per_m``, ``gravity_mps2``).
 
         Examples
         --------
         >>> Robot(20.0, 0.5, 7848.0).si_record()["leg_stiffness_n_per_m"]
         7848.0
         """
-        return {"mass_kg": self.mass, "leg_length_m": self.leg_length, "leg_stiffness_n_per_m": self.stiffness,
-                "gravity_mps2": self.gravity}
+        return {_SI_RECORD_KEYS[name]: value for name, value in self.settings().items()}
 
     @property
     def relative_stiffness(self) -> float:
