@@ -33,7 +33,7 @@ __getattr__, __dir__, _names = _lazy.attach(
                   "fixed_point", "fixed_point_batch", "fixed_point_grid", "fixed_points", "search_fixed_points",
                   "stability_windows"],
         "model": ["Ground", "LinearKneeLeg", "RotationalKneeLeg", "Robot", "Status", "StraightLeg", "build_ground",
-                  "build_leg", "make_leg"],
+                  "build_leg"],
         "stride_map": ["ApexMap", "StrideResult", "Tolerances", "si_stride", "stride", "strides"],
     },
 )

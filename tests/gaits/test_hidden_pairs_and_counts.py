@@ -223,7 +223,7 @@ _COUNTING = textwrap.dedent("""
     stance.stride_kernel = counting  # the solver calls it through the module (JIT off)
     rows = []
     for kind, args, speed, height in json.loads(sys.argv[1]):
-        leg = segslip.make_leg(kind, **args)
+        leg = segslip.model.leg_class(kind)(**args)
         p = core_parameters(leg, segslip.Ground(), DEFAULT_TOLERANCES, sensitivity=True)
         calls.update(all=0, full=0)
         result = segslip.fixed_point_batch(p[None, :], np.array([speed]), np.array([height]), parallel=False)

@@ -151,8 +151,9 @@ BAD_LEGS = [
     (lambda: segslip.Ground(stiffness_ratio=0.0), "stiffness_ratio"),
     (lambda: segslip.Ground(damping_ratio=-1.0), "damping_ratio"),
     (lambda: segslip.Ground(storage="kept"), "storage"),
-    (lambda: segslip.make_leg("telescopic", stiffness=20.0), "leg kind"),
-    (lambda: segslip.make_leg("straight", stiffness=20.0, knee_angle=3.0), "straight"),
+    (lambda: segslip.model.leg_class("telescopic"), "leg kind"),
+    (lambda: segslip.build_leg({"leg": "telescopic"}), "leg must be one of"),
+    (lambda: segslip.build_leg({"leg": "straight", "attachment": (0.3, 0.6)}), "unknown setting"),
 ]
 
 
@@ -163,7 +164,7 @@ def test_bad_leg_parameters_name_the_parameter(build, name):
 
 
 def test_legs_are_frozen_and_record_their_options():
-    """Route: a leg rebuilt by ``make_leg`` from nothing but its recorded ``to_dict`` has
+    """Route: a leg rebuilt by its kind's class (``leg_class``) from nothing but its recorded ``to_dict`` has
     the same force law, damper and touchdown stiffness as the original, for non-default
     options (so the record names every option that changes the computation)."""
     legs = [LinearKneeLeg(20.0, 1.2, 110.0, attachment=(0.3, 0.6), damping_ratio=0.2, normalization="knee",
@@ -174,8 +175,8 @@ def test_legs_are_frozen_and_record_their_options():
         with pytest.raises(AttributeError):
             leg.stiffness = 5.0  # type: ignore[misc]
         record = leg.to_dict()
-        rebuilt = segslip.make_leg(record.pop("kind"), **{k: tuple(v) if isinstance(v, list) else v
-                                                          for k, v in record.items()})
+        rebuilt = segslip.model.leg_class(record.pop("kind"))(**{k: tuple(v) if isinstance(v, list) else v
+                                                                 for k, v in record.items()})
         for length in (0.97, 0.85):
             assert rebuilt.force(length) == leg.force(length)  # the same arithmetic: bit-equal
         assert rebuilt.damper_coefficient == leg.damper_coefficient

@@ -234,13 +234,13 @@ def test_failures_never_report_nan_numbers():
 
 def test_result_records_inputs_and_options():
     """Route: the stride is re-run from nothing but its own record (leg rebuilt by
-    ``make_leg`` from ``options["leg"]``, ground from ``options["ground"]``, apex from
+    its kind's class (``segslip.model.leg_class``) from ``options["leg"]``, ground from ``options["ground"]``, apex from
     ``inputs``) and must come out bit-for-bit the same: the record names every input and
     option that changes the result."""
     leg = RotationalKneeLeg(20.0, 0.8, 100.0, damping_ratio=0.2, normalization="knee", damping="knee")
     r = stride(leg, **RUNNING_APEX, ground=Ground(50.0, 0.3, "returned"))
     record = dict(r.options["leg"])
-    rebuilt = segslip.make_leg(record.pop("kind"), **record)
+    rebuilt = segslip.model.leg_class(record.pop("kind"))(**record)
     again = stride(rebuilt, r.inputs["height"], r.inputs["speed"], r.inputs["touchdown_angle_deg"],
                    ground=Ground(**r.options["ground"]))
     for key in ("apex_height", "apex_speed", "leg_loss", "ground_loss", "peak_force", "min_leg_length"):

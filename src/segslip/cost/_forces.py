@@ -9,7 +9,7 @@ import numpy as np
 
 from .._core import legforce as core
 from .._core import loads as loads_core
-from ..model import Ground, RotationalKneeLeg, Status, make_leg, validate
+from ..model import Ground, Status, leg_class, validate
 from ._gait import _field, _gait_ok, find_fixed_point
 from ._losses import cost_of
 from ._mobility import mobility_of
@@ -69,7 +69,7 @@ def internal_forces(leg, lengths) -> dict:
     out["shank_axial"] = force * cos_foot
     out["thigh_shear"] = force * sin_hip
     out["shank_shear"] = force * sin_foot
-    if isinstance(leg, RotationalKneeLeg):
+    if leg.knee_spring == "rotational":
         out["spring_force"] = leg.spring_constant * (leg.rest_knee_angle - phi)
         out["knee_joint_force"] = np.abs(force)
         return out
@@ -318,7 +318,7 @@ def knee_angle_load_table(kind: str = "linear-knee", stiffness: float = 20.0, se
     Parameters
     ----------
     kind : str
-        A knee leg kind (``segslip.make_leg``).
+        A knee leg kind (``segslip.model.LEGS``).
     stiffness, segment_ratio : float
         Leg parameters.
     knee_angles : sequence of float
@@ -328,7 +328,7 @@ def knee_angle_load_table(kind: str = "linear-knee", stiffness: float = 20.0, se
     ground : Ground, optional
         The compliant ground.
     **leg_options
-        Further keywords of ``segslip.make_leg``.
+        Further keywords of the kind's class (``segslip.model.leg_class(kind)``).
 
     Returns
     -------
@@ -344,8 +344,8 @@ def knee_angle_load_table(kind: str = "linear-knee", stiffness: float = 20.0, se
     """
     rows = []
     for angle in knee_angles:
-        leg = make_leg(kind, stiffness=stiffness, segment_ratio=segment_ratio, knee_angle=float(angle),
-                       **leg_options)
+        leg = leg_class(kind)(stiffness=stiffness, segment_ratio=segment_ratio, knee_angle=float(angle),
+                              **leg_options)
         gait = find_fixed_point(leg, speed, height, ground)
         row: dict = {"knee_angle": float(angle)}
         if gait is None:

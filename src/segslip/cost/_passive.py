@@ -14,7 +14,7 @@ from .._core import actuated as ac
 from .._core import actuated_stance as ast
 from .._core import legforce as core
 from .._core import stance as st
-from ..model import Ground, Status, make_leg
+from ..model import Ground, Status, leg_class
 from ..model import validate as check
 from ..stride_map import check_apex, check_ground, check_leg
 from ._gait import _field, _gait_ok, find_fixed_point
@@ -434,7 +434,7 @@ def passive_check_table(kind: str = "straight", stiffness: float = 20.0,
     Parameters
     ----------
     kind : str
-        Leg kind (``segslip.make_leg``).
+        Leg kind (``segslip.model.LEGS``).
     stiffness : float
         Leg stiffness.
     damping_ratios, ground_stiffness_ratios : sequence of float
@@ -448,7 +448,7 @@ def passive_check_table(kind: str = "straight", stiffness: float = 20.0,
     integrator : {"compiled", "radau"}
         The route of the actuated strides (``actuated_stride``).
     **leg_options
-        Further keywords of ``segslip.make_leg``.
+        Further keywords of the kind's class (``segslip.model.leg_class(kind)``).
 
     Returns
     -------
@@ -465,7 +465,7 @@ def passive_check_table(kind: str = "straight", stiffness: float = 20.0,
     rows = []
     for zeta in damping_ratios:
         for ratio in ground_stiffness_ratios:
-            leg = make_leg(kind, stiffness=stiffness, damping_ratio=float(zeta), **leg_options)
+            leg = leg_class(kind)(stiffness=stiffness, damping_ratio=float(zeta), **leg_options)
             ground = Ground(stiffness_ratio=float(ratio), damping_ratio=ground_damping_ratio)
             result = passive_check(leg, speed, height, ground, integrator=integrator)
             rows.append({"zeta": float(zeta), "ground_stiffness_ratio": float(ratio), "status": result.status,

@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..model import Ground, Robot, make_leg
+from ..model import LEGS, Ground, Robot, build_leg, leg_class
 from ..model import options
 from ..model import validate as check
 
@@ -30,7 +30,8 @@ MAP_QUANTITIES: dict[str, tuple[str, str, str | None]] = {
     "stable window": ("stability_window_width", "stable-window width [deg]", "max"),
     "peak knee torque": ("peak_knee_torque", "peak knee torque [m g l0]", "min"),
 }
-PLANE_KINDS = ("linear-knee", "rotational-knee")
+#: the leg kinds with a knee: the plane is segment_ratio x knee_angle
+PLANE_KINDS = tuple(kind for kind, cls in LEGS.items() if cls.segmented)
 #: the controls checked by their setting's declaration, in the order of the page
 VALIDATED = ("stiffness", "speed", "height", "damping_ratio", "p1", "p2", "normalization", "damping",
              "ground_stiffness_ratio", "ground_damping_ratio", "ground_storage", "omega_at", "omega_units")
@@ -94,12 +95,14 @@ class DesignControls:
     def leg(self, segment_ratio: float, knee_angle: float):
         """The leg at one cell; the leg classes' ValueError names a bad parameter."""
         check.choice("leg kind", self.kind, PLANE_KINDS)
-        values: dict[str, Any] = {"stiffness": self.stiffness, "segment_ratio": segment_ratio,
+        values: dict[str, Any] = {"leg": self.kind, "stiffness": self.stiffness, "segment_ratio": segment_ratio,
                                   "knee_angle": knee_angle, "damping_ratio": self.damping_ratio,
                                   "normalization": self.normalization, "damping": self.damping}
-        if self.kind == "linear-knee":
-            values["attachment"] = (self.p1, self.p2)
-        return make_leg(self.kind, **values)
+        return build_leg({**values, **self._kind_settings()})
+
+    def _kind_settings(self) -> dict[str, Any]:
+        """The controls only some kinds take (``p1``, ``p2``), for a kind that takes them."""
+        return {name: getattr(self, name) for name in ("p1", "p2") if name in leg_class(self.kind).settings}
 
     def ground(self) -> Ground:
         """The ground the controls describe."""
@@ -118,7 +121,7 @@ class DesignControls:
         setting), then the leg, ground and robot built."""
         check.choice("leg kind", self.kind, PLANE_KINDS)
         for name in VALIDATED:
-            if name in ("p1", "p2") and self.kind != "linear-knee":
+            if options.SETTINGS[name].group == "leg" and name not in leg_class(self.kind).settings:
                 continue
             options.check(name, getattr(self, name))
         self.leg(1.0, 110.0)
@@ -131,8 +134,7 @@ class DesignControls:
                   "normalization": self.normalization, "damping": self.damping, "speed": self.speed,
                   "height": self.height, "ground_stiffness_ratio": self.ground_stiffness_ratio,
                   "ground_damping_ratio": self.ground_damping_ratio, "ground_storage": self.ground_storage}
-        if self.kind == "linear-knee":
-            values.update(p1=self.p1, p2=self.p2)
+        values.update(self._kind_settings())
         return values
 
     def options(self) -> dict[str, Any]:
@@ -225,9 +227,9 @@ def _si_numbers(leg, gait, numbers: dict, robot: Robot) -> dict:
     if leg.segment_lengths is not None:
         thigh, shank = leg.segment_lengths
         si.update(thigh_m=robot.to_si(thigh, "length"), shank_m=robot.to_si(shank, "length"))
-    spring_unit = "rotational_stiffness" if leg.kind == "rotational-knee" else "stiffness"
-    si["knee_spring_constant"] = robot.to_si(leg.spring_constant, spring_unit)
-    si["knee_spring_unit"] = "N m/rad" if leg.kind == "rotational-knee" else "N/m"
+    torque = leg.spring_load == "torque"
+    si["knee_spring_constant"] = robot.to_si(leg.spring_constant, "rotational_stiffness" if torque else "stiffness")
+    si["knee_spring_unit"] = "N m/rad" if torque else "N/m"
     if gait is None or not gait.ok:
         return si
     si["apex_speed_mps"] = robot.to_si(numbers["apex_speed"], "speed")
@@ -291,7 +293,7 @@ def _spec_tables(result: DesignResult) -> dict:
     controls = result.controls
     leg = {"kind": controls.kind, "stiffness": controls.stiffness, "segment_ratio": result.segment_ratio,
            "knee_angle": result.knee_angle}
-    if controls.kind == "linear-knee":
+    if "p1" in leg_class(controls.kind).settings:  # the spec's [leg] table names the pair attachment
         leg["attachment"] = [controls.p1, controls.p2]
     leg.update(damping_ratio=controls.damping_ratio, normalization=controls.normalization,
                damping=controls.damping)

@@ -12,7 +12,8 @@ __getattr__, __dir__, __all__ = _lazy.attach(
     submodules=["legs", "options", "status", "units", "validate"],
     submod_attrs={
         "legs": ["DAMPING_RULES", "GROUND_STORAGE", "LEG_KINDS", "NORMALIZATIONS", "Ground", "Leg",
-                 "LinearKneeLeg", "RotationalKneeLeg", "StraightLeg", "build_ground", "build_leg", "make_leg"],
+                 "LEGS", "LinearKneeLeg", "RotationalKneeLeg", "StraightLeg", "build_ground", "build_leg",
+                 "contract_gaps", "leg_class", "leg_types", "register_leg"],
         "status": ["Status"],
         "units": ["QUANTITIES", "SI_COMPANIONS", "Robot", "design_in_si", "model_values", "robot_from_settings",
                   "si_companions"],

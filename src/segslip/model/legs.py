@@ -4,6 +4,49 @@ Angles in this public API are degrees. ``stiffness`` is the dimensionless relati
 stiffness ``r = k l0 / (m g)``; with ``normalization="knee"`` it is the knee spring
 constant itself (``rk`` of the linear knee spring, ``c`` of the rotational one). Every
 leg packs itself into the float vector the compiled core reads (``packed``).
+
+Leg kinds are an extension point: ``LEGS`` maps each kind's name to its class, and code
+above ``segslip.model`` asks a leg (or ``leg_class(kind)``) what it is, never its name.
+
+Adding a leg kind (docs/extending-legs.md has the full recipe): a leg class derives
+from ``_Leg``, is a frozen dataclass whose fields are its parameters (validated in
+``__post_init__``), and is registered with ``@register_leg``, which refuses a class that
+misses any of ``LEG_CONTRACT`` and names what is missing (``contract_gaps(cls)``). It
+declares, as class attributes:
+
+``kind``
+    Its name on the command line, in TOML specs and in records (``--leg KIND``); also
+    listed in ``options.LEG_KINDS``, which the command line reads without numba.
+``code``
+    Its integer code in the compiled core (``_core.legforce``: ``p[P_KIND]``).
+``segmented``
+    Whether it has a knee (thigh and shank): True gives it ``segment_lengths``, a knee
+    angle, mobility (eq. 18) and internal loads.
+``knee_spring``
+    ``"linear"`` (a spring across the knee), ``"rotational"`` (a torsion spring at the
+    knee) or None (no knee).
+``spring_load``
+    What the spring's own load is: ``"force"`` [m g] or ``"torque"`` [m g l0]; it sets
+    the units of the spring constant, damper and peak spring load in SI (N/m or N m/rad).
+
+and defines ``_p`` (its packed vector: ``p[P_KIND] = code`` and the slots its force law
+reads). ``settings``, the flat setting names it takes, is derived from the settings whose
+``legs=`` name the kind in ``options.SETTINGS`` (declared there with range and help);
+``from_settings`` maps them onto the class's fields (override it when they differ, as
+the linear knee's ``p1``, ``p2`` -> ``attachment``). The compiled core switches on
+``code`` in these places, each of which a new kind must extend:
+
+- ``_core/legforce.py``: ``force_and_slope`` (F and dF/dl), ``spring_coordinate``,
+  ``spring_rate_factor``, ``knee_torque``, ``peak_force_on`` (straight: no search);
+- ``_core/actuated.py``: ``spring_energy``;
+- ``_core/loads.py``: ``load_value`` (axial loads of a segmented leg);
+- ``_core/stance.py``: the stance right-hand side (mobility integrand of a segmented
+  leg), ``fold_certain`` (the rotational knee's fold barrier) and ``liftoff``
+  (the smallest knee angle of a segmented leg).
+
+The reference backend (``stride_map/_reference.py``) keeps its own force laws on purpose
+(it checks the core): ``ReferenceLeg.coordinate``, ``_design_geometry`` and
+``_leg_from_packed`` switch on the code too.
 """
 
 from __future__ import annotations
@@ -25,9 +68,25 @@ _DEFAULT = options.defaults()
 
 
 class _Leg:
-    """Behaviour common to every leg; subclasses provide ``_core_parameters``."""
+    """Behaviour common to every leg; a leg kind provides ``LEG_CONTRACT`` (module docstring)."""
 
     kind: ClassVar[str]
+    code: ClassVar[int]
+    segmented: ClassVar[bool]
+    knee_spring: ClassVar[str | None]
+    spring_load: ClassVar[str]
+    settings: ClassVar[tuple[str, ...]]
+
+    def __init_subclass__(cls, **keywords) -> None:
+        super().__init_subclass__(**keywords)
+        kind = cls.__dict__.get("kind")
+        if isinstance(kind, str) and kind in LEG_KINDS:  # declared once, in options.SETTINGS
+            cls.settings = options.leg_settings(kind)
+
+    @classmethod
+    def from_settings(cls, resolved: Mapping[str, Any]) -> "_Leg":
+        """The leg of ``resolved`` settings (``options.resolve``): one field per setting."""
+        return cls(**{name: resolved[name] for name in cls.settings})  # type: ignore[call-arg]
 
     # ---- what a subclass defines ----
     @cached_property
@@ -124,6 +183,105 @@ class _Leg:
         return {key: list(value) if isinstance(value, list) else value for key, value in self._record.items()}
 
 
+#: what a leg class declares itself to be a leg kind (module docstring); ``_Leg`` derives
+#: ``settings`` and gives the rest (the laws, ``packed``, ``to_dict``) from ``_p``
+LEG_CONTRACT = ("kind", "code", "segmented", "knee_spring", "spring_load", "_p")
+_CAPABILITIES = {"segmented": (True, False), "knee_spring": ("linear", "rotational", None),
+                 "spring_load": ("force", "torque")}
+
+#: kind name -> leg class: every leg kind there is (``register_leg`` adds one)
+LEGS: dict[str, type[_Leg]] = {}
+
+
+def contract_gaps(cls: type) -> list[str]:
+    """What ``cls`` lacks to be a leg kind, each named with the reason; empty when it is one.
+
+    Examples
+    --------
+    >>> contract_gaps(StraightLeg)
+    []
+    >>> class Telescopic(_Leg):
+    ...     kind = "telescopic"
+    >>> for gap in contract_gaps(Telescopic)[:2]:
+    ...     print(gap)
+    kind 'telescopic' is not in options.LEG_KINDS (add it there, and name it in the legs= of its settings)
+    code (its integer code in the compiled core, p[P_KIND])
+    """
+    gaps = []
+    kind = getattr(cls, "kind", None)
+    if not isinstance(kind, str):
+        gaps.append("kind (its name on the command line and in specs)")
+    elif kind not in LEG_KINDS:
+        gaps.append(f"kind {kind!r} is not in options.LEG_KINDS (add it there, and name it in the legs= of its "
+                    "settings)")
+    if not isinstance(getattr(cls, "code", None), int):
+        gaps.append("code (its integer code in the compiled core, p[P_KIND])")
+    else:
+        taken = {other.code: name for name, other in LEGS.items() if other is not cls and name != kind}
+        if cls.code in taken:
+            gaps.append(f"code {cls.code} is taken by {taken[cls.code]!r}")
+    for name, allowed in _CAPABILITIES.items():
+        if not hasattr(cls, name):
+            gaps.append(f"{name} (one of {', '.join(map(repr, allowed))})")
+        elif getattr(cls, name) not in allowed:
+            gaps.append(f"{name} = {getattr(cls, name)!r}, not one of {', '.join(map(repr, allowed))}")
+    if not isinstance(getattr(cls, "settings", None), tuple):
+        gaps.append("settings (derived from options.SETTINGS once kind is in options.LEG_KINDS)")
+    if not (isinstance(cls, type) and issubclass(cls, _Leg)):
+        gaps.append("the base class segslip.model.legs._Leg")
+    else:
+        if not any("_p" in vars(base) for base in cls.__mro__ if base is not _Leg):
+            gaps.append("_p (the packed parameter vector the compiled core reads)")
+        if getattr(cls, "segmented", False) is True and cls.segment_lengths is _Leg.segment_lengths:
+            gaps.append("segment_lengths (a segmented leg's (l1, l2); _KneeMixin gives them)")
+    if not dataclasses.is_dataclass(cls) or not cls.__dataclass_params__.frozen:  # type: ignore[attr-defined]
+        gaps.append("@dataclass(frozen=True) (its fields are its parameters)")
+    elif cls.from_settings.__func__ is _Leg.from_settings.__func__ and isinstance(getattr(cls, "settings", None),
+                                                                                  tuple):
+        fields = {item.name for item in dataclasses.fields(cls)}
+        unknown = [name for name in cls.settings if name not in fields]
+        if unknown:
+            gaps.append(f"from_settings (settings {', '.join(unknown)} are not fields of the class)")
+    return gaps
+
+
+def register_leg(cls: type) -> type:
+    """Make ``cls`` a leg kind (a class decorator): refused, naming every gap, when it
+    misses part of ``LEG_CONTRACT``.
+
+    Raises
+    ------
+    TypeError
+        Listing ``contract_gaps(cls)``.
+    """
+    gaps = contract_gaps(cls)
+    if gaps:
+        raise TypeError(f"{getattr(cls, '__name__', cls)!r} is not a complete leg kind; it lacks: " + "; ".join(gaps))
+    LEGS[cls.kind] = cls  # type: ignore[attr-defined]
+    return cls
+
+
+def leg_class(kind: str) -> type[_Leg]:
+    """The class of a leg kind by name (``straight``, ``linear-knee``, ``rotational-knee``).
+
+    Raises
+    ------
+    ValueError
+        An unknown kind, naming the valid ones.
+
+    Examples
+    --------
+    >>> leg_class("rotational-knee").spring_load
+    'torque'
+    """
+    return LEGS[check.choice("leg kind", kind, tuple(LEGS))]
+
+
+def leg_types() -> tuple[type[_Leg], ...]:
+    """Every leg class, for ``isinstance`` checks."""
+    return tuple(LEGS.values())
+
+
 def _damper_for(rule: str, damping_ratio: float, damper: float | None, touchdown_stiffness: float,
                 spring_constant: float, rate_at_touchdown: float) -> float:
     """docs/model.md choice ``damping``: the damper on the spring's own coordinate."""
@@ -144,6 +302,7 @@ def _check_damping(rule: str, damper: float | None) -> None:
         raise ValueError(f'damper is only used with damping="direct", got damping={rule!r}')
 
 
+@register_leg
 @dataclass(frozen=True)
 class StraightLeg(_Leg):
     """Prismatic spring leg, F = r (1 - l), damper b* = 2 zeta sqrt(r) on l_dot (eq. 1)."""
@@ -154,6 +313,10 @@ class StraightLeg(_Leg):
     damper: float | None = None
 
     kind: ClassVar[str] = "straight"
+    code: ClassVar[int] = core.STRAIGHT
+    segmented: ClassVar[bool] = False
+    knee_spring: ClassVar[str | None] = None
+    spring_load: ClassVar[str] = "force"
 
     def __post_init__(self) -> None:
         for name in ("stiffness", "damping_ratio"):
@@ -163,7 +326,7 @@ class StraightLeg(_Leg):
     @cached_property
     def _p(self) -> np.ndarray:
         p = np.zeros(core.N_PARAMS)
-        p[core.P_KIND] = core.STRAIGHT
+        p[core.P_KIND] = self.code
         p[core.P_SPRING] = self.stiffness
         p[core.P_L_MIN] = -1.0  # never folds: the hip meets the ground first
         p[core.P_L_MAX] = math.inf
@@ -244,10 +407,10 @@ class _KneeMixin:
             omega = omega / ((l1 + l2) ** 2 / 4.0)
         return float(omega) if np.ndim(omega) == 0 else omega
 
-    def _base_vector(self, kind_code: int) -> np.ndarray:
+    def _base_vector(self) -> np.ndarray:
         l1, l2 = self.segment_lengths
         p = np.zeros(core.N_PARAMS)
-        p[core.P_KIND] = kind_code
+        p[core.P_KIND] = self.code  # type: ignore[attr-defined]
         p[core.P_THIGH] = l1
         p[core.P_SHANK] = l2
         p[core.P_REST_KNEE] = self.rest_knee_angle
@@ -262,6 +425,7 @@ class _KneeMixin:
         _check_linkage(self.segment_ratio, self.knee_angle)  # type: ignore[attr-defined]
 
 
+@register_leg
 @dataclass(frozen=True)
 class LinearKneeLeg(_KneeMixin, _Leg):
     """Two-segment leg with a linear spring across the knee (eq. 2, the paper's model).
@@ -280,6 +444,16 @@ class LinearKneeLeg(_KneeMixin, _Leg):
     damper: float | None = None
 
     kind: ClassVar[str] = "linear-knee"
+    code: ClassVar[int] = core.LINEAR_KNEE
+    segmented: ClassVar[bool] = True
+    knee_spring: ClassVar[str | None] = "linear"
+    spring_load: ClassVar[str] = "force"
+
+    @classmethod
+    def from_settings(cls, resolved: Mapping[str, Any]) -> "LinearKneeLeg":
+        """The settings' ``p1`` and ``p2`` are the field ``attachment``."""
+        parameters = {name: resolved[name] for name in cls.settings if name not in ("p1", "p2")}
+        return cls(**parameters, attachment=(resolved["p1"], resolved["p2"]))
 
     def __post_init__(self) -> None:
         self._validate_knee()
@@ -304,7 +478,7 @@ class LinearKneeLeg(_KneeMixin, _Leg):
         else:
             spring = self.stiffness
         touchdown_stiffness = spring * rate_at_touchdown**2
-        p = self._base_vector(core.LINEAR_KNEE)
+        p = self._base_vector()
         p[core.P_SPRING] = spring
         p[core.P_LK_A] = a_coef
         p[core.P_LK_B] = b_coef
@@ -320,6 +494,7 @@ class LinearKneeLeg(_KneeMixin, _Leg):
         return self.attachment[0] * l1, self.attachment[1] * l2
 
 
+@register_leg
 @dataclass(frozen=True)
 class RotationalKneeLeg(_KneeMixin, _Leg):
     """Two-segment leg with a rotational knee spring, torque c (phi0 - phi)
@@ -334,6 +509,10 @@ class RotationalKneeLeg(_KneeMixin, _Leg):
     damper: float | None = None
 
     kind: ClassVar[str] = "rotational-knee"
+    code: ClassVar[int] = core.ROTATIONAL_KNEE
+    segmented: ClassVar[bool] = True
+    knee_spring: ClassVar[str | None] = "rotational"
+    spring_load: ClassVar[str] = "torque"
 
     def __post_init__(self) -> None:
         self._validate_knee()
@@ -344,7 +523,7 @@ class RotationalKneeLeg(_KneeMixin, _Leg):
         lever = l1 * l2 * math.sin(self.rest_knee_angle)  # 1 / (dphi/dl at l = 1)
         spring = self.stiffness * lever**2 if self.normalization == "touchdown" else self.stiffness
         touchdown_stiffness = spring / lever**2
-        p = self._base_vector(core.ROTATIONAL_KNEE)
+        p = self._base_vector()
         p[core.P_SPRING] = spring
         p[core.P_DAMPER] = _damper_for(self.damping, self.damping_ratio, self.damper,
                                        touchdown_stiffness, spring, 1.0 / lever)
@@ -395,24 +574,12 @@ class Ground:
 Leg = StraightLeg | LinearKneeLeg | RotationalKneeLeg
 
 
-def make_leg(kind: str, **parameters) -> Leg:
-    """A leg from its kind name (``straight``, ``linear-knee``, ``rotational-knee``)."""
-    check.choice("leg kind", kind, LEG_KINDS)
-    cls = {"straight": StraightLeg, "linear-knee": LinearKneeLeg, "rotational-knee": RotationalKneeLeg}[kind]
-    try:
-        return cls(**parameters)
-    except TypeError as error:  # unknown keyword: name it plainly
-        raise ValueError(f"{kind} leg: {error}") from None
-
-
-_LEG_CLASSES = {"straight": StraightLeg, "linear-knee": LinearKneeLeg, "rotational-knee": RotationalKneeLeg}
-
-
 def build_leg(values: Mapping[str, Any] | None = None, *, typed: Mapping[str, str] | None = None) -> Leg:
     """The leg a flat mapping of settings describes, defaults filled in.
 
-    The one leg builder of the command line, the sweep spec and the studies
-    (``segslip.model.options`` declares every name, default and range).
+    The one leg factory: of the command line, the sweep spec, the studies and the API
+    (``segslip.model.options`` declares every name, default and range). A leg's own
+    record (``to_dict``) rebuilds as ``leg_class(record.pop("kind"))(**record)``.
 
     Parameters
     ----------
@@ -427,6 +594,7 @@ def build_leg(values: Mapping[str, Any] | None = None, *, typed: Mapping[str, st
     Returns
     -------
     StraightLeg or LinearKneeLeg or RotationalKneeLeg
+        The class ``LEGS[values["leg"]]``, built by its ``from_settings``.
 
     Raises
     ------
@@ -441,11 +609,7 @@ def build_leg(values: Mapping[str, Any] | None = None, *, typed: Mapping[str, st
     StraightLeg(stiffness=15.0, damping_ratio=0.1, damping='reflected', damper=None)
     """
     resolved = options.resolve(dict(values or {}), typed)
-    kind = resolved["leg"]
-    parameters = {name: resolved[name] for name in options.leg_settings(kind) if name not in ("p1", "p2")}
-    if kind == "linear-knee":
-        parameters["attachment"] = (resolved["p1"], resolved["p2"])
-    return _LEG_CLASSES[kind](**parameters)
+    return LEGS[resolved["leg"]].from_settings(resolved)
 
 
 def build_ground(values: Mapping[str, Any] | None = None, *, typed: Mapping[str, str] | None = None) -> Ground:
