@@ -19,11 +19,18 @@ _COLUMNS = ("knee_angle", "status", "peak_leg_force", "peak_knee_torque", "peak_
 _UNITS = {"knee_angle": "deg", "peak_knee_torque": "m g l0"}  # the others: m g
 
 
+def _torque(kind: str) -> bool:
+    """Whether the kind's spring load is a torque (its ``spring_load``): in m g l0, N m."""
+    from ..model import leg_class
+
+    return leg_class(kind).spring_load == "torque"
+
+
 def _units(kind: str, robot=None) -> dict:
     """Column -> unit; the rotational knee spring's own load is a torque. With a robot,
     the SI columns (``_si_columns``) too."""
     units = {key: _UNITS.get(key, "m g") for key in _COLUMNS if key != "status"}
-    if kind == "rotational-knee":
+    if _torque(kind):
         units["peak_spring_force"] = "m g l0"
     if robot is not None:
         from ..model.units import SI_UNITS
@@ -37,7 +44,7 @@ def _si_columns(kind: str) -> dict:
     knee torque (and a rotational knee spring's own load) in N m."""
     from ..model.units import SI_COMPANIONS
 
-    spring = ("peak_spring_torque_nm", "torque") if kind == "rotational-knee" else ("peak_spring_force_n", "force")
+    spring = ("peak_spring_torque_nm", "torque") if _torque(kind) else ("peak_spring_force_n", "force")
     return {key: spring if key == "peak_spring_force" else SI_COMPANIONS[key]
             for key in _COLUMNS if key == "peak_spring_force" or key in SI_COMPANIONS}  # in _COLUMNS order
 
@@ -61,7 +68,7 @@ def _shown(value) -> str:
 def _print_rows(rows: list[dict], leg, speed: float, height: float) -> None:
     typer.echo(f"# leg {leg.kind}, r = {leg.stiffness:g}, lambda = {leg.segment_ratio:g}, passive gait at apex "
                f"speed {speed:g}, height {height:g}; peaks of |load| over the stance")
-    spring = "torque [m g l0]" if leg.kind == "rotational-knee" else "force [m g]"
+    spring = "torque [m g l0]" if leg.spring_load == "torque" else "force [m g]"
     typer.echo(f"# knee torque [m g l0], forces [m g], spring {spring}; '-' where no gait exists at that rest "
                "knee angle")
     header = ("phi0_deg", "status", "leg_force", "knee_torque", "thigh_axial", "shank_axial", "spring_force",
@@ -74,7 +81,7 @@ def _print_rows(rows: list[dict], leg, speed: float, height: float) -> None:
 def _print_si_rows(rows: list[dict], robot, kind: str) -> None:
     typer.echo(f"# in SI for the robot: mass {robot.mass:g} kg, leg length {robot.leg_length:g} m, leg stiffness "
                f"{robot.stiffness:g} N/m, gravity {robot.gravity:g} m/s^2")
-    spring = "spring_Nm" if kind == "rotational-knee" else "spring_N"
+    spring = "spring_Nm" if _torque(kind) else "spring_N"
     header = ("phi0_deg", "leg_force_N", "knee_torque_Nm", "thigh_axial_N", "shank_axial_N", spring, "knee_joint_N")
     typer.echo("  ".join(f"{h:>14}" for h in header))
     columns = ["knee_angle"] + [si for si, _quantity in _si_columns(kind).values()]
@@ -145,8 +152,11 @@ def loads_command(
     angles = number_list("--knee-angles", knee_angles, "knee_angle")
     path = None if out is None else check_output_file("--out", out, _SUFFIXES)
     leg = given.leg()  # validates every leg option
-    if leg.segment_lengths is None:
-        raise ValueError(f"--leg {leg.kind}: the loads command needs a knee leg (linear-knee or rotational-knee)")
+    if not leg.segmented:
+        from ..model import LEGS
+
+        knees = " or ".join(kind for kind, cls in LEGS.items() if cls.segmented)
+        raise ValueError(f"--leg {leg.kind}: the loads command needs a knee leg ({knees})")
     options = {key: tuple(value) if isinstance(value, list) else value for key, value in leg.to_dict().items()
                if key not in ("kind", "stiffness", "segment_ratio", "knee_angle")}
     speed, height = given.model_value("speed"), given.model_value("height")  # --speed-mps/--height-m converted

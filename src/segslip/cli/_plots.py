@@ -11,6 +11,7 @@ from typing import Annotated, Optional
 
 import typer
 
+from ..model.options import LEG_KINDS
 from ._options import GROUND, LEG, SegslipGroup, add_command, check_input_file, check_output_file, with_options
 
 plot_app = typer.Typer(cls=SegslipGroup, add_completion=False, no_args_is_help=True, rich_markup_mode=None,
@@ -173,7 +174,7 @@ def plot_legs_command(
     given,
     design: Annotated[Optional[list[str]], typer.Option(
         "--design", metavar="KIND[:name=value,...]",
-        help="A leg design, repeatable: KIND straight, linear-knee or rotational-knee, names "
+        help=f"A leg design, repeatable: KIND {', '.join(LEG_KINDS[:-1])} or {LEG_KINDS[-1]}, names "
              + ", ".join(_DESIGN_NAMES) + ". Default: one of each kind.")] = None,
     out: LegsOut = "legs.png",
 ) -> None:
@@ -196,7 +197,7 @@ def plot_legs_command(
     path = check_output_file("--out", out, _IMAGE_SUFFIXES)
     base = {name: given.values[name] for name in ("stiffness", "segment_ratio", "knee_angle", "p1", "p2")
             if name in given.values}
-    legs = [parse_design(spec, base) for spec in design or ["straight", "linear-knee", "rotational-knee"]]
+    legs = [parse_design(spec, base) for spec in design or LEG_KINDS]
     _agg()
     from ..plots import plot_legs
 

@@ -319,7 +319,10 @@ def check_robot_stiffness(robot: Robot, values: Mapping[str, Any], typed: Mappin
     """
     typed = dict(typed or {})
     stiffness_label, robot_label = typed.get("stiffness", "stiffness"), typed.get("leg_stiffness", "leg_stiffness")
-    if values.get("leg") == "rotational-knee" and values.get("normalization") == "knee":
+    from .legs import LEGS  # here: the leg classes load numba, which this module does not need
+
+    kind = LEGS.get(values.get("leg"))  # type: ignore[arg-type]
+    if kind is not None and kind.spring_load == "torque" and values.get("normalization") == "knee":
         raise ValueError(f"{robot_label} [N/m] cannot give a rotational knee spring's own constant (normalization = "
                          "knee, in N m/rad): use normalization = touchdown with the robot, or give stiffness "
                          "(c in m g l0) without one")
@@ -367,7 +370,7 @@ def design_in_si(robot: Robot, leg) -> dict[str, float | None]:
     if hasattr(leg, "attachment_lengths"):
         thigh_end, shank_end = leg.attachment_lengths
         out["spring_thigh_end_mm"], out["spring_shank_end_mm"] = thigh_end * millimetres, shank_end * millimetres
-    if leg.kind == "rotational-knee":
+    if leg.spring_load == "torque":
         out["knee_spring_nm_per_rad"] = robot.to_si(leg.spring_constant, "rotational_stiffness")
         out["knee_damper_nms_per_rad"] = robot.to_si(leg.damper_coefficient, "rotational_damping")
     else:

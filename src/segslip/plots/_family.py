@@ -18,6 +18,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from ..gaits import FAMILY_COLUMNS, GaitTable
+from ..model import LEGS
 from ._style import PALETTE, STABLE_COLOR, UNSTABLE_COLOR, flatten_axes, label, new_figure, style
 
 #: the marked point kinds of a family's ``point`` column
@@ -175,7 +176,7 @@ def _leg_text(leg: Mapping) -> str:
     """A leg record (``Leg.to_dict()``) in words."""
     kind = str(leg.get("kind", "?"))
     text = f"{kind.replace('-', ' ')} leg, r = {leg.get('stiffness', math.nan):g}"
-    if kind != "straight":
+    if getattr(LEGS.get(kind), "segmented", True):  # a record of an unknown kind: show what there is
         text += f", lambda = {leg.get('segment_ratio', math.nan):g}, phi0 = {leg.get('knee_angle', math.nan):g} deg"
     if "attachment" in leg:
         text += f", p1, p2 = {leg['attachment'][0]:g}, {leg['attachment'][1]:g}"

@@ -173,7 +173,7 @@ def _design_geometry(leg) -> dict:
     shank = 1.0 / math.sqrt(leg.segment_ratio**2 + 1.0 - 2.0 * leg.segment_ratio * math.cos(knee))
     thigh = leg.segment_ratio * shank
     geometry = dict(thigh=thigh, shank=shank, rest_knee=knee)
-    if leg.kind == "linear-knee":
+    if leg.knee_spring == "linear":
         a, c = leg.attachment[0] * thigh, leg.attachment[1] * shank
         geometry.update(ends_product=a * c, ends_square_sum=a * a + c * c)
     return geometry
@@ -199,8 +199,7 @@ def reference_leg(leg) -> ReferenceLeg:
     >>> abs(reference_leg(leg).spring / leg.spring_constant - 1.0) < 1e-12
     True
     """
-    kind = {"straight": core.STRAIGHT, "linear-knee": core.LINEAR_KNEE,
-            "rotational-knee": core.ROTATIONAL_KNEE}[leg.kind]
+    kind = leg.code
     geometry = {} if kind == core.STRAIGHT else _design_geometry(leg)
     unit = ReferenceLeg(kind, 1.0, 0.0, **geometry)
     rate = unit.rate(1.0)  # dq/dl at touchdown: V''(1) = k rate^2 at the rest length

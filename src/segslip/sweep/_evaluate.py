@@ -21,7 +21,7 @@ from .._core import legforce as core
 from .._core import stance as st
 from ..cost import LOAD_PEAKS, mobility_array, peak_loads_array, performance_index_array
 from ..gaits import fixed_point_batch, stable_window_widths
-from ..model import build_ground, build_leg, options
+from ..model import LEGS, build_ground, build_leg, leg_class, options
 from ..stride_map import DEFAULT_TOLERANCES, core_parameters
 from ._outputs import OPTIONAL_OUTPUTS, SI_OUTPUTS, dataset_attributes, fill_value
 from ._si import si_outputs
@@ -160,7 +160,7 @@ def outputs_from_batch(rows, result, storage_lost, omega_at: str, omega_units: s
     data["ground_loss"] = np.where(storage_lost, data["ground_damping_loss"] + data["ground_stored"],
                                    data["ground_damping_loss"] + 0.0)
     data["cost_of_locomotion"] = (data["leg_loss"] + data["ground_loss"]) / data["stride_length"]
-    knee = rows[:, core.P_KIND] != core.STRAIGHT
+    knee = np.isin(rows[:, core.P_KIND], [cls.code for cls in LEGS.values() if cls.segmented])
     data["thigh_length"] = np.where(knee, rows[:, core.P_THIGH], np.nan)
     data["shank_length"] = np.where(knee, rows[:, core.P_SHANK], np.nan)
     if not np.any(knee):  # straight legs carry no knee angle
@@ -316,7 +316,7 @@ def rest_knee_angles(spec: SweepSpec, dataset=None) -> np.ndarray:
     """phi0 [rad] at every grid point (from the knee_angle axis or its fixed value); NaN
     for straight legs."""
     shape = spec.shape
-    if spec.kind == "straight":
+    if not leg_class(spec.kind).segmented:
         return np.full(shape, np.nan)
     if "knee_angle" in spec.axis_names:
         k = spec.axis_names.index("knee_angle")
