@@ -20,12 +20,11 @@ import numpy as np
 from ..model import validate as check
 from .._core import legforce as core
 from .._core import stance as st
-from ..model import Ground, LinearKneeLeg, RotationalKneeLeg, StraightLeg
+from ..model import Ground, StraightLeg, leg_types
 from ..model import Status
 from ._reference import stride_reference
 
 BACKENDS = ("compiled", "scipy")
-_LEG_TYPES = (StraightLeg, LinearKneeLeg, RotationalKneeLeg)
 _DENSE_SAMPLES_PER_STEP = 20  # ~18 steps per stance: samples ~2e-3 apart in time
 _FLIGHT_SAMPLES = 25
 _REFERENCE_TOLERANCES = {"rtol": 1e-12, "atol": 1e-12, "loss_atol": 1e-16}  # _scipy_backend's
@@ -114,8 +113,10 @@ def check_leg(leg: object) -> None:
     -------
     None
     """
-    if not isinstance(leg, _LEG_TYPES):
-        raise ValueError(f"leg must be a StraightLeg, LinearKneeLeg or RotationalKneeLeg, got {leg!r}")
+    types = leg_types()
+    if not isinstance(leg, types):
+        names = [cls.__name__ for cls in types]
+        raise ValueError(f"leg must be a {', '.join(names[:-1])} or {names[-1]}, got {leg!r}")
 
 
 _DEFAULT_GROUND: list = []  # Ground() built once (it is frozen): None costs nothing per call
@@ -177,8 +178,16 @@ def check_apex(height: object, speed: object, touchdown_angle: object) -> tuple[
     >>> check_apex(1.05, 1.6, 25)
     (1.05, 1.6, 25.0)
     """
-    # plain in-range Python numbers skip the general checks (a single call's overhead)
-    if (type(height) in _PLAIN and type(speed) in _PLAIN and type(touchdown_angle) in _PLAIN
+    # plain in-range numbers skip the general checks (a single call's overhead): floats
+    # (numpy's float64 among them) converted first and compared as Python floats (a numpy
+    # scalar's comparison costs several times a float's), other plain numbers compared as
+    # given (an int beyond float's range has no float); the rest, or out of range, through
+    # the general checks, whose messages show what the user typed
+    if type(height) in _FLOATS and type(speed) in _FLOATS and type(touchdown_angle) in _FLOATS:
+        apex = float(height), float(speed), float(touchdown_angle)
+        if 0.0 < apex[0] <= _LARGEST and 0.0 <= apex[1] <= _LARGEST and 0.0 <= apex[2] < 90.0:
+            return apex
+    elif (type(height) in _PLAIN and type(speed) in _PLAIN and type(touchdown_angle) in _PLAIN
             and 0.0 < height <= _LARGEST and 0.0 <= speed <= _LARGEST and 0.0 <= touchdown_angle < 90.0):
         return float(height), float(speed), float(touchdown_angle)
     return (
@@ -486,7 +495,7 @@ def _completed_fields(values: list, leg, ground: Ground, inputs: dict, options: 
         "stance_time": stance_time, "stride_time": stride_time, "stride_length": stride_length,
         "mean_speed": mean_speed, "peak_force": peak_force,
         "min_knee_angle_deg": math.degrees(knee) if knee == knee else None, "min_leg_length": min_length,
-        "stance_mobility_integral": None if type(leg) is StraightLeg else mobility,
+        "stance_mobility_integral": mobility if leg.segmented else None,
         "leg_loss": leg_loss, "ground_loss": ground_loss, "ground_damping_loss": damping,
         "ground_stored": stored, "ground_work": work, "cost_of_locomotion": (leg_loss + ground_loss) / stride_length,
         "fall_time": fall_time, "rise_time": rise_time,
@@ -710,7 +719,6 @@ _DEFAULT_DESIGNS: dict = {}  # (id(leg), id(ground)) -> the design's constants f
 _LAST_DESIGN: dict = {}  # id(leg) -> the design last used with that leg (one id to look up per call)
 _TO_DEGREES = 180.0 / math.pi  # math.degrees(x) is x * (180 / pi), bit for bit (CPython's mathmodule.c)
 _TO_RADIANS = math.pi / 180.0  # and math.radians(x) is x * (pi / 180)
-_INF = math.inf
 _new_result = object.__new__
 _set_dict = object.__setattr__
 _kernel = st.stride_kernel
@@ -751,7 +759,7 @@ def _default_design(leg, ground) -> tuple:
         _LAST_DESIGN.clear()
     hit = _DEFAULT_DESIGNS[key] = _LAST_DESIGN[key[0]] = (
         leg, ground, resolved, p, leg_record, lists, ground_record, tolerance_record, resolved.storage == "lost",
-        type(leg) is StraightLeg, p_apex)
+        not leg.segmented, p_apex)
     return hit
 
 
@@ -772,18 +780,6 @@ def _record_template() -> dict:
 _RECORD_TEMPLATE = _record_template()
 
 
-def _apex(height, speed, touchdown_angle) -> tuple[float, float, float]:
-    """``check_apex`` for the default calls: floats (numpy's float64 among them) converted
-    first and compared as Python floats (a numpy scalar's comparison costs several times
-    a float's); anything else, or out of range, through ``check_apex`` as given, so that
-    its message shows what the user typed."""
-    if type(height) in _FLOATS and type(speed) in _FLOATS and type(touchdown_angle) in _FLOATS:
-        apex = float(height), float(speed), float(touchdown_angle)
-        if 0.0 < apex[0] < _INF and 0.0 <= apex[1] < _INF and 0.0 <= apex[2] < 90.0:
-            return apex
-    return check_apex(height, speed, touchdown_angle)
-
-
 def _default_stride(leg, height, speed, touchdown_angle, ground) -> StrideResult:
     """``stride()`` with its default options: the same checks, kernel call and record as
     the general path (``check_apex``, ``result_from_core``), with the per-call work cut to
@@ -793,7 +789,7 @@ def _default_stride(leg, height, speed, touchdown_angle, ground) -> StrideResult
     if design is None or design[0] is not leg or design[1] is not ground:
         design = _default_design(leg, ground)  # checks the leg, then the ground (the general order)
     _, _, resolved, p, leg_record, lists, ground_record, tolerance_record, lost, straight, _ = design
-    height, speed, angle_deg = _apex(height, speed, touchdown_angle)
+    height, speed, angle_deg = check_apex(height, speed, touchdown_angle)
     out = _output_vector()
     _kernel(p, height, speed, angle_deg * _TO_RADIANS, out, _NO_TRAJECTORY, 0)
     leg_copy = leg_record.copy()  # fresh copies: a result's options are its own
@@ -850,7 +846,7 @@ def _default_apex_map(leg, height, speed, touchdown_angle, ground) -> ApexMap:
     design = _LAST_DESIGN.get(id(leg))
     if design is None or design[0] is not leg or design[1] is not ground:
         design = _default_design(leg, ground)  # checks the leg, then the ground (the general order)
-    height, speed, angle_deg = _apex(height, speed, touchdown_angle)
+    height, speed, angle_deg = check_apex(height, speed, touchdown_angle)
     out = _output_vector()
     _kernel(design[10], height, speed, angle_deg * _TO_RADIANS, out, _NO_TRAJECTORY, 0)
     apex_map = _apex_map(out, leg, height, angle_deg, False)  # Python numbers: out is free again
