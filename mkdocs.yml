@@ -18,6 +18,7 @@ nav:
   - Gallery: gallery.md
   - CLI reference: cli.md
   - API reference: api.md
+  - Adding a leg kind: extending-legs.md
 markdown_extensions:
   - toc:
       permalink: true
