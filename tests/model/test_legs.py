@@ -164,9 +164,10 @@ def test_bad_leg_parameters_name_the_parameter(build, name):
 
 
 def test_legs_are_frozen_and_record_their_options():
-    """Route: a leg rebuilt by its kind's class (``leg_class``) from nothing but its recorded ``to_dict`` has
-    the same force law, damper and touchdown stiffness as the original, for non-default
-    options (so the record names every option that changes the computation)."""
+    """Route: a leg rebuilt by its kind's class (``leg_class``) from nothing but its
+    recorded ``to_dict`` has the same force law, damper and touchdown stiffness as the
+    original, for non-default options (so the record names every option that changes the
+    computation)."""
     legs = [LinearKneeLeg(20.0, 1.2, 110.0, attachment=(0.3, 0.6), damping_ratio=0.2, normalization="knee",
                           damping="knee"),
             RotationalKneeLeg(15.0, 0.7, 120.0, damping="direct", damper=0.4),
