@@ -40,13 +40,12 @@ the linear knee's ``p1``, ``p2`` -> ``attachment``). The compiled core switches 
   ``spring_rate_factor``, ``knee_torque``, ``peak_force_on`` (straight: no search);
 - ``_core/actuated.py``: ``spring_energy``;
 - ``_core/loads.py``: ``load_value`` (axial loads of a segmented leg);
-- ``_core/stance.py``: the stance right-hand side (mobility integrand of a segmented
-  leg), ``fold_certain`` (the rotational knee's fold barrier) and ``liftoff``
+- ``_core/stance.py``: ``stance_rhs`` (the mobility integrand of a segmented leg), ``fold_certain`` (the rotational knee's fold barrier) and ``liftoff``
   (the smallest knee angle of a segmented leg).
 
 The reference backend (``stride_map/_reference.py``) keeps its own force laws on purpose
-(it checks the core): ``ReferenceLeg.coordinate``, ``_design_geometry`` and
-``_leg_from_packed`` switch on the code too.
+(it checks the core): ``ReferenceLeg.segmented``, ``ReferenceLeg.coordinate``,
+``reference_leg`` and ``_leg_from_packed`` switch on the code too.
 """
 
 from __future__ import annotations
