@@ -40,8 +40,9 @@ the linear knee's ``p1``, ``p2`` -> ``attachment``). The compiled core switches 
   ``spring_rate_factor``, ``knee_torque``, ``peak_force_on`` (straight: no search);
 - ``_core/actuated.py``: ``spring_energy``;
 - ``_core/loads.py``: ``load_value`` (axial loads of a segmented leg);
-- ``_core/stance.py``: ``stance_rhs`` (the mobility integrand of a segmented leg), ``fold_certain`` (the rotational knee's fold barrier) and ``liftoff``
-  (the smallest knee angle of a segmented leg).
+- ``_core/stance.py``: ``stance_rhs`` (the mobility integrand of a segmented leg),
+  ``fold_certain`` (the rotational knee's fold barrier) and ``liftoff`` (the smallest
+  knee angle of a segmented leg).
 
 The reference backend (``stride_map/_reference.py``) keeps its own force laws on purpose
 (it checks the core): ``ReferenceLeg.segmented``, ``ReferenceLeg.coordinate``,
