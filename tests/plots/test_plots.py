@@ -307,8 +307,15 @@ def test_sweep_needs_the_other_axes_fixed():
 
 
 def test_cli_plot_sweep_reads_a_zarr_store(tmp_path):
+    from segslip.sweep import SweepSpec, run_sweep
+
     store = tmp_path / "sweep.zarr"
-    _sweep_dataset().to_zarr(store, consolidated=False)  # plain Zarr v3, as the sweep store writes it
+    spec = SweepSpec.create(axes={"segment_ratio": [0.8, 1.2], "knee_angle": [100.0, 120.0], "speed": [1.4, 1.6]})
+    run_sweep(spec, store, workers=1, progress=False)  # plot sweep reads verified segslip stores only
+    plain = tmp_path / "plain.zarr"
+    _sweep_dataset().to_zarr(plain, consolidated=False)
+    refused = runner.invoke(app, ["plot", "sweep", str(plain), "cost_of_locomotion", "--at", "speed=1.6"])
+    assert refused.exit_code == 2 and "not a segslip sweep store" in refused.output
     out = tmp_path / "sweep.png"
     done = runner.invoke(app, ["plot", "sweep", str(store), "cost_of_locomotion", "--at", "speed=1.6",
                                "-o", str(out), "--width", "4", "--fig-height", "3", "--dpi", "100"])

@@ -268,15 +268,15 @@ def _fixed_axes(at: list[str]) -> dict:
 
 
 def _open_store(store: str):
-    import xarray
+    """The sweep store through the verifying reader (``segslip.sweep.open_store``): a
+    store that is unfinished, damaged or not segslip's is refused in one line, never
+    drawn with uncomputed or wrong cells."""
+    from ..sweep import open_store
 
     path = Path(store)
     if not path.exists():
         raise ValueError(f"STORE {store!r} does not exist")
-    try:
-        return xarray.open_zarr(path, consolidated=False)  # plain metadata: always present
-    except Exception as error:  # noqa: BLE001 - any reason the store cannot be read is bad input
-        raise ValueError(f"STORE {store!r} is not a readable Zarr store: {error}") from None
+    return open_store(path)
 
 
 @with_options(*_FIGURE)

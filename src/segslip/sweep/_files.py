@@ -11,6 +11,8 @@ import os
 from pathlib import Path
 
 NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
+#: the suffix of ``write_new``'s temporaries
+TEMP_SUFFIX = ".tmp"
 _HINTS = {
     errno.EROFS: "the file system is read-only",
     errno.ENOSPC: "the disk is full",
@@ -88,23 +90,43 @@ def write_new(path: Path, data: bytes, durable: bool = True) -> None:
     """Write ``data`` to ``path`` atomically, never through a symbolic link: written to
     ``path.tmp`` (opened with O_NOFOLLOW), renamed into place (a rename replaces a link,
     it does not follow it). ``durable``: fsync the file before the rename and the folder
-    after it; otherwise the next ``sync_filesystem`` makes it durable."""
-    tmp = path.with_name(path.name + ".tmp")
+    after it; otherwise the next ``sync_filesystem`` makes it durable. A write that fails
+    (an ``OSError``, Ctrl-C, any exception) removes its temporary before raising."""
+    tmp = temp_name(path)
     if tmp.is_symlink():
         tmp.unlink()
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | NOFOLLOW, 0o644)
     try:
-        view = memoryview(data)
-        while view:
-            written = os.write(fd, view)
-            view = view[written:]
-        if durable:
-            os.fsync(fd)
-    finally:
-        os.close(fd)
-    os.replace(tmp, path)
+        try:
+            view = memoryview(data)
+            while view:
+                written = os.write(fd, view)
+                view = view[written:]
+            if durable:
+                os.fsync(fd)
+        finally:
+            os.close(fd)
+        os.replace(tmp, path)
+    except BaseException:
+        # our own temporary (opened above, never through a link): a failed write, a full
+        # disk or Ctrl-C leaves no debris; the unlink of a file already renamed fails quietly
+        with contextlib.suppress(OSError):
+            if not tmp.is_symlink():
+                tmp.unlink()
+        raise
     if durable:
         fsync_path(path.parent)
+
+
+def temp_name(path: Path) -> Path:
+    """The temporary ``write_new`` writes ``path`` through: ``<name>.tmp`` beside it."""
+    return path.with_name(path.name + TEMP_SUFFIX)
+
+
+def is_own_temp(path: Path) -> bool:
+    """Whether ``path`` is a temporary of ``write_new`` (segslip's own debris when a write
+    was cut short): a regular file, not a symbolic link, named ``<name>.tmp``."""
+    return path.name.endswith(TEMP_SUFFIX) and not path.is_symlink() and path.is_file()
 
 
 def read_plain(path: Path) -> bytes:

@@ -36,6 +36,12 @@ The TOML form (every key optional)::
     segment_ratio = { start = 0.4, stop = 2.5, num = 40, scale = "log" }
     knee_angle = { start = 60, stop = 170, num = 45 }
     # or a list: damping_ratio = [0.05, 0.1, 0.2]
+
+Limits, checked before any value is converted or any file written: at most
+``MAX_AXIS_VALUES`` (10^5) values per axis (a range's ``num`` or a list's length; the
+store records every axis value in its metadata), at most ``max_grid_points()`` (10^7,
+or ``SEGSLIP_MAX_GRID_POINTS``) grid points, and a spec file of at most
+``MAX_SPEC_BYTES`` (8 MiB).
 """
 
 from __future__ import annotations
@@ -65,6 +71,16 @@ BOUNDARY_STEPS = 10
 #: the largest grid a spec may describe, unless SEGSLIP_MAX_GRID_POINTS says otherwise
 MAX_GRID_POINTS = 10_000_000
 MAX_POINTS_VARIABLE = "SEGSLIP_MAX_GRID_POINTS"
+#: the most values one axis may have (a range's ``num``, a list's length): the spec, with
+#: every axis value, is recorded as JSON in the store's metadata and hashed, so one axis
+#: of 10^7 values would write hundreds of MB of metadata before the first chunk; 10^5
+#: values resolve a setting's range to 1e-5 of its width. Checked before any value is
+#: converted; not raised by SEGSLIP_MAX_GRID_POINTS.
+MAX_AXIS_VALUES = 100_000
+#: the largest spec file ``load_spec`` parses: a spec within the limits above is at most a
+#: few MB (one axis of 10^5 values written out, about 25 bytes each), while parsing TOML
+#: costs about 2 s per MB, so a bigger file is refused before it is read
+MAX_SPEC_BYTES = 8 * 2**20
 
 GAIT_SETTINGS = ("speed", "height")
 GROUND_SETTINGS = ("ground_stiffness_ratio", "ground_damping_ratio", "ground_storage")
@@ -104,6 +120,15 @@ def max_grid_points() -> int:
     if limit < 1:
         raise ValueError(f"{MAX_POINTS_VARIABLE} must be a positive integer, got {text!r}")
     return limit
+
+
+def _check_axis_length(length: int, label: str, counted: bool = True) -> None:
+    """Refuse an axis above ``MAX_AXIS_VALUES`` (``counted``: ``length`` is the axis's own
+    length; otherwise only that it has more than the limit)."""
+    if length > MAX_AXIS_VALUES:
+        raise ValueError(f"{label} has {f'{length:,}' if counted else f'more than {MAX_AXIS_VALUES:,}'} values, "
+                         f"above the limit of {MAX_AXIS_VALUES:,} values per axis (every axis value is recorded "
+                         "in the store's metadata): use fewer values, or split the axis over several sweeps")
 
 
 def _check_size(size: int, what: str) -> None:
@@ -164,7 +189,8 @@ def _range_values(label: str, definition: Mapping[str, Any]) -> tuple[np.ndarray
     num = definition["num"]
     if isinstance(num, bool) or not isinstance(num, (int, np.integer)) or num < 1:
         raise ValueError(f"{label}: num must be an integer >= 1, got {num!r}")
-    _check_size(int(num), f"{label} (num = {int(num):,})")  # before any array is allocated
+    _check_axis_length(int(num), f"{label} (num = {int(num):,})")  # before any array is allocated
+    _check_size(int(num), f"{label} (num = {int(num):,})")
     scale = definition.get("scale", "linear")
     if scale not in SCALES:
         raise ValueError(f"{label} scale must be one of {', '.join(map(repr, SCALES))}; got {scale!r}")
@@ -197,7 +223,8 @@ def make_axis(name: str, definition: Any, typed: str | None = None) -> Axis:
     Raises
     ------
     ValueError
-        A malformed axis or a value out of range, naming ``typed``.
+        A malformed axis, a value out of range or more than ``MAX_AXIS_VALUES`` values
+        (counted before any value is converted), naming ``typed``.
 
     Examples
     --------
@@ -213,7 +240,10 @@ def make_axis(name: str, definition: Any, typed: str | None = None) -> Axis:
         raise ValueError(f"{label}: give a list of values or a table {{start, stop, num, scale}}, "
                          f"got {definition!r}")
     else:
-        items = list(itertools.islice(definition, max_grid_points() + 1))
+        if hasattr(definition, "__len__"):  # a list or an array: counted without a copy
+            _check_axis_length(len(definition), label)
+        items = list(itertools.islice(definition, MAX_AXIS_VALUES + 1))
+        _check_axis_length(len(items), label, counted=False)
         _check_size(len(items), label)
         if not items:
             raise ValueError(f"{label}: empty list of values")
@@ -505,8 +535,17 @@ class SweepSpec:
                 **_robot_record(self)}
 
     def canonical_json(self) -> str:
-        """``to_dict`` as compact JSON with sorted keys."""
-        return json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        """``to_dict`` as compact JSON with sorted keys (computed once per spec: a store's
+        creation records and hashes it several times)."""
+        cached = self.__dict__.get("_canonical")
+        if cached is None:
+            cached = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+            object.__setattr__(self, "_canonical", cached)  # a frozen dataclass: not a field, only a cache
+        return cached
+
+    def __getstate__(self) -> dict:
+        """The fields, without the cached JSON (a spec is sent to every worker)."""
+        return {k: v for k, v in self.__dict__.items() if k != "_canonical"}
 
     def spec_hash(self) -> str:
         """SHA-256 of the canonical spec: a store is resumed only by the same spec."""
@@ -620,6 +659,11 @@ def load_spec(path, *, overrides: Mapping[str, Mapping[str, Any]] | None = None,
     """
     try:
         with open(path, "rb") as handle:
+            size = os.fstat(handle.fileno()).st_size
+            if size > MAX_SPEC_BYTES:
+                raise ValueError(f"spec file {str(path)!r} has {size:,} bytes, above the limit of "
+                                 f"{MAX_SPEC_BYTES:,} for a spec (at most {MAX_AXIS_VALUES:,} values per axis): "
+                                 "give the axes as ranges {start, stop, num}")
             data = tomllib.load(handle)
     except FileNotFoundError:
         raise ValueError(f"spec file {str(path)!r} does not exist") from None

@@ -16,10 +16,13 @@ ignore it):
   store; a second writer is refused at once, naming the holder's pid.
 * ``_segslip/spec.json``: the canonical spec, its SHA-256, the chunk shape and the
   SHA-256 of every metadata and coordinate file.
-* ``_segslip/done/<chunk>``: a chunk's completion marker with the SHA-256 of each of its
-  files (every chunk file is written, even one of fill values only; ``null`` would mean
-  "no file"), written by atomic rename only after one file-system sync has made those
-  files durable. A chunk counts as done only if its marker is there and every hash
+* ``_segslip/done/<chunk>``: a chunk's completion marker with its own cell (``chunk``:
+  the chunk index), the store's ``spec_hash`` and ``chunk_shape``, and the SHA-256 of
+  each of its files (every chunk file is written, even one of fill values only; ``null``
+  would mean "no file"), written by atomic rename only after one file-system sync has
+  made those files durable. A marker copied with its files from another cell or store
+  is bad (markers without ``spec_hash`` and ``chunk_shape``, of earlier stores, are
+  checked by cell alone). A chunk counts as done only if its marker is there and every hash
   matches; otherwise ``--resume`` recomputes it and says so (``SweepStore.repaired``).
 * ``_segslip/complete``: written after the performance index is durable, with the
   hashes of its files. (The root ``zarr.json`` carries consolidated metadata from the
@@ -27,7 +30,11 @@ ignore it):
 
 A new store is built in a hidden sibling folder and renamed into place, so the store's
 path holds either nothing or a whole, resumable store. Every write goes through
-``O_NOFOLLOW`` or a check that no symbolic link lies on its path.
+``O_NOFOLLOW`` or a check that no symbolic link lies on its path. A file is written to
+``<name>.tmp`` and renamed (``_files.write_new``); a failed write removes its
+temporary, and one a kill left behind (``<var>/c/i/j.tmp``, ``_segslip/...tmp``: a
+regular file of that naming, never a link) is segslip's own debris: ``--resume``
+removes it, ``verify`` notes it, neither calls it foreign (``leftover_temporaries``).
 
 Integrity is a SHA-256 per chunk file in the done-marker rather than zarr's crc32c codec:
 a hash in the marker also catches a deleted chunk file (zarr reads a missing chunk as
@@ -54,7 +61,8 @@ import numpy as np
 from ._chunks import chunk_blocks
 from ._outputs import GRID_OUTPUT, chunk_outputs, fill_value, output_table, stored_outputs
 from ._layout import chunk_key, decode_chunk, encode_chunk, write_layout
-from ._files import fsync_path, links_on_the_way, os_errors, read_plain, sha256_of, sync_filesystem, write_new
+from ._files import (TEMP_SUFFIX, fsync_path, is_own_temp, links_on_the_way, os_errors, read_plain, sha256_of,
+                     sync_filesystem, write_new)
 
 if TYPE_CHECKING:  # type hints only: reading a store needs no leg model
     from ._spec import SweepSpec
@@ -110,11 +118,14 @@ def identity(path) -> dict | None:
 def _allowed_in_array(relative: Path, is_dir: bool) -> bool:
     parts = relative.parts
     if len(parts) == 1:
-        return (parts[0] == "c") or (not is_dir and (parts[0] == "zarr.json" or bool(_PARTIAL.match(parts[0]))))
+        return (parts[0] == "c") or (not is_dir and (parts[0] in ("zarr.json", "c" + TEMP_SUFFIX)
+                                                     or bool(_PARTIAL.match(parts[0]))))
     if parts[0] != "c":
         return False
     last = parts[-1]
-    return all(p.isdigit() for p in parts[1:-1]) and (last.isdigit() or (not is_dir and bool(_PARTIAL.match(last))))
+    own_temp = last.endswith(TEMP_SUFFIX) and last[:-len(TEMP_SUFFIX)].isdigit()  # write_new's, of a chunk file
+    return all(p.isdigit() for p in parts[1:-1]) and (last.isdigit() or (not is_dir and (
+        own_temp or bool(_PARTIAL.match(last)))))
 
 
 def _allowed_in_bookkeeping(relative: Path, is_dir: bool) -> bool:
@@ -147,6 +158,30 @@ def foreign_entries(path, limit: int = 8) -> list[str]:
                 found.append(str(relative) + ("/" if is_dir else ""))
             if len(found) >= limit:
                 return found
+        dirnames[:] = [d for d in dirnames if not (Path(dirpath) / d).is_symlink()
+                       and _allowed(here / d, True, entries)]
+    return found
+
+
+def leftover_temporaries(path, limit: int | None = None) -> list[str]:
+    """The temporaries of ``write_new`` that a cut-short write left in the store at
+    ``path`` (a chunk file's ``<var>/c/i/j.tmp``, a bookkeeping file's ``*.tmp``): regular
+    files of segslip's own naming where segslip writes, never a link; relative paths.
+    They are segslip's own debris: ``--resume`` removes them, ``verify`` notes them."""
+    root = Path(path)
+    ident = identity(root)
+    if ident is None:
+        return []
+    entries = set(ident.get("entries", []))
+    found: list[str] = []
+    for dirpath, dirnames, filenames in os.walk(root, followlinks=False):
+        here = Path(dirpath).relative_to(root)
+        for name in filenames:
+            relative = here / name
+            if is_own_temp(root / relative) and _allowed(relative, False, entries):
+                found.append(str(relative))
+                if limit is not None and len(found) >= limit:
+                    return found
         dirnames[:] = [d for d in dirnames if not (Path(dirpath) / d).is_symlink()
                        and _allowed(here / d, True, entries)]
     return found
@@ -247,6 +282,9 @@ class StoreReport:
         Whether the store is finished (the performance index is written and verified).
     marked_complete : bool
         Whether its ``complete`` marker is there (finished once, maybe damaged since).
+    debris : list of str
+        Temporaries a cut-short write left (``leftover_temporaries``): segslip's own, not
+        a problem; ``--resume`` removes them.
     """
 
     path: str
@@ -256,6 +294,7 @@ class StoreReport:
     problems: list = field(default_factory=list)
     complete: bool = False
     marked_complete: bool = False
+    debris: list = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
@@ -270,6 +309,9 @@ class StoreReport:
                     else "; the store is not finished (performance index not written)")]
         lines += [f"  bad chunk {b}" for b in self.bad_chunks]
         lines += [f"  problem: {p}" for p in self.problems]
+        if self.debris:
+            lines.append(f"  note: {len(self.debris)} temporary file(s) of a cut-short write (e.g. {self.debris[0]}); "
+                         "segslip's own, removed by --resume")
         if self.bad_chunks or (self.chunks_total and not self.complete):
             lines.append("  repair: rerun the sweep with --resume (bad or missing chunks are recomputed)")
         return "\n".join(lines)
@@ -302,6 +344,9 @@ class SweepStore:
         self.repaired: list[str] = []
         #: whether this run made the store (so it may remove it if nothing got done)
         self.created = False
+        #: temporaries of cut-short writes that ``--resume`` removed (``leftover_temporaries``)
+        self.debris_removed: list[str] = []
+        self._spec_hash: str | None = None
 
     # ---- creation ----
     @classmethod
@@ -407,6 +452,9 @@ class SweepStore:
         return store
 
     def _check_for_resume(self, info: dict) -> None:
+        for relative in leftover_temporaries(self.path):  # a cut-short write's own temporaries
+            (self.path / relative).unlink(missing_ok=True)
+            self.debris_removed.append(relative)
         done_dir = self.path / BOOKKEEPING / "done"
         if not done_dir.is_dir():
             raise ValueError(f"the store {str(self.path)!r} lost its {BOOKKEEPING}/done folder, so no finished "
@@ -418,7 +466,7 @@ class SweepStore:
         complete_ok = True
         names = chunk_outputs(self.spec.outputs)
         for index, _ in chunk_blocks(self.spec.shape, self.chunk_shape):
-            reason = _chunk_problem(self.path, index, names)
+            reason = _chunk_problem(self.path, index, names, info)
             if reason is not None and reason != "not computed":
                 self.repaired.append(f"{chunk_name(index)}: {reason}")
                 _forget_chunk(self.path, index, names)
@@ -468,7 +516,10 @@ class SweepStore:
             # itself becomes durable with the next chunk's sync (if a crash loses it, the
             # chunk is recomputed; a marker can never be durable before its data)
             sync_filesystem(self.path)
-            marker = {"chunk": [int(i) for i in index], "files": hashes}
+            if self._spec_hash is None:
+                self._spec_hash = self.spec.spec_hash()
+            marker = {"chunk": [int(i) for i in index], "spec_hash": self._spec_hash,
+                      "chunk_shape": list(self.chunk_shape), "files": hashes}
             write_new(self.path / BOOKKEEPING / "done" / chunk_name(index), json.dumps(marker).encode(),
                       durable=False)
 
@@ -605,7 +656,7 @@ def _write_empty(folder: Path, spec: SweepSpec, chunk_shape: tuple) -> None:
     sync_filesystem(folder)  # every metadata file durable before spec.json says the store is whole
     info = {"spec": json.loads(spec.canonical_json()), "spec_hash": spec.spec_hash(), "axes": list(spec.axis_names),
             "shape": list(spec.shape), "chunk_shape": list(chunk_shape), "files": files}
-    write_new(bookkeeping / "spec.json", json.dumps(info, indent=1).encode())
+    write_new(bookkeeping / "spec.json", json.dumps(info, separators=(",", ":")).encode())  # compact: fast to write
 
 
 def _swap_into_place(building: Path, path: Path, replace: bool) -> None:
@@ -683,10 +734,11 @@ def _check_files(root: Path, files: dict, skip=()) -> list[str]:
     return problems
 
 
-def _chunk_problem(root: Path, index: Sequence[int], names: Sequence[str]) -> str | None:
-    """None when the chunk is done and every file matches its marker's SHA-256; else
-    ``not computed`` or what is wrong. ``names``: the chunk outputs the store records
-    (its marker must list exactly those)."""
+def _chunk_problem(root: Path, index: Sequence[int], names: Sequence[str], info: dict) -> str | None:
+    """None when the chunk is done, its marker is this cell's and every file matches the
+    marker's SHA-256; else ``not computed`` or what is wrong. ``names``: the chunk
+    outputs the store records (its marker must list exactly those); ``info``: the
+    store's spec.json (the marker must carry its spec hash and chunk shape)."""
     marker = root / BOOKKEEPING / "done" / chunk_name(index)
     if not marker.exists() and not marker.is_symlink():
         return "not computed"
@@ -697,6 +749,14 @@ def _chunk_problem(root: Path, index: Sequence[int], names: Sequence[str]) -> st
     files = recorded.get("files")
     if not isinstance(files, dict) or set(files) != set(names):
         return f"done-marker {str(marker)!r} is corrupt (it does not list the chunk's files)"
+    # a chunk file copied with its marker from another cell (or store) hashes true to
+    # that marker: the marker's own record of its cell must be this one's
+    if recorded.get("chunk") != [int(i) for i in index]:
+        return (f"done-marker {str(marker)!r} belongs to chunk {recorded.get('chunk')!r}, not to "
+                f"{[int(i) for i in index]} (copied from another cell?)")
+    for key in ("spec_hash", "chunk_shape"):  # markers of store format 2 carry only chunk and files
+        if key in recorded and recorded[key] != info.get(key):
+            return f"done-marker {str(marker)!r} belongs to another store (its {key} differs)"
     key = chunk_key(index)
     for name, expected in files.items():
         try:
@@ -776,6 +836,7 @@ def verify_store(path) -> StoreReport:
     foreign = foreign_entries(root)
     if foreign:
         report.problems.append(f"files segslip did not write: {', '.join(foreign)}")
+    report.debris = leftover_temporaries(root, limit=8)
     try:
         info = _read_spec_file(root)
     except ValueError as error:
@@ -794,7 +855,7 @@ def verify_store(path) -> StoreReport:
     blocks = chunk_blocks(tuple(info["shape"]), tuple(info["chunk_shape"]))
     report.chunks_total = len(blocks)
     for index, _ in blocks:
-        reason = _chunk_problem(root, index, names)
+        reason = _chunk_problem(root, index, names, info)
         if reason is None:
             report.chunks_done += 1
         elif reason != "not computed":
@@ -830,23 +891,35 @@ def open_store(path, *, verify: bool = True):
     import xarray as xr
 
     root = Path(path)
-    if not root.is_dir() or identity(root) is None:
-        raise ValueError(f"{str(root)!r} is not a segslip sweep store")
+    if not root.is_dir():
+        raise ValueError(f"{str(root)!r} is not a segslip sweep store ("
+                         + ("not a folder)" if root.exists() else "it does not exist)"))
+    if identity(root) is None:
+        raise ValueError(f"{str(root)!r} is not a segslip sweep store (no {BOOKKEEPING}/{IDENTITY}): only stores "
+                         "written by segslip sweep can be verified and read")
     if verify:
         report = verify_store(root)
         if not report.ok:
             found = (report.bad_chunks + report.problems)[:3]
-            state = "; ".join(found) if found else (f"not finished ({report.chunks_done} of "
-                                                     f"{report.chunks_total} chunks done)")
-            raise ValueError(f"the store {str(root)!r} cannot be read: {state}; see segslip verify {root}, and "
-                             "repair it by rerunning its sweep with --resume")
+            if found:
+                raise ValueError(f"the store {str(root)!r} cannot be read: {'; '.join(found)}; see segslip verify "
+                                 f"{root}, and repair it by rerunning its sweep with --resume")
+            raise ValueError(f"the store {str(root)!r} is not finished ({report.chunks_done} of "
+                             f"{report.chunks_total} chunks done; the rest is not computed): finish it by "
+                             f"rerunning its sweep with --resume (see segslip verify {root})")
     with os_errors("read the store", root):
-        if _direct_encoders(root) is not None:
-            return _read_layout(root)  # our own layout: decode it directly
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # consolidated metadata of Zarr v3 is an extension
-            with xr.open_zarr(root, consolidated=None, chunks=None) as dataset:
-                return dataset.load()
+        try:
+            if _direct_encoders(root) is not None:
+                return _read_layout(root)  # our own layout: decode it directly
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # consolidated metadata of Zarr v3 is an extension
+                with xr.open_zarr(root, consolidated=None, chunks=None) as dataset:
+                    return dataset.load()
+        except (OSError, ValueError):
+            raise
+        except Exception as error:  # noqa: BLE001 - an undecodable chunk, whatever the codec raises
+            raise ValueError(f"the store {str(root)!r} cannot be decoded ({type(error).__name__}: {error}); see "
+                             f"segslip verify {root}, and repair it by rerunning its sweep with --resume") from None
 
 
 def _read_layout(root: Path):
