@@ -144,3 +144,69 @@ def test_internal_loads_of_the_recommended_plane(paper_out):
     assert loads["range"]["peak_knee_torque"] == pytest.approx([finite.min(), finite.max()], rel=0, abs=0)
     assert (out / "fig_linear_lambda_phi0_loads.png").exists()
     assert "Internal loads" in (out / "summary.md").read_text()
+
+
+# ------------------------------------------------------------------ --out writes only its own files
+def _paper(out):
+    return CliRunner().invoke(app, ["paper", "--out", str(out), "--grid", "small", "--processes", "2"])
+
+
+def _refused(result, *needles):
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert result.exit_code == 2, result.output
+    assert len(lines) == 1 and "--out" in lines[0], result.stderr
+    for needle in needles:
+        assert needle in lines[0], lines[0]
+
+
+def test_out_refuses_a_users_folder_and_never_writes_through_a_link(tmp_path):
+    """Route: the user's files are made by the test; their bytes and the folder's listing
+    are compared with what the test wrote (the refusal comes before any computing)."""
+    victim = tmp_path / "victim.txt"
+    victim.write_text("the user's words")
+    linked = tmp_path / "linked"
+    linked.mkdir()
+    (linked / "fig_linear_p1_p2.png").symlink_to("../victim.txt")
+    _refused(_paper(linked), "fig_linear_p1_p2.png")
+    assert victim.read_text() == "the user's words"
+    assert [p.name for p in linked.iterdir()] == ["fig_linear_p1_p2.png"]
+
+    users = tmp_path / "users"
+    users.mkdir()
+    (users / "summary.md").write_text("my summary")
+    _refused(_paper(users), "summary.md")
+    assert (users / "summary.md").read_text() == "my summary"
+    assert [p.name for p in users.iterdir()] == ["summary.md"]
+
+
+def test_out_reruns_into_its_own_folder_and_refuses_what_changed(paper_out, tmp_path):
+    """Route: the manifest and the files of the module's run, copied; the test changes one
+    file, plants a link and a stranger, and checks each is refused by name up front."""
+    import shutil
+
+    out = tmp_path / "again"
+    shutil.copytree(paper_out[0], out, symlinks=True)
+    summary = (out / "summary.md").read_bytes()
+    (out / "summary.md").write_text("edited by hand")
+    _refused(_paper(out), "summary.md")
+    assert (out / "summary.md").read_text() == "edited by hand"
+    (out / "summary.md").write_bytes(summary)
+    victim = tmp_path / "victim.txt"
+    victim.write_text("the user's words")
+    (out / "fig_linear_p1_p2.png").unlink()
+    (out / "fig_linear_p1_p2.png").symlink_to(victim)
+    _refused(_paper(out), "fig_linear_p1_p2.png", "symbolic link")
+    (out / "fig_linear_p1_p2.png").unlink()
+    (out / "notes.txt").write_text("mine")
+    _refused(_paper(out), "notes.txt")
+    (out / "notes.txt").unlink()
+    assert victim.read_text() == "the user's words"
+
+    result = _paper(out)
+    assert result.exit_code == 0, result.output
+    manifest = json.loads((out / "paper-manifest.json").read_text())
+    assert (out / "fig_linear_p1_p2.png").is_file() and not (out / "fig_linear_p1_p2.png").is_symlink()
+    import hashlib
+    for name, digest in manifest["sha256"].items():
+        assert hashlib.sha256((out / name).read_bytes()).hexdigest() == digest, name
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no figure folder or temporary left

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..model import Status
 from ..plots import new_figure, plot_sweep, save_all, style
+from ._output import save_figure
 from ._words import DAMPING_WORDS, NORMALIZATION_WORDS
 
 PANELS = ("cost_of_locomotion", "mobility", "performance_index")
@@ -35,7 +36,7 @@ def _save_both(fig, out: Path, stem: str) -> list[Path]:
         for mesh in ax.collections:
             if mesh.get_gid() in RASTERISED:
                 mesh.set_rasterized(True)  # no effect on the PNG: Agg draws everything as pixels
-    return save_all(fig, [out / f"{stem}.png", out / f"{stem}.pdf"])
+    return save_figure(save_all, fig, [out / f"{stem}.png", out / f"{stem}.pdf"])  # never through a link
 
 
 def _mark_refined(ax, point: dict, x: str, y: str, label: str) -> None:

@@ -40,6 +40,7 @@ import numpy as np
 from .._version import __version__
 from ..model import options
 from ..sweep import SweepSpec, local_workers, process_pool
+from ._output import MANIFEST, check_output_folder, manifest_record, write_file
 from ._figures import PANELS, dynamics_figure, passive_map_figure, plane_figure  # noqa: F401 (public here)
 from ._summary import headline_sentence, markdown, plane_title
 from ._tasks import (best_cell, dynamics_figures, passive_map_figures, passive_map_task, plane_figures, plane_task,
@@ -312,8 +313,8 @@ def _plane_jobs(scheduler: _Scheduler, out: Path, sizes: dict) -> list[Path]:
             if (damping, normalization) == default:
                 (out / "stores").mkdir(exist_ok=True)
                 (out / "specs").mkdir(exist_ok=True)
-                files.append(out / "specs" / f"{name}.toml")
-                files[-1].write_text(spec_toml(kind, fixed, axes, LOAD_OPTIONS if name == "linear_lambda_phi0" else None))
+                files.append(write_file(out / "specs" / f"{name}.toml", spec_toml(
+                    kind, fixed, axes, LOAD_OPTIONS if name == "linear_lambda_phi0" else None).encode()))
                 job.update(store=out / "stores" / f"{name}.zarr", cost_only=True,
                            figure=(out, name, plane_title(name, DEFAULT_GAIT), DEFAULT_GAIT))
                 seconds += FIGURE_SECONDS
@@ -592,7 +593,10 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
     Parameters
     ----------
     out_dir : str or Path
-        Output folder (created).
+        Output folder: created, or empty, or one a previous run wrote (its
+        ``paper-manifest.json`` lists and hashes every file; ``studies._output``). Any
+        other content, a changed file or a symbolic link is refused before the study
+        computes; every file is written to a temporary and renamed into place.
     grid : {"default", "small"}
         ``small`` is the reduced grid of the tests.
     workers : int, optional
@@ -610,9 +614,9 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
         raise ValueError(f"grid must be one of {', '.join(map(repr, GRIDS))}; got {grid!r}")
     say = log or (lambda message: None)
     started = time.perf_counter()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_output_folder(out_dir)  # before any work: a folder of the user's is refused, not written into
     workers = local_workers(workers)
+    out.mkdir(parents=True, exist_ok=True)
     sizes = GRIDS[grid]
     with _Executor(workers) as executor:
         results, files = _run_tasks(executor, workers, out, sizes, grid, say)
@@ -620,9 +624,8 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
     summary["seconds"] = round(time.perf_counter() - started, 2)
     files += [f for key, result in results.items() if key[0] in ("plane", "passive_map")
               for f in result.get("files", [])] + list(results[("dynamics",)])
-    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=_json_default))
-    (out / "summary.md").write_text(markdown(summary))
-    files += [out / "summary.json", out / "summary.md"]
+    files.append(write_file(out / "summary.json", json.dumps(summary, indent=1, default=_json_default).encode()))
+    files.append(write_file(out / "summary.md", markdown(summary).encode()))
     _write_manifest(out, files, grid, __version__)
     return summary
 
@@ -676,11 +679,8 @@ def _summary(results: dict, sizes: dict, grid: str, workers: int) -> dict:
 
 
 def _write_manifest(out: Path, files: list[Path], grid: str, version: str) -> None:
-    listed = sorted({str(f.relative_to(out)) for f in files} | {"paper-manifest.json"} |
-                    {f"stores/{name}.zarr" for name in PLANES})
-    command = f"segslip paper --out {out}" + ("" if grid == "default" else f" --grid {grid}")
-    (out / "paper-manifest.json").write_text(json.dumps({"files": listed, "segslip_version": version,
-                                                          "command": command}, indent=1))
+    stores = [f"stores/{name}.zarr" for name in PLANES]
+    write_file(out / MANIFEST, manifest_record(out, files, stores, grid, version))
 
 
 def _json_default(value):

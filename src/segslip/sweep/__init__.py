@@ -16,11 +16,14 @@ from ._outputs import OPTIONAL_OUTPUTS, OUTPUTS, SI_OUTPUTS, OptionalOutput, mak
 from ._si import optimum_in_si
 from ._spec import (MAX_AXIS_VALUES, MAX_GRID_POINTS, MAX_SPEC_BYTES, Axis, SweepSpec, load_spec, make_axis,
                     max_grid_points)
-from ._store import BOOKKEEPING, StoreReport, SweepStore, check_target, chunk_name, open_store, verify_store
+from ._files import read_plain, sha256_of, write_new
+from ._store import (BOOKKEEPING, StoreReport, SweepStore, check_removable, check_target, chunk_name, open_store,
+                     verify_store)
 
 __all__ = ["BOOKKEEPING", "DEFAULT_CHUNK_SIZE", "MAX_AXIS_VALUES", "MAX_GRID_POINTS", "MAX_SPEC_BYTES", "OBJECTIVES",
-           "OPTIONAL_OUTPUTS", "OUTPUTS", "SI_OUTPUTS", "Axis", "OptimumResult", "OptionalOutput", "StoreReport", "SweepRun", "SweepSpec",
-           "SweepStore", "auto_chunk_size", "check_target", "chunk_blocks", "chunk_name", "chunk_shape_for",
-           "limit_threads", "load_spec", "local_workers", "make_axis", "make_dataset", "max_grid_points",
-           "mobility_from", "open_store", "optimize", "optimum_in_si", "outputs_for", "performance_index_array",
-           "process_pool", "refine_optimum", "rest_knee_angles", "run_sweep", "verify_store", "with_options"]
+           "OPTIONAL_OUTPUTS", "OUTPUTS", "SI_OUTPUTS", "Axis", "OptimumResult", "OptionalOutput", "StoreReport",
+           "SweepRun", "SweepSpec", "SweepStore", "auto_chunk_size", "check_removable", "check_target",
+           "chunk_blocks", "chunk_name", "chunk_shape_for", "limit_threads", "load_spec", "local_workers",
+           "make_axis", "make_dataset", "max_grid_points", "mobility_from", "open_store", "optimize",
+           "optimum_in_si", "outputs_for", "performance_index_array", "process_pool", "read_plain", "refine_optimum",
+           "rest_knee_angles", "run_sweep", "sha256_of", "verify_store", "with_options", "write_new"]
