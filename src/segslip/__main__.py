@@ -1,5 +1,5 @@
 """``python -m segslip``: the same as the ``segslip`` script."""
 
-from .cli import main
+from ._entry import main
 
 main()

@@ -1,5 +1,9 @@
 """The decorators of the compiled core.
 
+``nogil=True``: a compiled call releases the GIL, so that a thread of the calling
+process (the watchdog that ends a command on a signal, the thread that checks that a
+worker's parent is alive: ``segslip._process``) runs while a long search computes.
+
 ``error_model="numpy"``: a division by zero gives inf/NaN (caught by the step-size
 control and the event logic) instead of raising, which also drops a branch per division
 from the hot loops. ``cache=True`` keeps the compiled code on disk between processes.
@@ -97,9 +101,9 @@ CACHE_DIR = str(cache_directory(user_cache_dir=config.CACHE_DIR or ""))
 
 
 def _cached(**options):
-    """``njit(cache=True, error_model="numpy", **options)`` cached in ``CACHE_DIR`` (numba
+    """``njit(cache=True, error_model="numpy", nogil=True, **options)`` cached in ``CACHE_DIR`` (numba
     picks a function's cache locator when the function is decorated)."""
-    decorate = njit(cache=True, error_model="numpy", **options)
+    decorate = njit(cache=True, error_model="numpy", nogil=True, **options)
 
     def apply(function):
         previous = config.CACHE_DIR

@@ -1,5 +1,5 @@
 """``python -m segslip.cli``: the same as the ``segslip`` script."""
 
-from ._app import main
+from .._entry import main
 
 main()

@@ -16,7 +16,8 @@ import typer
 
 from .._version import __version__
 from . import _cost, _gaits, _loads, _plots, _stride, _sweep
-from ._options import EXIT_INTERRUPTED, SegslipGroup
+from .._process import exit_code, install_signal_handlers, say_interrupted
+from ._options import SegslipGroup
 
 app = typer.Typer(cls=SegslipGroup, add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                   pretty_exceptions_enable=False,
@@ -61,11 +62,12 @@ def main() -> None:
     --------
     ``segslip --help``; ``python -m segslip.cli fixedpoint --json``
     """
+    install_signal_handlers()  # SIGTERM and SIGHUP end a command as Ctrl-C does
     try:
         app()
-    except KeyboardInterrupt:  # before a command ran (while importing): still one line
-        typer.echo("segslip: interrupted", err=True)
-        sys.exit(EXIT_INTERRUPTED)
+    except KeyboardInterrupt as error:  # before a command ran (while importing): still one line
+        say_interrupted(error)
+        sys.exit(exit_code(error))
 
 
 if __name__ == "__main__":

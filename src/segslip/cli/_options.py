@@ -10,8 +10,9 @@ is read as text and converted here, so an error names the flag the user typed:
 [0, inf))``.
 
 Bad input (a ValueError from any command, a parse error of typer, a filesystem error
-on a path given on the command line) is one line on stderr and exit code 2; Ctrl-C is
-``segslip: interrupted`` and exit code 130 (``SegslipGroup``).
+on a path given on the command line) is one line on stderr and exit code 2; Ctrl-C,
+SIGTERM and SIGHUP are one ``segslip: interrupted (SIGNAL)`` line and exit code 128 +
+the signal's number (``SegslipGroup``, ``segslip._process``).
 
 This module imports only the standard library, typer and ``segslip.model.options``
 (plain Python), so ``segslip --help`` starts quickly; the command modules import the
@@ -35,6 +36,7 @@ from typing import Annotated, Any, Callable, Mapping, Optional, Sequence
 import typer
 from typer.core import TyperGroup
 
+from .._process import exit_code, say_interrupted
 from ..model import options as settings
 
 EXIT_BAD_INPUT = 2
@@ -129,7 +131,9 @@ class SegslipGroup(TyperGroup):
       and exit code 2;
     * an ``OSError`` on a path of the command line (read-only, disk full, not a folder)
       into one line and exit code 2;
-    * Ctrl-C into ``segslip: interrupted`` and exit code 130, without a traceback.
+    * Ctrl-C, SIGTERM and SIGHUP into one ``segslip: interrupted (SIGNAL)`` line (with
+      what to do next, e.g. a sweep's exact resume command) and exit code 128 + the
+      signal's number (130, 143, 129), without a traceback (``segslip._process``).
 
     Any other exception is a bug and keeps its traceback.
     """
@@ -175,9 +179,9 @@ class SegslipGroup(TyperGroup):
         except typer.Abort:
             typer.echo("segslip: aborted", err=True)
             return 1
-        except KeyboardInterrupt:
-            typer.echo("segslip: interrupted", err=True)
-            return EXIT_INTERRUPTED
+        except KeyboardInterrupt as error:  # Ctrl-C, SIGTERM or SIGHUP (segslip._process)
+            say_interrupted(error)
+            return exit_code(error)
         return result if isinstance(result, int) and not isinstance(result, bool) else 0
 
     def get_help_option(self, ctx: typer.Context) -> Any:
@@ -196,14 +200,30 @@ class SegslipGroup(TyperGroup):
         except ValueError as error:
             typer.echo(f"segslip: error: {one_line(error)}", err=True)
             raise typer.Exit(EXIT_BAD_INPUT) from None
-        except KeyboardInterrupt:
-            typer.echo("segslip: interrupted", err=True)
-            raise typer.Exit(EXIT_INTERRUPTED) from None
+        except KeyboardInterrupt as error:
+            say_interrupted(error)
+            raise typer.Exit(exit_code(error)) from None
         except OSError as error:
             if error.errno == errno.EPIPE:  # the reader went away (`segslip ... | head`)
                 raise typer.Exit(1) from None
             typer.echo(f"segslip: error: {one_line(_os_error_line(error))}", err=True)
             raise typer.Exit(EXIT_BAD_INPUT) from None
+
+
+def command_again(add: Sequence[str] = (), drop: Sequence[str] = ()) -> str:
+    """The command line being run, as a shell command to type again: every argument the
+    user gave, less the flags ``drop``, plus ``add`` (those not already given).
+
+    Examples
+    --------
+    >>> command_again(add=("--resume",))  # outside a command: the bare program
+    'segslip --resume'
+    """
+    import shlex
+
+    argv = [a for a in _ARGV.get() if a.split("=", 1)[0] not in drop]
+    argv += [a for a in add if a not in argv]
+    return shlex.join(["segslip", *argv])
 
 
 def typed_flag(flags: Sequence[str]) -> str:

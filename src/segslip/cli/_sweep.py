@@ -8,8 +8,8 @@ from typing import Annotated, Optional
 
 import typer
 
-from ._options import (EXIT_INTERRUPTED, ROBOT, SI_GAIT, JsonOpt, add_command, check_input_file,
-                       check_output_folder, print_json, print_table, with_options)
+from ._options import (ROBOT, SI_GAIT, JsonOpt, add_command, check_input_file, check_output_folder, command_again,
+                       print_json, print_table, with_options)
 
 _OBJECTIVES = ("performance_index", "cost_of_locomotion")
 _GRIDS = ("default", "small")
@@ -140,14 +140,18 @@ def sweep_command(
     store = check_output_folder("--out", out)
     chunk_size = given.values.get("chunk_size")  # None: segslip.sweep.auto_chunk_size
     _refuse_early(spec, store, resume, overwrite, chunk_size)
+    from .._process import noted
+    from ..sweep import WorkerLost
+
+    again = command_again(add=("--resume",), drop=("--overwrite",))
     client, cluster = _client(given, scheduler)
     try:
-        run = run_sweep(spec, store, workers=given.values.get("processes"), chunk_size=chunk_size, resume=resume,
-                        overwrite=overwrite, client=client)
-    except KeyboardInterrupt:
-        typer.echo(f"segslip: interrupted; finished chunks are kept: continue with "
-                   f"segslip sweep {spec_path} --out {out} --resume", err=True)
-        raise typer.Exit(EXIT_INTERRUPTED) from None
+        with noted(lambda: f"finished chunks are kept: continue with {again}"):
+            run = run_sweep(spec, store, workers=given.values.get("processes"), chunk_size=chunk_size,
+                            resume=resume, overwrite=overwrite, client=client)
+    except WorkerLost as error:
+        typer.echo(f"segslip: error: {error}; finished chunks are kept: continue with {again}", err=True)
+        raise typer.Exit(1) from None
     finally:
         if client is not None:
             client.close()

@@ -4,11 +4,12 @@ fast; Panel, Bokeh and numba load when the command runs."""
 
 from __future__ import annotations
 
-import signal
 from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
+
+from .._process import exit_code, noted, say_interrupted
 
 EXIT_BAD_INPUT = 2
 
@@ -40,18 +41,17 @@ def explore_command(
     except OSError as error:  # the port is taken
         _fail(f"--port {port}: cannot listen on 127.0.0.1 ({error.strerror or error})")
     typer.echo(f"segslip explore: serving {running.url} (Ctrl-C stops)")
-    signal.signal(signal.SIGTERM, _interrupt)  # a plain kill stops it as cleanly as Ctrl-C
+    # SIGTERM and SIGHUP raise a KeyboardInterrupt too (segslip._process, installed by
+    # the command line's entry point), which also ends the process if stopping hangs
     try:
-        while running.server.is_alive():  # short joins: a signal is handled between them
-            running.server.join(0.5)
-    except KeyboardInterrupt:
-        typer.echo("segslip explore: stopped", err=True)
-    finally:
+        with noted(lambda: "segslip explore stopped"):
+            while running.server.is_alive():  # short joins: a signal is handled between them
+                running.server.join(0.5)
+    except KeyboardInterrupt as error:
         running.stop()
-
-
-def _interrupt(signum, frame) -> None:
-    raise KeyboardInterrupt
+        say_interrupted(error)
+        raise typer.Exit(exit_code(error)) from None
+    running.stop()
 
 
 def register(app: typer.Typer) -> None:

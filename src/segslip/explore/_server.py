@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import multiprocessing
 import socket
 import time
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
@@ -26,11 +25,15 @@ def free_port() -> int:
 
 
 def _process_pool() -> ProcessPoolExecutor:
-    """One worker process (spawned: the server has threads, so no fork) for planes."""
-    from ..sweep import limit_threads
+    """One worker process (spawned: the server has threads, so no fork) for planes; it
+    dies with the server (``segslip.sweep.worker_context``)."""
+    from .._process import start_workers
+    from ..sweep import worker_context
 
-    return ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=limit_threads)
+    context, initializer, initargs = worker_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=1, mp_context=context, initializer=initializer, initargs=initargs)
+    start_workers(pool)
+    return pool
 
 
 def _warm_up() -> None:
@@ -71,10 +74,15 @@ class Running:
         try:
             self.server.stop()
         finally:
-            # queued work is dropped; a running task (at worst a first-time numba compile) ends
-            # on its own: threads are not waited for here, the worker process is
+            # queued work is dropped and the plane worker is killed (a plane being computed
+            # is not wanted once the server stops); threads are not waited for here
+            from ..sweep import stop_pool
+
             for pool in self.pools:
-                pool.shutdown(wait=isinstance(pool, ProcessPoolExecutor), cancel_futures=True)
+                if isinstance(pool, ProcessPoolExecutor):
+                    stop_pool(pool, wait_for_running=False)
+                else:
+                    pool.shutdown(wait=False, cancel_futures=True)
 
 
 def start(store=None, *, port: int | None = None, open_browser: bool = False, threaded: bool = True,

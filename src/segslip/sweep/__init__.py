@@ -10,7 +10,8 @@ follow no link), ``_optimize`` (the bounded optimiser).
 
 from ._chunks import DEFAULT_CHUNK_SIZE, auto_chunk_size, chunk_blocks, chunk_shape_for
 from ._evaluate import mobility_from, performance_index_array, rest_knee_angles, with_options
-from ._execute import SweepRun, limit_threads, local_workers, process_pool, run_sweep
+from ._execute import (SweepRun, WorkerLost, limit_threads, local_workers, process_pool, run_sweep, stop_pool,
+                       worker_context)
 from ._optimize import OBJECTIVES, OptimumResult, optimize, refine_optimum
 from ._outputs import OPTIONAL_OUTPUTS, OUTPUTS, SI_OUTPUTS, OptionalOutput, make_dataset, outputs_for
 from ._si import optimum_in_si
@@ -22,8 +23,9 @@ from ._store import (BOOKKEEPING, StoreReport, SweepStore, check_removable, chec
 
 __all__ = ["BOOKKEEPING", "DEFAULT_CHUNK_SIZE", "MAX_AXIS_VALUES", "MAX_GRID_POINTS", "MAX_SPEC_BYTES", "OBJECTIVES",
            "OPTIONAL_OUTPUTS", "OUTPUTS", "SI_OUTPUTS", "Axis", "OptimumResult", "OptionalOutput", "StoreReport",
-           "SweepRun", "SweepSpec", "SweepStore", "auto_chunk_size", "check_removable", "check_target",
+           "SweepRun", "SweepSpec", "SweepStore", "WorkerLost", "auto_chunk_size", "check_removable", "check_target",
            "chunk_blocks", "chunk_name", "chunk_shape_for", "limit_threads", "load_spec", "local_workers",
            "make_axis", "make_dataset", "max_grid_points", "mobility_from", "open_store", "optimize",
            "optimum_in_si", "outputs_for", "performance_index_array", "process_pool", "read_plain", "refine_optimum",
-           "rest_knee_angles", "run_sweep", "sha256_of", "verify_store", "with_options", "write_new"]
+           "rest_knee_angles", "run_sweep", "sha256_of", "stop_pool", "verify_store", "with_options",
+           "worker_context", "write_new"]

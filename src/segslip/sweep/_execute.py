@@ -1,9 +1,11 @@
 """Running a sweep: its chunks on this process, a local process pool or a Dask cluster,
 written to the store as each finishes, with a progress bar.
 
-The process pool is one helper (``process_pool``) for every caller (``run_sweep`` and
-``segslip paper``): one numba thread per worker, and workers that ignore Ctrl-C, so an
-interrupt prints one line from the parent and no worker tracebacks.
+The process pool is one helper (``process_pool``) for every caller (``run_sweep``,
+``segslip paper`` and ``segslip explore``): one numba thread per worker, and workers that
+die with their parent, hold none of its locks and leave the termination signals to it
+(``segslip._process``), so an interrupt prints one line from the parent, no worker
+tracebacks, and leaves no process behind.
 """
 
 from __future__ import annotations
@@ -12,10 +14,10 @@ import contextlib
 import functools
 import multiprocessing
 import os
-import signal
 import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from typing import Any, Iterator
 
@@ -24,6 +26,7 @@ import numpy as np
 from ._chunks import auto_chunk_size, block_size, chunk_blocks, chunk_shape_for
 from ._evaluate import compute_block, index_of
 from ._outputs import fill_value, make_dataset, outputs_for, status_counts
+from .._process import end_workers, start_workers, watch_parent
 from ._spec import SweepSpec
 from ._store import SweepStore, open_store
 
@@ -40,10 +43,30 @@ def limit_threads() -> None:
         pass
 
 
-def _worker_init() -> None:
-    """Worker initialiser: Ctrl-C is the parent's to handle (no worker tracebacks)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+def worker_init(parent: int) -> None:
+    """Initialiser of every segslip worker process: it dies with ``parent``, drops the
+    parent's store locks, leaves Ctrl-C and the termination signals to the parent (no
+    worker tracebacks; the parent ends its workers) and uses one numba thread."""
+    watch_parent(parent)
     limit_threads()
+
+
+def worker_context(method: str | None = None):
+    """(multiprocessing context, initialiser, initargs) of a segslip worker pool: fork
+    where the platform has it (the workers inherit the loaded kernels), else spawn."""
+    if method is None:
+        method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    return multiprocessing.get_context(method), worker_init, (os.getpid(),)
+
+
+def stop_pool(pool, wait_for_running: bool) -> None:
+    """Shut a process pool down. Unless ``wait_for_running`` (a clean end), its workers
+    are killed first: a chunk they were computing is not marked done, so nothing is lost,
+    and the command ends now rather than when the slowest chunk would have."""
+    if not wait_for_running:
+        end_workers(list((getattr(pool, "_processes", None) or {}).values()))
+    with contextlib.suppress(Exception):
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def local_workers(workers: int | None) -> int:
@@ -65,8 +88,10 @@ def local_workers(workers: int | None) -> int:
 def process_pool(workers: int | None) -> Iterator[Any]:
     """A process pool for sweeps, or None for one worker (run in this process).
 
-    Workers use one numba thread each and ignore Ctrl-C; on leaving the block by an
-    exception or Ctrl-C, queued work is cancelled and running chunks are left to end.
+    Workers use one numba thread each, ignore the termination signals and die with this
+    process; on leaving the block by an exception or a signal, queued work is cancelled
+    and the workers are killed (a chunk is marked done only once written, so nothing
+    finished is lost).
 
     Parameters
     ----------
@@ -88,22 +113,25 @@ def process_pool(workers: int | None) -> Iterator[Any]:
     if count <= 1:
         yield None
         return
-    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-    pool = ProcessPoolExecutor(count, mp_context=multiprocessing.get_context(method), initializer=_worker_init)
+    context, initializer, initargs = worker_context()
+    pool = ProcessPoolExecutor(count, mp_context=context, initializer=initializer, initargs=initargs)
     clean = False
     try:
+        start_workers(pool)
         yield pool
         clean = True
     finally:
-        # interrupted: queued chunks are cancelled, running ones end on their own (a
-        # worker never sees Ctrl-C; terminating it would make the pool's manager thread
-        # print a traceback); the interpreter waits for them at exit
-        pool.shutdown(wait=clean, cancel_futures=True)
+        stop_pool(pool, wait_for_running=clean)
 
 
 def _work(args):
     spec, block_index, slices = args
     return block_index, slices, compute_block(spec, slices)
+
+
+class WorkerLost(RuntimeError):
+    """A worker process of the pool died (killed from outside, e.g. by the out-of-memory
+    killer): the chunks finished before it are kept."""
 
 
 def _iter_pool(tasks, pool) -> Iterator:
@@ -116,7 +144,12 @@ def _iter_pool(tasks, pool) -> Iterator:
         while pending:
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
             for future in sorted(finished, key=lambda f: order[id(f)]):
-                yield future.result()
+                try:
+                    result = future.result()
+                except BrokenProcessPool:
+                    raise WorkerLost("a worker process died (killed from outside: the out-of-memory killer, or a "
+                                     "signal to the worker alone)") from None
+                yield result
     finally:
         for future in futures:
             future.cancel()

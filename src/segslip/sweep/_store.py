@@ -51,6 +51,7 @@ import os
 import re
 import secrets
 import shutil
+import sys
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -58,6 +59,7 @@ from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
 
+from .._process import drop_lock, hold_lock
 from ._chunks import chunk_blocks
 from ._outputs import GRID_OUTPUT, chunk_outputs, fill_value, output_table, stored_outputs
 from ._layout import chunk_key, decode_chunk, encode_chunk, write_layout
@@ -236,28 +238,83 @@ def _refuse_odd_path(path: Path) -> None:
 
 
 # ------------------------------------------------------------------ the lock
-def _take_lock(path: Path, store: Path):
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # alive, another user's
+        return True
+    return True
+
+
+def _lock_holders(path: Path) -> list[int]:
+    """The pids of processes with the lock file open (Linux /proc; empty elsewhere)."""
+    try:
+        target = os.stat(path)
+    except OSError:
+        return []
+    found = []
+    for entry in Path("/proc").glob("[0-9]*"):
+        try:
+            for fd in (entry / "fd").iterdir():
+                st = os.stat(fd)
+                if (st.st_dev, st.st_ino) == (target.st_dev, target.st_ino):
+                    found.append(int(entry.name))
+                    break
+        except OSError:
+            continue
+    return sorted(p for p in found if p != os.getpid())
+
+
+def _take_lock(path: Path, store: Path, notice: Callable[[str], None] | None = None):
     """An exclusive, non-blocking flock on ``path`` (the store's lock file); the open file
-    descriptor holds it until closed. A held lock is refused naming the holder's pid."""
+    descriptor holds it until closed. A held lock is refused naming the holder's pid.
+
+    The kernel releases a flock when the last descriptor of its holder closes, so a lock
+    whose holder died is free: it is taken over, and ``notice`` is told which pid left
+    it. A lock still held although the pid it names is gone is held by leftover processes
+    that inherited it: they are named in the refusal."""
     links = links_on_the_way(store, path.relative_to(store))
     if links is not None:
         raise ValueError(f"{str(links)!r} is a symbolic link inside the store: refusing to use the store")
     with os_errors("lock the store", store, "nothing was changed"):
         fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0), 0o644)
+    previous = os.pread(fd, 64, 0).decode(errors="replace").strip()
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:
-        holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "unknown"
         os.close(fd)
-        raise ValueError(f"the store {str(store)!r} is being written by another segslip process (pid {holder}): "
-                         "wait for it to finish, or stop it and continue with --resume") from None
+        holder = int(previous) if previous.isdigit() else None
+        if holder is not None and not _pid_alive(holder):
+            others = _lock_holders(path)
+            named = f"processes {', '.join(map(str, others))}" if others else "other processes"
+            raise ValueError(f"the store {str(store)!r} is locked by {named} left over from segslip pid {holder}, "
+                             f"which no longer runs: end them{' (kill ' + ' '.join(map(str, others)) + ')' if others else ''} "
+                             "and continue with --resume") from None
+        raise ValueError(f"the store {str(store)!r} is being written by another segslip process (pid "
+                         f"{previous or 'unknown'}): wait for it to finish, or stop it and continue with --resume") from None
+    if previous.isdigit() and int(previous) != os.getpid() and notice is not None:
+        notice(f"the store's lock was left by segslip pid {previous}, which no longer runs: taken over")
     os.ftruncate(fd, 0)
     os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+    hold_lock(fd)
     return fd
 
 
+def _notice(message: str) -> None:
+    print(f"segslip: {message}", file=sys.stderr)
+
+
 def _release(fd) -> None:
+    """Release the lock: its pid is cleared first, so that a pid left in the lock file
+    always names a holder that did not end cleanly."""
     if fd is not None:
+        drop_lock(fd)
+        try:
+            os.ftruncate(fd, 0)
+        except OSError:
+            pass
         try:
             os.close(fd)  # closing the descriptor releases the flock
         except OSError:
@@ -384,7 +441,7 @@ class SweepStore:
                 raise StoreTaken(f"the store {str(path)!r} already exists: continue it with --resume, or replace "
                                  "it with --overwrite")
             check_removable(path, "overwrite")
-            old_lock = _take_lock(path / BOOKKEEPING / "lock", path)
+            old_lock = _take_lock(path / BOOKKEEPING / "lock", path, _notice)
         try:
             store = cls._build(path, spec, tuple(int(c) for c in chunk_shape), replace=old_lock is not None)
         finally:
@@ -441,7 +498,7 @@ class SweepStore:
                 pass  # another writer created it meanwhile: resume it (its lock decides who writes)
         check_target(path, spec, resume=True)
         info = _read_spec_file(path)
-        lock = _take_lock(path / BOOKKEEPING / "lock", path)
+        lock = _take_lock(path / BOOKKEEPING / "lock", path, _notice)
         store = cls(path, spec, tuple(info["chunk_shape"]), lock)
         try:
             with os_errors("repair the store", path, "continue with --resume once fixed"):

@@ -1,0 +1,17 @@
+"""The ``segslip`` script's entry point: the termination signals are handled from the
+first moment (``segslip._process``), before the command line's modules load."""
+
+import sys
+
+
+def main() -> None:
+    """Install the signal handlers, then run the command line (``segslip.cli.main``)."""
+    from . import _process
+
+    _process.install_signal_handlers()
+    try:
+        from .cli import main as run
+    except KeyboardInterrupt as error:  # a signal while the command line loads: still one line
+        _process.say_interrupted(error)
+        sys.exit(_process.exit_code(error))
+    run()
