@@ -8,8 +8,8 @@ def main() -> None:
     """Install the signal handlers, then run the command line (``segslip.cli.main``)."""
     from . import _process
 
-    _process.install_signal_handlers()
     try:
+        _process.install_signal_handlers()
         from .cli import main as run
     except KeyboardInterrupt as error:  # a signal while the command line loads: still one line
         _process.say_interrupted(error)

@@ -236,12 +236,14 @@ def install_signal_handlers() -> None:
     if threading.current_thread() is not threading.main_thread() or _installed:
         return
     _installed.append(True)
-    for signum in (signal.SIGTERM, signal.SIGHUP):
-        signal.signal(signum, _raise_terminated)
+    # the watchdog and the wakeup descriptor first, the handlers last: a signal arriving
+    # while this runs finds either the default action or the whole arrangement
     read_fd, write_fd = os.pipe()
     os.set_blocking(write_fd, False)
-    signal.set_wakeup_fd(write_fd, warn_on_full_buffer=False)
     threading.Thread(target=_watchdog, args=(read_fd,), name="segslip-signal-watchdog", daemon=True).start()
+    signal.set_wakeup_fd(write_fd, warn_on_full_buffer=False)
+    for signum in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, _raise_terminated)
 
 
 @contextlib.contextmanager

@@ -76,7 +76,7 @@ def _markers(store: Path) -> int:
 
 
 def _sweep(spec: Path, store: Path, err: Path) -> subprocess.Popen:
-    command = [sys.executable, "-m", "segslip.cli", "sweep", str(spec), "--out", str(store), "--processes", "2",
+    command = [sys.executable, "-m", "segslip", "sweep", str(spec), "--out", str(store), "--processes", "2",
                "--chunk-size", str(CHUNK), "--resume"]
     with open(err, "wb") as stderr:
         return subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=stderr, start_new_session=True)
@@ -101,10 +101,26 @@ def _identical(a, b) -> None:
         assert np.array_equal(a[axis].values, b[axis].values), axis
 
 
+def _handling_signals(pid: int) -> bool:
+    """Whether the process catches SIGTERM yet (its handlers are installed): before
+    that the interpreter is still starting, which no program can shorten."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("SigCgt:"):
+                return bool(int(line.split()[1], 16) >> (signal.SIGTERM - 1) & 1)
+    except OSError:
+        pass
+    return False
+
+
 def _wait_for(process: subprocess.Popen, store: Path, moment: tuple) -> None:
-    """Wait until ``moment``: ("time", s) after the start, or ("chunks", s) after the
-    first chunk this run finishes (the pool is computing), or the command's end."""
+    """Wait until ``moment``: ("time", s) after the command handles signals, or
+    ("chunks", s) after the first chunk this run finishes (the pool is computing), or
+    the command's end."""
     kind, seconds = moment
+    deadline = time.monotonic() + 60
+    while not _handling_signals(process.pid) and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
     if kind == "chunks":
         start = _markers(store)
         deadline = time.monotonic() + 60
@@ -137,7 +153,7 @@ def test_kill_minus_9_at_20_moments_leaves_no_process_and_loses_nothing(tmp_path
         text = err.read_text()
         assert "being written" not in text and "locked by" not in text, text  # the previous kill's lock is free
     assert kills >= 15, f"only {kills} kills landed before the sweep finished"
-    final = subprocess.run([sys.executable, "-m", "segslip.cli", "sweep", str(spec), "--out", str(store),
+    final = subprocess.run([sys.executable, "-m", "segslip", "sweep", str(spec), "--out", str(store),
                             "--processes", "2", "--chunk-size", str(CHUNK), "--resume"],
                            capture_output=True, text=True, timeout=300)
     assert final.returncode == 0, final.stderr
@@ -150,11 +166,11 @@ def test_kill_minus_9_at_20_moments_leaves_no_process_and_loses_nothing(tmp_path
 @pytest.mark.parametrize("target", ["parent", "group"])
 def test_signal_ends_the_sweep_within_3_s_with_one_line(tmp_path, plane, signum, target):
     spec, _ = plane
-    store = tmp_path / "signalled.zarr"
     rng = random.Random(int(signum) * 10 + (target == "group"))
-    moments = [("time", 0.3), ("time", rng.uniform(0.5, 1.5))] + [("chunks", rng.uniform(0, 0.5)) for _ in range(3)]
+    moments = [("time", 0.0), ("time", rng.uniform(0.2, 1.5))] + [("chunks", rng.uniform(0, 0.5)) for _ in range(3)]
     for k, moment in enumerate(moments):
         err = tmp_path / f"err{k}"
+        store = tmp_path / f"signalled{k}.zarr"
         process = _sweep(spec, store, err)
         _wait_for(process, store, moment)
         assert process.poll() is None, "the sweep ended before the signal"
@@ -173,8 +189,10 @@ def test_signal_ends_the_sweep_within_3_s_with_one_line(tmp_path, plane, signum,
         lines = [line for line in err.read_text().splitlines() if line.strip()]
         assert len(lines) == 1, lines
         assert f"interrupted ({signum.name})" in lines[0], lines[0]
-        assert f"segslip sweep {spec} --out {store} --processes 2 --chunk-size {CHUNK} --resume" in lines[0]
         assert _gone_within(process.pid, BOUND - took) == [], f"{signum.name} at {moment}: survivors"
+        if not store.exists():  # ended before the store was made: nothing to resume
+            continue
+        assert f"segslip sweep {spec} --out {store} --processes 2 --chunk-size {CHUNK} --resume" in lines[0]
         report = verify_store(store)
         assert not report.bad_chunks and not [p for p in report.problems if "performance index" not in p], \
             report.text()
@@ -221,7 +239,7 @@ def test_a_second_live_writer_is_refused_cleanly_on_the_command_line(tmp_path, p
     first = _sweep(spec, store, tmp_path / "first")
     try:
         _wait_for(first, store, ("chunks", 0.0))
-        second = subprocess.run([sys.executable, "-m", "segslip.cli", "sweep", str(spec), "--out", str(store),
+        second = subprocess.run([sys.executable, "-m", "segslip", "sweep", str(spec), "--out", str(store),
                                  "--processes", "2", "--chunk-size", str(CHUNK), "--resume"],
                                 capture_output=True, text=True, timeout=60)
         assert second.returncode == 2
@@ -231,3 +249,97 @@ def test_a_second_live_writer_is_refused_cleanly_on_the_command_line(tmp_path, p
         os.killpg(first.pid, signal.SIGTERM)
         first.wait(timeout=BOUND)
     assert _gone_within(first.pid, BOUND) == []
+
+
+# ------------------------------------------------------------------ the other commands with workers
+def _start(args: list, tmp_path: Path, name: str) -> tuple[subprocess.Popen, Path]:
+    err = tmp_path / name
+    with open(err, "wb") as stderr:
+        process = subprocess.Popen([sys.executable, "-m", "segslip", *args], stdout=subprocess.DEVNULL,
+                                   stderr=stderr, start_new_session=True)
+    return process, err
+
+
+def _wait_for_members(process: subprocess.Popen, count: int, seconds: float = 120.0) -> None:
+    """Wait until the command's session has ``count`` live processes (its workers started)."""
+    deadline = time.monotonic() + seconds
+    while len(_session_members(process.pid)) < count and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert process.poll() is None and len(_session_members(process.pid)) >= count, "the workers never started"
+
+
+@pytest.mark.parametrize("how", ["SIGKILL", "SIGTERM"])
+def test_the_study_killed_mid_run_leaves_no_process(tmp_path, how):
+    out = tmp_path / "paper-out"
+    process, err = _start(["paper", "--grid", "small", "--out", str(out), "--processes", "2"], tmp_path, "paper")
+    _wait_for_members(process, 3)  # the parent and its two pool workers
+    time.sleep(random.Random(7).uniform(0.5, 2.0))  # into the study's sweeps
+    assert process.poll() is None, "the study ended before the signal"
+    os.kill(process.pid, getattr(signal, how))
+    code = process.wait(timeout=BOUND)
+    assert _gone_within(process.pid, BOUND) == []
+    if how == "SIGTERM":
+        lines = [line for line in err.read_text().splitlines() if line.strip()]
+        assert code == 143 and len(lines) == 1 and "interrupted (SIGTERM)" in lines[0], lines
+    # the folder the killed study left is its own: the same command may run into it again
+    from segslip.studies._output import check_output_folder
+
+    assert (out / "paper-manifest.json").is_file()
+    check_output_folder(out)
+
+
+def test_a_dask_local_cluster_dies_with_a_killed_sweep(tmp_path, plane):
+    spec, _ = plane
+    store = tmp_path / "dask.zarr"
+    process, _ = _start(["sweep", str(spec), "--out", str(store), "--workers", "2", "--chunk-size", str(CHUNK)],
+                        tmp_path, "dask")
+    _wait_for_members(process, 3)  # the parent and two Dask worker processes (at least)
+    _wait_for(process, store, ("chunks", 0.2))
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait()
+    assert _gone_within(process.pid, BOUND) == []
+
+
+@pytest.mark.parametrize("how", ["SIGKILL", "SIGTERM", "SIGINT"])
+def test_explore_killed_while_serving_leaves_no_process(tmp_path, how):
+    import socket
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    process, err = _start(["explore", "--port", str(port)], tmp_path, "explore")
+    _wait_for_members(process, 2)  # the server and its plane worker
+    deadline = time.monotonic() + 120
+    while process.poll() is None and time.monotonic() < deadline:  # serving: the port answers
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=0.5).close()
+            break
+        except OSError:
+            time.sleep(0.1)
+    assert process.poll() is None
+    os.kill(process.pid, getattr(signal, how))
+    code = process.wait(timeout=BOUND)
+    assert _gone_within(process.pid, BOUND) == []
+    if how != "SIGKILL":
+        lines = [line for line in err.read_text().splitlines() if line.strip()]
+        assert code == EXIT[getattr(signal, how)], (code, lines)
+        assert len(lines) == 1 and f"interrupted ({how})" in lines[0], lines
+
+
+def test_a_killed_worker_ends_the_sweep_with_one_line_and_a_resumable_store(tmp_path, plane):
+    spec, reference = plane
+    store = tmp_path / "oom.zarr"
+    process = _sweep(spec, store, tmp_path / "err")
+    _wait_for(process, store, ("chunks", 0.1))
+    workers = [pid for pid in _session_members(process.pid) if pid != process.pid
+               and "resource_tracker" not in Path(f"/proc/{pid}/cmdline").read_text()]
+    os.kill(workers[0], signal.SIGKILL)  # what the out-of-memory killer does
+    code = process.wait(timeout=30)
+    lines = [line for line in (tmp_path / "err").read_text().splitlines() if line.strip()]
+    assert code == 1 and len(lines) == 1, lines
+    assert "a worker process died" in lines[0] and "--resume" in lines[0], lines[0]
+    assert _gone_within(process.pid, BOUND) == []
+    report = verify_store(store)
+    assert report.chunks_done > 0 and not report.bad_chunks, report.text()
+    run_sweep(load_spec(spec), store, workers=2, resume=True, progress=False)
+    _identical(reference, open_store(store))

@@ -9,6 +9,11 @@ may write.
   manifest was written), or one of the listed stores, a segslip store holding nothing
   else (``segslip.sweep`` replaces only those). Anything else, and any symbolic link, is
   refused up front, before the study computes, naming the file.
+* A run marks the folder as its own before it writes anything else (``begin``: the
+  manifest, with ``"complete": false``), so a run that was interrupted or killed leaves
+  a folder the next run accepts: there, a regular file or store named as the study names
+  its outputs (``OWN_NAMES``) counts as segslip's, whatever its content, since the killed
+  run may have written it after the manifest. Links and other names are still refused.
 * Every file is written to a temporary and renamed into place (``write_file``): never
   through a link, never half-written.
 """
@@ -17,6 +22,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import secrets
 import shutil
 from pathlib import Path
@@ -26,6 +32,8 @@ from ..sweep import check_removable, read_plain, sha256_of, write_new
 MANIFEST = "paper-manifest.json"
 #: the sub-folders the study writes
 FOLDERS = ("specs", "stores")
+#: what the study writes, by name: its figures, summaries, specs and stores
+OWN_NAMES = re.compile(r"^(fig_[a-z0-9_]+\.(png|pdf)|summary\.(json|md)|specs/[a-z0-9_]+\.toml|stores/[a-z0-9_]+\.zarr)$")
 #: the fresh hidden folder each figure is saved in before its rename (``save_figure``)
 FIGURE_PREFIX = ".segslip-figure-"
 
@@ -70,6 +78,7 @@ def check_output_folder(out) -> Path:
                             f"{entries[0].name})")
     listed = set(manifest["files"])
     hashes = manifest.get("sha256", {})
+    unfinished = manifest.get("complete") is False  # a run that did not end: its outputs by name
     written = (out / MANIFEST).stat().st_mtime
     for dirpath, dirnames, filenames in os.walk(out, followlinks=False):
         here = Path(dirpath)
@@ -81,11 +90,11 @@ def check_output_folder(out) -> Path:
             if path.is_dir():
                 if relative in FOLDERS or (here == out and name.startswith(FIGURE_PREFIX)):
                     continue  # a figure folder of a killed save: passed over, never written into
-                if relative in listed and relative.startswith("stores/"):
+                if relative.startswith("stores/") and (relative in listed or (unfinished and OWN_NAMES.match(relative))):
                     check_removable(path, "overwrite")  # a segslip store holding nothing else
                     continue
                 raise _refusal(out, f"{relative}/ is not a folder segslip paper wrote")
-            if relative == MANIFEST:
+            if relative == MANIFEST or (unfinished and OWN_NAMES.match(relative)):
                 continue
             if relative not in listed:
                 raise _refusal(out, f"{relative} is not a file segslip paper wrote (not in its {MANIFEST})")
@@ -94,6 +103,19 @@ def check_output_folder(out) -> Path:
                 raise _refusal(out, f"{relative} changed since segslip paper wrote it (move it out to keep it)")
         dirnames[:] = [d for d in dirnames if (here / d).relative_to(out).as_posix() in FOLDERS]
     return out
+
+
+def begin(out: Path, grid: str, version: str) -> None:
+    """Mark ``out`` (checked by ``check_output_folder``) as the study's before it writes
+    anything else: the manifest, unfinished, keeping what a previous run recorded."""
+    previous = _manifest(out) or {}
+    record = {"files": previous.get("files", []), "sha256": previous.get("sha256", {}), "complete": False,
+              "segslip_version": version, "command": _command(out, grid)}
+    write_file(out / MANIFEST, json.dumps(record, indent=1).encode())
+
+
+def _command(out: Path, grid: str) -> str:
+    return f"segslip paper --out {out}" + ("" if grid == "default" else f" --grid {grid}")
 
 
 def write_file(path: Path, data: bytes) -> Path:
@@ -123,6 +145,5 @@ def manifest_record(out: Path, files: list[Path], stores: list[str], grid: str, 
     relative = sorted({f.relative_to(out).as_posix() for f in files})
     listed = sorted(set(relative) | {MANIFEST} | set(stores))
     hashes = {name: sha256_of(out / name) for name in relative if (out / name).is_file()}
-    command = f"segslip paper --out {out}" + ("" if grid == "default" else f" --grid {grid}")
-    return json.dumps({"files": listed, "sha256": hashes, "segslip_version": version, "command": command},
-                      indent=1).encode()
+    return json.dumps({"files": listed, "sha256": hashes, "complete": True, "segslip_version": version,
+                       "command": _command(out, grid)}, indent=1).encode()

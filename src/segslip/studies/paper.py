@@ -40,7 +40,7 @@ import numpy as np
 from .._version import __version__
 from ..model import options
 from ..sweep import SweepSpec, local_workers, process_pool
-from ._output import MANIFEST, check_output_folder, manifest_record, write_file
+from ._output import MANIFEST, begin, check_output_folder, manifest_record, write_file
 from ._figures import PANELS, dynamics_figure, passive_map_figure, plane_figure  # noqa: F401 (public here)
 from ._summary import headline_sentence, markdown, plane_title
 from ._tasks import (best_cell, dynamics_figures, passive_map_figures, passive_map_task, plane_figures, plane_task,
@@ -617,6 +617,7 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
     out = check_output_folder(out_dir)  # before any work: a folder of the user's is refused, not written into
     workers = local_workers(workers)
     out.mkdir(parents=True, exist_ok=True)
+    begin(out, grid, __version__)  # the folder is the study's from here on, even if this run is killed
     sizes = GRIDS[grid]
     with _Executor(workers) as executor:
         results, files = _run_tasks(executor, workers, out, sizes, grid, say)
