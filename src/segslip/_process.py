@@ -222,11 +222,24 @@ def _watchdog(read_fd: int) -> None:
             with contextlib.suppress(Exception):
                 sys.stderr.write(interrupted_line(Terminated(signums[0])) + "\n")
                 sys.stderr.flush()
-        with contextlib.suppress(Exception):
-            import multiprocessing
+        exit_now(code)
 
-            end_workers(multiprocessing.active_children())
-        os._exit(code)
+
+def exit_now(code: int) -> None:
+    """End the process now, without waiting for its threads: its workers are killed,
+    the pools' named semaphores released (what a normal exit does, so the resource
+    tracker has nothing to clean up and warn about), stdio flushed. For a command whose
+    threads hold nothing to keep (a server's request threads, a stuck unwinding)."""
+    with contextlib.suppress(Exception):
+        import multiprocessing
+        from multiprocessing import util
+
+        end_workers(multiprocessing.active_children())
+        util._run_finalizers(0)
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    os._exit(code)
 
 
 def install_signal_handlers() -> None:

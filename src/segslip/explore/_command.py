@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .._process import exit_code, noted, say_interrupted
+from .._process import exit_code, exit_now, noted, say_interrupted
 
 EXIT_BAD_INPUT = 2
 
@@ -50,7 +50,9 @@ def explore_command(
     except KeyboardInterrupt as error:
         running.stop()
         say_interrupted(error)
-        raise typer.Exit(exit_code(error)) from None
+        # the page's threads may be in the middle of a solve or a warm-up compile, which
+        # nobody will read now: the process ends without waiting for them
+        exit_now(exit_code(error))
     running.stop()
 
 
