@@ -84,10 +84,12 @@ def test_bad_values_name_what_was_typed_in_a_real_process():
     assert "--leg" in leg.stderr and "'linear-knee'" in leg.stderr and "'linear_knee'" in leg.stderr
 
 
-def test_ctrl_c_is_one_line_and_exit_130():
-    """SIGINT while a command runs: `segslip: interrupted`, exit 130, no traceback. The
-    command is a stand-in that waits (registered on the real app in the child), so the
-    signal surely arrives while it runs."""
+@pytest.mark.parametrize("signum, exit_code", [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)],
+                         ids=["SIGINT", "SIGTERM", "SIGHUP"])
+def test_ctrl_c_is_one_line_and_exit_130(signum, exit_code):
+    """SIGINT, SIGTERM or SIGHUP while a command runs: `segslip: interrupted (SIGNAL)`,
+    exit 128 + the signal's number, no traceback. The command is a stand-in that waits
+    (registered on the real app in the child), so the signal surely arrives while it runs."""
     code = textwrap.dedent("""
         import sys, time
         from segslip.cli import app, main
@@ -103,10 +105,10 @@ def test_ctrl_c_is_one_line_and_exit_130():
     process = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True)
     assert process.stdout.readline().strip() == "ready"
-    process.send_signal(signal.SIGINT)
+    process.send_signal(signum)
     _, stderr = process.communicate(timeout=60)
-    assert process.returncode == 130
-    assert stderr.strip() == "segslip: interrupted"
+    assert process.returncode == exit_code
+    assert stderr.strip() == f"segslip: interrupted ({signum.name})"
 
 
 def test_filesystem_problems_on_paths_are_one_line_exit_2(tmp_path):

@@ -77,21 +77,19 @@ def _bad_value(param, spelling: str) -> list[str]:
 @pytest.fixture(scope="module")
 def inputs(tmp_path_factory):
     """What commands with required arguments need: a spec, a family table, a store."""
-    import numpy as np
-    import xarray
-
     import segslip
     from segslip.gaits import family
+    from segslip.sweep import load_spec, run_sweep
 
     folder = tmp_path_factory.mktemp("inputs")
     spec = folder / "spec.toml"
     spec.write_text('[leg]\nkind = "straight"\n[axes]\nstiffness = [18.0, 20.0]\n')
     table = family(segslip.StraightLeg(20.0), "touchdown_angle", 26.0, 26.4, energy=2.33, max_points=20)
     table.to_csv(folder / "family.csv")
-    ratio, knee = np.array([0.5, 1.0]), np.array([100.0, 120.0])
-    xarray.Dataset({"cost_of_locomotion": (("segment_ratio", "knee_angle"), np.ones((2, 2)))},
-                   coords={"segment_ratio": ratio, "knee_angle": knee}).to_zarr(folder / "store.zarr",
-                                                                               consolidated=False)
+    # a real sweep store: every reader verifies a store before its flags are read
+    plane = folder / "plane.toml"
+    plane.write_text('[leg]\nkind = "linear-knee"\n[axes]\nsegment_ratio = [0.5, 1.0]\nknee_angle = [100.0, 120.0]\n')
+    run_sweep(load_spec(plane), folder / "store.zarr", workers=1, progress=False)
     return folder
 
 
