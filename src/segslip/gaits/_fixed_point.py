@@ -21,6 +21,7 @@ from .._core import firstgait as fg
 from .._core import fixedpoint as fpc
 from .._core import legforce as core
 from .._core import stance as st
+from ..model import physical_codes
 from ..model import validate as check
 from ..stride_map import (BACKENDS, DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, core_parameters,
                           packed_for, stride_reference)
@@ -361,7 +362,8 @@ def _first_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances) -
 
 
 def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_points: int = 16,
-                      boundary_steps: int = 10, fallback: bool = True) -> dict[str, np.ndarray]:
+                      boundary_steps: int = 10, fallback: bool = True,
+                      storage_lost=True) -> dict[str, np.ndarray]:
     """Touchdown angle of the gait at each row's apex speed and height, compiled (docs/model.md
     "Return map and fixed points"); the design sweeps' kernel.
 
@@ -390,6 +392,12 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
         The thorough search on the rows the first-gait search converged on none, as
         ``fixed_point`` does (False: those rows keep the first-gait search's answer; for
         benchmarks and tests of the first-gait search alone).
+    storage_lost : bool or array of bool
+        Per row (or for all), the ground's storage rule is ``lost`` (eq. 15 counts the
+        energy stored at liftoff in the ground loss, the ``Ground()`` default). It decides
+        the losses a row's gait is checked with: a gait whose losses exceed its energy gets
+        ``losses_exceed_energy``, one with a number that is not finite ``non_finite``
+        (``segslip.model.physical_codes``), as ``fixed_point`` reports them.
 
     Returns
     -------
@@ -448,6 +456,13 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
         rows = np.flatnonzero((status != st.OK) & (heights > 0.0) & (speeds >= 0.0))
         if rows.size:
             _thorough_rows(params, speeds, heights, rows, parallel, result)
+    out = result["stride_out"]
+    ground_loss = out[:, st.O_GROUND_DAMPING_LOSS] + np.where(storage_lost, out[:, st.O_GROUND_STORED], 0.0)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        cost = (out[:, st.O_LEG_LOSS] + ground_loss) / out[:, st.O_STRIDE_LENGTH]
+    result["status"] = physical_codes(result["status"], out[:, st.O_LEG_LOSS], ground_loss,
+                                      0.5 * speeds ** 2 + heights, cost, out[:, st.O_APEX_HEIGHT],
+                                      out[:, st.O_APEX_SPEED])
     return result
 
 

@@ -18,7 +18,7 @@ import numpy as np
 from .._core import firstgait as fg
 from .._core import fixedpoint as fpc
 from .._core import stance as st
-from ..model import Status
+from ..model import Status, physical_codes
 from ..stride_map import (
     DEFAULT_TOLERANCES,
     STRIDE_FIELDS,
@@ -196,9 +196,18 @@ def fixed_point_grid(leg, *, speed=None, height=None, touchdown_angle=None, ener
     rows = _solve_rows(p, modes, np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float),
                        np.ascontiguousarray(lower), np.ascontiguousarray(upper), parallel)
     fields = _fields_from_rows(mode, a, b, rows, leg, ground)
-    status = rows["status"].astype(np.int16)
+    # a converged row whose stride is not physical (segslip.model.physical_codes), as fixed_point reports it
+    status = physical_codes(rows["status"], fields["leg_loss"], fields["ground_loss"], fields["energy"],
+                            fields["cost_of_locomotion"], fields["apex_height"], fields["apex_speed"]).astype(np.int16)
     reason = np.array([f"fixed point of the apex map, {MODE_NAMES[mode]} solved (one of {n})"
                        for n in rows["n_brackets"].tolist()], dtype=object)
+    for i in np.flatnonzero((status != st.OK) & (rows["status"] == st.OK)).tolist():
+        energy = float(fields["energy"][i])
+        message = Status.from_code(int(status[i])).message
+        reason[i] = (f"fixed point of the apex map, {MODE_NAMES[mode]} solved, but {message} (leg loss "
+                     f"{fields['leg_loss'][i]:.6g} + ground loss {fields['ground_loss'][i]:.6g} > E = {energy:.6g})"
+                     if status[i] == Status.LOSSES_EXCEED_ENERGY.code else
+                     f"fixed point of the apex map, {MODE_NAMES[mode]} solved, but {message}")
     # where the first-gait search converged on none, fixed_point's own answer (the
     # thorough search: a gait the coarse scan missed, or why there is none)
     for i in np.flatnonzero(infeasible | (rows["status"] != st.OK)).tolist():

@@ -152,7 +152,10 @@ def _fixed_point_from_out(leg, ground, out: np.ndarray, request: GaitRequest, x:
     stride_result = result_from_core(out, leg, ground, inputs, {**options, "jacobian": False})
     status = Status.from_code(int(code))
     eig = _finite(eigenvalue)
-    if status is Status.OK:
+    if status is Status.OK and not stride_result.ok:  # a gait of the apex map whose stride is not physical
+        status = Status.from_name(stride_result.status)
+        reason = f"fixed point of the apex map, {request.unknown} solved, but {stride_result.reason}"
+    elif status is Status.OK:
         reason = f"fixed point of the apex map, {request.unknown} solved (one of {n_solutions})"
     else:
         reason = (f"{status.message}: residual {residual:.3g} (bound {fpc.RESIDUAL_TOL:g}), speed mismatch "

@@ -13,7 +13,7 @@ __getattr__, __dir__, __all__ = _lazy.attach(
     submod_attrs={
         "legs": ["DAMPING_RULES", "GROUND_STORAGE", "LEG_KINDS", "NORMALIZATIONS", "Ground", "Leg",
                  "LinearKneeLeg", "RotationalKneeLeg", "StraightLeg", "build_ground", "build_leg", "make_leg"],
-        "status": ["Status"],
+        "status": ["Status", "physical_codes", "physical_status"],
         "units": ["QUANTITIES", "SI_COMPANIONS", "Robot", "design_in_si", "model_values", "robot_from_settings",
                   "si_companions"],
     },

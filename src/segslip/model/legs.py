@@ -384,7 +384,7 @@ class Ground:
         if not rg >= 1.0:
             raise ValueError(f"ground stiffness_ratio {self.stiffness_ratio!r} x leg stiffness {leg_stiffness:.6g} "
                              f"= rg {rg:.3g} < 1: the ground would sink more than a leg length under the body's "
-                             "weight (raise the ground stiffness_ratio)")
+                             "weight (raise the ground stiffness_ratio or the leg stiffness)")
         return rg, 2.0 * self.damping_ratio * math.sqrt(rg)
 
     def to_dict(self) -> dict:

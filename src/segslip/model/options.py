@@ -182,6 +182,10 @@ def _converted(label: str, value: Any) -> float:
 
 
 _KNEE = ("linear-knee", "rotational-knee")
+#: the range of the relative leg stiffness r (why: beside its Setting)
+STIFFNESS_MIN, STIFFNESS_MAX = 1e-2, 1e12
+#: the stiffest ground computed (why: beside its Setting); rigid to double precision there
+GROUND_STIFFNESS_RATIO_MAX = 1e20
 #: nearest attachment of the knee spring to the knee, as a fraction of the segment
 P_MIN = 1e-3
 
@@ -189,8 +193,15 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
     # ---- the leg (docs/model.md "Legs", "Dampers")
     Setting("leg", "linear-knee", "leg", "Leg model: the paper's knee leg with a linear spring by default.",
             kind="choice", choices=LEG_KINDS),
+    # r below STIFFNESS_MIN: the leg compresses 100 leg lengths under the body's weight (static
+    # compression l0 / r), so no stride lands without the hip on the ground, and the default ground
+    # (rg = 100 r) would sink more than a leg length. r above STIFFNESS_MAX: the stance lasts ~pi /
+    # sqrt(r) and the leg compresses ~1/sqrt(r); the integrator resolves that in 17-19 steps up to
+    # r = 1e14, needs 8,185 at 1e15 and underflows its minimum step (1e-14) at 1e18, so the bound
+    # keeps two decades of margin, where e* is within 1e-5 of its rigid-leg limit.
     Setting("stiffness", 20.0, "leg", "Relative stiffness r = k l0/(m g) at touchdown (the knee spring's own "
-            "constant with normalization=knee).", low=0.0),
+            "constant with normalization=knee).", low=STIFFNESS_MIN, high=STIFFNESS_MAX, low_open=False,
+            high_open=False),
     Setting("segment_ratio", 1.0, "leg", "Segment ratio lambda = thigh/shank.", low=0.0, legs=_KNEE,
             aliases=("--ratio",)),
     Setting("knee_angle", 110.0, "leg", "Rest internal knee angle phi0.", unit="deg", low=0.0, high=180.0,
@@ -220,7 +231,14 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
     Setting("height_m", None, "gait", "Apex height of the hip in SI (needs the robot; converted to height).",
             unit="m", low=0.0),
     # ---- the ground (docs/model.md "Ground")
-    Setting("ground_stiffness_ratio", 100.0, "ground", "Ground stiffness rg / r.", low=0.0),
+    # the ground loss follows its rigid-ground law (proportional to ratio^-3/2) to 1e-9 relative
+    # up to 1e20, where the ground's deflection under the peak force (~1e-20 l0) is below the
+    # double-precision resolution of the leg length and its time constant 2 zeta_g / sqrt(rg)
+    # (~1e-11) approaches the integrator's minimum step (1e-14): the ground is rigid to double
+    # precision, so a larger ratio changes no result. Beyond ~1e24 the energy stored at liftoff
+    # stops falling (a rounding floor) and beyond ~1e152 rg^2 overflows.
+    Setting("ground_stiffness_ratio", 100.0, "ground", "Ground stiffness rg / r.", low=0.0,
+            high=GROUND_STIFFNESS_RATIO_MAX, high_open=False),
     Setting("ground_damping_ratio", 0.5, "ground", "Ground damping ratio zeta_g.", low=0.0, low_open=False,
             aliases=("--ground-zeta",)),
     Setting("ground_storage", "lost", "ground", "Energy left in the ground spring at liftoff: lost or returned.",

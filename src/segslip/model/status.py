@@ -8,6 +8,9 @@ are the compiled core's (``segslip._core._stance``) and the codes stored by swee
 from __future__ import annotations
 
 import enum
+import math
+
+import numpy as np
 
 from .._core import stance as _codes
 
@@ -51,6 +54,18 @@ class Status(enum.Enum):
     )
     NO_FIXED_POINT = ("no_fixed_point", 100, "no periodic gait exists for this request")
     NOT_CONVERGED = ("not_converged", 101, "the Newton iteration did not converge")
+    # the stride completed, but what it reports is not physically valid: never "ok"
+    LOSSES_EXCEED_ENERGY = (
+        "losses_exceed_energy",
+        102,
+        "the stride's losses (leg + ground) exceed the gait's whole mechanical energy E = speed^2/2 + height:"
+        " far outside the passive premise the losses are evaluated on",
+    )
+    NON_FINITE = (
+        "non_finite",
+        103,
+        "the stride completed but a number it reports is not finite (an overflow in double precision)",
+    )
 
     def __init__(self, label: str, code: int, message: str) -> None:
         self._label = label
@@ -86,3 +101,55 @@ class Status(enum.Enum):
     def table(cls) -> dict[int, str]:
         """Code -> name table (stored with every sweep)."""
         return {member.code: member._label for member in cls}
+
+
+def physical_status(code: int, leg_loss: float, ground_loss: float, energy: float, *numbers: float) -> "Status":
+    """The status of a completed stride or gait once its numbers are read: ``ok`` only
+    when it is physically valid (docs/model.md "Bodies and phases", failures).
+
+    A core status other than ok is returned as it is. An ok one becomes ``non_finite``
+    when the losses, the energy or any of ``numbers`` (e*, the apex, ...) is not finite,
+    and ``losses_exceed_energy`` when ``leg_loss + ground_loss > energy``.
+
+    Examples
+    --------
+    >>> physical_status(0, 0.4, 0.1, 2.3, 0.14).value
+    'ok'
+    >>> physical_status(0, 0.4, 5.1, 2.3, 1.98).value
+    'losses_exceed_energy'
+    >>> physical_status(0, 0.4, math.nan, 2.3).value
+    'non_finite'
+    """
+    if int(code) != _codes.OK:
+        return Status.from_code(code)
+    total = leg_loss + ground_loss + energy
+    for number in numbers:
+        total += number
+    if not total - total == 0.0:  # NaN when any term is NaN or inf
+        return Status.NON_FINITE
+    if leg_loss + ground_loss > energy:
+        return Status.LOSSES_EXCEED_ENERGY
+    return Status.OK
+
+
+def physical_codes(codes, leg_loss, ground_loss, energy, *numbers) -> np.ndarray:
+    """``physical_status`` on arrays: the codes, with each ok entry whose numbers are not
+    finite set to ``non_finite`` and each whose losses exceed its energy to
+    ``losses_exceed_energy`` (a new int64 array; the batch calls and the sweeps use it).
+
+    Examples
+    --------
+    >>> physical_codes([0, 0, 1], [0.4, 0.4, np.nan], [0.1, 5.1, np.nan], [2.3, 2.3, 2.3]).tolist()
+    [0, 102, 1]
+    """
+    codes = np.array(codes, dtype=np.int64)
+    leg_loss, ground_loss, energy = (np.asarray(a, dtype=float) for a in (leg_loss, ground_loss, energy))
+    ok = codes == _codes.OK
+    finite = np.isfinite(leg_loss) & np.isfinite(ground_loss) & np.isfinite(energy)
+    for values in numbers:
+        finite &= np.isfinite(np.asarray(values, dtype=float))
+    with np.errstate(invalid="ignore"):
+        exceed = leg_loss + ground_loss > energy
+    codes[ok & ~finite] = Status.NON_FINITE.code
+    codes[ok & finite & exceed] = Status.LOSSES_EXCEED_ENERGY.code
+    return codes

@@ -17,7 +17,7 @@ import numpy as np
 
 from .._core import fixedpoint as fpc
 from .._core import stance as st
-from ..model import Status
+from ..model import Status, physical_codes
 from ..model import validate as check
 from ._stride import (
     _SLOT_FIELD_PAIRS,
@@ -246,7 +246,13 @@ def strides(leg, *, height, speed, touchdown_angle, ground=None, tolerances: Tol
     kernel = fpc.stride_rows_parallel if parallel else fpc.stride_rows_serial
     kernel(p[None, :], heights, speeds, np.radians(angles), out)
     fields = stride_fields(out, ground.storage == "lost", leg.segment_lengths is not None)
-    variables = {"status": (dims, out[:, st.O_STATUS].astype(np.int16).reshape(shape), status_attributes())}
+    # a completed stride that is not physical gets its status, as stride() gives it
+    codes = physical_codes(out[:, st.O_STATUS].astype(np.int64), fields["leg_loss"], fields["ground_loss"],
+                           0.5 * speeds ** 2 + heights, fields["cost_of_locomotion"], fields["apex_height"],
+                           fields["apex_speed"])
+    for name in STRIDE_FIELDS[:-1]:  # an overflowed stride reports no number (stride() gives None), steps aside
+        fields[name][codes == Status.NON_FINITE.code] = np.nan
+    variables = {"status": (dims, codes.astype(np.int16).reshape(shape), status_attributes())}
     for name, values in fields.items():
         variables[name] = (dims, values.reshape(shape))
     attrs = {"leg": json.dumps(leg.to_dict()), "ground": json.dumps(ground.to_dict()),

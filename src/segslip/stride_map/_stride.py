@@ -433,14 +433,16 @@ def result_from_core(out: np.ndarray, leg, ground: Ground, inputs: dict, options
             object.__setattr__(result, "__dict__", completed)  # the record itself, not a copy of it
             if options.get("jacobian"):
                 completed["jacobian"] = public_jacobian(out, leg)
+            _mark_unphysical(completed)
             return result
+        code = Status.NON_FINITE.code  # a number overflowed: the general path reports none
     fields = result.__dict__
     status = _STATUS_BY_CODE[code]
     fall_time = values[st.O_FALL_TIME]
     touchdown = values[st.O_TOUCHDOWN:st.O_TOUCHDOWN + 4]
     liftoff = values[st.O_LIFTOFF:st.O_LIFTOFF + 4]
     fields["status"] = _STATUS_NAME[code]
-    fields["reason"] = _STATUS_MESSAGE[code] if code == st.OK else _reason(status, values, inputs)
+    fields["reason"] = _STATUS_MESSAGE[code] if code in _OWN_REASON else _reason(status, values, inputs)
     fields["fall_time"] = fall_time if fall_time - fall_time == 0.0 else None
     fields["touchdown"] = (dict(zip(_STATE_KEYS, touchdown)) if sum(touchdown) - sum(touchdown) == 0.0
                            else None)  # a sum is NaN when any term is NaN or inf
@@ -450,20 +452,21 @@ def result_from_core(out: np.ndarray, leg, ground: Ground, inputs: dict, options
     fields["options"] = options
     fields["trajectory"] = trajectory
     fields["jacobian"] = None
-    if code == st.OK:
-        fields.update(zip(_SLOT_FIELDS, [v if v - v == 0.0 else None for v in _SLOT_VALUES(values)]))
-        ground_loss = fields["ground_damping_loss"] + (fields["ground_stored"] if ground.storage == "lost" else 0.0)
-        fields["ground_loss"] = ground_loss
-        fields["cost_of_locomotion"] = (values[st.O_LEG_LOSS] + ground_loss) / values[st.O_STRIDE_LENGTH]
-        knee = fields["min_knee_angle_deg"]
-        fields["min_knee_angle_deg"] = math.degrees(knee) if knee is not None else None
-        if leg.segment_lengths is None:
-            fields["stance_mobility_integral"] = None
-        if options.get("jacobian"):
-            fields["jacobian"] = public_jacobian(out, leg)
-    else:
-        fields.update(_NO_NUMBERS)
+    fields.update(_NO_NUMBERS)
     return result
+
+
+def _mark_unphysical(fields: dict) -> None:
+    """A completed stride whose losses exceed the gait's energy (``StrideResult.
+    losses_exceed_energy``) is not ok: its status says so, its numbers stay (they show by
+    how much)."""
+    inputs = fields["inputs"]
+    energy = 0.5 * inputs["speed"] ** 2 + inputs["height"]
+    losses = fields["leg_loss"] + fields["ground_loss"]
+    if losses > energy:
+        fields["status"] = Status.LOSSES_EXCEED_ENERGY.value
+        fields["reason"] = (f"{Status.LOSSES_EXCEED_ENERGY.message} (leg loss {fields['leg_loss']:.6g} + ground loss "
+                            f"{fields['ground_loss']:.6g} > E = {energy:.6g})")
 
 
 def _completed_fields(values: list, leg, ground: Ground, inputs: dict, options: dict,
@@ -694,6 +697,8 @@ _STATUS_MESSAGE = {member.code: member.message for member in Status}
 _OK_NAME = _STATUS_NAME[st.OK]
 _OK_MESSAGE = _STATUS_MESSAGE[st.OK]
 _OK_CODE = float(st.OK)
+# statuses whose message is the whole reason (no event time to add)
+_OWN_REASON = frozenset((st.OK, Status.NON_FINITE.code))
 
 
 def _apex_map(out: np.ndarray, leg, height: float, angle_deg: float, jacobian: bool) -> ApexMap:
@@ -839,6 +844,8 @@ def _default_stride(leg, height, speed, touchdown_angle, ground) -> StrideResult
     fields["steps"] = int(values[_STEPS_SLOT])
     fields["inputs"] = inputs
     fields["options"] = options
+    if leg_loss + ground_loss > 0.5 * speed ** 2 + height:
+        _mark_unphysical(fields)
     result = _new_result(StrideResult)
     _set_dict(result, "__dict__", fields)
     return result

@@ -103,23 +103,29 @@ def solve_points(rows: np.ndarray, speeds: np.ndarray, heights: np.ndarray, stor
     outputs (``CHUNK_OUTPUTS``).
 
     ``gaits``, when given, keeps each row's fixed point by its exact inputs (packed leg,
-    speed, height): a row met before is not solved again. The fixed point does not depend
-    on the index options (``omega_at``, ``omega_units``, the ground's storage rule), which
-    only enter the outputs computed from it here.
+    speed, height, the ground's storage rule): a row met before is not solved again. The
+    fixed point does not depend on the index options (``omega_at``, ``omega_units``), which
+    only enter the outputs computed from it here; the storage rule enters its status (a
+    gait whose losses exceed its energy is ``losses_exceed_energy``, ``fixed_point_batch``).
+    A row that is not ok, that one included, has NaN outputs: it takes no part in the
+    index or the optimum.
 
     Returns
     -------
     dict of str to numpy.ndarray
     """
+    storage_lost = np.broadcast_to(np.asarray(storage_lost, dtype=bool), speeds.shape)
     if gaits is None:
         result = fixed_point_batch(rows, speeds, heights, parallel=False, scan_points=SCAN_POINTS,
-                                   boundary_steps=BOUNDARY_STEPS)
+                                   boundary_steps=BOUNDARY_STEPS, storage_lost=storage_lost)
         return outputs_from_batch(rows, result, storage_lost, omega_at, omega_units)
-    keys = [(row.tobytes(), float(speed), float(height)) for row, speed, height in zip(rows, speeds, heights)]
+    # the storage rule is in the key: it decides whether the gait's losses exceed its energy
+    keys = [(row.tobytes(), float(speed), float(height), bool(lost))
+            for row, speed, height, lost in zip(rows, speeds, heights, storage_lost)]
     new = [i for i, key in enumerate(keys) if key not in gaits]
     if new:
         solved = fixed_point_batch(rows[new], speeds[new], heights[new], parallel=False, scan_points=SCAN_POINTS,
-                                   boundary_steps=BOUNDARY_STEPS)
+                                   boundary_steps=BOUNDARY_STEPS, storage_lost=storage_lost[new])
         for j, i in enumerate(new):  # one-row slices, joined below by one concatenate per output
             gaits[keys[i]] = {name: values[j:j + 1] for name, values in solved.items()}
     result = {name: np.concatenate([gaits[key][name] for key in keys]) for name in gaits[keys[0]]}
