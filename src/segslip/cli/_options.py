@@ -36,6 +36,7 @@ import typer
 from typer.core import TyperGroup
 
 from ..model import options as settings
+from ..model.validate import MAX_FAMILY_POINTS
 
 EXIT_BAD_INPUT = 2
 EXIT_NO_FIXED_POINT = 3
@@ -360,7 +361,7 @@ LIMITS: dict[str, Limit] = {limit.name: limit for limit in (
     Limit("fps", 25.0, "Frames per second.", low=0.0, high=120.0, low_open=True),
     Limit("deflection_scale", 1.0, "Exaggerate the drawn ground deflection by this factor.", low=0.0,
           high=1000.0),
-    Limit("max_points", 400, "Continuation steps per branch.", integer=True, low=2, high=100_000),
+    Limit("max_points", 400, "Continuation steps per branch.", integer=True, low=2, high=MAX_FAMILY_POINTS),
     Limit("angle_from", 1.0, "First touchdown angle scanned.", unit="deg", low=0.0, high=90.0,
           flags=("--from",)),
     Limit("angle_to", 89.0, "Last touchdown angle scanned.", unit="deg", low=0.0, high=90.0, flags=("--to",)),

@@ -14,7 +14,7 @@ from .._core import stance as st
 from ..model import Status
 from ..model import validate as check
 from ..stride_map import DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, core_parameters, result_from_core
-from ._fixed_point import fixed_point, fixed_points
+from ._fixed_point import LIMITS, fixed_point, fixed_points
 from ._request import GaitRequest, resolve_request
 from ._result import FixedPoint, _finite
 from ._table import GaitTable
@@ -174,8 +174,8 @@ def family(leg, vary: str, start: float, stop: float, *, speed=None, height=None
                                   energy=energy).items() if v is not None}
     start, stop = _check_vary(leg, vary, start, stop, given)
     check.in_range("max_step", max_step, 0.0, 1.0, high_open=False)
-    if isinstance(max_points, bool) or not isinstance(max_points, int) or max_points < 2:
-        raise ValueError(f"max_points must be an integer >= 2, got {max_points!r}")
+    max_points = check.count("max_points", max_points, 2, LIMITS["max_points"],
+                             "raise segslip.gaits.LIMITS['max_points'] for more")
     branch = _Branch(leg, ground, tolerances, vary, given)
     branch.request(start)  # validates the gait keywords for this parameter
     seeds = fixed_points(branch.leg_at(start), ground=ground, tolerances=tolerances,

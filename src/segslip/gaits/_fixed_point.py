@@ -31,7 +31,27 @@ from ._result import FixedPoint, GaitSearch, _fixed_point_from_out, _no_fixed_po
 #: bounds on the work one call may ask for, read at call time (raise one here for more):
 #: scan points of a search (10,000 take about 1 s for the straight leg), touchdown angles
 #: of a stability-window scan (each a fixed-point search)
-LIMITS = {"scan_points": 20_000, "stability_angles": 20_000}
+#: of a stability-window scan (each a fixed-point search); the scipy backend's scan (each
+#: point a solve_ivp stride, about a thousand times a compiled one); family steps per branch
+LIMITS = {"scan_points": 20_000, "stability_angles": 20_000, "scan_points_scipy": 200,
+          "max_points": check.MAX_FAMILY_POINTS}
+
+
+def check_scan_points(scan_points, backend: str = "compiled") -> int:
+    """``scan_points`` of any search (fixed_point, search_fixed_points, fixed_point_batch,
+    eigenvalue_map, stability_windows): an integer from 3 (a scan needs two intervals to
+    bracket a root) to the backend's limit in ``LIMITS``, or a one-line ValueError.
+
+    Examples
+    --------
+    >>> check_scan_points(2)
+    Traceback (most recent call last):
+        ...
+    ValueError: scan_points must be an integer in [3, 20000], got 2 (raise segslip.gaits.LIMITS['scan_points'] for more)
+    """
+    key = "scan_points" if backend == "compiled" else "scan_points_scipy"
+    return check.count("scan_points", scan_points, 3, LIMITS[key], f"raise segslip.gaits.LIMITS[{key!r}] for more"
+                       + ("; each scipy scan point is a solve_ivp stride" if key == "scan_points_scipy" else ""))
 
 SCAN_POINTS = {"compiled": 181, "scipy": 41}
 # the first-gait search of fixed_point and of the sweeps: 16 cheap strides over the
@@ -185,10 +205,7 @@ def _prepare(leg, ground, backend, tolerances, scan_points):
         raise ValueError(f"tolerances must be a segslip.Tolerances, got {tolerances!r}")
     if scan_points is None:
         scan_points = SCAN_POINTS[backend]
-    if isinstance(scan_points, bool) or not isinstance(scan_points, (int, np.integer)) or not 3 <= scan_points <= LIMITS["scan_points"]:
-        raise ValueError(f"scan_points must be an integer in [3, {LIMITS['scan_points']}], got {scan_points!r} (the limit "
-                         "keeps one search to a few seconds; raise segslip.gaits.LIMITS['scan_points'] for more)")
-    return ground, tolerances, int(scan_points)
+    return ground, tolerances, check_scan_points(scan_points, backend)
 
 
 def search_fixed_points(leg, *, speed=None, height=None, touchdown_angle=None, energy=None, ground=None,
@@ -431,11 +448,8 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
                          f"got {speeds.shape[0]} and {heights.shape[0]}")
     if not np.all(params[:, core.P_SENSITIVITY] > 0.0):
         raise ValueError("params rows must request the Jacobian: core_parameters(..., sensitivity=True)")
-    if not 3 <= int(scan_points) <= LIMITS["scan_points"]:
-        raise ValueError(f"scan_points must be in [3, {LIMITS['scan_points']}], got {scan_points!r} (raise "
-                         "segslip.gaits.LIMITS['scan_points'] for more)")
-    if not 0 <= int(boundary_steps) <= 60:
-        raise ValueError(f"boundary_steps must be in [0, 60], got {boundary_steps!r}")
+    scan_points = check_scan_points(scan_points)
+    boundary_steps = check.count("boundary_steps", boundary_steps, 0, 60)
     status = np.empty(n, dtype=np.int64)
     angle = np.full(n, np.nan)
     eigenvalue = np.full(n, np.nan)

@@ -13,8 +13,8 @@ from .._core import fixedpoint as fpc
 from .._core import stance as st
 from ..model import Status
 from ..model import validate as check
-from ..stride_map import DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, core_parameters
-from ._fixed_point import LIMITS
+from ..stride_map import DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, check_tolerances, core_parameters
+from ._fixed_point import LIMITS, check_scan_points
 from ._request import _EDGE, HEIGHT_SPAN
 from ._result import _finite
 from ._table import GaitTable
@@ -124,7 +124,7 @@ def stability_windows(leg, *, energy=None, speed=None, height=None, angles=(1.0,
     """
     check_leg(leg)
     ground = check_ground(ground)
-    tolerances = DEFAULT_TOLERANCES if tolerances is None else tolerances
+    tolerances = check_tolerances(tolerances)
     if energy is None:
         if speed is None or height is None:
             raise ValueError("give energy, or both speed and height (the gait energy)")
@@ -132,6 +132,9 @@ def stability_windows(leg, *, energy=None, speed=None, height=None, angles=(1.0,
     elif speed is not None or height is not None:
         raise ValueError("give energy, or speed and height, not both")
     energy = check.positive("energy", energy)
+    scan_points = check_scan_points(scan_points)
+    if isinstance(angles, (str, bytes)) or not hasattr(angles, "__len__") or len(angles) != 2:
+        raise ValueError(f"angles must be a (from, to) pair of touchdown angles in [0, 90] deg, got {angles!r}")
     lo_deg = check.in_range("angles[0]", angles[0], 0.0, 90.0, low_open=False)
     hi_deg = check.in_range("angles[1]", angles[1], 0.0, 90.0, low_open=False)
     if not lo_deg < hi_deg:
@@ -235,7 +238,8 @@ def eigenvalue_map(leg, touchdown_angles, speeds, *, ground=None, tolerances: To
 
     check_leg(leg)
     ground = check_ground(ground)
-    tolerances = DEFAULT_TOLERANCES if tolerances is None else tolerances
+    tolerances = check_tolerances(tolerances)
+    scan_points = check_scan_points(scan_points)
     angles = np.atleast_1d(np.asarray(touchdown_angles, dtype=float))
     speed_values = np.atleast_1d(np.asarray(speeds, dtype=float))
     if angles.ndim != 1 or not np.all((angles >= 0.0) & (angles < 90.0)):

@@ -76,3 +76,21 @@ def samples(name: str, value: object) -> int:
         raise ValueError(f"{name} must be in [2, {MAX_SAMPLES}], got {value!r} (raise "
                          "segslip.model.validate.MAX_SAMPLES for more)")
     return count
+
+
+#: most continuation steps one branch of a family may take (``segslip.family`` and the
+#: command line's ``--max-points``): each is a Newton solve of a gait
+MAX_FAMILY_POINTS = 100_000
+
+
+def count(name: str, value: object, low: int, high: int, why: str = "") -> int:
+    """An integer in [low, high], refused by name (bools, floats, strings and numpy
+    arrays too) before any work is sized by it; ``why`` ends the message (what the
+    bound is for, or how to raise it)."""
+    number = None
+    if not _is_boolean(value) and type(value).__module__ in ("builtins", "numpy") and hasattr(value, "__index__") \
+            and getattr(value, "shape", ()) == ():
+        number = int(value)  # type: ignore[call-overload]
+    if number is None or not low <= number <= high:
+        raise ValueError(f"{name} must be an integer in [{low}, {high}], got {value!r}" + (f" ({why})" if why else ""))
+    return number

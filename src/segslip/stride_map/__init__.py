@@ -21,6 +21,7 @@ from ._stride import (
     check_apex,
     check_ground,
     check_leg,
+    check_tolerances,
     core_parameters,
     packed_for,
     public_jacobian,
@@ -31,5 +32,5 @@ from ._stride import (
 
 __all__ = ["STATUS_TABLE", "STRIDE_FIELDS", "broadcast_inputs", "check_values", "status_attributes",
            "stride_fields", "strides", "ApexMap", "BACKENDS", "DEFAULT_TOLERANCES", "REFERENCE_ATOL", "REFERENCE_LOSS_ATOL", "REFERENCE_RTOL",
-           "STRIDE_KEYS", "StrideResult", "Tolerances", "check_apex", "check_ground", "check_leg",
+           "STRIDE_KEYS", "StrideResult", "Tolerances", "check_apex", "check_ground", "check_leg", "check_tolerances",
            "core_parameters", "packed_for", "public_jacobian", "result_from_core", "si_stride", "stride", "stride_reference"]

@@ -118,6 +118,24 @@ def check_leg(leg: object) -> None:
         raise ValueError(f"leg must be a StraightLeg, LinearKneeLeg or RotationalKneeLeg, got {leg!r}")
 
 
+def check_tolerances(tolerances: object) -> "Tolerances":
+    """The tolerances to use: ``DEFAULT_TOLERANCES`` for None, a ``Tolerances`` as given,
+    anything else refused by name.
+
+    Examples
+    --------
+    >>> check_tolerances("x")
+    Traceback (most recent call last):
+        ...
+    ValueError: tolerances must be a segslip.Tolerances or None, got 'x'
+    """
+    if tolerances is None:
+        return DEFAULT_TOLERANCES
+    if not isinstance(tolerances, Tolerances):
+        raise ValueError(f"tolerances must be a segslip.Tolerances or None, got {tolerances!r}")
+    return tolerances
+
+
 _DEFAULT_GROUND: list = []  # Ground() built once (it is frozen): None costs nothing per call
 
 
