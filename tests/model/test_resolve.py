@@ -3,6 +3,7 @@ result must equal checking every setting on its own (``Setting.check``), whateve
 given and in whatever order, and a bad value must still be refused by name."""
 
 import math
+import re
 
 import pytest
 
@@ -41,10 +42,10 @@ def test_resolve_does_not_share_its_result():
 @pytest.mark.parametrize("bad, message", [
     ({"stiffness": math.nan}, "stiffness must be finite"),
     ({"stiffness": math.inf}, "stiffness must be finite"),
-    ({"stiffness": -2.0}, "stiffness must be > 0"),
+    ({"stiffness": -2.0}, "stiffness must be in [0.01, 1e+12], got -2.0"),
     ({"knee_angle": 200.0}, "knee_angle must be in (0, 180)"),
     ({"stiffness": True}, "stiffness must be a real number"),
 ])
 def test_a_bad_float_is_still_refused_by_name(bad, message):
-    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
+    with pytest.raises(ValueError, match=re.escape(message)):
         options.resolve(bad)

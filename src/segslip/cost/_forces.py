@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any, Sequence
 
 import numpy as np
@@ -10,6 +11,7 @@ import numpy as np
 from .._core import legforce as core
 from .._core import loads as loads_core
 from ..model import Ground, RotationalKneeLeg, Status, make_leg, validate
+from ..stride_map import check_leg, check_values
 from ._gait import _field, _gait_ok, find_fixed_point
 from ._losses import cost_of
 from ._mobility import mobility_of
@@ -46,7 +48,9 @@ def internal_forces(leg, lengths) -> dict:
     >>> abs(float(loads["leg_force"][1]))  # the spring is at rest at l = 1
     0.0
     """
-    l = np.atleast_1d(np.asarray(lengths, dtype=float))
+    check_leg(leg)
+    l = np.atleast_1d(validate.floats("lengths", lengths))
+    check_values("lengths", l.ravel(), 0.0, math.inf, low_open=True)  # a distance: finite and > 0
     p = leg._p
     force = np.array([core.leg_force(p, float(x)) for x in l])
     out: dict[str, np.ndarray] = {"leg_length": l, "leg_force": force}
@@ -300,6 +304,7 @@ def peak_loads(leg, gait: Any) -> dict | None:
     >>> sorted(peaks)
     ['peak_knee_torque', 'peak_shank_axial', 'peak_thigh_axial']
     """
+    check_leg(leg)
     if not _gait_ok(gait):
         return None
     peaks = peak_loads_array(leg._p, [float(_field(gait, "min_leg_length"))])

@@ -225,8 +225,13 @@ def performance_index_array(cost, omega, w_e: float, w_omega: float, form: str =
     array([0. , 1.5])
     """
     check.choice("form", form, PI_FORMS)
-    return _index_values(np.asarray(cost, dtype=float), np.asarray(omega, dtype=float), float(w_e),
-                         float(w_omega))[0]
+    cost_values, omega_values = check.floats("cost", cost), check.floats("omega", omega)
+    if cost_values.shape != omega_values.shape:
+        raise ValueError(f"cost and omega must be arrays of one shape (one entry per design), got shapes "
+                         f"{cost_values.shape} and {omega_values.shape}")
+    shape = cost_values.shape  # one design (0-d) ranks like an array of one
+    return _index_values(cost_values.reshape(-1), omega_values.reshape(-1), check.real("w_e", w_e),
+                         check.real("w_omega", w_omega))[0].reshape(shape)
 
 
 def performance_index(e_star_values: Sequence, omega_values: Sequence, w_e: float = 1.0,

@@ -390,6 +390,7 @@ def passive_check(leg, speed: float = 1.6, height: float = 1.05, ground: Ground 
     >>> abs(check.relative_error) < 0.5
     True
     """
+    check_leg(leg)
     ground = check_ground(ground)
     speed = check.positive("speed", speed)
     height = check.positive("height", height)

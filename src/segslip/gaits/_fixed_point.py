@@ -437,9 +437,9 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
     >>> round(float(np.degrees(out["touchdown_angle"][0])), 4)
     27.0803
     """
-    params = np.ascontiguousarray(params, dtype=float)
-    speeds = np.ascontiguousarray(speeds, dtype=float).ravel()
-    heights = np.ascontiguousarray(heights, dtype=float).ravel()
+    params = np.ascontiguousarray(check.floats("params", params))
+    speeds = np.ascontiguousarray(check.floats("speeds", speeds)).ravel()
+    heights = np.ascontiguousarray(check.floats("heights", heights)).ravel()
     if params.ndim != 2 or params.shape[1] != core.N_PARAMS:
         raise ValueError(f"params must have shape (N, {core.N_PARAMS}), got {params.shape}")
     n = params.shape[0]

@@ -240,8 +240,8 @@ def eigenvalue_map(leg, touchdown_angles, speeds, *, ground=None, tolerances: To
     ground = check_ground(ground)
     tolerances = check_tolerances(tolerances)
     scan_points = check_scan_points(scan_points)
-    angles = np.atleast_1d(np.asarray(touchdown_angles, dtype=float))
-    speed_values = np.atleast_1d(np.asarray(speeds, dtype=float))
+    angles = np.atleast_1d(check.floats("touchdown_angles", touchdown_angles))
+    speed_values = np.atleast_1d(check.floats("speeds", speeds))
     if angles.ndim != 1 or not np.all((angles >= 0.0) & (angles < 90.0)):
         raise ValueError(f"touchdown_angles must be a 1-D array in [0, 90) deg, got {touchdown_angles!r}")
     if speed_values.ndim != 1 or not np.all(speed_values >= 0.0) or not np.all(np.isfinite(speed_values)):

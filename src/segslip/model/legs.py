@@ -440,7 +440,7 @@ def build_leg(values: Mapping[str, Any] | None = None, *, typed: Mapping[str, st
     >>> build_leg({"leg": "straight", "stiffness": 15.0})
     StraightLeg(stiffness=15.0, damping_ratio=0.1, damping='reflected', damper=None)
     """
-    resolved = options.resolve(dict(values or {}), typed)
+    resolved = options.resolve(check.mapping("values", values), check.mapping("typed", typed))
     kind = resolved["leg"]
     parameters = {name: resolved[name] for name in options.leg_settings(kind) if name not in ("p1", "p2")}
     if kind == "linear-knee":
@@ -468,6 +468,6 @@ def build_ground(values: Mapping[str, Any] | None = None, *, typed: Mapping[str,
     >>> build_ground({"ground_stiffness_ratio": 30.0}).stiffness_ratio
     30.0
     """
-    resolved = options.resolve(dict(values or {}), typed)
+    resolved = options.resolve(check.mapping("values", values), check.mapping("typed", typed))
     return Ground(stiffness_ratio=resolved["ground_stiffness_ratio"],
                   damping_ratio=resolved["ground_damping_ratio"], storage=resolved["ground_storage"])

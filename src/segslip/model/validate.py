@@ -4,7 +4,7 @@ naming the parameter, its value and the valid range."""
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 
 from .options import Setting, _is_boolean, real_number
 
@@ -94,3 +94,27 @@ def count(name: str, value: object, low: int, high: int, why: str = "") -> int:
     if number is None or not low <= number <= high:
         raise ValueError(f"{name} must be an integer in [{low}, {high}], got {value!r}" + (f" ({why})" if why else ""))
     return number
+
+
+def mapping(name: str, value: object) -> dict:
+    """A mapping of names to values as a new dict ({} for None), or a one-line ValueError."""
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise ValueError(f"{name} must be a mapping of setting names to values (a dict), got {value!r}")
+    return dict(value)
+
+
+def floats(name: str, value: object):
+    """``value`` as a numpy float array (a number or an array of them), or a one-line
+    ValueError naming ``name``: None, strings and objects that are not numbers refused."""
+    import numpy as np
+
+    if value is None or isinstance(value, (str, bytes)):
+        raise ValueError(f"{name} must be a real number or an array of them, got {value!r}")
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        shown = repr(value)
+        raise ValueError(f"{name} must be a real number or an array of them, got "
+                         f"{shown if len(shown) <= 80 else shown[:77] + '...'}") from None

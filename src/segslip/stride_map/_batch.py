@@ -93,8 +93,12 @@ def broadcast_inputs(named: Mapping[str, Any]):
         coords = {name: array.coords[name] for array in arrays for name in array.coords if name in dims}
         shape = values[next(iter(values))].shape
     else:
-        raw = {name: np.asarray(value, dtype=float) for name, value in given.items()}
-        shape = np.broadcast_shapes(*[array.shape for array in raw.values()])
+        raw = {name: check.floats(name, value) for name, value in given.items()}
+        try:
+            shape = np.broadcast_shapes(*[array.shape for array in raw.values()])
+        except ValueError:
+            raise ValueError("the inputs must broadcast against each other, got shapes "
+                             + ", ".join(f"{name} {array.shape}" for name, array in raw.items())) from None
         values = {name: np.broadcast_to(array, shape) for name, array in raw.items()}
         varying = [name for name, array in raw.items() if array.ndim > 0]
         if len(varying) == 1 and raw[varying[0]].ndim == 1:
@@ -236,6 +240,9 @@ def strides(leg, *, height, speed, touchdown_angle, ground=None, tolerances: Tol
         tolerances = DEFAULT_TOLERANCES
     elif not isinstance(tolerances, Tolerances):
         raise ValueError(f"tolerances must be a segslip.Tolerances, got {tolerances!r}")
+    for name, value in (("height", height), ("speed", speed), ("touchdown_angle", touchdown_angle)):
+        if value is None:
+            raise ValueError(f"{name} must be given (a number or an array of them), got None")
     flat, shape, dims, coords = broadcast_inputs({"height": height, "speed": speed,
                                                   "touchdown_angle": touchdown_angle})
     heights = check_values("height", flat["height"], 0.0, math.inf, low_open=True)

@@ -1008,7 +1008,15 @@ def si_stride(robot, height: float, speed: float, touchdown_angle: float, leg=No
     >>> sorted(segslip.si_stride(robot, 1.05, 1.6 * 9.81 ** 0.5, 27.0))
     ['dimensionless', 'si']
     """
+    from ..model import Robot
+
+    if not isinstance(robot, Robot):
+        raise ValueError(f"robot must be a segslip.Robot, got {robot!r}")
+    height = check.positive("height", height)
+    speed = check.non_negative("speed", speed)
     r = robot.relative_stiffness
+    if leg is not None:
+        check_leg(leg)
     leg = StraightLeg(r) if leg is None else leg
     if not math.isclose(leg.touchdown_stiffness, r, rel_tol=1e-9):
         raise ValueError(f"leg touchdown stiffness {leg.touchdown_stiffness:g} differs from the robot's "

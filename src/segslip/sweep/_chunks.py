@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import itertools
 import math
+import sys
 from typing import Sequence
 
 import numpy as np
+
+from ..model import validate as check
 
 DEFAULT_CHUNK_SIZE = 1024
 #: automatic chunks: at least this many per worker, so an interrupted sweep keeps nearly
@@ -38,6 +41,8 @@ def auto_chunk_size(size: int, workers: int) -> int:
     >>> auto_chunk_size(1800, 2), auto_chunk_size(10**6, 2)
     (113, 4096)
     """
+    size = check.count("size", size, 0, sys.maxsize)
+    workers = check.count("workers", workers, -sys.maxsize, sys.maxsize)
     wanted = math.ceil(size / (CHUNKS_PER_WORKER * max(int(workers), 1)))
     return int(min(MAX_AUTO_CHUNK, max(MIN_AUTO_CHUNK, wanted)))
 
@@ -64,6 +69,9 @@ def chunk_shape_for(shape: Sequence[int], chunk_size: int) -> tuple[int, ...]:
     """
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)) or chunk_size < 1:
         raise ValueError(f"chunk_size must be an integer >= 1, got {chunk_size!r}")
+    if isinstance(shape, (str, bytes)) or not isinstance(shape, Sequence | np.ndarray):
+        raise ValueError(f"shape must be a sequence of axis lengths (integers >= 0), got {shape!r}")
+    shape = tuple(check.count(f"shape[{k}]", n, 0, sys.maxsize) for k, n in enumerate(shape))
     chunks = [1] * len(shape)
     room = int(chunk_size)
     for k in range(len(shape) - 1, -1, -1):

@@ -296,6 +296,10 @@ def run_sweep(spec: SweepSpec, out=None, *, workers: int | None = None, chunk_si
     """
     if not isinstance(spec, SweepSpec):
         raise ValueError(f"spec must be a segslip.sweep.SweepSpec, got {spec!r}")
+    if client is not None and not callable(getattr(client, "map", None)):
+        raise ValueError(f"client must be a distributed.Client or None, got {client!r}")
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise ValueError(f"executor must be a concurrent.futures.Executor or None, got {executor!r}")
     workers = local_workers(workers)
     if chunk_size is None:  # a pool's own size when given one; else the local workers
         chunk_size = auto_chunk_size(spec.size, getattr(executor, "_max_workers", workers))

@@ -52,6 +52,7 @@ import numpy as np
 
 from ..cost import performance_index
 from ..model import Robot, build_ground, build_leg, options
+from ..model import validate as check
 from ..model.units import model_values, robot_from_settings
 from ..stride_map import DEFAULT_TOLERANCES
 from ._outputs import outputs_for
@@ -204,6 +205,8 @@ def make_axis(name: str, definition: Any, typed: str | None = None) -> Axis:
     >>> make_axis("damping_ratio", [0.05, 0.1]).scale
     'list'
     """
+    if not isinstance(name, str):
+        raise ValueError(f"name must be the name of a setting (a str), got {name!r}")
     label = typed or f"axis {name}"
     if isinstance(definition, Axis):
         values, scale = np.asarray(definition.values, dtype=float), definition.scale
@@ -276,10 +279,24 @@ def _fixed_settings(kind: str, fixed: Mapping[str, Any], axis_names: Sequence[st
     return out
 
 
+def _axis_items(axes) -> list:
+    """(name, definition) pairs of ``axes``: a mapping of setting names to axes, or a
+    sequence of Axis; anything else refused in one line."""
+    if axes is None:
+        return []
+    if isinstance(axes, Mapping):
+        return list(axes.items())
+    if isinstance(axes, (str, bytes)) or not isinstance(axes, Iterable) or \
+            not all(isinstance(axis, Axis) for axis in axes):
+        raise ValueError("axes must be a mapping of setting names to values or ranges, or a sequence of "
+                         f"segslip.sweep.Axis, got {axes!r}")
+    return [(axis.name, axis) for axis in axes]
+
+
 def _axes_of(kind: str, axes: Mapping[str, Any] | Sequence[Axis] | None,
              typed: Mapping[str, str]) -> list[Axis]:
     allowed = kind_settings(kind)
-    items = list(axes.items()) if isinstance(axes, Mapping) else [(a.name, a) for a in (axes or ())]
+    items = _axis_items(axes)
     names = [name for name, _ in items]
     if len(set(names)) != len(names):
         raise ValueError(f"an axis is given twice: {names}")
@@ -663,8 +680,8 @@ def _robot_inputs(kind: str, robot, fixed: Mapping[str, Any] | None, axes, typed
             raise ValueError(f"robot must be a segslip.Robot or a mapping of {', '.join(options.ROBOT_SETTINGS)}, "
                              f"got {robot!r}")
         robot = robot_from_settings(robot, typed, needs="[robot] mass, leg_length and leg_stiffness")
-    fixed = dict(fixed or {})
-    items = list(axes.items()) if isinstance(axes, Mapping) else [(a.name, a) for a in (axes or ())]
+    fixed = check.mapping("fixed", fixed)
+    items = _axis_items(axes)
     axis_names = {name for name, _ in items}
     misplaced = [name for name in options.ROBOT_SETTINGS if name in fixed or name in axis_names]
     if misplaced:
