@@ -910,6 +910,8 @@ def check_output_folder(flag: str, path: str | Path) -> Path:
     Path
     """
     named = typed_flag((flag, "--output", "-o"))
+    if not str(path).strip():  # Path("") is ".", the current folder: never what was meant
+        raise ValueError(f"{named} is empty: give the path of a folder or store to write")
     path = Path(path)
     if path.is_symlink():
         raise ValueError(f"{named} {str(path)!r} is a symbolic link"

@@ -9,7 +9,7 @@ import lazy_loader as _lazy
 
 __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
-    submodules=["legs", "options", "status", "units", "validate"],
+    submodules=["files", "legs", "options", "status", "units", "validate"],
     submod_attrs={
         "legs": ["DAMPING_RULES", "GROUND_STORAGE", "LEG_KINDS", "NORMALIZATIONS", "Ground", "Leg",
                  "LinearKneeLeg", "RotationalKneeLeg", "StraightLeg", "build_ground", "build_leg", "make_leg"],

@@ -337,6 +337,9 @@ class RotationalKneeLeg(_KneeMixin, _Leg):
 
     def __post_init__(self) -> None:
         self._validate_knee()
+        if self.knee_angle > options.ROTATIONAL_KNEE_ANGLE_MAX:
+            raise ValueError(f"knee_angle must be in (0, {options.ROTATIONAL_KNEE_ANGLE_MAX:g}] for a rotational-knee "
+                             f"leg, got {self.knee_angle!r} (its knee spring has no lever at 180 deg)")
 
     @cached_property
     def _p(self) -> np.ndarray:

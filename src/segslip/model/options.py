@@ -184,6 +184,10 @@ def _converted(label: str, value: Any) -> float:
 _KNEE = ("linear-knee", "rotational-knee")
 #: the range of the relative leg stiffness r (why: beside its Setting)
 STIFFNESS_MIN, STIFFNESS_MAX = 1e-2, 1e12
+#: the straightest rest knee of a rotational knee spring: its lever l1 l2 sin(phi0) and the
+#: knee angle from the law of cosines lose digits as 1/(180 - phi0)^2 (the touchdown
+#: stiffness is off by 1e-10 relative at 179.9 deg, 3e-8 at 179.99 and 1% at 179.99999)
+ROTATIONAL_KNEE_ANGLE_MAX = 179.9
 #: the stiffest ground computed (why: beside its Setting); rigid to double precision there
 GROUND_STIFFNESS_RATIO_MAX = 1e20
 #: nearest attachment of the knee spring to the knee, as a fraction of the segment
@@ -204,7 +208,8 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
             high_open=False),
     Setting("segment_ratio", 1.0, "leg", "Segment ratio lambda = thigh/shank.", low=0.0, legs=_KNEE,
             aliases=("--ratio",)),
-    Setting("knee_angle", 110.0, "leg", "Rest internal knee angle phi0.", unit="deg", low=0.0, high=180.0,
+    Setting("knee_angle", 110.0, "leg", "Rest internal knee angle phi0 (at most "
+            f"{ROTATIONAL_KNEE_ANGLE_MAX:g} on a rotational-knee leg).", unit="deg", low=0.0, high=180.0,
             legs=_KNEE),
     # an end anchored nearer the knee than P_MIN of its segment gives the spring no lever
     Setting("p1", 0.3, "leg", "Spring attachment on the thigh, fraction of l1 from the knee.", low=P_MIN,

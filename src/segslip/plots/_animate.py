@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..model.files import written_whole
 from ._gait import check_trajectory
 from ._leg import leg_drawing
 from ._style import KNEE_SIDES, PALETTE, check_limit, check_pixels, new_figure, style
@@ -194,59 +195,60 @@ def animate(leg, result, path, *, strides: int = 3, frames_per_stride: int = 40,
         if deflection_scale != 1.0:
             title += f"; ground deflection x{deflection_scale:g}"
         ax.set_title(title)
-        writer = None
-        images = []
-        if suffix == ".mp4":
-            from matplotlib.animation import FFMpegWriter
+        with written_whole(path) as tmp:  # a failed write (a full disk) leaves no truncated file
+            writer = None
+            images = []
+            if suffix == ".mp4":
+                from matplotlib.animation import FFMpegWriter
 
-            writer = FFMpegWriter(fps=fps)
-            context = writer.saving(fig, str(path), dpi)
-            context.__enter__()
-        try:
-            for i in range(n):
-                hip = np.array([frames["x"][i], frames["y"][i]])
-                angle = frames["leg_angle"][i]
-                if frames["stance"][i]:
-                    foot = np.array([frames["foot_x"][i], 0.0])
-                else:
-                    foot = hip + np.array([math.sin(angle), -math.cos(angle)])
-                parts = leg_drawing(leg, hip, foot, knee_side)
-                for name, artist in parts_artists.items():
-                    if name == "hip":
-                        artist.set_data([hip[0]], [hip[1]])
-                    elif name in parts:
-                        artist.set_data(parts[name][:, 0], parts[name][:, 1])
+                writer = FFMpegWriter(fps=fps)
+                context = writer.saving(fig, str(tmp), dpi)
+                context.__enter__()
+            try:
+                for i in range(n):
+                    hip = np.array([frames["x"][i], frames["y"][i]])
+                    angle = frames["leg_angle"][i]
+                    if frames["stance"][i]:
+                        foot = np.array([frames["foot_x"][i], 0.0])
                     else:
-                        artist.set_data([], [])
-                trace.set_data(frames["x"][: i + 1], frames["y"][: i + 1])
-                dent = frames["ground_deflection"][i] * deflection_scale
-                if dent > 0.0:
-                    # the ground spring is compressed along the leg; show its vertical part
-                    # as a smooth dent of width ~0.15 l0 centred under the foot
-                    depth = dent * math.cos(angle)
-                    shape = np.exp(-(((ground_x - foot[0]) / 0.06) ** 2))
-                    ground.set_ydata(-depth * shape)
-                    parts_artists["shank" if "shank" in parts else "leg"].set_data(
-                        *np.vstack([parts["shank" if "shank" in parts else "leg"][:-1],
-                                    [foot[0], foot[1] - depth]]).T)
-                else:
-                    ground.set_ydata(np.zeros_like(ground_x))
-                clock.set_text(f"t = {frames['t'][i]:.2f} sqrt(l0/g)")
+                        foot = hip + np.array([math.sin(angle), -math.cos(angle)])
+                    parts = leg_drawing(leg, hip, foot, knee_side)
+                    for name, artist in parts_artists.items():
+                        if name == "hip":
+                            artist.set_data([hip[0]], [hip[1]])
+                        elif name in parts:
+                            artist.set_data(parts[name][:, 0], parts[name][:, 1])
+                        else:
+                            artist.set_data([], [])
+                    trace.set_data(frames["x"][: i + 1], frames["y"][: i + 1])
+                    dent = frames["ground_deflection"][i] * deflection_scale
+                    if dent > 0.0:
+                        # the ground spring is compressed along the leg; show its vertical part
+                        # as a smooth dent of width ~0.15 l0 centred under the foot
+                        depth = dent * math.cos(angle)
+                        shape = np.exp(-(((ground_x - foot[0]) / 0.06) ** 2))
+                        ground.set_ydata(-depth * shape)
+                        parts_artists["shank" if "shank" in parts else "leg"].set_data(
+                            *np.vstack([parts["shank" if "shank" in parts else "leg"][:-1],
+                                        [foot[0], foot[1] - depth]]).T)
+                    else:
+                        ground.set_ydata(np.zeros_like(ground_x))
+                    clock.set_text(f"t = {frames['t'][i]:.2f} sqrt(l0/g)")
+                    if writer is not None:
+                        writer.grab_frame()
+                    else:
+                        fig.canvas.draw()
+                        buffer = np.asarray(fig.canvas.buffer_rgba())
+                        images.append(Image.fromarray(buffer[..., :3].copy()))
+            finally:
                 if writer is not None:
-                    writer.grab_frame()
-                else:
-                    fig.canvas.draw()
-                    buffer = np.asarray(fig.canvas.buffer_rgba())
-                    images.append(Image.fromarray(buffer[..., :3].copy()))
-        finally:
-            if writer is not None:
-                context.__exit__(None, None, None)
-        if images:
-            duration = int(round(1000.0 / fps))
-            # a shared palette keeps the file small and avoids flicker between frames
-            palette = images[len(images) // 2].quantize(colors=96, method=Image.Quantize.MEDIANCUT)
-            quantized = [im.quantize(palette=palette, dither=Image.Dither.NONE) for im in images]
-            quantized[0].save(path, save_all=True, append_images=quantized[1:], duration=duration, loop=0,
-                              disposal=1, optimize=False)
+                    context.__exit__(None, None, None)
+            if images:
+                duration = int(round(1000.0 / fps))
+                # a shared palette keeps the file small and avoids flicker between frames
+                palette = images[len(images) // 2].quantize(colors=96, method=Image.Quantize.MEDIANCUT)
+                quantized = [im.quantize(palette=palette, dither=Image.Dither.NONE) for im in images]
+                quantized[0].save(tmp, save_all=True, append_images=quantized[1:], duration=duration, loop=0,
+                                  disposal=1, optimize=False)
     return fig
 

@@ -19,6 +19,8 @@ from typing import Mapping
 
 import numpy as np
 
+from ..model.files import written_whole
+
 #: Okabe-Ito palette (colour-blind safe), in the order lines are drawn
 PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000")
 STABLE_COLOR = "#0072B2"
@@ -258,10 +260,11 @@ def save_all(fig, paths, *, dpi: int = 150) -> list[Path]:
     engine = fig.get_layout_engine()
     try:
         for index, path in enumerate(paths):
-            if index == 0 and _one_draw_png(fig, path):
-                _write_png(fig, path, dpi)
-            else:
-                fig.savefig(path, dpi=dpi)
+            with written_whole(path) as tmp:  # a failed write (a full disk) leaves no truncated figure
+                if index == 0 and _one_draw_png(fig, path):
+                    _write_png(fig, tmp, dpi)
+                else:
+                    fig.savefig(tmp, dpi=dpi)
             if index == 0 and engine is not None:
                 _without_layout_engine(fig)
     finally:

@@ -452,6 +452,8 @@ class SweepSpec:
             name = key if key.startswith("ground_") else f"ground_{key}"
             if name not in GROUND_SETTINGS:
                 raise ValueError(f"[ground] unknown key {key!r} (valid: stiffness_ratio, damping_ratio, storage)")
+            if name in fixed:  # both spellings of one setting: neither is silently preferred
+                raise ValueError(f"{typed[name]} and [ground] {key} are the same setting: give one of them")
             fixed[name], typed[name] = value, f"[ground] {key}"
         index = dict(data.get("options", {}))
         typed.update({key: f"[options] {key}" for key in index})
