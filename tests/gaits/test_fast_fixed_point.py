@@ -45,7 +45,7 @@ ANGLE_TOL_DEG = 1e-8
 
 def _residual(leg, height, speed, angle_deg, losses=False):
     result = segslip.stride(leg, height, speed, angle_deg, losses=losses)
-    return result.apex_height - height if result.ok else math.nan
+    return result.apex_height - height if result.apex_height is not None else math.nan  # the apex, ok or not
 
 
 def smallest_root_by_fine_scan(leg, height, speed):
@@ -101,7 +101,8 @@ def _check(leg, speed, height, strict=True):
       collapse -- and the fast route returns what the thorough search returns."""
     expected = smallest_root_by_fine_scan(leg, height, speed)
     found = segslip.fixed_point(leg, speed=speed, height=height)
-    angle = found.touchdown_angle_deg if found.ok else None
+    # a root whose stride is not physical (losses above the energy) is still the apex map's root
+    angle = found.touchdown_angle_deg if found.ok or found.status == "losses_exceed_energy" else None
     if _same(angle, expected):
         return "agrees with the fine scan"
     assert not strict, (leg, speed, height, expected, angle, found.reason)
@@ -142,7 +143,7 @@ def smallest_height_by_fine_scan(leg, angle, energy):
     them."""
     def residual(h, losses=False):
         result = segslip.stride(leg, h, math.sqrt(max(2.0 * (energy - h), 0.0)), angle, losses=losses)
-        return result.apex_height - h if result.ok else math.nan
+        return result.apex_height - h if result.apex_height is not None else math.nan  # the apex, ok or not
 
     heights = np.linspace(math.cos(math.radians(angle)) + 1e-9, energy - 1e-9, FINE_POINTS)
     values = [residual(h) for h in heights]

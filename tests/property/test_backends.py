@@ -56,7 +56,7 @@ def test_compiled_matches_scipy(leg, ground, drop, speed, angle):
     assume(not _near_a_status_boundary(fast) and not _near_a_status_boundary(reference))
     assert fast.status == reference.status
     event(fast.status)
-    if not fast.ok:
+    if fast.apex_height is None:  # ended on an event (losses_exceed_energy keeps its numbers: compared below)
         if fast.status != "no_touchdown":
             # both locate the terminal event on their dense output to ~1e-12 in time; the
             # state error there (~1e-11) shifts it by about that over the event's rate
