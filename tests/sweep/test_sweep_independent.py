@@ -106,8 +106,15 @@ def test_non_default_options_reach_every_cell(case):
     ground = segslip.Ground(values.get("ground_stiffness_ratio", 100.0), values.get("ground_damping_ratio", 0.5),
                             values.get("ground_storage", "lost"))
     for j, knee in enumerate(spec.axes[0].values):
-        assert int(data.status[j]) == 0
         leg = _leg_of(kind, values, knee)
+        if int(data.status[j]) == segslip.Status.LOSSES_EXCEED_ENERGY.code:
+            # the store keeps no numbers for it: the independent route at the single call's gait must agree
+            # that the losses exceed E = v^2/2 + h (the knee damper of this case at 115 deg does)
+            gait = segslip.fixed_point(leg, ground=ground, **GAIT)
+            model = independent_stride(leg, GAIT["height"], GAIT["speed"], gait.touchdown_angle_deg, ground)
+            assert model["leg_loss"] + model["ground_loss"] > 0.5 * GAIT["speed"] ** 2 + GAIT["height"]
+            continue
+        assert int(data.status[j]) == 0
         model = independent_stride(leg, GAIT["height"], GAIT["speed"], float(data.touchdown_angle_deg[j]), ground)
         # a fixed point to |h' - h| <= 1e-12, re-integrated by scipy at 1e-12: 1e-9 margin
         assert model["apex_height"] == pytest.approx(GAIT["height"], abs=1e-9)

@@ -70,7 +70,7 @@ BAD = [
     ('[leg]\nkind = "linear-knee"\n[axes]\ndamping = [1, 2]', "only numeric"),
     ('[leg]\nkind = "linear-knee"\n[axes]\nknee_angle = { start = 1, stop = 2, num = 3, step = 1 }', "unknown key"),
     ('[leg\nkind = "straight"', "not valid TOML"),
-    ('[ground]\nstiffness_ratio = 0.0', "[ground] stiffness_ratio must be > 0"),
+    ('[ground]\nstiffness_ratio = 0.0', "[ground] stiffness_ratio must be in (0, 1e+20], got 0.0"),
 ]
 
 
