@@ -21,6 +21,7 @@ from .._core import firstgait as fg
 from .._core import fixedpoint as fpc
 from .._core import legforce as core
 from .._core import stance as st
+from ..model import physical_codes
 from ..model import validate as check
 from ..stride_map import (BACKENDS, DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, core_parameters,
                           packed_for, stride_reference)
@@ -30,7 +31,27 @@ from ._result import FixedPoint, GaitSearch, _fixed_point_from_out, _no_fixed_po
 #: bounds on the work one call may ask for, read at call time (raise one here for more):
 #: scan points of a search (10,000 take about 1 s for the straight leg), touchdown angles
 #: of a stability-window scan (each a fixed-point search)
-LIMITS = {"scan_points": 20_000, "stability_angles": 20_000}
+#: of a stability-window scan (each a fixed-point search); the scipy backend's scan (each
+#: point a solve_ivp stride, about a thousand times a compiled one); family steps per branch
+LIMITS = {"scan_points": 20_000, "stability_angles": 20_000, "scan_points_scipy": 200,
+          "max_points": check.MAX_FAMILY_POINTS}
+
+
+def check_scan_points(scan_points, backend: str = "compiled") -> int:
+    """``scan_points`` of any search (fixed_point, search_fixed_points, fixed_point_batch,
+    eigenvalue_map, stability_windows): an integer from 3 (a scan needs two intervals to
+    bracket a root) to the backend's limit in ``LIMITS``, or a one-line ValueError.
+
+    Examples
+    --------
+    >>> check_scan_points(2)
+    Traceback (most recent call last):
+        ...
+    ValueError: scan_points must be an integer in [3, 20000], got 2 (raise segslip.gaits.LIMITS['scan_points'] for more)
+    """
+    key = "scan_points" if backend == "compiled" else "scan_points_scipy"
+    return check.count("scan_points", scan_points, 3, LIMITS[key], f"raise segslip.gaits.LIMITS[{key!r}] for more"
+                       + ("; each scipy scan point is a solve_ivp stride" if key == "scan_points_scipy" else ""))
 
 SCAN_POINTS = {"compiled": 181, "scipy": 41}
 # the first-gait search of fixed_point and of the sweeps: 16 cheap strides over the
@@ -184,10 +205,7 @@ def _prepare(leg, ground, backend, tolerances, scan_points):
         raise ValueError(f"tolerances must be a segslip.Tolerances, got {tolerances!r}")
     if scan_points is None:
         scan_points = SCAN_POINTS[backend]
-    if isinstance(scan_points, bool) or not isinstance(scan_points, (int, np.integer)) or not 3 <= scan_points <= LIMITS["scan_points"]:
-        raise ValueError(f"scan_points must be an integer in [3, {LIMITS['scan_points']}], got {scan_points!r} (the limit "
-                         "keeps one search to a few seconds; raise segslip.gaits.LIMITS['scan_points'] for more)")
-    return ground, tolerances, int(scan_points)
+    return ground, tolerances, check_scan_points(scan_points, backend)
 
 
 def search_fixed_points(leg, *, speed=None, height=None, touchdown_angle=None, energy=None, ground=None,
@@ -361,7 +379,8 @@ def _first_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances) -
 
 
 def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_points: int = 16,
-                      boundary_steps: int = 10, fallback: bool = True) -> dict[str, np.ndarray]:
+                      boundary_steps: int = 10, fallback: bool = True,
+                      storage_lost=True) -> dict[str, np.ndarray]:
     """Touchdown angle of the gait at each row's apex speed and height, compiled (docs/model.md
     "Return map and fixed points"); the design sweeps' kernel.
 
@@ -390,6 +409,12 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
         The thorough search on the rows the first-gait search converged on none, as
         ``fixed_point`` does (False: those rows keep the first-gait search's answer; for
         benchmarks and tests of the first-gait search alone).
+    storage_lost : bool or array of bool
+        Per row (or for all), the ground's storage rule is ``lost`` (eq. 15 counts the
+        energy stored at liftoff in the ground loss, the ``Ground()`` default). It decides
+        the losses a row's gait is checked with: a gait whose losses exceed its energy gets
+        ``losses_exceed_energy``, one with a number that is not finite ``non_finite``
+        (``segslip.model.physical_codes``), as ``fixed_point`` reports them.
 
     Returns
     -------
@@ -412,9 +437,9 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
     >>> round(float(np.degrees(out["touchdown_angle"][0])), 4)
     27.0803
     """
-    params = np.ascontiguousarray(params, dtype=float)
-    speeds = np.ascontiguousarray(speeds, dtype=float).ravel()
-    heights = np.ascontiguousarray(heights, dtype=float).ravel()
+    params = np.ascontiguousarray(check.floats("params", params))
+    speeds = np.ascontiguousarray(check.floats("speeds", speeds)).ravel()
+    heights = np.ascontiguousarray(check.floats("heights", heights)).ravel()
     if params.ndim != 2 or params.shape[1] != core.N_PARAMS:
         raise ValueError(f"params must have shape (N, {core.N_PARAMS}), got {params.shape}")
     n = params.shape[0]
@@ -423,11 +448,8 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
                          f"got {speeds.shape[0]} and {heights.shape[0]}")
     if not np.all(params[:, core.P_SENSITIVITY] > 0.0):
         raise ValueError("params rows must request the Jacobian: core_parameters(..., sensitivity=True)")
-    if not 3 <= int(scan_points) <= LIMITS["scan_points"]:
-        raise ValueError(f"scan_points must be in [3, {LIMITS['scan_points']}], got {scan_points!r} (raise "
-                         "segslip.gaits.LIMITS['scan_points'] for more)")
-    if not 0 <= int(boundary_steps) <= 60:
-        raise ValueError(f"boundary_steps must be in [0, 60], got {boundary_steps!r}")
+    scan_points = check_scan_points(scan_points)
+    boundary_steps = check.count("boundary_steps", boundary_steps, 0, 60)
     status = np.empty(n, dtype=np.int64)
     angle = np.full(n, np.nan)
     eigenvalue = np.full(n, np.nan)
@@ -448,6 +470,13 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
         rows = np.flatnonzero((status != st.OK) & (heights > 0.0) & (speeds >= 0.0))
         if rows.size:
             _thorough_rows(params, speeds, heights, rows, parallel, result)
+    out = result["stride_out"]
+    ground_loss = out[:, st.O_GROUND_DAMPING_LOSS] + np.where(storage_lost, out[:, st.O_GROUND_STORED], 0.0)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        cost = (out[:, st.O_LEG_LOSS] + ground_loss) / out[:, st.O_STRIDE_LENGTH]
+    result["status"] = physical_codes(result["status"], out[:, st.O_LEG_LOSS], ground_loss,
+                                      0.5 * speeds ** 2 + heights, cost, out[:, st.O_APEX_HEIGHT],
+                                      out[:, st.O_APEX_SPEED])
     return result
 
 

@@ -516,6 +516,9 @@ class RotationalKneeLeg(_KneeMixin, _Leg):
 
     def __post_init__(self) -> None:
         self._validate_knee()
+        if self.knee_angle > options.ROTATIONAL_KNEE_ANGLE_MAX:
+            raise ValueError(f"knee_angle must be in (0, {options.ROTATIONAL_KNEE_ANGLE_MAX:g}] for a rotational-knee "
+                             f"leg, got {self.knee_angle!r} (its knee spring has no lever at 180 deg)")
 
     @cached_property
     def _p(self) -> np.ndarray:
@@ -563,7 +566,7 @@ class Ground:
         if not rg >= 1.0:
             raise ValueError(f"ground stiffness_ratio {self.stiffness_ratio!r} x leg stiffness {leg_stiffness:.6g} "
                              f"= rg {rg:.3g} < 1: the ground would sink more than a leg length under the body's "
-                             "weight (raise the ground stiffness_ratio)")
+                             "weight (raise the ground stiffness_ratio or the leg stiffness)")
         return rg, 2.0 * self.damping_ratio * math.sqrt(rg)
 
     def to_dict(self) -> dict:
@@ -608,7 +611,7 @@ def build_leg(values: Mapping[str, Any] | None = None, *, typed: Mapping[str, st
     >>> build_leg({"leg": "straight", "stiffness": 15.0})
     StraightLeg(stiffness=15.0, damping_ratio=0.1, damping='reflected', damper=None)
     """
-    resolved = options.resolve(dict(values or {}), typed)
+    resolved = options.resolve(check.mapping("values", values), check.mapping("typed", typed))
     return LEGS[resolved["leg"]].from_settings(resolved)
 
 
@@ -632,6 +635,6 @@ def build_ground(values: Mapping[str, Any] | None = None, *, typed: Mapping[str,
     >>> build_ground({"ground_stiffness_ratio": 30.0}).stiffness_ratio
     30.0
     """
-    resolved = options.resolve(dict(values or {}), typed)
+    resolved = options.resolve(check.mapping("values", values), check.mapping("typed", typed))
     return Ground(stiffness_ratio=resolved["ground_stiffness_ratio"],
                   damping_ratio=resolved["ground_damping_ratio"], storage=resolved["ground_storage"])

@@ -4,7 +4,7 @@ naming the parameter, its value and the valid range."""
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 
 from .options import Setting, _is_boolean, real_number
 
@@ -76,3 +76,45 @@ def samples(name: str, value: object) -> int:
         raise ValueError(f"{name} must be in [2, {MAX_SAMPLES}], got {value!r} (raise "
                          "segslip.model.validate.MAX_SAMPLES for more)")
     return count
+
+
+#: most continuation steps one branch of a family may take (``segslip.family`` and the
+#: command line's ``--max-points``): each is a Newton solve of a gait
+MAX_FAMILY_POINTS = 100_000
+
+
+def count(name: str, value: object, low: int, high: int, why: str = "") -> int:
+    """An integer in [low, high], refused by name (bools, floats, strings and numpy
+    arrays too) before any work is sized by it; ``why`` ends the message (what the
+    bound is for, or how to raise it)."""
+    number = None
+    if not _is_boolean(value) and type(value).__module__ in ("builtins", "numpy") and hasattr(value, "__index__") \
+            and getattr(value, "shape", ()) == ():
+        number = int(value)  # type: ignore[call-overload]
+    if number is None or not low <= number <= high:
+        raise ValueError(f"{name} must be an integer in [{low}, {high}], got {value!r}" + (f" ({why})" if why else ""))
+    return number
+
+
+def mapping(name: str, value: object) -> dict:
+    """A mapping of names to values as a new dict ({} for None), or a one-line ValueError."""
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise ValueError(f"{name} must be a mapping of setting names to values (a dict), got {value!r}")
+    return dict(value)
+
+
+def floats(name: str, value: object):
+    """``value`` as a numpy float array (a number or an array of them), or a one-line
+    ValueError naming ``name``: None, strings and objects that are not numbers refused."""
+    import numpy as np
+
+    if value is None or isinstance(value, (str, bytes)):
+        raise ValueError(f"{name} must be a real number or an array of them, got {value!r}")
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        shown = repr(value)
+        raise ValueError(f"{name} must be a real number or an array of them, got "
+                         f"{shown if len(shown) <= 80 else shown[:77] + '...'}") from None

@@ -17,7 +17,7 @@ import numpy as np
 
 from .._core import fixedpoint as fpc
 from .._core import stance as st
-from ..model import Status
+from ..model import Status, physical_codes
 from ..model import validate as check
 from ._stride import (
     _SLOT_FIELD_PAIRS,
@@ -93,8 +93,12 @@ def broadcast_inputs(named: Mapping[str, Any]):
         coords = {name: array.coords[name] for array in arrays for name in array.coords if name in dims}
         shape = values[next(iter(values))].shape
     else:
-        raw = {name: np.asarray(value, dtype=float) for name, value in given.items()}
-        shape = np.broadcast_shapes(*[array.shape for array in raw.values()])
+        raw = {name: check.floats(name, value) for name, value in given.items()}
+        try:
+            shape = np.broadcast_shapes(*[array.shape for array in raw.values()])
+        except ValueError:
+            raise ValueError("the inputs must broadcast against each other, got shapes "
+                             + ", ".join(f"{name} {array.shape}" for name, array in raw.items())) from None
         values = {name: np.broadcast_to(array, shape) for name, array in raw.items()}
         varying = [name for name, array in raw.items() if array.ndim > 0]
         if len(varying) == 1 and raw[varying[0]].ndim == 1:
@@ -236,6 +240,9 @@ def strides(leg, *, height, speed, touchdown_angle, ground=None, tolerances: Tol
         tolerances = DEFAULT_TOLERANCES
     elif not isinstance(tolerances, Tolerances):
         raise ValueError(f"tolerances must be a segslip.Tolerances, got {tolerances!r}")
+    for name, value in (("height", height), ("speed", speed), ("touchdown_angle", touchdown_angle)):
+        if value is None:
+            raise ValueError(f"{name} must be given (a number or an array of them), got None")
     flat, shape, dims, coords = broadcast_inputs({"height": height, "speed": speed,
                                                   "touchdown_angle": touchdown_angle})
     heights = check_values("height", flat["height"], 0.0, math.inf, low_open=True)
@@ -246,7 +253,13 @@ def strides(leg, *, height, speed, touchdown_angle, ground=None, tolerances: Tol
     kernel = fpc.stride_rows_parallel if parallel else fpc.stride_rows_serial
     kernel(p[None, :], heights, speeds, np.radians(angles), out)
     fields = stride_fields(out, ground.storage == "lost", leg.segment_lengths is not None)
-    variables = {"status": (dims, out[:, st.O_STATUS].astype(np.int16).reshape(shape), status_attributes())}
+    # a completed stride that is not physical gets its status, as stride() gives it
+    codes = physical_codes(out[:, st.O_STATUS].astype(np.int64), fields["leg_loss"], fields["ground_loss"],
+                           0.5 * speeds ** 2 + heights, fields["cost_of_locomotion"], fields["apex_height"],
+                           fields["apex_speed"])
+    for name in STRIDE_FIELDS[:-1]:  # an overflowed stride reports no number (stride() gives None), steps aside
+        fields[name][codes == Status.NON_FINITE.code] = np.nan
+    variables = {"status": (dims, codes.astype(np.int16).reshape(shape), status_attributes())}
     for name, values in fields.items():
         variables[name] = (dims, values.reshape(shape))
     attrs = {"leg": json.dumps(leg.to_dict()), "ground": json.dumps(ground.to_dict()),
