@@ -15,9 +15,12 @@ stride kernel once more (about 0.9 s each), so they are inlined.
 
 ``jit_no_refcount`` compiles without numba's reference counting (``_nrt=False``) for the
 step loops, which only touch arrays their caller allocated: with it on, each inlined
-helper that binds an array costs an atomic incref/decref pair per call, about 40 % of an
-apex-only stride (measured with perf; ``benchmarks/bench_stride.py``). Such a function
-cannot allocate (numba refuses it at compile time).
+helper that binds an array costs an atomic incref/decref pair per call, a large share of
+an apex-only stride (``benchmarks/bench_stride.py`` prints the speed-up the option buys).
+Such a function cannot allocate (numba refuses it at compile time). ``_nrt`` is a private
+numba option: if a numba release stops accepting it, ``jit_no_refcount`` is plain ``jit``
+(a warning says so, once) and only the speed is lost; ``tests/core/test_no_refcount.py``
+fails, naming the option, as soon as that happens.
 
 Where the cache lives: numba invalidates a cached function only when the file that
 defines it changes, not when a function it calls or inlines from another file does
@@ -33,8 +36,10 @@ while a function of this package is being decorated, so other libraries' caches 
 where numba puts them.
 """
 
+import functools
 import hashlib
 import os
+import warnings
 from pathlib import Path
 
 from numba import config, njit
@@ -96,6 +101,35 @@ def cache_directory(directory: Path = _HERE, user_cache_dir: str = "") -> Path:
 CACHE_DIR = str(cache_directory(user_cache_dir=config.CACHE_DIR or ""))
 
 
+def no_refcount_accepted() -> bool:
+    """Whether numba still accepts its private option ``_nrt`` and reads it as the flag
+    that switches reference counting off (numba's own option parser, no compilation)."""
+    try:
+        from numba.core.compiler import Flags
+        from numba.core.cpu import CPUTargetOptions
+
+        return CPUTargetOptions.parse_as_flags(Flags(), {"_nrt": False}).nrt is False
+    except Exception:  # an unknown option (KeyError), a moved module or a renamed flag
+        return False
+
+
+def _without_rejected_nrt(factory):
+    """Drop ``_nrt`` from a decorator's options when numba no longer accepts it, with one
+    warning: the core then compiles with reference counting, slower but the same numbers."""
+
+    @functools.wraps(factory)
+    def wrapped(**options):
+        if "_nrt" in options and not no_refcount_accepted():
+            warnings.warn("numba rejects the private option _nrt=False: segslip's step loops compile "
+                          "with reference counting (same results, slower); see segslip/_core/jit.py",
+                          RuntimeWarning, stacklevel=2)
+            options = {key: value for key, value in options.items() if key != "_nrt"}
+        return factory(**options)
+
+    return wrapped
+
+
+@_without_rejected_nrt
 def _cached(**options):
     """``njit(cache=True, error_model="numpy", **options)`` cached in ``CACHE_DIR`` (numba
     picks a function's cache locator when the function is decorated)."""
