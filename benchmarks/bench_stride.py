@@ -9,8 +9,12 @@ both kernels; then the public calls beside their kernels: ``stride()`` with its 
 losses over the kernel with losses, and ``stride(..., losses=False)`` over the apex-only
 kernel (the per-call cost of the Python layer: checks, packed parameters, the result
 record); then the cold and warm numba start-up (import + first stride in a fresh
-process with an empty / filled cache), whose difference is the compile time. Compile
-time is never inside a timed region. In-process timings are the CPU time of this thread
+process with an empty / filled cache), whose difference is the compile time; then what
+the private numba option ``_nrt=False`` buys (``--no-nrt`` skips it): two fresh copies of
+the compiled core in this process, one compiled as the package compiles it and one with
+``jit_no_refcount`` as plain ``jit`` (reference counting on), each in its own empty cache,
+their compile times, their kernel times on the same strides side by side, the ratio,
+and whether their outputs agree bit for bit. Compile time is never inside a timed region. In-process timings are the CPU time of this thread
 (``time.thread_time``), so other processes sharing the machine do not inflate them; the
 start-up figures are wall time. A full garbage collection precedes each timed loop of
 ``stride()`` calls, so that a one-off collection of the heap left by the imports and the
@@ -23,6 +27,8 @@ from __future__ import annotations
 
 import argparse
 import gc
+import importlib
+import importlib.util
 import math
 import os
 import subprocess
@@ -45,16 +51,17 @@ LEGS = {
 }
 
 
-def kernel_time(p: np.ndarray, heights, speeds, radians, repeats: int = 5) -> tuple[float, np.ndarray]:
-    """Best-of-``repeats`` microseconds per stride of the serial batch kernel (warmed up)."""
+def kernel_time(p: np.ndarray, heights, speeds, radians, repeats: int = 5, core=st) -> tuple[float, np.ndarray]:
+    """Best-of-``repeats`` microseconds per stride of the serial batch kernel (warmed up) of
+    ``core`` (the package's ``stance`` or a copy of it)."""
     n = heights.size
     params = np.tile(p, (n, 1))
-    out = np.empty((n, st.N_OUT))
-    st.stride_batch_serial(params[:2], heights[:2], speeds[:2], radians[:2], out[:2])  # compile / load
+    out = np.empty((n, core.N_OUT))
+    core.stride_batch_serial(params[:2], heights[:2], speeds[:2], radians[:2], out[:2])  # compile / load
     best = math.inf
     for _ in range(repeats):
         start = CLOCK()
-        st.stride_batch_serial(params, heights, speeds, radians, out)
+        core.stride_batch_serial(params, heights, speeds, radians, out)
         best = min(best, CLOCK() - start)
     return best / n * 1e6, out
 
@@ -91,12 +98,62 @@ def startup(cache_dir: str) -> float:
     return float(out.stdout.strip())
 
 
+def core_copy(name: str, refcount: bool, cache_dir: str):
+    """A fresh copy of ``segslip._core`` imported as package ``name``, its compiled functions
+    cached in ``cache_dir`` (empty: numba's cache index does not key on compile flags, so
+    the copies must not share the package's cache); with ``refcount`` its
+    ``jit_no_refcount`` functions are compiled as plain ``jit``. Returns its ``stance``."""
+    folder = os.path.dirname(st.__file__)
+    spec = importlib.util.spec_from_file_location(name, os.path.join(folder, "__init__.py"),
+                                                  submodule_search_locations=[folder])
+    package = importlib.util.module_from_spec(spec)
+    sys.modules[name] = package
+    spec.loader.exec_module(package)
+    jit_module = importlib.import_module(f"{name}.jit")
+    jit_module.CACHE_DIR = cache_dir  # read when each function is decorated
+    if refcount:
+        jit_module.jit_no_refcount = jit_module.jit
+    return importlib.import_module(f"{name}.stance")
+
+
+def nrt_speedup(heights, speeds, radians, ground, rounds: int) -> None:
+    """The speed-up of ``_nrt=False``: the same kernel compiled with and without it."""
+    print("\n_nrt=False (jit_no_refcount) against reference counting, the same kernel, two fresh copies:")
+    with tempfile.TemporaryDirectory() as cache_off, tempfile.TemporaryDirectory() as cache_on:
+        copies, compile_s = {}, {}
+        for label, refcount, cache in (("_nrt=False", False, cache_off), ("refcount", True, cache_on)):
+            copy = core_copy(f"_bench_core_{'on' if refcount else 'off'}", refcount, cache)
+            p = core_parameters(LEGS["straight"], ground, DEFAULT_TOLERANCES)
+            start = CLOCK()
+            copy.stride_batch_serial(np.tile(p, (2, 1)), heights[:2], speeds[:2], radians[:2],
+                                     np.empty((2, copy.N_OUT)))
+            compile_s[label] = CLOCK() - start
+            copies[label] = copy
+        print(f"compile (import of the copy's first batch stride, CPU s): _nrt=False {compile_s['_nrt=False']:.1f}, "
+              f"refcount {compile_s['refcount']:.1f}")
+        print(f"{'leg':16} {'kernel':>8} {'_nrt=False us':>14} {'refcount us':>12} {'speed-up':>9} {'same bits':>10}")
+        for name, leg in LEGS.items():
+            for kernel, losses in (("losses", True), ("apex", False)):
+                p = core_parameters(leg, ground, DEFAULT_TOLERANCES, losses=losses)
+                times = {label: math.inf for label in copies}
+                outs = {}
+                for _ in range(rounds):  # interleaved: a burst of load hits both sides
+                    for label, copy in copies.items():
+                        us, outs[label] = kernel_time(p, heights, speeds, radians, repeats=2, core=copy)
+                        times[label] = min(times[label], us)
+                same = np.array_equal(outs["_nrt=False"], outs["refcount"], equal_nan=True)
+                print(f"{name:16} {kernel:>8} {times['_nrt=False']:14.2f} {times['refcount']:12.2f} "
+                      f"{times['refcount'] / times['_nrt=False']:8.2f}x {str(same):>10}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--strides", type=int, default=1000)
     parser.add_argument("--scipy-strides", type=int, default=None, help="default: the same as --strides")
     parser.add_argument("--rounds", type=int, default=4,
                         help="interleaved rounds of the kernel and public timings (best of them is kept)")
+    parser.add_argument("--no-nrt", action="store_true",
+                        help="skip the comparison with reference counting on (two fresh compiles of the core)")
     args = parser.parse_args()
     n = args.strides
     n_ref = args.scipy_strides or n
@@ -155,6 +212,8 @@ def main() -> None:
         warm = startup(cache)
     print(f"import + first stride: cold numba cache {cold:.2f} s, warm cache {warm:.2f} s "
           f"(compile: {cold - warm:.2f} s)")
+    if not args.no_nrt:
+        nrt_speedup(heights, speeds, radians, ground, args.rounds)
 
 
 if __name__ == "__main__":
