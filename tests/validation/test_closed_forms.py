@@ -22,19 +22,31 @@ def _hop_stance_time(r: float, height: float) -> float:
 
 
 def test_vertical_hopping_stance_time():
-    """H1: r = 20 dropped from 1.2: both backends' stance time equals the closed form
-    (integrator rtol 1e-11 compiled, 1e-12 scipy: the page's bound 1e-10 relative)."""
-    r, height = 20.0, 1.2
+    """H1: r = 20 dropped from 1.2, through the public API: ``stride`` at speed 1e-6 and
+    touchdown angle 0 on both backends has the closed form's stance time (integrator rtol
+    1e-11 compiled, 1e-12 scipy, and the speed's own effect 0.45 v^2 = 5e-13: the page's
+    bound 1e-10 relative). Speed 0 exactly ends ``bounces_backward`` (liftoff demands a
+    forward speed > 0); the kernel's event time there is the exact vertical hop, to the
+    same bound."""
+    r, height, speed = 20.0, 1.2, 1e-6
     expected = _hop_stance_time(r, height)
     leg = StraightLeg(r)
+    compiled = stride(leg, height, speed, 0.0)
+    scipy = stride(leg, height, speed, 0.0, backend="scipy")
+    assert compiled.ok and scipy.ok, (compiled.reason, scipy.reason)
+    compiled_error = abs(compiled.stance_time / expected - 1.0)
+    scipy_error = abs(scipy.stance_time / expected - 1.0)
+    check_row("H1", compiled.stance_time, compiled_error, scipy_error)
+
+    vertical = stride(leg, height, 0.0, 0.0)
+    assert vertical.status == "bounces_backward" and vertical.liftoff["xd"] == 0.0
     p = core_parameters(leg, Ground(), DEFAULT_TOLERANCES)
     out = np.empty(st.N_OUT)
     st.stride_kernel(p, height, 0.0, 0.0, out, np.empty((0, st.N_TRAJ_COLS)), 0)
     reference = np.empty(st.N_OUT)
     stride_reference(p, height, 0.0, 0.0, reference, leg=leg)
-    compiled_error = abs(out[st.O_EVENT_TIME] / expected - 1.0)
-    scipy_error = abs(reference[st.O_EVENT_TIME] / expected - 1.0)
-    check_row("H1", out[st.O_EVENT_TIME], compiled_error, scipy_error)
+    assert abs(out[st.O_EVENT_TIME] / expected - 1.0) < 1e-10
+    assert abs(reference[st.O_EVENT_TIME] / expected - 1.0) < 1e-10
 
 
 def test_flight_is_ballistic():
