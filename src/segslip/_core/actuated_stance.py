@@ -3,8 +3,8 @@ code: Dormand-Prince 8(5,3) with error control on every component and terminal e
 located on the step's continuous extension, the same scheme as the passive stance
 (``stance``) and scipy's ``solve_ivp(method="DOP853")`` with events.
 
-It replaces scipy's Radau driving the compiled right-hand side from Python (about 0.5 s
-a stride, ``segslip.cost.passive_check``); the junction of leg and ground is only
+scipy's Radau driving the compiled right-hand side from Python is the reference route
+(``integrator="radau"`` of ``segslip.cost.passive_check``); the junction of leg and ground is only
 mildly stiff at the grounds segslip allows (time constant (b_eff + bg)/rg of 0.007 or
 more against stances of ~0.4), so an explicit method is the faster one at rtol 1e-10.
 

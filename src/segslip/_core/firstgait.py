@@ -20,12 +20,11 @@ gait and reports the brackets up to it.
 variational equations (``_converge_lean``, half the cost of one with them): the same
 root, x within an ulp of ``solve_first_reference``'s (equal bit for bit at ~99 % of points).
 
-Measured (benchmarks/bench_first_gait.py, one core, CPU time): stopping at the first
-gait 1.13-1.14x the gaits per second of ``solve_first_reference``, lean Newton 1.11x, both
-1.25-1.30x; ``count_all`` alone 1.0x. Of the ~34 strides of a gait, 16 are the scan,
-~12 the probe of the failure boundary below the gait and ~3 Illinois steps (cheap
-strides, ~3.5 us each), and 3 at full accuracy (~14 + 2 x 40 us): together about half
-and half of its time.
+``benchmarks/bench_first_gait.py`` prints the gaits per CPU second of each switch beside
+``solve_first_reference`` and the strides per gait by kind. Most strides of a gait are
+cheap (the scan, the probe of the failure boundary below the gait and a few Illinois
+steps, at loose tolerances); the few at full accuracy cost several cheap ones each, so
+both kinds matter to its time.
 
 Why no warm start from a neighbouring design: a neighbour can predict the interval of
 the first root, but proving that no smaller root exists needs the sign of every scan

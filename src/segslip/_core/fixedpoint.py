@@ -17,7 +17,7 @@ Algorithm: a scan of the unknown's feasible range on a grid; brackets from sign 
 from valleys of the residual between grid points (the exact derivative at the grid points
 reveals two close roots with no sign change between them), and from the last completing
 stride next to a failure boundary (located by bisection); then safeguarded Newton on the
-exact Jacobian (variational equations of ``_stance``) inside each bracket (``solve``:
+exact Jacobian (variational equations of ``stance``) inside each bracket (``solve``:
 every root). The first root only, the route of ``fixed_point`` and the sweeps, is
 ``firstgait.solve_first_on_demand``; ``solve_first_reference`` here is its reference.
 
@@ -40,7 +40,7 @@ MODE_HEIGHT_AT_ENERGY = 1
 MODE_HEIGHT_AT_SPEED = 2
 MODE_SPEED = 3
 
-# statuses beyond the stride's (segslip.status.Status carries their names)
+# statuses beyond the stride's (segslip.model.Status carries their names)
 NO_FIXED_POINT = 100
 NOT_CONVERGED = 101
 
@@ -565,9 +565,9 @@ def loose_copy(p):
     """``p`` at the scan tolerances (SCAN_*), without the loss integrals and without the
     stance's extrema (``P_NO_EXTREMA``), for the bracketing scan: it needs signs and
     slopes of h' - h only (a third of the time). The extrema change no step and no
-    apex; leaving out the deepest compression's location and the peak-force search takes
-    a scan stride from 3.2 to 2.9 us (straight leg) and from 3.6 to 3.1 us (linear knee),
-    6-8 % more gaits per CPU second (``benchmarks/bench_first_gait.py``)."""
+    apex; leaving out the deepest compression's location and the peak-force search makes
+    each scan stride cheaper, and the scan is most of a gait's strides
+    (``benchmarks/bench_first_gait.py`` times a scan stride)."""
     q = p.copy()
     q[P_LOSSES] = 0.0
     q[P_NO_EXTREMA] = 1.0

@@ -8,10 +8,11 @@ from the hot loops. ``cache=True`` keeps the compiled code on disk between proce
 function, no call). numba types and compiles the inlined body again at every call site,
 and every compiled caller of a function optimises again all the code it links, so a
 large body called from several sites (the DOP853 step with its right-hand side) is a
-called ``jit_no_refcount`` function instead: half the compile, no slower. The reverse
+called ``jit_no_refcount`` function instead: compiled once, and a call per step costs
+nothing beside the step. The reverse
 holds for the searches' helpers that have one or two callers (``firstgait._scan_upto``,
 ``_batch_row``, ...): compiled on their own, each would link and optimise the whole
-stride kernel once more (about 0.9 s each), so they are inlined.
+stride kernel once more, so they are inlined.
 
 ``jit_no_refcount`` compiles without numba's reference counting (``_nrt=False``) for the
 step loops, which only touch arrays their caller allocated: with it on, each inlined

@@ -1,7 +1,7 @@
 """Leg force laws F(l) on a packed parameter vector (docs/model.md "Legs").
 
 A leg reaches the compiled core as a float64 vector ``p`` whose slots are named below;
-``segslip.legs`` builds it. F > 0 pushes the hip away from the foot; l is the hip-foot
+``segslip.model.legs`` builds it. F > 0 pushes the hip away from the foot; l is the hip-foot
 distance in units of the free leg length.
 """
 

@@ -73,7 +73,7 @@ from .legforce import (
     spring_rate_factor,
 )
 
-# ---- status codes (segslip.status.Status carries their names and messages) ----
+# ---- status codes (segslip.model.Status carries their names and messages) ----
 OK = 0
 NO_TOUCHDOWN = 1
 HIP_HITS_GROUND = 2
@@ -342,11 +342,10 @@ def dop853_step(p, t, z, h, K, z_new, work):
     """One DOP853 step from (t, z), K[0] = f(t, z): stages 1..11 into K, the 8th-order
     solution into ``z_new`` and its derivative into K[12] (first same as last).
 
-    Called, not inlined, like ``dense_output``: a call per step costs nothing measurable,
-    while inlining ``stance_rhs`` at every site of the step loop and ``end_state`` was
-    about 40 % of the stride kernel's compile, and each compiled caller of the kernel
-    optimises again all the code it links (compile of the kernel and the first-gait
-    search: 50 -> 30 CPU-s, strides as fast; ``jit.py``)."""
+    Called, not inlined, like ``dense_output``: a call per step costs nothing beside the
+    step, while inlining ``stance_rhs`` at every site of the step loop and ``end_state``
+    would compile it once per site, and each compiled caller of the kernel optimises
+    again all the code it links (``jit.py``)."""
     for s in range(1, rk.N_STAGES):
         rk.stage_state(z, K, s, h, work)
         stance_rhs(t + rk.C[s] * h, work, p, K, s)

@@ -27,7 +27,7 @@ ACTUATED_ATOL = 1e-12
 
 @dataclass(frozen=True)
 class ActuatedStride:
-    """One apex-to-apex stride of the lossy, actuated runner (``_core._actuated``).
+    """One apex-to-apex stride of the lossy, actuated runner (``_core.actuated``).
 
     Energies per stride: ``actuator_work`` (injected), ``leg_loss`` (leg damper),
     ``ground_damping_loss``, ``ground_stored`` (rg lg^2/2 left at liftoff, lost) and
@@ -192,8 +192,8 @@ def actuated_stride(leg, height: float, speed: float, touchdown_angle: float, ac
     integrator : {"compiled", "radau"}
         ``compiled``: DOP853 with located events in compiled code
         (``segslip._core.actuated_stance``); ``radau``: scipy's Radau on the compiled
-        right-hand side, the reference (about 3,000 times slower a stride:
-        benchmarks/bench_passive.py).
+        right-hand side, the reference (far slower a stride; benchmarks/bench_passive.py
+        prints the ratio).
 
     Returns
     -------

@@ -28,7 +28,7 @@ from ._request import GaitRequest, resolve_request
 from ._result import FixedPoint, GaitSearch, _fixed_point_from_out, _no_fixed_point_reason, _options
 
 #: bounds on the work one call may ask for, read at call time (raise one here for more):
-#: scan points of a search (10,000 take about 1 s for the straight leg), touchdown angles
+#: scan points of a search (a stride each), touchdown angles
 #: of a stability-window scan (each a fixed-point search)
 LIMITS = {"scan_points": 20_000, "stability_angles": 20_000}
 

@@ -25,7 +25,7 @@ _DEFAULT = options.defaults()
 
 
 class _Leg:
-    """Behaviour common to every leg; subclasses provide ``_core_parameters``."""
+    """Behaviour common to every leg; subclasses provide ``_p`` (the packed vector)."""
 
     kind: ClassVar[str]
 

@@ -2,7 +2,7 @@
 
 A numerical failure (no touchdown, the leg folds, the hip hits the ground, ...) is a
 result, never an exception: batch calls return one of these per item. The integer codes
-are the compiled core's (``segslip._core._stance``) and the codes stored by sweeps.
+are the compiled core's (``segslip._core.stance``) and the codes stored by sweeps.
 """
 
 from __future__ import annotations

@@ -721,7 +721,7 @@ _SPARE_OUT: list = []  # output vectors finished default calls have read out (as
 def _output_vector() -> np.ndarray:
     """A spare output vector, or a new one (the kernel sets every slot before it runs,
     so a reused vector gives the same record): reusing it saves an allocation and keeps
-    the vector in cache, about 0.5 us a call in a loop. A pop, not a test then a pop: two
+    the vector in cache, for loops of calls. A pop, not a test then a pop: two
     threads may race for the last one."""
     try:
         return _SPARE_OUT.pop()

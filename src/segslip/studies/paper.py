@@ -61,7 +61,7 @@ GRIDS = {
     # lambda log-spaced symmetric about 1 (0.4 = 1/2.5), so lambda -> 1/lambda maps the grid onto itself
     # the planes of the other dynamics options (other_*) and the sensitivity grid only start their
     # refinements and normalise their PI: on coarser grids the refined optima agree with the finer grids'
-    # to about 3 digits and every headline count is unchanged (measured), at a third of the time
+    # to about 3 digits and every headline count is the same, so finer grids would only cost time
     "default": {"lambda": 31, "phi0": 45, "p": 20, "other_lambda": 21, "other_phi0": 23, "other_p": 14,
                 "sensitivity_lambda": 15, "sensitivity_phi0": 17, "passive": 8},
     "small": {"lambda": 5, "phi0": 5, "p": 4, "other_lambda": 4, "other_phi0": 4, "other_p": 3,
@@ -274,13 +274,13 @@ class _Scheduler:
         return self.results
 
 
-#: rough CPU seconds of the tasks on one core (measured; they only order the queue, largest first)
+#: rough CPU seconds of the tasks on one core: they only order the queue (largest first), so rough will do
 #: added to a task whose result is drawn: it goes earlier, so that its figure is drawn (in this
 #: process, ``_Drawer``) while the workers still compute
 FIGURE_SECONDS = 1.2
 POINT_SECONDS = 3e-4  # a grid point of a sweep
 #: the placement plane with the knee's damper and spring: 3 of 4 cells have no gait (each a full scan) and
-#: its refinements cross them (2.5 s measured)
+#: its refinements cross them, so it gets its own estimate
 SLOW_PLANES = {("linear_p1_p2", "knee", "knee"): 2.5}
 
 

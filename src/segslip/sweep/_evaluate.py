@@ -36,8 +36,8 @@ _SLOTS = (("fall_time", st.O_FALL_TIME), ("stance_time", st.O_STANCE_TIME), ("ri
 
 
 def mobility_from(data: Mapping[str, np.ndarray], rest_knee_angle, omega_at: str, omega_units: str) -> np.ndarray:
-    """Mobility (eq. 18) from stored outputs: ``segslip.cost.mobility_array`` (kept under
-    this name for older callers).
+    """Mobility (eq. 18) from stored outputs: ``segslip.cost.mobility_array`` on the
+    columns a store holds, under the sweep's name for it.
 
     Parameters
     ----------

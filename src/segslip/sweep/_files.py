@@ -71,8 +71,7 @@ _SYNCFS = _libc_syncfs()
 def sync_filesystem(path: Path) -> None:
     """Make everything written so far on the file system of ``path`` durable, in one
     call (Linux ``syncfs``; ``sync`` elsewhere): one journal commit instead of an fsync
-    per file, each of which costs a commit of its own (about 13 ms on this machine's
-    ext4)."""
+    per file, each of which costs a journal commit of its own."""
     if _SYNCFS is None:
         os.sync()
         return
