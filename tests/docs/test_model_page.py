@@ -108,7 +108,8 @@ def test_the_rotational_force_law_past_the_fold():
     sin_c = math.sqrt((1.0 - cos_c) * (1.0 + cos_c))
     for l in (abs(l1 - l2) * 0.99, abs(l1 - l2) * 0.5):
         assert leg.force(l) == pytest.approx(c * (phi0 - phi_c) * l / (l1 * l2 * sin_c), rel=ULPS)
-    assert 4.4e-8 < phi_c < 4.6e-8  # the page's "about 4.5e-8"
+    assert round(phi_c, 9) == 4.5e-8 and round(1.0 / sin_c / 1e7, 1) == 2.2  # the page's "about" values
+    _says(r"about \(2.2\cdot 10^{7}\,c\,\phi_0\,l/(l_1 l_2)\)")
 
 
 @pytest.mark.parametrize("height", [0.9, 1.0, 1.05, 1.5])
