@@ -145,7 +145,7 @@ def test_paper_never_deletes_foreign_content(tmp_path, kind, monkeypatch):
     monkeypatch.setenv("SEGSLIP_PAPER_GRID", "small")
     result = _invoke(["paper", "--out", out, "--processes", "1"])
     assert result.exit_code == 2, result.output
-    assert "refusing" in result.stderr
+    assert "segslip did not write" in result.stderr and "--out" in result.stderr
     after = _snapshot(out)
     assert {k: v for k, v in after.items() if k in before} == before
 
@@ -368,15 +368,17 @@ def test_read_only_store_is_one_line(tmpfs, spec_path, finished):
 
 # ------------------------------------------------------------------ failures and bounds
 def test_grid_limit_is_checked_before_anything_is_made(tmp_path):
-    """Route: the limit is a declared constant; a 1e9-point axis and a 1e5 x 1e5 grid are
-    refused at once (no allocation: this test would need 7 GiB otherwise)."""
-    for axes in ('knee_angle = { start = 60, stop = 170, num = 1000000000 }',
-                 'knee_angle = { start = 60, stop = 170, num = 100000 }\n'
-                 'segment_ratio = { start = 0.5, stop = 2, num = 100000 }'):
+    """Route: the limits are declared constants; a 1e9-point axis (over the per-axis
+    limit) and a 1e5 x 1e5 grid (each axis within it, the grid over its own) are refused
+    at once (no allocation: this test would need 7 GiB otherwise)."""
+    cases = (('knee_angle = { start = 60, stop = 170, num = 1000000000 }', ("100,000 values per axis",)),
+             ('knee_angle = { start = 60, stop = 170, num = 100000 }\n'
+              'segment_ratio = { start = 0.5, stop = 2, num = 100000 }', ("10,000,000", "SEGSLIP_MAX_GRID_POINTS")))
+    for axes, needles in cases:
         path = tmp_path / "big.toml"
         path.write_text(f"[axes]\n{axes}\n")
         out = tmp_path / "big.zarr"
-        _one_line_error(_invoke(["sweep", path, "--out", out]), "10,000,000", "SEGSLIP_MAX_GRID_POINTS")
+        _one_line_error(_invoke(["sweep", path, "--out", out]), *needles)
         assert not out.exists()
 
 
