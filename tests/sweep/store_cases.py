@@ -26,3 +26,20 @@ def spec_path(tmp_path_factory):
 @pytest.fixture(scope="module")
 def uninterrupted(spec_path):
     return run_sweep(load_spec(spec_path), None, workers=1, progress=False).dataset
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory, spec_path):
+    """A finished store; tests copy it before damaging it."""
+    store = tmp_path_factory.mktemp("finished") / "store.zarr"
+    run_sweep(load_spec(spec_path), store, workers=1, chunk_size=CHUNK, progress=False)
+    return store
+
+
+def copy_store(store, where):
+    """A copy of ``store`` in the folder ``where`` (links copied as links)."""
+    import shutil
+
+    target = where / "copy.zarr"
+    shutil.copytree(store, target, symlinks=True)
+    return target

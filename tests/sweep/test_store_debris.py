@@ -22,7 +22,7 @@ from segslip.cli import app
 from segslip.sweep import BOOKKEEPING, MAX_AXIS_VALUES, SweepSpec, load_spec, open_store, run_sweep, verify_store
 from segslip.sweep import _files
 
-from store_cases import CHUNK, SPEC, spec_path, uninterrupted  # noqa: F401 (fixtures)
+from store_cases import CHUNK, SPEC, copy_store, finished, spec_path, uninterrupted  # noqa: F401 (fixtures)
 
 
 def _invoke(args):
@@ -44,17 +44,7 @@ def _bit_for_bit(reference, dataset):
         assert a.dtype == b.dtype and a.tobytes() == b.tobytes(), name
 
 
-@pytest.fixture(scope="module")
-def finished(tmp_path_factory, spec_path):
-    store = tmp_path_factory.mktemp("finished") / "store.zarr"
-    run_sweep(load_spec(spec_path), store, workers=1, chunk_size=CHUNK, progress=False)
-    return store
-
-
-def _copy(store: Path, where: Path) -> Path:
-    target = where / "copy.zarr"
-    shutil.copytree(store, target, symlinks=True)
-    return target
+_copy = copy_store
 
 
 # ------------------------------------------------------------------ write_new cleans up

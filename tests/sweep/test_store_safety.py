@@ -19,7 +19,7 @@ from typer.testing import CliRunner
 from segslip.cli import app
 from segslip.sweep import BOOKKEEPING, OUTPUTS, load_spec, open_store, run_sweep, verify_store
 
-from store_cases import CHUNK, SPEC, spec_path, uninterrupted  # noqa: F401 (fixtures)
+from store_cases import CHUNK, SPEC, copy_store, finished, spec_path, uninterrupted  # noqa: F401 (fixtures)
 
 
 @pytest.fixture(scope="module")
@@ -27,20 +27,7 @@ def reference(uninterrupted):
     return uninterrupted
 
 
-@pytest.fixture(scope="module")
-def finished(tmp_path_factory, spec_path):
-    """A finished store; tests copy it before damaging it."""
-    store = tmp_path_factory.mktemp("finished") / "store.zarr"
-    run_sweep(load_spec(spec_path), store, workers=1, chunk_size=CHUNK, progress=False)
-    return store
-
-
-def _copy(store: Path, where: Path) -> Path:
-    import shutil
-
-    target = where / "copy.zarr"
-    shutil.copytree(store, target, symlinks=True)
-    return target
+_copy = copy_store
 
 
 def _identical(a, b):
