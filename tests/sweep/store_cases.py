@@ -43,3 +43,32 @@ def copy_store(store, where):
     target = where / "copy.zarr"
     shutil.copytree(store, target, symlinks=True)
     return target
+
+
+def mounted_tmpfs(tmp_path, size: str):
+    """A tmpfs of ``size`` at ``tmp_path/mnt`` for the block's test, unmounted after (root
+    only: a real full or read-only file system, which chmod cannot give root, who ignores
+    permissions); the test is skipped, saying why, where it cannot be mounted."""
+    import os
+    import subprocess
+
+    if os.geteuid() != 0:
+        pytest.skip("needs root to mount a tmpfs (a real full and read-only file system)")
+    where = tmp_path / "mnt"
+    where.mkdir()
+    result = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(where)], capture_output=True)
+    if result.returncode != 0:
+        where.rmdir()
+        pytest.skip(f"cannot mount a tmpfs: {result.stderr.decode().strip()}")
+    yield where
+    subprocess.run(["umount", "-l", str(where)], check=False)
+
+
+def one_line_error(result, *needles):
+    """A CLI result that is bad input: exit 2, one ``segslip: error:`` line holding each
+    of ``needles``."""
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert result.exit_code == 2, result.output
+    assert len(lines) == 1 and lines[0].startswith("segslip: error:"), result.stderr
+    for needle in needles:
+        assert needle in lines[0], lines[0]

@@ -22,19 +22,14 @@ from segslip.cli import app
 from segslip.sweep import BOOKKEEPING, MAX_AXIS_VALUES, SweepSpec, load_spec, open_store, run_sweep, verify_store
 from segslip.sweep import _files
 
-from store_cases import CHUNK, SPEC, copy_store, finished, spec_path, uninterrupted  # noqa: F401 (fixtures)
+from store_cases import CHUNK, SPEC, copy_store, finished, mounted_tmpfs, one_line_error, spec_path, uninterrupted  # noqa: F401 (fixtures)
 
 
 def _invoke(args):
     return CliRunner().invoke(app, [str(a) for a in args])
 
 
-def _one_line_error(result, *needles):
-    lines = [line for line in result.stderr.splitlines() if line.strip()]
-    assert result.exit_code == 2, result.output
-    assert len(lines) == 1 and lines[0].startswith("segslip: error:"), result.stderr
-    for needle in needles:
-        assert needle in lines[0], lines[0]
+_one_line_error = one_line_error
 
 
 def _bit_for_bit(reference, dataset):
@@ -94,23 +89,9 @@ def test_a_leftover_temporary_is_segslips_own_debris(tmp_path, spec_path, finish
 
 
 # ------------------------------------------------------------------ a full, a read-only disk
-def _mount_tmpfs(where: Path, size: str) -> None:
-    where.mkdir()
-    result = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(where)],
-                            capture_output=True)
-    if result.returncode != 0:
-        where.rmdir()
-        pytest.skip(f"cannot mount a tmpfs: {result.stderr.decode().strip()}")
-
-
 @pytest.fixture
 def small_tmpfs(tmp_path):
-    if os.geteuid() != 0:
-        pytest.skip("needs root to mount a tmpfs (a real full and read-only file system)")
-    where = tmp_path / "mnt"
-    _mount_tmpfs(where, "2m")
-    yield where
-    subprocess.run(["umount", "-l", str(where)], check=False)
+    yield from mounted_tmpfs(tmp_path, "2m")
 
 
 def test_a_disk_that_fills_mid_sweep_leaves_a_resumable_store(small_tmpfs, spec_path, uninterrupted):

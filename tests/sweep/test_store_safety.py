@@ -19,7 +19,7 @@ from typer.testing import CliRunner
 from segslip.cli import app
 from segslip.sweep import BOOKKEEPING, OUTPUTS, load_spec, open_store, run_sweep, verify_store
 
-from store_cases import CHUNK, SPEC, copy_store, finished, spec_path, uninterrupted  # noqa: F401 (fixtures)
+from store_cases import CHUNK, SPEC, copy_store, finished, mounted_tmpfs, one_line_error, spec_path, uninterrupted  # noqa: F401 (fixtures)
 
 
 @pytest.fixture(scope="module")
@@ -55,12 +55,7 @@ def _invoke(args, **kwargs):
     return CliRunner().invoke(app, [str(a) for a in args], **kwargs)
 
 
-def _one_line_error(result, *needles):
-    lines = [line for line in result.stderr.splitlines() if line.strip()]
-    assert result.exit_code == 2, result.output
-    assert len(lines) == 1 and lines[0].startswith("segslip: error:"), result.stderr
-    for needle in needles:
-        assert needle in lines[0], lines[0]
+_one_line_error = one_line_error
 
 
 # ------------------------------------------------------------------ foreign content
@@ -299,24 +294,9 @@ def test_symlink_planted_inside_a_store_is_never_followed(tmp_path, spec_path, f
     assert list(outside.iterdir()) == []
 
 
-def _mount_tmpfs(where: Path, size: str) -> None:
-    where.mkdir()
-    result = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(where)],
-                            capture_output=True)
-    if result.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs: {result.stderr.decode().strip()}")
-
-
 @pytest.fixture
 def tmpfs(tmp_path):
-    """A small tmpfs (root only: a real full or read-only file system, which chmod cannot
-    give root, who ignores permissions)."""
-    if os.geteuid() != 0:
-        pytest.skip("needs root to mount a tmpfs (as a user, chmod-based read-only tests would apply)")
-    where = tmp_path / "mnt"
-    _mount_tmpfs(where, "64k")
-    yield where
-    subprocess.run(["umount", "-l", str(where)], check=False)
+    yield from mounted_tmpfs(tmp_path, "64k")
 
 
 def test_full_disk_is_one_line_and_leaves_a_resumable_store_or_nothing(tmpfs, spec_path, reference):
