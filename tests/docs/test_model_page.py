@@ -29,11 +29,13 @@ def _says(*texts: str) -> None:
 def test_the_damper_does_not_act_on_the_passive_gait():
     _says("**The damper does not act on the passive gait.**", "no damper term enters the stance equations")
     light = segslip.stride(segslip.LinearKneeLeg(damping_ratio=0.0), 1.05, 1.6, 25.0)
-    heavy = segslip.stride(segslip.LinearKneeLeg(damping_ratio=1.0), 1.05, 1.6, 25.0)
+    # zeta = 0.3: a heavy damper whose loss still stays below the gait's energy (at zeta = 1
+    # it exceeds it, and the stride is losses_exceed_energy rather than ok)
+    heavy = segslip.stride(segslip.LinearKneeLeg(damping_ratio=0.3), 1.05, 1.6, 25.0)
     assert light.ok and heavy.ok
     # the same motion: the loss integral is under error control, so the steps differ and the
     # apex agrees to the hip's tolerance (rtol 1e-11 / 10); a damper acting on the motion at
-    # zeta = 1 would move the apex by several percent
+    # zeta = 0.3 would move the apex by about a percent
     for name in ("apex_height", "apex_speed", "stance_time"):
         assert getattr(light, name) == pytest.approx(getattr(heavy, name), rel=1e-11)
     assert light.leg_loss == 0.0 < heavy.leg_loss
@@ -43,7 +45,7 @@ def test_the_damper_does_not_act_on_the_passive_gait():
 def test_r_in_the_damping_and_ground_rules_is_the_touchdown_stiffness(kind):
     _says(r"\(r\) is the leg's *touchdown stiffness* \(r_{td} = -dF/dl\,|_{l=1}\)")
     zeta, ratio, zeta_g = 0.1, 100.0, 0.5
-    leg = segslip.make_leg(kind, stiffness=20.0, normalization="knee", damping_ratio=zeta)
+    leg = segslip.build_leg({"leg": kind, "stiffness": 20.0, "normalization": "knee", "damping_ratio": zeta})
     l1, l2 = leg.segment_lengths
     phi0 = math.radians(leg.knee_angle)
     if kind == "linear-knee":
