@@ -11,7 +11,8 @@ def main() -> None:
     try:
         _process.install_signal_handlers()
         from .cli import main as run
-    except KeyboardInterrupt as error:  # a signal while the command line loads: still one line
+
+        run()
+    except KeyboardInterrupt as error:  # a signal that reached here (while loading, or past a handler): one line
         _process.say_interrupted(error)
         sys.exit(_process.exit_code(error))
-    run()
