@@ -15,4 +15,10 @@ def main() -> None:
         run()
     except KeyboardInterrupt as error:  # a signal that reached here (while loading, or past a handler): one line
         _process.say_interrupted(error)
-        sys.exit(_process.exit_code(error))
+        _process.exit_now(_process.exit_code(error))
+    except SystemExit as done:
+        if _process.interrupted():
+            # a command a signal ended has unwound and said so: it ends here, with its code,
+            # not through the interpreter's finalisation (which can end it by the signal again)
+            _process.exit_now(done.code if isinstance(done.code, int) else 1)
+        raise

@@ -193,6 +193,11 @@ def interrupted_line(error: BaseException | None = None) -> str:
     return f"segslip: interrupted ({name})" + (f"; {text}" if text else "")
 
 
+def interrupted() -> bool:
+    """Whether this command was ended by a signal and has said so."""
+    return _said.is_set()
+
+
 def say_interrupted(error: BaseException | None = None) -> None:
     """Print the interrupted line once (the watchdog then prints nothing more)."""
     if not _said.is_set():
