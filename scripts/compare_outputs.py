@@ -90,13 +90,15 @@ def _record_arrays(prefix: str, records: list, saved: dict) -> None:
             saved[f"{prefix}/{name}.none"] = np.array([v is None for v in values])
         else:
             saved[f"{prefix}/{name}"] = np.array([json.dumps(v, sort_keys=True, default=repr) for v in values])
-    saved[f"{prefix}/to_dict"] = np.array([json.dumps(r.to_dict(), sort_keys=True, default=repr) for r in records])
+    # in the records' own key order: the JSON a user sees
+    saved[f"{prefix}/to_dict"] = np.array([json.dumps(r.to_dict(), default=repr) for r in records])
 
 
 def _dataset_arrays(prefix: str, data, saved: dict) -> None:
     for name in list(data.data_vars) + list(data.coords):
         saved[f"{prefix}/{name}"] = np.asarray(data[name].values)
-    saved[f"{prefix}/.attrs"] = np.array(json.dumps({k: repr(v) for k, v in data.attrs.items()}, sort_keys=True))
+    saved[f"{prefix}/.attrs"] = np.array(json.dumps({k: repr(v) for k, v in data.attrs.items()}))
+    saved[f"{prefix}/.order"] = np.array(json.dumps([list(data.data_vars), list(data.coords), list(data.dims)]))
 
 
 def collect() -> dict:
