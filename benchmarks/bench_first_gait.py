@@ -6,12 +6,12 @@ Run: ``.venv/bin/python benchmarks/bench_first_gait.py [--n 2000] [--num 200] [-
 1. The first-gait search (``fixed_point``, ``fixed_point_grid`` and the sweeps use it) on
    a 2,000-point speed array and a 2,000-point height array of the straight leg and on
    a sample of the 200 x 200 linear-knee plane of ``bench_sweep.py``: gaits per CPU
-   second on one core of the reference (``fixedpoint.solve_first_reference`` on every
-   row: the 16-point scan first, the route before the on-demand search) beside
-   ``firstgait.first_rows_serial`` (the scan on demand; with ``count_all`` the same
-   outputs, without it stopping at the first gait; ``count_all`` with the lean Newton is
-   the route of ``fixed_point``, ``fixed_point_grid`` and the sweeps), the ratio, and
-   the mean strides per gait by kind (scan, cheap brackets/probes, full accuracy).
+   second on one core of the reference (``solve_first_reference`` of
+   tests/gaits/first_reference.py on every row: the 16-point scan first, Newton on the
+   exact Jacobian) beside ``firstgait.first_rows_serial`` (the scan on demand and the
+   second Newton stride without the variational equations: the route of ``fixed_point``,
+   ``fixed_point_grid`` and the sweeps), the ratio, and the mean strides per gait by
+   kind (scan, cheap brackets/probes, full accuracy).
 2. One stride of each kind the search runs (scan, apex with Jacobian, full), in us.
 3. A sweep point: building its leg (``point_rows``), the solve and outputs
    (``solve_points``), in us of CPU.
@@ -48,6 +48,9 @@ from segslip._core.legforce import P_LOSSES, P_SENSITIVITY
 from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
 from segslip.sweep import SweepSpec, run_sweep
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "gaits"))
+from first_reference import solve_first_reference  # noqa: E402  (the reference lives beside its tests)
+
 SCAN, BOUNDARY = 16, 10
 
 
@@ -58,7 +61,7 @@ def plane(num: int) -> SweepSpec:
                                   "knee_angle": {"start": 60, "stop": 170, "num": num}})
 
 
-def _rows(kernel, extra, params, heights, speeds):
+def _rows(kernel, params, heights, speeds):
     n = heights.size
     modes = np.zeros(n, dtype=np.int64)
     bounds = np.array([fpc.angle_range(h) for h in heights.tolist()])
@@ -66,20 +69,20 @@ def _rows(kernel, extra, params, heights, speeds):
               np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64),
               np.empty((n, st.N_OUT))]
     kernel(params, modes, heights, speeds, np.ascontiguousarray(bounds[:, 0]), np.ascontiguousarray(bounds[:, 1]),
-           SCAN, BOUNDARY, *extra, *result)
+           SCAN, BOUNDARY, *result)
     return result
 
 
 @jit
 def reference_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, status, x,
                           residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
-    """``fpc.solve_first_reference`` on every row, one thread: the rows loop of
+    """``solve_first_reference`` on every row, one thread: the rows loop of
     ``firstgait.first_rows_serial`` around the reference (the route before it)."""
     summary = np.empty(fpc.N_SUMMARY)
     for i in range(a_values.shape[0]):
         p = params[i] if params.shape[0] > 1 else params[0]
-        code, xi, ri, mi, eig, used = fpc.solve_first_reference(p, modes[i], a_values[i], b_values[i], lowers[i],
-                                                                uppers[i], n_scan, n_boundary, summary, outs[i])
+        code, xi, ri, mi, eig, used = solve_first_reference(p, modes[i], a_values[i], b_values[i], lowers[i],
+                                                            uppers[i], n_scan, n_boundary, summary, outs[i])
         status[i] = code
         x[i] = xi
         residual[i] = ri
@@ -90,17 +93,14 @@ def reference_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_s
         evaluations[i] = int(summary[fpc.S_EVALUATIONS])
 
 
-ROUTES = (("reference: scan first (the route before)", reference_rows_serial, ()),
-          ("on demand, count_all (same outputs)", fg.first_rows_serial, (True, False)),
-          ("on demand, stop at the first gait", fg.first_rows_serial, (False, False)),
-          ("on demand, count_all, lean (the route now)", fg.first_rows_serial, (True, True)),
-          ("on demand, first gait, lean Newton", fg.first_rows_serial, (False, True)))
+ROUTES = (("reference: scan first, exact Newton", reference_rows_serial),
+          ("on demand (the package's route)", fg.first_rows_serial))
 
 
 def compile_all(params) -> float:
     start = time.perf_counter()
-    for _name, kernel, extra in ROUTES:
-        _rows(kernel, extra, params[:1], np.array([1.05]), np.array([1.6]))
+    for _name, kernel in ROUTES:
+        _rows(kernel, params[:1], np.array([1.05]), np.array([1.6]))
     return time.perf_counter() - start
 
 
@@ -108,11 +108,11 @@ def bench_search(label: str, params, heights, speeds) -> None:
     print(f"{label} ({heights.size} gaits), one core, gaits per CPU second:")
     base = None
     reference = None
-    for name, kernel, extra in ROUTES:
+    for name, kernel in ROUTES:
         cpu = np.inf
         for _ in range(3):
             start = time.process_time()
-            result = _rows(kernel, extra, params, heights, speeds)
+            result = _rows(kernel, params, heights, speeds)
             cpu = min(cpu, time.process_time() - start)
         rate = heights.size / cpu
         base = base or rate

@@ -1,17 +1,20 @@
 """The first-gait search with its scan evaluated on demand
 (``segslip._core.firstgait.solve_first_on_demand``, the route of ``fixed_point``,
-``fixed_point_grid``, ``fixed_point_batch`` and the sweeps) returns what the
-scan-everything-first search (``segslip._core.fixedpoint.solve_first_reference``) returns.
+``fixed_point_grid``, ``fixed_point_batch`` and the sweeps) returns the gait the
+scan-everything-first search (``first_reference.solve_first_reference``) returns.
 
-Independent route: ``solve_first_reference``, a separate implementation that evaluates all
-16 scan points before it examines any interval; the new search reads the same scan
-values lazily, so both must agree bit for bit (no tolerance: the same floating-point
-operations on the same numbers). The cases are those of tests/gaits/test_fast_fixed_point.py
+Independent route: ``solve_first_reference`` (tests/gaits/first_reference.py), a separate
+implementation that evaluates all 16 scan points before it examines any interval and
+runs every full-accuracy Newton step on the exact Jacobian. The scan, its brackets and
+the failure-boundary probes are the same arithmetic on the same numbers, so the status,
+the bracket count, the grid's status counts and the residual range are equal exactly.
+The package's Newton runs its second full-accuracy stride without the variational
+equations (the same residual; the step's slope error moves x by ~1e-20), so the two
+roots agree to an ulp or none: compared to 1e-9 deg (the bound for "the same root"), the
+residual within RESIDUAL_TOL and the eigenvalue (from the exact Jacobian at roots ~1e-12
+apart) to 1e-9 relative. The cases are those of tests/gaits/test_fast_fixed_point.py
 where several roots exist or a root sits next to a failure boundary (each checked there
-against an exhaustive fine scan), and drawn legs and gaits. Stopping at the first gait
-(``count_all=False``) may only change the bookkeeping of the scan above it (bracket
-count, grid status counts, stride count), never the gait. The lean Newton
-(``lean=True``) must converge on the same root (compared within the tolerances said).
+against an exhaustive fine scan), and drawn legs and gaits.
 """
 
 import numpy as np
@@ -24,6 +27,8 @@ from segslip._core import firstgait as fg
 from segslip._core import fixedpoint as fpc
 from segslip._core import stance as st
 from segslip.gaits import resolve_request
+
+from first_reference import solve_first_reference
 from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
 
 SCAN_POINTS = 16  # the route of fixed_point (gaits FIRST_SCAN_POINTS, sweep SCAN_POINTS)
@@ -43,40 +48,27 @@ def _solve(function, leg, *extra, **request):
     return np.array(result, dtype=float), summary, out
 
 
+def _assert_same_root(case, found, reference):
+    """Same status; with a gait the root to 1e-9 deg, the residual within RESIDUAL_TOL and
+    the eigenvalue to 1e-9 relative (the module docstring says why)."""
+    assert found[0] == reference[0], case
+    if reference[0] == st.OK:
+        assert abs(np.degrees(found[1] - reference[1])) <= 1e-9, case
+        assert found[2] <= fpc.RESIDUAL_TOL, case
+        assert found[4] == pytest.approx(reference[4], rel=1e-9, abs=1e-12), case
+
+
 def _assert_same(case, leg, **request):
-    reference, ref_summary, ref_out = _solve(fpc.solve_first_reference, leg, **request)
-    counted, summary, out = _solve(fg.solve_first_on_demand, leg, True, False, **request)
-    first, first_summary, first_out = _solve(fg.solve_first_on_demand, leg, False, False, **request)
-    # count_all: every output, the counts included
-    np.testing.assert_array_equal(counted, reference, err_msg=case)
-    np.testing.assert_array_equal(summary, ref_summary, err_msg=case)
-    np.testing.assert_array_equal(out, ref_out, err_msg=case)
-    # stopping at the first gait: the same gait and stride; the scan above it unread
-    np.testing.assert_array_equal(first[GAIT], reference[GAIT], err_msg=case)
-    np.testing.assert_array_equal(first_out, ref_out, err_msg=case)
-    assert first_summary[fpc.S_STATUS] == ref_summary[fpc.S_STATUS]
-    assert first_summary[fpc.S_EVALUATIONS] <= ref_summary[fpc.S_EVALUATIONS]
-    assert first_summary[fpc.S_N_BRACKETS] <= ref_summary[fpc.S_N_BRACKETS]
-    if reference[0] == fpc.NO_FIXED_POINT:  # no gait: the whole scan was read either way
-        np.testing.assert_array_equal(first_summary, ref_summary, err_msg=case)
-    _assert_lean_same_root(case, reference, leg, **request)
-    return reference, ref_summary, first_summary
-
-
-def _assert_lean_same_root(case, reference, leg, **request):
-    """The lean Newton (one stride without the variational equations) converges on the
-    same root: same status, residual within RESIDUAL_TOL. Both routes run Newton on the
-    same stride to |h' - h| <= NEWTON_TOL = 2e-14 from x differing by ~1e-20 (the slope
-    error of the lean step times its ~1e-12 size), so their roots differ by an ulp or
-    none; 1e-9 deg is the issue's bound for "the same root"."""
-    for count_all in (True, False):
-        lean, _summary, _out = _solve(fg.solve_first_on_demand, leg, count_all, True, **request)
-        assert lean[0] == reference[0], case
-        if reference[0] == st.OK:
-            assert abs(np.degrees(lean[1] - reference[1])) <= 1e-9, case
-            assert lean[2] <= fpc.RESIDUAL_TOL, case
-            # the eigenvalue from the exact Jacobian at roots ~1e-12 apart
-            assert lean[4] == pytest.approx(reference[4], rel=1e-9, abs=1e-12), case
+    reference, ref_summary, _ref_out = _solve(solve_first_reference, leg, **request)
+    found, summary, out = _solve(fg.solve_first_on_demand, leg, **request)
+    _assert_same_root(case, found, reference)
+    # the scan's bookkeeping: the same grid strides, brackets and statuses
+    for slot in (fpc.S_STATUS, fpc.S_N_ROOTS, fpc.S_N_BRACKETS, fpc.S_OK_MIN, fpc.S_OK_MAX):
+        assert summary[slot] == ref_summary[slot], (case, slot)
+    np.testing.assert_array_equal(summary[fpc.S_COUNTS:], ref_summary[fpc.S_COUNTS:], err_msg=str(case))
+    if reference[0] == st.OK:
+        assert int(out[st.O_STATUS]) == st.OK, case
+    return reference, ref_summary, summary
 
 
 @pytest.mark.parametrize("leg,request_", [
@@ -100,14 +92,13 @@ def test_on_demand_scan_returns_the_same_first_gait(leg, request_):
 
 
 def test_a_second_gait_above_the_first_is_not_taken():
-    """Two gaits at E = 2.33, 24 deg: the full scan resolves both brackets; the search
-    that stops at the first returns the lower one (the same as the full scan's) without
-    reading the bracket of the upper one."""
-    reference, ref_summary, first_summary = _assert_same("two roots", segslip.StraightLeg(20.0), touchdown_angle=24.0,
-                                                         energy=2.33)
+    """Two gaits at E = 2.33, 24 deg: the scan resolves both brackets (counted) and the
+    search returns the lower one, the same as the reference's."""
+    reference, ref_summary, summary = _assert_same("two roots", segslip.StraightLeg(20.0), touchdown_angle=24.0,
+                                                   energy=2.33)
     assert reference[0] == st.OK
     assert ref_summary[fpc.S_N_BRACKETS] == 2
-    assert first_summary[fpc.S_N_BRACKETS] == 1
+    assert summary[fpc.S_N_BRACKETS] == 2
 
 
 @settings(max_examples=25)
@@ -124,13 +115,13 @@ def test_drawn_legs_and_gaits(kind, stiffness, ratio, knee, speed, height):
     _assert_same((leg, speed, height), leg, speed=speed, height=height)
 
 
-def _batch(kernel, extra, params, speeds, heights):
+def _batch(kernel, params, speeds, heights):
     n = speeds.size
     result = {"status": np.empty(n, dtype=np.int64), "touchdown_angle": np.full(n, np.nan),
               "eigenvalue": np.full(n, np.nan), "residual": np.full(n, np.nan),
               "iterations": np.zeros(n, dtype=np.int64), "n_solutions": np.zeros(n, dtype=np.int64),
               "evaluations": np.zeros(n, dtype=np.int64), "stride_out": np.empty((n, st.N_OUT))}
-    kernel(params, speeds, heights, SCAN_POINTS, BOUNDARY_STEPS, *extra, result["status"], result["touchdown_angle"],
+    kernel(params, speeds, heights, SCAN_POINTS, BOUNDARY_STEPS, result["status"], result["touchdown_angle"],
            result["eigenvalue"], result["residual"], result["iterations"], result["n_solutions"],
            result["evaluations"], result["stride_out"])
     return result
@@ -150,7 +141,7 @@ def _reference_rows(params, speeds, heights):
         if not (heights[i] > 0.0 and speeds[i] >= 0.0):
             continue
         lower, upper = fpc.angle_range(heights[i])
-        code, x, residual, _mismatch, eigenvalue, newton = fpc.solve_first_reference(
+        code, x, residual, _mismatch, eigenvalue, newton = solve_first_reference(
             params[i], fpc.MODE_ANGLE, heights[i], speeds[i], lower, upper, SCAN_POINTS, BOUNDARY_STEPS, summary,
             result["stride_out"][i])
         result["status"][i] = code
@@ -177,42 +168,46 @@ def _batch_params(leg):
 
 
 @pytest.mark.parametrize("parallel", [False, True])
-def test_batch_kernels_equal_the_reference_row_by_row(parallel):
-    """``firstgait.batch_*`` equals ``solve_first_reference`` run row by row: with
-    count_all every output bit for bit; stopping at the first gait every output but the
-    counts. Independent route: the scan-everything-first reference, over straight and knee
-    legs with gaits, no gait and an invalid row."""
+def test_batch_kernels_equal_the_search_row_by_row(parallel):
+    """``firstgait.batch_*`` equals ``solve_first_on_demand`` run row by row, every output
+    bit for bit (each row depends only on its inputs). Rows with gaits, without, and an
+    invalid one (height 0: nothing run)."""
     for leg in BATCH_LEGS:
         params = _batch_params(leg)
-        reference = _reference_rows(params, BATCH_SPEEDS, BATCH_HEIGHTS)
         kernel = fg.batch_parallel if parallel else fg.batch_serial
-        counted = _batch(kernel, (True, False), params, BATCH_SPEEDS, BATCH_HEIGHTS)
-        first = _batch(kernel, (False, False), params, BATCH_SPEEDS, BATCH_HEIGHTS)
-        for name, expected in reference.items():
-            np.testing.assert_array_equal(counted[name], expected, err_msg=f"{leg} {name}")
-            if name not in ("n_solutions", "evaluations"):
-                np.testing.assert_array_equal(first[name], expected, err_msg=f"{leg} {name}")
+        batch = _batch(kernel, params, BATCH_SPEEDS, BATCH_HEIGHTS)
+        for i in range(BATCH_SPEEDS.size - 1):
+            lower, upper = fpc.angle_range(BATCH_HEIGHTS[i])
+            summary = np.empty(fpc.N_SUMMARY)
+            out = np.empty(st.N_OUT)
+            code, x, residual, _mismatch, eigenvalue, newton = fg.solve_first_on_demand(
+                params[i], fpc.MODE_ANGLE, BATCH_HEIGHTS[i], BATCH_SPEEDS[i], lower, upper, SCAN_POINTS,
+                BOUNDARY_STEPS, summary, out)
+            assert batch["status"][i] == code and batch["iterations"][i] == newton, leg
+            assert batch["evaluations"][i] == int(summary[fpc.S_EVALUATIONS]), leg
+            np.testing.assert_array_equal(batch["stride_out"][i], out, err_msg=str(leg))
+            if code != fpc.NO_FIXED_POINT:
+                np.testing.assert_array_equal(batch["touchdown_angle"][i], x)
+                np.testing.assert_array_equal(batch["eigenvalue"][i], eigenvalue)
+                np.testing.assert_array_equal(batch["residual"][i], residual)
+        assert batch["status"][-1] == fpc.NO_FIXED_POINT and np.all(np.isnan(batch["stride_out"][-1])), leg
 
 
 @pytest.mark.parametrize("parallel", [False, True])
-def test_fixed_point_batch_is_the_reference_with_the_lean_newton(parallel):
-    """``segslip.gaits.fixed_point_batch`` (count_all, lean Newton) against
-    ``solve_first_reference`` row by row. Independent route: the reference search. The
-    scan and its brackets are the same arithmetic, so status and n_solutions are equal
-    exactly; the root is the same to 1e-9 deg (the issue's bound for "the same root"; the
-    two Newton routes end ~1 ulp apart, see ``_assert_lean_same_root``), the residual
-    within RESIDUAL_TOL, and the eigenvalue, from the exact Jacobian at roots ~1e-12
-    apart, to 1e-9 relative."""
+def test_fixed_point_batch_is_the_reference(parallel):
+    """``segslip.gaits.fixed_point_batch`` against ``solve_first_reference`` row by row
+    (independent route: the reference search): status and n_solutions exactly, the root,
+    residual and eigenvalue within the module docstring's bounds."""
     for leg in BATCH_LEGS:
         params = _batch_params(leg)
         reference = _reference_rows(params, BATCH_SPEEDS, BATCH_HEIGHTS)
-        lean = segslip.gaits.fixed_point_batch(params, BATCH_SPEEDS, BATCH_HEIGHTS, parallel=parallel)
-        np.testing.assert_array_equal(lean["status"], reference["status"], err_msg=str(leg))
-        np.testing.assert_array_equal(lean["n_solutions"], reference["n_solutions"], err_msg=str(leg))
+        found = segslip.gaits.fixed_point_batch(params, BATCH_SPEEDS, BATCH_HEIGHTS, parallel=parallel)
+        np.testing.assert_array_equal(found["status"], reference["status"], err_msg=str(leg))
+        np.testing.assert_array_equal(found["n_solutions"], reference["n_solutions"], err_msg=str(leg))
         ok = reference["status"] == st.OK
         assert ok.any(), leg  # gaits exist on these rows, so the comparison is not empty
-        np.testing.assert_allclose(np.degrees(lean["touchdown_angle"][ok]),
+        np.testing.assert_allclose(np.degrees(found["touchdown_angle"][ok]),
                                    np.degrees(reference["touchdown_angle"][ok]), rtol=0, atol=1e-9)
-        assert np.all(lean["residual"][ok] <= fpc.RESIDUAL_TOL), leg
-        np.testing.assert_allclose(lean["eigenvalue"][ok], reference["eigenvalue"][ok], rtol=1e-9, atol=1e-12)
-        assert np.all(np.isnan(lean["touchdown_angle"][~ok])), leg
+        assert np.all(found["residual"][ok] <= fpc.RESIDUAL_TOL), leg
+        np.testing.assert_allclose(found["eigenvalue"][ok], reference["eigenvalue"][ok], rtol=1e-9, atol=1e-12)
+        assert np.all(np.isnan(found["touchdown_angle"][~ok])), leg

@@ -1,31 +1,26 @@
 """The first (smallest-x) fixed point with the scan evaluated on demand (docs/model.md
 "Return map and fixed points"): the route of ``segslip.fixed_point``, ``fixed_point_grid``,
-``fixed_point_batch`` and the design sweeps, all with ``count_all`` and ``lean`` True.
+``fixed_point_batch`` and the design sweeps.
 
-``solve_first_on_demand`` is ``fixedpoint.solve_first_reference`` with one change: the coarse scan's
-points are evaluated in increasing x only as the interval search reaches them, instead
-of all before it. Every scan point is a pure function of (leg, x), so each value the
-search reads is the same number ``solve_first_reference`` reads, the intervals are examined in the
-same order with the same brackets, failure-boundary probes and refinements, and the
-first gait (its x, status, residual, speed mismatch, eigenvalue, full-accuracy stride
-count and stride) is the same, bit for bit.
+The search: a coarse scan of ``n_scan`` points with cheap strides (scan tolerances, no
+loss integrals, no sensitivities); grid intervals examined in increasing x for a sign
+change, a hidden pair of close roots (``fixedpoint._hidden_pair``) or, next to a failure
+boundary, a root the bisection of ``fixedpoint._probe_boundary`` reveals; the first
+bracket whose root converges is the answer. Above it only sign changes and hidden pairs
+are counted (failure boundaries there are not probed), so ``summary[S_N_BRACKETS]``
+counts the roots the scan resolved.
 
-What the scan beyond the first gait's interval would add is only bookkeeping: the
-count of brackets above it (``n_solutions``), the statuses of those grid points, and the
-strides they cost. With ``count_all`` the search goes on to the end as ``solve_first_reference``
-does (every output equal to it, the counts included); without it, it stops at the first
-gait and reports the brackets up to it.
+The scan's points are evaluated in increasing x only as the interval search reaches
+them (an interval reads grid points up to two beyond it); every scan point is a pure
+function of (leg, x), so the order of evaluation changes no number. The search goes on
+past the first gait to the end of the grid, for the count of brackets above it
+(``n_solutions``) and the statuses of those grid points.
 
-``lean`` converges each bracket with one full-accuracy stride run without the
-variational equations (``_converge_lean``, half the cost of one with them): the same
-root, x within an ulp of ``solve_first_reference``'s (equal bit for bit at ~99 % of points).
-
-Measured (benchmarks/bench_first_gait.py, one core, CPU time): stopping at the first
-gait 1.13-1.14x the gaits per second of ``solve_first_reference``, lean Newton 1.11x, both
-1.25-1.30x; ``count_all`` alone 1.0x. Of the ~34 strides of a gait, 16 are the scan,
-~12 the probe of the failure boundary below the gait and ~3 Illinois steps (cheap
-strides, ~3.5 us each), and 3 at full accuracy (~14 + 2 x 40 us): together about half
-and half of its time.
+Each bracket is converged by ``_converge``: Illinois on the cheap strides, then
+Newton at the leg's tolerances with its second full-accuracy stride run without the
+variational equations (half the cost of one with them). ``tests/gaits/first_reference.py``
+holds the reference this search is tested against: the same search with every scan point
+evaluated first and each Newton step on the exact Jacobian.
 
 Why no warm start from a neighbouring design: a neighbour can predict the interval of
 the first root, but proving that no smaller root exists needs the sign of every scan
@@ -58,7 +53,6 @@ from .fixedpoint import (
     S_OK_MIN,
     S_STATUS,
     SPEED_MISMATCH_TOL,
-    _converge,
     _illinois,
     _interval_brackets,
     _refine,
@@ -70,6 +64,7 @@ from .fixedpoint import (
     loose_copy,
 )
 from .jit import jit, jit_inline, jit_parallel
+from .layouts import B_DH, B_RH, B_RL, B_XH, B_XL, N_BRACKET_COLS
 from .legforce import P_LOSSES, P_SENSITIVITY
 
 
@@ -105,7 +100,7 @@ def _scan_upto(q, mode, a, b, lower, upper, n_scan, last, done, xs, codes, rs, s
 
 @jit_inline
 def _accurate_ends(p, mode, a, b, xl, xh, out, traj, subs):
-    """The end of ``fixedpoint._converge`` when its Newton steps leave the bracket: the
+    """The end of ``_converge`` when its Newton steps leave the bracket: the
     safeguarded Newton of ``_refine`` on the accurate bracket ends (split by ``_valley``
     when they no longer bracket). Returns (found, x, r, speed mismatch, strides)."""
     cl, rl, dl, _m = evaluate(p, mode, xl, a, b, out, traj)
@@ -118,26 +113,30 @@ def _accurate_ends(p, mode, a, b, xl, xh, out, traj, subs):
         full += used
         if count == 0:
             return False, np.nan, np.nan, np.nan, full
-        xh = subs[0, 3]
-        rh = subs[0, 4]
-        dh = subs[0, 5]
+        xh = subs[0, B_XH]
+        rh = subs[0, B_RH]
+        dh = subs[0, B_DH]
     x, r, mismatch, used, code = _refine(p, mode, a, b, xl, rl, dl, xh, rh, dh, out, traj, MAX_NEWTON)
     full += used
     return code == st.OK or int(out[st.O_STATUS]) == st.OK, x, r, mismatch, full
 
 
 @jit_inline
-def _converge_lean(p, p_apex, p_plain, q, mode, a, b, xl, rl, xh, rh, out, traj, subs):
-    """``fixedpoint._converge`` with its second full-accuracy stride run without the
-    variational equations (``p_plain``: about half the cost) and stepped with the slope
-    of its first (the apex map's, at |h' - h| ~ 1e-7 before).
+def _converge(p, p_apex, p_plain, q, mode, a, b, xl, rl, xh, rh, out, traj, subs):
+    """The root in the cheap-stride bracket [xl, xh]: Illinois on ``q`` down to
+    |h' - h| ~ 1e-7; a Newton step on the exact slope of ``p_apex`` (``p`` without the
+    loss integrals); a second full-accuracy stride without the variational equations
+    (``p_plain``: about half the cost), stepped with that same slope; Newton on ``p``;
+    and the safeguarded Newton of ``_refine`` on the accurate bracket ends when a step
+    leaves the bracket (``_accurate_ends``).
 
     The sensitivities are not in the step-size control, so ``p_plain`` gives the very
     residual ``p`` gives at that x; the step it makes is ~1e-12, whose slope error
-    (~1e-8 relative) moves the next x by ~1e-20, below one ulp: the next x, and so the
-    accepted stride, are almost always those of ``_converge`` bit for bit, and always
-    the same root to |h' - h| <= NEWTON_TOL. The accepted stride is always on ``p``
-    (its Jacobian gives the eigenvalue). Returns as ``_converge``."""
+    (~1e-8 relative) moves the next x by ~1e-20, below one ulp: the same root as Newton
+    on the exact slope throughout, to |h' - h| <= NEWTON_TOL. The accepted stride is
+    always on ``p`` (its Jacobian gives the eigenvalue). Returns (found, x, r, speed
+    mismatch, strides on q, strides at the leg's tolerances); ``out`` holds the stride
+    at x when found."""
     x, cheap, _a, _b, _c, _e = _illinois(q, mode, a, b, xl, rl, xh, rh, out, traj, 1e-7, 40)
     code, r, slope, mismatch = evaluate(p_apex, mode, x, a, b, out, traj)
     full = 1
@@ -146,12 +145,12 @@ def _converge_lean(p, p_apex, p_plain, q, mode, a, b, xl, rl, xh, rh, out, traj,
         x = x - r / slope
         code, r, _d, mismatch = evaluate(p_plain, mode, x, a, b, out, traj)
         full += 1
-        # where _converge would stop (a failure, a step out of the bracket), so does this
+        # stop where Newton on the exact slope would (a failure, a step out of the bracket)
         newton = code == st.OK and (abs(r) <= NEWTON_TOL or xl <= x - r / slope <= xh)
         if newton and abs(r) > NEWTON_TOL:
             x = x - r / slope
     if newton:
-        for _n in range(4):  # Newton on p, as _converge's steps after its second
+        for _n in range(4):  # Newton on p
             code, r, dr, mismatch = evaluate(p, mode, x, a, b, out, traj)
             full += 1
             if code != st.OK:
@@ -167,19 +166,16 @@ def _converge_lean(p, p_apex, p_plain, q, mode, a, b, xl, rl, xh, rh, out, traj,
 
 
 @jit
-def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count_all, lean, summary, first_out):
-    """``fixedpoint.solve_first_reference`` with the scan evaluated as the search reaches it.
+def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_out):
+    """The first (smallest-x) fixed point of ``mode`` with the unknown in [lower, upper]
+    (the module docstring has the search).
 
-    Parameters are those of ``solve_first_reference`` plus ``count_all``: True goes on past the
-    first gait (every output equal to ``solve_first_reference``'s); False stops there
-    (``summary[S_N_BRACKETS]`` then counts the brackets up to the first gait, the scan
-    counts only the points evaluated). The first gait is the same either way. And
-    ``lean``: each bracket converged by ``_converge_lean`` (one full-accuracy stride
-    without the variational equations; the same root, almost always bit for bit)
-    instead of ``fixedpoint._converge``.
+    ``n_scan`` grid points, ``n_boundary`` halvings toward each failure boundary below the
+    first gait; ``summary`` (``layouts.SUMMARY``) as ``fixedpoint.solve`` fills it,
+    ``first_out`` (N_OUT) the stride at the root. Depends only on its arguments.
 
     Returns (status, x, residual, speed mismatch, eigenvalue, strides at the leg's
-    tolerances), as ``solve_first_reference``."""
+    tolerances)."""
     traj = np.empty((0, st.N_TRAJ_COLS))
     out = np.empty(st.N_OUT)
     q = loose_copy(p)
@@ -188,8 +184,8 @@ def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count
     p_apex[P_LOSSES] = 0.0
     p_plain = p.copy()
     p_plain[P_SENSITIVITY] = 0.0
-    subs = np.empty((2, 6))
-    found = np.empty((2, 6))
+    subs = np.empty((2, N_BRACKET_COLS))
+    found = np.empty((2, N_BRACKET_COLS))
     xs = np.empty(n_scan)
     codes = np.empty(n_scan, dtype=np.int64)
     rs = np.empty(n_scan)
@@ -208,8 +204,6 @@ def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count
     newton = 0
     for i in range(n_scan - 1):
         searching = status == NO_FIXED_POINT
-        if not (searching or count_all):
-            break
         done = _scan_upto(q, mode, a, b, lower, upper, n_scan, i + 2, done, xs, codes, rs, summary, out, traj)
         count, used = _interval_brackets(q, mode, a, b, xs, codes, rs, i, n_scan, n_boundary, searching, out,
                                          traj, found)
@@ -218,12 +212,9 @@ def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count
         for k in range(count):
             if status != NO_FIXED_POINT:
                 break
-            if lean:
-                ok, xk, rk, mk, cheap, full = _converge_lean(p, p_apex, p_plain, q, mode, a, b, found[k, 0],
-                                                             found[k, 1], found[k, 3], found[k, 4], out, traj, subs)
-            else:
-                ok, xk, rk, mk, cheap, full = _converge(p, p_apex, q, mode, a, b, found[k, 0], found[k, 1],
-                                                       found[k, 3], found[k, 4], out, traj, subs)
+            ok, xk, rk, mk, cheap, full = _converge(p, p_apex, p_plain, q, mode, a, b, found[k, B_XL],
+                                                         found[k, B_RL], found[k, B_XH], found[k, B_RH], out, traj,
+                                                         subs)
             evaluations += cheap
             newton += full
             if not ok:
@@ -246,13 +237,13 @@ def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count
 
 
 @jit_inline
-def _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, lean, status, x,
+def _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, status, x,
          residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
     # one leg for every row (params has one row) or one per row
     p = params[i] if params.shape[0] > 1 else params[0]
     summary = np.empty(N_SUMMARY)
     code, xi, ri, mi, eig, used = solve_first_on_demand(p, modes[i], a_values[i], b_values[i], lowers[i],
-                                                        uppers[i], n_scan, n_boundary, count_all, lean, summary,
+                                                        uppers[i], n_scan, n_boundary, summary,
                                                         outs[i])
     status[i] = code
     x[i] = xi
@@ -265,28 +256,28 @@ def _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundar
 
 
 @jit_parallel
-def first_rows_parallel(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, count_all, lean,
+def first_rows_parallel(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary,
                         status, x, residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
     """``solve_first_on_demand`` on every row (mode, a, b, range), rows in parallel;
     ``params`` has one row (one leg for all) or one per row. Each row depends only on its
     inputs. Outputs per row: status, x, residual, speed mismatch, eigenvalue,
     full-accuracy strides, brackets the scan resolved, all strides, the stride at x."""
     for i in prange(a_values.shape[0]):
-        _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, lean, status, x,
+        _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, status, x,
              residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
 
 
 @jit
-def first_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, count_all, lean,
+def first_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary,
                       status, x, residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
     """The same as ``first_rows_parallel`` on one thread."""
     for i in range(a_values.shape[0]):
-        _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_all, lean, status, x,
+        _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, status, x,
              residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
 
 
 @jit_inline
-def _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_all, lean, status, angle, eigenvalue, residual,
+def _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, eigenvalue, residual,
                iterations, n_solutions, evaluations, stride_out):
     """``solve_first_on_demand`` for the touchdown angle at the row's apex speed and
     height; an infeasible row (height <= 0 or speed < 0) is ``NO_FIXED_POINT``."""
@@ -302,7 +293,7 @@ def _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_all, lean, 
     lower, upper = angle_range(height)
     # the mode as an int64, as the other callers pass it: a literal would compile the whole search again
     code, x, res, _mismatch, eig, newton = solve_first_on_demand(params[i], np.int64(MODE_ANGLE), height, speed,
-                                                                 lower, upper, n_scan, n_boundary, count_all, lean,
+                                                                 lower, upper, n_scan, n_boundary,
                                                                  summary, stride_out[i])
     status[i] = code
     n_solutions[i] = int(summary[S_N_BRACKETS]) if code != NO_FIXED_POINT else 0
@@ -315,20 +306,20 @@ def _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_all, lean, 
 
 
 @jit_parallel
-def batch_parallel(params, speeds, heights, n_scan, n_boundary, count_all, lean, status, angle, eigenvalue, residual,
+def batch_parallel(params, speeds, heights, n_scan, n_boundary, status, angle, eigenvalue, residual,
                    iterations, n_solutions, evaluations, stride_out):
     """Touchdown angle of the gait at each row's apex (speed, height), rows in parallel
     (``solve_first_on_demand``; ``params`` has one row per request); the kernel of
     ``segslip.gaits.fixed_point_batch``."""
     for i in prange(speeds.shape[0]):
-        _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_all, lean, status, angle, eigenvalue,
+        _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, eigenvalue,
                    residual, iterations, n_solutions, evaluations, stride_out)
 
 
 @jit
-def batch_serial(params, speeds, heights, n_scan, n_boundary, count_all, lean, status, angle, eigenvalue, residual,
+def batch_serial(params, speeds, heights, n_scan, n_boundary, status, angle, eigenvalue, residual,
                  iterations, n_solutions, evaluations, stride_out):
     """The same as ``batch_parallel`` on one thread."""
     for i in range(speeds.shape[0]):
-        _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_all, lean, status, angle, eigenvalue,
+        _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, eigenvalue,
                    residual, iterations, n_solutions, evaluations, stride_out)

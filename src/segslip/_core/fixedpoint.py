@@ -17,9 +17,10 @@ Algorithm: a scan of the unknown's feasible range on a grid; brackets from sign 
 from valleys of the residual between grid points (the exact derivative at the grid points
 reveals two close roots with no sign change between them), and from the last completing
 stride next to a failure boundary (located by bisection); then safeguarded Newton on the
-exact Jacobian (variational equations of ``_stance``) inside each bracket (``solve``:
+exact Jacobian (variational equations of ``stance``) inside each bracket (``solve``:
 every root). The first root only, the route of ``fixed_point`` and the sweeps, is
-``firstgait.solve_first_on_demand``; ``solve_first_reference`` here is its reference.
+``firstgait.solve_first_on_demand``, built from this module's helpers. Many requests at
+once: ``drivers``. The layouts of the summary, root and bracket rows: ``layouts``.
 
 The eigenvalue on the energy level (docs/model.md): with ``v = sqrt(2 (E - h))``,
 ``eig = dh'/dh - dh'/dv / v`` at the fixed point; the other eigenvalue of DF is 1.
@@ -28,11 +29,12 @@ The eigenvalue on the energy level (docs/model.md): with ``v = sqrt(2 (E - h))``
 import math
 
 import numpy as np
-from numba import prange
 
 from .illinois import illinois_point, illinois_update
-from .jit import jit, jit_inline, jit_parallel
+from .jit import jit, jit_inline
 from . import stance as st
+# the summary's, the roots' and the brackets' columns (S_*, R_*, B_*, their lengths), declared in ``layouts``
+from .layouts import *  # noqa: F403
 from .legforce import P_ATOL, P_ATOL_LOSS, P_LOSSES, P_NO_EXTREMA, P_RTOL, P_RTOL_LOSS, P_SENSITIVITY
 
 MODE_ANGLE = 0
@@ -44,7 +46,6 @@ MODE_SPEED = 3
 NO_FIXED_POINT = 100
 NOT_CONVERGED = 101
 
-N_STRIDE_CODES = 9  # stride status codes 0..8, counted over the scan for the reason
 MAX_ROOTS = 16
 MAX_BRACKETS = 64
 
@@ -60,16 +61,6 @@ BOUNDARY_EXTRA = 40  # first-gait search: halvings beyond n_boundary while the s
 # always, the rest only while the secant heads for zero (``_probe_boundary``)
 PLAIN_HALVINGS = 10
 
-# slots of the per-row summary vector
-S_STATUS = 0
-S_N_ROOTS = 1
-S_OK_MIN = 2  # min and max of h' - h over the completing grid strides (for the reason)
-S_OK_MAX = 3
-S_EVALUATIONS = 4  # strides run for this row
-S_N_BRACKETS = 5  # distinct sign brackets found (roots, refined or not)
-S_COUNTS = 6  # N_STRIDE_CODES counts of grid statuses
-N_SUMMARY = S_COUNTS + N_STRIDE_CODES
-
 # the design-sweep scan integrates at these tolerances (the refinement at the leg's own):
 # the scan only needs signs and slopes, and an endpoint this close to zero is re-run
 SCAN_RTOL = 1e-6
@@ -77,19 +68,6 @@ SCAN_ATOL = 1e-8
 SCAN_LOSS_RTOL = 1e-3
 SCAN_LOSS_ATOL = 1e-6
 SCAN_TRUST = 1e-4  # |h' - h| below this at a loose scan point: recompute it at full accuracy
-
-# columns of the per-root table
-R_X = 0
-R_RESIDUAL = 1
-R_ITERATIONS = 2
-R_EIGENVALUE = 3
-R_STATUS = 4
-R_HEIGHT = 5
-R_SPEED = 6
-R_ANGLE = 7
-R_SPEED_MISMATCH = 8
-N_ROOT_COLS = 9
-
 
 @jit
 def gait_state(mode, x, a, b):
@@ -259,12 +237,12 @@ def _refine(p, mode, a, b, xl, rl, dl, xh, rh, dh, out, traj, max_iter):
 
 @jit
 def _put(brackets, k, xl, rl, dl, xh, rh, dh):
-    brackets[k, 0] = xl
-    brackets[k, 1] = rl
-    brackets[k, 2] = dl
-    brackets[k, 3] = xh
-    brackets[k, 4] = rh
-    brackets[k, 5] = dh
+    brackets[k, B_XL] = xl
+    brackets[k, B_RL] = rl
+    brackets[k, B_DL] = dl
+    brackets[k, B_XH] = xh
+    brackets[k, B_RH] = rh
+    brackets[k, B_DH] = dh
 
 
 @jit
@@ -477,9 +455,9 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, max_refine, r
     out = np.empty(st.N_OUT)
     xs, codes, rs, drs, evaluations = _scan(p_scan, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj)
 
-    # ---- brackets: (xl, rl, dl, xh, rh, dh) with rl, rh of opposite signs ----
-    brackets = np.empty((MAX_BRACKETS, 6))
-    subs = np.empty((2, 6))
+    # ---- brackets (``layouts.BRACKET``): rl, rh of opposite signs ----
+    brackets = np.empty((MAX_BRACKETS, N_BRACKET_COLS))
+    subs = np.empty((2, N_BRACKET_COLS))
     n_brackets = 0
     for i in range(n_scan - 1):
         if n_brackets > MAX_BRACKETS - 2:
@@ -497,7 +475,8 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, max_refine, r
                                   subs)
             evaluations += used
             for j in range(count):
-                _put(brackets, n_brackets, subs[j, 0], subs[j, 1], subs[j, 2], subs[j, 3], subs[j, 4], subs[j, 5])
+                _put(brackets, n_brackets, subs[j, B_XL], subs[j, B_RL], subs[j, B_DL], subs[j, B_XH], subs[j, B_RH],
+                     subs[j, B_DH])
                 n_brackets += 1
         elif ok_left != ok_right:
             # a failure boundary: a root may sit between the completing grid stride and it
@@ -527,27 +506,30 @@ def solve(p, p_scan, mode, a, b, lower, upper, n_scan, n_boundary, max_refine, r
         if n_roots >= MAX_ROOTS or k >= max_refine:
             break
         if loose:
-            # a loose endpoint this close to zero may carry the wrong sign: recompute it
-            for end in (0, 3):
+            # a loose endpoint this close to zero may carry the wrong sign: recompute it (each
+            # end's r and dr/dx follow its x, ``layouts.BRACKET``)
+            for end in (B_XL, B_XH):
                 if abs(brackets[k, end + 1]) < SCAN_TRUST:
                     code, r_end, d_end, _m = evaluate(p, mode, brackets[k, end], a, b, out, traj)
                     evaluations += 1
                     if code == st.OK:
                         brackets[k, end + 1] = r_end
                         brackets[k, end + 2] = d_end
-            if (brackets[k, 1] < 0.0) == (brackets[k, 4] < 0.0):
+            if (brackets[k, B_RL] < 0.0) == (brackets[k, B_RH] < 0.0):
                 # the accurate ends no longer bracket a root: two close roots (or none)
-                count, used = _valley(p, mode, a, b, brackets[k, 0], brackets[k, 1], brackets[k, 2],
-                                      brackets[k, 3], brackets[k, 4], brackets[k, 5], out, traj, subs)
+                count, used = _valley(p, mode, a, b, brackets[k, B_XL], brackets[k, B_RL], brackets[k, B_DL],
+                                      brackets[k, B_XH], brackets[k, B_RH], brackets[k, B_DH], out, traj, subs)
                 evaluations += used
                 for j in range(count):
-                    x, r, mismatch, used, code = _refine(p, mode, a, b, subs[j, 0], subs[j, 1], subs[j, 2],
-                                                        subs[j, 3], subs[j, 4], subs[j, 5], out, traj, MAX_NEWTON)
+                    x, r, mismatch, used, code = _refine(p, mode, a, b, subs[j, B_XL], subs[j, B_RL],
+                                                        subs[j, B_DL], subs[j, B_XH], subs[j, B_RH], subs[j, B_DH],
+                                                        out, traj, MAX_NEWTON)
                     evaluations += used
                     n_roots = _add_root(roots, n_roots, mode, a, b, x, r, mismatch, used, code, out, first_out)
                 continue
-        x, r, mismatch, used, code = _refine(p, mode, a, b, brackets[k, 0], brackets[k, 1], brackets[k, 2],
-                                            brackets[k, 3], brackets[k, 4], brackets[k, 5], out, traj, MAX_NEWTON)
+        x, r, mismatch, used, code = _refine(p, mode, a, b, brackets[k, B_XL], brackets[k, B_RL],
+                                            brackets[k, B_DL], brackets[k, B_XH], brackets[k, B_RH],
+                                            brackets[k, B_DH], out, traj, MAX_NEWTON)
         evaluations += used
         n_roots = _add_root(roots, n_roots, mode, a, b, x, r, mismatch, used, code, out, first_out)
     summary[S_N_ROOTS] = n_roots
@@ -670,142 +652,3 @@ def _interval_brackets(q, mode, a, b, xs, codes, rs, i, n_scan, n_boundary, prob
     else:
         _put(found, 0, x_edge, r_edge, np.nan, xs[k_ok], rs[k_ok], np.nan)
     return 1, used
-
-
-@jit
-def _converge(p, p_apex, q, mode, a, b, xl, rl, xh, rh, out, traj, subs):
-    """The root in the cheap-stride bracket [xl, xh]: Illinois on ``q`` down to
-    |h' - h| ~ 1e-7, Newton on the exact Jacobian of ``p`` (the leg's tolerances; its first
-step on ``p_apex``, ``p`` without the loss integrals), and the
-    safeguarded Newton of ``solve`` on the accurate bracket ends when that fails.
-    Returns (found, x, r, speed mismatch, strides on q, strides on p); ``out`` holds the
-    stride at x when found."""
-    x, cheap, _a, _b, _c, _e = _illinois(q, mode, a, b, xl, rl, xh, rh, out, traj, 1e-7, 40)
-    r = np.nan
-    mismatch = np.nan
-    full = 0
-    for n in range(6):
-        # the first step, from |h' - h| ~ 1e-6 (the cheap strides' accuracy), needs the
-        # exact slope but not the losses: the apex map alone, a third of the time
-        code, r, dr, mismatch = evaluate(p_apex if n == 0 else p, mode, x, a, b, out, traj)
-        full += 1
-        if code != st.OK:
-            break
-        if abs(r) <= NEWTON_TOL and n > 0:
-            return True, x, r, mismatch, cheap, full
-        x_new = x - r / dr
-        if not (xl <= x_new <= xh):
-            break
-        x = x_new
-    cl, rl2, dl2, _m = evaluate(p, mode, xl, a, b, out, traj)
-    ch, rh2, dh2, _m = evaluate(p, mode, xh, a, b, out, traj)
-    full += 2
-    if cl != st.OK or ch != st.OK:
-        return False, x, r, mismatch, cheap, full
-    if (rl2 < 0.0) == (rh2 < 0.0):
-        # the accurate ends no longer bracket: two close roots, or none
-        count, used = _valley(p, mode, a, b, xl, rl2, dl2, xh, rh2, dh2, out, traj, subs)
-        full += used
-        if count == 0:
-            return False, x, r, mismatch, cheap, full
-        xh = subs[0, 3]
-        rh2 = subs[0, 4]
-        dh2 = subs[0, 5]
-    x, r, mismatch, used, code = _refine(p, mode, a, b, xl, rl2, dl2, xh, rh2, dh2, out, traj, MAX_NEWTON)
-    full += used
-    found = code == st.OK or int(out[st.O_STATUS]) == st.OK
-    return found, x, r, mismatch, cheap, full
-
-
-@jit
-def solve_first_reference(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_out):
-    """The first (smallest-x) fixed point only, every scan point evaluated first: the
-    reference of ``firstgait.solve_first_on_demand`` (the route of ``segslip.fixed_point``,
-    ``fixed_point_grid`` and the design sweeps), kept for its tests and benchmark; no
-    package code calls it (docs/model.md "Return map and fixed points").
-
-    A coarse scan of ``n_scan`` points with cheap strides (scan tolerances, no loss
-    integrals, no sensitivities); grid intervals are then examined in increasing x for a
-    sign change, a hidden pair of close roots (``_hidden_pair``) or, next to a failure
-    boundary, a root the bisection of ``_probe_boundary`` (``n_boundary`` halvings)
-    reveals; the first bracket whose root converges (``_converge``) is the answer.
-    Above it only sign changes and hidden pairs are counted (failure boundaries there are
-    not probed), so ``summary[S_N_BRACKETS]`` counts the roots the scan resolved.
-
-    Returns (status, x, residual, speed mismatch, eigenvalue, strides at the leg's
-    tolerances); ``summary`` as in ``solve``, ``first_out`` the stride at the root.
-    Depends only on its arguments (no state between calls)."""
-    traj = np.empty((0, st.N_TRAJ_COLS))
-    out = np.empty(st.N_OUT)
-    q = loose_copy(p)
-    q[P_SENSITIVITY] = 0.0
-    p_apex = p.copy()
-    p_apex[P_LOSSES] = 0.0
-    subs = np.empty((2, 6))
-    found = np.empty((2, 6))
-    xs, codes, rs, _drs, evaluations = _scan(q, mode, a, b, lower, upper, n_scan, summary, first_out, out, traj)
-    n_brackets = 0
-    status = NO_FIXED_POINT
-    x = np.nan
-    r = np.nan
-    mismatch = np.nan
-    eig = np.nan
-    newton = 0
-    for i in range(n_scan - 1):
-        searching = status == NO_FIXED_POINT
-        count, used = _interval_brackets(q, mode, a, b, xs, codes, rs, i, n_scan, n_boundary, searching, out,
-                                         traj, found)
-        evaluations += used
-        n_brackets += count
-        for k in range(count):
-            if status != NO_FIXED_POINT:
-                break
-            ok, xk, rk, mk, cheap, full = _converge(p, p_apex, q, mode, a, b, found[k, 0], found[k, 1],
-                                                   found[k, 3], found[k, 4], out, traj, subs)
-            evaluations += cheap
-            newton += full
-            if not ok:
-                continue
-            x = xk
-            r = rk
-            mismatch = mk
-            height, speed, angle = gait_state(mode, x, a, b)
-            eig = energy_eigenvalue(out, speed)
-            status = st.OK
-            if not (abs(r) <= RESIDUAL_TOL and abs(mismatch) <= SPEED_MISMATCH_TOL):
-                status = NOT_CONVERGED
-            for j in range(st.N_OUT):
-                first_out[j] = out[j]
-    summary[S_N_BRACKETS] = n_brackets
-    summary[S_STATUS] = status
-    summary[S_N_ROOTS] = 1 if status != NO_FIXED_POINT else 0
-    summary[S_EVALUATIONS] = evaluations + newton
-    return status, x, abs(r), mismatch, eig, newton
-
-
-@jit_parallel
-def solve_batch(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, roots,
-                summaries, first_outs):
-    """``solve`` for many independent requests (maps, windows), rows in parallel."""
-    for i in prange(a_values.shape[0]):
-        solve(params[i], loose_copy(params[i]), modes[i], a_values[i], b_values[i], lowers[i], uppers[i],
-              n_scan, n_boundary, MAX_ROOTS, roots[i], summaries[i], first_outs[i])
-
-
-@jit_parallel
-def stride_rows_parallel(params, heights, speeds, touchdown_angles, out):
-    """Many strides, rows in parallel (``stance`` has the serial loop,
-    ``stride_batch_serial``); ``params`` has one row (one leg for all) or one per row."""
-    for i in prange(heights.shape[0]):
-        traj = np.empty((0, st.N_TRAJ_COLS))
-        p = params[i] if params.shape[0] > 1 else params[0]
-        st.stride_kernel(p, heights[i], speeds[i], touchdown_angles[i], out[i], traj, st.NO_SAMPLES)
-
-
-@jit
-def stride_rows_serial(params, heights, speeds, touchdown_angles, out):
-    """The same as ``stride_rows_parallel`` on one thread."""
-    traj = np.empty((0, st.N_TRAJ_COLS))
-    for i in range(heights.shape[0]):
-        p = params[i] if params.shape[0] > 1 else params[0]
-        st.stride_kernel(p, heights[i], speeds[i], touchdown_angles[i], out[i], traj, st.NO_SAMPLES)

@@ -45,6 +45,10 @@ from .jit import jit, jit_inline, jit_no_refcount
 from . import dop853 as rk
 from . import ground as gr
 from .illinois import illinois_point, illinois_update
+# the output vector's and the trajectory's slots (O_*, N_OUT, T_*, N_TRAJ_COLS), declared in
+# ``layouts``; imported by name here, they are this module's globals, which numba folds
+from .layouts import *  # noqa: F403
+from .layouts import N_STRIDE_CODES
 from .legforce import (
     P_GROUND_DAMPER,
     P_GROUND_STIFFNESS,
@@ -83,34 +87,7 @@ LIFTOFF_DESCENDING = 5
 BOUNCES_BACKWARD = 6
 NO_LIFTOFF = 7
 STEP_SIZE_UNDERFLOW = 8
-
-# ---- output slots of one stride ----
-O_STATUS = 0
-O_APEX_HEIGHT = 1
-O_APEX_SPEED = 2
-O_FALL_TIME = 3
-O_STANCE_TIME = 4
-O_RISE_TIME = 5
-O_STRIDE_TIME = 6
-O_STRIDE_LENGTH = 7
-O_MEAN_SPEED = 8
-O_PEAK_FORCE = 9
-O_MIN_LENGTH = 10
-O_MIN_KNEE_ANGLE = 11
-O_LEG_LOSS = 12
-O_GROUND_DAMPING_LOSS = 13
-O_GROUND_STORED = 14
-O_GROUND_WORK = 15
-O_TOUCHDOWN = 16  # x, y, xd, yd of the hip at touchdown (apex at x = 0)
-O_LIFTOFF = 20  # x, y, xd, yd of the hip at liftoff
-O_FOOT_X = 24
-O_STEPS = 25
-O_REJECTED = 26
-O_EVENT_TIME = 27  # stance time at which the stride ended (any status)
-O_JACOBIAN = 28  # 2 x 4: d(next height, next speed)/d(height, speed, angle [rad], ln stiffness)
-O_DSTANCE_TIME = 36  # d(stance time)/d(height, speed, angle [rad], ln stiffness)
-O_MOBILITY_INTEGRAL = 40  # integral over stance of l1 l2 |sin phi| dt (leg-length units)
-N_OUT = 44
+assert STEP_SIZE_UNDERFLOW + 1 == N_STRIDE_CODES
 
 N_MECH = 4
 N_PARAMS_SENS = 4
@@ -138,9 +115,6 @@ def loss_offset(p):
 def state_size(p):
     """Length of the stance state vector: hip, sensitivities if on, loss block if on."""
     return loss_offset(p) + (N_LOSS if p[P_LOSSES] > 0.0 else 0)
-
-# trajectory rows: t (stance clock), X, Y, Xd, Yd, lg
-N_TRAJ_COLS = 6
 
 # events: index, then direction (+1: rising through zero, -1: falling)
 EV_LIFTOFF = 0
@@ -494,13 +468,13 @@ def sample_step(p, t, h, z, Q, event_theta, samples_per_step, traj, rows, work, 
         theta = (j + 1.0) / samples_per_step * event_theta
         if rows < traj.shape[0]:
             rk.dense_eval(z, Q, theta, work, N_MECH)
-            traj[rows, 0] = t + theta * h
+            traj[rows, T_TIME] = t + theta * h
             for c in range(N_MECH):
-                traj[rows, 1 + c] = work[c]
+                traj[rows, T_STATE + c] = work[c]
             lg = 0.0
             if losses:
                 lg = gr.ground_advance(p, ground[gr.G_DEFLECTION], h, theta, ground)[0]
-            traj[rows, 5] = lg
+            traj[rows, T_GROUND] = lg
             rows += 1
     return rows
 

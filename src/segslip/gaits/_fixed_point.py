@@ -17,6 +17,7 @@ from typing import Callable
 
 import numpy as np
 
+from .._core import drivers
 from .._core import firstgait as fg
 from .._core import fixedpoint as fpc
 from .._core import legforce as core
@@ -34,16 +35,11 @@ LIMITS = {"scan_points": 20_000, "stability_angles": 20_000}
 
 SCAN_POINTS = {"compiled": 181, "scipy": 41}
 # the first-gait search of fixed_point and of the sweeps: 16 cheap strides over the
-# range, failure boundaries below the first root bisected 10 times
+# range, failure boundaries below the first root bisected 10 times; fixed_point,
+# fixed_point_grid, fixed_point_batch and the sweeps all use these, so their points agree
+# bit for bit
 FIRST_SCAN_POINTS = 16
 FIRST_BOUNDARY_STEPS = 10
-# ... the scan read on to its end (n_solutions counts every bracket it resolves, as the
-# thorough scan's grid does), and the lean Newton: its second full-accuracy stride without
-# the variational equations (the same residual; the root within an ulp, docs/model.md
-# "Return map and fixed points"). fixed_point, fixed_point_grid, fixed_point_batch and
-# the sweeps all use these, so their points agree bit for bit.
-FIRST_COUNT_ALL = True
-FIRST_LEAN = True
 FIRST_SAME_ROOT = 1e-9  # relative distance of two converged unknowns taken as one root
 BOUNDARY_STEPS = {"compiled": 40, "scipy": 20}
 SCIPY_EIGENVALUE_STEP = 1e-5  # central difference of the 1-D map at fixed energy
@@ -342,7 +338,7 @@ def _first_core(leg, ground, request: GaitRequest, tolerances: Tolerances):
     out = np.empty(st.N_OUT)
     code, x, residual, mismatch, eigenvalue, strides = fg.solve_first_on_demand(
         p, request.mode, request.a, request.b, request.lower, request.upper, FIRST_SCAN_POINTS,
-        FIRST_BOUNDARY_STEPS, FIRST_COUNT_ALL, FIRST_LEAN, summary, out)
+        FIRST_BOUNDARY_STEPS, summary, out)
     if code != st.OK:
         return None
     return code, x, residual, mismatch, eigenvalue, strides, int(summary[fpc.S_N_BRACKETS]), out
@@ -437,7 +433,7 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
     n_solutions = np.zeros(n, dtype=np.int64)
     stride_out = np.empty((n, st.N_OUT))
     kernel = fg.batch_parallel if parallel else fg.batch_serial
-    kernel(params, speeds, heights, int(scan_points), int(boundary_steps), FIRST_COUNT_ALL, FIRST_LEAN, status,
+    kernel(params, speeds, heights, int(scan_points), int(boundary_steps), status,
            angle, eigenvalue, residual, iterations, n_solutions, evaluations, stride_out)
     result = {"status": status, "touchdown_angle": angle, "eigenvalue": eigenvalue, "residual": residual,
               "iterations": iterations, "evaluations": evaluations, "n_solutions": n_solutions,
@@ -468,7 +464,7 @@ def _thorough_rows(params, speeds, heights, rows: np.ndarray, parallel: bool, re
     first_outs = np.empty((m, st.N_OUT))
     scan_points, boundary_steps = SCAN_POINTS["compiled"], BOUNDARY_STEPS["compiled"]
     if parallel:
-        fpc.solve_batch(sub_params, np.full(m, fpc.MODE_ANGLE, dtype=np.int64), sub_heights, sub_speeds, lowers,
+        drivers.solve_batch(sub_params, np.full(m, fpc.MODE_ANGLE, dtype=np.int64), sub_heights, sub_speeds, lowers,
                         uppers, scan_points, boundary_steps, roots, summaries, first_outs)
     else:
         for k in range(m):
@@ -481,7 +477,7 @@ def _thorough_rows(params, speeds, heights, rows: np.ndarray, parallel: bool, re
     outs = np.full((m, st.N_OUT), np.nan)
     if np.any(found):
         # the stride at the first root, as _solve_compiled recomputes it (stride_kernel, no trajectory)
-        stride_rows = fpc.stride_rows_parallel if parallel else fpc.stride_rows_serial
+        stride_rows = drivers.stride_rows_parallel if parallel else drivers.stride_rows_serial
         done = np.empty((int(found.sum()), st.N_OUT))
         stride_rows(np.ascontiguousarray(sub_params[found]), sub_heights[found], sub_speeds[found],
                     np.ascontiguousarray(first[found, fpc.R_X]), done)

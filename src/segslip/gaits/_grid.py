@@ -31,7 +31,7 @@ from ..stride_map import (
     status_attributes,
     stride_fields,
 )
-from ._fixed_point import FIRST_BOUNDARY_STEPS, FIRST_COUNT_ALL, FIRST_LEAN, FIRST_SCAN_POINTS, fixed_point
+from ._fixed_point import FIRST_BOUNDARY_STEPS, FIRST_SCAN_POINTS, fixed_point
 from ._request import _EDGE, HEIGHT_SPAN, MODE_NAMES, SPEED_MAX
 
 #: FixedPoint's own fields in a grid dataset (beside the stride's, ``STRIDE_FIELDS``)
@@ -107,7 +107,7 @@ def _solve_rows(p, modes, a, b, lower, upper, parallel: bool) -> dict:
               "out": np.empty((n, st.N_OUT))}
     kernel = fg.first_rows_parallel if parallel else fg.first_rows_serial
     kernel(p[None, :], modes.astype(np.int64), a, b, lower, upper, FIRST_SCAN_POINTS, FIRST_BOUNDARY_STEPS,
-           FIRST_COUNT_ALL, FIRST_LEAN, result["status"], result["x"], result["residual"], result["mismatch"],
+           result["status"], result["x"], result["residual"], result["mismatch"],
            result["eigenvalue"], result["strides"], result["n_brackets"], result["evaluations"], result["out"])
     return result
 

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._core import drivers
 from .._core import fixedpoint as fpc
 from .._core import stance as st
 from ..model import Status
@@ -33,7 +34,7 @@ def _solve_many(p: np.ndarray, modes, a_values, b_values, lowers, uppers, scan_p
     roots = np.full((n, fpc.MAX_ROOTS, fpc.N_ROOT_COLS), np.nan)
     summaries = np.empty((n, fpc.N_SUMMARY))
     first = np.empty((n, st.N_OUT))
-    fpc.solve_batch(params, np.asarray(modes, dtype=np.int64), np.asarray(a_values, dtype=float),
+    drivers.solve_batch(params, np.asarray(modes, dtype=np.int64), np.asarray(a_values, dtype=float),
                     np.asarray(b_values, dtype=float), np.asarray(lowers, dtype=float),
                     np.asarray(uppers, dtype=float), int(scan_points), 30, roots, summaries, first)
     return roots, summaries

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._core import drivers
 from .._core import fixedpoint as fpc
 from .._core import stance as st
 from ._fixed_point import LIMITS
@@ -28,7 +29,7 @@ def _stable_rows(params: np.ndarray, radians: np.ndarray, energies: np.ndarray, 
     roots = np.full((n, fpc.MAX_ROOTS, fpc.N_ROOT_COLS), np.nan)
     summaries = np.empty((n, fpc.N_SUMMARY))
     first = np.empty((n, st.N_OUT))
-    fpc.solve_batch(np.ascontiguousarray(params), np.full(n, fpc.MODE_HEIGHT_AT_ENERGY, dtype=np.int64),
+    drivers.solve_batch(np.ascontiguousarray(params), np.full(n, fpc.MODE_HEIGHT_AT_ENERGY, dtype=np.int64),
                     np.ascontiguousarray(radians), np.ascontiguousarray(energies), np.cos(radians) + _EDGE,
                     energies - _EDGE, int(scan_points), 30, roots, summaries, first)
     counts = summaries[:, fpc.S_N_ROOTS].astype(int)

@@ -15,7 +15,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from .._core import fixedpoint as fpc
+from .._core import drivers
 from .._core import stance as st
 from ..model import Status
 from ..model import validate as check
@@ -243,7 +243,7 @@ def strides(leg, *, height, speed, touchdown_angle, ground=None, tolerances: Tol
     angles = check_values("touchdown_angle", flat["touchdown_angle"], 0.0, 90.0, low_open=False)
     p = packed_for(leg, ground, tolerances)
     out = np.empty((heights.size, st.N_OUT))
-    kernel = fpc.stride_rows_parallel if parallel else fpc.stride_rows_serial
+    kernel = drivers.stride_rows_parallel if parallel else drivers.stride_rows_serial
     kernel(p[None, :], heights, speeds, np.radians(angles), out)
     fields = stride_fields(out, ground.storage == "lost", leg.segment_lengths is not None)
     variables = {"status": (dims, out[:, st.O_STATUS].astype(np.int16).reshape(shape), status_attributes())}
