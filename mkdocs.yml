@@ -16,6 +16,7 @@ nav:
   - Validation: validation.md
   - Explore: explore.md
   - Gallery: gallery.md
+  - Extending segslip: extending.md
   - CLI reference: cli.md
   - API reference: api.md
 markdown_extensions:

@@ -10,24 +10,26 @@ kernels. Everything above the core that reads these arrays (``StrideResult``,
 ``segslip.strides`` datasets, the fixed-point batches, the sweeps) iterates the tables
 instead of listing slots again.
 
-Adding a stride output
-----------------------
-1. One row in ``STRIDE_OUTPUTS`` below, before ``SPARE`` (which it takes a slot from; when
-   no spare slot is left, the vector grows, and ``N_OUT`` with it): the name of its
-   constant, width, unit, description, and ``field``, the name it is reported under
-   (``StrideResult``, ``segslip.strides``, ``fixed_point_grid``), with ``when`` saying
-   whether it is defined only on a completed stride (``"ok"``) or whenever it was
-   reached (``"reached"``), and ``per`` when only knee legs have it.
+Adding a stride output (docs/extending.md)
+------------------------------------------
+1. One row in ``STRIDE_OUTPUTS`` below, before ``SPARE`` (which gives up a slot to it;
+   with no spare slot left the vector grows, and ``N_OUT`` with it): its constant's name,
+   width, unit and description, ``field`` (the name it is reported under), ``when``
+   (``"ok"``: defined on a completed stride only; ``"reached"``: whenever the stride got
+   that far) and ``per`` (``"knee"``: knee legs only). A value held in rad is reported
+   in degrees, under a field ending in ``_deg``.
 2. The code computing it in the compiled stride (``stance.py``): ``out[O_<NAME>] = ...``
    where the stride knows it (``liftoff`` or ``record_losses`` for a completed one).
-3. The field in ``segslip.stride_map.StrideResult`` (its attribute and docstring line;
-   the record's field order is its JSON key order, so it is declared there, not
-   generated). ``tests/core/test_layouts.py`` fails, naming the field, until it is.
-4. To store it in design sweeps too: an entry in ``segslip.sweep.OUTPUTS`` (dtype, long
-   name, units); that changes the store's format, so it is a choice, not automatic.
+3. Its field in ``segslip.stride_map.StrideResult`` (``stride_map/_records.py``: the
+   attribute and its docstring line; the record's field order is its JSON key order, so
+   it is declared there, not generated). Importing ``segslip.stride_map`` fails, naming
+   the field, until it is there.
+4. Optionally, to store it in design sweeps too: an entry in ``segslip.sweep.OUTPUTS``
+   (a change of the store's format, so a choice, not automatic).
 
 Everything else follows from the row: the record's value (None where undefined), the
-datasets' variable, the fixed-point records and the sweep's output (when declared there).
+``strides()`` and ``fixed_point_grid`` datasets' variable, the fixed-point records, and
+the sweep's output once declared there.
 """
 
 from __future__ import annotations

@@ -2,7 +2,9 @@
 internal forces, and the check of the passive approximation (docs/model.md "Losses and
 cost of locomotion", "Mobility and performance index").
 
-Modules: ``_gait`` (what is read from a gait), ``_losses`` (``CostRecord``, ``cost_of``),
+Modules: ``_gait`` (what is read from a gait), ``_losses`` (``CostRecord``, ``cost_of``, and
+eqs. 15 and 17, ``ground_loss`` and ``cost_of_locomotion``, which a stride's record needs and
+so are defined in ``segslip.stride_map``, the lowest layer that uses them),
 ``_mobility`` (eqs. 18-19, one implementation for one gait and for arrays), ``_forces``
 (internal forces and their peaks), ``_passive`` (the actuated lossy gait, the passive check).
 """
@@ -19,6 +21,7 @@ from ._forces import (
     peak_loads_array,
 )
 from ._gait import find_fixed_point
+from ._losses import cost_of_locomotion, ground_loss  # eqs. 17 and 15, defined in segslip.stride_map
 from ._losses import CostRecord, cost_of
 from ._mobility import (
     OMEGA_AT,
@@ -42,8 +45,8 @@ from ._passive import (
 )
 
 __all__ = ["ACTUATED_ATOL", "ACTUATED_RTOL", "LOAD_PEAKS", "OMEGA_AT", "OMEGA_UNITS", "PEAK_KEYS", "PI_FORMS", "ActuatedStride",
-           "CostRecord", "PassiveCheck", "PerformanceIndex", "actuated_stride", "cost_of", "find_fixed_point",
-           "gait_extras", "internal_forces", "knee_angle_load_table", "mobility_array", "mobility_of",
+           "CostRecord", "PassiveCheck", "PerformanceIndex", "actuated_stride", "cost_of", "cost_of_locomotion", "find_fixed_point",
+           "gait_extras", "ground_loss", "internal_forces", "knee_angle_load_table", "mobility_array", "mobility_of",
            "passive_check", "passive_check_table", "peak_internal_forces", "peak_knee_torque", "peak_loads",
            "peak_loads_array", "performance_index",
            "performance_index_array", "periodic_actuated_gait"]

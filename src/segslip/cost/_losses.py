@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..model import Robot, Status
+from ..stride_map import cost_of_locomotion, ground_loss  # noqa: F401  (eqs. 17 and 15: re-exported by segslip.cost)
 from ._gait import _field, _storage_of
 
 # --------------------------------------------------------------------------- cost
@@ -105,7 +106,7 @@ def cost_of(gait: Any, robot: Robot | None = None) -> CostRecord:
     length = float(_field(gait, "stride_length"))
     time = float(_field(gait, "stride_time"))
     speed = length / time
-    cost = total / length  # = E* / (T* v*), eq. 17
+    cost = cost_of_locomotion(leg_loss, ground_loss, length)  # = E* / (T* v*), eq. 17
     si = None
     if robot is not None:
         energy_j = robot.to_si(total, "energy")

@@ -10,6 +10,8 @@ from ._batch import (
     stride_fields,
     strides,
 )
+from ._losses import cost_of_locomotion, ground_loss
+from ._records import DERIVED_FIELDS, KNEE_FIELDS, OK_FIELDS, REACHED_FIELDS
 from ._reference import REFERENCE_ATOL, REFERENCE_LOSS_ATOL, REFERENCE_RTOL, stride_reference
 from ._stride import (
     BACKENDS,
@@ -29,7 +31,7 @@ from ._stride import (
     stride,
 )
 
-__all__ = ["STATUS_TABLE", "STRIDE_FIELDS", "broadcast_inputs", "check_values", "status_attributes",
+__all__ = ["DERIVED_FIELDS", "KNEE_FIELDS", "OK_FIELDS", "REACHED_FIELDS", "STATUS_TABLE", "STRIDE_FIELDS", "broadcast_inputs", "check_values", "status_attributes",
            "stride_fields", "strides", "ApexMap", "BACKENDS", "DEFAULT_TOLERANCES", "REFERENCE_ATOL", "REFERENCE_LOSS_ATOL", "REFERENCE_RTOL",
            "STRIDE_KEYS", "StrideResult", "Tolerances", "check_apex", "check_ground", "check_leg",
-           "core_parameters", "packed_for", "public_jacobian", "result_from_core", "si_stride", "stride", "stride_reference"]
+           "core_parameters", "cost_of_locomotion", "ground_loss", "packed_for", "public_jacobian", "result_from_core", "si_stride", "stride", "stride_reference"]

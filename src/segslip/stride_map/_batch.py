@@ -9,6 +9,7 @@ call at that point, failures included (their numbers are NaN, their status says 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from typing import Any, Mapping
@@ -19,23 +20,17 @@ from .._core import drivers
 from .._core import stance as st
 from ..model import Status
 from ..model import validate as check
-from ._stride import (
-    _SLOT_FIELD_PAIRS,
-    DEFAULT_TOLERANCES,
-    Tolerances,
-    check_ground,
-    check_leg,
-    packed_for,
-)
+from ._checks import DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, packed_for
+from ._losses import cost_of_locomotion, ground_loss
+from ._records import DEGREE_FIELDS, DERIVED_FIELDS, KNEE_FIELDS, OK_FIELDS, REACHED_FIELDS, StrideResult
 
 #: the status codes a dataset's ``status`` variable holds, with their names
 STATUS_TABLE = {member.code: member.value for member in Status}
 
-# StrideResult's numeric fields, in the order a dataset lists them
-STRIDE_FIELDS = ("apex_height", "apex_speed", "stance_time", "stride_time", "stride_length", "mean_speed",
-                 "peak_force", "min_knee_angle_deg", "min_leg_length", "stance_mobility_integral", "leg_loss",
-                 "ground_loss", "ground_damping_loss", "ground_stored", "ground_work", "cost_of_locomotion",
-                 "fall_time", "rise_time", "steps")
+_NUMBERS = {name for name, _ in OK_FIELDS + REACHED_FIELDS} | set(DERIVED_FIELDS) | {"steps"}
+#: StrideResult's numeric fields (those of the core's table, eqs. 15 and 17, the step
+#: count), in the record's order, which a dataset keeps
+STRIDE_FIELDS = tuple(item.name for item in dataclasses.fields(StrideResult) if item.name in _NUMBERS)
 
 
 def status_attributes() -> dict:
@@ -175,17 +170,19 @@ def stride_fields(out: np.ndarray, storage_lost: bool, segmented: bool) -> dict[
     """
     ok = out[:, st.O_STATUS] == st.OK
     fields = {}
-    for name, slot in _SLOT_FIELD_PAIRS:
+    for name, slot in OK_FIELDS:
         fields[name] = np.where(ok, out[:, slot], np.nan)
+    for name, slot in REACHED_FIELDS:  # defined for every status that got that far
+        fields[name] = out[:, slot].copy()
     with np.errstate(invalid="ignore"):
-        fields["min_knee_angle_deg"] = np.degrees(fields["min_knee_angle_deg"])
+        for name in DEGREE_FIELDS:
+            fields[name] = np.degrees(fields[name])
     if not segmented:
-        fields["stance_mobility_integral"] = np.full(ok.shape, np.nan)
-    stored = fields["ground_stored"] if storage_lost else 0.0
-    fields["ground_loss"] = fields["ground_damping_loss"] + stored
-    with np.errstate(invalid="ignore", divide="ignore"):
-        fields["cost_of_locomotion"] = (fields["leg_loss"] + fields["ground_loss"]) / fields["stride_length"]
-    fields["fall_time"] = out[:, st.O_FALL_TIME].copy()  # defined for every status but no_touchdown
+        for name in KNEE_FIELDS:
+            fields[name] = np.full(ok.shape, np.nan)
+    fields["ground_loss"] = ground_loss(fields["ground_damping_loss"], fields["ground_stored"], storage_lost)
+    fields["cost_of_locomotion"] = cost_of_locomotion(fields["leg_loss"], fields["ground_loss"],
+                                                      fields["stride_length"])
     fields["steps"] = np.nan_to_num(out[:, st.O_STEPS], nan=0.0).astype(np.int64)  # NaN: no stride ran
     for name in STRIDE_FIELDS:
         array = fields[name]

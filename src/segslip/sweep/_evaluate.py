@@ -19,20 +19,20 @@ import numpy as np
 
 from .._core import legforce as core
 from .._core import stance as st
-from ..cost import LOAD_PEAKS, mobility_array, peak_loads_array, performance_index_array
+from ..cost import LOAD_PEAKS, cost_of_locomotion, ground_loss, mobility_array, peak_loads_array, performance_index_array
 from ..gaits import fixed_point_batch, stable_window_widths
 from ..model import build_ground, build_leg, options
-from ..stride_map import DEFAULT_TOLERANCES, core_parameters
-from ._outputs import OPTIONAL_OUTPUTS, SI_OUTPUTS, dataset_attributes, fill_value
+from ..stride_map import DEFAULT_TOLERANCES, OK_FIELDS, REACHED_FIELDS, core_parameters
+from ._outputs import OPTIONAL_OUTPUTS, OUTPUTS, SI_OUTPUTS, dataset_attributes, fill_value
 from ._si import si_outputs
 from ._spec import BOUNDARY_STEPS, OUTPUT_SETTINGS, SCAN_POINTS, WINDOW_SCAN, SweepSpec
 
-_SLOTS = (("fall_time", st.O_FALL_TIME), ("stance_time", st.O_STANCE_TIME), ("rise_time", st.O_RISE_TIME),
-          ("stride_time", st.O_STRIDE_TIME), ("stride_length", st.O_STRIDE_LENGTH),
-          ("mean_speed", st.O_MEAN_SPEED), ("peak_force", st.O_PEAK_FORCE), ("min_leg_length", st.O_MIN_LENGTH),
-          ("leg_loss", st.O_LEG_LOSS), ("ground_damping_loss", st.O_GROUND_DAMPING_LOSS),
-          ("ground_stored", st.O_GROUND_STORED), ("ground_work", st.O_GROUND_WORK),
-          ("stance_mobility_integral", st.O_MOBILITY_INTEGRAL))
+# the stored outputs read from one core slot each (``segslip._core.layouts.STRIDE_OUTPUTS``),
+# in slot order: those of the stride's fields a sweep stores (``OUTPUTS``), but the gait's
+# apex (stored first, beside the touchdown angle) and the knee angle (converted to degrees)
+_SLOTS = tuple(sorted(((name, slot) for name, slot in OK_FIELDS + REACHED_FIELDS
+                       if name in OUTPUTS and name not in ("apex_height", "apex_speed", "min_knee_angle_deg")),
+                      key=lambda pair: pair[1]))
 
 
 def mobility_from(data: Mapping[str, np.ndarray], rest_knee_angle, omega_at: str, omega_units: str) -> np.ndarray:
@@ -156,10 +156,8 @@ def outputs_from_batch(rows, result, storage_lost, omega_at: str, omega_units: s
     for name, index in _SLOTS:
         data[name] = slot(index)
     data["min_knee_angle_deg"] = np.degrees(slot(st.O_MIN_KNEE_ANGLE))
-    # the same arithmetic as segslip.stride_map.result_from_core (eq. 15 storage option, eq. 17)
-    data["ground_loss"] = np.where(storage_lost, data["ground_damping_loss"] + data["ground_stored"],
-                                   data["ground_damping_loss"] + 0.0)
-    data["cost_of_locomotion"] = (data["leg_loss"] + data["ground_loss"]) / data["stride_length"]
+    data["ground_loss"] = ground_loss(data["ground_damping_loss"], data["ground_stored"], storage_lost)  # eq. 15
+    data["cost_of_locomotion"] = cost_of_locomotion(data["leg_loss"], data["ground_loss"], data["stride_length"])
     knee = rows[:, core.P_KIND] != core.STRAIGHT
     data["thigh_length"] = np.where(knee, rows[:, core.P_THIGH], np.nan)
     data["shank_length"] = np.where(knee, rows[:, core.P_SHANK], np.nan)
