@@ -199,6 +199,7 @@ for _prefix, (_table, _length) in TABLES.items():
     _GENERATED.update(indices(_prefix, _table))
     _GENERATED[_length] = width(_table)
 globals().update(_GENERATED)
-__all__ = ["Column", "indices", "width", "N_STRIDE_CODES", "STRIDE_OUTPUTS", "SUMMARY", "ROOTS", "BRACKET",
-           "TRAJECTORY", "TABLES", *_GENERATED]
+# what ``from .layouts import *`` gives the kernels' modules: the constants alone (the
+# tables and helpers are read as ``layouts.<name>``)
+__all__ = ["N_STRIDE_CODES", *_GENERATED]
 del _prefix, _table, _length

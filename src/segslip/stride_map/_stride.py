@@ -52,6 +52,11 @@ _REFERENCE_TOLERANCES = {"rtol": 1e-12, "atol": 1e-12, "loss_atol": 1e-16}  # _s
 _NO_TRAJECTORY = np.empty((0, st.N_TRAJ_COLS))  # the kernel writes no rows into it
 
 
+# The default call's own route (``_default_stride``, ``_default_apex_map``): the same
+# checks, kernel call and record as the general one, with what a default call needs
+# remembered per (leg, ground). It is kept because it saves more than a tenth of a
+# default call (``benchmarks/bench_stride_routes.py`` times both routes side by side);
+# tests/stride_map/test_default_call.py holds both routes equal, bit for bit.
 _DEFAULT_DESIGNS: dict = {}  # (id(leg), id(ground)) -> the design's constants for default-option strides
 _LAST_DESIGN: dict = {}  # id(leg) -> the design last used with that leg (one id to look up per call)
 _TO_DEGREES = 180.0 / math.pi  # math.degrees(x) is x * (180 / pi), bit for bit (CPython's mathmodule.c)
@@ -67,8 +72,8 @@ _SPARE_OUT: list = []  # output vectors finished default calls have read out (as
 def _output_vector() -> np.ndarray:
     """A spare output vector, or a new one (the kernel sets every slot before it runs,
     so a reused vector gives the same record): reusing it saves an allocation and keeps
-    the vector in cache, about 0.5 us a call in a loop. A pop, not a test then a pop: two
-    threads may race for the last one."""
+    the vector in cache. A pop, not a test then a pop: two threads may race for the last
+    one."""
     try:
         return _SPARE_OUT.pop()
     except IndexError:
@@ -99,8 +104,6 @@ def _default_design(leg, ground) -> tuple:
         leg, ground, resolved, p, leg_record, lists, ground_record, tolerance_record, resolved.storage == "lost",
         leg.segment_lengths is not None, p_apex)
     return hit
-
-
 
 
 def _apex(height, speed, touchdown_angle) -> tuple[float, float, float]:
