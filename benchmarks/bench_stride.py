@@ -95,6 +95,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--strides", type=int, default=1000)
     parser.add_argument("--scipy-strides", type=int, default=None, help="default: the same as --strides")
+    parser.add_argument("--kernel-only", action="store_true",
+                        help="the compiled kernel alone (with losses / apex-only), best of --rounds")
     parser.add_argument("--rounds", type=int, default=4,
                         help="interleaved rounds of the kernel and public timings (best of them is kept)")
     args = parser.parse_args()
@@ -102,6 +104,15 @@ def main() -> None:
     n_ref = args.scipy_strides or n
     heights, speeds, angles = requests(n)
     ground = segslip.Ground()
+    if args.kernel_only:
+        print(f"segslip {segslip.__version__}, {n} strides per leg, kernel us per stride (with losses / apex-only)")
+        for name, leg in LEGS.items():
+            full = min(kernel_time(core_parameters(leg, ground, DEFAULT_TOLERANCES), heights, speeds,
+                                   np.radians(angles))[0] for _ in range(args.rounds))
+            apex = min(kernel_time(core_parameters(leg, ground, DEFAULT_TOLERANCES, losses=False), heights, speeds,
+                                   np.radians(angles))[0] for _ in range(args.rounds))
+            print(f"{name:16} {full:8.2f} {apex:8.2f}")
+        return
     print(f"segslip {segslip.__version__}, {n} strides per leg (scipy: {n_ref}), tolerances {DEFAULT_TOLERANCES}")
     print(f"{'leg':16} {'kernel us':>10} {'apex-only us':>13} {'stride() us':>12} {'scipy us':>10} "
           f"{'ratio':>8} {'ratio apex':>11} {'max |d apex|':>13} {'apex-only':>10} {'rel d loss':>11} {'ok':>6} "
