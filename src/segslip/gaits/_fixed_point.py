@@ -17,6 +17,7 @@ from typing import Callable
 
 import numpy as np
 
+from .._core import drivers
 from .._core import firstgait as fg
 from .._core import fixedpoint as fpc
 from .._core import legforce as core
@@ -24,7 +25,7 @@ from .._core import stance as st
 from ..model import physical_codes
 from ..model import validate as check
 from ..stride_map import (BACKENDS, DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, core_parameters,
-                          packed_for, stride_reference)
+                          cost_of_locomotion, ground_loss, packed_for, stride_reference)
 from ._request import GaitRequest, resolve_request
 from ._result import FixedPoint, GaitSearch, _fixed_point_from_out, _no_fixed_point_reason, _options
 
@@ -55,16 +56,11 @@ def check_scan_points(scan_points, backend: str = "compiled") -> int:
 
 SCAN_POINTS = {"compiled": 181, "scipy": 41}
 # the first-gait search of fixed_point and of the sweeps: 16 cheap strides over the
-# range, failure boundaries below the first root bisected 10 times
+# range, failure boundaries below the first root bisected 10 times; fixed_point,
+# fixed_point_grid, fixed_point_batch and the sweeps all use these, so their points agree
+# bit for bit
 FIRST_SCAN_POINTS = 16
 FIRST_BOUNDARY_STEPS = 10
-# ... the scan read on to its end (n_solutions counts every bracket it resolves, as the
-# thorough scan's grid does), and the lean Newton: its second full-accuracy stride without
-# the variational equations (the same residual; the root within an ulp, docs/model.md
-# "Return map and fixed points"). fixed_point, fixed_point_grid, fixed_point_batch and
-# the sweeps all use these, so their points agree bit for bit.
-FIRST_COUNT_ALL = True
-FIRST_LEAN = True
 FIRST_SAME_ROOT = 1e-9  # relative distance of two converged unknowns taken as one root
 BOUNDARY_STEPS = {"compiled": 40, "scipy": 20}
 SCIPY_EIGENVALUE_STEP = 1e-5  # central difference of the 1-D map at fixed energy
@@ -360,7 +356,7 @@ def _first_core(leg, ground, request: GaitRequest, tolerances: Tolerances):
     out = np.empty(st.N_OUT)
     code, x, residual, mismatch, eigenvalue, strides = fg.solve_first_on_demand(
         p, request.mode, request.a, request.b, request.lower, request.upper, FIRST_SCAN_POINTS,
-        FIRST_BOUNDARY_STEPS, FIRST_COUNT_ALL, FIRST_LEAN, summary, out)
+        FIRST_BOUNDARY_STEPS, summary, out)
     if code != st.OK:
         return None
     return code, x, residual, mismatch, eigenvalue, strides, int(summary[fpc.S_N_BRACKETS]), out
@@ -459,7 +455,7 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
     n_solutions = np.zeros(n, dtype=np.int64)
     stride_out = np.empty((n, st.N_OUT))
     kernel = fg.batch_parallel if parallel else fg.batch_serial
-    kernel(params, speeds, heights, int(scan_points), int(boundary_steps), FIRST_COUNT_ALL, FIRST_LEAN, status,
+    kernel(params, speeds, heights, int(scan_points), int(boundary_steps), status,
            angle, eigenvalue, residual, iterations, n_solutions, evaluations, stride_out)
     result = {"status": status, "touchdown_angle": angle, "eigenvalue": eigenvalue, "residual": residual,
               "iterations": iterations, "evaluations": evaluations, "n_solutions": n_solutions,
@@ -471,10 +467,10 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
         if rows.size:
             _thorough_rows(params, speeds, heights, rows, parallel, result)
     out = result["stride_out"]
-    ground_loss = out[:, st.O_GROUND_DAMPING_LOSS] + np.where(storage_lost, out[:, st.O_GROUND_STORED], 0.0)
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        cost = (out[:, st.O_LEG_LOSS] + ground_loss) / out[:, st.O_STRIDE_LENGTH]
-    result["status"] = physical_codes(result["status"], out[:, st.O_LEG_LOSS], ground_loss,
+    ground = ground_loss(out[:, st.O_GROUND_DAMPING_LOSS], out[:, st.O_GROUND_STORED], storage_lost)  # eq. 15
+    with np.errstate(over="ignore"):
+        cost = cost_of_locomotion(out[:, st.O_LEG_LOSS], ground, out[:, st.O_STRIDE_LENGTH])  # eq. 17
+    result["status"] = physical_codes(result["status"], out[:, st.O_LEG_LOSS], ground,
                                       0.5 * speeds ** 2 + heights, cost, out[:, st.O_APEX_HEIGHT],
                                       out[:, st.O_APEX_SPEED])
     return result
@@ -497,7 +493,7 @@ def _thorough_rows(params, speeds, heights, rows: np.ndarray, parallel: bool, re
     first_outs = np.empty((m, st.N_OUT))
     scan_points, boundary_steps = SCAN_POINTS["compiled"], BOUNDARY_STEPS["compiled"]
     if parallel:
-        fpc.solve_batch(sub_params, np.full(m, fpc.MODE_ANGLE, dtype=np.int64), sub_heights, sub_speeds, lowers,
+        drivers.solve_batch(sub_params, np.full(m, fpc.MODE_ANGLE, dtype=np.int64), sub_heights, sub_speeds, lowers,
                         uppers, scan_points, boundary_steps, roots, summaries, first_outs)
     else:
         for k in range(m):
@@ -510,7 +506,7 @@ def _thorough_rows(params, speeds, heights, rows: np.ndarray, parallel: bool, re
     outs = np.full((m, st.N_OUT), np.nan)
     if np.any(found):
         # the stride at the first root, as _solve_compiled recomputes it (stride_kernel, no trajectory)
-        stride_rows = fpc.stride_rows_parallel if parallel else fpc.stride_rows_serial
+        stride_rows = drivers.stride_rows_parallel if parallel else drivers.stride_rows_serial
         done = np.empty((int(found.sum()), st.N_OUT))
         stride_rows(np.ascontiguousarray(sub_params[found]), sub_heights[found], sub_speeds[found],
                     np.ascontiguousarray(first[found, fpc.R_X]), done)
