@@ -14,7 +14,7 @@ from .._core import actuated as ac
 from .._core import actuated_stance as ast
 from .._core import legforce as core
 from .._core import stance as st
-from ..model import Ground, Status, leg_class
+from ..model import Ground, Status, StatusRecord, leg_class
 from ..model import validate as check
 from ..stride_map import check_apex, check_ground, check_leg
 from ._gait import _field, _gait_ok, find_fixed_point
@@ -26,7 +26,7 @@ ACTUATED_ATOL = 1e-12
 
 
 @dataclass(frozen=True)
-class ActuatedStride:
+class ActuatedStride(StatusRecord):
     """One apex-to-apex stride of the lossy, actuated runner (``_core.actuated``).
 
     Energies per stride: ``actuator_work`` (injected), ``leg_loss`` (leg damper),
@@ -68,14 +68,6 @@ class ActuatedStride:
     leg_spring_at_liftoff: float | None = None
     energy_change: float | None = None
 
-    @property
-    def ok(self) -> bool:
-        """Returns
-        -------
-        bool
-            True when the stride completed.
-        """
-        return self.status == Status.OK.value
 
     @property
     def total_loss(self) -> float | None:

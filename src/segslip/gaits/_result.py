@@ -11,14 +11,14 @@ import numpy as np
 
 from .._core import fixedpoint as fpc
 from .._core import stance as st
-from ..model import Ground, Status
+from ..model import Ground, Status, StatusRecord
 from ..stride_map import STRIDE_KEYS, StrideResult, Tolerances, public_jacobian, result_from_core
 from ._request import GaitRequest
 
 # ---------------------------------------------------------------- results
 
 @dataclass(frozen=True)
-class FixedPoint:
+class FixedPoint(StatusRecord):
     """One gait (docs/model.md "Return map and fixed points", paper eqs. 11-12).
 
     Numbers are None when no fixed point was found; ``status`` then names why
@@ -72,15 +72,6 @@ class FixedPoint:
     options: dict
     jacobian: list | None = field(default=None, repr=False)
 
-    @property
-    def ok(self) -> bool:
-        """True when the gait was found and converged.
-
-        Returns
-        -------
-        bool
-        """
-        return self.status == Status.OK.value
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: every stride key (``segslip.stride_map.STRIDE_KEYS``) at the fixed point,

@@ -14,7 +14,7 @@ __getattr__, __dir__, __all__ = _lazy.attach(
         "legs": ["DAMPING_RULES", "GROUND_STORAGE", "LEG_KINDS", "NORMALIZATIONS", "Ground", "Leg",
                  "LEGS", "LinearKneeLeg", "RotationalKneeLeg", "StraightLeg", "build_ground", "build_leg",
                  "contract_gaps", "leg_class", "leg_types", "register_leg"],
-        "status": ["Status", "physical_codes", "physical_status"],
+        "status": ["Status", "StatusRecord", "physical_codes", "physical_status"],
         "units": ["QUANTITIES", "SI_COMPANIONS", "Robot", "design_in_si", "model_values", "robot_from_settings",
                   "si_companions"],
     },

@@ -153,3 +153,20 @@ def physical_codes(codes, leg_loss, ground_loss, energy, *numbers) -> np.ndarray
     codes[ok & ~finite] = Status.NON_FINITE.code
     codes[ok & finite & exceed] = Status.LOSSES_EXCEED_ENERGY.code
     return codes
+
+
+class StatusRecord:
+    """The base of every result record whose ``status`` field holds a ``Status`` name:
+    the one definition of what ``ok`` means for a record."""
+
+    __slots__ = ()
+    status: str
+
+    @property
+    def ok(self) -> bool:
+        """Returns
+        -------
+        bool
+            True when the status is ``ok``: the computation completed and is physically valid.
+        """
+        return self.status == Status.OK.value

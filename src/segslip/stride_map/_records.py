@@ -15,7 +15,7 @@ import numpy as np
 
 from .._core import stance as st
 from .._core.layouts import STRIDE_OUTPUTS, indices
-from ..model import Ground, Status
+from ..model import Ground, Status, StatusRecord
 from ._losses import cost_of_locomotion, ground_loss
 
 # the keys a stride reports on every surface (CLI table and JSON, fixed points' to_dict)
@@ -24,7 +24,7 @@ STRIDE_KEYS = ("status", "reason", "apex_height", "apex_speed", "stance_time", "
                "cost_of_locomotion", "losses_exceed_energy")
 
 @dataclass(frozen=True)
-class StrideResult:
+class StrideResult(StatusRecord):
     """Everything one stride reports. Numbers are None when the stride failed before
     they were defined; ``status`` names the failure and ``reason`` explains it.
 
@@ -92,14 +92,6 @@ class StrideResult:
     jacobian: list | None = None
     trajectory: dict | None = field(default=None, repr=False)
 
-    @property
-    def ok(self) -> bool:
-        """Returns
-        -------
-        bool
-            True when the stride completed.
-        """
-        return self.status == Status.OK.value
 
     @property
     def losses_exceed_energy(self) -> bool | None:
@@ -373,7 +365,7 @@ class ApexMap(NamedTuple):
         -------
         bool
         """
-        return self.status == "ok"
+        return self.status == Status.OK.value
 
     def to_dict(self) -> dict[str, Any]:
         """The record as JSON-ready data.
