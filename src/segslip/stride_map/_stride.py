@@ -8,7 +8,7 @@ reported as a number.
 The pieces: ``_checks`` (tolerances, the checks of the arguments, the packed vector),
 ``_records`` (``StrideResult``, ``ApexMap`` and their construction from the core's output
 vector), ``_trajectory`` (the samples of a stride), ``_losses`` (eqs. 15 and 17); the
-names of all of them stay importable from here.
+package's ``__init__`` exports each name from its home.
 """
 
 from __future__ import annotations
@@ -20,28 +20,23 @@ import numpy as np
 from .._core import stance as st
 from ..model import Ground, StraightLeg
 from ..model import validate as check
-from ._checks import (  # noqa: F401  (re-exported: the names this module always had)
+from ._checks import (
     DEFAULT_TOLERANCES,
-    TOLERANCE_LIMITS,
     Tolerances,
     _PACKED_MAX,
     _records_for,
     check_apex,
     check_ground,
     check_leg,
-    check_tolerances,
-    core_parameters,
     packed_for,
 )
-from ._records import (  # noqa: F401
-    STRIDE_KEYS,
+from ._records import (
     ApexMap,
     StrideResult,
     _OK_CODE,
     _apex_map,
     _mark_unphysical,
     completed_fields,
-    public_jacobian,
     result_from_core,
 )
 from ._reference import stride_reference
