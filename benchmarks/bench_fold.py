@@ -4,7 +4,7 @@ beside the scipy reference.
 The rotational knee spring's force grows like 1/sqrt(l - l_min) as the knee folds, so a
 stance that closes on the fold used to creep toward it under error control (~100 step
 attempts, half rejected) until the fold event or a step-size underflow; the energy test
-``stance.fold_certain`` (docs/model.md "Numerics") now ends it as soon as the fold is
+``events.fold_certain`` (docs/model.md "Numerics") now ends it as soon as the fold is
 certain. This prints, over a grid of rotational-knee designs (segment ratio x rest knee
 angle, the study's plane at r = 20) and 61 touchdown angles each, at the full search's
 scan tolerances and at the leg's own: strides per status, us of CPU per stride, mean

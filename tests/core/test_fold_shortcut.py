@@ -1,5 +1,5 @@
 """A rotational knee closing on its fold: the energy test that ends the stance early
-(``stance.fold_certain``, docs/model.md "Numerics") decides only what the integration
+(``events.fold_certain``, docs/model.md "Numerics") decides only what the integration
 decides.
 
 Independent routes:
@@ -21,6 +21,7 @@ from scipy.integrate import quad, solve_ivp
 import segslip
 from segslip._core import fixedpoint as fpc
 from segslip._core import legforce as lf
+from segslip._core import events as ev
 from segslip._core import stance as st
 from segslip.stride_map import DEFAULT_TOLERANCES, core_parameters
 from segslip.stride_map._reference import reference_leg
@@ -53,7 +54,7 @@ def test_barrier_is_the_work_of_the_force_from_the_fold(leg):
         # 1e-9 relative: the force law clamps cos(phi) at 1 - 1e-15 (phi < 5e-8), and the
         # work of the unclamped force in there, a fixed amount, is 4e-11 of the barrier
         # at 1e-3 from the fold (less further out); quad's own error estimate is <= 3e-10
-        assert st.fold_barrier(p, l) == pytest.approx(work, rel=1e-9)
+        assert ev.fold_barrier(p, l) == pytest.approx(work, rel=1e-9)
 
 
 def _first_event(model, l_min, z, *, stance=False):
@@ -100,20 +101,20 @@ def test_folds_wherever_the_test_says_so(leg):
     model = reference_leg(leg)
     l_min = p[lf.P_L_MIN]
     rng = np.random.default_rng(11)
-    g = np.empty(st.N_EVENTS)
+    g = np.empty(ev.N_EVENTS)
     certain = turned_back = 0
     for _ in range(50):
-        distance = 10.0 ** rng.uniform(-7.0, math.log10(st.FOLD_CHECK_DISTANCE))  # the whole band it is tested in
+        distance = 10.0 ** rng.uniform(-7.0, math.log10(ev.FOLD_CHECK_DISTANCE))  # the whole band it is tested in
         l = l_min + distance
         lean = rng.uniform(-1.0, 1.0)  # leg angle from the vertical [rad]
-        energy = st.fold_barrier(p, l) * 10.0 ** rng.uniform(math.log10(0.5), math.log10(20.0))
+        energy = ev.fold_barrier(p, l) * 10.0 ** rng.uniform(math.log10(0.5), math.log10(20.0))
         closing = math.sqrt(2.0 * energy)
         tangential = rng.uniform(-2.0, 2.0)
         ux, uy = math.sin(lean), math.cos(lean)
         z = np.array([l * ux, l * uy, -closing * ux + tangential * uy, -closing * uy - tangential * ux])
-        st.event_values(z, p, g)
+        ev.event_values(z, p, g)
         verdict, _ = _first_event(model, l_min, z)
-        if st.fold_certain(p, z, g):
+        if ev.fold_certain(p, z, g):
             certain += 1
             assert verdict == "fold", (distance, energy, tangential, lean)
         elif verdict == "turned":

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import segslip
-from segslip._core import fixedpoint, legforce, stance
+from segslip._core import events, fixedpoint, legforce, stance
 from segslip.model import options
 
 PAGE = (Path(__file__).resolve().parents[2] / "docs" / "model.md").read_text()
@@ -90,10 +90,10 @@ def test_which_status_wins():
     _says("**Which status wins**", "an exact tie goes to the first of that order (liftoff, hip, fold, overextension)",
           "a liftoff with both is `liftoff_descending`")
     # the documented tie order is the core's event order (the lower index keeps a tie)
-    assert stance.EV_LIFTOFF < stance.EV_HIP_GROUND < stance.EV_FOLD < stance.EV_OVEREXTEND
-    for event, status in ((stance.EV_LIFTOFF, stance.OK), (stance.EV_HIP_GROUND, stance.HIP_HITS_GROUND),
-                          (stance.EV_FOLD, stance.LEG_FOLDED), (stance.EV_OVEREXTEND, stance.LEG_OVEREXTENDED)):
-        assert stance.terminal_status.py_func(event) == status
+    assert events.EV_LIFTOFF < events.EV_HIP_GROUND < events.EV_FOLD < events.EV_OVEREXTEND
+    for event, status in ((events.EV_LIFTOFF, stance.OK), (events.EV_HIP_GROUND, stance.HIP_HITS_GROUND),
+                          (events.EV_FOLD, stance.LEG_FOLDED), (events.EV_OVEREXTEND, stance.LEG_OVEREXTENDED)):
+        assert events.terminal_status.py_func(event) == status
     leg = segslip.StraightLeg(20.0)
     assert segslip.stride(leg, 0.8, 1.6, 30.0).status == "no_touchdown"  # apex below cos 30 deg
     vertical = segslip.stride(leg, 1.2, 0.0, 0.0)

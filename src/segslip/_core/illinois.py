@@ -1,5 +1,5 @@
 """Illinois regula falsi, the two steps every bracketed root search of the core shares:
-the event locators on a step's continuous extension (``stance.locate_event``,
+the event locators on a step's continuous extension (``events.locate_event``,
 ``actuated_stance.locate``) and the fixed-point bracket's refinement
 (``fixedpoint._illinois``). Each caller keeps its own loop, stopping rule and function
 evaluation; these are the arithmetic between evaluations.

@@ -111,7 +111,32 @@ def width(table: tuple[Column, ...]) -> int:
     return sum(column.width for column in table)
 
 
-N_STRIDE_CODES = 9  # the stride status codes, stance.OK .. stance.STEP_SIZE_UNDERFLOW
+# ---- the stride's status codes (``segslip.model.Status`` carries their names and messages) ----
+OK = 0
+NO_TOUCHDOWN = 1
+HIP_HITS_GROUND = 2
+LEG_FOLDED = 3
+LEG_OVEREXTENDED = 4
+LIFTOFF_DESCENDING = 5
+BOUNCES_BACKWARD = 6
+NO_LIFTOFF = 7
+STEP_SIZE_UNDERFLOW = 8
+N_STRIDE_CODES = STEP_SIZE_UNDERFLOW + 1
+_CODES = ["OK", "NO_TOUCHDOWN", "HIP_HITS_GROUND", "LEG_FOLDED", "LEG_OVEREXTENDED", "LIFTOFF_DESCENDING",
+          "BOUNCES_BACKWARD", "NO_LIFTOFF", "STEP_SIZE_UNDERFLOW", "N_STRIDE_CODES"]
+
+# ---- the stance state vector (``stance``'s module docstring): the hip, then the
+# sensitivities when they ride along, then the loss block when the losses are on ----
+N_MECH = 4  # X, Y, Xd, Yd about the foot
+N_PARAMS_SENS = 4  # d/d(height, speed, touchdown angle, ln stiffness)
+N_SENS = N_MECH * N_PARAMS_SENS
+N_LOSS = 3
+LOSS_LEG = 0  # offsets inside the loss block
+LOSS_MOBILITY = 1
+LOSS_STEP_FORCE = 2  # the force's integral over the current step (the ground's forcing)
+N_LOSS_CONTROLLED = 2  # the leg loss and the mobility integral are error-controlled
+_STATE = ["N_MECH", "N_PARAMS_SENS", "N_SENS", "N_LOSS", "LOSS_LEG", "LOSS_MOBILITY", "LOSS_STEP_FORCE",
+          "N_LOSS_CONTROLLED"]
 
 #: the outputs of one stride (``stance.stride_kernel``'s ``out``): prefix ``O_``
 STRIDE_OUTPUTS = (
@@ -201,5 +226,5 @@ for _prefix, (_table, _length) in TABLES.items():
 globals().update(_GENERATED)
 # what ``from .layouts import *`` gives the kernels' modules: the constants alone (the
 # tables and helpers are read as ``layouts.<name>``)
-__all__ = ["N_STRIDE_CODES", *_GENERATED]
+__all__ = [*_CODES, *_STATE, *_GENERATED]
 del _prefix, _table, _length
