@@ -121,3 +121,23 @@ def test_robot_rejects_bad_values_and_mismatched_legs():
     robot = Robot(mass=20.0, leg_length=0.5, stiffness=7848.0)
     with pytest.raises(ValueError, match="touchdown stiffness"):
         segslip.si_stride(robot, 0.5, 2.0, 25.0, leg=StraightLeg(5.0))
+
+
+def test_robot_takes_the_settings_names_and_keeps_the_old_keyword():
+    """Route: the names of ``segslip.model.options.ROBOT_SETTINGS`` (what the CLI flags and
+    the spec's ``[robot]`` keys are built from) against Robot's keywords; the alias gives
+    an equal robot, and giving both names, or neither, is refused naming them."""
+    from segslip.model.options import ROBOT_SETTINGS
+
+    values = {"mass": 12.0, "leg_length": 0.45, "leg_stiffness": 9000.0, "gravity": 9.81}
+    robot = Robot(**{name: values[name] for name in ROBOT_SETTINGS})
+    assert robot.settings() == values
+    assert Robot(mass=12.0, leg_length=0.45, stiffness=9000.0) == robot
+    assert robot.stiffness == robot.leg_stiffness == 9000.0
+    assert robot.relative_stiffness == 9000.0 * 0.45 / (12.0 * 9.81)  # eq. 8, the same operations
+    with pytest.raises(TypeError, match="leg_stiffness or its alias stiffness"):
+        Robot(12.0, 0.45, leg_stiffness=9000.0, stiffness=9000.0)
+    with pytest.raises(TypeError, match="leg_stiffness"):
+        Robot(12.0, 0.45)
+    with pytest.raises(ValueError, match="leg_stiffness"):
+        Robot(12.0, 0.45, leg_stiffness=-1.0)

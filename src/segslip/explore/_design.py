@@ -113,7 +113,7 @@ class DesignControls:
         """The robot in SI: the given mass and leg length, leg stiffness k = r m g / l0 (eq. 8)."""
         mass = check.positive("robot mass", self.robot_mass)
         length = check.positive("robot leg length", self.robot_leg_length)
-        return Robot(mass=mass, leg_length=length, stiffness=self.stiffness * mass * 9.81 / length)
+        return Robot(mass=mass, leg_length=length, leg_stiffness=self.stiffness * mass * 9.81 / length)
 
     def validate(self) -> None:
         """Raise the library's ValueError for the first bad value: each setting checked by
@@ -222,7 +222,7 @@ def _si_numbers(leg, gait, numbers: dict, robot: Robot) -> dict:
     """The design for ``robot`` in SI (docs/model.md "Units")."""
     from ..cost import cost_of
 
-    si = {"mass_kg": robot.mass, "leg_length_m": robot.leg_length, "leg_stiffness_n_per_m": robot.stiffness,
+    si = {"mass_kg": robot.mass, "leg_length_m": robot.leg_length, "leg_stiffness_n_per_m": robot.leg_stiffness,
           "relative_stiffness": robot.relative_stiffness}
     if leg.segment_lengths is not None:
         thigh, shank = leg.segment_lengths

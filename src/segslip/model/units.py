@@ -45,23 +45,45 @@ _SI_RECORD_KEYS = {"mass": "mass_kg", "leg_length": "leg_length_m", "leg_stiffne
                    "gravity": "gravity_mps2"}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Robot:
-    """A robot in SI: body mass [kg], free leg length [m], leg stiffness [N/m], gravity [m/s^2]."""
+    """A robot in SI: body mass [kg], free leg length [m], leg stiffness [N/m], gravity [m/s^2].
+
+    The keywords are the settings' names (``segslip.model.options``: ``mass``,
+    ``leg_length``, ``leg_stiffness``, ``gravity``), as on the command line and in a
+    spec's ``[robot]``. ``stiffness`` is kept as an alias of ``leg_stiffness``, as a
+    keyword and as an attribute, for code written before the names were one.
+
+    Examples
+    --------
+    >>> Robot(mass=20.0, leg_length=0.5, leg_stiffness=7848.0).relative_stiffness
+    20.0
+    >>> Robot(20.0, 0.5, stiffness=7848.0) == Robot(20.0, 0.5, 7848.0)
+    True
+    """
 
     mass: float
     leg_length: float
-    stiffness: float
+    leg_stiffness: float
     gravity: float = 9.81
 
-    def __post_init__(self) -> None:
-        for name in ("mass", "leg_length", "stiffness", "gravity"):
-            object.__setattr__(self, name, check.positive(name, getattr(self, name)))
+    def __init__(self, mass: float, leg_length: float, leg_stiffness: float | None = None, gravity: float = 9.81,
+                 *, stiffness: float | None = None) -> None:
+        if stiffness is not None:
+            if leg_stiffness is not None:
+                raise TypeError(f"Robot: give leg_stiffness or its alias stiffness, not both (got leg_stiffness="
+                                f"{leg_stiffness!r}, stiffness={stiffness!r})")
+            leg_stiffness = stiffness
+        if leg_stiffness is None:
+            raise TypeError("Robot() needs the leg stiffness: leg_stiffness [N/m] (or its alias stiffness)")
+        given = {"mass": mass, "leg_length": leg_length, "leg_stiffness": leg_stiffness, "gravity": gravity}
+        for name, value in given.items():
+            object.__setattr__(self, name, check.positive(name, value))
 
     @property
-    def leg_stiffness(self) -> float:
-        """k [N/m]: ``stiffness`` under its setting's name (``segslip.model.options``)."""
-        return self.stiffness
+    def stiffness(self) -> float:
+        """k [N/m]: the alias of ``leg_stiffness``."""
+        return self.leg_stiffness
 
     def settings(self) -> dict[str, float]:
         """The robot as settings of ``segslip.model.options`` (``ROBOT_SETTINGS``).
@@ -76,7 +98,7 @@ class Robot:
         >>> Robot(20.0, 0.5, 7848.0).settings()["leg_stiffness"]
         7848.0
         """
-        return {"mass": self.mass, "leg_length": self.leg_length, "leg_stiffness": self.stiffness,
+        return {"mass": self.mass, "leg_length": self.leg_length, "leg_stiffness": self.leg_stiffness,
                 "gravity": self.gravity}
 
     def si_record(self) -> dict[str, float]:
@@ -93,7 +115,7 @@ class Robot:
     @property
     def relative_stiffness(self) -> float:
         """r = k l0 / (m g) (eq. 8)."""
-        return self.stiffness * self.leg_length / (self.mass * self.gravity)
+        return self.leg_stiffness * self.leg_length / (self.mass * self.gravity)
 
     @property
     def time_scale(self) -> float:
@@ -176,7 +198,7 @@ def si_companions(robot: Robot, values: Mapping[str, Any]) -> dict[str, Any]:
 
     Examples
     --------
-    >>> robot = Robot(mass=20.0, leg_length=0.5, stiffness=7848.0)
+    >>> robot = Robot(mass=20.0, leg_length=0.5, leg_stiffness=7848.0)
     >>> si_companions(robot, {"stride_length": 2.0, "peak_force": None})
     {'stride_length_m': 1.0, 'peak_force_n': None}
     """
@@ -277,7 +299,7 @@ def model_values(values: Mapping[str, Any], robot: Robot | None, typed: Mapping[
 
     Examples
     --------
-    >>> robot = Robot(mass=20.0, leg_length=0.5, stiffness=7848.0)
+    >>> robot = Robot(mass=20.0, leg_length=0.5, leg_stiffness=7848.0)
     >>> values = model_values({"speed_mps": 3.5, "height_m": 0.525}, robot)
     >>> round(values["speed"], 4), values["height"], values["stiffness"]
     (1.5803, 1.05, 20.0)
@@ -358,7 +380,7 @@ def design_in_si(robot: Robot, leg) -> dict[str, float | None]:
     Examples
     --------
     >>> from segslip.model import StraightLeg
-    >>> robot = Robot(mass=20.0, leg_length=0.5, stiffness=7848.0)
+    >>> robot = Robot(mass=20.0, leg_length=0.5, leg_stiffness=7848.0)
     >>> round(design_in_si(robot, StraightLeg(20.0))["leg_spring_n_per_m"], 6)
     7848.0
     """

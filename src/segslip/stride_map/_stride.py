@@ -268,7 +268,7 @@ def si_stride(robot, height: float, speed: float, touchdown_angle: float, leg=No
     Examples
     --------
     >>> import segslip
-    >>> robot = segslip.Robot(mass=80.0, leg_length=1.0, stiffness=20.0 * 80.0 * 9.81)
+    >>> robot = segslip.Robot(mass=80.0, leg_length=1.0, leg_stiffness=20.0 * 80.0 * 9.81)
     >>> sorted(segslip.si_stride(robot, 1.05, 1.6 * 9.81 ** 0.5, 27.0))
     ['dimensionless', 'si']
     """
