@@ -139,6 +139,32 @@ def test_tutorial_robot_companions_match_the_definitions():
     np.testing.assert_allclose(data["apex_speed_mps"].values, 3.5, rtol=1e-11)  # the fixed point's 1e-11
 
 
+#: the internal loads' SI companions -> (their dimensionless output, quantity), written out here
+LOAD_COMPANIONS = {"peak_knee_torque_nm": ("peak_knee_torque", "torque"),
+                   "peak_thigh_axial_n": ("peak_thigh_axial", "force"),
+                   "peak_shank_axial_n": ("peak_shank_axial", "force")}
+
+
+def test_internal_loads_have_si_companions_in_a_robot_store(tmp_path):
+    """Issue 28 item 6: a robot store swept with the internal loads stores each load in SI
+    too; for the binary robot every unit is a power of two, so each companion divided by
+    its unit from the definitions (torque m g l0, force m g) is the load bit for bit. The
+    store is read through the verifying reader."""
+    spec = SweepSpec.from_dict({**si_table(speed_mps=SPEED_MPS, height_m=HEIGHT_M),
+                                "options": {"internal_loads": True}})
+    run_sweep(spec, tmp_path / "loads.zarr", workers=1, progress=False)
+    data = open_store(tmp_path / "loads.zarr")
+    unit = units_from_definitions(MASS, LEG, GRAVITY)
+    assert int((data["status"].values == 0).sum()) == 4
+    for si_name, (name, quantity) in LOAD_COMPANIONS.items():
+        assert np.isfinite(data[name].values).all(), name
+        np.testing.assert_array_equal(data[si_name].values / unit[quantity], data[name].values, err_msg=si_name)
+        assert data[si_name].attrs["units"] == {"torque": "N m", "force": "N"}[quantity]
+    # without the loads asked for, no load companion is stored
+    plain = SweepSpec.from_dict(si_table(speed_mps=SPEED_MPS, height_m=HEIGHT_M))
+    assert not set(LOAD_COMPANIONS) & set(plain.outputs)
+
+
 def test_si_axes_are_converted_value_by_value():
     """An axis given in SI becomes the dimensionless axis, each value divided by its unit
     (the binary robot: exactly); the axis as given is recorded."""

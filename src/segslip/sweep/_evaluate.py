@@ -307,12 +307,14 @@ def optional_outputs(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows:
     Returns
     -------
     dict of str to numpy.ndarray
-        One flat array per optional output (a function that computes several runs once).
+        One flat array per optional output (a function that computes several runs once),
+        in ``OPTIONAL_OUTPUTS`` order, each function seeing the ones before it.
     """
     found: dict[str, np.ndarray] = {}
     for name in spec.outputs:
         if name in OPTIONAL_OUTPUTS and name not in found:
-            found.update(OPTIONAL_COMPUTE[name](spec, points, rows, data))
+            # the outputs found so far are inputs too: the SI companions of the loads
+            found.update(OPTIONAL_COMPUTE[name](spec, points, rows, {**data, **found}))
     return found
 
 

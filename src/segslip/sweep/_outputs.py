@@ -118,19 +118,6 @@ def _has_robot(spec) -> bool:
     return getattr(spec, "robot", None) is not None
 
 
-#: the SI companions of the standard outputs, stored when the spec has a ``[robot]``
-#: (docs/model.md "Units"; ``segslip.model.units.si_companions``, computed per chunk from
-#: the points' own outputs): SI name -> (the output it converts, "" for a derived one; SI unit)
-SI_OUTPUTS: dict[str, tuple[str, str]] = {
-    **{si: (name, SI_UNITS[quantity]) for name, (si, quantity) in SI_COMPANIONS.items() if name in OUTPUTS},
-    **{si: ("", SI_UNITS[quantity]) for si, quantity in DERIVED_COMPANIONS.items()},
-}
-_DERIVED_LONG_NAMES = {"energy_per_stride_j": "energy lost per stride, leg + ground (eq. 17's numerator)",
-                       "mean_power_w": "mean power lost: energy per stride / stride time"}
-OPTIONAL_OUTPUTS.update({si: OptionalOutput("float64", f"{OUTPUTS[name][1]} (SI)" if name else _DERIVED_LONG_NAMES[si],
-                                            unit, _has_robot) for si, (name, unit) in SI_OUTPUTS.items()})
-
-
 def output_table(name: str) -> tuple[str, str, str]:
     """(dtype, long name, units) of a standard or optional output.
 
@@ -145,6 +132,34 @@ def output_table(name: str) -> tuple[str, str, str]:
         extra = OPTIONAL_OUTPUTS[name]
         return extra.dtype, extra.long_name, extra.units
     raise ValueError(f"unknown sweep output {name!r} (this segslip knows {', '.join([*OUTPUTS, *OPTIONAL_OUTPUTS])})")
+
+
+#: the SI companions of the stored outputs, stored when the spec has a ``[robot]``
+#: (docs/model.md "Units"; ``segslip.model.units.si_companions``, computed per chunk from
+#: the points' own outputs): SI name -> (the output it converts, "" for a derived one; SI
+#: unit). An optional output's companion is stored when that output is.
+SI_OUTPUTS: dict[str, tuple[str, str]] = {
+    **{si: (name, SI_UNITS[quantity]) for name, (si, quantity) in SI_COMPANIONS.items()
+       if name in OUTPUTS or name in OPTIONAL_OUTPUTS},
+    **{si: ("", SI_UNITS[quantity]) for si, quantity in DERIVED_COMPANIONS.items()},
+}
+_DERIVED_LONG_NAMES = {"energy_per_stride_j": "energy lost per stride, leg + ground (eq. 17's numerator)",
+                       "mean_power_w": "mean power lost: energy per stride / stride time"}
+
+
+def _companion_enabled(name: str) -> Callable[[Any], bool]:
+    """When the SI companion of output ``name`` is stored: with a robot, and, for an
+    optional output, when the spec stores that output."""
+    source = OPTIONAL_OUTPUTS.get(name)
+    if source is None:
+        return _has_robot
+    return lambda spec: _has_robot(spec) and source.enabled(spec)
+
+
+OPTIONAL_OUTPUTS.update({
+    si: OptionalOutput("float64", f"{output_table(name)[1]} (SI)" if name else _DERIVED_LONG_NAMES[si], unit,
+                       _companion_enabled(name))
+    for si, (name, unit) in SI_OUTPUTS.items()})
 
 
 def outputs_for(spec) -> dict[str, tuple[str, str, str]]:

@@ -32,16 +32,16 @@ def si_outputs(spec, points: Sequence[Mapping[str, Any]], rows: np.ndarray,
     points, rows
         Unused (the companions follow from the outputs alone).
     data : mapping
-        The points' standard outputs (NaN where the status is not ok, and so are their
-        companions).
+        The points' standard outputs and the optional ones before these (NaN where the
+        status is not ok, and so are their companions).
 
     Returns
     -------
     dict of str to numpy.ndarray
-        Every name of ``SI_OUTPUTS``.
+        The names of ``SI_OUTPUTS`` the spec stores.
     """
     found = si_companions(spec.robot, {name: np.asarray(values) for name, values in data.items()})
-    return {name: np.asarray(found[name], dtype=float) for name in SI_OUTPUTS}
+    return {name: np.asarray(found[name], dtype=float) for name in SI_OUTPUTS if name in spec.outputs}
 
 
 def _finite(value) -> float | None:
