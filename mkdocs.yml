@@ -27,7 +27,6 @@ markdown_extensions:
   - admonition
   - attr_list
   - pymdownx.superfences
-  - mkdocs-click
   - pymdownx.arithmatex:
       generic: true
 plugins:

@@ -23,6 +23,27 @@ def _tracked_files() -> list[str]:
     return [name for name in result.stdout.splitlines() if (ROOT / name).exists()]
 
 
+FLAG = re.compile(r"(?<![\w-])--[a-z][a-z0-9-]*")
+
+
+def _segslip(*args: str) -> str:
+    result = subprocess.run([sys.executable, "-m", "segslip", *args], cwd=ROOT, capture_output=True, text=True,
+                            env={"PATH": "/usr/bin:/bin", "COLUMNS": "200", "TERM": "dumb"})
+    assert result.returncode == 0, result.stderr[-2000:]
+    return result.stdout
+
+
+def _commands() -> list[str]:
+    """The commands ``segslip --help`` lists."""
+    listing = _segslip("--help").split("Commands", 1)[1]
+    return re.findall(r"^[\s\u2502]*([a-z][a-z-]+)\s{2,}", listing, flags=re.M)
+
+
+def _help_flags(command: str) -> set[str]:
+    """Every --flag that ``segslip COMMAND --help`` prints."""
+    return set(FLAG.findall(_segslip(command, "--help")))
+
+
 def test_strict_build_succeeds(tmp_path):
     """mkdocs build --strict, into a temporary folder (never the repository)."""
     site = tmp_path / "site"
@@ -33,10 +54,14 @@ def test_strict_build_succeeds(tmp_path):
     for page in ("index.html", "model/index.html", "validation/index.html", "tutorial/index.html",
                  "cli/index.html", "api/index.html", "gallery/index.html", "explore/index.html"):
         assert (site / page).is_file(), page
-    # the CLI page is generated from the typer app: every top-level command has a section
+    # the CLI page is generated from the typer app: every command has a section, and every
+    # option its --help lists (read from the command line itself, in a subprocess) is in it
     cli = (site / "cli" / "index.html").read_text()
-    for command in ("stride", "fixedpoint", "family", "stability", "sweep", "optimize", "paper"):
+    for command in _commands():
         assert f'id="segslip-{command}"' in cli, command
+        section = cli.split(f'id="segslip-{command}"', 1)[1].split('<h3 id="segslip-', 1)[0]
+        missing = [flag for flag in _help_flags(command) if f"{flag}" not in section]
+        assert not missing, (command, missing)
     # the API page resolved the docstrings of the main entry points
     api = (site / "api" / "index.html").read_text()
     for name in ("segslip.model.legs.LinearKneeLeg", "segslip.gaits.fixed_point", "segslip.cost.cost_of",
