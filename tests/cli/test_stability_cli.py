@@ -135,3 +135,71 @@ stiffness = [18.0, 22.0]
     assert "0 chunks computed, 2 already done" in again.output
     other = runner.invoke(app, ["sweep", spec, "--out", out, "--processes", "1", "--resume"])
     assert other.exit_code == 2 and "outputs" in other.output and "refusing to resume" in other.output
+
+
+# the designer's case of issue 28 on a 2 x 2 piece of the tutorial's plane: a 12 kg robot
+# with a 0.45 m, 9,000 N/m leg at 2.5 m/s and a 0.4725 m apex, where no cell is self-stable
+NOTHING_SPEC = """
+[robot]
+mass = 12.0
+leg_length = 0.45
+leg_stiffness = 9000.0
+[leg]
+kind = "linear-knee"
+attachment = [0.3, 0.6]
+damping_ratio = 0.1
+[gait]
+speed_mps = 2.5
+height_m = 0.4725
+[axes]
+segment_ratio = [0.5, 1.0]
+knee_angle = [80.0, 100.0]
+"""
+
+
+def test_nothing_admissible_is_one_line_with_what_to_change_and_exit_3(tmp_path):
+    """Route: ``segslip.fixed_point`` on the closest design, built here from the robot's
+    r = k l0 / (m g): the |eigenvalue| the line reports is that gait's, and the speed
+    and the apex height it names as the edges of self-stability are edges (|eig| < 1
+    just inside; > 1, or no gait, just outside)."""
+    spec = _spec(tmp_path, NOTHING_SPEC)
+    result = runner.invoke(app, ["optimize", spec, "--processes", "1", "--require-stable"])
+    assert result.exit_code == 3, result.output
+    assert result.stdout == "" and result.stderr.count("\n") == 1, result.output
+    line = result.stderr
+    assert line.startswith("segslip optimize: nothing admissible: all 4 cells with a gait of 4 are excluded by "
+                           "--require-stable (|eigenvalue| < 1)")
+    assert "--speed-mps" in line and "--height-m" in line and "drop --require-stable" in line
+    data = runner.invoke(app, ["optimize", spec, "--processes", "1", "--require-stable", "--json"])
+    assert data.exit_code == 3
+    why = json.loads(data.stdout)["nothing_admissible"]
+    assert why["cells"] == 4 and why["with_gait"] == 4 and why["excluded"] == 4 and why["failed"] == {}
+    robot = segslip.Robot(12.0, 0.45, 9000.0)
+    closest = why["closest"]["parameters"]
+    leg = segslip.LinearKneeLeg(stiffness=9000.0 * 0.45 / (12.0 * 9.81), attachment=(0.3, 0.6),
+                                damping_ratio=0.1, **closest)
+    speed, height = 2.5 / (9.81 * 0.45) ** 0.5, 0.4725 / 0.45
+    # the closest design is the one of least |eigenvalue| among the four
+    sizes = [abs(segslip.fixed_point(segslip.LinearKneeLeg(stiffness=leg.stiffness, attachment=(0.3, 0.6),
+                                                           damping_ratio=0.1, segment_ratio=s, knee_angle=a),
+                                     speed=speed, height=height).eigenvalue)
+             for s in (0.5, 1.0) for a in (80.0, 100.0)]
+    # the same solver on the same gait: equal to the solve's round-off
+    assert why["closest"]["abs_eigenvalue"] == pytest.approx(min(sizes), rel=1e-9)
+    probes = {probe["setting"]: probe for probe in why["advice"]}
+    assert set(probes) == {"speed", "height"}
+    for name, probe in probes.items():
+        assert probe["given"] == pytest.approx(speed if name == "speed" else height, rel=1e-12)
+        for edge, inward in (("low", 1.0), ("high", -1.0)):
+            if probe[edge] is None:
+                continue
+            at = {"speed": speed, "height": height}
+            # the bisection narrows the edge to ~2e-5 of the value: 1e-3 either side is clearly in and out
+            inside = segslip.fixed_point(leg, **{**at, name: probe[edge] * (1 + inward * 1e-3)})
+            outside = segslip.fixed_point(leg, **{**at, name: probe[edge] * (1 - inward * 1e-3)})
+            # outside the edge the gait is not self-stable, or there is none
+            assert abs(inside.eigenvalue) < 1.0, (name, edge, inside)
+            assert not outside.ok or abs(outside.eigenvalue) > 1.0, (name, edge, outside)
+    # the SI the line quotes is the robot's conversion of the edge
+    low = probes["speed"]["low"]
+    assert f"{robot.to_si(low, 'speed'):.4g} " in line

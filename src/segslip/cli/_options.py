@@ -42,6 +42,8 @@ from ..model.validate import MAX_FAMILY_POINTS
 
 EXIT_BAD_INPUT = 2
 EXIT_NO_FIXED_POINT = 3
+#: no design of an optimisation is admissible: the same code as "no gait", since both are an answer, not an error
+EXIT_NOTHING_ADMISSIBLE = 3
 EXIT_INTERRUPTED = 130
 
 #: the settings of the leg, the ground and the gait, in the order --help lists them

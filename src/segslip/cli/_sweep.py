@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import os
+import re
 import sys
 from typing import Annotated, Optional
 
 import typer
 
-from ._options import (ROBOT, SI_GAIT, JsonOpt, add_command, check_input_file, check_output_folder, command_again,
+from ._options import (EXIT_NOTHING_ADMISSIBLE, ROBOT, SI_GAIT, JsonOpt, add_command, check_input_file, check_output_folder, command_again,
                        print_json, print_table, with_options)
 
 _OBJECTIVES = ("performance_index", "cost_of_locomotion")
@@ -161,6 +162,15 @@ def sweep_command(
     typer.echo(str(store))
 
 
+#: the settings ``segslip.sweep`` names in a "nothing admissible" line, as their flags
+_FLAGGED = re.compile(r"\b(speed_mps|height_m|speed|height|require_stable)\b")
+
+
+def _as_flags(line: str) -> str:
+    """The line with each gait setting it names given as its flag (--speed-mps, ...)."""
+    return _FLAGGED.sub(lambda match: "--" + match.group(1).replace("_", "-"), line)
+
+
 @with_options("processes", *ROBOT, *SI_GAIT, *_OPTIMIZE_OPTIONS)
 def optimize_command(
     given,
@@ -175,6 +185,9 @@ def optimize_command(
     With a robot (the spec's [robot], or --mass --leg-length --leg-stiffness) the optimum
     is also given in SI: segments and spring ends [mm], knee spring [N/m] and damper
     [N s/m], touchdown angle [deg], peak knee torque [N m], mean power [W] ("si" in --json).
+    When no design is admissible (none has a gait, or --require-stable excludes every
+    one), one line says why, how many cells each rule excluded, the design closest to
+    self-stable and the speed and apex height at which it is, and the exit code is 3.
 
     \f
     Parameters
@@ -200,6 +213,11 @@ def optimize_command(
         raise ValueError(f"--objective must be one of {', '.join(_OBJECTIVES)}, got {objective!r}")
     spec = _with_command_options(_load_spec(spec_path, given), given)
     result = optimize(spec, objective, workers=given.values.get("processes"))
+    if result.nothing_admissible is not None:
+        if as_json:
+            print_json(result.to_dict())
+        typer.echo(f"segslip optimize: {_as_flags(result.message)}", err=True)
+        raise typer.Exit(EXIT_NOTHING_ADMISSIBLE)
     in_si = _optimum_in_si(spec, result)
     if as_json:
         data = result.to_dict()

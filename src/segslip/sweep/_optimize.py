@@ -14,6 +14,7 @@ import numpy as np
 from ..model import options
 from ._evaluate import admissible, index_of, point_rows, solve_points
 from ._execute import run_sweep
+from ._nothing import explain
 from ._spec import OUTPUT_SETTINGS, SweepSpec
 
 OBJECTIVES = ("performance_index", "cost_of_locomotion")
@@ -74,6 +75,11 @@ class OptimumResult:
         ties (9 cells)") and ``cells`` (the first ``TIES_LISTED``, axis name -> value).
     excluded_cells : int
         Grid cells with a gait that the stability requirement excluded.
+    nothing_admissible : dict or None
+        When no cell is admissible: why, and what to change (``_nothing.explain``:
+        the counts by rule, the design closest to admissible, the gait values where it is
+        admissible, and ``line``, all of it in words, also the ``message``). None when an
+        optimum was found.
     """
 
     objective: str
@@ -93,6 +99,7 @@ class OptimumResult:
     stable: bool | None = None
     ties: dict = dataclasses.field(default_factory=dict)
     excluded_cells: int = 0
+    nothing_admissible: dict | None = None
 
     def to_dict(self) -> dict:
         """Every field as a plain dict."""
@@ -334,10 +341,9 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
     opts = spec.option_values
     values, excluded = _grid_objective(spec, dataset, objective)
     if not np.any(np.isfinite(values)):
-        why = "no grid point has a finite objective" + (
-            f" ({int(excluded.sum())} cells with a gait excluded by require_stable)" if excluded.any() else "")
-        return OptimumResult(objective, {}, None, None, None, {}, None, 0, int(values.size), [], False, why, opts,
-                             excluded_cells=int(excluded.sum()))
+        why = explain(spec, dataset, values, excluded, objective)
+        return OptimumResult(objective, {}, None, None, None, {}, None, 0, int(values.size), [], False, why["line"],
+                             opts, excluded_cells=int(excluded.sum()), nothing_admissible=why)
     best = np.unravel_index(int(np.nanargmin(values)), values.shape)
     grid_parameters = {a.name: a.values[i] for a, i in zip(spec.axes, best)}
     min_cost, max_omega = _normalisers(dataset, excluded)
