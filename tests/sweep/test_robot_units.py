@@ -223,3 +223,32 @@ def test_robot_settings_belong_to_the_robot_argument():
     with pytest.raises(ValueError, match=r"^robot must be a segslip.Robot or a mapping"):
         SweepSpec.create(robot=20.0)
     assert SweepSpec.create(robot=Robot(20.0, 0.5, 7848.0)).robot == Robot(20.0, 0.5, 7848.0)
+
+
+def test_a_robot_over_a_spec_warns_of_each_si_gait_value_it_makes_another(tmp_path):
+    """Route: the units from their definitions: the tutorial's height_m = 0.525 m is
+    1.05 l0 for its 0.5 m leg and 0.525/0.45 for the 12 kg robot's 0.45 m leg; its
+    speed 3.5 m/s is 3.5/sqrt(g l0) for each. A mass alone changes neither unit (no
+    warning); a value given with the new robot is the user's own (no warning for it)."""
+    from segslip.sweep._spec import StaleSIWarning
+
+    spec_path = "examples/tutorial_20kg_robot.toml"
+    new = {"mass": 12.0, "leg_length": 0.45, "leg_stiffness": 9000.0}
+    with pytest.warns(StaleSIWarning) as caught:
+        spec = load_spec(spec_path, overrides={"robot": new})
+    lines = sorted(str(w.message) for w in caught)
+    assert len(lines) == 2
+    height, speed = lines[0], lines[1]
+    assert height.startswith("[gait] height_m = 0.525 m is the spec's") and "[gait] height_m" in height
+    assert f"height {0.525 / 0.45:.4g} leg lengths instead of the spec's {0.525 / 0.5:.4g}" in height
+    assert f"speed {3.5 / math.sqrt(9.81 * 0.45):.4g} sqrt(g l0) instead of the spec's " \
+           f"{3.5 / math.sqrt(9.81 * 0.5):.4g}" in speed
+    # the value used is the one the warning names: the spec's SI value in the new robot's units
+    assert spec.fixed_values["height"] == pytest.approx(0.525 / 0.45, rel=1e-15)
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_spec(spec_path, overrides={"robot": {"mass": 12.0}})
+        with pytest.warns(StaleSIWarning) as caught:
+            load_spec(spec_path, overrides={"robot": new, "gait": {"height_m": 0.4725}})
+    assert [str(w.message).split()[1] for w in caught] == ["speed_mps"]

@@ -49,8 +49,10 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 import os
 import tomllib
+import warnings
 from dataclasses import dataclass
 from typing import Any, Iterable, Mapping, Sequence
 
@@ -694,11 +696,48 @@ def load_spec(path, *, overrides: Mapping[str, Mapping[str, Any]] | None = None,
         raise ValueError(f"spec file {str(path)!r} is not valid TOML: {error}") from None
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"spec file {str(path)!r} is not valid TOML: {error}") from None
+    own = {table: dict(values) for table, values in data.items() if isinstance(values, Mapping)}
     for table, values in (overrides or {}).items():
         current = data.get(table, {})
         if values and isinstance(current, Mapping):  # a table that is not one: from_dict refuses it
             data[table] = {**current, **values}
-    return SweepSpec.from_dict(data, labels)
+    spec = SweepSpec.from_dict(data, labels)
+    _warn_stale_si_gait(own, data, overrides or {}, labels or {})
+    return spec
+
+
+class StaleSIWarning(UserWarning):
+    """A spec's gait value in SI kept under a robot given over the spec's: the same metres
+    or m/s are another height or speed for the new robot."""
+
+
+def _robot_scales(table: Mapping[str, Any]) -> dict[str, float]:
+    """The robot's units of length and speed (l0 and sqrt(g l0))."""
+    length = float(table["leg_length"])
+    gravity = float(table.get("gravity", options.SETTINGS["gravity"].default))
+    return {"length": length, "speed": math.sqrt(gravity * length)}
+
+
+def _warn_stale_si_gait(own: Mapping[str, Mapping], data: Mapping[str, Mapping], overrides: Mapping[str, Mapping],
+                        labels: Mapping[str, str]) -> None:
+    """Warn, naming the key and the value used, for each of the spec's own ``speed_mps``
+    and ``height_m`` values that the overriding robot makes another speed or height
+    (its leg length or gravity changed); the spec has been validated, so the robot tables
+    are complete."""
+    before, after = own.get("robot"), data.get("robot")
+    if not overrides.get("robot") or not isinstance(before, Mapping) or not isinstance(after, Mapping):
+        return
+    old, new = _robot_scales(before), _robot_scales(after)
+    for si_name, (name, quantity) in options.SI_GAIT.items():
+        value = own.get("gait", {}).get(si_name)
+        if value is None or si_name in overrides.get("gait", {}) or old[quantity] == new[quantity]:
+            continue
+        unit = "leg lengths" if quantity == "length" else "sqrt(g l0)"
+        warnings.warn(f"[gait] {si_name} = {value:g} {options.SETTINGS[si_name].unit} is the spec's, kept for the "
+                      f"robot given over it: {name} {value / new[quantity]:.4g} {unit} instead of the spec's "
+                      f"{value / old[quantity]:.4g}; set it with {labels.get(si_name, '[gait] ' + si_name)} "
+                      f"(--{si_name.replace('_', '-')} on the command line)",
+                      StaleSIWarning, stacklevel=3)
 
 
 # --------------------------------------------------------------------------- the robot
