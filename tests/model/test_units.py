@@ -135,9 +135,10 @@ def test_robot_takes_the_settings_names_and_keeps_the_old_keyword():
     assert Robot(mass=12.0, leg_length=0.45, stiffness=9000.0) == robot
     assert robot.stiffness == robot.leg_stiffness == 9000.0
     assert robot.relative_stiffness == 9000.0 * 0.45 / (12.0 * 9.81)  # eq. 8, the same operations
-    with pytest.raises(TypeError, match="leg_stiffness or its alias stiffness"):
+    # a missing or doubled value is a bad value, refused as every other is (ValueError, one line)
+    with pytest.raises(ValueError, match="leg_stiffness or its alias stiffness"):
         Robot(12.0, 0.45, leg_stiffness=9000.0, stiffness=9000.0)
-    with pytest.raises(TypeError, match="leg_stiffness"):
+    with pytest.raises(ValueError, match="leg_stiffness"):
         Robot(12.0, 0.45)
     with pytest.raises(ValueError, match="leg_stiffness"):
         Robot(12.0, 0.45, leg_stiffness=-1.0)

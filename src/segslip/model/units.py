@@ -71,11 +71,11 @@ class Robot:
                  *, stiffness: float | None = None) -> None:
         if stiffness is not None:
             if leg_stiffness is not None:
-                raise TypeError(f"Robot: give leg_stiffness or its alias stiffness, not both (got leg_stiffness="
+                raise ValueError(f"Robot: give leg_stiffness or its alias stiffness, not both (got leg_stiffness="
                                 f"{leg_stiffness!r}, stiffness={stiffness!r})")
             leg_stiffness = stiffness
         if leg_stiffness is None:
-            raise TypeError("Robot() needs the leg stiffness: leg_stiffness [N/m] (or its alias stiffness)")
+            raise ValueError("Robot() needs the leg stiffness: leg_stiffness [N/m] (or its alias stiffness)")
         given = {"mass": mass, "leg_length": leg_length, "leg_stiffness": leg_stiffness, "gravity": gravity}
         for name, value in given.items():
             object.__setattr__(self, name, check.positive(name, value))
