@@ -122,6 +122,26 @@ def tutorial(tmp_path_factory):
     return _run_python(_blocks(TUTORIAL, "python"), workdir)
 
 
+def test_tutorial_blocks_print_what_the_page_shows(tmp_path, capsys):
+    """Every tutorial code block followed by a text block prints exactly that text: the
+    page shows the output a reader gets, not a number copied by hand."""
+    pairs = re.findall(r"```python\n(.*?)```\n\n```text\n(.*?)```", TUTORIAL, flags=re.S)
+    assert len(pairs) == 4
+    blocks = _blocks(TUTORIAL, "python")
+    namespace: dict = {}
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        for number, block in enumerate(blocks):
+            capsys.readouterr()
+            exec(compile(block, f"<block {number}>", "exec"), namespace)
+            shown = [text for code, text in pairs if code == block]
+            if shown:
+                assert capsys.readouterr().out == shown[0], f"block {number} prints other text than the page shows"
+    finally:
+        os.chdir(cwd)
+
+
 def test_tutorial_units_and_straight_leg(tutorial):
     """Sections 1-2: the robot in model units and the straight-leg reference."""
     t = tutorial
