@@ -15,7 +15,7 @@ from segslip.stride_map import STRIDE_KEYS
 
 runner = CliRunner()
 POINT_KEYS = set(STRIDE_KEYS) | {"touchdown_angle_deg", "apex_height", "apex_speed", "energy", "eigenvalue",
-                                 "stable", "residual", "speed_mismatch", "iterations", "n_solutions",
+                                 "stable", "residual", "speed_mismatch", "iterations", "n_solutions", "root", "roots",
                                  # issue 4's cost keys
                                  "ground_stored", "mobility", "peak_knee_torque"}
 

@@ -232,7 +232,10 @@ def test_stability_with_a_robot_is_the_scan_at_the_converted_apex():
     data, other = json.loads(robot.output), json.loads(plain.output)
     assert data["windows"] and len(data["windows"]) == len(other["windows"])
     for window, expected in zip(data["windows"], other["windows"]):
-        assert window == pytest.approx(expected, abs=1e-9)
+        assert (window["from_deg"], window["to_deg"]) == pytest.approx((expected["from_deg"], expected["to_deg"]),
+                                                                       abs=1e-9)
+        for edge in ("from_apex", "to_apex"):
+            assert window[edge] == pytest.approx(expected[edge], abs=1e-9)
     assert math.isclose(data["energy_j"], data["energy"] * ENERGY_UNIT, rel_tol=RTOL)
     assert data["mass_kg"] == MASS
 

@@ -75,6 +75,15 @@ def test_optimize_json_reports_eigenvalue_stability_options_and_ties(tmp_path):
     # the same solver at the same design: the reported eigenvalue is the gait's to round-off
     assert stable["eigenvalue"] == pytest.approx(_eigenvalue(stable["parameters"]), abs=1e-9)
     assert stable["grid_parameters"] != free["grid_parameters"] and stable["excluded_cells"] > 0
+    # fixedpoint at the optimiser's design, given to full precision, is the optimiser's gait
+    # (both solve the smallest root by default): the same eigenvalue to the solve's round-off
+    given = stable["parameters"]
+    point = runner.invoke(app, ["fixedpoint", "--leg", "linear-knee", "--stiffness", "20", "--p1", "0.3", "--p2", "0.6",
+                                "--damping-ratio", "0.1", "--segment-ratio", repr(given["segment_ratio"]),
+                                "--knee-angle", repr(given["knee_angle"]), "--speed", "1.5803", "--height", "1.05",
+                                "--json"])
+    assert point.exit_code == 0, point.output
+    assert json.loads(point.stdout)["eigenvalue"] == pytest.approx(stable["eigenvalue"], abs=1e-9)
     assert stable["options"]["require_stable"] is True and stable["options"]["stability_margin"] == 0.0
 
 

@@ -47,7 +47,7 @@ def _show_points(search, leg, as_json: bool, given=None) -> None:
         print_table({"status": data["status"], "reason": data["reason"]})
 
 
-@with_options(*LEG, *GROUND, *GAIT, *ROBOT, *SI_GAIT)
+@with_options(*LEG, *GROUND, *GAIT, "root", "root_near", *ROBOT, *SI_GAIT)
 def fixedpoint_command(
     given,
     all_points: Annotated[bool, typer.Option("--all", help="Every fixed point, as {\"fixed_points\": [...]}.")]
@@ -60,7 +60,9 @@ def fixedpoint_command(
     only --touchdown-angle, its energy 2.33). Exit 3 when no fixed point exists. With
     a robot (--mass --leg-length --leg-stiffness, optional --gravity) the apex may be
     given in SI (--speed-mps, --height-m), r follows from the robot, and the output adds
-    SI values (keys ending _m, _s, _mps, _n, _j, _w, _mm, _n_per_m, ...).
+    SI values (keys ending _m, _s, _mps, _n, _j, _w, _mm, _n_per_m, ...). Of several
+    gaits, --root picks the smallest touchdown angle (the default), the first
+    self-stable one, or the one closest to --root-near DEG; "roots" lists them all.
 
     \f
     Parameters
@@ -78,13 +80,28 @@ def fixedpoint_command(
     """
     from ..gaits import search_fixed_points
 
+    root, near = given.get("root"), given.get("root_near")
+    if root == "closest" and near is None:
+        raise ValueError("--root closest needs --root-near DEG, the touchdown angle to pick the gait nearest to")
+    if root != "closest" and near is not None:
+        raise ValueError(f"--root-near applies only with --root closest (--root is {root})")
+    gait = given.gait()
+    if root == "closest" and "touchdown_angle" in gait:
+        raise ValueError("--root closest picks by touchdown angle, which --touchdown-angle gives: every gait of "
+                         "this request has it")
     leg = given.leg()
-    search = search_fixed_points(leg, ground=given.ground(), **given.gait())
+    search = search_fixed_points(leg, ground=given.ground(), **gait)
     if all_points:
         _show_points(search, leg, as_json, given)
     else:
-        shown = _point_json(search.best, leg, given)
+        point = search.pick(root, near)
+        shown = _point_json(point, leg, given)
+        if not as_json:
+            shown["roots"] = ", ".join(f"{r['touchdown_angle_deg']:.6g} deg (eigenvalue {r['eigenvalue']:.4g})"
+                                       for r in shown["roots"]) or "-"
         (print_json if as_json else print_table)(shown)
+        if not point.ok:
+            raise typer.Exit(EXIT_NO_FIXED_POINT)
     if not search.points:
         raise typer.Exit(EXIT_NO_FIXED_POINT)
 
@@ -223,9 +240,19 @@ def stability_command(given, as_json: JsonOpt = False) -> None:
                    f"{robot.stiffness:g} N/m; energy {robot.to_si(report.energy, 'energy'):.6g} J")
     if not report.windows:
         typer.echo("no self-stable window in the scanned range")
-    for lower, upper in report.windows:
+    for (lower, upper), apexes in zip(report.windows, report.apexes):
+        heights = [apex["apex_height"] for apex in apexes]
+        speeds = [apex["apex_speed"] for apex in apexes]
+        if robot is None:
+            apex = (f"apex height {heights[0]:.4f} - {heights[1]:.4f} l0, speed {speeds[0]:.4f} - {speeds[1]:.4f} "
+                    "sqrt(g l0)")
+        else:
+            h, v = ([robot.to_si(x, quantity) for x in values]
+                    for values, quantity in ((heights, "length"), (speeds, "speed")))
+            apex = f"apex height {h[0]:.4g} - {h[1]:.4g} m, speed {v[0]:.4g} - {v[1]:.4g} m/s"
         typer.echo(f"{lower:.4f} - {upper:.4f} deg from the vertical "
-                   f"({90.0 - upper:.4f} - {90.0 - lower:.4f} deg from the horizontal)")
+                   f"({90.0 - upper:.4f} - {90.0 - lower:.4f} deg from the horizontal); at its edges the "
+                   f"gait's {apex}")
 
 
 def register(app: typer.Typer) -> None:

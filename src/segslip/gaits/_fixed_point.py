@@ -12,6 +12,7 @@ strides, ``scipy.optimize.brentq``, eigenvalue by central differences).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Callable
 
@@ -27,7 +28,8 @@ from ..model import validate as check
 from ..stride_map import (BACKENDS, DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, core_parameters,
                           cost_of_locomotion, ground_loss, packed_for, stride_reference)
 from ._request import GaitRequest, resolve_request
-from ._result import FixedPoint, GaitSearch, _fixed_point_from_out, _no_fixed_point_reason, _options
+from ._result import (FixedPoint, GaitSearch, _fixed_point_from_out, _no_fixed_point_reason, _options, check_root,
+                      root_summary, with_root)
 
 #: bounds on the work one call may ask for, read at call time (raise one here for more):
 #: scan points of a search (a stride each), touchdown angles
@@ -282,7 +284,7 @@ def fixed_points(leg, *, speed=None, height=None, touchdown_angle=None, energy=N
 
 def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=None, ground=None,
                 backend: str = "compiled", tolerances: Tolerances | None = None,
-                scan_points: int | None = None) -> FixedPoint:
+                scan_points: int | None = None, root: str = "smallest", root_near: float | None = None) -> FixedPoint:
     """The gait for one request (docs/model.md "Return map and fixed points", paper eqs. 11-12).
 
     Give ``speed`` and ``height`` (or one of them with ``energy``) to solve the touchdown
@@ -301,6 +303,13 @@ def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=No
     ``search_fixed_points`` runs (every root, or the reason there is none). With
     ``scan_points`` given, or ``backend="scipy"``, the thorough search answers.
 
+    ``root`` chooses among several gaits (docs/model.md "Return map and fixed points"):
+    ``"smallest"`` (the default, as above), ``"stable"`` (the first self-stable one, by
+    touchdown angle; ``no_fixed_point`` naming every root when none is) or
+    ``"closest"`` (the one whose touchdown angle is nearest ``root_near``). Either of
+    the last two runs the thorough search. When the request has several gaits, ``roots``
+    lists them all with their eigenvalues (the thorough search is run to list them).
+
     Parameters
     ----------
     leg : StraightLeg | LinearKneeLeg | RotationalKneeLeg
@@ -308,6 +317,10 @@ def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=No
     speed, height, touchdown_angle, energy : float, optional
         Two of them (see above): apex speed [sqrt(g l0)], apex height [l0], touchdown
         angle [deg], energy E = speed^2/2 + height [m g l0].
+    root : {"smallest", "stable", "closest"}
+        Which gait to return when there are several.
+    root_near : float, optional
+        With ``root="closest"``: the touchdown angle [deg] to be nearest to.
     ground : Ground, optional
         The compliant ground (default ``Ground()``).
     backend : {"compiled", "scipy"}
@@ -330,7 +343,8 @@ def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=No
     >>> gait.status, round(gait.touchdown_angle_deg, 4)
     ('ok', 27.0803)
     """
-    if backend == "compiled" and scan_points is None:
+    root, near = check_root(root, root_near, touchdown_angle is not None)
+    if backend == "compiled" and scan_points is None and root == "smallest":
         check_leg(leg)
         ground = check_ground(ground)
         if tolerances is None:
@@ -340,11 +354,16 @@ def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=No
         request = resolve_request(speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy)
         if not request.infeasible:
             found = _first_compiled(leg, ground, request, tolerances)
-            if found is not None:
-                return found
-    return search_fixed_points(leg, speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy,
-                               ground=ground, backend=backend, tolerances=tolerances,
-                               scan_points=scan_points).best
+            if found is not None and found.n_solutions <= 1:
+                return with_root(found, root, near)
+            if found is not None:  # the others listed by the thorough search; the gait stays the fast route's
+                others = search_fixed_points(leg, speed=speed, height=height, touchdown_angle=touchdown_angle,
+                                             energy=energy, ground=ground, tolerances=tolerances).points
+                roots = tuple(root_summary(point) for point in others) if len(others) > 1 else ()
+                return with_root(dataclasses.replace(found, roots=roots), root, near)
+    search = search_fixed_points(leg, speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy,
+                                 ground=ground, backend=backend, tolerances=tolerances, scan_points=scan_points)
+    return search.pick(root, near)
 
 
 def _first_core(leg, ground, request: GaitRequest, tolerances: Tolerances):

@@ -3,6 +3,7 @@ or none and why (``GaitSearch``) (docs/model.md "Return map and fixed points")."
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -11,7 +12,7 @@ import numpy as np
 
 from .._core import fixedpoint as fpc
 from .._core import stance as st
-from ..model import Ground, Status, StatusRecord
+from ..model import Ground, Status, StatusRecord, options
 from ..stride_map import STRIDE_KEYS, StrideResult, Tolerances, public_jacobian, result_from_core
 from ._request import GaitRequest
 
@@ -46,6 +47,13 @@ class FixedPoint(StatusRecord):
         The request as given and the options that produced it.
     jacobian : list or None
         d(next height, next speed)/d(height, speed, angle [rad], stiffness), 2 x 4.
+    root : str
+        Which of the request's fixed points this is (the ``root`` setting: ``smallest``,
+        ``stable`` or ``closest``).
+    roots : tuple of dict
+        Every fixed point of the request when it has more than one (touchdown angle
+        [deg], apex height and speed, eigenvalue, stable), sorted as ``fixed_points``
+        sorts them; empty when this is the only one found.
 
     Examples
     --------
@@ -71,6 +79,8 @@ class FixedPoint(StatusRecord):
     inputs: dict
     options: dict
     jacobian: list | None = field(default=None, repr=False)
+    root: str = "smallest"
+    roots: tuple = ()
 
 
     def to_dict(self) -> dict[str, Any]:
@@ -87,8 +97,9 @@ class FixedPoint(StatusRecord):
         out["status"] = self.status
         out["reason"] = self.reason
         for key in ("touchdown_angle_deg", "apex_height", "apex_speed", "energy", "eigenvalue", "stable",
-                    "residual", "speed_mismatch", "iterations", "n_solutions"):
+                    "residual", "speed_mismatch", "iterations", "n_solutions", "root"):
             out[key] = getattr(self, key)
+        out["roots"] = [dict(summary) for summary in self.roots]
         out["options"] = self.options
         return out
 
@@ -172,6 +183,34 @@ def _fixed_point_from_out(leg, ground, out: np.ndarray, request: GaitRequest, x:
     )
 
 
+def root_summary(point: FixedPoint) -> dict:
+    """One gait as ``FixedPoint.roots`` lists it."""
+    return {"touchdown_angle_deg": point.touchdown_angle_deg, "apex_height": point.apex_height,
+            "apex_speed": point.apex_speed, "eigenvalue": point.eigenvalue, "stable": point.stable}
+
+
+def check_root(root: str, root_near, angle_given: bool = False) -> tuple[str, float | None]:
+    """The ``root`` and ``root_near`` settings checked together (``closest`` picks by
+    touchdown angle, so it needs ``root_near`` and a request that solves the angle)."""
+    root = options.check("root", root)
+    if root != "closest":
+        if root_near is not None:
+            raise ValueError(f"root_near applies only with root='closest' (root is {root!r})")
+        return root, None
+    if root_near is None:
+        raise ValueError("root='closest' needs root_near, the touchdown angle [deg] to pick the fixed point nearest to")
+    if angle_given:
+        raise ValueError("root='closest' picks by touchdown angle, which is given here: every gait of this request "
+                         "has it (use root='smallest' or 'stable')")
+    return root, options.check("root_near", root_near)
+
+
+def with_root(point: FixedPoint, root: str, near: float | None) -> FixedPoint:
+    """The point with the root choice recorded among its options."""
+    chosen = {"root": root, **({"root_near": near} if near is not None else {})}
+    return dataclasses.replace(point, root=root, options={**point.options, **chosen})
+
+
 @dataclass(frozen=True)
 class GaitSearch:
     """Every fixed point one request has, or none and why.
@@ -219,3 +258,51 @@ class GaitSearch:
                           touchdown_angle_deg=None, apex_height=None, apex_speed=None, energy=None,
                           eigenvalue=None, stable=None, residual=None, speed_mismatch=None, iterations=0,
                           n_solutions=0, stride=None, inputs=dict(self.request.given), options=self.options)
+
+    def pick(self, root: str = "smallest", root_near: float | None = None) -> FixedPoint:
+        """The gait the ``root`` setting picks (docs/model.md "Return map and fixed
+        points"), with every gait listed in ``roots`` when there are several, and the
+        choice recorded in its options.
+
+        Parameters
+        ----------
+        root : {"smallest", "stable", "closest"}
+            The smallest touchdown angle (``best``), the first self-stable one, or the one
+            nearest ``root_near``.
+        root_near : float, optional
+            With ``closest``: a touchdown angle [deg].
+
+        Returns
+        -------
+        FixedPoint
+            ``no_fixed_point`` when there is none, or (``stable``) none is self-stable,
+            naming every root found.
+        """
+        root, near = check_root(root, root_near, self.request.mode != fpc.MODE_ANGLE)
+        return with_root(self._picked(root, near), root, near)
+
+    def _picked(self, root: str, near: float | None) -> FixedPoint:
+        points = self.points
+        if not points:
+            return self.best
+        roots = tuple(root_summary(point) for point in points) if len(points) > 1 else ()
+        if root == "smallest":
+            return dataclasses.replace(points[0], roots=roots)
+        if root == "closest":
+            pick = min(range(len(points)), key=lambda k: abs(points[k].touchdown_angle_deg - near))
+            how = f"the closest to {near:g} deg"
+        else:
+            stable = [k for k, point in enumerate(points) if point.stable]
+            if not stable:
+                listed = ", ".join(f"{p.touchdown_angle_deg:.4f} deg (eigenvalue {p.eigenvalue:.4g})" for p in points)
+                return dataclasses.replace(
+                    self.best, status=Status.NO_FIXED_POINT.value, reason=f"no self-stable periodic gait for this "
+                    f"request (root='stable'); the {len(points)} found: {listed}", touchdown_angle_deg=None,
+                    apex_height=None, apex_speed=None, energy=None, eigenvalue=None, stable=None, residual=None,
+                    speed_mismatch=None, iterations=0, stride=None, jacobian=None, n_solutions=len(points),
+                    roots=tuple(root_summary(point) for point in points))
+            pick = stable[0]
+            how = "the first self-stable one"
+        point = points[pick]
+        return dataclasses.replace(point, roots=roots,
+                                   reason=f"{point.reason}; root={root!r}: {how} (root {pick + 1} by touchdown angle)")

@@ -56,6 +56,10 @@ class StabilityWindows:
         Every gait of the angle grid (``STABILITY_COLUMNS``).
     options : dict
         Leg, ground, angle range, step, scan points.
+    apexes : tuple of (dict, dict)
+        The apex (``apex_height`` [l0], ``apex_speed`` [sqrt(g l0)]) of the self-stable
+        gait at each window's two edges: the window holds at this energy, and each
+        touchdown angle in it has its own apex between those.
 
     Examples
     --------
@@ -70,6 +74,7 @@ class StabilityWindows:
     windows: tuple[tuple[float, float], ...]
     table: GaitTable
     options: dict
+    apexes: tuple = ()
 
     def to_dict(self) -> dict:
         """JSON-ready windows and options.
@@ -77,10 +82,12 @@ class StabilityWindows:
         Returns
         -------
         dict
-            ``energy``, ``windows`` (``from_deg``, ``to_deg``), ``options``.
+            ``energy``, ``windows`` (``from_deg``, ``to_deg`` and the apex at each,
+            ``from_apex``, ``to_apex``), ``options``.
         """
         return {"energy": self.energy,
-                "windows": [{"from_deg": lo, "to_deg": hi} for lo, hi in self.windows],
+                "windows": [{"from_deg": lo, "to_deg": hi, "from_apex": apex[0], "to_apex": apex[1]}
+                            for (lo, hi), apex in zip(self.windows, self.apexes)],
                 "options": self.options}
 
 
@@ -182,7 +189,15 @@ def stability_windows(leg, *, energy=None, speed=None, height=None, angles=(1.0,
                 outside = middle
         return inside
 
-    windows = []
+    def stable_apex(angle: float) -> dict:
+        """The apex of the self-stable gait at a window's edge (the least |eig| of its gaits)."""
+        found, summary, _ = scan(np.array([angle]))
+        n = int(summary[0, fpc.S_N_ROOTS])
+        sizes = np.where(found[0, :n, fpc.R_STATUS] == st.OK, np.abs(found[0, :n, fpc.R_EIGENVALUE]), np.inf)
+        k = int(np.argmin(sizes))
+        return {"apex_height": float(found[0, k, fpc.R_HEIGHT]), "apex_speed": float(found[0, k, fpc.R_SPEED])}
+
+    windows, apexes = [], []
     i = 0
     while i < len(grid):
         if not stable[i]:
@@ -194,11 +209,12 @@ def stability_windows(leg, *, energy=None, speed=None, height=None, angles=(1.0,
         lower = edge(grid[i], grid[i - 1]) if i > 0 else float(grid[i])
         upper = edge(grid[j], grid[j + 1]) if j + 1 < len(grid) else float(grid[j])
         windows.append((float(lower), float(upper)))
+        apexes.append(tuple(stable_apex(angle) for angle in (lower, upper)))
         i = j + 1
     options = {"leg": leg.to_dict(), "ground": ground.to_dict(), "angles": [lo_deg, hi_deg], "step": step,
                "scan_points": scan_points}
     table = GaitTable(STABILITY_COLUMNS, tuple(rows), {"energy": energy, **options})
-    return StabilityWindows(energy, tuple(windows), table, options)
+    return StabilityWindows(energy, tuple(windows), table, options, tuple(apexes))
 
 
 def eigenvalue_map(leg, touchdown_angles, speeds, *, ground=None, tolerances: Tolerances | None = None,

@@ -36,6 +36,7 @@ GROUND_STORAGE = ("lost", "returned")
 OMEGA_AT = ("stance_min", "touchdown", "stance_mean")
 OMEGA_UNITS = ("reach", "leg_length")
 PI_FORMS = ("signed", "literal")
+ROOTS = ("smallest", "stable", "closest")
 
 #: ``outputs``: optional sweep outputs (TOML ``[options]`` of a sweep spec, like ``index``)
 GROUPS = ("leg", "gait", "ground", "index", "outputs", "robot")
@@ -230,6 +231,11 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
     Setting("touchdown_angle", None, "gait", "Touchdown angle of the leg from the vertical (solved when not "
             "given).", unit="deg", low=0.0, high=90.0, low_open=False, aliases=("--angle",)),
     Setting("energy", None, "gait", "Energy per unit weight E = speed^2/2 + height.", unit="l0", low=0.0),
+    Setting("root", "smallest", "gait", "Which fixed point a request with several returns: the smallest "
+            "touchdown angle (then the lowest apex, then the slowest), the first self-stable one, or the one "
+            "closest to root_near.", kind="choice", choices=ROOTS),
+    Setting("root_near", None, "gait", "The touchdown angle root=closest picks the fixed point nearest to.",
+            unit="deg", low=0.0, high=90.0, low_open=False),
     # the gait in SI (a robot needed): converted to speed and height once, on input
     Setting("speed_mps", None, "gait", "Apex forward speed in SI (needs the robot; converted to speed).",
             unit="m/s", low=0.0, low_open=False),
