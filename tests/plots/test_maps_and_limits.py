@@ -47,7 +47,7 @@ def test_nearly_flat_field_is_labelled_with_its_spread():
     values = np.linspace(0.917, 0.940, 12).reshape(4, 3)
     fig = plots.plot_sweep(_dataset(values, [1, 2, 3, 4], [1, 2, 3]), "mobility", x="x", y="y", optimum=None)
     colorbar_label = fig.axes[1].get_ylabel()
-    assert "nearly flat: 0.917 to 0.94 (2.4 %)" in colorbar_label
+    assert "nearly flat: 0.917 to 0.94 (spread 2.4 %)" in colorbar_label
     mesh = next(c for c in fig.axes[0].collections if c.get_gid() == "values")
     span = mesh.norm.vmax - mesh.norm.vmin
     assert span == pytest.approx(0.10 * 0.940, rel=1e-12)  # FLAT_COLOUR_SPAN of the largest |value|

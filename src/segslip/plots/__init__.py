@@ -16,10 +16,10 @@ from ._legs import plot_legs
 from ._loads import plot_knee_angle_loads
 from ._style import (FAILURE_COLOR, KNEE_SIDES, LABELS, LIMITS, PALETTE, STABLE_COLOR, UNSTABLE_COLOR, new_figure,
                      save, save_all, style)
-from ._sweep import plot_sweep, sweep_slice
+from ._sweep import colour_note, field_spread, plot_sweep, robust_range, sweep_slice
 
 __all__ = ["FAILURE_COLOR", "KNEE_SIDES", "LABELS", "LIMITS", "PALETTE", "STABLE_COLOR", "UNSTABLE_COLOR", "animate",
-           "animation_frames", "family_markers", "family_stability", "knee_position", "leg_drawing", "new_figure",
-           "plot_family", "plot_gait", "plot_knee_angle_loads", "plot_legs", "plot_sweep", "read_family", "save",
+           "animation_frames", "colour_note", "family_markers", "field_spread", "family_stability", "knee_position", "leg_drawing", "new_figure",
+           "plot_family", "plot_gait", "plot_knee_angle_loads", "plot_legs", "plot_sweep", "read_family", "robust_range", "save",
            "save_all", "stance_instants", "style",
            "sweep_slice"]

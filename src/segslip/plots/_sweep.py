@@ -22,6 +22,14 @@ TIE_RELATIVE = 1e-9
 #: spread is not painted across the whole colour map
 FLAT_SPREAD = 0.05
 FLAT_COLOUR_SPAN = 0.10
+#: a field whose relative spread is below this spans a narrow range: its colour bar says
+#: so ("spread 8.9 %"), since the colours stretch that range over the whole map
+NARROW_SPREAD = 0.25
+#: colours are clipped to these percentiles of the finite values when the full range
+#: is more than CLIP_WHEN times their range (a few outlier cells, e.g. next to a no-gait
+#: band, would otherwise paint the interior one flat colour); the bar says so
+ROBUST_PERCENTILES = (1.0, 99.0)
+CLIP_WHEN = 2.0
 
 
 def _ok_code() -> int:
@@ -151,7 +159,23 @@ def field_spread(values) -> dict | None:
     return {"min": low, "max": high, "relative": (high - low) / scale if scale > 0 else 0.0}
 
 
-def _colour_range(spread: dict | None, vmin, vmax) -> tuple:
+def robust_range(values) -> dict | None:
+    """The percentile range colours are clipped to (``ROBUST_PERCENTILES``) and the count
+    of cells beyond it, when the full range exceeds ``CLIP_WHEN`` times it; else None."""
+    finite = np.asarray(values, dtype=float)
+    finite = finite[np.isfinite(finite)]
+    if finite.size < 10:  # a percentile of a handful of cells is one of them: nothing to clip
+        return None
+    low, high = (float(v) for v in np.percentile(finite, ROBUST_PERCENTILES))
+    if not high > low or finite.max() - finite.min() <= CLIP_WHEN * (high - low):
+        return None
+    return {"low": low, "high": high, "below": int((finite < low).sum()), "above": int((finite > high).sum()),
+            "percentiles": ROBUST_PERCENTILES}
+
+
+def _colour_range(spread: dict | None, vmin, vmax, clipped: dict | None = None) -> tuple:
+    if vmin is None and vmax is None and clipped is not None:
+        return clipped["low"], clipped["high"]
     if vmin is not None or vmax is not None or spread is None or spread["relative"] >= FLAT_SPREAD:
         return vmin, vmax
     centre = (spread["min"] + spread["max"]) / 2.0
@@ -208,18 +232,62 @@ def _draw_values(ax, kind, xs, ys, x_edges, y_edges, masked, cmap, vmin, vmax):
     return mesh
 
 
-def _colorbar(fig, ax, mesh, variable, dataset, spread) -> None:
-    text = label(variable, dataset[variable].attrs)
-    if spread is not None and spread["relative"] < FLAT_SPREAD:
-        text += f"\nnearly flat: {spread['min']:.4g} to {spread['max']:.4g} ({100 * spread['relative']:.2g} %)"
-    colorbar = fig.colorbar(mesh, ax=ax)
-    colorbar.set_label(text)
+def colour_note(spread: dict | None, clipped: dict | None) -> str:
+    """What the colour bar must say beside its label: a narrow range's spread, and the
+    clipping of outliers (empty when neither applies)."""
+    notes = []
+    if spread is not None and spread["relative"] < NARROW_SPREAD:
+        flat = "nearly flat: " if spread["relative"] < FLAT_SPREAD else ""
+        notes.append(f"{flat}{spread['min']:.4g} to {spread['max']:.4g} (spread {100 * spread['relative']:.2g} %)")
+    if clipped is not None:
+        low, high = clipped["percentiles"]
+        notes.append(f"clipped to the {low:g}-{high:g} percentile range [{clipped['low']:.4g}, {clipped['high']:.4g}]"
+                     f": {clipped['below'] + clipped['above']} cells beyond")
+    return "\n".join(notes)
+
+
+def _colorbar(fig, ax, mesh, variable, dataset, spread, clipped) -> None:
+    note = colour_note(spread, clipped)
+    text = label(variable, dataset[variable].attrs) + (f"\n{note}" if note else "")
+    extend = "neither" if clipped is None else {(True, True): "both", (True, False): "min",
+                                                 (False, True): "max"}.get((clipped["below"] > 0,
+                                                                            clipped["above"] > 0), "neither")
+    colorbar = fig.colorbar(mesh, ax=ax, extend=extend)
+    colorbar.set_label(text, fontsize=7 if note else None)
+
+
+def _draw_stability(ax, dataset, xs, ys, x, y, at) -> list:
+    """Hatch the designs that are not self-stable (|eigenvalue| >= 1) and draw the
+    boundary |eigenvalue| = 1 (gids ``unstable``, ``stable_boundary``), when the sweep
+    holds the eigenvalue; a legend entry counts them."""
+    from matplotlib.patches import Patch
+
+    if "eigenvalue" not in dataset.data_vars:
+        return []
+    eig, failed, _, _ = sweep_slice(dataset, "eigenvalue", x=x, y=y, at=at)
+    size = np.where(np.asarray(failed.values, dtype=bool), np.nan, np.abs(np.asarray(eig.values, dtype=float)))
+    known = np.isfinite(size)
+    if not known.any():
+        return []
+    unstable = known & (size >= 1.0)
+    if len(xs) > 1 and len(ys) > 1 and unstable.any():
+        hatched = ax.contourf(xs, ys, np.where(known, size, np.nan), levels=[1.0, np.inf], colors="none",
+                              hatches=["////"])
+        hatched.set_gid("unstable")
+        if (~unstable & known).any():
+            edge = ax.contour(xs, ys, np.where(known, size, np.nan), levels=[1.0], colors="black", linewidths=1.0,
+                              linestyles="--")
+            edge.set_gid("stable_boundary")
+    count = int(unstable.sum())
+    words = (f"hatched: not self-stable (|eig| >= 1) in {count} of {int(known.sum())} cells with a gait; "
+             "dashed: |eig| = 1" if count else f"every one of the {int(known.sum())} cells with a gait is self-stable")
+    return [Patch(facecolor="none", edgecolor="black", hatch="////" if count else None, label=words)]
 
 
 def plot_sweep(dataset, variable: str, *, x: str | None = None, y: str | None = None,
                at: Mapping[str, Any] | None = None, kind: str = "heatmap", optimum: str | None = "auto",
                cmap: str = "viridis", ax=None, title: str | None = None, vmin: float | None = None,
-               vmax: float | None = None, colorbar: bool = True):
+               vmax: float | None = None, colorbar: bool = True, stability: bool = True):
     """Map of one variable of a sweep over two axes (docs/model.md "Mobility and
     performance index"; the paper's Fig. 2).
 
@@ -250,13 +318,17 @@ def plot_sweep(dataset, variable: str, *, x: str | None = None, y: str | None = 
         Colour range (to share one scale between panels).
     colorbar : bool
         Draw this panel's colour bar.
+    stability : bool
+        With the sweep's ``eigenvalue``: hatch the designs that are not self-stable and
+        draw the boundary |eigenvalue| = 1.
 
     Returns
     -------
     matplotlib.figure.Figure
         Failed cells (``status`` not ok, or a non-finite value) are drawn in their own
         grey (gid ``failures``), explained in the legend with their count and reasons.
-        A nearly flat field's colour bar states its range and spread.
+        A narrow field's colour bar states its range and spread; colours clipped to a
+        robust range (``robust_range``) say so on the bar, which is then extended.
     """
     if kind not in ("heatmap", "contour"):
         raise ValueError(f"kind must be 'heatmap' or 'contour', got {kind!r}")
@@ -269,7 +341,8 @@ def plot_sweep(dataset, variable: str, *, x: str | None = None, y: str | None = 
     x_scale, y_scale = axis_scale(dataset, x), axis_scale(dataset, y)
     x_edges, y_edges = cell_edges(xs, x_scale), cell_edges(ys, y_scale)
     spread = field_spread(masked.compressed())
-    vmin, vmax = _colour_range(spread, vmin, vmax)
+    clipped = robust_range(masked.compressed()) if vmin is None and vmax is None else None
+    vmin, vmax = _colour_range(spread, vmin, vmax, clipped)
     with style():
         if ax is None:
             fig = new_figure((4.8, 3.8))
@@ -278,8 +351,10 @@ def plot_sweep(dataset, variable: str, *, x: str | None = None, y: str | None = 
             fig = ax.figure
         mesh = _draw_values(ax, kind, xs, ys, x_edges, y_edges, masked, cmap, vmin, vmax)
         if colorbar:
-            _colorbar(fig, ax, mesh, variable, dataset, spread)
+            _colorbar(fig, ax, mesh, variable, dataset, spread, clipped)
         handles = _draw_failures(ax, dataset, data, bad, x, y, at, x_edges, y_edges)
+        if stability:
+            handles += _draw_stability(ax, dataset, xs, ys, x, y, at)
         if optimum is not None and masked.count():
             handles += _mark_optimum(ax, masked, "max" if optimum == "max" or (
                 optimum == "auto" and variable in MAXIMISED) else "min", xs, ys)

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model import Status
-from ..plots import new_figure, plot_sweep, save_all, style
+from ..plots import colour_note, field_spread, new_figure, plot_sweep, save_all, style
 from ._output import save_figure
 from ._words import DAMPING_WORDS, NORMALIZATION_WORDS
 
@@ -194,7 +194,9 @@ def dynamics_figure(datasets: dict, title: str):
                        title=f"{DAMPING_WORDS[damping]};\n{NORMALIZATION_WORDS[normalization]} ({grid} grid)")
             mesh = next(c for c in ax.collections if c.get_gid() == "values")
         colorbar = fig.colorbar(mesh, ax=axes.ravel().tolist(), shrink=0.8)
-        colorbar.set_label(r"cost of locomotion $e^*$ [-] (one scale for all four panels)")
+        note = colour_note(field_spread([vmin, vmax]), None)
+        colorbar.set_label(r"cost of locomotion $e^*$ [-] (one scale for all four panels)" + (f"\n{note}" if note
+                                                                                              else ""))
         fig.suptitle(title)
     return fig
 

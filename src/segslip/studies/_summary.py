@@ -37,8 +37,21 @@ def plane_title(name: str, gait: dict) -> str:
             "linear_p1_p2": "Linear knee spring, equal segments (lambda = 1), rest knee angle 110 deg",
             "rotational_lambda_phi0": "Rotational knee spring"}[name]
     return (f"{what}; gait r = {gait['stiffness']:g}, apex speed {gait['speed']:g}, apex height "
-            f"{gait['height']:g}, damping ratio {gait['damping_ratio']:g}\nmobility at the deepest compression per "
-            "squared half reach; PI = e*/min e* - omega/max omega over the plane (least is best)")
+            f"{gait['height']:g}, damping ratio {gait['damping_ratio']:g}\n{MAP_DEFINITIONS}")
+
+
+#: the second line of a plane's map title: what its mobility and PI panels are (a loads
+#: figure of the same plane shows neither, so its title leaves this line out)
+MAP_DEFINITIONS = ("mobility at the deepest compression per squared half reach; PI = e*/min e* - omega/max omega "
+                   "over the plane (least is best)")
+
+
+def loads_title(map_title: str) -> str:
+    """The loads figure's title from its plane's map title: the plane and the gait, and
+    what the panels show."""
+    plane = map_title.replace(f"\n{MAP_DEFINITIONS}", "")
+    return (f"Internal loads of each design's passive gait: {plane}\npeak knee torque [m g l0] and peak axial "
+            "forces of thigh and shank [m g] over the stance; circle: the recommended design")
 
 
 def headline_sentence(combos: list[dict], default_options: dict) -> tuple[str, list[str]]:

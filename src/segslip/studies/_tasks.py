@@ -159,12 +159,13 @@ def plane_figures(result: dict) -> list[Path]:
         The files written (PNG and PDF of each figure).
     """
     from ._figures import figure_loads, figure_plane
+    from ._summary import loads_title
 
     figure, light = result["figure"], result["dataset"]
     out, name, title, best = Path(figure["out"]), figure["name"], figure["title"], figure["best"]
     files = figure_plane(out, name, light, best, title, figure["baseline"])
     if "peak_knee_torque" in light:
-        files += figure_loads(out, name, light, best, f"Internal loads: {title}")
+        files += figure_loads(out, name, light, best, loads_title(title))
     return files
 
 
