@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .._process import exit_code, exit_now, noted, say_interrupted
+from .._process import exit_code, exit_now, noted
 
 EXIT_BAD_INPUT = 2
 
@@ -44,12 +44,11 @@ def explore_command(
     # SIGTERM and SIGHUP raise a KeyboardInterrupt too (segslip._process, installed by
     # the command line's entry point), which also ends the process if stopping hangs
     try:
-        with noted(lambda: "segslip explore stopped"):
+        with noted(lambda: "segslip explore stopped"):  # which prints the interrupted line
             while running.server.is_alive():  # short joins: a signal is handled between them
                 running.server.join(0.5)
     except KeyboardInterrupt as error:
         running.stop()
-        say_interrupted(error)
         # the page's threads may be in the middle of a solve or a warm-up compile, which
         # nobody will read now: the process ends without waiting for them
         exit_now(exit_code(error))
