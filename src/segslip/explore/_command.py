@@ -40,11 +40,12 @@ def explore_command(
         _fail(str(error))
     except OSError as error:  # the port is taken
         _fail(f"--port {port}: cannot listen on 127.0.0.1 ({error.strerror or error})")
-    typer.echo(f"segslip explore: serving {running.url} (Ctrl-C stops)")
     # SIGTERM and SIGHUP raise a KeyboardInterrupt too (segslip._process, installed by
     # the command line's entry point), which also ends the process if stopping hangs
     try:
         with noted(lambda: "segslip explore stopped"):  # which prints the interrupted line
+            # inside the block: a Ctrl-C as soon as the address shows still stops the page
+            typer.echo(f"segslip explore: serving {running.url} (Ctrl-C stops)")
             while running.server.is_alive():  # short joins: a signal is handled between them
                 running.server.join(0.5)
     except KeyboardInterrupt as error:
