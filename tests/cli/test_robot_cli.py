@@ -138,7 +138,7 @@ def test_sweep_spec_with_a_bad_robot_is_one_line_exit_2(tmp_path):
 def test_robot_flags_give_a_spec_its_robot(tmp_path):
     """A spec without [robot] run with the robot flags is the spec with that [robot]
     table: the same canonical spec (so the same hash and store)."""
-    from segslip.cli._options import given_values
+    from segslip.cli._given import given_values
     from segslip.cli._sweep import _load_spec
     from segslip.sweep import load_spec
 

@@ -49,7 +49,7 @@ def test_rotational_knee_past_its_bound_is_refused(angle):
 
 
 def test_empty_out_is_named():
-    from segslip.cli._options import check_output_folder
+    from segslip.cli._io import check_output_folder
     with pytest.raises(ValueError, match=r"^--out is empty: give the path of a folder or store to write$"):
         check_output_folder("--out", "")
 

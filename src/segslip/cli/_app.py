@@ -1,11 +1,13 @@
 """The ``segslip`` command line (typer): the app, its root options, and the command
 modules registered on it.
 
-Each command group lives in its own module (``_stride``, ``_gaits``, ``_cost``,
-``_loads``, ``_sweep``, ``_plots``), which imports the shared declarations of
-``_options`` and never this module, so the package has no import circle. Bad input
-is one line on stderr and exit code 2 (``_options.SegslipGroup``); numerical failures
-are results (a status and a reason), not errors.
+Each command module (``_stride``, ``_gaits``, ...) holds the commands of one concept and
+a ``register(app)`` function; ``COMMAND_MODULES`` lists them. They share ``_group`` (the
+command group, the exit codes, ``add_command``), ``_options`` (the declared options),
+``_given`` (what the user typed, as one ``Given``) and ``_io`` (paths and printing), and
+never import this module, so the package has no import circle. Bad input is one line on
+stderr and exit code 2 (``_group.SegslipGroup``); numerical failures are results (a
+status and a reason), not errors.
 """
 
 from __future__ import annotations
@@ -17,11 +19,13 @@ import typer
 from .._version import __version__
 from . import _cost, _gaits, _loads, _plots, _stride, _sweep
 from .._process import exit_code, install_signal_handlers, say_interrupted
-from ._options import SegslipGroup
+from ._group import command_group
 
-app = typer.Typer(cls=SegslipGroup, add_completion=False, no_args_is_help=True, rich_markup_mode=None,
-                  pretty_exceptions_enable=False,
-                  help="Periodic running gaits of spring-legged robots and their energetic cost.")
+app = command_group("Periodic running gaits of spring-legged robots and their energetic cost.")
+
+#: the modules whose ``register(app)`` adds the app's commands, in the order
+#: ``segslip --help`` lists them
+COMMAND_MODULES = (_stride, _gaits, _cost, _loads, _sweep, _plots)
 
 
 def _version_callback(value: bool) -> None:
@@ -38,7 +42,7 @@ def _root(version: bool = typer.Option(False, "--version", callback=_version_cal
 
 def _register_command_modules() -> None:
     # each concept's commands live beside it; this module owns only the app
-    for module in (_stride, _gaits, _cost, _loads, _sweep, _plots):
+    for module in COMMAND_MODULES:
         module.register(app)
     _register_plugins()
 

@@ -9,7 +9,9 @@ from typing import Annotated, Iterator
 
 import typer
 
-from ._options import JsonOpt, add_command, number_list, with_options
+from ._given import number_list, with_options
+from ._group import add_command
+from ._options import JsonOpt
 
 _LEG_OPTIONS = ("leg", "stiffness", "segment_ratio", "knee_angle", "p1", "p2", "normalization", "damping")
 _DEFAULT_ZETAS = "0.02,0.05,0.1,0.2"

@@ -2,7 +2,7 @@
 
 No fixed point: the result is still printed (status ``no_fixed_point`` and the reason)
 and the exit code is 3. The gait options fill in the documented defaults for what is
-not given (``_options.fill_gait``): ``segslip fixedpoint --height 50`` asks for the gait
+not given (``_given.fill_gait``): ``segslip fixedpoint --height 50`` asks for the gait
 at speed 1.6 and height 50.
 """
 
@@ -13,8 +13,10 @@ from typing import Annotated
 
 import typer
 
-from ._options import (EXIT_NO_FIXED_POINT, GAIT, GROUND, LEG, MAX_SCANNED_ANGLES, ROBOT, SI_GAIT, JsonOpt,
-                       add_command, check_output_file, print_json, print_table, with_options)
+from ._given import with_options
+from ._group import EXIT_NO_FIXED_POINT, add_command
+from ._io import check_output_file, print_json, print_table
+from ._options import GAIT, GROUND, LEG, MAX_SCANNED_ANGLES, ROBOT, SI_GAIT, JsonOpt
 
 _FAMILY_VARY = ("touchdown_angle", "speed", "height", "energy", "stiffness", "knee_angle", "segment_ratio")
 

@@ -10,8 +10,10 @@ from typing import Annotated, Optional
 
 import typer
 
-from ._options import (GROUND, LEG, ROBOT, SI_GAIT, JsonOpt, add_command, check_output_file, json_number,
-                       number_list, with_options)
+from ._given import number_list, with_options
+from ._group import add_command
+from ._io import check_output_file, json_number
+from ._options import GROUND, LEG, ROBOT, SI_GAIT, JsonOpt
 
 _DEFAULT_ANGLES = "5,10,20,40,60,90,110,130,150,165,175,179"
 _COLUMNS = ("knee_angle", "status", "peak_leg_force", "peak_knee_torque", "peak_thigh_axial", "peak_shank_axial",

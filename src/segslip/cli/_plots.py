@@ -12,10 +12,12 @@ from typing import Annotated, Optional
 import typer
 
 from ..model.options import LEG_KINDS
-from ._options import GROUND, LEG, SegslipGroup, add_command, check_input_file, check_output_file, with_options
+from ._given import with_options
+from ._group import add_command, command_group
+from ._io import check_input_file, check_output_file
+from ._options import GROUND, LEG
 
-plot_app = typer.Typer(cls=SegslipGroup, add_completion=False, no_args_is_help=True, rich_markup_mode=None,
-                       help="Figures: gaits, leg force laws, families, sweep maps.")
+plot_app = command_group("Figures: gaits, leg force laws, families, sweep maps.")
 
 _IMAGE_SUFFIXES = (".png", ".pdf", ".svg")
 _ANIMATION_SUFFIXES = (".gif", ".mp4")

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import typer
 
-from ._options import (GROUND, LEG, ROBOT, SI_GAIT, STRIDE_TOUCHDOWN_ANGLE, JsonOpt, add_command, print_json,
-                       print_table, with_options)
+from ._given import with_options
+from ._group import add_command
+from ._io import print_json, print_table
+from ._options import GROUND, LEG, ROBOT, SI_GAIT, STRIDE_TOUCHDOWN_ANGLE, JsonOpt
 
 
 @with_options(*LEG, *GROUND, "height", "speed", "touchdown_angle", *ROBOT, *SI_GAIT,

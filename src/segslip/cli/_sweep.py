@@ -9,8 +9,10 @@ from typing import Annotated, Optional
 
 import typer
 
-from ._options import (EXIT_NOTHING_ADMISSIBLE, ROBOT, SI_GAIT, JsonOpt, add_command, check_input_file, check_output_folder, command_again,
-                       print_json, print_table, with_options)
+from ._given import command_again, with_options
+from ._group import EXIT_NOTHING_ADMISSIBLE, add_command
+from ._io import check_input_file, check_output_folder, print_json, print_table
+from ._options import ROBOT, SI_GAIT, JsonOpt
 
 _OBJECTIVES = ("performance_index", "cost_of_locomotion")
 _GRIDS = ("default", "small")
