@@ -47,7 +47,7 @@ def test_help_loads_neither_numba_nor_scipy(command):
         import atexit, sys
         atexit.register(lambda: print("LOADED", sorted(m for m in {HEAVY!r} if m in sys.modules), file=sys.stderr))
         sys.argv = ["segslip", *{command!r}, "--help"]
-        from segslip.cli import main
+        from segslip._entry import main  # the segslip script's
         main()
     """)
     process = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
@@ -92,7 +92,8 @@ def test_ctrl_c_is_one_line_and_exit_130(signum, exit_code):
     (registered on the real app in the child), so the signal surely arrives while it runs."""
     code = textwrap.dedent("""
         import sys, time
-        from segslip.cli import app, main
+        from segslip._entry import main  # the segslip script's
+        from segslip.cli import app
 
         @app.command("wait")
         def wait():

@@ -1,5 +1,5 @@
 """The ``segslip`` command line (typer): one module per command group."""
 
-from ._app import app, main
+from ._app import app, run
 
-__all__ = ["app", "main"]
+__all__ = ["app", "run"]

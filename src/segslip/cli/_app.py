@@ -12,13 +12,12 @@ status and a reason), not errors.
 
 from __future__ import annotations
 
-import sys
+from typing import Sequence
 
 import typer
 
 from .._version import __version__
 from . import _cost, _gaits, _loads, _plots, _stride, _sweep
-from .._process import exit_code, install_signal_handlers, say_interrupted
 from ._group import command_group
 
 app = command_group("Periodic running gaits of spring-legged robots and their energetic cost.")
@@ -59,20 +58,26 @@ def _register_plugins() -> None:
 _register_command_modules()
 
 
-def main() -> None:
-    """Entry point of the ``segslip`` script.
+def run(args: Sequence[str] | None = None) -> int:
+    """Run the command line and return its exit code: 0, 1, 2 for bad input, 3 for no
+    fixed point, 128 + the number of the signal that ended the command (its line printed).
+
+    The body of the ``segslip`` script: its entry point (``segslip._entry.main``) installs
+    the signal handlers before this module loads, and ends the process with the code.
+
+    Parameters
+    ----------
+    args : sequence of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
 
     Examples
     --------
-    ``segslip --help``; ``python -m segslip.cli fixedpoint --json``
+    >>> run(["--version"])  # doctest: +ELLIPSIS
+    segslip ...
+    0
     """
-    install_signal_handlers()  # SIGTERM and SIGHUP end a command as Ctrl-C does
-    try:
-        app()
-    except KeyboardInterrupt as error:  # before a command ran (while importing): still one line
-        say_interrupted(error)
-        sys.exit(exit_code(error))
-
-
-if __name__ == "__main__":
-    main()
+    return app(args=args, standalone_mode=False)

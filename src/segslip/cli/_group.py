@@ -110,6 +110,9 @@ class SegslipGroup(TyperGroup):
              complete_var: str | None = None, standalone_mode: bool = True, **extra: Any) -> Any:
         """Run the command line; exit (or, with ``standalone_mode=False``, return) its code.
 
+        The script's entry point (``segslip._entry``) asks for the code and ends the
+        process itself; ``typer.testing.CliRunner`` reads it from the exit.
+
         Parameters
         ----------
         args : sequence of str, optional
@@ -144,9 +147,6 @@ class SegslipGroup(TyperGroup):
         except typer.Abort:
             typer.echo("segslip: aborted", err=True)
             return 1
-        except KeyboardInterrupt as error:  # Ctrl-C, SIGTERM or SIGHUP (segslip._process)
-            say_interrupted(error)
-            return exit_code(error)
         return result if isinstance(result, int) and not isinstance(result, bool) else 0
 
     def get_help_option(self, ctx: typer.Context) -> Any:
