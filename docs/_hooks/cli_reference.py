@@ -77,11 +77,13 @@ def command_sections(command, ctx, path: str, depth: int) -> list[str]:
     return lines
 
 
-def cli_reference() -> str:
-    """The whole reference: ``segslip`` and every command under it."""
+def cli_reference(app=None) -> str:
+    """The whole reference: ``segslip`` and every command under it (of ``app``, a typer
+    app: default the ``segslip`` app)."""
     import typer
 
-    from segslip.cli import app
+    if app is None:
+        from segslip.cli import app
 
     command = typer.main.get_command(app)
     with command.make_context(PROG, [], resilient_parsing=True) as ctx:

@@ -20,8 +20,6 @@ from .._version import __version__
 from . import _cost, _gaits, _loads, _plots, _stride, _sweep
 from ._group import command_group
 
-app = command_group("Periodic running gaits of spring-legged robots and their energetic cost.")
-
 #: the modules whose ``register(app)`` adds the app's commands, in the order
 #: ``segslip --help`` lists them
 COMMAND_MODULES = (_stride, _gaits, _cost, _loads, _sweep, _plots)
@@ -33,29 +31,38 @@ def _version_callback(value: bool) -> None:
         raise typer.Exit()
 
 
-@app.callback()
 def _root(version: bool = typer.Option(False, "--version", callback=_version_callback, is_eager=True,
                                        help="Print the version and exit.")) -> None:
     """segslip: SLIP running gaits, straight and segmented legs, cost of locomotion."""
 
 
-def _register_command_modules() -> None:
+def build_app() -> typer.Typer:
+    """A new ``segslip`` app: the root options, the commands of ``COMMAND_MODULES``, then
+    those of the ``segslip.commands`` entry points.
+
+    Returns
+    -------
+    typer.Typer
+    """
+    built = command_group("Periodic running gaits of spring-legged robots and their energetic cost.")
+    built.callback()(_root)
     # each concept's commands live beside it; this module owns only the app
     for module in COMMAND_MODULES:
-        module.register(app)
-    _register_plugins()
+        module.register(built)
+    _register_plugins(built)
+    return built
 
 
-def _register_plugins() -> None:
+def _register_plugins(built: typer.Typer) -> None:
     # commands of layers the CLI must not import (segslip explore) arrive as entry points
     # of group "segslip.commands"; each is a register(app) function that imports only typer
     from importlib.metadata import entry_points
 
     for entry in entry_points(group="segslip.commands"):
-        entry.load()(app)
+        entry.load()(built)
 
 
-_register_command_modules()
+app = build_app()
 
 
 def run(args: Sequence[str] | None = None) -> int:

@@ -17,8 +17,6 @@ from ._group import add_command, command_group
 from ._io import check_input_file, check_output_file
 from ._options import GROUND, LEG
 
-plot_app = command_group("Figures: gaits, leg force laws, families, sweep maps.")
-
 _IMAGE_SUFFIXES = (".png", ".pdf", ".svg")
 _ANIMATION_SUFFIXES = (".gif", ".mp4")
 _KNEE_SIDES = ("forward", "backward")
@@ -377,6 +375,7 @@ def register(app: typer.Typer) -> None:
     app : typer.Typer
         The ``segslip`` app.
     """
+    plot_app = command_group("Figures: gaits, leg force laws, families, sweep maps.")
     add_command(plot_app, "gait", plot_gait_command)
     add_command(plot_app, "legs", plot_legs_command)
     add_command(plot_app, "family", plot_family_command)
