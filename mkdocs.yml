@@ -20,6 +20,7 @@ nav:
   - CLI reference: cli.md
   - API reference: api.md
   - Adding a leg kind: extending-legs.md
+  - Adding a CLI command: extending-cli.md
 markdown_extensions:
   - toc:
       permalink: true

@@ -7,7 +7,7 @@ command group, the exit codes, ``add_command``), ``_options`` (the declared opti
 ``_given`` (what the user typed, as one ``Given``) and ``_io`` (paths and printing), and
 never import this module, so the package has no import circle. Bad input is one line on
 stderr and exit code 2 (``_group.SegslipGroup``); numerical failures are results (a
-status and a reason), not errors.
+status and a reason), not errors. docs/extending-cli.md is the recipe for a new command.
 """
 
 from __future__ import annotations
