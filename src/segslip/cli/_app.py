@@ -1,27 +1,28 @@
 """The ``segslip`` command line (typer): the app, its root options, and the command
 modules registered on it.
 
-Each command group lives in its own module (``_stride``, ``_gaits``, ``_cost``,
-``_loads``, ``_sweep``, ``_plots``), which imports the shared declarations of
-``_options`` and never this module, so the package has no import circle. Bad input
-is one line on stderr and exit code 2 (``_options.SegslipGroup``); numerical failures
-are results (a status and a reason), not errors.
+Each command module (``_stride``, ``_gaits``, ...) holds the commands of one concept and
+a ``register(app)`` function; ``COMMAND_MODULES`` lists them. They share ``_group`` (the
+command group, the exit codes, ``add_command``), ``_options`` (the declared options),
+``_given`` (what the user typed, as one ``Given``) and ``_io`` (paths and printing), and
+never import this module, so the package has no import circle. Bad input is one line on
+stderr and exit code 2 (``_group.SegslipGroup``); numerical failures are results (a
+status and a reason), not errors. docs/extending-cli.md is the recipe for a new command.
 """
 
 from __future__ import annotations
 
-import sys
+from typing import Sequence
 
 import typer
 
 from .._version import __version__
 from . import _cost, _gaits, _loads, _plots, _stride, _sweep
-from .._process import exit_code, install_signal_handlers, say_interrupted
-from ._options import SegslipGroup
+from ._group import command_group
 
-app = typer.Typer(cls=SegslipGroup, add_completion=False, no_args_is_help=True, rich_markup_mode=None,
-                  pretty_exceptions_enable=False,
-                  help="Periodic running gaits of spring-legged robots and their energetic cost.")
+#: the modules whose ``register(app)`` adds the app's commands, in the order
+#: ``segslip --help`` lists them
+COMMAND_MODULES = (_stride, _gaits, _cost, _loads, _sweep, _plots)
 
 
 def _version_callback(value: bool) -> None:
@@ -30,45 +31,60 @@ def _version_callback(value: bool) -> None:
         raise typer.Exit()
 
 
-@app.callback()
 def _root(version: bool = typer.Option(False, "--version", callback=_version_callback, is_eager=True,
                                        help="Print the version and exit.")) -> None:
     """segslip: SLIP running gaits, straight and segmented legs, cost of locomotion."""
 
 
-def _register_command_modules() -> None:
+def build_app() -> typer.Typer:
+    """A new ``segslip`` app: the root options, the commands of ``COMMAND_MODULES``, then
+    those of the ``segslip.commands`` entry points.
+
+    Returns
+    -------
+    typer.Typer
+    """
+    built = command_group("Periodic running gaits of spring-legged robots and their energetic cost.")
+    built.callback()(_root)
     # each concept's commands live beside it; this module owns only the app
-    for module in (_stride, _gaits, _cost, _loads, _sweep, _plots):
-        module.register(app)
-    _register_plugins()
+    for module in COMMAND_MODULES:
+        module.register(built)
+    _register_plugins(built)
+    return built
 
 
-def _register_plugins() -> None:
+def _register_plugins(built: typer.Typer) -> None:
     # commands of layers the CLI must not import (segslip explore) arrive as entry points
     # of group "segslip.commands"; each is a register(app) function that imports only typer
     from importlib.metadata import entry_points
 
     for entry in entry_points(group="segslip.commands"):
-        entry.load()(app)
+        entry.load()(built)
 
 
-_register_command_modules()
+app = build_app()
 
 
-def main() -> None:
-    """Entry point of the ``segslip`` script.
+def run(args: Sequence[str] | None = None) -> int:
+    """Run the command line and return its exit code: 0, 1, 2 for bad input, 3 for no
+    fixed point, 128 + the number of the signal that ended the command (its line printed).
+
+    The body of the ``segslip`` script: its entry point (``segslip._entry.main``) installs
+    the signal handlers before this module loads, and ends the process with the code.
+
+    Parameters
+    ----------
+    args : sequence of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
 
     Examples
     --------
-    ``segslip --help``; ``python -m segslip.cli fixedpoint --json``
+    >>> run(["--version"])  # doctest: +ELLIPSIS
+    segslip ...
+    0
     """
-    install_signal_handlers()  # SIGTERM and SIGHUP end a command as Ctrl-C does
-    try:
-        app()
-    except KeyboardInterrupt as error:  # before a command ran (while importing): still one line
-        say_interrupted(error)
-        sys.exit(exit_code(error))
-
-
-if __name__ == "__main__":
-    main()
+    return app(args=args, standalone_mode=False)
