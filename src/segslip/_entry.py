@@ -26,6 +26,12 @@ def main() -> None:
         code = _process.exit_code(error)
     except SystemExit as done:  # click's own exit (a broken pipe while the help is printed)
         code = done.code
+    except Exception as error:
+        interrupt = _process.as_interrupt(error)
+        if interrupt is error:
+            raise
+        _process.say_interrupted(interrupt)
+        code = _process.exit_code(interrupt)
     if _process.interrupted():
         # a command a signal ended has unwound and said so: it ends here, with its code,
         # not through the interpreter's finalisation (which can end it by the signal again)

@@ -48,6 +48,7 @@ _note: list[Callable[[], str] | None] = [None]
 _said = threading.Event()
 _signalled: list[int] = []
 _installed: list[bool] = []
+_received: list[int] = []
 
 
 class Terminated(KeyboardInterrupt):
@@ -207,7 +208,30 @@ def say_interrupted(error: BaseException | None = None) -> None:
 
 
 def _raise_terminated(signum, frame) -> None:
+    _received.append(signum)
     raise Terminated(signum)
+
+
+def _raise_interrupt(signum, frame) -> None:
+    _received.append(signum)
+    raise KeyboardInterrupt
+
+
+def received_signal() -> int | None:
+    """The first termination signal this process received (recorded by its handler, in
+    the main thread, before it raises), or None."""
+    return _received[0] if _received else None
+
+
+def as_interrupt(error: BaseException) -> BaseException:
+    """The interrupt a termination signal raised, whatever the exception that reached
+    the top: code that runs while the signal arrives may turn its KeyboardInterrupt into
+    another error (an extension module's import reports "failed to import"), which is
+    then the signal's, not a failure of the command. Other errors are returned as they are."""
+    signum = received_signal()
+    if signum is None or isinstance(error, KeyboardInterrupt):
+        return error
+    return Terminated(signum)
 
 
 def _watchdog(read_fd: int) -> None:
@@ -262,6 +286,8 @@ def install_signal_handlers() -> None:
     signal.set_wakeup_fd(write_fd, warn_on_full_buffer=False)
     for signum in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(signum, _raise_terminated)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not when SIGINT is ignored (nohup, &)
+        signal.signal(signal.SIGINT, _raise_interrupt)
 
 
 @contextlib.contextmanager

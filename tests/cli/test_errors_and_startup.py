@@ -112,6 +112,34 @@ def test_ctrl_c_is_one_line_and_exit_130(signum, exit_code):
     assert stderr.strip() == f"segslip: interrupted ({signum.name})"
 
 
+@pytest.mark.parametrize("signum, exit_code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_turned_into_another_error_is_still_the_signal(signum, exit_code):
+    """A signal that arrives inside code which turns its KeyboardInterrupt into another
+    error (an extension module's import reports "numba._devicearray failed to import",
+    as a group SIGINT during a sweep's start-up once gave): one line and 128 + the
+    signal, not a traceback and exit 1. The stand-in raises that ImportError from the
+    interrupt."""
+    code = textwrap.dedent(f"""
+        import os, signal, time
+        import segslip.cli
+        from segslip._entry import main
+
+        def run():
+            try:
+                os.kill(os.getpid(), {int(signum)})
+                time.sleep(30)
+            except KeyboardInterrupt:
+                raise ImportError("numba._devicearray failed to import")
+            return 0
+
+        segslip.cli.run = run
+        main()
+    """)
+    process = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert process.returncode == exit_code, process.stderr
+    assert process.stderr.strip() == f"segslip: interrupted ({signum.name})"
+
+
 def test_filesystem_problems_on_paths_are_one_line_exit_2(tmp_path):
     """A spec that is a folder, an --out that is a folder, a dangling symlink, a missing
     folder: exit 2, one line each, naming the path."""
