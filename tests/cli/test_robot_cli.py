@@ -266,3 +266,26 @@ def test_an_si_apex_without_a_robot_is_refused_on_every_command(command):
     assert result.exit_code == 2
     assert "--speed-mps" in result.output and "needs the robot" in result.output
     assert len(result.output.strip().splitlines()) == 1
+
+
+def test_a_robot_flag_over_a_spec_warns_in_one_line_naming_the_kept_key(tmp_path):
+    """In a real process (the script's own warning display): --leg-length over a spec
+    whose [gait] height_m was chosen for its own robot prints one warning line naming
+    the key, the value kept and what it now means (0.525 m / 0.45 m, the definition of
+    the length unit), and the command still runs."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text('[robot]\nmass = 20.0\nleg_length = 0.5\nleg_stiffness = 7848.0\n[leg]\nkind = "straight"\n'
+                    "[gait]\nspeed_mps = 3.5\nheight_m = 0.525\n[axes]\ndamping_ratio = [0.1, 0.2]\n")
+    script = Path(sys.executable).with_name("segslip")
+    process = subprocess.run([str(script), "optimize", str(spec), "--leg-length", "0.45", "--speed-mps", "3.5",
+                              "--processes", "1", "--json", "--objective", "cost_of_locomotion"], capture_output=True, text=True,
+                             timeout=300)
+    assert process.returncode == 0, process.stderr
+    lines = process.stderr.strip().splitlines()
+    assert lines == [f"segslip: warning: [gait] height_m = 0.525 m is the spec's, kept for the robot given over it: "
+                     f"height {0.525 / 0.45:.4g} leg lengths instead of the spec's {0.525 / 0.5:.4g}; set it with "
+                     "[gait] height_m (--height-m on the command line)"]

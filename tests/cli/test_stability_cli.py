@@ -212,3 +212,16 @@ def test_nothing_admissible_is_one_line_with_what_to_change_and_exit_3(tmp_path)
     # the SI the line quotes is the robot's conversion of the edge
     low = probes["speed"]["low"]
     assert f"{robot.to_si(low, 'speed'):.4g} " in line
+
+
+def test_an_index_without_mobility_says_why_and_what_to_optimise(tmp_path):
+    """Route: docs/model.md's mobility is defined by the knee (eq. 18): a straight leg has
+    none, so its index is undefined on every gait; the line says so and names the
+    objective that is defined, which then gives an optimum."""
+    spec = _spec(tmp_path, '[leg]\nkind = "straight"\n[axes]\ndamping_ratio = [0.1, 0.2]\n')
+    result = runner.invoke(app, ["optimize", spec, "--processes", "1"])
+    assert result.exit_code == 3 and result.stdout == ""
+    assert "2 of 2 cells have a gait but no finite performance_index (mobility undefined on every gait)" in \
+        result.stderr and "--objective cost_of_locomotion" in result.stderr
+    cost = runner.invoke(app, ["optimize", spec, "--processes", "1", "--objective", "cost_of_locomotion", "--json"])
+    assert cost.exit_code == 0 and json.loads(cost.stdout)["value"] is not None

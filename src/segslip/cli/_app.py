@@ -12,6 +12,8 @@ status and a reason), not errors. docs/extending-cli.md is the recipe for a new 
 
 from __future__ import annotations
 
+import sys
+import warnings
 from typing import Sequence
 
 import typer
@@ -87,4 +89,17 @@ def run(args: Sequence[str] | None = None) -> int:
     segslip ...
     0
     """
-    return app(args=args, standalone_mode=False)
+    previous = warnings.showwarning
+    warnings.showwarning = _one_line_warning
+    try:
+        return app(args=args, standalone_mode=False)
+    finally:
+        warnings.showwarning = previous
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as the command line shows it: ``segslip: warning: ...``, one line on
+    stderr, without Python's file and source line (they name segslip's code, not what
+    the user typed)."""
+    text = " ".join(str(message).split())
+    print(f"segslip: warning: {text}", file=sys.stderr if file is None else file, flush=True)

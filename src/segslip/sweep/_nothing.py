@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from ..model import Status
 from ._evaluate import admissible, point_rows, solve_points
 from ._outputs import status_counts
 
@@ -123,6 +124,20 @@ def _advice(spec, point: dict) -> tuple[list[dict], str]:
     return probes, " or ".join(words)
 
 
+def _why_not_finite(spec, dataset, status: np.ndarray, objective: str) -> str:
+    """Which input of the objective is missing where the gaits are (the index needs e*
+    and the mobility, and a straight leg has no knee, so no mobility)."""
+    ok = status == Status.OK.code
+    inputs = ("cost_of_locomotion",) if objective == "cost_of_locomotion" else ("cost_of_locomotion", "mobility")
+    missing = [name for name in inputs if name in dataset.data_vars
+               and not np.isfinite(np.asarray(dataset[name].values, dtype=float)[ok]).any()]
+    if not missing:
+        return ""
+    hint = ("; a straight leg has no knee, so no mobility: optimise --objective cost_of_locomotion"
+            if "mobility" in missing and spec.kind == "straight" else "")
+    return f" ({' and '.join(missing)} undefined on every gait){hint}"
+
+
 def explain(spec, dataset, values: np.ndarray, excluded: np.ndarray, objective: str) -> dict[str, Any]:
     """Why no cell of a sweep is admissible, as data and as one line.
 
@@ -159,7 +174,7 @@ def explain(spec, dataset, values: np.ndarray, excluded: np.ndarray, objective: 
         return found
     if not excluded.any():
         found["line"] = (f"nothing admissible: {with_gait:,} of {status.size:,} cells have a gait but no finite "
-                         f"{objective}")
+                         f"{objective}{_why_not_finite(spec, dataset, status, objective)}")
         return found
     margin = float(opts["stability_margin"])
     rule = "|eigenvalue| < 1" if margin == 0.0 else f"|eigenvalue| <= {1.0 - margin:g}"
