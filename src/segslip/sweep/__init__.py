@@ -3,8 +3,10 @@
 Modules: ``_spec`` (``Axis``, ``SweepSpec``, ``load_spec``: validation through
 ``segslip.model.options``), ``_outputs`` (what is stored: the standard and the optional
 outputs, the dataset), ``_evaluate`` (points and their outputs), ``_chunks`` (how a grid is cut), ``_execute``
-(``run_sweep``: in-process, a process pool, or Dask), ``_store`` (the resumable,
-verified Zarr store), ``_layout`` (its Zarr v3 files), ``_files`` (durable writes that
+(``run_sweep``: in-process, a process pool, or Dask), the resumable, verified Zarr
+store: ``_store`` (creating, resuming, writing chunks), ``_ownership`` (what is
+segslip's, the lock, no link followed), ``_verify`` (SHA-256 checks), ``_read`` (the
+verifying reader), ``_layout`` (its Zarr v3 arrays); ``_files`` (durable writes that
 follow no link), ``_optimize`` (the bounded optimiser).
 """
 
@@ -18,8 +20,10 @@ from ._si import optimum_in_si
 from ._spec import (MAX_AXIS_VALUES, MAX_GRID_POINTS, MAX_SPEC_BYTES, Axis, SweepSpec, load_spec, make_axis,
                     max_grid_points)
 from ._files import read_plain, sha256_of, write_new
-from ._store import (BOOKKEEPING, StoreReport, SweepStore, check_removable, check_target, chunk_name, open_store,
-                     verify_store)
+from ._ownership import BOOKKEEPING, check_removable, chunk_name
+from ._read import open_store
+from ._store import SweepStore, check_target
+from ._verify import StoreReport, verify_store
 
 __all__ = ["BOOKKEEPING", "DEFAULT_CHUNK_SIZE", "MAX_AXIS_VALUES", "MAX_GRID_POINTS", "MAX_SPEC_BYTES", "OBJECTIVES",
            "OPTIONAL_OUTPUTS", "OUTPUTS", "SI_OUTPUTS", "Axis", "OptimumResult", "OptionalOutput", "StoreReport",

@@ -28,7 +28,8 @@ from ._evaluate import compute_block, index_of
 from ._outputs import fill_value, make_dataset, outputs_for, status_counts
 from .._process import end_workers, start_workers, watch_parent
 from ._spec import SweepSpec
-from ._store import SweepStore, open_store
+from ._read import open_store
+from ._store import SweepStore
 
 
 def limit_threads() -> None:

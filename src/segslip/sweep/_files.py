@@ -1,5 +1,6 @@
 """File-system primitives of the store: durable atomic writes that never follow a
-symbolic link, SHA-256 of a file, and OS errors turned into one-line messages."""
+symbolic link, SHA-256 of a file, a JSON file read as a one-line error, and OS errors
+turned into one-line messages."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import contextlib
 import ctypes
 import errno
 import hashlib
+import json
 import os
 from pathlib import Path
 
@@ -161,3 +163,18 @@ def links_on_the_way(root: Path, relative: Path) -> Path | None:
         if not current.exists():
             return None
     return None
+
+
+def read_json(path: Path, what: str) -> dict:
+    """A JSON object from a file, or a ValueError naming the file."""
+    try:
+        data = json.loads(read_plain(path).decode())
+    except FileNotFoundError:
+        raise
+    except OSError as error:
+        raise ValueError(f"cannot read {what} {str(path)!r}: [Errno {error.errno}] {error.strerror}") from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ValueError(f"{what} {str(path)!r} is corrupt ({error})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{what} {str(path)!r} is corrupt (not a JSON object)")
+    return data
