@@ -374,7 +374,7 @@ def _run(spec: SweepSpec, store, workers: int, chunk_size: int, client, executor
         bar.close()
     if store is not None:
         status = store.finalize(lambda ds: index_of(spec, ds["cost_of_locomotion"], ds["mobility"], ds["eigenvalue"]))
-        dataset = functools.partial(open_store, store.path, verify=False)  # just verified by finalize
+        dataset = functools.partial(open_store, store.path)  # read on first use, when the lock may be gone: verified then
     else:
         arrays["performance_index"] = index_of(spec, arrays["cost_of_locomotion"], arrays["mobility"],
                                                arrays["eigenvalue"])
