@@ -1,15 +1,17 @@
-"""The store's array I/O through zarr-python against the hand-written Zarr v3 layout it
-replaced (``_handwritten_store.py``), and what the zarr path costs a real sweep, in one
-process.
+"""The store's array I/O through zarr-python (``_zarr_store.py``) against segslip's
+hand-written Zarr v3 layout (``segslip.sweep._layout``), and what the zarr path would cost
+a real sweep, in one process.
 
 Each route makes the same store from the same results: the metadata and coordinates,
 every chunk of every output (the chunk outputs of a real in-memory sweep, cut by the
 chunk shape a sweep of that size uses, each chunk file's SHA-256 taken as a done-marker
 needs it), the performance index over the grid, and the whole Dataset read back. The
 bookkeeping both routes share (the lock, one sync per chunk, markers, verification) is
-left out of these timings. The sweep beside them is ``run_sweep`` into a store (zarr
-path, bookkeeping included) on a num x num plane of segment ratio x knee angle of the
-linear knee leg, its Dataset loaded (verified) after.
+left out of these timings. The sweep beside them is ``run_sweep`` into a store (segslip's
+own layout, bookkeeping included) on a num x num plane of segment ratio x knee angle of
+the linear knee leg, its Dataset loaded (verified) after; zarr's share is its excess over
+the hand-written layout against that sweep's wall time (the rule: zarr-python only if it
+costs a sweep at most 10 %).
 
     python benchmarks/bench_store.py [--num 60] [--workers 2] [--repeats 3]
 """
@@ -25,11 +27,12 @@ from pathlib import Path
 
 import numpy as np
 
-import _handwritten_store as hand  # benchmarks/ is on the path when a benchmark runs as a script
-from segslip.sweep import BOOKKEEPING, SweepSpec, auto_chunk_size, chunk_blocks, chunk_shape_for, run_sweep
-from segslip.sweep import verify_store
-from segslip.sweep._layout import chunk_key, open_arrays, own_files, write_layout
+import _zarr_store as zs  # benchmarks/ is on the path when a benchmark runs as a script
+from segslip.sweep import (BOOKKEEPING, SweepSpec, auto_chunk_size, chunk_blocks, chunk_shape_for, run_sweep,
+                           verify_store, write_new)
+from segslip.sweep._layout import chunk_key, direct_encoders, encode_chunk, write_layout
 from segslip.sweep._outputs import GRID_OUTPUT, chunk_outputs, output_table
+from segslip.sweep._read import _read_layout
 
 
 def spec(num: int) -> SweepSpec:
@@ -44,10 +47,10 @@ def zarr_route(folder: Path, grid, chunk_shape, chunks, index_values) -> dict:
     times = {}
     t0 = time.perf_counter()
     (folder / BOOKKEEPING).mkdir(parents=True)
-    write_layout(folder, grid, chunk_shape, BOOKKEEPING)
+    zs.write_layout(folder, grid, chunk_shape, BOOKKEEPING)
     times["create"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    files, arrays = open_arrays(folder, tuple(grid.outputs), read_only=False)
+    files, arrays = zs.open_arrays(folder, tuple(grid.outputs), read_only=False)
     hashes = []
     for index, slices, data in chunks:
         key = chunk_key(index).as_posix()
@@ -57,7 +60,7 @@ def zarr_route(folder: Path, grid, chunk_shape, chunks, index_values) -> dict:
     arrays[GRID_OUTPUT][...] = index_values
     times["write"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    with xr.open_zarr(own_files(folder, read_only=True), consolidated=True, chunks=None) as dataset:
+    with xr.open_zarr(zs.own_files(folder, read_only=True), consolidated=True, chunks=None) as dataset:
         dataset = dataset.load()
     times["read"] = time.perf_counter() - t0
     return {"times": times, "dataset": dataset, "hashes": hashes}
@@ -74,10 +77,10 @@ def zarr_gathered_route(folder: Path, grid, chunk_shape, chunks, index_values) -
     times = {}
     t0 = time.perf_counter()
     (folder / BOOKKEEPING).mkdir(parents=True)
-    write_layout(folder, grid, chunk_shape, BOOKKEEPING)
+    zs.write_layout(folder, grid, chunk_shape, BOOKKEEPING)
     times["create"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    files, arrays = open_arrays(folder, tuple(grid.outputs), read_only=False)
+    files, arrays = zs.open_arrays(folder, tuple(grid.outputs), read_only=False)
     hashes = []
 
     async def write(slices, data):
@@ -90,28 +93,42 @@ def zarr_gathered_route(folder: Path, grid, chunk_shape, chunks, index_values) -
     arrays[GRID_OUTPUT][...] = index_values
     times["write"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    with xr.open_zarr(own_files(folder, read_only=True), consolidated=True, chunks=None) as dataset:
+    with xr.open_zarr(zs.own_files(folder, read_only=True), consolidated=True, chunks=None) as dataset:
         dataset = dataset.load()
     times["read"] = time.perf_counter() - t0
     return {"times": times, "dataset": dataset, "hashes": hashes}
 
 
 def hand_route(folder: Path, grid, chunk_shape, chunks, index_values) -> dict:
+    """segslip's own path: ``_layout.write_layout``, each chunk encoded (``encode_chunk``)
+    and written by ``write_new``, the Dataset decoded by ``open_store``'s ``_read_layout``."""
+    import hashlib
+    import json
+
     times = {}
     t0 = time.perf_counter()
     (folder / BOOKKEEPING).mkdir(parents=True)
-    hand.write_layout(folder, grid, chunk_shape, BOOKKEEPING)
+    write_layout(folder, grid, chunk_shape, {"zarr_format": 3, "node_type": "group", "attributes": {}})
     times["create"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    hashes = []
-    for index, slices, data in chunks:
-        hashes.append({name: hand.write_chunk(folder, name, index, values, chunk_shape, output_table(name)[0])
-                       for name, values in data.items()})
+    encoders = direct_encoders(folder, tuple(grid.outputs))
+    codec = next(iter(encoders.values()))[1]
+
+    def write(name, index, values) -> str:
+        payload = encode_chunk(values, chunk_shape, output_table(name)[0], codec)
+        chunk_file = folder / name / chunk_key(index)
+        chunk_file.parent.mkdir(parents=True, exist_ok=True)
+        write_new(chunk_file, payload, durable=False)
+        return hashlib.sha256(payload).hexdigest()
+
+    hashes = [{name: write(name, index, values) for name, values in data.items()} for index, _, data in chunks]
     for index, slices in chunk_blocks(grid.shape, chunk_shape):
-        hand.write_chunk(folder, GRID_OUTPUT, index, index_values[slices], chunk_shape, "float64")
+        write(GRID_OUTPUT, index, index_values[slices])
     times["write"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    dataset = hand.read_dataset(folder, grid, chunk_shape)
+    info = {"spec": json.loads(grid.canonical_json()), "axes": list(grid.axis_names), "shape": list(grid.shape),
+            "chunk_shape": list(chunk_shape)}
+    dataset = _read_layout(folder, info, direct_encoders(folder, tuple(grid.outputs)))
     times["read"] = time.perf_counter() - t0
     return {"times": times, "dataset": dataset, "hashes": hashes}
 
@@ -140,23 +157,28 @@ def main() -> None:
     run_sweep(spec(2), None, workers=1, progress=False)  # compile or load the numba cache
     print(f"numba compile / cache load: {time.perf_counter() - t0:.2f} s (not timed below)")
 
-    memory = run_sweep(grid, None, workers=args.workers, progress=False)
-    with tempfile.TemporaryDirectory() as folder:
-        store = Path(folder) / "sweep.zarr"
-        swept = run_sweep(grid, store, workers=args.workers, progress=False)
-        t0 = time.perf_counter()
-        loaded = swept.dataset
-        load_s = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        verify_store(store)
-        verify_s = time.perf_counter() - t0
+    memory = min((run_sweep(grid, None, workers=args.workers, progress=False) for _ in range(args.repeats)),
+                 key=lambda r: r.seconds)
+    sweeps = []
+    for _ in range(args.repeats):  # the fastest of ``repeats`` sweeps into a store, each a fresh one
+        with tempfile.TemporaryDirectory() as folder:
+            store = Path(folder) / "sweep.zarr"
+            swept = run_sweep(grid, store, workers=args.workers, progress=False)
+            t0 = time.perf_counter()
+            loaded = swept.dataset
+            load_s = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            verify_store(store)
+            verify_s = time.perf_counter() - t0
+        sweeps.append((swept.seconds + load_s, swept, loaded, load_s, verify_s))
+    _, swept, loaded, load_s, verify_s = min(sweeps, key=lambda s: s[0])
     sweep_s = swept.seconds + load_s
     same = all(np.array_equal(loaded[v].values, memory.dataset[v].values, equal_nan=True)
                for v in memory.dataset.data_vars)
     chunk_shape = chunk_shape_for(grid.shape, auto_chunk_size(grid.size, args.workers))
     blocks = chunk_blocks(grid.shape, chunk_shape)
     print(f"sweep: {grid.size} points, {args.workers} workers, {len(blocks)} chunks of {chunk_shape}: "
-          f"{swept.seconds:.2f} s into a zarr store + {load_s:.2f} s loading its Dataset (verified; verify alone "
+          f"{swept.seconds:.2f} s into a store + {load_s:.2f} s loading its Dataset (verified; verify alone "
           f"{verify_s:.2f} s) = {sweep_s:.2f} s; in memory {memory.seconds:.2f} s; equal to in memory: {same}")
 
     names = chunk_outputs(grid.outputs)
@@ -180,8 +202,9 @@ def main() -> None:
           f"{z['dataset'].attrs == h['dataset'].attrs == memory.dataset.attrs}")
     print(f"zarr gathered / hand-written: {gt / ht:.2f}x ({(gt - ht) * 1e3:+.1f} ms)")
     for label, total in (("zarr-python", zt), ("zarr, gathered", gt)):
-        print(f"share of the sweep's {sweep_s:.2f} s, {label}: array I/O {100 * total / sweep_s:.1f} %, its excess over "
-              f"the hand-written layout {100 * (total - ht) / sweep_s:+.1f} % (the rule: zarr only while <= 10 %)")
+        print(f"{label}: {100 * (total - ht) / sweep_s:+.1f} % on the sweep's {sweep_s:.2f} s (its excess over the "
+              f"hand-written layout); array I/O {100 * total / (sweep_s - ht + total):.1f} % of a sweep on zarr "
+              f"(the rule: zarr-python only while <= 10 %)")
 
 
 if __name__ == "__main__":

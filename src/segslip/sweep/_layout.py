@@ -1,28 +1,28 @@
-"""The store's arrays, written and read by zarr-python (v3 API): one array per output and
-per axis, each ``bytes`` + ``zstd`` with its fill value and dimension names, and the root
-group's consolidated metadata, so any Zarr v3 reader (``xarray.open_zarr``,
-``zarr.open_group``) reads the store.
+"""The store's Zarr v3 layout, written and read here without the zarr library: the
+metadata of every array (``zarr.json``, as xarray writes it: dimension names, the
+``_FillValue`` attribute of float arrays, ``bytes`` + ``zstd`` codecs), consolidated
+metadata in the root, and chunk encoding (padded to the full chunk shape, little-endian
+bytes, zstd). Any Zarr v3 reader (``xarray.open_zarr``, ``zarr.open_group``) reads it.
 
-zarr does the encoding, the chunk keys and the metadata; every byte it writes or reads
-goes through ``OwnFiles``, a ``zarr.storage.LocalStore`` that keeps segslip's file rules:
-a file is written to ``<name>.tmp`` without following a link and renamed into place
-(``_files.write_new``; made durable by the chunk's one ``sync_filesystem``), the SHA-256
-of the bytes written is recorded for the done-marker (no read-back), no write lands
-behind a symbolic link, a read refuses a link, and nothing is ever deleted through zarr.
+Written here rather than through zarr-python: zarr's per-call machinery (an event-loop
+round trip and thread hand-offs for every array write and read) costs several times what
+the rest of a store costs a sweep, far over the 10 % of a sweep the store may take;
+``benchmarks/bench_store.py`` times both routes on the same chunks, and checks that they
+write the same chunk bytes. Writing directly keeps store creation and each chunk write
+to one pass of plain file writes.
 """
 
 from __future__ import annotations
 
-import asyncio
-import hashlib
-import warnings
+import base64
+import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from ._files import links_on_the_way, read_plain, write_new
-from ._outputs import coordinates, dataset_attributes, fill_value, outputs_for
+from ._files import read_json, write_new
+from ._outputs import coordinates, dataset_attributes, fill_value, output_table, outputs_for
 
 if TYPE_CHECKING:
     from ._spec import SweepSpec
@@ -31,131 +31,104 @@ if TYPE_CHECKING:
 #: SHA-256 per chunk is the integrity check)
 ZSTD_LEVEL = 0
 ZSTD_CHECKSUM = False
-#: every chunk is written, even one of fill values only: the done-marker hashes a file
-#: for each output, and zarr never deletes a chunk file on segslip's behalf
-_ARRAY_CONFIG = {"write_empty_chunks": True}
+
+
+def _codec():
+    from numcodecs import Zstd
+
+    return Zstd(level=ZSTD_LEVEL, checksum=ZSTD_CHECKSUM)
+
+
+def array_metadata(shape: Sequence[int], chunks: Sequence[int], dtype: str, dims: Sequence[str],
+                   attributes: dict) -> dict:
+    """The ``zarr.json`` of one array (Zarr v3 core spec; the form xarray writes)."""
+    fill = fill_value(dtype)
+    attributes = dict(attributes)
+    if dtype.startswith("float"):
+        fill_json = "NaN" if np.isnan(fill) else float(fill)
+        attributes["_FillValue"] = base64.standard_b64encode(np.float64(fill).tobytes()).decode()
+    else:
+        fill_json = bool(fill) if dtype == "bool" else int(fill)
+    serializer = {"name": "bytes"} if dtype == "bool" else {"name": "bytes", "configuration": {"endian": "little"}}
+    return {"shape": [int(n) for n in shape], "data_type": dtype,
+            "chunk_grid": {"name": "regular", "configuration": {"chunk_shape": [int(c) for c in chunks]}},
+            "chunk_key_encoding": {"name": "default", "configuration": {"separator": "/"}},
+            "fill_value": fill_json,
+            "codecs": [serializer, {"name": "zstd", "configuration": {"level": ZSTD_LEVEL,
+                                                                       "checksum": ZSTD_CHECKSUM}}],
+            "attributes": attributes, "dimension_names": list(dims), "zarr_format": 3, "node_type": "array",
+            "storage_transformers": []}
 
 
 def chunk_key(index: Sequence[int]) -> Path:
-    """A chunk's file below its array folder: ``c/i/j`` (``c`` for a 0-d array), the
-    default chunk-key encoding of Zarr v3 with ``/``."""
+    """A chunk's file below its array folder: ``c/i/j`` (``c`` for a 0-d array)."""
     return Path("c", *[str(int(i)) for i in index])
 
 
-def _local_store_class():
-    from zarr.storage import LocalStore
-
-    class OwnFiles(LocalStore):
-        """``LocalStore`` with segslip's file rules (see the module docstring);
-        ``written``: store key -> SHA-256 of the bytes last written there."""
-
-        def __init__(self, root, *, read_only: bool = False) -> None:
-            super().__init__(root, read_only=read_only)
-            self.written: dict[str, str] = {}
-
-        def _write(self, key: str, data: bytes) -> None:
-            relative = Path(key)
-            link = links_on_the_way(Path(self.root), relative)
-            if link is not None:
-                raise ValueError(f"{str(link)!r} is a symbolic link inside the store: segslip never writes "
-                                 "through one; remove it and continue with --resume")
-            path = Path(self.root) / relative
-            path.parent.mkdir(parents=True, exist_ok=True)
-            write_new(path, data, durable=False)
-            self.written[key] = hashlib.sha256(data).hexdigest()
-
-        async def set(self, key: str, value) -> None:
-            if self.read_only:
-                raise ValueError(f"the store {str(self.root)!r} is open for reading only")
-            await asyncio.to_thread(self._write, key, value.to_bytes())
-
-        async def set_if_not_exists(self, key: str, value) -> None:
-            if not (Path(self.root) / key).exists():
-                await self.set(key, value)
-
-        async def get(self, key: str, prototype=None, byte_range=None):
-            if byte_range is not None:
-                raise ValueError("segslip's store reads whole chunks only")
-            if prototype is None:
-                from zarr.core.buffer import default_buffer_prototype
-
-                prototype = default_buffer_prototype()
-            try:
-                data = await asyncio.to_thread(read_plain, Path(self.root) / key)
-            except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
-                return None
-            return prototype.buffer.from_bytes(data)
-
-        async def delete(self, key: str) -> None:
-            raise ValueError(f"segslip removes the files of its store itself, never through zarr ({key!r})")
-
-        async def delete_dir(self, prefix: str) -> None:
-            raise ValueError(f"segslip removes the files of its store itself, never through zarr ({prefix!r})")
-
-    return OwnFiles
+def encode_chunk(values: np.ndarray, chunk_shape: Sequence[int], dtype: str, codec=None) -> bytes:
+    """One chunk's bytes: padded to ``chunk_shape`` with the fill value (an edge chunk is
+    stored at full size), little-endian, zstd-compressed."""
+    block = np.asarray(values, dtype=dtype)
+    if block.shape != tuple(chunk_shape):
+        padded = np.full(tuple(chunk_shape), fill_value(dtype), dtype=dtype)
+        padded[tuple(slice(0, n) for n in block.shape)] = block
+        block = padded
+    little = np.ascontiguousarray(block, dtype=np.dtype(dtype).newbyteorder("<"))
+    return bytes((codec or _codec()).encode(little.tobytes()))
 
 
-_OWN_FILES = None
+def decode_chunk(payload: bytes, chunk_shape: Sequence[int], dtype: str, codec=None) -> np.ndarray:
+    """The array of one chunk file (the inverse of ``encode_chunk``, full chunk shape)."""
+    raw = (codec or _codec()).decode(payload)
+    return np.frombuffer(raw, dtype=np.dtype(dtype).newbyteorder("<")).reshape(tuple(chunk_shape)).astype(dtype)
 
 
-def own_files(root: Path, *, read_only: bool = False):
-    """The ``OwnFiles`` store (zarr's ``LocalStore`` with segslip's file rules) at ``root``."""
-    global _OWN_FILES
-    if _OWN_FILES is None:
-        _OWN_FILES = _local_store_class()
-    return _OWN_FILES(root, read_only=read_only)
-
-
-def _create_array(group, name: str, shape, chunks, dtype: str, dims, attributes: dict):
-    from zarr.codecs import ZstdCodec
-
-    return group.create_array(name, shape=tuple(int(n) for n in shape), chunks=tuple(int(c) for c in chunks),
-                              dtype=dtype, fill_value=fill_value(dtype),
-                              compressors=ZstdCodec(level=ZSTD_LEVEL, checksum=ZSTD_CHECKSUM),
-                              dimension_names=tuple(dims), attributes=attributes, config=_ARRAY_CONFIG)
-
-
-def write_layout(folder: Path, spec: SweepSpec, chunk_shape: Sequence[int], bookkeeping: str) -> None:
-    """Every array's metadata, the coordinate values, the (empty) bookkeeping group and
-    the root group with its consolidated metadata (metadata never changes after
-    creation); not yet durable."""
-    import zarr
-    from zarr.errors import ZarrUserWarning
-
-    store = own_files(folder)
-    root = zarr.create_group(store, zarr_format=3, attributes=dataset_attributes(spec))
+def write_layout(folder: Path, spec: SweepSpec, chunk_shape: Sequence[int], group_json: dict) -> None:
+    """Every array's metadata, the coordinate values and the root group with its
+    consolidated metadata (metadata never changes after creation); not yet durable."""
     dims = spec.axis_names
+    nodes: dict[str, dict] = {}
     for name, (dtype, long_name, units) in outputs_for(spec).items():
-        _create_array(root, name, spec.shape, chunk_shape, dtype, dims, {"long_name": long_name, "units": units})
+        nodes[name] = array_metadata(spec.shape, chunk_shape, dtype, dims, {"long_name": long_name, "units": units})
+    codec = _codec()
     for name, (dim, values, attributes) in coordinates(spec).items():
-        _create_array(root, name, values.shape, values.shape, "float64", (dim,), attributes)[...] = values
-    root.create_group(bookkeeping)
-    with warnings.catch_warnings():
-        # consolidated metadata is not (yet) in the Zarr v3 spec; zarr-python, xarray and
-        # the other main readers use it, and an open without it falls back with a warning
-        warnings.simplefilter("ignore", ZarrUserWarning)
-        zarr.consolidate_metadata(store)
+        nodes[name] = array_metadata(values.shape, values.shape, "float64", (dim,), attributes)
+        (folder / name / "c").mkdir(parents=True)
+        write_new(folder / name / chunk_key((0,)), encode_chunk(values, values.shape, "float64", codec),
+                  durable=False)
+    for name, meta in nodes.items():
+        (folder / name).mkdir(exist_ok=True)
+        write_new(folder / name / "zarr.json", json.dumps(meta, indent=2).encode(), durable=False)
+    nodes["_segslip"] = {**group_json, "consolidated_metadata": {"kind": "inline", "must_understand": False,
+                                                                 "metadata": {}}}
+    root = {"attributes": dataset_attributes(spec), "zarr_format": 3,
+            "consolidated_metadata": {"kind": "inline", "must_understand": False,
+                                      "metadata": dict(sorted(nodes.items()))},
+            "node_type": "group"}
+    write_new(folder / "zarr.json", json.dumps(root, indent=2).encode(), durable=False)
 
 
-def open_arrays(folder: Path, names: Sequence[str], *, read_only: bool):
-    """The store at ``folder`` and its arrays ``names`` (zarr ``Array``s over the
-    ``OwnFiles`` store, through the consolidated metadata: no per-array metadata read)."""
-    import zarr
+def direct_encoders(path: Path, names: Sequence[str]) -> dict | None:
+    """name -> (little-endian dtype, zstd codec) of the arrays ``names`` of the store at
+    ``path``, read from each one's zarr.json, when every one has this module's codec chain
+    (little-endian bytes + zstd) and its output's dtype; else None (such a store is
+    refused rather than written or decoded with the wrong codec)."""
+    from numcodecs import Zstd
 
-    store = own_files(folder, read_only=read_only)
-    group = zarr.open_group(store, mode="r" if read_only else "r+", zarr_format=3, use_consolidated=True)
-    arrays = {}
+    table = {}
     for name in names:
-        array = group[name]
-        if not isinstance(array, zarr.Array):
-            raise ValueError(f"{name!r} in the store {str(folder)!r} is not an array")
-        arrays[name] = array.with_config(_ARRAY_CONFIG)
-    return store, arrays
-
-
-def read_whole(array, shape: Sequence[int], dtype: str) -> np.ndarray:
-    """A whole array's values as ``dtype`` (the fill value where nothing was written)."""
-    values = np.asarray(array[...])
-    if values.shape != tuple(shape):
-        raise ValueError(f"an array of the store has shape {values.shape}, not the spec's {tuple(shape)}")
-    return values.astype(dtype, copy=False)
+        try:
+            meta = read_json(path / name / "zarr.json", "array metadata")
+            dtype = output_table(name)[0]
+        except (ValueError, OSError):
+            return None
+        codecs = meta.get("codecs", [])
+        if len(codecs) != 2 or codecs[0].get("name") != "bytes" or codecs[1].get("name") != "zstd":
+            return None
+        endian = codecs[0].get("configuration", {}).get("endian", "little")
+        config = codecs[1].get("configuration", {})
+        if endian != "little" or meta.get("data_type") != dtype:
+            return None
+        table[name] = (np.dtype(dtype).newbyteorder("<"),
+                       Zstd(level=int(config.get("level", 0)), checksum=bool(config.get("checksum", False))))
+    return table

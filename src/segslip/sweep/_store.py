@@ -25,6 +25,7 @@ temporary.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import secrets
@@ -35,9 +36,9 @@ from typing import TYPE_CHECKING, Callable, Sequence
 import numpy as np
 
 from ._chunks import chunk_blocks
-from ._files import os_errors, sha256_of, sync_filesystem, write_new
-from ._layout import chunk_key, open_arrays, read_whole, write_layout
-from ._outputs import GRID_OUTPUT, chunk_outputs, output_table
+from ._files import links_on_the_way, os_errors, read_plain, sha256_of, sync_filesystem, write_new
+from ._layout import chunk_key, decode_chunk, direct_encoders, encode_chunk, write_layout
+from ._outputs import GRID_OUTPUT, chunk_outputs, fill_value, output_table
 from ._ownership import (BOOKKEEPING, CHUNK_MARKER, IDENTITY, NEW_PREFIX, STORE_FORMAT, StoreTaken, check_removable,
                          chunk_name, leftover_temporaries, plain_path, print_notice, refuse_cwd, refuse_odd_path,
                          release_lock, remove_stale_siblings, swap_into_place, take_lock)
@@ -45,6 +46,9 @@ from ._verify import check_files, chunk_problem, complete_problems, read_spec_fi
 
 if TYPE_CHECKING:  # type hints only: reading a store needs no leg model
     from ._spec import SweepSpec
+
+_GROUP_JSON = {"zarr_format": 3, "node_type": "group", "attributes": {}}
+
 
 class SweepStore:
     """A sweep's Zarr store on local disk, held open for writing (see the module
@@ -75,7 +79,6 @@ class SweepStore:
         #: temporaries of cut-short writes that ``--resume`` removed (``leftover_temporaries``)
         self.debris_removed: list[str] = []
         self._spec_hash: str | None = None
-        self._zarr = None
 
     # ---- creation ----
     @classmethod
@@ -212,29 +215,35 @@ class SweepStore:
                 done.add(tuple(int(p) for p in marker.name.split(".")[1:]))
         return done
 
-    def _arrays(self):
-        """The ``OwnFiles`` store and the zarr arrays of every output (opened once)."""
-        if self._zarr is None:
-            self._zarr = open_arrays(self.path, tuple(self.spec.outputs), read_only=False)
-        return self._zarr
+    def _encoders(self) -> dict | None:
+        """name -> (little-endian dtype, zstd codec) when every output's codec chain is
+        zarr's ``bytes`` + ``zstd`` (as this module creates them), so chunks can be
+        encoded here and written in one pass; None: write through zarr instead."""
+        if not hasattr(self, "_encoder_table"):
+            self._encoder_table = direct_encoders(self.path, chunk_outputs(self.spec.outputs))
+            self._codec = next(iter(self._encoder_table.values()))[1] if self._encoder_table else None
+        return self._encoder_table
 
     def write_chunk(self, index: Sequence[int], slices: Sequence[slice], data: dict) -> None:
-        """Write one chunk's arrays through zarr, make them durable, then mark the chunk
-        done with the SHA-256 of each of its files.
+        """Write one chunk's arrays, make them durable, then mark the chunk done with the
+        SHA-256 of each of its files.
 
         Raises
         ------
         ValueError
             A symbolic link on the way of a chunk file, or a file-system error.
         """
-        key = chunk_key(index).as_posix()
+        key = chunk_key(index)
         with os_errors("write to the store", self.path, "the finished chunks are kept: continue with --resume"):
-            files, arrays = self._arrays()
-            hashes = {}
-            for name, values in data.items():
-                files.written.pop(f"{name}/{key}", None)
-                arrays[name][tuple(slices)] = values
-                hashes[name] = files.written.get(f"{name}/{key}")
+            for name in data:
+                link = links_on_the_way(self.path, Path(name) / key)
+                if link is not None:
+                    raise ValueError(f"{str(link)!r} is a symbolic link inside the store: segslip never writes "
+                                     "through one; remove it and continue with --resume")
+            if self._encoders() is None:
+                raise ValueError(f"the store {str(self.path)!r} was not laid out by this segslip (its arrays use "
+                                 "other codecs): recompute it with --overwrite")
+            hashes = {name: self._write_encoded(name, key, values) for name, values in data.items()}
             # one durable sync for the whole chunk, before its marker exists: the marker
             # itself becomes durable with the next chunk's sync (if a crash loses it, the
             # chunk is recomputed; a marker can never be durable before its data)
@@ -245,6 +254,14 @@ class SweepStore:
                       "chunk_shape": list(self.chunk_shape), "files": hashes}
             write_new(self.path / BOOKKEEPING / "done" / chunk_name(index), json.dumps(marker).encode(),
                       durable=False)
+
+    def _write_encoded(self, name: str, key: Path, values: np.ndarray) -> str:
+        """Encode one chunk (``encode_chunk``), write it atomically, return its SHA-256."""
+        payload = encode_chunk(values, self.chunk_shape, output_table(name)[0], self._codec)
+        chunk_file = self.path / name / key
+        chunk_file.parent.mkdir(parents=True, exist_ok=True)
+        write_new(chunk_file, payload, durable=False)
+        return hashlib.sha256(payload).hexdigest()
 
     def is_complete(self) -> bool:
         """Whether the ``complete`` marker is there."""
@@ -270,24 +287,38 @@ class SweepStore:
             found = "; ".join((report.bad_chunks + report.problems)[:3])
             raise ValueError(f"the store {str(self.path)!r} failed verification after writing ({found}): continue "
                              "with --resume")
-        return self._read_whole("status")
+        return self._read_whole("status", chunk_blocks(self.spec.shape, self.chunk_shape))
 
     def _write_index(self, index_function: Callable) -> None:
-        files, arrays = self._arrays()
-        inputs = {name: self._read_whole(name) for name in ("cost_of_locomotion", "mobility", "eigenvalue")}
+        link = links_on_the_way(self.path, Path("performance_index") / "c")
+        if link is not None:
+            raise ValueError(f"{str(link)!r} is a symbolic link inside the store: segslip never writes through one")
+        if self._encoders() is None:
+            raise ValueError(f"the store {str(self.path)!r} was not laid out by this segslip: recompute it with "
+                             "--overwrite")
+        blocks = chunk_blocks(self.spec.shape, self.chunk_shape)
+        inputs = {name: self._read_whole(name, blocks) for name in ("cost_of_locomotion", "mobility", "eigenvalue")}
         values = np.asarray(index_function(inputs), dtype=float)
-        keys = [f"{GRID_OUTPUT}/{chunk_key(index).as_posix()}"
-                for index, _ in chunk_blocks(self.spec.shape, self.chunk_shape)]
-        for key in keys:
-            files.written.pop(key, None)
-        arrays[GRID_OUTPUT][...] = values
+        files = {}
+        for index, slices in blocks:
+            relative = Path(GRID_OUTPUT) / chunk_key(index)
+            (self.path / relative).parent.mkdir(parents=True, exist_ok=True)
+            files[str(relative)] = self._write_encoded(GRID_OUTPUT, chunk_key(index), values[slices])
         sync_filesystem(self.path)  # the index and the last chunk's marker, before "complete"
-        write_new(self.path / BOOKKEEPING / "complete",
-                  json.dumps({"files": {key: files.written.get(key) for key in keys}}, indent=0).encode())
+        write_new(self.path / BOOKKEEPING / "complete", json.dumps({"files": files}, indent=0).encode())
 
-    def _read_whole(self, name: str) -> np.ndarray:
+    def _read_whole(self, name: str, blocks) -> np.ndarray:
         """A whole output array from its verified chunk files."""
-        return read_whole(self._arrays()[1][name], self.spec.shape, output_table(name)[0])
+        if self._encoders() is None:
+            raise ValueError(f"the store {str(self.path)!r} was not laid out by this segslip: recompute it with "
+                             "--overwrite")
+        dtype = output_table(name)[0]
+        out = np.full(self.spec.shape, fill_value(dtype), dtype=dtype)
+        for index, slices in blocks:
+            chunk = decode_chunk(read_plain(self.path / name / chunk_key(index)), self.chunk_shape, dtype,
+                                 self._codec)
+            out[slices] = chunk[tuple(slice(0, s.stop - s.start) for s in slices)]
+        return out
 
     def close(self) -> None:
         """Release the lock (the store stays as it is)."""
@@ -320,9 +351,10 @@ def _forget_chunk(root: Path, index: Sequence[int], names: Sequence[str]) -> Non
 def _write_empty(folder: Path, spec: SweepSpec, chunk_shape: tuple) -> None:
     """Metadata, coordinates and bookkeeping of an empty store in ``folder`` (whose
     ``_segslip`` already holds the lock and the identity marker), then spec.json."""
-    write_layout(folder, spec, chunk_shape, BOOKKEEPING)
+    write_layout(folder, spec, chunk_shape, _GROUP_JSON)
     bookkeeping = folder / BOOKKEEPING
     (bookkeeping / "done").mkdir()
+    write_new(bookkeeping / "zarr.json", json.dumps(_GROUP_JSON).encode(), durable=False)
     files = {}
     for item in sorted(folder.rglob("*")):
         relative = item.relative_to(folder)
