@@ -128,3 +128,34 @@ def test_light_modules_load_no_numerics(module):
             "if m in sys.modules]; print(heavy)")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "[]"
+
+
+#: import name -> its distribution, where the two differ
+_DISTRIBUTIONS = {"PIL": "pillow", "tomli_w": "tomli-w", "lazy_loader": "lazy-loader", "distributed": "dask"}
+
+
+def test_every_third_party_import_is_a_declared_dependency():
+    """Route: each module's syntax tree (every ``import``, at any depth) against the
+    ``dependencies`` of ``pyproject.toml``, read with tomllib; the standard library by
+    ``sys.stdlib_module_names``."""
+    import re
+    import tomllib
+
+    project = tomllib.loads((PACKAGE_DIR.parents[1] / "pyproject.toml").read_text())["project"]
+    declared = {re.split(r"[<>=!~\[ ;]", d, maxsplit=1)[0].lower() for d in project["dependencies"]}
+    missing = set()
+    for path in PACKAGE_DIR.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names = [node.module]
+            else:
+                continue
+            for name in names:
+                top = name.split(".")[0]
+                if top == "segslip" or top in sys.stdlib_module_names or top == "__future__":
+                    continue
+                if _DISTRIBUTIONS.get(top, top).lower() not in declared:
+                    missing.add(f"{top} ({path.relative_to(PACKAGE_DIR)})")
+    assert sorted(missing) == []
