@@ -401,7 +401,11 @@ def test_ctrl_c_prints_one_line_and_keeps_finished_chunks(tmp_path, spec_path, r
 def test_store_is_plain_zarr_read_by_zarr_and_xarray(tmp_path, spec_path, reference):
     """Route: the zarr library's own decoder and xarray's plain ``open_zarr`` (no
     consolidated-metadata warning) read the hand-written layout, edge chunks included
-    (chunks of 3 over an axis of 4), equal to the in-memory run."""
+    (chunks of 3 over an axis of 4), equal to the in-memory run: values, dtypes,
+    dimension names, coordinates and every attribute (the spec and options that made the
+    result), root and per array; and each chunk file's SHA-256, recomputed here by
+    hashlib, is the one its done-marker records."""
+    import hashlib
     import warnings
 
     import xarray as xr
@@ -409,17 +413,74 @@ def test_store_is_plain_zarr_read_by_zarr_and_xarray(tmp_path, spec_path, refere
 
     store = tmp_path / "store.zarr"
     run_sweep(load_spec(spec_path), store, workers=1, chunk_size=3, progress=False)
-    group = zarr.open_group(store, mode="r")
-    for name in OUTPUTS:
-        assert group[name].dtype == reference[name].dtype, name
-        assert np.array_equal(group[name][...], reference[name].values, equal_nan=True), name
+    group = zarr.open_group(store, mode="r", zarr_format=3)
+    assert dict(group.attrs) == reference.attrs  # the spec, every option, the version, the status table
+    for name in list(reference.data_vars) + list(reference.coords):
+        array = group[name]
+        assert array.dtype == reference[name].dtype, name
+        assert np.array_equal(array[...], reference[name].values, equal_nan=True), name
+        assert tuple(array.metadata.dimension_names) == reference[name].dims, name
+        assert {k: v for k, v in array.attrs.items() if k != "_FillValue"} == reference[name].attrs, name
+    for marker in (store / BOOKKEEPING / "done").iterdir():
+        index = marker.name.split(".")[1:]
+        for name, recorded in json.loads(marker.read_text())["files"].items():
+            assert hashlib.sha256((store / name / "c" / Path(*index)).read_bytes()).hexdigest() == recorded
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         with xr.open_zarr(store) as plain:
             plain = plain.load()
             _identical(reference, plain)
+            assert plain.attrs == reference.attrs
             assert open_store(store).identical(plain)  # segslip's own decoder: same values, coords, attributes
             assert json.loads(plain.attrs["options"])["damping_ratio"] == 0.1  # settings by their options names
+
+
+def _read_through_explore(store):
+    from segslip.explore._plane import open_plane
+
+    return open_plane(store)
+
+
+#: every route by which segslip reads a finished store; each must refuse a damaged one
+READERS = {
+    "open_store": open_store,
+    "segslip verify": lambda store: _raise_on_exit(["verify", store]),
+    "segslip plot sweep": lambda store: _raise_on_exit(["plot", "sweep", store, "cost_of_locomotion", "-o",
+                                                        store.parent / "map.png"]),
+    "segslip explore (open_plane)": _read_through_explore,
+}
+
+
+def _raise_on_exit(args):
+    result = _invoke(args)
+    if result.exit_code != 0:
+        raise ValueError(result.output)
+    return result
+
+
+@pytest.mark.parametrize("reader", sorted(READERS))
+@pytest.mark.parametrize("damage", sorted(DAMAGE))
+def test_a_damaged_chunk_is_refused_by_every_reader(tmp_path, finished, reader, damage):
+    """Route: the test damages one chunk file (which zarr itself would read as fill
+    values or as other numbers); every reader refuses the store, naming the chunk or
+    verify, and the plot path draws nothing."""
+    store = _copy(finished, tmp_path)
+    chunk_file, marker = _a_chunk_file(store)
+    DAMAGE[damage](chunk_file)
+    with pytest.raises(ValueError, match=f"{marker}|NOT OK|segslip verify"):
+        READERS[reader](store)
+    assert not (tmp_path / "map.png").exists()
+
+
+def test_the_dataset_of_a_sweep_is_verified_when_it_is_read(tmp_path, spec_path):
+    """Route: ``run_sweep`` into a store returns its Dataset to be read later; a chunk
+    the test damages before that read is refused rather than loaded."""
+    store = tmp_path / "store.zarr"
+    run = run_sweep(load_spec(spec_path), store, workers=1, chunk_size=CHUNK, progress=False)
+    chunk_file, marker = _a_chunk_file(store)
+    _flip(chunk_file)
+    with pytest.raises(ValueError, match=marker):
+        run.dataset
 
 
 def test_new_store_on_the_current_folder_is_refused(tmp_path, spec_path, monkeypatch):
