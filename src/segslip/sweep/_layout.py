@@ -2,9 +2,14 @@
 metadata of every array (``zarr.json``, as xarray writes it: dimension names, the
 ``_FillValue`` attribute of float arrays, ``bytes`` + ``zstd`` codecs), consolidated
 metadata in the root, and chunk encoding (padded to the full chunk shape, little-endian
-bytes, zstd). Any Zarr v3 reader (``xarray.open_zarr``, ``zarr.open_group``) reads it;
-writing it directly keeps store creation and each chunk write to one pass of plain
-file writes.
+bytes, zstd). Any Zarr v3 reader (``xarray.open_zarr``, ``zarr.open_group``) reads it.
+
+Written here rather than through zarr-python: zarr's per-call machinery (an event-loop
+round trip and thread hand-offs for every array write and read) costs several times what
+the rest of a store costs a sweep, far over the 10 % of a sweep the store may take;
+``benchmarks/bench_store.py`` times both routes on the same chunks, and checks that they
+write the same chunk bytes. Writing directly keeps store creation and each chunk write
+to one pass of plain file writes.
 """
 
 from __future__ import annotations
@@ -16,8 +21,8 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from ._outputs import coordinates, dataset_attributes, fill_value, outputs_for
-from ._files import write_new
+from ._files import read_json, write_new
+from ._outputs import coordinates, dataset_attributes, fill_value, output_table, outputs_for
 
 if TYPE_CHECKING:
     from ._spec import SweepSpec
@@ -101,3 +106,29 @@ def write_layout(folder: Path, spec: SweepSpec, chunk_shape: Sequence[int], grou
                                       "metadata": dict(sorted(nodes.items()))},
             "node_type": "group"}
     write_new(folder / "zarr.json", json.dumps(root, indent=2).encode(), durable=False)
+
+
+def direct_encoders(path: Path, names: Sequence[str]) -> dict | None:
+    """name -> (little-endian dtype, zstd codec) of the arrays ``names`` of the store at
+    ``path``, read from each one's zarr.json, when every one has this module's codec chain
+    (little-endian bytes + zstd) and its output's dtype; else None (such a store is
+    refused rather than written or decoded with the wrong codec)."""
+    from numcodecs import Zstd
+
+    table = {}
+    for name in names:
+        try:
+            meta = read_json(path / name / "zarr.json", "array metadata")
+            dtype = output_table(name)[0]
+        except (ValueError, OSError):
+            return None
+        codecs = meta.get("codecs", [])
+        if len(codecs) != 2 or codecs[0].get("name") != "bytes" or codecs[1].get("name") != "zstd":
+            return None
+        endian = codecs[0].get("configuration", {}).get("endian", "little")
+        config = codecs[1].get("configuration", {})
+        if endian != "little" or meta.get("data_type") != dtype:
+            return None
+        table[name] = (np.dtype(dtype).newbyteorder("<"),
+                       Zstd(level=int(config.get("level", 0)), checksum=bool(config.get("checksum", False))))
+    return table
