@@ -81,9 +81,13 @@ def test_resume_with_another_spec_is_refused(tmp_path, spec_path):
         run_sweep(load_spec(other), store, resume=True, progress=False)
     result = CliRunner().invoke(app, ["sweep", str(other), "--out", str(store), "--resume"])
     assert result.exit_code == 2 and "different spec" in result.stderr and "axes.knee_angle" in result.stderr
+    # a refusal that names --overwrite says what it deletes: the finished chunks, counted
+    # here from their markers
+    assert f"--overwrite (which deletes the store and its {len(before)} finished chunks)" in result.stderr
     # an existing store is never silently replaced
     result = CliRunner().invoke(app, ["sweep", str(spec_path), "--out", str(store)])
     assert result.exit_code == 2 and "--resume" in result.stderr
+    assert f"--overwrite (which deletes the store and its {len(before)} finished chunks)" in result.stderr
     assert sorted(p.name for p in _markers(store)) == before
 
 

@@ -95,9 +95,6 @@ def _refuse_early(spec, out, resume: bool, overwrite: bool, chunk_size: int) -> 
     """The store checks that need no computation, before any worker starts."""
     if resume and overwrite:
         raise ValueError("give either --resume or --overwrite, not both")
-    if out.exists() and not resume and not overwrite:
-        raise ValueError(f"the store {str(out)!r} already exists: continue it with --resume, or replace it "
-                         "with --overwrite")
     from ..sweep import check_target
 
     check_target(out, spec, resume=resume, overwrite=overwrite)  # reads only: takes no lock, writes nothing

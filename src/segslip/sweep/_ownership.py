@@ -39,6 +39,19 @@ STORE_FORMAT = 2
 _BOOK_FILES = {"zarr.json", IDENTITY, "spec.json", "lock", "complete"}
 #: a done-marker's name (``chunk_name``)
 CHUNK_MARKER = re.compile(r"^c(\.\d+)*$")
+
+
+def overwrite_hint(path) -> str:
+    """``--overwrite`` as a refusal may suggest it: with what it throws away, the store
+    and its finished chunks (counted from their markers), so no one is told to delete
+    finished work without being told so."""
+    done = Path(path) / BOOKKEEPING / "done"
+    try:
+        count = sum(1 for marker in done.iterdir() if CHUNK_MARKER.match(marker.name)) if done.is_dir() else 0
+    except OSError:
+        count = 0
+    return (f"--overwrite (which deletes the store and its {count} finished chunk{'s' if count != 1 else ''})"
+            if count else "--overwrite (which deletes the store)")
 _PARTIAL = re.compile(r"^[\w]+\.[0-9a-f]{32}\.partial$")  # zarr's LocalStore's own atomic-write temporaries
 NEW_PREFIX = ".segslip-new-"
 _OLD_PREFIX = ".segslip-old-"
@@ -290,7 +303,7 @@ def swap_into_place(building: Path, path: Path, replace: bool) -> None:
         except OSError as error:
             if path.exists() and (path.is_dir() and any(path.iterdir())):
                 raise StoreTaken(f"the store {str(path)!r} already exists: continue it with --resume, or replace "
-                                 "it with --overwrite") from None
+                                 f"it with {overwrite_hint(path)}") from None
             raise error
     fsync_path(path.parent)
 

@@ -40,8 +40,8 @@ from ._files import links_on_the_way, os_errors, read_plain, sha256_of, sync_fil
 from ._layout import chunk_key, decode_chunk, direct_encoders, encode_chunk, write_layout
 from ._outputs import GRID_OUTPUT, chunk_outputs, fill_value, output_table
 from ._ownership import (BOOKKEEPING, CHUNK_MARKER, IDENTITY, NEW_PREFIX, STORE_FORMAT, StoreTaken, check_removable,
-                         chunk_name, leftover_temporaries, plain_path, print_notice, refuse_cwd, refuse_odd_path,
-                         release_lock, remove_stale_siblings, swap_into_place, take_lock)
+                         chunk_name, leftover_temporaries, overwrite_hint, plain_path, print_notice, refuse_cwd,
+                         refuse_odd_path, release_lock, remove_stale_siblings, swap_into_place, take_lock)
 from ._verify import check_files, chunk_problem, complete_problems, read_spec_file, verify_store
 
 if TYPE_CHECKING:  # type hints only: reading a store needs no leg model
@@ -114,7 +114,7 @@ class SweepStore:
         if path.exists() and any(path.iterdir()):
             if not overwrite:
                 raise StoreTaken(f"the store {str(path)!r} already exists: continue it with --resume, or replace "
-                                 "it with --overwrite")
+                                 f"it with {overwrite_hint(path)}")
             check_removable(path, "overwrite")
             old_lock = take_lock(path / BOOKKEEPING / "lock", path, print_notice)
         try:
@@ -190,11 +190,11 @@ class SweepStore:
         done_dir = self.path / BOOKKEEPING / "done"
         if not done_dir.is_dir():
             raise ValueError(f"the store {str(self.path)!r} lost its {BOOKKEEPING}/done folder, so no finished "
-                             "chunk can be trusted: recompute it with --overwrite")
+                             f"chunk can be trusted: recompute it with {overwrite_hint(self.path)}")
         metadata = check_files(self.path, info.get("files", {}))
         if metadata:
             raise ValueError(f"the store {str(self.path)!r} has corrupt metadata ({'; '.join(metadata[:3])}): "
-                             "recompute it with --overwrite")
+                             f"recompute it with {overwrite_hint(self.path)}")
         complete_ok = True
         names = chunk_outputs(self.spec.outputs)
         for index, _ in chunk_blocks(self.spec.shape, self.chunk_shape):
@@ -242,7 +242,7 @@ class SweepStore:
                                      "through one; remove it and continue with --resume")
             if self._encoders() is None:
                 raise ValueError(f"the store {str(self.path)!r} was not laid out by this segslip (its arrays use "
-                                 "other codecs): recompute it with --overwrite")
+                                 f"other codecs): recompute it with {overwrite_hint(self.path)}")
             hashes = {name: self._write_encoded(name, key, values) for name, values in data.items()}
             # one durable sync for the whole chunk, before its marker exists: the marker
             # itself becomes durable with the next chunk's sync (if a crash loses it, the
@@ -295,7 +295,7 @@ class SweepStore:
             raise ValueError(f"{str(link)!r} is a symbolic link inside the store: segslip never writes through one")
         if self._encoders() is None:
             raise ValueError(f"the store {str(self.path)!r} was not laid out by this segslip: recompute it with "
-                             "--overwrite")
+                             f"{overwrite_hint(self.path)}")
         blocks = chunk_blocks(self.spec.shape, self.chunk_shape)
         inputs = {name: self._read_whole(name, blocks) for name in ("cost_of_locomotion", "mobility", "eigenvalue")}
         values = np.asarray(index_function(inputs), dtype=float)
@@ -311,7 +311,7 @@ class SweepStore:
         """A whole output array from its verified chunk files."""
         if self._encoders() is None:
             raise ValueError(f"the store {str(self.path)!r} was not laid out by this segslip: recompute it with "
-                             "--overwrite")
+                             f"{overwrite_hint(self.path)}")
         dtype = output_table(name)[0]
         out = np.full(self.spec.shape, fill_value(dtype), dtype=dtype)
         for index, slices in blocks:
@@ -409,7 +409,7 @@ def check_target(path, spec: SweepSpec, *, resume: bool = False, overwrite: bool
         return
     if not resume and not overwrite:
         raise ValueError(f"the store {str(path)!r} already exists: continue it with --resume, or replace it with "
-                         "--overwrite")
+                         f"{overwrite_hint(path)}")
     check_removable(path, "resume into" if resume else "overwrite")
     if resume:
         info = read_spec_file(path)
@@ -417,4 +417,4 @@ def check_target(path, spec: SweepSpec, *, resume: bool = False, overwrite: bool
             differences = _differences(info.get("spec", {}), json.loads(spec.canonical_json()))
             raise ValueError(f"the store {str(path)!r} was made from a different spec (hash "
                              f"{str(info.get('spec_hash'))[:12]} vs {spec.spec_hash()[:12]}; differs in "
-                             f"{differences}): refusing to resume; use another --out or --overwrite")
+                             f"{differences}): refusing to resume; use another --out, or {overwrite_hint(path)}")

@@ -94,7 +94,7 @@ def read_spec_file(path: Path) -> dict:
         count = len([m for m in done.iterdir() if CHUNK_MARKER.match(m.name)]) if done.is_dir() else 0
         raise ValueError(f"the store {str(path)!r} lost its spec ({BOOKKEEPING}/spec.json), so its {count} finished "
                          "chunks cannot be matched to a spec: put spec.json back, or recompute the store with "
-                         "--overwrite") from None
+                         "--overwrite, which deletes them") from None
     missing = {"spec", "spec_hash", "shape", "chunk_shape"} - set(info)
     if missing:
         raise ValueError(f"the store's spec file {str(spec_file)!r} is corrupt (missing {sorted(missing)})")
