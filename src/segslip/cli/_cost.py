@@ -11,7 +11,7 @@ import typer
 
 from ._given import number_list, with_options
 from ._group import add_command
-from ._options import JsonOpt
+from ._options import ROBOT, SI_GAIT, JsonOpt
 
 _LEG_OPTIONS = ("leg", "stiffness", "segment_ratio", "knee_angle", "p1", "p2", "normalization", "damping")
 _DEFAULT_ZETAS = "0.02,0.05,0.1,0.2"
@@ -22,16 +22,31 @@ def _shown(value) -> str:
     return "-" if value is None else (f"{value:.6g}" if isinstance(value, float) else str(value))
 
 
-def _print_rows(rows: list[dict], leg, given) -> None:
-    typer.echo(f"# leg {leg.kind}, r = {leg.stiffness:g}, apex height {given.get('height'):g}, "
-               f"speed {given.get('speed'):g}, ground zeta {given.get('ground_damping_ratio'):g}")
-    typer.echo("# relative_error = (e*_passive - e_actuated) / e_actuated")
-    header = ("zeta", "rg/r", "status", "e*_passive", "e_actuated", "rel_error", "d_angle_deg")
+def _si(robot, value, quantity):
+    return None if value is None else robot.to_si(value, quantity)
+
+
+def _print_rows(rows: list[dict], leg, given, speed: float, height: float, robot=None) -> None:
+    typer.echo(f"# leg {leg.kind}, r = {leg.stiffness:g}, apex height {height:g}, speed {speed:g}, "
+               f"ground zeta {given.get('ground_damping_ratio'):g}")
+    if robot is not None:
+        typer.echo(f"# robot: mass {robot.mass:g} kg, leg length {robot.leg_length:g} m, leg stiffness "
+                   f"{robot.leg_stiffness:g} N/m; apex {robot.to_si(height, 'length'):.4g} m, "
+                   f"{robot.to_si(speed, 'speed'):.4g} m/s")
+    typer.echo("# relative_error = (e*_passive - e_actuated) / e_actuated; work per stride and mean power of "
+               "the actuator" + (" [J], [W]" if robot is not None else " [m g l0], [m g sqrt(g l0)]"))
+    header = ("zeta", "rg/r", "status", "e*_passive", "e_actuated", "rel_error", "d_angle_deg", "work", "power")
     typer.echo("  ".join(f"{h:>12}" for h in header))
+    work, power = ("actuator_work_j", "mean_actuator_power_w") if robot is not None else ("actuator_work",
+                                                                                          "mean_actuator_power")
     for row in rows:
         values = (row["zeta"], row["ground_stiffness_ratio"], row["status"], row["passive_cost"],
-                  row["actuated_cost"], row["relative_error"], row["touchdown_angle_shift_deg"])
+                  row["actuated_cost"], row["relative_error"], row["touchdown_angle_shift_deg"], row[work],
+                  row[power])
         typer.echo("  ".join(f"{_shown(v):>12}" for v in values))
+    failed = [row for row in rows if row["status"] != "ok"]
+    for row in failed:
+        typer.echo(f"# zeta {row['zeta']:g}, rg/r {row['ground_stiffness_ratio']:g}: {row['status']}: {row['reason']}")
 
 
 @contextmanager
@@ -75,7 +90,7 @@ def case_progress(total: int, enabled: bool | None = None) -> Iterator:
         yield progress
 
 
-@with_options(*_LEG_OPTIONS, "ground_damping_ratio", "height", "speed")
+@with_options(*_LEG_OPTIONS, "ground_damping_ratio", "height", "speed", *ROBOT, *SI_GAIT)
 def check_passive_command(
     given,
     zetas: Annotated[str, typer.Option("--zetas", metavar="LIST", help="Leg damping ratios, comma-separated, each "
@@ -88,7 +103,11 @@ def check_passive_command(
 ) -> None:
     """Passive estimate e* vs the actuator work per distance of the real lossy gait
     (damper and ground in the dynamics): relative error by damping ratio and ground
-    stiffness. A progress bar on stderr when it is a terminal.
+    stiffness, each row's actuator work per stride and mean actuator power, and the
+    reason of every row that is not ok. With a robot (--mass --leg-length
+    --leg-stiffness, optional --gravity) the apex may be given in SI (--speed-mps,
+    --height-m), r follows from the robot, and the work [J] and power [W] are in SI. A
+    progress bar on stderr when it is a terminal.
 
     \f
     Parameters
@@ -113,17 +132,23 @@ def check_passive_command(
     leg = given.leg()  # validates every leg option; the table rebuilds it at each damping ratio
     options = {key: tuple(value) if isinstance(value, list) else value for key, value in leg.to_dict().items()
                if key not in ("kind", "stiffness", "damping_ratio", "damper")}
+    speed, height = given.model_value("speed"), given.model_value("height")  # --speed-mps/--height-m converted
+    robot = given.robot()
     with case_progress(len(damping_ratios) * len(ground_stiffness_ratios)) as progress:
         rows = passive_check_table(leg.kind, leg.stiffness, damping_ratios, ground_stiffness_ratios,
-                                   given.get("ground_damping_ratio"), given.get("speed"), given.get("height"),
-                                   progress=progress, **options)
+                                   given.get("ground_damping_ratio"), speed, height, progress=progress, **options)
+    if robot is not None:
+        rows = [{**row, "actuator_work_j": _si(robot, row["actuator_work"], "energy"),
+                 "mean_actuator_power_w": _si(robot, row["mean_actuator_power"], "power")} for row in rows]
     if as_json:
-        typer.echo(json.dumps({"rows": rows, "options": {"leg": leg.kind, "stiffness": leg.stiffness,
-                                                          "ground_damping_ratio": given.get("ground_damping_ratio"),
-                                                          "speed": given.get("speed"),
-                                                          "height": given.get("height"), **options}}, indent=2))
+        data = {"rows": rows, "options": {"leg": leg.kind, "stiffness": leg.stiffness,
+                                          "ground_damping_ratio": given.get("ground_damping_ratio"), "speed": speed,
+                                          "height": height, **options}}
+        if robot is not None:
+            data["robot"] = robot.settings()
+        typer.echo(json.dumps(data, indent=2))
         return
-    _print_rows(rows, leg, given)
+    _print_rows(rows, leg, given, speed, height, robot)
 
 
 def register(app: typer.Typer) -> None:

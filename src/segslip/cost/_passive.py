@@ -404,8 +404,12 @@ def passive_check(leg, speed: float = 1.6, height: float = 1.05, ground: Ground 
     found = periodic_actuated_gait(leg, speed, height, ground, (passive_angle, gain0), integrator)
     if found is None or found[3] > tolerance:
         status = Status.NOT_CONVERGED
+        eigenvalue = getattr(passive, "eigenvalue", None)
+        start = f"; searched from the passive gait at {passive_angle:.4g} deg" + (
+            f" (eigenvalue {eigenvalue:.4g}, far from self-stable)"
+            if eigenvalue is not None and abs(eigenvalue) > 2.0 else "")
         return PassiveCheck(status.value, "the actuated lossy gait did not become periodic"
-                            + ("" if found is None else f" (residual {found[3]:.3g})"),
+                            + ("" if found is None else f" (residual {found[3]:.3g})") + start,
                             record.cost_of_locomotion, None, None, passive_angle, None, None,
                             None if found is None else found[3], None, inputs, options)
     angle, gain, stride_result, miss = found
@@ -446,7 +450,10 @@ def passive_check_table(kind: str = "straight", stiffness: float = 20.0,
     Returns
     -------
     list of dict
-        One row per (zeta, ground stiffness ratio).
+        One row per (zeta, ground stiffness ratio), with the status's ``reason``, and
+        for the actuated gait its ``actuator_work`` per stride [m g l0], ``stride_time``
+        [sqrt(l0/g)] and ``mean_actuator_power`` (their ratio, [m g sqrt(g l0)]); None
+        where there is no actuated gait.
 
     Examples
     --------
@@ -461,11 +468,15 @@ def passive_check_table(kind: str = "straight", stiffness: float = 20.0,
             leg = leg_class(kind)(stiffness=stiffness, damping_ratio=float(zeta), **leg_options)
             ground = Ground(stiffness_ratio=float(ratio), damping_ratio=ground_damping_ratio)
             result = passive_check(leg, speed, height, ground, integrator=integrator)
+            stride = result.actuated or {}
             rows.append({"zeta": float(zeta), "ground_stiffness_ratio": float(ratio), "status": result.status,
-                         "passive_cost": result.passive_cost, "actuated_cost": result.actuated_cost,
-                         "relative_error": result.relative_error,
+                         "reason": result.reason, "passive_cost": result.passive_cost,
+                         "actuated_cost": result.actuated_cost, "relative_error": result.relative_error,
                          "touchdown_angle_shift_deg": None if result.actuated_touchdown_angle_deg is None
-                         else result.actuated_touchdown_angle_deg - result.passive_touchdown_angle_deg})
+                         else result.actuated_touchdown_angle_deg - result.passive_touchdown_angle_deg,
+                         "actuator_work": stride.get("actuator_work"), "stride_time": stride.get("stride_time"),
+                         "mean_actuator_power": None if not stride.get("stride_time")
+                         else stride["actuator_work"] / stride["stride_time"]})
             if progress is not None:
                 progress(len(rows), len(damping_ratios) * len(ground_stiffness_ratios), rows[-1])
     return rows
