@@ -46,7 +46,7 @@ leg_values = st.fixed_dictionaries({
 })
 apex = st.tuples(_typical_or_extreme(st.floats(0.9, 1.5), _log_uniform(-6, 3)),
                  _typical_or_extreme(st.floats(0.5, 4.0), st.floats(0.0, 50.0)),
-                 _typical_or_extreme(st.floats(10.0, 40.0), st.floats(0.0, 89.999)))
+                 _typical_or_extreme(st.floats(10.0, 40.0), st.floats(-89.999, 89.999)))
 
 
 def _accepted(values):

@@ -78,11 +78,12 @@ def test_default_call_refuses_what_the_general_route_refuses():
     leg = StraightLeg(20.0)
     cases = [("straight", 1.05, 1.6, 25.0, None), (leg, 1.05, 1.6, 25.0, 100.0), ("straight", 0.0, 1.6, 25.0, 100.0),
              (leg, 0.0, 1.6, 25.0, None), (leg, math.nan, 1.6, 25.0, None), (leg, 1.05, -1.0, 25.0, None),
-             (leg, 1.05, 1.6, 90.0, None), (leg, 1.05, 1.6, -5.0, None), (leg, True, 1.6, 25.0, None),
+             (leg, 1.05, 1.6, 90.0, None), (leg, 1.05, 1.6, -90.0, None), (leg, True, 1.6, 25.0, None),
              (leg, "1.05", 1.6, 25.0, None), (leg, 1.05, np.array([1.6, 1.7]), 25.0, None),
              (leg, 1.05, 1.6, math.inf, Ground()), (leg, math.inf, 1.6, 25.0, None),
              (leg, np.float64(0.0), 1.6, 25.0, None), (leg, 1.05, np.float64(-1.0), 25.0, None),
-             (leg, 1.05, 1.6, np.float64(90.0), None), (leg, 1.05, 1.6, np.float64(math.nan), None),
+             (leg, 1.05, 1.6, np.float64(90.0), None), (leg, 1.05, 1.6, np.float64(-90.0), None),
+             (leg, 1.05, 1.6, np.float64(math.nan), None),
              (leg, np.float32(-1.0), 1.6, 25.0, None)]
     for case in cases:
         with pytest.raises(ValueError) as fast:

@@ -289,7 +289,8 @@ def test_bad_stride_inputs():
         (dict(height=float("nan")), "height"),
         (dict(speed=-1.0), "speed"),
         (dict(touchdown_angle=90.0), "touchdown_angle"),
-        (dict(touchdown_angle=-5.0), "touchdown_angle"),
+        (dict(touchdown_angle=-90.0), "touchdown_angle"),
+        (dict(touchdown_angle=float("nan")), "touchdown_angle"),
     ]
     for change, name in cases:
         args = {**RUNNING_APEX, **change}
@@ -303,3 +304,21 @@ def test_bad_stride_inputs():
         stride(leg, **RUNNING_APEX, backend="fortran")
     with pytest.raises(ValueError, match="rtol"):
         segslip.Tolerances(rtol=0.0)
+
+
+def test_negative_touchdown_angles_give_statuses():
+    """The foot behind the hip (a negative angle) is a stride like any other: it completes
+    or ends with a failure status. Where the hip moves away from the foot at touchdown
+    (l_dot > 0) the leg unloads at once and the hip still descends: liftoff_descending."""
+    leg = StraightLeg(20.0)
+    # l_dot at touchdown = speed sin|angle| - cos(angle) fall_time > 0 here
+    unloading = stride(leg, 0.99, 3.0, -10.0)
+    assert unloading.status == "liftoff_descending" and unloading.apex_height is None
+    # a slow runner with the foot behind: the spring pushes the hip forward and up
+    behind = stride(leg, 1.1, 0.3, -3.0)
+    assert behind.status == "ok" and behind.apex_speed > 0.3
+    assert behind.apex_height + 0.5 * behind.apex_speed ** 2 == pytest.approx(1.1 + 0.5 * 0.3 ** 2, abs=1e-9)
+    # the scipy reference route agrees
+    reference = stride(leg, 1.1, 0.3, -3.0, backend="scipy")
+    assert reference.status == "ok" and reference.apex_height == pytest.approx(behind.apex_height, abs=1e-8)
+    assert stride(leg, 0.99, 3.0, -10.0, backend="scipy").status == "liftoff_descending"

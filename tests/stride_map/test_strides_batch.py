@@ -68,7 +68,7 @@ def test_batch_strides_label_one_array_by_its_name_and_broadcast_xarray():
 @pytest.mark.parametrize("kwargs,message", [
     (dict(height=[1.0, -1.0], speed=1.6, touchdown_angle=27.0), r"height\[1\] must be in \(0, inf\)"),
     (dict(height=1.0, speed=[1.6, np.nan], touchdown_angle=27.0), r"speed\[1\] must be finite"),
-    (dict(height=1.0, speed=1.6, touchdown_angle=[27.0, 90.0]), r"touchdown_angle\[1\] must be in \[0, 90\)"),
+    (dict(height=1.0, speed=1.6, touchdown_angle=[27.0, 90.0]), r"touchdown_angle\[1\] must be in \(-90, 90\)"),
 ])
 def test_batch_strides_refuse_bad_values_by_name_and_index(kwargs, message):
     """Independent route: the documented message of the single call's checks, with the index."""

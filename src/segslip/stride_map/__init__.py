@@ -3,7 +3,7 @@ route and the scipy reference route, and the result record with its keys. Each n
 imported from the module that defines it."""
 
 from ._batch import STATUS_TABLE, STRIDE_FIELDS, broadcast_inputs, check_values, status_attributes, stride_fields, strides
-from ._checks import DEFAULT_TOLERANCES, Tolerances, check_apex, check_ground, check_leg, check_tolerances
+from ._checks import DEFAULT_TOLERANCES, TOUCHDOWN_ANGLE_RANGE, Tolerances, check_apex, check_ground, check_leg, check_tolerances
 from ._checks import core_parameters, packed_for
 from ._losses import cost_of_locomotion, ground_loss
 from ._records import DERIVED_FIELDS, KNEE_FIELDS, OK_FIELDS, REACHED_FIELDS, STRIDE_KEYS, ApexMap, StrideResult

@@ -20,7 +20,7 @@ from .._core import drivers
 from .._core import stance as st
 from ..model import Status, physical_codes
 from ..model import validate as check
-from ._checks import DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, packed_for
+from ._checks import DEFAULT_TOLERANCES, TOUCHDOWN_ANGLE_RANGE, Tolerances, check_ground, check_leg, packed_for
 from ._losses import cost_of_locomotion, ground_loss
 from ._records import DEGREE_FIELDS, DERIVED_FIELDS, KNEE_FIELDS, OK_FIELDS, REACHED_FIELDS, StrideResult
 
@@ -206,7 +206,7 @@ def strides(leg, *, height, speed, touchdown_angle, ground=None, tolerances: Tol
         The leg.
     height, speed, touchdown_angle : array_like
         Apex height [l0] (> 0), speed [sqrt(g l0)] (>= 0), touchdown angle [deg] in
-        [0, 90); they broadcast against each other (``broadcast_inputs``).
+        (-90, 90) (negative: the foot behind the hip); they broadcast against each other (``broadcast_inputs``).
     ground : Ground, optional
         The compliant ground (default ``Ground()``).
     tolerances : Tolerances, optional
@@ -244,7 +244,7 @@ def strides(leg, *, height, speed, touchdown_angle, ground=None, tolerances: Tol
                                                   "touchdown_angle": touchdown_angle})
     heights = check_values("height", flat["height"], 0.0, math.inf, low_open=True)
     speeds = check_values("speed", flat["speed"], 0.0, math.inf, low_open=False)
-    angles = check_values("touchdown_angle", flat["touchdown_angle"], 0.0, 90.0, low_open=False)
+    angles = check_values("touchdown_angle", flat["touchdown_angle"], *TOUCHDOWN_ANGLE_RANGE, low_open=True)
     p = packed_for(leg, ground, tolerances)
     out = np.empty((heights.size, st.N_OUT))
     kernel = drivers.stride_rows_parallel if parallel else drivers.stride_rows_serial

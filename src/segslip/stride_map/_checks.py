@@ -12,6 +12,10 @@ from .._core import legforce as core
 from ..model import Ground, leg_types
 from ..model import validate as check
 
+#: the touchdown angles a stride accepts [deg], both ends open: from the vertical, positive
+#: with the foot ahead of the hip, negative with it behind (docs/model.md "Bodies and phases")
+TOUCHDOWN_ANGLE_RANGE = (-90.0, 90.0)
+
 #: the loosest tolerance allowed for each (see ``Tolerances``: where the losses stay accurate)
 TOLERANCE_LIMITS = {"rtol": 1e-3, "atol": 1e-3, "loss_rtol": 1e-6, "loss_atol": 1e-10}
 
@@ -166,7 +170,8 @@ def check_apex(height: object, speed: object, touchdown_angle: object) -> tuple[
     speed : float
         Apex forward speed [sqrt(g l0)], >= 0.
     touchdown_angle : float
-        Leg angle from the vertical at touchdown [deg], in [0, 90).
+        Leg angle from the vertical at touchdown [deg], in (-90, 90) (``TOUCHDOWN_ANGLE_RANGE``;
+        negative: the foot behind the hip).
 
     Returns
     -------
@@ -185,15 +190,15 @@ def check_apex(height: object, speed: object, touchdown_angle: object) -> tuple[
     # the general checks, whose messages show what the user typed
     if type(height) in _FLOATS and type(speed) in _FLOATS and type(touchdown_angle) in _FLOATS:
         apex = float(height), float(speed), float(touchdown_angle)
-        if 0.0 < apex[0] <= _LARGEST and 0.0 <= apex[1] <= _LARGEST and 0.0 <= apex[2] < 90.0:
+        if 0.0 < apex[0] <= _LARGEST and 0.0 <= apex[1] <= _LARGEST and -90.0 < apex[2] < 90.0:
             return apex
     elif (type(height) in _PLAIN and type(speed) in _PLAIN and type(touchdown_angle) in _PLAIN
-            and 0.0 < height <= _LARGEST and 0.0 <= speed <= _LARGEST and 0.0 <= touchdown_angle < 90.0):
+            and 0.0 < height <= _LARGEST and 0.0 <= speed <= _LARGEST and -90.0 < touchdown_angle < 90.0):
         return float(height), float(speed), float(touchdown_angle)
     return (
         check.positive("height", height),
         check.non_negative("speed", speed),
-        check.in_range("touchdown_angle", touchdown_angle, 0.0, 90.0, low_open=False),
+        check.in_range("touchdown_angle", touchdown_angle, *TOUCHDOWN_ANGLE_RANGE),
     )
 
 

@@ -159,7 +159,8 @@ def stride(leg, height: float, speed: float, touchdown_angle: float, ground: Gro
     height, speed : float
         Apex height [l0] and forward speed [sqrt(g l0)].
     touchdown_angle : float
-        Leg angle from the vertical at touchdown [deg], foot ahead, in [0, 90).
+        Leg angle from the vertical at touchdown [deg], in (-90, 90): positive with the
+        foot ahead of the hip, negative with it behind.
     ground : Ground, optional
         The compliant ground; None means ``Ground()`` (docs/model.md defaults:
         ``rg = 100 r``, ``zeta_g = 0.5``, stored energy lost).
