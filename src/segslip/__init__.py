@@ -31,7 +31,7 @@ __getattr__, __dir__, _names = _lazy.attach(
                  "performance_index"],
         "gaits": ["FixedPoint", "GaitSearch", "GaitTable", "StabilityWindows", "eigenvalue_map", "family",
                   "fixed_point", "fixed_point_batch", "fixed_point_grid", "fixed_points", "search_fixed_points",
-                  "stability_windows"],
+                  "stability_windows", "viability"],
         "model": ["Ground", "LinearKneeLeg", "RotationalKneeLeg", "Robot", "Status", "StraightLeg", "build_ground",
                   "build_leg"],
         "stride_map": ["ApexMap", "StrideResult", "Tolerances", "si_stride", "stride", "strides"],

@@ -33,9 +33,10 @@ from ._result import FixedPoint, GaitSearch, _fixed_point_from_out, _no_fixed_po
 #: scan points of a search (a stride each), touchdown angles
 #: of a stability-window scan (each a fixed-point search)
 #: of a stability-window scan (each a fixed-point search); the scipy backend's scan (each
-#: point a solve_ivp stride, about a thousand times a compiled one); family steps per branch
+#: point a solve_ivp stride, about a thousand times a compiled one); family steps per branch;
+#: cells of a viability grid (a stride each, ~14 us on one core: 10^7 cells ~ 70 s on 2 cores)
 LIMITS = {"scan_points": 20_000, "stability_angles": 20_000, "scan_points_scipy": 200,
-          "max_points": check.MAX_FAMILY_POINTS}
+          "max_points": check.MAX_FAMILY_POINTS, "viability_cells": 10_000_000}
 
 
 def check_scan_points(scan_points, backend: str = "compiled") -> int:
