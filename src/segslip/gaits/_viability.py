@@ -56,8 +56,8 @@ def _grid(name: str, value, span: tuple[float, float], points: int, valid: tuple
     check_values(name, values, valid[0], valid[1], low_open=True, high_open=high_open)
     if values.size > 1 and not np.all(np.diff(values) > 0.0):
         i = int(np.argmax(~(np.diff(values) > 0.0)))
-        raise ValueError(f"{name} must be strictly increasing, got {name}[{i}] = {values[i]!r} "
-                         f"then {name}[{i + 1}] = {values[i + 1]!r}")
+        raise ValueError(f"{name} must be strictly increasing, got {name}[{i}] = {float(values[i])!r} "
+                         f"then {name}[{i + 1}] = {float(values[i + 1])!r}")
     return values
 
 
@@ -153,11 +153,14 @@ def viability_kernel(heights: np.ndarray, next_height: np.ndarray, failed: np.nd
 
     Examples
     --------
+    State 1 has no pair inside the grid, so state 0's pair (to 0.5, between states 0
+    and 1) and state 2's second pair (to 1.5) are not viable; state 2 holding still is.
+
     >>> heights = np.array([0.0, 1.0, 2.0])
-    >>> nxt = np.array([[0.5, 3.0], [1.5, 0.5], [np.nan, 2.0]])
+    >>> nxt = np.array([[0.5, np.nan], [2.5, np.nan], [2.0, 1.5]])
     >>> viable, sweeps = viability_kernel(heights, nxt, np.isnan(nxt))
     >>> viable.astype(int).tolist(), sweeps
-    ([[0, 0], [0, 0], [0, 1]], 3)
+    ([[0, 0], [0, 0], [1, 0]], 2)
     """
     n = heights.size
     with np.errstate(invalid="ignore"):
