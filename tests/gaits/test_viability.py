@@ -296,3 +296,12 @@ def test_serial_equals_parallel():
     serial = segslip.viability(leg, energy=ENERGY, heights=30, touchdown_angles=21, parallel=False)
     assert np.array_equal(parallel.next_height.values, serial.next_height.values, equal_nan=True)
     assert np.array_equal(parallel.status.values, serial.status.values)
+
+
+def test_the_model_page_states_the_rule():
+    from pathlib import Path
+
+    page = " ".join((Path(__file__).resolve().parents[2] / "docs" / "model.md").read_text().split())
+    for text in ("## Viability", "The **conservative rule** decides a next height",
+                 "it counts as viable only when both", "A next height outside \\([h_1, h_n]\\) is not viable"):
+        assert text in page, text
