@@ -15,7 +15,7 @@ import sys
 import typer
 
 from .._version import __version__
-from . import _cost, _gaits, _loads, _plots, _stride, _sweep
+from . import _cost, _gaits, _loads, _plots, _stride, _sweep, _viability
 from .._process import exit_code, install_signal_handlers, say_interrupted
 from ._options import SegslipGroup
 
@@ -38,7 +38,7 @@ def _root(version: bool = typer.Option(False, "--version", callback=_version_cal
 
 def _register_command_modules() -> None:
     # each concept's commands live beside it; this module owns only the app
-    for module in (_stride, _gaits, _cost, _loads, _sweep, _plots):
+    for module in (_stride, _gaits, _cost, _loads, _sweep, _plots, _viability):
         module.register(app)
     _register_plugins()
 

@@ -5,7 +5,7 @@ Modules: ``_style`` (palette, rc style, labels, figure creation, saving: ``save`
 ``save_all`` with one layout for several formats, size ``LIMITS``), ``_leg`` (the leg as
 drawn), ``_gait`` (``plot_gait``), ``_legs`` (``plot_legs``), ``_loads``
 (``plot_knee_angle_loads``), ``_family`` (``plot_family``, ``read_family``), ``_sweep``
-(``sweep_slice``, ``plot_sweep``), ``_animate`` (``animate``).
+(``sweep_slice``, ``plot_sweep``), ``_animate`` (``animate``), ``_viability`` (``plot_viability``).
 """
 
 from ._animate import animate, animation_frames
@@ -17,9 +17,10 @@ from ._loads import plot_knee_angle_loads
 from ._style import (FAILURE_COLOR, KNEE_SIDES, LABELS, LIMITS, PALETTE, STABLE_COLOR, UNSTABLE_COLOR, new_figure,
                      save, save_all, style)
 from ._sweep import plot_sweep, sweep_slice
+from ._viability import plot_viability
 
 __all__ = ["FAILURE_COLOR", "KNEE_SIDES", "LABELS", "LIMITS", "PALETTE", "STABLE_COLOR", "UNSTABLE_COLOR", "animate",
            "animation_frames", "family_markers", "family_stability", "knee_position", "leg_drawing", "new_figure",
-           "plot_family", "plot_gait", "plot_knee_angle_loads", "plot_legs", "plot_sweep", "read_family", "save",
+           "plot_family", "plot_gait", "plot_knee_angle_loads", "plot_legs", "plot_sweep", "plot_viability", "read_family", "save",
            "save_all", "stance_instants", "style",
            "sweep_slice"]
