@@ -18,6 +18,7 @@ from __future__ import annotations
 import json
 import math
 
+import numba
 import numpy as np
 
 from .._core import drivers
@@ -111,14 +112,20 @@ def apex_map(leg, energy: float, heights: np.ndarray, angles_deg: np.ndarray, gr
     next_height = np.empty(n)
     next_speed = np.empty(n)
     kernel = drivers.stride_rows_parallel if parallel else drivers.stride_rows_serial
+    threads = numba.get_num_threads() if parallel else 1
     out = np.empty((min(n, _CHUNK), st.N_OUT))
     for start in range(0, n, _CHUNK):
-        stop = min(start + _CHUNK, n)
-        rows = out[:stop - start]
-        kernel(p[None, :], height[start:stop], speed[start:stop], angle[start:stop], rows)
-        codes[start:stop] = rows[:, st.O_STATUS]
-        next_height[start:stop] = rows[:, st.O_APEX_HEIGHT]
-        next_speed[start:stop] = rows[:, st.O_APEX_SPEED]
+        # prange gives each thread one contiguous share of the rows; dealt out in turn
+        # instead, every share spans the whole chunk, its cheap failures and its long
+        # stances alike (a row's stride does not depend on its place: same numbers)
+        index = np.arange(start, min(start + _CHUNK, n))
+        if threads > 1:
+            index = np.concatenate([index[k::threads] for k in range(threads)])
+        rows = out[:index.size]
+        kernel(p[None, :], height[index], speed[index], angle[index], rows)
+        codes[index] = rows[:, st.O_STATUS]
+        next_height[index] = rows[:, st.O_APEX_HEIGHT]
+        next_speed[index] = rows[:, st.O_APEX_SPEED]
     ok = codes == st.OK
     codes[ok & ~(np.isfinite(next_height) & np.isfinite(next_speed))] = Status.NON_FINITE.code
     failed = codes != st.OK
