@@ -16,6 +16,7 @@ Independent routes, none of them the function's own code:
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -223,13 +224,7 @@ def test_dampers_and_ground_do_not_act_on_the_map(default_straight):
                               ground=segslip.Ground(stiffness_ratio=5.0, damping_ratio=1.0))
     assert np.array_equal(other.next_height.values, default_straight.next_height.values, equal_nan=True)
     assert np.array_equal(other.viable.values, default_straight.viable.values)
-    assert json_has(other.attrs["ground"], "stiffness_ratio", 5.0)
-
-
-def json_has(text, key, value):
-    import json
-
-    return json.loads(text)[key] == value
+    assert json.loads(other.attrs["ground"])["stiffness_ratio"] == 5.0
 
 
 def test_equal_attachments_make_the_straight_twin(default_straight):

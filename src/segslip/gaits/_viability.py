@@ -16,7 +16,6 @@ in numpy (``viability_kernel``).
 from __future__ import annotations
 
 import json
-import math
 
 import numba
 import numpy as np
@@ -25,13 +24,13 @@ from .._core import drivers
 from .._core import stance as st
 from ..model import Status
 from ..model import validate as check
-from ..stride_map import (DEFAULT_TOLERANCES, TOUCHDOWN_ANGLE_RANGE, check_ground, check_leg, check_tolerances,
-                          check_values, packed_for, status_attributes)
+from ..stride_map import (TOUCHDOWN_ANGLE_RANGE, check_ground, check_leg, check_tolerances, check_values,
+                          packed_for, status_attributes)
 from ._fixed_point import LIMITS
 
 #: the default grid: apex heights over the feasible range at the energy, and touchdown
-#: angles [deg] over vibly's range (Heim & Sproewitz 2019 scan the angle of attack over
-#: about 80 deg; negative angles put the foot behind the hip)
+#: angles [deg] from -10 to 70, 0.5 deg apart (the range issue 24 takes from vibly;
+#: negative angles put the foot behind the hip)
 HEIGHT_POINTS = 180
 ANGLE_POINTS = 161
 ANGLE_SPAN_DEG = (-10.0, 70.0)
