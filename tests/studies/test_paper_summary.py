@@ -26,6 +26,11 @@ def _first_screen(out) -> str:
     return text.split("\n## ", 1)[0]
 
 
+def _answer_and_caveats(out) -> str:
+    """The first screen, the default table and the caveats (before the detail sections)."""
+    return (out / "summary.md").read_text().split("\n## Headline and why", 1)[0]
+
+
 def _store(out, name):
     import xarray as xr
 
@@ -33,11 +38,12 @@ def _store(out, name):
 
 
 def test_first_screen_is_short_and_in_words(study):
-    """The answer comes before the first heading, in under 25 lines, and names the
-    modelling choices in words, not option codes (route: the text itself)."""
+    """The answer comes before the first heading, in at most 8 lines of words after the
+    title, and names the modelling choices in words, not option codes (route: the text
+    itself)."""
     out, _ = study
     screen = _first_screen(out)
-    assert len(screen.splitlines()) < 25
+    assert len([line for line in screen.splitlines()[1:] if line.strip()]) <= 8
     for code in ("omega_at", "omega_units", "stance_min", "leg_length", "normalization=", "damping=", "segment_ratio",
                  "knee_angle"):
         assert code not in screen
@@ -99,7 +105,7 @@ def test_passive_error_is_passive_check_of_the_optimum(study):
     assert f"by {abs(100 * check.relative_error):.2g} %" in _first_screen(out)
     straight = passive_check(segslip.StraightLeg(20.0, damping_ratio=0.1), speed=1.6, height=1.05)
     assert summary["passive_check_straight"]["relative_error"] == pytest.approx(straight.relative_error, rel=1e-9)
-    assert f"(the straight leg's by {abs(100 * straight.relative_error):.2g} %)" in _first_screen(out)
+    assert f"(the straight leg's by {abs(100 * straight.relative_error):.2g} %)" in (out / "summary.md").read_text()
 
 
 def test_one_pi_per_optimum(study):
@@ -126,8 +132,8 @@ def test_holds_and_fails_follow_the_emergence_criterion(study):
     from segslip.studies._words import WORDS
 
     out, summary = study
-    screen = _first_screen(out)
-    line = next(text for text in screen.splitlines() if "The paper's headline" in text)
+    screen = _answer_and_caveats(out)
+    line = next(text for text in screen.splitlines() if text.startswith("- **The paper's headline:**"))
     holds, _, fails = line.partition("It fails when one choice changes to:")
     defaults = summary["default_options"]
     checked = 0
@@ -290,7 +296,7 @@ def test_passive_map_cells_are_passive_check_calls(study):
                                                              "knee_angle": best["knee_angle"]}
     survives = summary["passive_map"]["best_cells"]["passive_pi"] == summary["passive_map"]["best_cells"]["actuated_pi"]
     assert summary["passive_map"]["pi_answer_survives"] == survives
-    screen = _first_screen(out)
+    screen = _answer_and_caveats(out)
     assert f"error lies between {100 * min(errors):.3g} % and {100 * max(errors):.3g} %" in screen
     assert ("the design answer survives" if survives else "the design answer moves") in screen
 
@@ -333,3 +339,36 @@ def test_passive_figure_marks_both_best_cells_on_the_index_panel(study):
         np.testing.assert_array_equal(marker.get_xydata(), [[float(data["segment_ratio"][i]),
                                                              float(data["knee_angle"][j])]])
     assert summary["passive_map"]["cells"] == result["cells"]
+
+
+def test_first_screen_gives_the_design_in_si_its_stability_and_its_cost(study):
+    """Route: the recommended design rebuilt in the test and its gait solved by
+    ``segslip.fixed_point``; the SI values from the unit definitions written here (length
+    l0 = 0.5 m, force m g, power m g sqrt(g l0) for the 20 kg, 7848 N/m robot); the PI
+    of the first screen names the cells it is normalised over, and the placement bullet
+    never recommends p1 = p2."""
+    from segslip.cost import cost_of
+
+    out, summary = study
+    screen = _first_screen(out)
+    rec = summary["recommendation"]
+    point = rec["point"]
+    leg = segslip.LinearKneeLeg(20.0, point["segment_ratio"], point["knee_angle"], attachment=(0.3, 0.6),
+                                damping_ratio=0.1)
+    gait = segslip.fixed_point(leg, speed=1.6, height=1.05)
+    mass, length, g = 20.0, 0.5, 9.81
+    l1, l2 = (1000 * length * x for x in leg.segment_lengths)
+    a, c = (1000 * length * x for x in leg.attachment_lengths)
+    spring = leg.spring_constant * mass * g / length
+    assert f"thigh {l1:.0f} mm, shank {l2:.0f} mm, spring ends {a:.0f} mm and {c:.0f} mm from the knee" in screen
+    assert f"knee spring {spring:,.0f} N/m".replace(",", " ") in screen
+    assert f"eigenvalue {gait.eigenvalue:.4f}" in screen and ("self-stable" in screen) == gait.stable
+    record = cost_of(gait)
+    power = record.total_loss / record.stride_time * mass * g * math.sqrt(g * length)
+    # the same solve and one multiplication by the power unit: equal to the printed digits
+    assert f"{power:.1f} W on average" in screen
+    for at in [m.start() for m in __import__("re").finditer(r"\bPI = ", screen)]:
+        assert "normalised over" in screen[at:at + 80]
+    placement = next(line for line in (out / "summary.md").read_text().splitlines()
+                     if line.startswith("- **Spring placement:**"))
+    assert "so it names no placement" in placement and "best placement" not in placement

@@ -97,39 +97,89 @@ def _holds_fails(s: dict) -> str:
             if fails else f"{start}{also}.")
 
 
-def _answer(s: dict) -> list[str]:
+def _thousands(value: float) -> str:
+    """A whole number with a space between thousands (50 254), as the tutorial writes them."""
+    return f"{value:,.0f}".replace(",", " ")
+
+
+def _first_screen(s: dict) -> list[str]:
+    """The answer a designer reads first, in at most 8 lines of words: which leg to
+    build (in the model's units and in SI for the tutorial's 20 kg robot), why, how
+    stable it is and what it costs."""
+    rec = s.get("recommendation") or {}
     best = s["default_optimum"]["linear_lambda_phi0"]
-    point = best["optimum"]
+    point = rec.get("point") or best["optimum"]
     p1, p2 = s["attachment_lambda_phi0_plane"]
     spread = next(c for c in s["facts"]["cost_spread"] if c["plane"] == "linear_lambda_phi0"
                   and c["damping"] == s["default_options"]["damping"]
                   and c["normalization"] == s["default_options"]["normalization"])
-    cost_only = s["cost_only_optimum"]["linear_lambda_phi0"]
-    lines = [f"**Best linear-knee leg under the default choices:** thigh {point['segment_ratio']:.3g} times the "
-             f"shank (lambda = {point['segment_ratio']:.4g}), rest knee angle {point['knee_angle']:.4g} deg, knee "
-             f"spring from {p1:g} of the thigh to {p2:g} of the shank, measured from the knee (held fixed on this "
-             f"plane). Its cost of locomotion e* = {_fmt(best['cost_of_locomotion'])} and mobility "
-             f"{_fmt(best['mobility'])} give PI = {_fmt(best['performance_index'])} (least is best).", ""]
-    lines.append(f"- **Lowest e* alone** (cost-only optimum, mobility weight 0): {_where(cost_only['optimum'])}, "
-                 f"e* = {_fmt(cost_only['cost_of_locomotion'])}"
-                 + (f" (at the edge of the swept {' and '.join(AXIS_WORDS.get(a, a) for a in cost_only['on_boundary'])})"
-                    if cost_only["on_boundary"] else "") +
-                 f". Over the whole plane e* spans {_fmt(spread['min'])} to {_fmt(spread['max'])}, only "
-                 f"{100 * spread['relative_spread']:.2g} %, so the mobility term decides the design.")
-    base = s["straight_baseline"]
-    if base and base.get("cost_of_locomotion") is not None and best["cost_of_locomotion"]:
+    lines = [f"**Build:** a linear-knee leg with the thigh {point['segment_ratio']:.3g} times the shank "
+             f"(lambda = {point['segment_ratio']:.4g}), rest knee angle {point['knee_angle']:.4g} deg, and the "
+             f"knee spring from {p1:g} of the thigh to {p2:g} of the shank, measured from the knee "
+             f"({rec.get('which', 'PI optimum')} under the default choices)."]
+    si, robot = rec.get("si") or {}, rec.get("robot") or {}
+    if si:
+        lines.append(f"**In SI** for a {robot['mass']:g} kg robot with a {robot['leg_length']:g} m leg of "
+                     f"{robot['leg_stiffness']:g} N/m (r = 20) running at {rec['speed_mps']:.3g} m/s with a "
+                     f"{rec['height_m']:.3g} m apex: thigh {si['thigh_mm']:.0f} mm, shank {si['shank_mm']:.0f} mm, "
+                     f"spring ends {si['spring_thigh_end_mm']:.0f} mm and {si['spring_shank_end_mm']:.0f} mm from the "
+                     f"knee, knee spring {_thousands(si['knee_spring_n_per_m'])} N/m.")
+    base = s.get("straight_baseline") or {}
+    straight = ""
+    if base.get("cost_of_locomotion") is not None and best["cost_of_locomotion"]:
         ratio = base["cost_of_locomotion"] / best["cost_of_locomotion"] - 1.0
+        straight = (f" A straight spring leg at the same gait has e* = {_fmt(base['cost_of_locomotion'])}, "
+                    f"{abs(100 * ratio):.2g} % {'below' if ratio < 0 else 'above'} it.")
+    lines.append(f"**Why:** e* spans {_fmt(spread['min'])} to {_fmt(spread['max'])}, only "
+                 f"{100 * spread['relative_spread']:.2g} % over the plane, so the mobility (the leg's reach while "
+                 f"compressed) decides: this leg keeps the most of it for its cost (PI = "
+                 f"{_fmt(rec.get('performance_index', best['performance_index']))}, normalised over "
+                 f"{rec.get('normalised_over', 'the plane')}; least is best).{straight}")
+    if rec.get("eigenvalue") is not None:
+        margin = 1.0 - abs(rec["eigenvalue"])
+        lines.append(f"**Stability:** its gait has eigenvalue {rec['eigenvalue']:.4f}, "
+                     + (f"self-stable with a margin of {margin:.3g} (|eigenvalue| < 1): it runs without control, "
+                        "barely; check it at the speeds and heights the robot will run."
+                        if rec["stable"] else "not self-stable: it needs control to keep running."))
+    if rec.get("mean_power_w") is not None:
+        passive = s.get("passive_check") or {}
+        over = (f" The passive estimate overstates the actuated gait's cost by "
+                f"{abs(100 * passive['relative_error']):.2g} %, so the motors pay less (Passive premise, below)."
+                if passive.get("relative_error") is not None else "")
+        lines.append(f"**Cost:** e* = {_fmt(rec['cost_of_locomotion'])}: {rec['mean_power_w']:.1f} W on average and "
+                     f"{rec['energy_per_stride_j']:.1f} J lost per stride for that robot, with a peak knee torque of "
+                     f"{rec['peak_knee_torque_nm']:.0f} N m.{over}")
+    lines.append(f"**The paper's headline:** {s['headline']}")
+    return lines
+
+
+def _caveats(s: dict) -> list[str]:
+    """What a designer should check or change, one bullet each."""
+    lines = []
+    cost_only = s["cost_only_optimum"]["linear_lambda_phi0"]
+    lines.append(f"- **Lowest e* alone** (mobility weight 0) is {_where(cost_only['optimum'])}, e* = "
+                 f"{_fmt(cost_only['cost_of_locomotion'])}"
+                 + (f", at the edge of the swept {' and '.join(AXIS_WORDS.get(a, a) for a in cost_only['on_boundary'])}"
+                    if cost_only["on_boundary"] else "")
+                 + ": build it only if reach does not matter, and widen the grid first.")
+    base = s["straight_baseline"]
+    if base and base.get("cost_of_locomotion") is not None:
         lines.append(f"- **Straight-leg baseline:** a straight spring leg (r = {base['leg']['stiffness']:g}, damping "
                      f"ratio {base['leg']['damping_ratio']:g}) at the same gait has e* = "
-                     f"{_fmt(base['cost_of_locomotion'])}, {abs(100 * ratio):.2g} % "
-                     f"{'below' if ratio < 0 else 'above'} the recommended knee leg"
-                     + (": the knee buys mobility, not economy." if ratio < 0 else "."))
+                     f"{_fmt(base['cost_of_locomotion'])}: the knee buys mobility, not economy.")
     diagonal = s["facts"].get("p1_p2_diagonal") or {}
     if diagonal.get("cells"):
-        lines.append(f"- **Spring placement:** on the placement plane (lambda = {s['p_plane_at']['segment_ratio']:g}, "
-                     f"phi0 = {s['p_plane_at']['knee_angle']:g} deg) the least e* ({_fmt(diagonal['min'])}) lies along "
-                     f"p1 = p2, where the knee leg acts as a straight spring: its {diagonal['cells']} cells tie, "
-                     "so there is no single best placement.")
+        eig = (base or {}).get("eigenvalue")
+        stable_here = eig is not None and abs(eig) < 1.0
+        rec = s.get("recommendation") or {}
+        placement = f"{s['attachment_lambda_phi0_plane'][0]:g}/{s['attachment_lambda_phi0_plane'][1]:g}"
+        lines.append(f"- **Spring placement:** with p1 = p2 the knee leg is a straight spring: the least e* of the "
+                     f"placement plane ({_fmt(diagonal['min'])}) ties along that diagonal ({diagonal['cells']} cells), "
+                     "so it names no placement"
+                     + ("" if eig is None else f", and that spring's gait is {'' if stable_here else 'not '}"
+                        f"self-stable here (eigenvalue {eig:.4f})")
+                     + (f"; the recommended {placement} placement is (eigenvalue {rec['eigenvalue']:.4f}): keep "
+                        "p1 != p2." if rec.get("stable") and not stable_here else "."))
     lines.append(f"- **The paper's headline:** {s['headline']} {_holds_fails(s)}")
     lines.append(_stability_line(s))
     lines.append(_passive_line(s))
@@ -269,7 +319,7 @@ def _point_text(point: dict) -> str:
 
 
 def _default_table(s: dict) -> list[str]:
-    lines = ["| plane | optimum | what | PI | e* | omega | eigenvalue | on edge | ties |",
+    lines = ["| plane | optimum | what | PI (over the plane's cells) | e* | omega | eigenvalue | on edge | ties |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for plane, d in s["default_optimum"].items():
         c = s["cost_only_optimum"][plane]
@@ -326,7 +376,7 @@ VARIED_WORDS = {"default": "default", "speed": "apex speed", "height": "apex hei
 
 
 def _sensitivity_table(s: dict) -> list[str]:
-    lines = ["| varied | value | grid | lambda | phi0 [deg] | PI | e* | omega | e* spread | on edge |",
+    lines = ["| varied | value | grid | lambda | phi0 [deg] | PI (over its grid) | e* | omega | e* spread | on edge |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in s["sensitivity"]:
         o = r["optimum"]
@@ -345,13 +395,19 @@ def _stability_table(s: dict) -> list[str]:
     lines = [f"A gait is self-stable when its return map's eigenvalue has |eigenvalue| < 1 (docs/model.md \"Return map "
              f"and fixed points\"); {stability['stable_cells']} of the plane's {stability['cells']} grid cells are. "
              f"Route: {stability['route']}.", "",
-             "| optimum | lambda | phi0 [deg] | PI | e* | omega | eigenvalue | stable | ties |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "The two PIs are not comparable: eq. 19 divides by the least e* and the largest mobility of the cells "
+             "it ranks, which are all the plane's cells for the first and only the self-stable ones for the second; "
+             "compare the designs by e* and omega.", "",
+             "| optimum | lambda | phi0 [deg] | PI | PI normalised over | e* | omega | eigenvalue | stable | ties |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for what in ("unconstrained", "stable"):
         r = stability[what]
         o = r.get("optimum") or {}
+        over = (f"all {stability['cells']} cells" if what == "unconstrained"
+                else f"the {stability['stable_cells']} self-stable cells")
         lines.append(f"| {'PI optimum' if what == 'unconstrained' else 'self-stable PI optimum'} | "
                      f"{_fmt(o.get('segment_ratio'))} | {_fmt(o.get('knee_angle'))} | {_fmt(r.get('performance_index'))} | "
+                     f"{over} | "
                      f"{_fmt(r.get('cost_of_locomotion'))} | {_fmt(r.get('mobility'))} | "
                      f"{_fmt(r.get('eigenvalue'), 6)} | {'yes' if r.get('stable') else 'no'} | "
                      f"{_ties_text(r.get('ties'))} |")
@@ -401,14 +457,15 @@ FILES = [
 
 def markdown(s: dict) -> str:
     """summary.md: the answer on the first screen, then the tables under headings."""
-    lines = ["# segslip paper: which knee leg runs best (Fig. 2 analogues)", ""] + _answer(s) + ["", _gait_line(s)]
+    lines = ["# segslip paper: which knee leg runs best (Fig. 2 analogues)", ""] + _first_screen(s)
+    lines += ["", "## Default options", ""] + _default_table(s) + ["", _gait_line(s)]
+    lines += ["", "## Caveats and what to check", ""] + _caveats(s)
     lines += ["", "## Headline and why", "", s["headline"], "", _why(s), "",
               "PI = w_omega omega/max(omega) + w_e e*/min(e*) over each plane (eq. 19), least is best; 'signed' weights "
               "are w_e = +1, w_omega = -1 (mobility rewarded, the default), 'literal' the paper's printed + form "
               "(w_e = w_omega = +1, which rewards singular legs). The optimum is the best grid cell refined by "
               "bounded Nelder-Mead (scipy) with the grid's normalisers. An optimum 'on edge' sits on the grid's "
-              "boundary.", "", "## Default options", ""]
-    lines += _default_table(s)
+              "boundary."]
     lines += ["", "## What decides the optimum (docs/model.md 'What an independent check found')", ""] + _facts(s)
     lines += ["", "## Optimum under every option combination", "",
               "The default dynamics options' planes are the stored ones above; the other dynamics options' planes "

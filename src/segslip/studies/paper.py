@@ -664,6 +664,7 @@ def _summary(results: dict, sizes: dict, grid: str, workers: int) -> dict:
                             for name in PLANES},
         "cost_only_optimum": cost_only,
         "stability": main.get("stable"),
+        "recommendation": recommendation(best["linear_lambda_phi0"], main.get("stable")),
         "internal_loads": main.get("loads"),
         "straight_baseline": results[("baseline",)],
         "passive_check": results.get(("passive_optimum",)),
@@ -677,6 +678,55 @@ def _summary(results: dict, sizes: dict, grid: str, workers: int) -> dict:
         "fixed_points": fixed_points,
         "segslip_version": __version__,
     }
+
+
+#: the robot the first screen gives the recommendation for in SI: the tutorial's
+#: (docs/tutorial.md), whose r = k l0 / (m g) = 20 is the study's default
+SI_ROBOT = {"mass": 20.0, "leg_length": 0.5, "leg_stiffness": 7848.0}
+
+
+def recommendation(default: dict, stability: dict | None) -> dict:
+    """The design to build: the default plane's PI optimum when its gait is self-stable,
+    else the best self-stable design; with its gait solved again at the default gait,
+    and in SI for ``SI_ROBOT`` (segment and spring lengths, knee spring, mean power, the
+    energy lost per stride, the peak knee torque).
+
+    Returns
+    -------
+    dict
+        ``which`` ("PI optimum" or "best self-stable design"), ``point``, ``eigenvalue``,
+        ``stable``, ``cost_of_locomotion``, ``performance_index`` and ``normalised_over``
+        (its PI's cells), ``robot``, ``si`` and the gait in SI.
+    """
+    from ..cost import cost_of, peak_knee_torque
+    from ..gaits import fixed_point
+    from ..model import LinearKneeLeg, Robot
+    from ..model.units import design_in_si
+
+    stable = (stability or {}).get("stable") or {}
+    use_stable = not default.get("stable") and stable.get("optimum")
+    chosen = stable if use_stable else default
+    point = chosen["optimum"]
+    cells = (stability or {}).get("stable_cells") if use_stable else None
+    total = (stability or {}).get("cells")
+    g = DEFAULT_GAIT
+    leg = LinearKneeLeg(g["stiffness"], point["segment_ratio"], point["knee_angle"], attachment=DEFAULT_ATTACHMENT,
+                        damping_ratio=g["damping_ratio"])
+    robot = Robot(**SI_ROBOT)
+    gait = fixed_point(leg, speed=g["speed"], height=g["height"])
+    out = {"which": "best self-stable design" if use_stable else "PI optimum", "point": point,
+           "performance_index": chosen.get("performance_index"),
+           "normalised_over": (f"the plane's {cells} self-stable cells of {total}" if use_stable
+                               else f"the plane's {total} cells" if total else "the plane's cells"),
+           "robot": robot.settings(), "speed_mps": robot.to_si(g["speed"], "speed"),
+           "height_m": robot.to_si(g["height"], "length"), "si": design_in_si(robot, leg),
+           "eigenvalue": gait.eigenvalue, "stable": gait.stable}
+    if gait.ok:
+        record = cost_of(gait.stride, robot)
+        out.update(cost_of_locomotion=record.cost_of_locomotion, mean_power_w=record.si["mean_power_w"],
+                   energy_per_stride_j=record.si["energy_per_stride_j"],
+                   peak_knee_torque_nm=robot.to_si(peak_knee_torque(leg, gait), "torque"))
+    return out
 
 
 def _write_manifest(out: Path, files: list[Path], grid: str, version: str) -> None:
