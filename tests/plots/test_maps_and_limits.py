@@ -41,13 +41,13 @@ def test_log_axis_is_drawn_log_with_geometric_cells():
 
 
 def test_nearly_flat_field_is_labelled_with_its_spread():
-    """Route: the field's own least and largest values (0.917 and 0.940, a 2.4 % spread,
+    """Route: the field's own least and largest values (0.917 and 0.940, a 2.5 % spread as max/min - 1,
     as on the paper's p1 x p2 mobility map) are printed on the colour bar, and its
     colours span at least FLAT_COLOUR_SPAN of the values, not the whole map."""
     values = np.linspace(0.917, 0.940, 12).reshape(4, 3)
     fig = plots.plot_sweep(_dataset(values, [1, 2, 3, 4], [1, 2, 3]), "mobility", x="x", y="y", optimum=None)
     colorbar_label = fig.axes[1].get_ylabel()
-    assert "nearly flat: 0.917 to 0.94 (spread 2.4 %)" in colorbar_label
+    assert "nearly flat: 0.917 to 0.94 (spread 2.5 %)" in colorbar_label  # 0.940/0.917 - 1
     mesh = next(c for c in fig.axes[0].collections if c.get_gid() == "values")
     span = mesh.norm.vmax - mesh.norm.vmin
     assert span == pytest.approx(0.10 * 0.940, rel=1e-12)  # FLAT_COLOUR_SPAN of the largest |value|
@@ -140,3 +140,63 @@ def test_cli_refuses_huge_output_with_exit_2(tmp_path):
     done = CliRunner().invoke(app, ["animate", "--angle", "25", "--strides", "200", "-o", str(tmp_path / "a.gif")])
     assert done.exit_code == 2 and "--strides" in done.output and "limit" in done.output
     assert len(done.output.strip().splitlines()) == 1 and "Traceback" not in done.output
+
+
+def test_the_self_stable_region_is_hatched_and_bounded_on_the_map():
+    """Route: the cells with |eigenvalue| >= 1 counted in the test: exactly those cells
+    are hatched (gid ``unstable``), the boundary |eigenvalue| = 1 is drawn (gid
+    ``stable_boundary``) and the legend states the count."""
+    import xarray
+
+    values = np.linspace(1.0, 2.0, 20).reshape(5, 4)
+    eig = np.linspace(0.5, 1.5, 20).reshape(5, 4)  # 9 of 20 cells at |eig| >= 1
+    ds = _dataset(values, [1, 2, 3, 4, 5], [1, 2, 3, 4])
+    ds["eigenvalue"] = (("x", "y"), eig)
+    fig = plots.plot_sweep(ds, "mobility", x="x", y="y", optimum=None)
+    ax = fig.axes[0]
+    hatched = next(c for c in ax.collections if c.get_gid() == "unstable")
+    assert hatched.get_hatch() == "////"
+    drawn = np.ma.count(hatched.get_array())  # the unmasked (hatched) cells
+    assert drawn == int((np.abs(eig) >= 1.0).sum()) == 10
+    assert any(getattr(c, "get_gid", lambda: None)() == "stable_boundary" for c in ax.collections) or \
+        any(a.get_gid() == "stable_boundary" for a in ax.get_children())
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "hatched: not self-stable, 10 of 20" in labels and "|eig| = 1" in labels
+    none = _dataset(values, [1, 2, 3, 4, 5], [1, 2, 3, 4])
+    none["eigenvalue"] = (("x", "y"), np.full((5, 4), 0.5))
+    labels = [t.get_text() for t in plots.plot_sweep(none, "mobility", x="x", y="y").axes[0].get_legend().get_texts()]
+    assert "all 20 gaits self-stable" in labels
+    del xarray
+
+
+def test_outliers_are_clipped_to_a_stated_robust_range_and_a_narrow_range_states_its_spread():
+    """Route: numpy's percentiles of the same values: colours span the 2nd-98th
+    percentile range when a few outliers would stretch it, the bar says so and counts
+    the cells beyond, and is extended; a field spanning 8.9 % says "spread 8.9 %"."""
+    rng = np.random.default_rng(0)
+    values = rng.uniform(1.0, 2.0, 100)
+    values[[3, 57]] = [40.0, 60.0]  # two outliers beside a no-gait band
+    ds = _dataset(values.reshape(10, 10), np.arange(10), np.arange(10))
+    fig = plots.plot_sweep(ds, "mobility", x="x", y="y", optimum=None)
+    low, high = np.percentile(values, (2.0, 98.0), method="nearest")
+    mesh = next(c for c in fig.axes[0].collections if c.get_gid() == "values")
+    assert (mesh.norm.vmin, mesh.norm.vmax) == pytest.approx((low, high), rel=1e-12)
+    beyond = int((values < low).sum() + (values > high).sum())
+    label = fig.axes[1].get_ylabel()
+    assert f"clipped to the 2-98 percentile range [{low:.4g}, {high:.4g}]: {beyond} cells beyond" in label
+    assert mesh.colorbar.extend in ("both", "max")
+    narrow = _dataset(np.linspace(0.1396, 0.152, 12).reshape(4, 3), [1, 2, 3, 4], [1, 2, 3])
+    label = plots.plot_sweep(narrow, "mobility", x="x", y="y", optimum=None).axes[1].get_ylabel()
+    assert f"(spread {100 * (0.152 / 0.1396 - 1):.2g} %)" in label and "8.9 %" in label
+
+
+def test_a_loads_figure_title_says_what_it_shows():
+    """Route: the map title of the same plane: the loads title keeps the plane and gait
+    line, drops the mobility and PI definitions (no such panel), and names its panels."""
+    from segslip.studies._summary import MAP_DEFINITIONS, loads_title, plane_title
+
+    gait = {"stiffness": 20.0, "speed": 1.6, "height": 1.05, "damping_ratio": 0.1}
+    title = loads_title(plane_title("linear_lambda_phi0", gait))
+    assert MAP_DEFINITIONS not in title and "PI" not in title
+    assert title.startswith("Internal loads of each design's passive gait: Linear knee spring")
+    assert "peak knee torque" in title and "axial" in title

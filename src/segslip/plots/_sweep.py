@@ -25,10 +25,11 @@ FLAT_COLOUR_SPAN = 0.10
 #: a field whose relative spread is below this spans a narrow range: its colour bar says
 #: so ("spread 8.9 %"), since the colours stretch that range over the whole map
 NARROW_SPREAD = 0.25
-#: colours are clipped to these percentiles of the finite values when the full range
-#: is more than CLIP_WHEN times their range (a few outlier cells, e.g. next to a no-gait
-#: band, would otherwise paint the interior one flat colour); the bar says so
-ROBUST_PERCENTILES = (1.0, 99.0)
+#: colours are clipped to these percentiles of the finite values (each a cell's own
+#: value: numpy's "nearest" method) when the full range is more than CLIP_WHEN times
+#: their range (a few outlier cells, e.g. next to a no-gait band, would otherwise paint
+#: the interior one flat colour); the bar says so
+ROBUST_PERCENTILES = (2.0, 98.0)
 CLIP_WHEN = 2.0
 
 
@@ -166,7 +167,7 @@ def robust_range(values) -> dict | None:
     finite = finite[np.isfinite(finite)]
     if finite.size < 10:  # a percentile of a handful of cells is one of them: nothing to clip
         return None
-    low, high = (float(v) for v in np.percentile(finite, ROBUST_PERCENTILES))
+    low, high = (float(v) for v in np.percentile(finite, ROBUST_PERCENTILES, method="nearest"))
     if not high > low or finite.max() - finite.min() <= CLIP_WHEN * (high - low):
         return None
     return {"low": low, "high": high, "below": int((finite < low).sum()), "above": int((finite > high).sum()),
@@ -238,7 +239,9 @@ def colour_note(spread: dict | None, clipped: dict | None) -> str:
     notes = []
     if spread is not None and spread["relative"] < NARROW_SPREAD:
         flat = "nearly flat: " if spread["relative"] < FLAT_SPREAD else ""
-        notes.append(f"{flat}{spread['min']:.4g} to {spread['max']:.4g} (spread {100 * spread['relative']:.2g} %)")
+        # a positive field's spread as max/min - 1, the figure the study's summary quotes
+        relative = spread["max"] / spread["min"] - 1.0 if spread["min"] > 0 else spread["relative"]
+        notes.append(f"{flat}{spread['min']:.4g} to {spread['max']:.4g} (spread {100 * relative:.2g} %)")
     if clipped is not None:
         low, high = clipped["percentiles"]
         notes.append(f"clipped to the {low:g}-{high:g} percentile range [{clipped['low']:.4g}, {clipped['high']:.4g}]"
@@ -256,10 +259,13 @@ def _colorbar(fig, ax, mesh, variable, dataset, spread, clipped) -> None:
     colorbar.set_label(text, fontsize=7 if note else None)
 
 
-def _draw_stability(ax, dataset, xs, ys, x, y, at) -> list:
-    """Hatch the designs that are not self-stable (|eigenvalue| >= 1) and draw the
-    boundary |eigenvalue| = 1 (gids ``unstable``, ``stable_boundary``), when the sweep
-    holds the eigenvalue; a legend entry counts them."""
+def _draw_stability(ax, dataset, xs, ys, x, y, at, x_edges, y_edges) -> list:
+    """Hatch the cells whose design is not self-stable (|eigenvalue| >= 1) and draw the
+    boundary |eigenvalue| = 1 between cell centres (gids ``unstable``,
+    ``stable_boundary``), when the sweep holds the eigenvalue; a legend entry counts
+    them."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
     if "eigenvalue" not in dataset.data_vars:
@@ -270,18 +276,20 @@ def _draw_stability(ax, dataset, xs, ys, x, y, at) -> list:
     if not known.any():
         return []
     unstable = known & (size >= 1.0)
-    if len(xs) > 1 and len(ys) > 1 and unstable.any():
-        hatched = ax.contourf(xs, ys, np.where(known, size, np.nan), levels=[1.0, np.inf], colors="none",
-                              hatches=["////"])
-        hatched.set_gid("unstable")
-        if (~unstable & known).any():
-            edge = ax.contour(xs, ys, np.where(known, size, np.nan), levels=[1.0], colors="black", linewidths=1.0,
-                              linestyles="--")
-            edge.set_gid("stable_boundary")
     count = int(unstable.sum())
-    words = (f"hatched: not self-stable (|eig| >= 1) in {count} of {int(known.sum())} cells with a gait; "
-             "dashed: |eig| = 1" if count else f"every one of the {int(known.sum())} cells with a gait is self-stable")
-    return [Patch(facecolor="none", edgecolor="black", hatch="////" if count else None, label=words)]
+    if not count:
+        return [Patch(facecolor="none", edgecolor="none", label=f"all {int(known.sum())} gaits self-stable")]
+    hatched = ax.pcolor(x_edges, y_edges, np.ma.masked_array(np.ones(size.shape), mask=~unstable),
+                        cmap=ListedColormap(["none"]), hatch="////", edgecolor="black", linewidth=0.0)
+    hatched.set_gid("unstable")
+    handles = [Patch(facecolor="none", edgecolor="black", hatch="////",
+                     label=f"hatched: not self-stable, {count} of {int(known.sum())}")]
+    if len(xs) > 1 and len(ys) > 1 and (~unstable & known).any():
+        edge = ax.contour(xs, ys, np.where(known, size, np.nan), levels=[1.0], colors="black", linewidths=1.0,
+                          linestyles="--")
+        edge.set_gid("stable_boundary")
+        handles.append(Line2D([], [], color="black", lw=1.0, ls="--", label="|eig| = 1"))
+    return handles
 
 
 def plot_sweep(dataset, variable: str, *, x: str | None = None, y: str | None = None,
@@ -354,7 +362,7 @@ def plot_sweep(dataset, variable: str, *, x: str | None = None, y: str | None = 
             _colorbar(fig, ax, mesh, variable, dataset, spread, clipped)
         handles = _draw_failures(ax, dataset, data, bad, x, y, at, x_edges, y_edges)
         if stability:
-            handles += _draw_stability(ax, dataset, xs, ys, x, y, at)
+            handles += _draw_stability(ax, dataset, xs, ys, x, y, at, x_edges, y_edges)
         if optimum is not None and masked.count():
             handles += _mark_optimum(ax, masked, "max" if optimum == "max" or (
                 optimum == "auto" and variable in MAXIMISED) else "min", xs, ys)
