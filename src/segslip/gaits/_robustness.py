@@ -31,8 +31,11 @@ STRIDES = 50
 STEP_TOLERANCE = 1e-4
 #: the largest step down searched [l0] (a gait that survives it reports it, at_limit)
 STEP_DOWN_LIMIT = 5.0
-#: the first step tried; doubled until the runner fails, then bisected
+#: the first step tried [l0]; grown by GROWTH until the runner fails, then bisected
 FIRST_STEP = 1e-3
+#: a factor of 4, not 2: each survived step costs all the strides, a failed one mostly a
+#: few, so fewer survived steps on the way up pay for the wider bracket they leave
+GROWTH = 4.0
 #: the apex-height disturbance of steps_to_recover, relative to the gait's height
 DISTURBANCE = 0.01
 #: back at the gait: |apex height - the gait's| at most this [l0]
@@ -176,11 +179,8 @@ def run_strides(p: np.ndarray, height: float, speed: float, angle: float, stride
 
 def _largest_step(survives, limit: float, tolerance: float) -> tuple[float, float | None, int | None]:
     """The largest step in [0, limit] that ``survives`` (returns the failing code or
-    None): doubled from FIRST_STEP until it fails, then bisected between the last
+    None): grown by GROWTH from FIRST_STEP until it fails, then bisected between the last
     survived and the first failed step. Returns (survived, failed or None, code)."""
-    code = survives(0.0)
-    if code is not None:
-        return 0.0, 0.0, code  # the gait itself does not last the strides (strongly unstable)
     low, high, high_code = 0.0, None, None
     step = min(FIRST_STEP, limit)
     while True:
@@ -191,7 +191,7 @@ def _largest_step(survives, limit: float, tolerance: float) -> tuple[float, floa
         low = step
         if step >= limit:
             return low, None, None
-        step = min(2.0 * step, limit)
+        step = min(GROWTH * step, limit)
     while high - low > tolerance:
         middle = 0.5 * (low + high)
         code = survives(middle)
@@ -199,7 +199,46 @@ def _largest_step(survives, limit: float, tolerance: float) -> tuple[float, floa
             low = middle
         else:
             high, high_code = middle, code
+    if low == 0.0:
+        # the bisection never survived a step: the gait itself must last the strides, or
+        # the bound is 0 with the gait's own failure (a strongly unstable gait)
+        code = survives(0.0)
+        if code is not None:
+            return 0.0, 0.0, code
     return low, high, high_code
+
+
+def largest_step(p: np.ndarray, height: float, speed: float, angle: float, strides: int, direction: str,
+                 limit: float, tolerance: float) -> tuple[float, float | None, int | None]:
+    """The largest step of the ground, met at the next touchdown, after which the runner
+    completes ``strides`` strides of the apex map (``robustness``'s max_step_down / up).
+
+    Parameters
+    ----------
+    p : numpy.ndarray
+        The packed vector (``packed_for(..., losses=False)``).
+    height, speed, angle : float
+        The gait's apex [l0], [sqrt(g l0)] and touchdown angle [rad].
+    strides : int
+        Strides to complete.
+    direction : {"down", "up"}
+        A step down starts the runner at ``height + d`` above the new ground, up at ``height - d``.
+    limit, tolerance : float
+        The end of the search range and the bracket's width [l0].
+
+    Returns
+    -------
+    tuple
+        (survived step, failed step or None when ``limit`` is survived, the failed run's status code or None).
+    """
+    sign = 1.0 if direction == "down" else -1.0
+    out = np.empty(st.N_OUT)
+
+    def survives(step: float):
+        done, code, _, _ = run_strides(p, height + sign * step, speed, angle, strides, out)
+        return None if done == strides else code
+
+    return _largest_step(survives, limit, tolerance)
 
 
 def _steps_to_recover(p, gait, angle: float) -> tuple[float, str]:
@@ -248,7 +287,7 @@ def robustness(leg, *, speed=None, height=None, touchdown_angle=None, energy=Non
       h + d above the new ground with its speed (its energy above the new ground is
       d higher); a step up by u at h - u. Searched over [0, ``step_down_limit``] down and
       [0, h - cos(angle)] up (beyond, the extended foot is below the new ground at the
-      apex): doubled from 1e-3 until the runner fails, then bisected to ``step_tolerance``.
+      apex): from 1e-3, times 4 until the runner fails, then bisected to ``step_tolerance``.
     * ``measure`` and ``viable_fraction``: ``segslip.viability`` at the gait's energy,
       the measure linear between the grid heights around the gait's height.
     * ``steps_to_recover``: strides from a 1 % higher apex at the same energy until the
@@ -313,7 +352,7 @@ def robustness(leg, *, speed=None, height=None, touchdown_angle=None, energy=Non
                "given": {k: v for k, v in (("speed", speed), ("height", height), ("touchdown_angle", touchdown_angle),
                                            ("energy", energy)) if v is not None},
                "map": "apex map (losses=False)", "step_tolerance": step_tolerance,
-               "step_down_limit": step_down_limit, "first_step": FIRST_STEP, "disturbance": DISTURBANCE,
+               "step_down_limit": step_down_limit, "first_step": FIRST_STEP, "growth": GROWTH, "disturbance": DISTURBANCE,
                "recovered": RECOVERED, "recover_limit": RECOVER_LIMIT, "viability": viability,
                "root": root}
     if robot is not None:
@@ -324,17 +363,9 @@ def robustness(leg, *, speed=None, height=None, touchdown_angle=None, energy=Non
         return Robustness(status=gait.status, reason=gait.reason, strides=strides, gait=gait, options=options)
     angle = math.radians(gait.touchdown_angle_deg)
     p = packed_for(leg, ground, tolerances, losses=False)
-    out = np.empty(st.N_OUT)
     h, v = gait.apex_height, gait.apex_speed
-
-    def survives(offset: float):
-        # offset > 0: the apex that far above the new ground (a step down); < 0: below
-        done, code, _, _ = run_strides(p, h + offset, v, angle, strides, out)
-        return None if done == strides else code
-
-    down = _largest_step(survives, step_down_limit, step_tolerance)
-    up_limit = h - math.cos(angle)
-    up = _largest_step(lambda u: survives(-u), up_limit, step_tolerance)
+    down = largest_step(p, h, v, angle, strides, "down", step_down_limit, step_tolerance)
+    up = largest_step(p, h, v, angle, strides, "up", h - math.cos(angle), step_tolerance)
     recover, note = _steps_to_recover(p, gait, angle)
     measure = fraction = None
     if viability:
