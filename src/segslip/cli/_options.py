@@ -170,6 +170,8 @@ LIMITS: dict[str, Limit] = {limit.name: limit for limit in (
     Limit("workers", None, "Start a local Dask cluster with N worker processes.", integer=True, low=1, high=1024),
     Limit("zetas", None, "Each leg damping ratio of the passive check (the actuated check's integration stiffens "
           "with the damper: --zetas 1e6 ran for minutes).", low=0.0, high=2.0),
+    Limit("survive_strides", 50, "Strides the runner must complete after the step of the ground.", integer=True,
+          low=1, high=10_000, flags=("--strides",)),
     Limit("chunk_size", 1024, "Points per chunk (the unit of work and of resume).", integer=True, low=1,
           high=10_000_000),
 )}
