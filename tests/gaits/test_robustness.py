@@ -159,3 +159,10 @@ def test_bad_input_names_the_parameter(keyword, value, words):
     with pytest.raises(ValueError, match=None) as error:
         segslip.robustness(segslip.StraightLeg(20.0), **GAIT, **{keyword: value})
     assert words in str(error.value) and "\n" not in str(error.value)
+
+
+def test_a_step_at_the_search_range_end_is_reported_at_limit():
+    result = segslip.robustness(segslip.LinearKneeLeg(20.0), **GAIT, step_down_limit=0.01, viability=False)
+    assert result.max_step_down == 0.01 and result.step_down_at_limit
+    assert result.step_down_bracket == (0.01, None) and result.step_down_failure is None
+    assert json.loads(json.dumps(result.to_dict()))["step_down_bracket"] == [0.01, None]
