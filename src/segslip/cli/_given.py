@@ -307,7 +307,9 @@ def given_values(raw: Mapping[str, Optional[str]]) -> Given:
     for name, text in raw.items():
         if text is None:
             continue
-        named = label(typed_flag(flags_of(name)), name)
+        flag = typed_flag(flags_of(name))
+        # a setting is named by the flag and its TOML key; a limit is the command line's own
+        named = label(flag, name) if name in settings.SETTINGS else flag
         typed[name] = named
         if name in settings.SETTINGS:
             setting = settings.SETTINGS[name]
