@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import os
+import signal
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,6 +28,13 @@ import pytest
 from hypothesis import settings
 
 import segslip
+
+# A suite started in the background by a shell without job control (``pytest &`` in a
+# script, nohup) inherits SIGINT ignored, and so would every command a signal test starts:
+# Ctrl-C could not reach them. Those tests stand for a user at a terminal, so the suite's
+# own process takes the default Ctrl-C handler, which its children reset to the default.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 settings.register_profile("ci", derandomize=True, database=None, deadline=None, max_examples=30,
                           print_blob=True)
