@@ -175,3 +175,56 @@ def test_result_for_a_closed_tab_is_dropped_without_error():
     session._doc = DestroyedDocument()
     session._ui(session._say, "late")
     assert session.closed and session.counts["errors"] == 0
+
+
+def test_store_with_a_robot_shows_si_values_for_that_robot(tmp_path):
+    """segslip explore STORE of the issue's designer robot (12 kg, 0.45 m, 9000 N/m): the
+    robot controls show it and a clicked design's SI values are for it, not the page's
+    default robot. Route: the SI units written here from their definitions (force m g,
+    torque m g l0, stiffness k = r m g / l0), with the store's recorded robot."""
+    from segslip.explore import ExploreSession
+    from segslip.explore._plane import open_plane
+    from segslip.sweep import SweepSpec, run_sweep
+
+    mass, leg_length, stiffness, gravity = 12.0, 0.45, 9000.0, 9.81
+    spec = SweepSpec.create("linear-knee", fixed={"speed_mps": 2.5, "height_m": 0.4725, "p1": 0.3, "p2": 0.6},
+                            axes={"segment_ratio": [0.9, 1.2], "knee_angle": [110.0, 130.0]},
+                            robot={"mass": mass, "leg_length": leg_length, "leg_stiffness": stiffness})
+    run_sweep(spec, tmp_path / "robot.zarr", workers=1, progress=False)
+    session = ExploreSession(open_plane(tmp_path / "robot.zarr"))
+    assert (session.widgets["robot_mass"].value, session.widgets["robot_leg_length"].value) == (mass, leg_length)
+    result = session.click(1, 1).result(timeout=60)
+    assert result.ok
+    si, numbers = result.si, result.numbers
+    assert (si["mass_kg"], si["leg_length_m"]) == (mass, leg_length)
+    # r was derived from k and back again: two roundings of a double
+    assert si["leg_stiffness_n_per_m"] == pytest.approx(stiffness, rel=1e-14)
+    # one multiplication by the unit on each side (same operands): equal up to one rounding
+    assert si["peak_knee_torque_nm"] == pytest.approx(numbers["peak_knee_torque"] * mass * gravity * leg_length,
+                                                      rel=1e-15)
+    assert si["peak_leg_force_n"] == pytest.approx(numbers["peak_leg_force"] * mass * gravity, rel=1e-15)
+    assert si["apex_speed_mps"] == pytest.approx(2.5, rel=1e-12)  # the store's gait, given in m/s
+
+
+def test_map_axes_follow_the_store_and_the_legend_is_outside_the_frame(tmp_path):
+    """A store's axes are drawn with the scale it records on each coordinate (log knee
+    angles too); the legend is laid out below the plot, not over its cells. Route: the
+    store's coordinate attributes, read here with open_store."""
+    from bokeh.models import Legend, LinearScale, LogScale
+
+    from segslip.explore import ExploreSession
+    from segslip.explore._plane import open_plane
+    from segslip.sweep import SweepSpec, open_store, run_sweep
+
+    spec = SweepSpec.create("linear-knee", axes={"segment_ratio": {"start": 0.8, "stop": 1.25, "num": 2},
+                                                 "knee_angle": {"start": 100.0, "stop": 130.0, "num": 2,
+                                                                "scale": "log"}})
+    run_sweep(spec, tmp_path / "scales.zarr", workers=1, progress=False)
+    stored = open_store(tmp_path / "scales.zarr")
+    assert (stored["segment_ratio"].attrs["scale"], stored["knee_angle"].attrs["scale"]) == ("linear", "log")
+    fig = ExploreSession(open_plane(tmp_path / "scales.zarr")).figure
+    assert isinstance(fig.x_scale, LinearScale) and isinstance(fig.y_scale, LogScale)
+    assert not any(isinstance(item, Legend) for item in fig.center)
+    assert any(isinstance(item, Legend) for item in fig.below)
+    live = ExploreSession(live=False, live_axes={"segment_ratio": [0.8, 1.2], "knee_angle": [100.0, 120.0]}).figure
+    assert isinstance(live.x_scale, LinearScale)  # listed values: no spacing to draw as log

@@ -20,7 +20,7 @@ from typing import Any, Callable
 
 import numpy as np
 import panel as pn
-from bokeh.models import (ColorBar, ColumnDataSource, HoverTool, LinearColorMapper, LogScale, Range1d, TapTool)
+from bokeh.models import ColorBar, ColumnDataSource, HoverTool, Legend, LinearColorMapper, Range1d, TapTool
 from bokeh.palettes import Viridis256
 from bokeh.plotting import figure
 
@@ -79,7 +79,7 @@ def _cell_edges(values: np.ndarray, log: bool) -> np.ndarray:
 def map_columns(plane: Plane, quantity: str) -> dict[str, list]:
     """The map's ColumnDataSource data: one quad per cell, row-major (row = knee angle)."""
     xe = _cell_edges(plane.segment_ratios, plane.x_scale == "log")
-    ye = _cell_edges(plane.knee_angles, False)
+    ye = _cell_edges(plane.knee_angles, plane.y_scale == "log")
     rows, cols = np.meshgrid(np.arange(plane.knee_angles.size), np.arange(plane.segment_ratios.size), indexing="ij")
     rows, cols = rows.ravel(), cols.ravel()
     value = np.asarray(plane.values[quantity], float).ravel()
@@ -186,8 +186,8 @@ class ExploreSession:
         self.picked_source = ColumnDataSource(data={"left": [], "right": [], "bottom": [], "top": []})
         self.pinned_source = ColumnDataSource(data={"x": [], "y": [], "label": []})
         self.mapper = LinearColorMapper(palette=Viridis256, nan_color=FAILURE_COLOR, low=0, high=1)
-        log = self.plane is None or self.plane.x_scale == "log"
-        fig = figure(name="segslip-map", width=640, height=520, x_axis_type="log" if log else "linear",
+        x_scale, y_scale = self._axis_scales()
+        fig = figure(name="segslip-map", width=640, height=520, x_axis_type=x_scale, y_axis_type=y_scale,
                      tools="tap,pan,wheel_zoom,reset,save", toolbar_location="above",
                      x_axis_label="segment ratio lambda = thigh / shank", y_axis_label="rest knee angle phi0 [deg]")
         cells = fig.quad(left="left", right="right", bottom="bottom", top="top", source=self.source,
@@ -195,15 +195,14 @@ class ExploreSession:
                          selection_fill_alpha=1.0, nonselection_fill_alpha=1.0, name="cells")
         fig.quad(left="left", right="right", bottom="bottom", top="top", source=self.picked_source,
                  fill_color=None, line_color="#d62728", line_width=2.5)
-        fig.scatter("x", "y", source=self.pinned_source, marker="circle", size=9, fill_color="white",
-                    line_color="black", legend_label="pinned")
-        fig.scatter("x", "y", source=self.optimum_source, marker="star", size=18, fill_color="#d62728",
-                    line_color="white", line_width=1.2, legend_label="optimum")
+        pinned = fig.scatter("x", "y", source=self.pinned_source, marker="circle", size=9, fill_color="white",
+                             line_color="black")
+        optimum = fig.scatter("x", "y", source=self.optimum_source, marker="star", size=18, fill_color="#d62728",
+                              line_color="white", line_width=1.2)
         fig.grid.visible = False  # grid lines would stripe the cells
-        fig.legend.location = "bottom_left"
-        fig.legend.orientation = "horizontal"
-        fig.legend.background_fill_alpha = 0.8
-        fig.legend.label_text_font_size = "9pt"
+        # below the axes, outside the frame: inside it a legend hides cells and swallows their clicks
+        fig.add_layout(Legend(items=[("pinned", [pinned]), ("optimum", [optimum])], orientation="horizontal",
+                              location="center", label_text_font_size="9pt", border_line_color=None), "below")
         hover = HoverTool(renderers=[cells], tooltips=[("lambda", "@ratio{0.000}"), ("phi0", "@angle{0.0} deg"),
                                                       ("shown", "@value{0.0000}"), ("e*", "@cost"),
                                                       ("omega", "@omega"), ("PI", "@pi"), ("eigenvalue", "@eig"),
@@ -213,6 +212,15 @@ class ExploreSession:
         fig.add_layout(ColorBar(color_mapper=self.mapper, width=12), "right")
         self.source.selected.on_change("indices", self._on_tap)
         self.figure = fig
+
+    def _axis_scales(self) -> tuple[str, str]:
+        """Bokeh axis types of the map (x: segment ratio, y: knee angle): a stored plane's
+        recorded scales, or the live axes' ``scale`` (a list of values is drawn linear)."""
+        if self.plane is not None:
+            return self.plane.x_scale, self.plane.y_scale
+        axes = self._axes()
+        return tuple("log" if isinstance(axes[name], dict) and axes[name].get("scale") == "log" else "linear"
+                     for name in ("segment_ratio", "knee_angle"))  # type: ignore[return-value]
 
     def _build_design_panel(self) -> None:
         self.design_title = pn.pane.Markdown("### Click a cell of the map to solve its gait",

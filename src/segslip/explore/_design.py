@@ -67,6 +67,8 @@ class DesignControls:
         Mobility options (eq. 18).
     robot_mass, robot_leg_length : float
         The robot the SI values are for [kg], [m]; its leg stiffness follows from r.
+    robot_gravity : float
+        The robot's gravitational acceleration [m/s^2] (a store's ``[robot] gravity``).
 
     Examples
     --------
@@ -91,6 +93,7 @@ class DesignControls:
     omega_units: str = field(default_factory=lambda: _default("omega_units"))
     robot_mass: float = 30.0
     robot_leg_length: float = 0.5
+    robot_gravity: float = field(default_factory=lambda: _default("gravity"))
 
     def leg(self, segment_ratio: float, knee_angle: float):
         """The leg at one cell; the leg classes' ValueError names a bad parameter."""
@@ -110,10 +113,12 @@ class DesignControls:
                       storage=self.ground_storage)
 
     def robot(self) -> Robot:
-        """The robot in SI: the given mass and leg length, leg stiffness k = r m g / l0 (eq. 8)."""
+        """The robot in SI: the given mass, leg length and gravity, leg stiffness k = r m g / l0 (eq. 8)."""
         mass = check.positive("robot mass", self.robot_mass)
         length = check.positive("robot leg length", self.robot_leg_length)
-        return Robot(mass=mass, leg_length=length, leg_stiffness=self.stiffness * mass * 9.81 / length)
+        gravity = check.positive("robot gravity", self.robot_gravity)
+        return Robot(mass=mass, leg_length=length, leg_stiffness=self.stiffness * mass * gravity / length,
+                     gravity=gravity)
 
     def validate(self) -> None:
         """Raise the library's ValueError for the first bad value: each setting checked by

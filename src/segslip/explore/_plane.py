@@ -55,6 +55,7 @@ class Plane:
     pi_reference: dict
     title: str
     x_scale: str = "log"
+    y_scale: str = "linear"
     seconds: float = 0.0
     generation: int = 0
 
@@ -107,6 +108,10 @@ def _controls_from_spec(spec_data: dict) -> DesignControls:
     names = {f for f in DesignControls.__dataclass_fields__}
     values = {k: v for k, v in fixed.items() if k in names}
     values.update({k: v for k, v in spec_data.get("options", {}).items() if k in ("omega_at", "omega_units")})
+    robot = spec_data.get("robot")
+    if robot:  # the store's [robot]: the SI values are for the robot it was swept for
+        values.update(robot_mass=float(robot["mass"]), robot_leg_length=float(robot["leg_length"]),
+                      robot_gravity=float(robot.get("gravity", DesignControls().robot_gravity)))
     return DesignControls(kind=spec_data["kind"], **values)
 
 
@@ -156,13 +161,13 @@ def plane_from_dataset(dataset, controls: DesignControls | None = None, *, title
     reference = {"w_e": float(options.get("w_e", 1.0)), "w_omega": float(options.get("w_omega", -1.0)),
                  "min_cost": float(np.min(values["e*"][usable])) if usable.any() else None,
                  "max_omega": float(np.max(values["mobility"][usable])) if usable.any() else None}
-    scale = dataset["segment_ratio"].attrs.get("scale", "linear")
+    scales = ["log" if dataset[name].attrs.get("scale") == "log" else "linear" for name in PLANE_AXES]
     heading = title or f"{spec_data['kind']} leg, r = {controls.stiffness:g}, apex {controls.height:g} l0 " \
                        f"at {controls.speed:g} sqrt(g l0)"
     if held:
         heading += f" ({held})"
     return Plane(ratios, angles, {k: values[k] for k in MAP_QUANTITIES if k in values}, _reasons(status),
-                 controls, reference, heading, "log" if scale == "log" else "linear", seconds)
+                 controls, reference, heading, scales[0], scales[1], seconds)
 
 
 class _CountingExecutor:
