@@ -121,6 +121,13 @@ def click_cell(driver, session, row: int, column: int, timeout: float = 30.0) ->
 
 
 _PAGE_FAILURE: list[str] = []
+_PAGE_SESSION: list = []
+
+
+def page_session(server):
+    """The session of the browser's tab (recorded when it opened: a plain GET of the page,
+    as the load test makes, adds a session of its own to ``server.sessions``)."""
+    return _PAGE_SESSION[0] if _PAGE_SESSION else page_session(server)
 
 
 @pytest.fixture(scope="module")
@@ -130,6 +137,7 @@ def page(browser, server):
         pytest.fail(f"the page did not open (first attempt: {_PAGE_FAILURE[0]})")
     try:
         open_page(browser, server)
+        _PAGE_SESSION[:] = [server.sessions[-1]]
     except AssertionError as error:
         _PAGE_FAILURE.append(str(error))
         raise
@@ -140,7 +148,7 @@ def test_page_opens_and_shows_the_map(page, server):
     """The map's cells arrive in the browser, and their e* equal the session's plane (no
     colour is invented client-side). Route: the plane the server computed with run_sweep."""
     state = map_state(page)
-    plane = server.sessions[-1].plane
+    plane = page_session(server).plane
     expected = np.asarray(plane.values["e*"], float).ravel()
     shown = np.array([math.nan if v is None else v for v in state["value"]], float)
     # same floats serialised to JSON and back: exact
@@ -150,7 +158,7 @@ def test_page_opens_and_shows_the_map(page, server):
 def test_clicked_cell_shows_the_gait_of_fixed_point(page, server, tmp_path):
     """Click a cell: the page's touchdown angle and eigenvalue equal segslip.fixed_point
     for that design, called here. Also measures click-to-gait-shown time."""
-    session = server.sessions[-1]
+    session = page_session(server)
     times = []
     for row, column in ((5, 6), (3, 8), (7, 2)):
         shown, seconds = click_cell(page, session, row, column)
@@ -172,7 +180,7 @@ def test_control_change_redraws_the_map(page, server):
     segslip.sweep.run_sweep of that spec, called here."""
     from segslip.sweep import SweepSpec, run_sweep
 
-    session = server.sessions[-1]
+    session = page_session(server)
     before = map_state(page)["value"]
     field = control_input(page, "stiffness")
     type_value(field, 15)
@@ -191,7 +199,7 @@ def test_control_change_redraws_the_map(page, server):
 def test_two_pinned_designs_are_shown_side_by_side(page, server, tmp_path):
     """Pin two designs: both cards are on the page with their own numbers; a screenshot is
     saved (test artefact; SEGSLIP_EXPLORE_SCREENSHOT=path also writes the docs' one)."""
-    session = server.sessions[-1]
+    session = page_session(server)
     for row, column in ((4, 3), (8, 9)):
         click_cell(page, session, row, column)
         press(page, "segslip-pin")
@@ -216,29 +224,27 @@ def test_two_pinned_designs_are_shown_side_by_side(page, server, tmp_path):
     assert (tmp_path / "explore.png").stat().st_size > 10_000
 
 
-SELECT_JS = """
+CLICK_JS = """
 const v = Bokeh.index.query_one(v => v.model.name == 'segslip-map');
-const cells = v.model.renderers.find(r => r.name == 'cells');
-const data = cells.data_source.data;
-for (let i = 0; i < data.row.length; i++) {
-  if (data.row[i] == arguments[0] && data.col[i] == arguments[1]) { cells.data_source.selected.indices = [i]; return i; }
-}
-return -1;
+const clicks = v.model.document.get_model_by_name('segslip-clicks');
+const n = (clicks.data.n.length ? clicks.data.n[0] : 0) + 1;
+clicks.data = {x: [arguments[0]], y: [arguments[1]], n: [n]};
+return n;
 """
 
 
 def test_rapid_clicks_and_control_changes(page, server, error_log):
     """Load: 50 rapid clicks on distinct cells and 10 control changes, on 127.0.0.1. Every
     click is answered, the server still serves the page, and nothing is logged at ERROR.
-    The clicks set the map's selection in the page (what a tap does) 20 ms apart: real
-    mouse clicks that fast would merge into double taps."""
-    session = server.sessions[-1]
+    The clicks are written into the page's clicks source 20 ms apart, as its tap
+    forwarder does (real clicks: test_twenty_real_clicks_100_ms_apart_are_all_answered)."""
+    session = page_session(server)
     clicks_before = session.counts["clicks"]
     answered_before = session.counts["clicks_answered"]
     cells = [(row, column) for row in range(11) for column in range(12)][::2][:50]
     start = time.perf_counter()
     for row, column in cells:
-        assert page.execute_script(SELECT_JS, row, column) >= 0
+        assert page.execute_script(CLICK_JS, *cell_values(row, column)) >= 1
         time.sleep(0.02)
     field = control_input(page, "damping_ratio")
     for value in (0.05, 0.2, 0.1, -1.0, 0.15, 0.3, 0.12, 0.08, 0.1, 0.101):
@@ -255,3 +261,125 @@ def test_rapid_clicks_and_control_changes(page, server, error_log):
     assert session.counts["errors"] == 0
     assert not error_log.records, [r.getMessage() for r in error_log.records]
     print(f"load: 50 clicks and 10 control changes answered in {seconds:.1f} s")
+
+
+def test_a_click_where_the_legend_used_to_be_solves_that_cell(page, server):
+    """The bottom-left cell, which the legend covered inside the frame, answers a real
+    click with its own gait (route: segslip.fixed_point of that cell, called here)."""
+    session = page_session(server)
+    shown, _ = click_cell(page, session, 0, 0)
+    ratio, angle = cell_values(0, 0)
+    controls = session.controls()
+    gait = segslip.fixed_point(controls.leg(ratio, angle), speed=controls.speed, height=controls.height,
+                               ground=controls.ground())
+    assert shown["ok"] == str(gait.ok).lower()
+    if gait.ok:  # the page prints repr() of the same double
+        assert float(shown["values"]["touchdown_angle_deg"]) == gait.touchdown_angle_deg
+
+
+def test_a_second_click_on_the_same_cell_solves_it_again(page, server):
+    """Click a cell, then the same cell again (0.5 s later: a single tap each): the design
+    is solved a second time, a new generation on the page."""
+    session = page_session(server)
+    first, _ = click_cell(page, session, 6, 5)
+    time.sleep(0.5)
+    point = map_state(page, [cell_values(6, 5)])["points"][0]
+    click_at(page, point)
+    wait_for(lambda: (d := design_shown(page)) and int(d["generation"]) > int(first["generation"]) and d["image"],
+             timeout=30, what="the same cell solved again")
+
+
+def test_twenty_real_clicks_100_ms_apart_are_all_answered(page, server):
+    """20 real mouse clicks on distinct cells, 100 ms apart (inside Bokeh's 300 ms double
+    tap): every click reaches the session, and the design shown is the last one clicked."""
+    from selenium.webdriver.common.actions.action_builder import ActionBuilder
+
+    session = page_session(server)
+    before = session.counts["clicks"]
+    cells = [(row, column) for row in range(1, 11) for column in (3, 8)]
+    points = map_state(page, [cell_values(*cell) for cell in cells])["points"]
+    page.execute_script("window.segslipUps = []; document.addEventListener('pointerup', "
+                        "e => window.segslipUps.push(e.timeStamp), true);")
+    actions = ActionBuilder(page, duration=0)  # the pointer jumps: selenium's default move takes 250 ms
+    for x, y in points:
+        actions.pointer_action.move_to_location(int(round(x)), int(round(y)))
+        actions.pointer_action.click()
+        actions.pointer_action.pause(0.1)
+    actions.perform()
+    ups = page.execute_script("return window.segslipUps;")
+    gaps = np.diff(ups)
+    print(f"20 clicks: gaps between releases {gaps.min():.0f}-{gaps.max():.0f} ms")
+    # the case of the issue: most clicks within Bokeh's 300 ms double-tap interval
+    assert len(ups) == 20 and np.median(gaps) < 300
+    wait_for(lambda: session.counts["clicks"] - before == 20, timeout=30,
+             what=f"20 clicks received (got {session.counts['clicks'] - before})")
+    ratio, angle = cell_values(*cells[-1])
+    wait_for(lambda: (d := design_shown(page)) and d["ratio"] == repr(ratio) and d["angle"] == repr(angle)
+             and (d["image"] or d["ok"] == "false"), timeout=60, what="the last clicked design shown")
+    time.sleep(1.0)  # nothing older arrives later and replaces it
+    shown = design_shown(page)
+    assert (shown["ratio"], shown["angle"]) == (repr(ratio), repr(angle))
+
+
+def stale_note(driver) -> str:
+    notes = deep(driver, ".segslip-stale")
+    return " ".join(n.text for n in notes if n.is_displayed())
+
+
+def test_a_control_change_re_solves_the_shown_design(page, server):
+    """Click a cell, type a new stiffness: the design panel says the design is stale, then
+    shows the gait of the same cell at the new stiffness (route: segslip.fixed_point at
+    that stiffness, called here)."""
+    session = page_session(server)
+    click_cell(page, session, 5, 6)
+    new = 18.0 if session.controls().stiffness != 18.0 else 22.0
+    type_value(control_input(page, "stiffness"), new)
+    ratio, angle = cell_values(5, 6)
+    controls = session.controls().replace(stiffness=new)
+    gait = segslip.fixed_point(controls.leg(ratio, angle), speed=controls.speed, height=controls.height,
+                               ground=controls.ground())
+    shown = wait_for(lambda: (d := design_shown(page)) and gait.ok and
+                     d["values"].get("touchdown_angle_deg") == repr(gait.touchdown_angle_deg) and d,
+                     timeout=60, what=f"the design re-solved at r = {new:g}")
+    assert float(shown["values"]["eigenvalue"]) == gait.eigenvalue
+    wait_for(lambda: not stale_note(page), timeout=10, what="the stale note cleared")
+
+
+def quantity_buttons(driver):
+    """The buttons of the map's quantity choice (inside its widget's shadow root)."""
+    return driver.execute_script(DEEP_QUERY + """
+    const host = deepAll(document, '.segslip-quantity', [])[0];
+    return host ? deepAll(host.shadowRoot || host, 'button', []) : [];""")
+
+
+@pytest.fixture(scope="module")
+def window_store(tmp_path_factory):
+    """A served store holding the stable window (a small plane with stable_window)."""
+    from segslip.explore._server import start
+    from segslip.sweep import SweepSpec, run_sweep
+
+    path = tmp_path_factory.mktemp("explore") / "window.zarr"
+    spec = SweepSpec.create("linear-knee", axes={"segment_ratio": {"start": 0.8, "stop": 1.4, "num": 3},
+                                                 "knee_angle": [105.0, 120.0]}, options={"stable_window": True})
+    run_sweep(spec, path, workers=1, progress=False)
+    running = start(path)
+    yield path, running
+    running.stop()
+
+
+def test_the_stable_window_map_of_a_store_can_be_chosen(browser, window_store):
+    """segslip explore STORE of a store with stable_window_deg: its button is there, and
+    pressing it maps the stored widths (route: the store's array, read with open_store)."""
+    from segslip.sweep import open_store
+
+    path, running = window_store
+    browser.get(running.url)
+    wait_for(lambda: (s := map_state(browser)) and s["n"] == 6, timeout=60, what="the store's 6 cells")
+    buttons = wait_for(lambda: [b for b in quantity_buttons(browser) if b.text == "stable window"],
+                       what="the stable window button")
+    buttons[0].click()
+    expected = open_store(path)["stable_window_deg"].transpose("knee_angle", "segment_ratio").values.ravel()
+    state = wait_for(lambda: (s := map_state(browser)) and np.array_equal(
+        np.array([math.nan if v is None else v for v in s["value"]], float), expected, equal_nan=True) and s,
+        timeout=20, what="the stable-window map")
+    assert state["n"] == 6

@@ -228,3 +228,79 @@ def test_map_axes_follow_the_store_and_the_legend_is_outside_the_frame(tmp_path)
     assert any(isinstance(item, Legend) for item in fig.below)
     live = ExploreSession(live=False, live_axes={"segment_ratio": [0.8, 1.2], "knee_angle": [100.0, 120.0]}).figure
     assert isinstance(live.x_scale, LinearScale)  # listed values: no spacing to draw as log
+
+
+def test_every_optional_output_of_a_store_can_be_mapped(tmp_path):
+    """A store holding the stable window and the internal loads: each of its optional
+    outputs (the declared ones, sweep._outputs; SI companions aside, as the map is
+    dimensionless) is a map quantity, and choosing the stable window maps the store's
+    stable_window_deg. Route: the store's own array, read here with open_store."""
+    from segslip.explore import ExploreSession
+    from segslip.explore._plane import open_plane
+    from segslip.sweep import SweepSpec, open_store, run_sweep
+    from segslip.explore import MAP_QUANTITIES
+    from segslip.sweep._outputs import OPTIONAL_OUTPUTS, SI_OUTPUTS
+
+    spec = SweepSpec.create("linear-knee", axes={"segment_ratio": [1.0, 1.2], "knee_angle": [110.0]},
+                            options={"stable_window": True, "internal_loads": True})
+    run_sweep(spec, tmp_path / "window.zarr", workers=1, progress=False)
+    stored = open_store(tmp_path / "window.zarr")
+    optional = [name for name in stored.data_vars if name in OPTIONAL_OUTPUTS and name not in SI_OUTPUTS]
+    assert "stable_window_deg" in optional and "peak_knee_torque" in optional
+    session = ExploreSession(open_plane(tmp_path / "window.zarr"))
+    mapped = {MAP_QUANTITIES[key][0] for key in session.quantity.options}
+    assert set(optional) <= mapped
+    key = next(k for k in session.quantity.options if MAP_QUANTITIES[k][0] == "stable_window_deg")
+    session.quantity.value = key
+    expected = stored["stable_window_deg"].transpose("knee_angle", "segment_ratio").values.ravel()
+    # read back from the same store: exact
+    np.testing.assert_array_equal(np.asarray(session.source.data["value"], float), expected)
+
+
+def _wait(condition, timeout=60.0):
+    import time
+
+    deadline = time.perf_counter() + timeout
+    while time.perf_counter() < deadline:
+        if condition():
+            return True
+        time.sleep(0.02)
+    raise AssertionError("timed out")
+
+
+def test_a_click_on_the_selected_cell_solves_it_again():
+    """The page forwards every tap as a new click (a counter in the clicks source): the
+    same cell twice is solved twice (route: the session's own click count and generation)."""
+    from segslip.explore import ExploreSession, compute_plane
+
+    axes = {"segment_ratio": [0.8, 1.25], "knee_angle": [100.0, 130.0]}
+    session = ExploreSession(compute_plane(DesignControls(), axes=axes))
+    for n in (1, 2):  # what the page's tap forwarder writes: the tap's map coordinates and a counter
+        session.click_source.data = {"x": [1.25], "y": [130.0], "n": [n]}
+        _wait(lambda: f"data-generation='{n}'" in session.numbers.object)
+    assert session.counts["clicks"] == 2 and session._generation["design"] == 2
+    assert (session.design.segment_ratio, session.design.knee_angle) == (1.25, 130.0)
+
+
+def test_a_control_change_re_solves_the_shown_design():
+    """Click a cell at r = 20, set r = 15: the shown design becomes the r = 15 gait of the
+    same cell (route: segslip.fixed_point at r = 15, called here), its PI relative to the
+    new plane, and it is marked stale until then."""
+    from segslip.explore import ExploreSession
+
+    axes = {"segment_ratio": [0.8, 1.25], "knee_angle": [100.0, 130.0]}
+    session = ExploreSession(live_axes=axes)
+    _wait(lambda: session.plane is not None)
+    session.click(1, 1).result(timeout=60)
+    assert session.design.controls.stiffness == 20.0 and not session.stale.visible
+    session.widgets["stiffness"].value = 15.0
+    assert session.stale.visible  # marked at once: the new plane and the re-solve take a moment
+    _wait(lambda: session.plane.controls.stiffness == 15.0 and session.design.controls.stiffness == 15.0
+          and not session.stale.visible)
+    gait = segslip.fixed_point(DesignControls(stiffness=15.0).leg(1.25, 130.0), speed=1.6, height=1.05)
+    assert session.design.numbers["touchdown_angle_deg"] == gait.touchdown_angle_deg
+    assert session.design.numbers["eigenvalue"] == gait.eigenvalue
+    reference = session.plane.pi_reference
+    expected_pi = (reference["w_omega"] * session.design.numbers["mobility"] / reference["max_omega"]
+                   + reference["w_e"] * session.design.numbers["cost_of_locomotion"] / reference["min_cost"])
+    assert session.design.numbers["performance_index"] == expected_pi  # eq. 19, the same operations

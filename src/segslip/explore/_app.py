@@ -20,7 +20,8 @@ from typing import Any, Callable
 
 import numpy as np
 import panel as pn
-from bokeh.models import ColorBar, ColumnDataSource, HoverTool, Legend, LinearColorMapper, Range1d, TapTool
+from bokeh import events
+from bokeh.models import ColorBar, ColumnDataSource, CustomJS, HoverTool, Legend, LinearColorMapper, Range1d
 from bokeh.palettes import Viridis256
 from bokeh.plotting import figure
 
@@ -132,12 +133,15 @@ class ExploreSession:
         self._live_axes = live_axes
         self._lock = threading.Lock()
         self._generation = {"plane": 0, "design": 0}
-        self.counts = {"clicks": 0, "clicks_answered": 0, "clicks_superseded": 0, "control_changes": 0,
+        self.counts = {"clicks": 0, "clicks_answered": 0, "clicks_superseded": 0, "resolves": 0,
+                       "resolves_superseded": 0, "control_changes": 0,
                        "planes_shown": 0, "errors": 0}
         self.plane: Plane | None = plane
         self.design: DesignResult | None = None
         self.pins: list[DesignResult] = []
         self._plane_job: Future | None = None
+        self._design_plane: Plane | None = None  # the plane the shown design's PI is relative to
+        self._pin_pictures: dict[int, bytes | None] = {}
         self.closed = False  # set when the tab's document is gone
         self._build_widgets(plane.controls if plane is not None else DesignControls())
         self._build_map()
@@ -188,7 +192,7 @@ class ExploreSession:
         self.mapper = LinearColorMapper(palette=Viridis256, nan_color=FAILURE_COLOR, low=0, high=1)
         x_scale, y_scale = self._axis_scales()
         fig = figure(name="segslip-map", width=640, height=520, x_axis_type=x_scale, y_axis_type=y_scale,
-                     tools="tap,pan,wheel_zoom,reset,save", toolbar_location="above",
+                     tools="pan,wheel_zoom,reset,save", toolbar_location="above",
                      x_axis_label="segment ratio lambda = thigh / shank", y_axis_label="rest knee angle phi0 [deg]")
         cells = fig.quad(left="left", right="right", bottom="bottom", top="top", source=self.source,
                          fill_color={"field": "value", "transform": self.mapper}, line_color=None,
@@ -208,9 +212,17 @@ class ExploreSession:
                                                       ("omega", "@omega"), ("PI", "@pi"), ("eigenvalue", "@eig"),
                                                       ("status", "@reason")])
         fig.add_tools(hover)
-        fig.select_one(TapTool).renderers = [cells]
+        # every click reaches the server: Bokeh reports a tap within 300 ms of the previous
+        # one as a DoubleTap (and the tap tool ignores it), and a selection that does not
+        # change (the same cell again) fires nothing; a counter makes each click a change
+        self.click_source = ColumnDataSource(data={"x": [], "y": [], "n": []}, name="segslip-clicks")
+        forward = CustomJS(args={"clicks": self.click_source}, code="""
+            const n = (clicks.data.n.length ? clicks.data.n[0] : 0) + 1;
+            clicks.data = {x: [cb_obj.x], y: [cb_obj.y], n: [n]};""")
+        fig.js_on_event(events.Tap, forward)
+        fig.js_on_event(events.DoubleTap, forward)
+        self.click_source.on_change("data", self._on_click_data)
         fig.add_layout(ColorBar(color_mapper=self.mapper, width=12), "right")
-        self.source.selected.on_change("indices", self._on_tap)
         self.figure = fig
 
     def _axis_scales(self) -> tuple[str, str]:
@@ -225,6 +237,7 @@ class ExploreSession:
     def _build_design_panel(self) -> None:
         self.design_title = pn.pane.Markdown("### Click a cell of the map to solve its gait",
                                              css_classes=["segslip-design-title"])
+        self.stale = pn.pane.Alert("", alert_type="warning", visible=False, css_classes=["segslip-stale"])
         self.numbers = pn.pane.HTML("", css_classes=["segslip-numbers"], width=300)
         self.si_numbers = pn.pane.HTML("", css_classes=["segslip-si"], width=300)
         self.gait_image = pn.pane.PNG(None, width=600, alt_text="gait figure", visible=False)
@@ -253,7 +266,7 @@ class ExploreSession:
         template.sidebar.append(pn.pane.Markdown("**Robot (SI)**"))
         template.sidebar.extend(self.widgets[name] for name in ROBOT_CONTROLS)
         left = pn.Column(self.quantity, self.progress, self.message, pn.pane.Bokeh(self.figure), self.status)
-        right = pn.Column(self.design_title, pn.Row(self.numbers, self.si_numbers),
+        right = pn.Column(self.design_title, self.stale, pn.Row(self.numbers, self.si_numbers),
                           pn.Row(self.pin_button, self.animate_button, self.toml_download, self.json_download),
                           self.gait_image,
                           self.animation_note, self.animation)
@@ -309,9 +322,21 @@ class ExploreSession:
     def _on_control(self, name: str) -> None:
         self.counts["control_changes"] += 1
         if name in ROBOT_CONTROLS and self.design is not None:
+            self._mark_stale("The robot changed: solving this design for it...")
             self.solve(self.design.segment_ratio, self.design.knee_angle)
         if not self._stored and name not in ROBOT_CONTROLS:
-            self.request_plane()
+            # the shown design is re-solved when the new plane arrives: its PI is relative to that plane
+            if self.design is not None:
+                self._mark_stale("The controls changed: this design is re-solved when the new map arrives.")
+            if self.request_plane() is None and self.design is not None:
+                self._mark_stale("Shown for the previous controls: a control value is not valid (see above).")
+        if self.pins:
+            self._redraw_pins()
+
+    def _mark_stale(self, text: str) -> None:
+        """Say that the shown design is not (yet) the one of the current controls."""
+        self.stale.object = html.escape(text)
+        self.stale.visible = bool(text)
 
     def _axes(self) -> dict:
         if self._live_axes is not None:
@@ -371,6 +396,8 @@ class ExploreSession:
             self.quantity.value = plane.quantities[0]
         self._redraw_map()
         counts = describe(plane)
+        if self.design is not None and plane is not self._design_plane:
+            self.solve(self.design.segment_ratio, self.design.knee_angle)
         self.status.object = (f"<span class='segslip-plane-generation' data-generation='{plane.generation}'>"
                               f"{html.escape(plane.title)}</span>: {counts['with_gait']} of {counts['cells']} cells "
                               f"have a gait, {counts['without']} grey (hover for the reason); "
@@ -397,14 +424,24 @@ class ExploreSession:
         self.figure.y_range = Range1d(min(data["bottom"]), max(data["top"]))
 
     # ------------------------------------------------------------------ designs
-    def _on_tap(self, attr, old, new) -> None:
-        if not new or self.plane is None:
-            return
-        index = int(new[0])
-        if index >= len(self.source.data["row"]):
-            return
-        row, col = self.source.data["row"][index], self.source.data["col"][index]
-        self.click(row, col)
+    def _on_click_data(self, attr, old, new) -> None:
+        if new.get("x") and new.get("y"):
+            self.click_at(float(new["x"][0]), float(new["y"][0]))
+
+    def click_at(self, x: float, y: float) -> Future | None:
+        """A click at map coordinates (segment ratio x, knee angle y): solve the cell under
+        it; None outside the cells."""
+        if self.plane is None or not (math.isfinite(x) and math.isfinite(y)):
+            return None
+        data = self.source.data  # the quads drawn: the cell is the one the user saw under the pointer
+        left, right = np.asarray(data["left"], float), np.asarray(data["right"], float)
+        bottom, top = np.asarray(data["bottom"], float), np.asarray(data["top"], float)
+        inside = np.flatnonzero((np.minimum(left, right) <= x) & (x < np.maximum(left, right))
+                                & (np.minimum(bottom, top) <= y) & (y < np.maximum(bottom, top)))
+        if inside.size == 0:
+            return None
+        index = int(inside[0])
+        return self.click(int(data["row"][index]), int(data["col"][index]))
 
     def click(self, row: int, column: int) -> Future | None:
         """A click on cell (row, column): solve that design in the background."""
@@ -412,45 +449,54 @@ class ExploreSession:
             return None
         self.counts["clicks"] += 1
         ratio, angle = self.plane.cell(row, column)
-        return self.solve(ratio, angle)
+        return self.solve(ratio, angle, click=True)
 
-    def solve(self, segment_ratio: float, knee_angle: float) -> Future | None:
-        """Solve one design (``solve_design``) off the event loop and show it."""
+    def solve(self, segment_ratio: float, knee_angle: float, *, click: bool = False) -> Future | None:
+        """Solve one design (``solve_design``) off the event loop and show it (``click``:
+        counted as a click answered; a re-solve after a control change is not)."""
         controls = self.controls()
         plane = self.plane
         generation = self._next("design")
         self.design_title.object = f"### Solving lambda {segment_ratio:.3g}, phi0 {knee_angle:.4g} deg..."
-        reference = plane.pi_reference if plane is not None else None
-        return self._workers.submit(self._design_task, controls, segment_ratio, knee_angle, reference, generation)
+        return self._workers.submit(self._design_task, controls, segment_ratio, knee_angle, plane, generation, click)
 
-    def _design_task(self, controls, segment_ratio, knee_angle, reference, generation) -> DesignResult | None:
+    def _design_task(self, controls, segment_ratio, knee_angle, plane, generation, click=False) -> DesignResult | None:
+        answered = "clicks_answered" if click else "resolves"
+        if not self._current("design", generation):  # a newer click came while this one queued
+            self.counts[answered] += 1
+            self.counts["clicks_superseded" if click else "resolves_superseded"] += 1
+            return None
+        reference = plane.pi_reference if plane is not None else None
         try:
             result = solve_design(controls, segment_ratio, knee_angle, pi_reference=reference)
         except ValueError as error:
             self._ui(self._say, str(error))
-            self.counts["clicks_answered"] += 1
+            if self.design is not None:
+                self._ui(self._mark_stale, "Shown for the previous controls: a control value is not valid "
+                                           "(see above).")
+            self.counts[answered] += 1
             return None
         except Exception:
             self.counts["errors"] += 1
             LOG.exception("segslip explore: solving a design failed")
             self._ui(self._say, "the design could not be solved (see the server log)")
             return None
-        self.counts["clicks_answered"] += 1
+        self.counts[answered] += 1
         if not self._current("design", generation):
-            self.counts["clicks_superseded"] += 1
+            self.counts["clicks_superseded" if click else "resolves_superseded"] += 1
             return result
         try:
-            self._draw_design(result, generation)
+            self._draw_design(result, generation, plane)
         except Exception:
             self.counts["errors"] += 1
             LOG.exception("segslip explore: drawing a design failed")
             self._ui(self._say, "the design could not be drawn (see the server log)")
         return result
 
-    def _draw_design(self, result: DesignResult, generation: int) -> None:
+    def _draw_design(self, result: DesignResult, generation: int, plane: Plane | None = None) -> None:
         picture = gait_png(result) if result.ok else None
         if self._current("design", generation):
-            self._ui(self._show_design, result, picture, generation)
+            self._ui(self._show_design, result, picture, generation, plane)
 
     def animate(self) -> Future | None:
         """Draw the shown design's animation (a GIF of a few strides) in the background."""
@@ -473,9 +519,20 @@ class ExploreSession:
         if self._current("design", generation):
             self._ui(self._show_animation, movie)
 
-    def _show_design(self, result: DesignResult, picture: bytes | None, generation: int) -> None:
+    def _show_design(self, result: DesignResult, picture: bytes | None, generation: int,
+                     plane: Plane | None = None) -> None:
+        if not self._current("design", generation):  # a newer solve was asked for while this one was queued
+            return
         self.design = result
+        self._design_plane = plane
         self._say("")
+        if plane is not self.plane:  # solved on a plane since replaced: its PI is of the old one
+            self._mark_stale("The map changed while this design was solved: solving it again...")
+            self.solve(result.segment_ratio, result.knee_angle)
+        elif result.controls != self.controls():
+            self._mark_stale("Shown for other controls than the current ones.")
+        else:
+            self._mark_stale("")
         self.design_title.object = (f"### {result.label}" if result.ok else
                                     f"### {result.label}: no gait")
         self.numbers.object = numbers_html(result, generation)
@@ -526,6 +583,8 @@ class ExploreSession:
             self._redraw_pins()
 
     def _redraw_pins(self) -> None:
+        kept = {id(p) for p in self.pins}
+        self._pin_pictures = {key: png for key, png in self._pin_pictures.items() if key in kept}
         self.pins_row.objects = [self._pin_card(i, result) for i, result in enumerate(self.pins)]
         self.pinned_source.data = {"x": [p.segment_ratio for p in self.pins], "y": [p.knee_angle for p in self.pins],
                                    "label": [p.label for p in self.pins]}
@@ -539,11 +598,23 @@ class ExploreSession:
         data = pn.widgets.FileDownload(callback=lambda r=result: io.StringIO(design_json(r)),
                                        filename=f"design-{index + 1}.json", label="JSON", color="light",
                                        width=90)
-        picture = pn.pane.PNG(gait_png(result), width=440) if result.ok else pn.pane.Markdown(
+        if result.ok and id(result) not in self._pin_pictures:  # drawn once: cards are rebuilt on control changes
+            self._pin_pictures[id(result)] = gait_png(result)
+        picture = pn.pane.PNG(self._pin_pictures[id(result)], width=440) if result.ok else pn.pane.Markdown(
             f"**No gait:** {html.escape(result.reason)}")
-        return pn.Card(pn.pane.HTML(numbers_html(result, None, compact=True)), picture, pn.Row(toml, data, remove),
-                       title=f"{index + 1}: {result.label}", collapsible=False, width=470,
-                       css_classes=["segslip-pin-card"])
+        changed = controls_changed(result.controls, self.controls())
+        note = pn.pane.HTML(f"<p class='segslip-pin-stale'><b>Solved for other controls:</b> {html.escape(changed)}</p>"
+                            if changed else "")
+        return pn.Card(note, pn.pane.HTML(numbers_html(result, None, compact=True)), picture,
+                       pn.Row(toml, data, remove), title=f"{index + 1}: {result.label}", collapsible=False,
+                       width=470, css_classes=["segslip-pin-card"])
+
+
+def controls_changed(old: DesignControls, new: DesignControls) -> str:
+    """The controls that differ, as "stiffness r 20 (now 15), ..." (empty when none do)."""
+    labels = {name: label for name, (label, _, _) in CONTROLS.items()}
+    return ", ".join(f"{labels.get(name, name)} {_fmt(getattr(old, name))} (now {_fmt(getattr(new, name))})"
+                     for name in DesignControls.__dataclass_fields__ if getattr(old, name) != getattr(new, name))
 
 
 # ---------------------------------------------------------------------- tables

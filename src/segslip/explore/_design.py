@@ -27,9 +27,28 @@ MAP_QUANTITIES: dict[str, tuple[str, str, str | None]] = {
     "PI": ("performance_index", "performance index PI (least is best)", "min"),
     "eigenvalue": ("eigenvalue", "eigenvalue of the return map", None),
     "stable": ("stable", "self-stable (|eigenvalue| < 1)", None),
-    "stable window": ("stability_window_width", "stable-window width [deg]", "max"),
-    "peak knee torque": ("peak_knee_torque", "peak knee torque [m g l0]", "min"),
 }
+#: optional outputs where more is better (the rest are loads: less is better)
+_MAXIMISED_OUTPUTS = ("stable_window_deg",)
+
+
+def _optional_quantities() -> dict[str, tuple[str, str, str | None]]:
+    """A map quantity per optional sweep output a store may hold (``sweep._outputs``, so
+    the names cannot drift from what stores write), except the SI companions: the map is
+    dimensionless like its axes. Key: the output's name in words, without its unit."""
+    from ..sweep._outputs import OPTIONAL_OUTPUTS, SI_OUTPUTS
+
+    out = {}
+    for name, declared in OPTIONAL_OUTPUTS.items():
+        if name in SI_OUTPUTS or not declared.dtype.startswith("float"):
+            continue
+        key = name.removesuffix("_deg").replace("_", " ")
+        label = f"{declared.long_name} [{declared.units}]" if declared.units else declared.long_name
+        out[key] = (name, label, "max" if name in _MAXIMISED_OUTPUTS else "min")
+    return out
+
+
+MAP_QUANTITIES.update(_optional_quantities())
 #: the leg kinds with a knee: the plane is segment_ratio x knee_angle
 PLANE_KINDS = tuple(kind for kind, cls in LEGS.items() if cls.segmented)
 #: the controls checked by their setting's declaration, in the order of the page
