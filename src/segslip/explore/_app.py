@@ -111,6 +111,8 @@ class ExploreSession:
         Axes of the live plane (default: the paper's 40 x 45).
     document : bokeh.document.Document, optional
         The tab's page (the app factory passes it); without one, updates apply at once.
+    stopping : threading.Event, optional
+        Set when the server stops: work failing after it is dropped without a traceback.
 
     Examples
     --------
@@ -120,12 +122,14 @@ class ExploreSession:
     """
 
     def __init__(self, plane: Plane | None = None, *, process_pool=None, workers: ThreadPoolExecutor | None = None,
-                 live: bool = True, live_axes: dict | None = None, document=None) -> None:
+                 live: bool = True, live_axes: dict | None = None, document=None,
+                 stopping: threading.Event | None = None) -> None:
         # the page's document only when the server made this session for a tab: taken from
         # pn.state here, a session built outside a tab could pick up a running server's
         # document and send its updates to that page instead of its own panels
         self._doc = document if document is not None and document.session_context else None
         self._pool = process_pool
+        self._stopping = stopping  # set by the server when it stops (``Running.stop``)
         self._workers = workers or ThreadPoolExecutor(2, thread_name_prefix="segslip-explore")
         # animations take seconds: their own thread, so clicks never queue behind them
         self._painter = ThreadPoolExecutor(1, thread_name_prefix="segslip-explore-animation")
@@ -297,6 +301,14 @@ class ExploreSession:
             self.closed = True
             LOG.debug("segslip explore: result for a closed tab dropped")
 
+    def _failed_on_stop(self, what: str) -> bool:
+        """Whether the server is stopping: its pools are shut down under running work, whose
+        failure then is no error, and a traceback after the stop line would be noise."""
+        if self._stopping is not None and self._stopping.is_set():
+            LOG.debug("segslip explore: %s while the server stopped", what)
+            return True
+        return False
+
     def _next(self, what: str) -> int:
         with self._lock:
             self._generation[what] += 1
@@ -376,6 +388,8 @@ class ExploreSession:
             self._ui(self._say, str(error))
             return
         except Exception:
+            if self._failed_on_stop("the plane failed"):
+                return None
             self.counts["errors"] += 1
             LOG.exception("segslip explore: the plane failed")
             self._ui(self._say, "the plane could not be computed (see the server log)")
@@ -477,6 +491,8 @@ class ExploreSession:
             self.counts[answered] += 1
             return None
         except Exception:
+            if self._failed_on_stop("solving a design failed"):
+                return None
             self.counts["errors"] += 1
             LOG.exception("segslip explore: solving a design failed")
             self._ui(self._say, "the design could not be solved (see the server log)")
@@ -488,6 +504,8 @@ class ExploreSession:
         try:
             self._draw_design(result, generation, plane)
         except Exception:
+            if self._failed_on_stop("drawing a design failed"):
+                return None
             self.counts["errors"] += 1
             LOG.exception("segslip explore: drawing a design failed")
             self._ui(self._say, "the design could not be drawn (see the server log)")
@@ -512,6 +530,8 @@ class ExploreSession:
         try:
             movie = animation_gif(result)
         except Exception:
+            if self._failed_on_stop("the animation failed"):
+                return None
             self.counts["errors"] += 1
             LOG.exception("segslip explore: the animation failed")
             self._ui(self._say, "the animation could not be drawn (see the server log)")
@@ -664,7 +684,7 @@ def si_html(result: DesignResult) -> str:
 
 
 def create_app(plane: Plane | None = None, *, process_pool=None, workers=None, sessions: list | None = None,
-               live_axes: dict | None = None):
+               live_axes: dict | None = None, stopping: threading.Event | None = None):
     """A Panel app factory for ``pn.serve``: a new ``ExploreSession`` per tab.
 
     Parameters
@@ -677,6 +697,8 @@ def create_app(plane: Plane | None = None, *, process_pool=None, workers=None, s
         Collects the sessions (the tests and the load check read them).
     live_axes : dict, optional
         Axes of live planes (default: the paper's).
+    stopping : threading.Event, optional
+        Set when the server stops (see ``ExploreSession``).
 
     Returns
     -------
@@ -685,7 +707,7 @@ def create_app(plane: Plane | None = None, *, process_pool=None, workers=None, s
     """
     def app():
         session = ExploreSession(plane, process_pool=process_pool, workers=workers, live_axes=live_axes,
-                                 document=pn.state.curdoc)
+                                 document=pn.state.curdoc, stopping=stopping)
         if sessions is not None:
             sessions.append(session)
         return session.layout()

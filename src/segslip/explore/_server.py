@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import socket
+import threading
 import time
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -68,9 +69,11 @@ class Running:
     server: object
     sessions: list = field(default_factory=list)
     pools: tuple = ()
+    stopping: threading.Event = field(default_factory=threading.Event)
 
     def stop(self) -> None:
         """Stop the server and its pools."""
+        self.stopping.set()  # first: work that the pools' shutdown breaks is then dropped quietly
         try:
             self.server.stop()
         finally:
@@ -118,11 +121,13 @@ def start(store=None, *, port: int | None = None, open_browser: bool = False, th
     workers = ThreadPoolExecutor(2, thread_name_prefix="segslip-explore")
     workers.submit(_warm_up)  # the first click should not pay for loading matplotlib and scipy
     sessions: list = []
-    app = create_app(plane, process_pool=pool, workers=workers, sessions=sessions, live_axes=live_axes)
+    stopping = threading.Event()
+    app = create_app(plane, process_pool=pool, workers=workers, sessions=sessions, live_axes=live_axes,
+                     stopping=stopping)
     server = pn.serve({"/": app}, port=port, address=HOST, websocket_origin=[f"{HOST}:{port}", f"localhost:{port}"],
                       show=open_browser, start=True, threaded=threaded, title="segslip explore",
                       print_url=False, verbose=False)
     url = f"http://{HOST}:{port}/"
     if threaded:
         _wait_listening(port)
-    return Running(url, port, server, sessions, tuple(p for p in (pool, workers) if p is not None))
+    return Running(url, port, server, sessions, tuple(p for p in (pool, workers) if p is not None), stopping)
