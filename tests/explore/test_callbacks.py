@@ -304,3 +304,40 @@ def test_a_control_change_re_solves_the_shown_design():
     expected_pi = (reference["w_omega"] * session.design.numbers["mobility"] / reference["max_omega"]
                    + reference["w_e"] * session.design.numbers["cost_of_locomotion"] / reference["min_cost"])
     assert session.design.numbers["performance_index"] == expected_pi  # eq. 19, the same operations
+
+
+def test_the_map_reads_without_help():
+    """The colour bar names the quantity and its unit; each legend icon has a point to draw;
+    the yes/no map has two colours with named ticks; a grey cell's hover gives the reason, not NaN; p1/p2 are disabled for the
+    rotational knee, which has no attachment (route: leg_class(kind).settings)."""
+    from bokeh.models import HoverTool
+
+    from segslip.explore import ExploreSession, compute_plane
+    from segslip.model import leg_class
+
+    axes = {"segment_ratio": [0.8, 1.25], "knee_angle": [100.0, 130.0]}
+    session = ExploreSession(compute_plane(NO_GAIT.replace(stiffness=20.0), axes=axes))
+    assert session.color_bar.title == "e* (no unit)"
+    hover = session.figure.select_one({"type": HoverTool})
+    assert dict(hover.tooltips)["shown"] == "@shown"
+    # Bokeh draws a legend icon from its renderer's first point: none, no icon
+    legend = session.figure.below[-1]
+    assert [item.label.value for item in legend.items] == ["pinned", "optimum"]
+    assert all(len(item.renderers[0].data_source.data["x"]) >= 1 for item in legend.items)
+    session.quantity.value = "stable"
+    assert session.color_bar.title == "self-stable" and len(session.mapper.palette) == 2
+    assert session.color_bar.major_label_overrides == {0: "no", 1: "yes"}
+    session.quantity.value = "peak knee torque"
+    assert session.color_bar.title == "peak knee torque [m g l0]"
+
+    grey = ExploreSession(compute_plane(NO_GAIT, axes=axes))
+    assert all(math.isnan(v) for v in grey.source.data["value"])
+    assert set(grey.source.data["shown"]) == {"no gait (see status)"}
+    assert all(reason != "gait found" for reason in grey.source.data["reason"])
+
+    live = ExploreSession(live=False)
+    live.widgets["kind"].value = "rotational-knee"
+    assert "p1" not in leg_class("rotational-knee").settings
+    assert live.widgets["p1"].disabled and live.widgets["p2"].disabled
+    live.widgets["kind"].value = "linear-knee"
+    assert not live.widgets["p1"].disabled

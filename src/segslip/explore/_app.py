@@ -21,10 +21,12 @@ from typing import Any, Callable
 import numpy as np
 import panel as pn
 from bokeh import events
-from bokeh.models import ColorBar, ColumnDataSource, CustomJS, HoverTool, Legend, LinearColorMapper, Range1d
+from bokeh.models import BasicTicker, ColorBar, ColumnDataSource, CustomJS, FixedTicker, HoverTool, Legend, \
+    LinearColorMapper, Range1d
 from bokeh.palettes import Viridis256
 from bokeh.plotting import figure
 
+from ..model import leg_class
 from ._design import MAP_QUANTITIES, PLANE_KINDS, DesignControls, DesignResult, design_json, design_toml, \
     solve_design
 from ._figures import animation_gif, gait_png
@@ -32,6 +34,8 @@ from ._plane import PAPER_AXES, Plane, compute_plane, describe
 
 LOG = logging.getLogger("segslip.explore")
 FAILURE_COLOR = "#bdbdbd"  # grey: a cell without a gait
+#: the colours of a yes/no map (the "stable" quantity): two colours, not a continuous bar
+BOOLEAN_PALETTE = ("#e66101", "#5e3c99")
 MAX_PINS = 3
 RESOLUTIONS = {"paper plane 40 x 45": (40, 45), "coarse 20 x 23": (20, 23)}
 #: controls: name -> (label, widget kind, choices); the label is the setting's name (as the errors say)
@@ -77,6 +81,16 @@ def _cell_edges(values: np.ndarray, log: bool) -> np.ndarray:
     return np.exp(edges) if log else edges
 
 
+def color_bar_title(quantity: str) -> str:
+    """The colour bar's label: the quantity and its unit, short enough not to squeeze the
+    map beside it ("e* (no unit)", "stable window [deg]"); the map's title has the long name."""
+    label = MAP_QUANTITIES[quantity][1]
+    unit = label[label.rindex("[") + 1:label.rindex("]")].split(",")[0] if "[" in label else ""
+    if MAP_QUANTITIES[quantity][0] == "stable":
+        return "self-stable"
+    return f"{quantity} (no unit)" if unit in ("", "dimensionless") else f"{quantity} [{unit}]"
+
+
 def map_columns(plane: Plane, quantity: str) -> dict[str, list]:
     """The map's ColumnDataSource data: one quad per cell, row-major (row = knee angle)."""
     xe = _cell_edges(plane.segment_ratios, plane.x_scale == "log")
@@ -89,6 +103,10 @@ def map_columns(plane: Plane, quantity: str) -> dict[str, list]:
             "ratio": plane.segment_ratios[cols].tolist(), "angle": plane.knee_angles[rows].tolist(),
             "value": [v if math.isfinite(v) else float("nan") for v in value],
             "reason": [r or "gait found" for r in plane.reasons.ravel().tolist()]}
+    # the hover's text of the shown value: a grey cell says why instead of NaN
+    undefined = f"undefined for this gait ({quantity})"
+    data["shown"] = [_fmt(v) if math.isfinite(v) else ("no gait (see status)" if r != "gait found" else undefined)
+                     for v, r in zip(data["value"], data["reason"])]
     for key, name in (("e*", "cost"), ("mobility", "omega"), ("PI", "pi"), ("eigenvalue", "eig")):
         column = np.asarray(plane.values[key], float).ravel()
         data[name] = [_fmt(float(v)) for v in column]
@@ -168,6 +186,7 @@ class ExploreSession:
             widget.disabled = self._stored and name not in ROBOT_CONTROLS
             widget.param.watch(lambda event, n=name: self._on_control(n), "value")
             self.widgets[name] = widget
+        self._enable_kind_controls()
         if self._stored:
             grid = ["axes of the store"]
         elif self._live_axes is not None:
@@ -179,8 +198,10 @@ class ExploreSession:
         self.resolution = pn.widgets.Select(label="live plane", options=grid, width=200,
                                             disabled=self._stored or self._live_axes is not None)
         self.resolution.param.watch(lambda event: self._on_control("resolution"), "value")
+        # outlined buttons, the chosen one filled: the choice reads at a glance
         self.quantity = pn.widgets.RadioButtonGroup(options=list(MAP_QUANTITIES)[:1], value="e*",
-                                                    color="light", css_classes=["segslip-quantity"])
+                                                    color="primary", variant="outline",
+                                                    css_classes=["segslip-quantity"])
         self.quantity.param.watch(lambda event: self._redraw_map(), "value")
         self.message = pn.pane.Alert("", alert_type="danger", visible=False, css_classes=["segslip-message"])
         self.progress = pn.indicators.Progress(value=0, max=100, width=320, visible=False, bar_color="primary")
@@ -188,7 +209,7 @@ class ExploreSession:
 
     def _build_map(self) -> None:
         self.source = ColumnDataSource(data={k: [] for k in ("row", "col", "left", "right", "bottom", "top",
-                                                             "ratio", "angle", "value", "reason", "cost",
+                                                             "ratio", "angle", "value", "shown", "reason", "cost",
                                                              "omega", "pi", "eig")})
         self.optimum_source = ColumnDataSource(data={"x": [], "y": [], "label": []})
         self.picked_source = ColumnDataSource(data={"left": [], "right": [], "bottom": [], "top": []})
@@ -199,20 +220,31 @@ class ExploreSession:
                      tools="pan,wheel_zoom,reset,save", toolbar_location="above",
                      x_axis_label="segment ratio lambda = thigh / shank", y_axis_label="rest knee angle phi0 [deg]")
         cells = fig.quad(left="left", right="right", bottom="bottom", top="top", source=self.source,
-                         fill_color={"field": "value", "transform": self.mapper}, line_color=None,
+                         fill_color={"field": "value", "transform": self.mapper},
+                         # outlined in their own colour: unoutlined quads show white antialiasing seams
+                         line_color={"field": "value", "transform": self.mapper}, line_width=1,
                          selection_fill_alpha=1.0, nonselection_fill_alpha=1.0, name="cells")
         fig.quad(left="left", right="right", bottom="bottom", top="top", source=self.picked_source,
                  fill_color=None, line_color="#d62728", line_width=2.5)
-        pinned = fig.scatter("x", "y", source=self.pinned_source, marker="circle", size=9, fill_color="white",
-                             line_color="black")
-        optimum = fig.scatter("x", "y", source=self.optimum_source, marker="star", size=18, fill_color="#d62728",
-                              line_color="white", line_width=1.2)
+        # filled dark, ringed white: seen on every colour of the map
+        pinned_style = dict(marker="circle", size=10, fill_color="black", line_color="white", line_width=1.5)
+        optimum_style = dict(marker="star", size=18, fill_color="#d62728", line_color="white", line_width=1.2)
+        fig.scatter("x", "y", source=self.pinned_source, **pinned_style)
+        fig.scatter("x", "y", source=self.optimum_source, **optimum_style)
+        # the legend draws an item from its renderer's first point: a renderer with no point
+        # (no pin yet, no optimum of the eigenvalue) gives a blank icon, so the legend has
+        # its own renderers of one point off every axis (NaN is drawn nowhere)
+        pinned = fig.scatter([math.nan], [math.nan], **pinned_style)
+        optimum = fig.scatter([math.nan], [math.nan], **optimum_style)
         fig.grid.visible = False  # grid lines would stripe the cells
         # below the axes, outside the frame: inside it a legend hides cells and swallows their clicks
         fig.add_layout(Legend(items=[("pinned", [pinned]), ("optimum", [optimum])], orientation="horizontal",
-                              location="center", label_text_font_size="9pt", border_line_color=None), "below")
+                              location="center", label_text_font_size="9pt", border_line_color=None,
+                              # Bokeh draws a marker at a fraction of the glyph box: the default
+                              # 20 px box leaves the pinned circle and the star a dot
+                              glyph_width=32, glyph_height=32), "below")
         hover = HoverTool(renderers=[cells], tooltips=[("lambda", "@ratio{0.000}"), ("phi0", "@angle{0.0} deg"),
-                                                      ("shown", "@value{0.0000}"), ("e*", "@cost"),
+                                                      ("shown", "@shown"), ("e*", "@cost"),
                                                       ("omega", "@omega"), ("PI", "@pi"), ("eigenvalue", "@eig"),
                                                       ("status", "@reason")])
         fig.add_tools(hover)
@@ -226,7 +258,9 @@ class ExploreSession:
         fig.js_on_event(events.Tap, forward)
         fig.js_on_event(events.DoubleTap, forward)
         self.click_source.on_change("data", self._on_click_data)
-        fig.add_layout(ColorBar(color_mapper=self.mapper, width=12), "right")
+        self.color_bar = ColorBar(color_mapper=self.mapper, width=12, title="", title_text_font_size="9pt",
+                                  title_standoff=6)
+        fig.add_layout(self.color_bar, "right")
         self.figure = fig
 
     def _axis_scales(self) -> tuple[str, str]:
@@ -333,6 +367,8 @@ class ExploreSession:
 
     def _on_control(self, name: str) -> None:
         self.counts["control_changes"] += 1
+        if name == "kind":
+            self._enable_kind_controls()
         if name in ROBOT_CONTROLS and self.design is not None:
             self._mark_stale("The robot changed: solving this design for it...")
             self.solve(self.design.segment_ratio, self.design.knee_angle)
@@ -344,6 +380,14 @@ class ExploreSession:
                 self._mark_stale("Shown for the previous controls: a control value is not valid (see above).")
         if self.pins:
             self._redraw_pins()
+
+    def _enable_kind_controls(self) -> None:
+        """Disable the controls the chosen leg kind ignores (p1, p2 of the rotational knee)."""
+        if self._stored:
+            return
+        takes = leg_class(self.widgets["kind"].value).settings
+        for name in ("p1", "p2"):
+            self.widgets[name].disabled = name not in takes
 
     def _mark_stale(self, text: str) -> None:
         """Say that the shown design is not (yet) the one of the current controls."""
@@ -424,8 +468,17 @@ class ExploreSession:
         quantity = self.quantity.value
         data = map_columns(plane, quantity)
         finite = [v for v in data["value"] if math.isfinite(v)]
-        low, high = (min(finite), max(finite)) if finite else (0.0, 1.0)
-        self.mapper.low, self.mapper.high = (low, high) if high > low else (low - 0.5, high + 0.5)
+        if MAP_QUANTITIES[quantity][0] == "stable":  # yes/no: two colours, ticks named
+            self.mapper.palette, self.mapper.low, self.mapper.high = list(BOOLEAN_PALETTE), -0.5, 1.5
+            self.color_bar.ticker = FixedTicker(ticks=[0, 1])
+            self.color_bar.major_label_overrides = {0: "no", 1: "yes"}
+        else:
+            low, high = (min(finite), max(finite)) if finite else (0.0, 1.0)
+            self.mapper.palette = Viridis256
+            self.mapper.low, self.mapper.high = (low, high) if high > low else (low - 0.5, high + 0.5)
+            self.color_bar.ticker = BasicTicker()
+            self.color_bar.major_label_overrides = {}
+        self.color_bar.title = color_bar_title(quantity)
         self.source.data = data
         best = plane.optimum(quantity)
         if best is None:

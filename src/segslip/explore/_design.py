@@ -22,10 +22,10 @@ from ..model import validate as check
 
 #: map quantities: key -> (dataset variable or derived name, label, optimum: "min" | "max" | None)
 MAP_QUANTITIES: dict[str, tuple[str, str, str | None]] = {
-    "e*": ("cost_of_locomotion", "cost of locomotion e*", "min"),
-    "mobility": ("mobility", "mobility omega", "max"),
-    "PI": ("performance_index", "performance index PI (least is best)", "min"),
-    "eigenvalue": ("eigenvalue", "eigenvalue of the return map", None),
+    "e*": ("cost_of_locomotion", "cost of locomotion e* [dimensionless]", "min"),
+    "mobility": ("mobility", "mobility omega [dimensionless]", "max"),
+    "PI": ("performance_index", "performance index PI [dimensionless, least is best]", "min"),
+    "eigenvalue": ("eigenvalue", "eigenvalue of the return map [dimensionless]", None),
     "stable": ("stable", "self-stable (|eigenvalue| < 1)", None),
 }
 #: optional outputs where more is better (the rest are loads: less is better)
