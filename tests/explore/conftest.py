@@ -61,6 +61,8 @@ def _chrome():
     for argument in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                      "--window-size=1600,1500", "--hide-scrollbars"):
         options.add_argument(argument)
+    # the network and console logs, read by the offline test
+    options.set_capability("goog:loggingPrefs", {"performance": "ALL", "browser": "ALL"})
     try:
         return webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
     except Exception as error:  # a broken install: say so instead of failing every test

@@ -383,3 +383,25 @@ def test_the_stable_window_map_of_a_store_can_be_chosen(browser, window_store):
         np.array([math.nan if v is None else v for v in s["value"]], float), expected, equal_nan=True) and s,
         timeout=20, what="the stable-window map")
     assert state["n"] == 6
+
+
+LOCAL = ("http://127.0.0.1:", "ws://127.0.0.1:", "data:", "blob:http://127.0.0.1:")
+
+
+def test_the_page_requests_nothing_beyond_127_0_0_1(browser, server):
+    """A fresh load of the page, its map drawn: every request the browser made (Chrome's
+    network log) is to 127.0.0.1 or inline, and its console has no error (a web font
+    from Google failed offline and logged one)."""
+    browser.get_log("performance")  # drop what the earlier tests logged
+    browser.get_log("browser")
+    open_page(browser, server)
+    time.sleep(1.0)  # stylesheets and fonts after the map
+    urls = set()
+    for entry in browser.get_log("performance"):
+        message = json.loads(entry["message"])["message"]
+        if message["method"] in ("Network.requestWillBeSent", "Network.webSocketCreated"):
+            urls.add(message["params"].get("request", {}).get("url") or message["params"].get("url"))
+    assert urls and any(url.startswith("http://127.0.0.1:") for url in urls)
+    assert [url for url in urls if not url.startswith(LOCAL)] == []
+    severe = [entry["message"] for entry in browser.get_log("browser") if entry["level"] == "SEVERE"]
+    assert severe == []

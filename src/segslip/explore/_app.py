@@ -81,6 +81,16 @@ def _cell_edges(values: np.ndarray, log: bool) -> np.ndarray:
     return np.exp(edges) if log else edges
 
 
+def _local_fast_design():
+    """Panel's Fast design without its web font: the page loads nothing from outside
+    127.0.0.1 (offline, Open Sans from Google failed and logged errors in the browser);
+    the browser's own sans-serif is used instead. Its components are bundled with Panel."""
+    from panel.theme.fast import Fast
+
+    # named Fast: Panel finds a design's own files under its lower-cased class name
+    return type("Fast", (Fast,), {"_resources": {**Fast._resources, "font": {}}})
+
+
 def color_bar_title(quantity: str) -> str:
     """The colour bar's label: the quantity and its unit, short enough not to squeeze the
     map beside it ("e* (no unit)", "stable window [deg]"); the map's title has the long name."""
@@ -296,7 +306,7 @@ class ExploreSession:
     def layout(self):
         """The page (a Panel template)."""
         template = pn.template.FastListTemplate(title="segslip explore: the design plane", sidebar_width=250,
-                                                accent="#1f77b4", theme_toggle=False)
+                                                accent="#1f77b4", theme_toggle=False, design=_local_fast_design())
         template.sidebar.append(pn.pane.Markdown("**Design**" if not self._stored else
                                                  "**Design** (fixed by the store)"))
         template.sidebar.extend(self.widgets[name] for name in CONTROLS if name not in ROBOT_CONTROLS)
