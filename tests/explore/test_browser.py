@@ -210,7 +210,7 @@ def test_two_pinned_designs_are_shown_side_by_side(page, server, tmp_path):
     text = " ".join(card.text for card in cards)
     for row, column in ((4, 3), (8, 9)):
         ratio, angle = cell_values(row, column)
-        assert f"lambda {ratio:.3g}, phi0 {angle:.4g} deg" in text
+        assert f"lambda {ratio:.6g}, phi0 {angle:.6g} deg" in text
     press(page, "segslip-animate")
     wait_for(lambda: deep(page, 'img[alt="animation of a few strides"]'), timeout=60, what="the animation")
     time.sleep(0.5)

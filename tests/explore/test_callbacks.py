@@ -341,3 +341,18 @@ def test_the_map_reads_without_help():
     assert live.widgets["p1"].disabled and live.widgets["p2"].disabled
     live.widgets["kind"].value = "linear-knee"
     assert not live.widgets["p1"].disabled
+
+
+def test_the_design_is_named_and_its_numbers_hovered_at_full_precision():
+    """A log-spaced cell's name gives its lambda and phi0 to 1e-6 (3 figures were 6e-4
+    off), and each number's hover text is the full double (route: the name parsed back
+    here, the numbers' repr)."""
+    from segslip.explore._app import numbers_html
+
+    ratio, angle = float(np.geomspace(0.5, 2.0, 12)[2]), float(np.linspace(60.0, 170.0, 45)[20])
+    result = solve_design(DesignControls(), ratio, angle)
+    words = result.label.split()
+    assert float(words[1].rstrip(",")) == pytest.approx(ratio, rel=1e-6)
+    assert float(words[3]) == pytest.approx(angle, rel=1e-6)
+    table = numbers_html(result, 1)
+    assert f"title='{result.numbers['touchdown_angle_deg']!r}'" in table

@@ -534,7 +534,7 @@ class ExploreSession:
         controls = self.controls()
         plane = self.plane
         generation = self._next("design")
-        self.design_title.object = f"### Solving lambda {segment_ratio:.3g}, phi0 {knee_angle:.4g} deg..."
+        self.design_title.object = f"### Solving lambda {segment_ratio:.6g}, phi0 {knee_angle:.6g} deg..."
         return self._workers.submit(self._design_task, controls, segment_ratio, knee_angle, plane, generation, click)
 
     def _design_task(self, controls, segment_ratio, knee_angle, plane, generation, click=False) -> DesignResult | None:
@@ -719,8 +719,9 @@ SI_ROWS = (("leg_stiffness_n_per_m", "leg stiffness k [N/m]"), ("thigh_m", "thig
 def _row(key: str, label: str, value: Any) -> str:
     shown = _fmt(value)
     exact = repr(value) if isinstance(value, float) else shown
+    # the hover (title) gives the full double: what a copy or a recomputation needs
     return (f"<tr><td>{label}</td><td class='segslip-value' data-key='{key}' data-value='{exact}' "
-            f"style='text-align:right'>{shown}</td></tr>")
+            f"title='{exact}' style='text-align:right'>{shown}</td></tr>")
 
 
 def numbers_html(result: DesignResult, generation: int | None, *, compact: bool = False) -> str:

@@ -205,8 +205,9 @@ class DesignResult:
 
     @property
     def label(self) -> str:
-        """Short name of the design: lambda and phi0."""
-        return f"lambda {self.segment_ratio:.3g}, phi0 {self.knee_angle:.4g} deg"
+        """Short name of the design: lambda and phi0 to 6 figures (a design recomputed from
+        the name is the cell's to 1e-6; 3 figures put phi0 up to 0.008 deg off)."""
+        return f"lambda {self.segment_ratio:.6g}, phi0 {self.knee_angle:.6g} deg"
 
 
 def _finite_or_none(value) -> float | None:
