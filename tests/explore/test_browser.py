@@ -352,6 +352,26 @@ def quantity_buttons(driver):
     return host ? deepAll(host.shadowRoot || host, 'button', []) : [];""")
 
 
+def test_a_cell_is_chosen_and_solved_by_keyboard(page, server):
+    """Focus the keyboard strip under the map, press Left and Down from the shown design,
+    then Enter: that cell's gait is shown (route: segslip.fixed_point of the cell)."""
+    from selenium.webdriver.common.keys import Keys
+
+    session = page_session(server)
+    click_cell(page, session, 5, 5)
+    pad = wait_for(lambda: deep(page, ".segslip-keys"), what="the keyboard strip")[0]
+    pad.click()  # focus
+    pad.send_keys(Keys.ARROW_LEFT, Keys.ARROW_DOWN, Keys.ENTER)
+    ratio, angle = cell_values(4, 4)
+    shown = wait_for(lambda: (d := design_shown(page)) and d["ratio"] == repr(ratio) and d["angle"] == repr(angle)
+                     and (d["image"] or d["ok"] == "false") and d, timeout=30, what="the keyboard's cell")
+    controls = session.controls()
+    gait = segslip.fixed_point(controls.leg(ratio, angle), speed=controls.speed, height=controls.height,
+                               ground=controls.ground())
+    if gait.ok:  # the page prints repr() of the same double
+        assert float(shown["values"]["touchdown_angle_deg"]) == gait.touchdown_angle_deg
+
+
 @pytest.fixture(scope="module")
 def window_store(tmp_path_factory):
     """A served store holding the stable window (a small plane with stable_window)."""

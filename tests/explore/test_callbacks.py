@@ -356,3 +356,20 @@ def test_the_design_is_named_and_its_numbers_hovered_at_full_precision():
     assert float(words[3]) == pytest.approx(angle, rel=1e-6)
     table = numbers_html(result, 1)
     assert f"title='{result.numbers['touchdown_angle_deg']!r}'" in table
+
+
+def test_arrow_keys_move_over_the_map_and_enter_solves():
+    """Keyboard: from the shown design, Up and Right move the cursor one cell each, Enter
+    solves that cell (route: the plane's own axes; its gait from segslip.fixed_point)."""
+    from segslip.explore import ExploreSession, compute_plane
+
+    axes = {"segment_ratio": [0.8, 1.0, 1.25], "knee_angle": [100.0, 115.0, 130.0]}
+    session = ExploreSession(compute_plane(DesignControls(), axes=axes))
+    session.click(0, 0).result(timeout=60)
+    for name in ("ArrowUp", "ArrowUp", "ArrowRight", "ArrowUp"):  # the third Up stays on the top row
+        assert session.key(name) is None
+    assert session.cursor == (2, 1)
+    result = session.key("Enter").result(timeout=60)
+    assert (result.segment_ratio, result.knee_angle) == (1.0, 130.0)
+    gait = segslip.fixed_point(DesignControls().leg(1.0, 130.0), speed=1.6, height=1.05)
+    assert result.numbers["touchdown_angle_deg"] == gait.touchdown_angle_deg

@@ -20,11 +20,13 @@ from typing import Any, Callable
 
 import numpy as np
 import panel as pn
+import param
 from bokeh import events
 from bokeh.models import BasicTicker, ColorBar, ColumnDataSource, CustomJS, FixedTicker, HoverTool, Legend, \
     LinearColorMapper, Range1d
 from bokeh.palettes import Viridis256
 from bokeh.plotting import figure
+from panel.reactive import ReactiveHTML
 
 from ..model import leg_class
 from ._design import MAP_QUANTITIES, PLANE_KINDS, DesignControls, DesignResult, design_json, design_toml, \
@@ -79,6 +81,24 @@ def _cell_edges(values: np.ndarray, log: bool) -> np.ndarray:
         middle = 0.5 * (v[1:] + v[:-1])
         edges = np.concatenate([[2 * v[0] - middle[0]], middle, [2 * v[-1] - middle[-1]]])
     return np.exp(edges) if log else edges
+
+
+class CellKeys(ReactiveHTML):
+    """A focusable strip under the map: arrow keys move a cursor over the cells, Enter
+    (or Space) solves the cell under it. ``pressed`` lists every key pressed: the page
+    sends the changes of a burst of keys as one event, so a single "last key" would lose
+    all but the last."""
+
+    pressed = param.List(default=[])
+
+    _template = ("""<div id="pad" class="segslip-keys" tabindex="0" onkeydown="${script('press')}" """
+                 """style="padding:4px 8px; border:1px dashed #888; border-radius:3px; font-size:90%; """
+                 """outline-offset:2px">Keyboard: focus here, arrow keys move over the map, Enter solves</div>""")
+    _scripts = {"press": """
+        const keys = ['ArrowUp', 'ArrowDown', 'ArrowLeft', 'ArrowRight', 'Enter', ' '];
+        if (!keys.includes(event.key)) return;
+        event.preventDefault();
+        data.pressed = [...data.pressed, event.key];"""}
 
 
 def _local_fast_design():
@@ -223,6 +243,11 @@ class ExploreSession:
                                                              "omega", "pi", "eig")})
         self.optimum_source = ColumnDataSource(data={"x": [], "y": [], "label": []})
         self.picked_source = ColumnDataSource(data={"left": [], "right": [], "bottom": [], "top": []})
+        self.cursor_source = ColumnDataSource(data={"left": [], "right": [], "bottom": [], "top": []})
+        self.cursor: tuple[int, int] | None = None  # (row, column) of the keyboard cursor
+        self.keys = CellKeys(sizing_mode="stretch_width")
+        self._keys_handled = 0
+        self.keys.param.watch(self._on_keys, "pressed")
         self.pinned_source = ColumnDataSource(data={"x": [], "y": [], "label": []})
         self.mapper = LinearColorMapper(palette=Viridis256, nan_color=FAILURE_COLOR, low=0, high=1)
         x_scale, y_scale = self._axis_scales()
@@ -234,6 +259,8 @@ class ExploreSession:
                          # outlined in their own colour: unoutlined quads show white antialiasing seams
                          line_color={"field": "value", "transform": self.mapper}, line_width=1,
                          selection_fill_alpha=1.0, nonselection_fill_alpha=1.0, name="cells")
+        fig.quad(left="left", right="right", bottom="bottom", top="top", source=self.cursor_source,
+                 fill_color=None, line_color="white", line_width=2, line_dash="dashed")
         fig.quad(left="left", right="right", bottom="bottom", top="top", source=self.picked_source,
                  fill_color=None, line_color="#d62728", line_width=2.5)
         # filled dark, ringed white: seen on every colour of the map
@@ -313,7 +340,8 @@ class ExploreSession:
         template.sidebar.append(self.resolution)
         template.sidebar.append(pn.pane.Markdown("**Robot (SI)**"))
         template.sidebar.extend(self.widgets[name] for name in ROBOT_CONTROLS)
-        left = pn.Column(self.quantity, self.progress, self.message, pn.pane.Bokeh(self.figure), self.status)
+        left = pn.Column(self.quantity, self.progress, self.message, pn.pane.Bokeh(self.figure), self.keys,
+                         self.status)
         right = pn.Column(self.design_title, self.stale, pn.Row(self.numbers, self.si_numbers),
                           pn.Row(self.pin_button, self.animate_button, self.toml_download, self.json_download),
                           self.gait_image,
@@ -504,6 +532,47 @@ class ExploreSession:
     def _on_click_data(self, attr, old, new) -> None:
         if new.get("x") and new.get("y"):
             self.click_at(float(new["x"][0]), float(new["y"][0]))
+
+    def _on_keys(self, event) -> None:
+        fresh, self._keys_handled = event.new[self._keys_handled:], len(event.new)
+        for name in fresh:
+            self.key(name)
+
+    def key(self, name: str) -> Future | None:
+        """A key on the map's keyboard strip: an arrow moves the cursor one cell (it starts
+        on the shown design, else the middle), Enter or Space solves the cell under it."""
+        plane = self.plane
+        if plane is None:
+            return None
+        rows, columns = len(plane.knee_angles), len(plane.segment_ratios)
+        if self.cursor is None:
+            self.cursor = self._cell_of_design() or (rows // 2, columns // 2)
+        row, column = self.cursor
+        moves = {"ArrowUp": (1, 0), "ArrowDown": (-1, 0), "ArrowLeft": (0, -1), "ArrowRight": (0, 1)}
+        if name in moves:
+            self.cursor = (min(max(row + moves[name][0], 0), rows - 1),
+                           min(max(column + moves[name][1], 0), columns - 1))
+            self._draw_cursor()
+            return None
+        if name in ("Enter", " "):
+            return self.click(row, column)
+        return None
+
+    def _cell_of_design(self) -> tuple[int, int] | None:
+        plane, design = self.plane, self.design
+        if plane is None or design is None:
+            return None
+        rows = np.flatnonzero(plane.knee_angles == design.knee_angle)
+        columns = np.flatnonzero(plane.segment_ratios == design.segment_ratio)
+        return (int(rows[0]), int(columns[0])) if rows.size and columns.size else None
+
+    def _draw_cursor(self) -> None:
+        data = self.source.data
+        for i, (row, column) in enumerate(zip(data["row"], data["col"])):
+            if (row, column) == self.cursor:
+                self.cursor_source.data = {"left": [data["left"][i]], "right": [data["right"][i]],
+                                           "bottom": [data["bottom"][i]], "top": [data["top"][i]]}
+                return
 
     def click_at(self, x: float, y: float) -> Future | None:
         """A click at map coordinates (segment ratio x, knee angle y): solve the cell under
