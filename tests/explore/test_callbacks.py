@@ -308,8 +308,9 @@ def test_a_control_change_re_solves_the_shown_design():
 
 def test_the_map_reads_without_help():
     """The colour bar names the quantity and its unit; each legend icon has a point to draw;
-    the yes/no map has two colours with named ticks; a grey cell's hover gives the reason, not NaN; p1/p2 are disabled for the
-    rotational knee, which has no attachment (route: leg_class(kind).settings)."""
+    the yes/no map has two colours with named ticks; a grey cell's hover gives the reason,
+    not NaN; p1/p2 are disabled for the rotational knee, which has no attachment (route:
+    leg_class(kind).settings)."""
     from bokeh.models import HoverTool
 
     from segslip.explore import ExploreSession, compute_plane
