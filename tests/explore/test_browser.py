@@ -405,6 +405,33 @@ def test_the_stable_window_map_of_a_store_can_be_chosen(browser, window_store):
     assert state["n"] == 6
 
 
+OVERFLOW_JS = """
+const inner = window.innerWidth;
+const beyond = deepAll(document, '*', []).filter(e => {
+  const b = e.getBoundingClientRect(); return b.width > 0 && b.height > 0 && b.right > inner + 1; });
+const si = deepAll(document, '.segslip-si', [])[0];
+return {inner: inner, beyond: beyond.map(e => e.tagName + ' ' + (typeof e.className == 'string' ? e.className : '')),
+        si_right: si ? si.getBoundingClientRect().right : null};
+"""
+
+
+@pytest.mark.parametrize("size", [(1400, 1000), (1024, 768)], ids=["1400x1000", "1024x768"])
+def test_the_page_fits_the_window_without_horizontal_overflow(browser, server, size):
+    """At 1400 x 1000 and 1024 x 768 no element of the page reaches past the window's right
+    edge (the design column and its SI values were cut off at 1568 px), after a click."""
+    browser.set_window_size(*size)
+    try:
+        open_page(browser, server)
+        session = server.sessions[-1]
+        click_cell(browser, session, 5, 5)
+        time.sleep(0.5)
+        state = browser.execute_script(DEEP_QUERY + OVERFLOW_JS)
+    finally:
+        browser.set_window_size(1600, 1500)
+    assert state["beyond"] == [], state
+    assert state["si_right"] is not None and state["si_right"] <= state["inner"]
+
+
 LOCAL = ("http://127.0.0.1:", "ws://127.0.0.1:", "data:", "blob:http://127.0.0.1:")
 
 

@@ -346,7 +346,8 @@ class ExploreSession:
                           pn.Row(self.pin_button, self.animate_button, self.toml_download, self.json_download),
                           self.gait_image,
                           self.animation_note, self.animation)
-        template.main.append(pn.Row(left, right))
+        # wraps: the design column goes under the map when the window is too narrow for both
+        template.main.append(pn.FlexBox(left, right, flex_wrap="wrap", align_content="flex-start"))
         template.main.append(pn.pane.Markdown("### Pinned designs"))
         template.main.append(self.pins_row)
         return template
