@@ -175,3 +175,202 @@ def test_result_for_a_closed_tab_is_dropped_without_error():
     session._doc = DestroyedDocument()
     session._ui(session._say, "late")
     assert session.closed and session.counts["errors"] == 0
+
+
+def test_store_with_a_robot_shows_si_values_for_that_robot(tmp_path):
+    """segslip explore STORE of the issue's designer robot (12 kg, 0.45 m, 9000 N/m): the
+    robot controls show it and a clicked design's SI values are for it, not the page's
+    default robot. Route: the SI units written here from their definitions (force m g,
+    torque m g l0, stiffness k = r m g / l0), with the store's recorded robot."""
+    from segslip.explore import ExploreSession
+    from segslip.explore._plane import open_plane
+    from segslip.sweep import SweepSpec, run_sweep
+
+    mass, leg_length, stiffness, gravity = 12.0, 0.45, 9000.0, 9.81
+    spec = SweepSpec.create("linear-knee", fixed={"speed_mps": 2.5, "height_m": 0.4725, "p1": 0.3, "p2": 0.6},
+                            axes={"segment_ratio": [0.9, 1.2], "knee_angle": [110.0, 130.0]},
+                            robot={"mass": mass, "leg_length": leg_length, "leg_stiffness": stiffness})
+    run_sweep(spec, tmp_path / "robot.zarr", workers=1, progress=False)
+    session = ExploreSession(open_plane(tmp_path / "robot.zarr"))
+    assert (session.widgets["robot_mass"].value, session.widgets["robot_leg_length"].value) == (mass, leg_length)
+    result = session.click(1, 1).result(timeout=60)
+    assert result.ok
+    si, numbers = result.si, result.numbers
+    assert (si["mass_kg"], si["leg_length_m"]) == (mass, leg_length)
+    # r was derived from k and back again: two roundings of a double
+    assert si["leg_stiffness_n_per_m"] == pytest.approx(stiffness, rel=1e-14)
+    # one multiplication by the unit on each side (same operands): equal up to one rounding
+    assert si["peak_knee_torque_nm"] == pytest.approx(numbers["peak_knee_torque"] * mass * gravity * leg_length,
+                                                      rel=1e-15)
+    assert si["peak_leg_force_n"] == pytest.approx(numbers["peak_leg_force"] * mass * gravity, rel=1e-15)
+    assert si["apex_speed_mps"] == pytest.approx(2.5, rel=1e-12)  # the store's gait, given in m/s
+
+
+def test_map_axes_follow_the_store_and_the_legend_is_outside_the_frame(tmp_path):
+    """A store's axes are drawn with the scale it records on each coordinate (log knee
+    angles too); the legend is laid out below the plot, not over its cells. Route: the
+    store's coordinate attributes, read here with open_store."""
+    from bokeh.models import Legend, LinearScale, LogScale
+
+    from segslip.explore import ExploreSession
+    from segslip.explore._plane import open_plane
+    from segslip.sweep import SweepSpec, open_store, run_sweep
+
+    spec = SweepSpec.create("linear-knee", axes={"segment_ratio": {"start": 0.8, "stop": 1.25, "num": 2},
+                                                 "knee_angle": {"start": 100.0, "stop": 130.0, "num": 2,
+                                                                "scale": "log"}})
+    run_sweep(spec, tmp_path / "scales.zarr", workers=1, progress=False)
+    stored = open_store(tmp_path / "scales.zarr")
+    assert (stored["segment_ratio"].attrs["scale"], stored["knee_angle"].attrs["scale"]) == ("linear", "log")
+    fig = ExploreSession(open_plane(tmp_path / "scales.zarr")).figure
+    assert isinstance(fig.x_scale, LinearScale) and isinstance(fig.y_scale, LogScale)
+    assert not any(isinstance(item, Legend) for item in fig.center)
+    assert any(isinstance(item, Legend) for item in fig.below)
+    live = ExploreSession(live=False, live_axes={"segment_ratio": [0.8, 1.2], "knee_angle": [100.0, 120.0]}).figure
+    assert isinstance(live.x_scale, LinearScale)  # listed values: no spacing to draw as log
+
+
+def test_every_optional_output_of_a_store_can_be_mapped(tmp_path):
+    """A store holding the stable window and the internal loads: each of its optional
+    outputs (the declared ones, sweep._outputs; SI companions aside, as the map is
+    dimensionless) is a map quantity, and choosing the stable window maps the store's
+    stable_window_deg. Route: the store's own array, read here with open_store."""
+    from segslip.explore import ExploreSession
+    from segslip.explore._plane import open_plane
+    from segslip.sweep import SweepSpec, open_store, run_sweep
+    from segslip.explore import MAP_QUANTITIES
+    from segslip.sweep._outputs import OPTIONAL_OUTPUTS, SI_OUTPUTS
+
+    spec = SweepSpec.create("linear-knee", axes={"segment_ratio": [1.0, 1.2], "knee_angle": [110.0]},
+                            options={"stable_window": True, "internal_loads": True})
+    run_sweep(spec, tmp_path / "window.zarr", workers=1, progress=False)
+    stored = open_store(tmp_path / "window.zarr")
+    optional = [name for name in stored.data_vars if name in OPTIONAL_OUTPUTS and name not in SI_OUTPUTS]
+    assert "stable_window_deg" in optional and "peak_knee_torque" in optional
+    session = ExploreSession(open_plane(tmp_path / "window.zarr"))
+    mapped = {MAP_QUANTITIES[key][0] for key in session.quantity.options}
+    assert set(optional) <= mapped
+    key = next(k for k in session.quantity.options if MAP_QUANTITIES[k][0] == "stable_window_deg")
+    session.quantity.value = key
+    expected = stored["stable_window_deg"].transpose("knee_angle", "segment_ratio").values.ravel()
+    # read back from the same store: exact
+    np.testing.assert_array_equal(np.asarray(session.source.data["value"], float), expected)
+
+
+def _wait(condition, timeout=60.0):
+    import time
+
+    deadline = time.perf_counter() + timeout
+    while time.perf_counter() < deadline:
+        if condition():
+            return True
+        time.sleep(0.02)
+    raise AssertionError("timed out")
+
+
+def test_a_click_on_the_selected_cell_solves_it_again():
+    """The page forwards every tap as a new click (a counter in the clicks source): the
+    same cell twice is solved twice (route: the session's own click count and generation)."""
+    from segslip.explore import ExploreSession, compute_plane
+
+    axes = {"segment_ratio": [0.8, 1.25], "knee_angle": [100.0, 130.0]}
+    session = ExploreSession(compute_plane(DesignControls(), axes=axes))
+    for n in (1, 2):  # what the page's tap forwarder writes: the tap's map coordinates and a counter
+        session.click_source.data = {"x": [1.25], "y": [130.0], "n": [n]}
+        _wait(lambda: f"data-generation='{n}'" in session.numbers.object)
+    assert session.counts["clicks"] == 2 and session._generation["design"] == 2
+    assert (session.design.segment_ratio, session.design.knee_angle) == (1.25, 130.0)
+
+
+def test_a_control_change_re_solves_the_shown_design():
+    """Click a cell at r = 20, set r = 15: the shown design becomes the r = 15 gait of the
+    same cell (route: segslip.fixed_point at r = 15, called here), its PI relative to the
+    new plane, and it is marked stale until then."""
+    from segslip.explore import ExploreSession
+
+    axes = {"segment_ratio": [0.8, 1.25], "knee_angle": [100.0, 130.0]}
+    session = ExploreSession(live_axes=axes)
+    _wait(lambda: session.plane is not None)
+    session.click(1, 1).result(timeout=60)
+    assert session.design.controls.stiffness == 20.0 and not session.stale.visible
+    session.widgets["stiffness"].value = 15.0
+    assert session.stale.visible  # marked at once: the new plane and the re-solve take a moment
+    _wait(lambda: session.plane.controls.stiffness == 15.0 and session.design.controls.stiffness == 15.0
+          and not session.stale.visible)
+    gait = segslip.fixed_point(DesignControls(stiffness=15.0).leg(1.25, 130.0), speed=1.6, height=1.05)
+    assert session.design.numbers["touchdown_angle_deg"] == gait.touchdown_angle_deg
+    assert session.design.numbers["eigenvalue"] == gait.eigenvalue
+    reference = session.plane.pi_reference
+    expected_pi = (reference["w_omega"] * session.design.numbers["mobility"] / reference["max_omega"]
+                   + reference["w_e"] * session.design.numbers["cost_of_locomotion"] / reference["min_cost"])
+    assert session.design.numbers["performance_index"] == expected_pi  # eq. 19, the same operations
+
+
+def test_the_map_reads_without_help():
+    """The colour bar names the quantity and its unit; each legend icon has a point to draw;
+    the yes/no map has two colours with named ticks; a grey cell's hover gives the reason,
+    not NaN; p1/p2 are disabled for the rotational knee, which has no attachment (route:
+    leg_class(kind).settings)."""
+    from bokeh.models import HoverTool
+
+    from segslip.explore import ExploreSession, compute_plane
+    from segslip.model import leg_class
+
+    axes = {"segment_ratio": [0.8, 1.25], "knee_angle": [100.0, 130.0]}
+    session = ExploreSession(compute_plane(NO_GAIT.replace(stiffness=20.0), axes=axes))
+    assert session.color_bar.title == "e* (no unit)"
+    hover = session.figure.select_one({"type": HoverTool})
+    assert dict(hover.tooltips)["shown"] == "@shown"
+    # Bokeh draws a legend icon from its renderer's first point: none, no icon
+    legend = session.figure.below[-1]
+    assert [item.label.value for item in legend.items] == ["pinned", "optimum"]
+    assert all(len(item.renderers[0].data_source.data["x"]) >= 1 for item in legend.items)
+    session.quantity.value = "stable"
+    assert session.color_bar.title == "self-stable" and len(session.mapper.palette) == 2
+    assert session.color_bar.major_label_overrides == {0: "no", 1: "yes"}
+    session.quantity.value = "peak knee torque"
+    assert session.color_bar.title == "peak knee torque [m g l0]"
+
+    grey = ExploreSession(compute_plane(NO_GAIT, axes=axes))
+    assert all(math.isnan(v) for v in grey.source.data["value"])
+    assert set(grey.source.data["shown"]) == {"no gait (see status)"}
+    assert all(reason != "gait found" for reason in grey.source.data["reason"])
+
+    live = ExploreSession(live=False)
+    live.widgets["kind"].value = "rotational-knee"
+    assert "p1" not in leg_class("rotational-knee").settings
+    assert live.widgets["p1"].disabled and live.widgets["p2"].disabled
+    live.widgets["kind"].value = "linear-knee"
+    assert not live.widgets["p1"].disabled
+
+
+def test_the_design_is_named_and_its_numbers_hovered_at_full_precision():
+    """A log-spaced cell's name gives its lambda and phi0 to 1e-6 (3 figures were 6e-4
+    off), and each number's hover text is the full double (route: the name parsed back
+    here, the numbers' repr)."""
+    from segslip.explore._app import numbers_html
+
+    ratio, angle = float(np.geomspace(0.5, 2.0, 12)[2]), float(np.linspace(60.0, 170.0, 45)[20])
+    result = solve_design(DesignControls(), ratio, angle)
+    words = result.label.split()
+    assert float(words[1].rstrip(",")) == pytest.approx(ratio, rel=1e-6)
+    assert float(words[3]) == pytest.approx(angle, rel=1e-6)
+    table = numbers_html(result, 1)
+    assert f"title='{result.numbers['touchdown_angle_deg']!r}'" in table
+
+
+def test_arrow_keys_move_over_the_map_and_enter_solves():
+    """Keyboard: from the shown design, Up and Right move the cursor one cell each, Enter
+    solves that cell (route: the plane's own axes; its gait from segslip.fixed_point)."""
+    from segslip.explore import ExploreSession, compute_plane
+
+    axes = {"segment_ratio": [0.8, 1.0, 1.25], "knee_angle": [100.0, 115.0, 130.0]}
+    session = ExploreSession(compute_plane(DesignControls(), axes=axes))
+    session.click(0, 0).result(timeout=60)
+    for name in ("ArrowUp", "ArrowUp", "ArrowRight", "ArrowUp"):  # the third Up stays on the top row
+        assert session.key(name) is None
+    assert session.cursor == (2, 1)
+    result = session.key("Enter").result(timeout=60)
+    assert (result.segment_ratio, result.knee_angle) == (1.0, 130.0)
+    gait = segslip.fixed_point(DesignControls().leg(1.0, 130.0), speed=1.6, height=1.05)
+    assert result.numbers["touchdown_angle_deg"] == gait.touchdown_angle_deg

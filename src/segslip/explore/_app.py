@@ -20,10 +20,15 @@ from typing import Any, Callable
 
 import numpy as np
 import panel as pn
-from bokeh.models import (ColorBar, ColumnDataSource, HoverTool, LinearColorMapper, LogScale, Range1d, TapTool)
+import param
+from bokeh import events
+from bokeh.models import BasicTicker, ColorBar, ColumnDataSource, CustomJS, FixedTicker, HoverTool, Legend, \
+    LinearColorMapper, Range1d
 from bokeh.palettes import Viridis256
 from bokeh.plotting import figure
+from panel.reactive import ReactiveHTML
 
+from ..model import leg_class
 from ._design import MAP_QUANTITIES, PLANE_KINDS, DesignControls, DesignResult, design_json, design_toml, \
     solve_design
 from ._figures import animation_gif, gait_png
@@ -31,6 +36,8 @@ from ._plane import PAPER_AXES, Plane, compute_plane, describe
 
 LOG = logging.getLogger("segslip.explore")
 FAILURE_COLOR = "#bdbdbd"  # grey: a cell without a gait
+#: the colours of a yes/no map (the "stable" quantity): two colours, not a continuous bar
+BOOLEAN_PALETTE = ("#e66101", "#5e3c99")
 MAX_PINS = 3
 RESOLUTIONS = {"paper plane 40 x 45": (40, 45), "coarse 20 x 23": (20, 23)}
 #: controls: name -> (label, widget kind, choices); the label is the setting's name (as the errors say)
@@ -76,10 +83,48 @@ def _cell_edges(values: np.ndarray, log: bool) -> np.ndarray:
     return np.exp(edges) if log else edges
 
 
+class CellKeys(ReactiveHTML):
+    """A focusable strip under the map: arrow keys move a cursor over the cells, Enter
+    (or Space) solves the cell under it. ``pressed`` lists every key pressed: the page
+    sends the changes of a burst of keys as one event, so a single "last key" would lose
+    all but the last."""
+
+    pressed = param.List(default=[])
+
+    _template = ("""<div id="pad" class="segslip-keys" tabindex="0" onkeydown="${script('press')}" """
+                 """style="padding:4px 8px; border:1px dashed #888; border-radius:3px; font-size:90%; """
+                 """outline-offset:2px">Keyboard: focus here, arrow keys move over the map, Enter solves</div>""")
+    _scripts = {"press": """
+        const keys = ['ArrowUp', 'ArrowDown', 'ArrowLeft', 'ArrowRight', 'Enter', ' '];
+        if (!keys.includes(event.key)) return;
+        event.preventDefault();
+        data.pressed = [...data.pressed, event.key];"""}
+
+
+def _local_fast_design():
+    """Panel's Fast design without its web font: the page loads nothing from outside
+    127.0.0.1 (offline, Open Sans from Google failed and logged errors in the browser);
+    the browser's own sans-serif is used instead. Its components are bundled with Panel."""
+    from panel.theme.fast import Fast
+
+    # named Fast: Panel finds a design's own files under its lower-cased class name
+    return type("Fast", (Fast,), {"_resources": {**Fast._resources, "font": {}}})
+
+
+def color_bar_title(quantity: str) -> str:
+    """The colour bar's label: the quantity and its unit, short enough not to squeeze the
+    map beside it ("e* (no unit)", "stable window [deg]"); the map's title has the long name."""
+    label = MAP_QUANTITIES[quantity][1]
+    unit = label[label.rindex("[") + 1:label.rindex("]")].split(",")[0] if "[" in label else ""
+    if MAP_QUANTITIES[quantity][0] == "stable":
+        return "self-stable"
+    return f"{quantity} (no unit)" if unit in ("", "dimensionless") else f"{quantity} [{unit}]"
+
+
 def map_columns(plane: Plane, quantity: str) -> dict[str, list]:
     """The map's ColumnDataSource data: one quad per cell, row-major (row = knee angle)."""
     xe = _cell_edges(plane.segment_ratios, plane.x_scale == "log")
-    ye = _cell_edges(plane.knee_angles, False)
+    ye = _cell_edges(plane.knee_angles, plane.y_scale == "log")
     rows, cols = np.meshgrid(np.arange(plane.knee_angles.size), np.arange(plane.segment_ratios.size), indexing="ij")
     rows, cols = rows.ravel(), cols.ravel()
     value = np.asarray(plane.values[quantity], float).ravel()
@@ -88,6 +133,10 @@ def map_columns(plane: Plane, quantity: str) -> dict[str, list]:
             "ratio": plane.segment_ratios[cols].tolist(), "angle": plane.knee_angles[rows].tolist(),
             "value": [v if math.isfinite(v) else float("nan") for v in value],
             "reason": [r or "gait found" for r in plane.reasons.ravel().tolist()]}
+    # the hover's text of the shown value: a grey cell says why instead of NaN
+    undefined = f"undefined for this gait ({quantity})"
+    data["shown"] = [_fmt(v) if math.isfinite(v) else ("no gait (see status)" if r != "gait found" else undefined)
+                     for v, r in zip(data["value"], data["reason"])]
     for key, name in (("e*", "cost"), ("mobility", "omega"), ("PI", "pi"), ("eigenvalue", "eig")):
         column = np.asarray(plane.values[key], float).ravel()
         data[name] = [_fmt(float(v)) for v in column]
@@ -110,6 +159,8 @@ class ExploreSession:
         Axes of the live plane (default: the paper's 40 x 45).
     document : bokeh.document.Document, optional
         The tab's page (the app factory passes it); without one, updates apply at once.
+    stopping : threading.Event, optional
+        Set when the server stops: work failing after it is dropped without a traceback.
 
     Examples
     --------
@@ -119,12 +170,14 @@ class ExploreSession:
     """
 
     def __init__(self, plane: Plane | None = None, *, process_pool=None, workers: ThreadPoolExecutor | None = None,
-                 live: bool = True, live_axes: dict | None = None, document=None) -> None:
+                 live: bool = True, live_axes: dict | None = None, document=None,
+                 stopping: threading.Event | None = None) -> None:
         # the page's document only when the server made this session for a tab: taken from
         # pn.state here, a session built outside a tab could pick up a running server's
         # document and send its updates to that page instead of its own panels
         self._doc = document if document is not None and document.session_context else None
         self._pool = process_pool
+        self._stopping = stopping  # set by the server when it stops (``Running.stop``)
         self._workers = workers or ThreadPoolExecutor(2, thread_name_prefix="segslip-explore")
         # animations take seconds: their own thread, so clicks never queue behind them
         self._painter = ThreadPoolExecutor(1, thread_name_prefix="segslip-explore-animation")
@@ -132,12 +185,15 @@ class ExploreSession:
         self._live_axes = live_axes
         self._lock = threading.Lock()
         self._generation = {"plane": 0, "design": 0}
-        self.counts = {"clicks": 0, "clicks_answered": 0, "clicks_superseded": 0, "control_changes": 0,
+        self.counts = {"clicks": 0, "clicks_answered": 0, "clicks_superseded": 0, "resolves": 0,
+                       "resolves_superseded": 0, "control_changes": 0,
                        "planes_shown": 0, "errors": 0}
         self.plane: Plane | None = plane
         self.design: DesignResult | None = None
         self.pins: list[DesignResult] = []
         self._plane_job: Future | None = None
+        self._design_plane: Plane | None = None  # the plane the shown design's PI is relative to
+        self._pin_pictures: dict[int, bytes | None] = {}
         self.closed = False  # set when the tab's document is gone
         self._build_widgets(plane.controls if plane is not None else DesignControls())
         self._build_map()
@@ -160,6 +216,7 @@ class ExploreSession:
             widget.disabled = self._stored and name not in ROBOT_CONTROLS
             widget.param.watch(lambda event, n=name: self._on_control(n), "value")
             self.widgets[name] = widget
+        self._enable_kind_controls()
         if self._stored:
             grid = ["axes of the store"]
         elif self._live_axes is not None:
@@ -171,8 +228,10 @@ class ExploreSession:
         self.resolution = pn.widgets.Select(label="live plane", options=grid, width=200,
                                             disabled=self._stored or self._live_axes is not None)
         self.resolution.param.watch(lambda event: self._on_control("resolution"), "value")
+        # outlined buttons, the chosen one filled: the choice reads at a glance
         self.quantity = pn.widgets.RadioButtonGroup(options=list(MAP_QUANTITIES)[:1], value="e*",
-                                                    color="light", css_classes=["segslip-quantity"])
+                                                    color="primary", variant="outline",
+                                                    css_classes=["segslip-quantity"])
         self.quantity.param.watch(lambda event: self._redraw_map(), "value")
         self.message = pn.pane.Alert("", alert_type="danger", visible=False, css_classes=["segslip-message"])
         self.progress = pn.indicators.Progress(value=0, max=100, width=320, visible=False, bar_color="primary")
@@ -180,43 +239,80 @@ class ExploreSession:
 
     def _build_map(self) -> None:
         self.source = ColumnDataSource(data={k: [] for k in ("row", "col", "left", "right", "bottom", "top",
-                                                             "ratio", "angle", "value", "reason", "cost",
+                                                             "ratio", "angle", "value", "shown", "reason", "cost",
                                                              "omega", "pi", "eig")})
         self.optimum_source = ColumnDataSource(data={"x": [], "y": [], "label": []})
         self.picked_source = ColumnDataSource(data={"left": [], "right": [], "bottom": [], "top": []})
+        self.cursor_source = ColumnDataSource(data={"left": [], "right": [], "bottom": [], "top": []})
+        self.cursor: tuple[int, int] | None = None  # (row, column) of the keyboard cursor
+        self.keys = CellKeys(sizing_mode="stretch_width")
+        self._keys_handled = 0
+        self.keys.param.watch(self._on_keys, "pressed")
         self.pinned_source = ColumnDataSource(data={"x": [], "y": [], "label": []})
         self.mapper = LinearColorMapper(palette=Viridis256, nan_color=FAILURE_COLOR, low=0, high=1)
-        log = self.plane is None or self.plane.x_scale == "log"
-        fig = figure(name="segslip-map", width=640, height=520, x_axis_type="log" if log else "linear",
-                     tools="tap,pan,wheel_zoom,reset,save", toolbar_location="above",
+        x_scale, y_scale = self._axis_scales()
+        fig = figure(name="segslip-map", width=640, height=520, x_axis_type=x_scale, y_axis_type=y_scale,
+                     tools="pan,wheel_zoom,reset,save", toolbar_location="above",
                      x_axis_label="segment ratio lambda = thigh / shank", y_axis_label="rest knee angle phi0 [deg]")
         cells = fig.quad(left="left", right="right", bottom="bottom", top="top", source=self.source,
-                         fill_color={"field": "value", "transform": self.mapper}, line_color=None,
+                         fill_color={"field": "value", "transform": self.mapper},
+                         # outlined in their own colour: unoutlined quads show white antialiasing seams
+                         line_color={"field": "value", "transform": self.mapper}, line_width=1,
                          selection_fill_alpha=1.0, nonselection_fill_alpha=1.0, name="cells")
+        fig.quad(left="left", right="right", bottom="bottom", top="top", source=self.cursor_source,
+                 fill_color=None, line_color="white", line_width=2, line_dash="dashed")
         fig.quad(left="left", right="right", bottom="bottom", top="top", source=self.picked_source,
                  fill_color=None, line_color="#d62728", line_width=2.5)
-        fig.scatter("x", "y", source=self.pinned_source, marker="circle", size=9, fill_color="white",
-                    line_color="black", legend_label="pinned")
-        fig.scatter("x", "y", source=self.optimum_source, marker="star", size=18, fill_color="#d62728",
-                    line_color="white", line_width=1.2, legend_label="optimum")
+        # filled dark, ringed white: seen on every colour of the map
+        pinned_style = dict(marker="circle", size=10, fill_color="black", line_color="white", line_width=1.5)
+        optimum_style = dict(marker="star", size=18, fill_color="#d62728", line_color="white", line_width=1.2)
+        fig.scatter("x", "y", source=self.pinned_source, **pinned_style)
+        fig.scatter("x", "y", source=self.optimum_source, **optimum_style)
+        # the legend draws an item from its renderer's first point: a renderer with no point
+        # (no pin yet, no optimum of the eigenvalue) gives a blank icon, so the legend has
+        # its own renderers of one point off every axis (NaN is drawn nowhere)
+        pinned = fig.scatter([math.nan], [math.nan], **pinned_style)
+        optimum = fig.scatter([math.nan], [math.nan], **optimum_style)
         fig.grid.visible = False  # grid lines would stripe the cells
-        fig.legend.location = "bottom_left"
-        fig.legend.orientation = "horizontal"
-        fig.legend.background_fill_alpha = 0.8
-        fig.legend.label_text_font_size = "9pt"
+        # below the axes, outside the frame: inside it a legend hides cells and swallows their clicks
+        fig.add_layout(Legend(items=[("pinned", [pinned]), ("optimum", [optimum])], orientation="horizontal",
+                              location="center", label_text_font_size="9pt", border_line_color=None,
+                              # Bokeh draws a marker at a fraction of the glyph box: the default
+                              # 20 px box leaves the pinned circle and the star a dot
+                              glyph_width=32, glyph_height=32), "below")
         hover = HoverTool(renderers=[cells], tooltips=[("lambda", "@ratio{0.000}"), ("phi0", "@angle{0.0} deg"),
-                                                      ("shown", "@value{0.0000}"), ("e*", "@cost"),
+                                                      ("shown", "@shown"), ("e*", "@cost"),
                                                       ("omega", "@omega"), ("PI", "@pi"), ("eigenvalue", "@eig"),
                                                       ("status", "@reason")])
         fig.add_tools(hover)
-        fig.select_one(TapTool).renderers = [cells]
-        fig.add_layout(ColorBar(color_mapper=self.mapper, width=12), "right")
-        self.source.selected.on_change("indices", self._on_tap)
+        # every click reaches the server: Bokeh reports a tap within 300 ms of the previous
+        # one as a DoubleTap (and the tap tool ignores it), and a selection that does not
+        # change (the same cell again) fires nothing; a counter makes each click a change
+        self.click_source = ColumnDataSource(data={"x": [], "y": [], "n": []}, name="segslip-clicks")
+        forward = CustomJS(args={"clicks": self.click_source}, code="""
+            const n = (clicks.data.n.length ? clicks.data.n[0] : 0) + 1;
+            clicks.data = {x: [cb_obj.x], y: [cb_obj.y], n: [n]};""")
+        fig.js_on_event(events.Tap, forward)
+        fig.js_on_event(events.DoubleTap, forward)
+        self.click_source.on_change("data", self._on_click_data)
+        self.color_bar = ColorBar(color_mapper=self.mapper, width=12, title="", title_text_font_size="9pt",
+                                  title_standoff=6)
+        fig.add_layout(self.color_bar, "right")
         self.figure = fig
+
+    def _axis_scales(self) -> tuple[str, str]:
+        """Bokeh axis types of the map (x: segment ratio, y: knee angle): a stored plane's
+        recorded scales, or the live axes' ``scale`` (a list of values is drawn linear)."""
+        if self.plane is not None:
+            return self.plane.x_scale, self.plane.y_scale
+        axes = self._axes()
+        return tuple("log" if isinstance(axes[name], dict) and axes[name].get("scale") == "log" else "linear"
+                     for name in ("segment_ratio", "knee_angle"))  # type: ignore[return-value]
 
     def _build_design_panel(self) -> None:
         self.design_title = pn.pane.Markdown("### Click a cell of the map to solve its gait",
                                              css_classes=["segslip-design-title"])
+        self.stale = pn.pane.Alert("", alert_type="warning", visible=False, css_classes=["segslip-stale"])
         self.numbers = pn.pane.HTML("", css_classes=["segslip-numbers"], width=300)
         self.si_numbers = pn.pane.HTML("", css_classes=["segslip-si"], width=300)
         self.gait_image = pn.pane.PNG(None, width=600, alt_text="gait figure", visible=False)
@@ -237,19 +333,21 @@ class ExploreSession:
     def layout(self):
         """The page (a Panel template)."""
         template = pn.template.FastListTemplate(title="segslip explore: the design plane", sidebar_width=250,
-                                                accent="#1f77b4", theme_toggle=False)
+                                                accent="#1f77b4", theme_toggle=False, design=_local_fast_design())
         template.sidebar.append(pn.pane.Markdown("**Design**" if not self._stored else
                                                  "**Design** (fixed by the store)"))
         template.sidebar.extend(self.widgets[name] for name in CONTROLS if name not in ROBOT_CONTROLS)
         template.sidebar.append(self.resolution)
         template.sidebar.append(pn.pane.Markdown("**Robot (SI)**"))
         template.sidebar.extend(self.widgets[name] for name in ROBOT_CONTROLS)
-        left = pn.Column(self.quantity, self.progress, self.message, pn.pane.Bokeh(self.figure), self.status)
-        right = pn.Column(self.design_title, pn.Row(self.numbers, self.si_numbers),
+        left = pn.Column(self.quantity, self.progress, self.message, pn.pane.Bokeh(self.figure), self.keys,
+                         self.status)
+        right = pn.Column(self.design_title, self.stale, pn.Row(self.numbers, self.si_numbers),
                           pn.Row(self.pin_button, self.animate_button, self.toml_download, self.json_download),
                           self.gait_image,
                           self.animation_note, self.animation)
-        template.main.append(pn.Row(left, right))
+        # wraps: the design column goes under the map when the window is too narrow for both
+        template.main.append(pn.FlexBox(left, right, flex_wrap="wrap", align_content="flex-start"))
         template.main.append(pn.pane.Markdown("### Pinned designs"))
         template.main.append(self.pins_row)
         return template
@@ -276,6 +374,14 @@ class ExploreSession:
             self.closed = True
             LOG.debug("segslip explore: result for a closed tab dropped")
 
+    def _failed_on_stop(self, what: str) -> bool:
+        """Whether the server is stopping: its pools are shut down under running work, whose
+        failure then is no error, and a traceback after the stop line would be noise."""
+        if self._stopping is not None and self._stopping.is_set():
+            LOG.debug("segslip explore: %s while the server stopped", what)
+            return True
+        return False
+
     def _next(self, what: str) -> int:
         with self._lock:
             self._generation[what] += 1
@@ -300,10 +406,32 @@ class ExploreSession:
 
     def _on_control(self, name: str) -> None:
         self.counts["control_changes"] += 1
+        if name == "kind":
+            self._enable_kind_controls()
         if name in ROBOT_CONTROLS and self.design is not None:
+            self._mark_stale("The robot changed: solving this design for it...")
             self.solve(self.design.segment_ratio, self.design.knee_angle)
         if not self._stored and name not in ROBOT_CONTROLS:
-            self.request_plane()
+            # the shown design is re-solved when the new plane arrives: its PI is relative to that plane
+            if self.design is not None:
+                self._mark_stale("The controls changed: this design is re-solved when the new map arrives.")
+            if self.request_plane() is None and self.design is not None:
+                self._mark_stale("Shown for the previous controls: a control value is not valid (see above).")
+        if self.pins:
+            self._redraw_pins()
+
+    def _enable_kind_controls(self) -> None:
+        """Disable the controls the chosen leg kind ignores (p1, p2 of the rotational knee)."""
+        if self._stored:
+            return
+        takes = leg_class(self.widgets["kind"].value).settings
+        for name in ("p1", "p2"):
+            self.widgets[name].disabled = name not in takes
+
+    def _mark_stale(self, text: str) -> None:
+        """Say that the shown design is not (yet) the one of the current controls."""
+        self.stale.object = html.escape(text)
+        self.stale.visible = bool(text)
 
     def _axes(self) -> dict:
         if self._live_axes is not None:
@@ -343,6 +471,8 @@ class ExploreSession:
             self._ui(self._say, str(error))
             return
         except Exception:
+            if self._failed_on_stop("the plane failed"):
+                return None
             self.counts["errors"] += 1
             LOG.exception("segslip explore: the plane failed")
             self._ui(self._say, "the plane could not be computed (see the server log)")
@@ -363,6 +493,8 @@ class ExploreSession:
             self.quantity.value = plane.quantities[0]
         self._redraw_map()
         counts = describe(plane)
+        if self.design is not None and plane is not self._design_plane:
+            self.solve(self.design.segment_ratio, self.design.knee_angle)
         self.status.object = (f"<span class='segslip-plane-generation' data-generation='{plane.generation}'>"
                               f"{html.escape(plane.title)}</span>: {counts['with_gait']} of {counts['cells']} cells "
                               f"have a gait, {counts['without']} grey (hover for the reason); "
@@ -375,8 +507,17 @@ class ExploreSession:
         quantity = self.quantity.value
         data = map_columns(plane, quantity)
         finite = [v for v in data["value"] if math.isfinite(v)]
-        low, high = (min(finite), max(finite)) if finite else (0.0, 1.0)
-        self.mapper.low, self.mapper.high = (low, high) if high > low else (low - 0.5, high + 0.5)
+        if MAP_QUANTITIES[quantity][0] == "stable":  # yes/no: two colours, ticks named
+            self.mapper.palette, self.mapper.low, self.mapper.high = list(BOOLEAN_PALETTE), -0.5, 1.5
+            self.color_bar.ticker = FixedTicker(ticks=[0, 1])
+            self.color_bar.major_label_overrides = {0: "no", 1: "yes"}
+        else:
+            low, high = (min(finite), max(finite)) if finite else (0.0, 1.0)
+            self.mapper.palette = Viridis256
+            self.mapper.low, self.mapper.high = (low, high) if high > low else (low - 0.5, high + 0.5)
+            self.color_bar.ticker = BasicTicker()
+            self.color_bar.major_label_overrides = {}
+        self.color_bar.title = color_bar_title(quantity)
         self.source.data = data
         best = plane.optimum(quantity)
         if best is None:
@@ -389,14 +530,65 @@ class ExploreSession:
         self.figure.y_range = Range1d(min(data["bottom"]), max(data["top"]))
 
     # ------------------------------------------------------------------ designs
-    def _on_tap(self, attr, old, new) -> None:
-        if not new or self.plane is None:
-            return
-        index = int(new[0])
-        if index >= len(self.source.data["row"]):
-            return
-        row, col = self.source.data["row"][index], self.source.data["col"][index]
-        self.click(row, col)
+    def _on_click_data(self, attr, old, new) -> None:
+        if new.get("x") and new.get("y"):
+            self.click_at(float(new["x"][0]), float(new["y"][0]))
+
+    def _on_keys(self, event) -> None:
+        fresh, self._keys_handled = event.new[self._keys_handled:], len(event.new)
+        for name in fresh:
+            self.key(name)
+
+    def key(self, name: str) -> Future | None:
+        """A key on the map's keyboard strip: an arrow moves the cursor one cell (it starts
+        on the shown design, else the middle), Enter or Space solves the cell under it."""
+        plane = self.plane
+        if plane is None:
+            return None
+        rows, columns = len(plane.knee_angles), len(plane.segment_ratios)
+        if self.cursor is None:
+            self.cursor = self._cell_of_design() or (rows // 2, columns // 2)
+        row, column = self.cursor
+        moves = {"ArrowUp": (1, 0), "ArrowDown": (-1, 0), "ArrowLeft": (0, -1), "ArrowRight": (0, 1)}
+        if name in moves:
+            self.cursor = (min(max(row + moves[name][0], 0), rows - 1),
+                           min(max(column + moves[name][1], 0), columns - 1))
+            self._draw_cursor()
+            return None
+        if name in ("Enter", " "):
+            return self.click(row, column)
+        return None
+
+    def _cell_of_design(self) -> tuple[int, int] | None:
+        plane, design = self.plane, self.design
+        if plane is None or design is None:
+            return None
+        rows = np.flatnonzero(plane.knee_angles == design.knee_angle)
+        columns = np.flatnonzero(plane.segment_ratios == design.segment_ratio)
+        return (int(rows[0]), int(columns[0])) if rows.size and columns.size else None
+
+    def _draw_cursor(self) -> None:
+        data = self.source.data
+        for i, (row, column) in enumerate(zip(data["row"], data["col"])):
+            if (row, column) == self.cursor:
+                self.cursor_source.data = {"left": [data["left"][i]], "right": [data["right"][i]],
+                                           "bottom": [data["bottom"][i]], "top": [data["top"][i]]}
+                return
+
+    def click_at(self, x: float, y: float) -> Future | None:
+        """A click at map coordinates (segment ratio x, knee angle y): solve the cell under
+        it; None outside the cells."""
+        if self.plane is None or not (math.isfinite(x) and math.isfinite(y)):
+            return None
+        data = self.source.data  # the quads drawn: the cell is the one the user saw under the pointer
+        left, right = np.asarray(data["left"], float), np.asarray(data["right"], float)
+        bottom, top = np.asarray(data["bottom"], float), np.asarray(data["top"], float)
+        inside = np.flatnonzero((np.minimum(left, right) <= x) & (x < np.maximum(left, right))
+                                & (np.minimum(bottom, top) <= y) & (y < np.maximum(bottom, top)))
+        if inside.size == 0:
+            return None
+        index = int(inside[0])
+        return self.click(int(data["row"][index]), int(data["col"][index]))
 
     def click(self, row: int, column: int) -> Future | None:
         """A click on cell (row, column): solve that design in the background."""
@@ -404,45 +596,58 @@ class ExploreSession:
             return None
         self.counts["clicks"] += 1
         ratio, angle = self.plane.cell(row, column)
-        return self.solve(ratio, angle)
+        return self.solve(ratio, angle, click=True)
 
-    def solve(self, segment_ratio: float, knee_angle: float) -> Future | None:
-        """Solve one design (``solve_design``) off the event loop and show it."""
+    def solve(self, segment_ratio: float, knee_angle: float, *, click: bool = False) -> Future | None:
+        """Solve one design (``solve_design``) off the event loop and show it (``click``:
+        counted as a click answered; a re-solve after a control change is not)."""
         controls = self.controls()
         plane = self.plane
         generation = self._next("design")
-        self.design_title.object = f"### Solving lambda {segment_ratio:.3g}, phi0 {knee_angle:.4g} deg..."
-        reference = plane.pi_reference if plane is not None else None
-        return self._workers.submit(self._design_task, controls, segment_ratio, knee_angle, reference, generation)
+        self.design_title.object = f"### Solving lambda {segment_ratio:.6g}, phi0 {knee_angle:.6g} deg..."
+        return self._workers.submit(self._design_task, controls, segment_ratio, knee_angle, plane, generation, click)
 
-    def _design_task(self, controls, segment_ratio, knee_angle, reference, generation) -> DesignResult | None:
+    def _design_task(self, controls, segment_ratio, knee_angle, plane, generation, click=False) -> DesignResult | None:
+        answered = "clicks_answered" if click else "resolves"
+        if not self._current("design", generation):  # a newer click came while this one queued
+            self.counts[answered] += 1
+            self.counts["clicks_superseded" if click else "resolves_superseded"] += 1
+            return None
+        reference = plane.pi_reference if plane is not None else None
         try:
             result = solve_design(controls, segment_ratio, knee_angle, pi_reference=reference)
         except ValueError as error:
             self._ui(self._say, str(error))
-            self.counts["clicks_answered"] += 1
+            if self.design is not None:
+                self._ui(self._mark_stale, "Shown for the previous controls: a control value is not valid "
+                                           "(see above).")
+            self.counts[answered] += 1
             return None
         except Exception:
+            if self._failed_on_stop("solving a design failed"):
+                return None
             self.counts["errors"] += 1
             LOG.exception("segslip explore: solving a design failed")
             self._ui(self._say, "the design could not be solved (see the server log)")
             return None
-        self.counts["clicks_answered"] += 1
+        self.counts[answered] += 1
         if not self._current("design", generation):
-            self.counts["clicks_superseded"] += 1
+            self.counts["clicks_superseded" if click else "resolves_superseded"] += 1
             return result
         try:
-            self._draw_design(result, generation)
+            self._draw_design(result, generation, plane)
         except Exception:
+            if self._failed_on_stop("drawing a design failed"):
+                return None
             self.counts["errors"] += 1
             LOG.exception("segslip explore: drawing a design failed")
             self._ui(self._say, "the design could not be drawn (see the server log)")
         return result
 
-    def _draw_design(self, result: DesignResult, generation: int) -> None:
+    def _draw_design(self, result: DesignResult, generation: int, plane: Plane | None = None) -> None:
         picture = gait_png(result) if result.ok else None
         if self._current("design", generation):
-            self._ui(self._show_design, result, picture, generation)
+            self._ui(self._show_design, result, picture, generation, plane)
 
     def animate(self) -> Future | None:
         """Draw the shown design's animation (a GIF of a few strides) in the background."""
@@ -458,6 +663,8 @@ class ExploreSession:
         try:
             movie = animation_gif(result)
         except Exception:
+            if self._failed_on_stop("the animation failed"):
+                return None
             self.counts["errors"] += 1
             LOG.exception("segslip explore: the animation failed")
             self._ui(self._say, "the animation could not be drawn (see the server log)")
@@ -465,9 +672,20 @@ class ExploreSession:
         if self._current("design", generation):
             self._ui(self._show_animation, movie)
 
-    def _show_design(self, result: DesignResult, picture: bytes | None, generation: int) -> None:
+    def _show_design(self, result: DesignResult, picture: bytes | None, generation: int,
+                     plane: Plane | None = None) -> None:
+        if not self._current("design", generation):  # a newer solve was asked for while this one was queued
+            return
         self.design = result
+        self._design_plane = plane
         self._say("")
+        if plane is not self.plane:  # solved on a plane since replaced: its PI is of the old one
+            self._mark_stale("The map changed while this design was solved: solving it again...")
+            self.solve(result.segment_ratio, result.knee_angle)
+        elif result.controls != self.controls():
+            self._mark_stale("Shown for other controls than the current ones.")
+        else:
+            self._mark_stale("")
         self.design_title.object = (f"### {result.label}" if result.ok else
                                     f"### {result.label}: no gait")
         self.numbers.object = numbers_html(result, generation)
@@ -518,6 +736,8 @@ class ExploreSession:
             self._redraw_pins()
 
     def _redraw_pins(self) -> None:
+        kept = {id(p) for p in self.pins}
+        self._pin_pictures = {key: png for key, png in self._pin_pictures.items() if key in kept}
         self.pins_row.objects = [self._pin_card(i, result) for i, result in enumerate(self.pins)]
         self.pinned_source.data = {"x": [p.segment_ratio for p in self.pins], "y": [p.knee_angle for p in self.pins],
                                    "label": [p.label for p in self.pins]}
@@ -531,11 +751,23 @@ class ExploreSession:
         data = pn.widgets.FileDownload(callback=lambda r=result: io.StringIO(design_json(r)),
                                        filename=f"design-{index + 1}.json", label="JSON", color="light",
                                        width=90)
-        picture = pn.pane.PNG(gait_png(result), width=440) if result.ok else pn.pane.Markdown(
+        if result.ok and id(result) not in self._pin_pictures:  # drawn once: cards are rebuilt on control changes
+            self._pin_pictures[id(result)] = gait_png(result)
+        picture = pn.pane.PNG(self._pin_pictures[id(result)], width=440) if result.ok else pn.pane.Markdown(
             f"**No gait:** {html.escape(result.reason)}")
-        return pn.Card(pn.pane.HTML(numbers_html(result, None, compact=True)), picture, pn.Row(toml, data, remove),
-                       title=f"{index + 1}: {result.label}", collapsible=False, width=470,
-                       css_classes=["segslip-pin-card"])
+        changed = controls_changed(result.controls, self.controls())
+        note = pn.pane.HTML(f"<p class='segslip-pin-stale'><b>Solved for other controls:</b> {html.escape(changed)}</p>"
+                            if changed else "")
+        return pn.Card(note, pn.pane.HTML(numbers_html(result, None, compact=True)), picture,
+                       pn.Row(toml, data, remove), title=f"{index + 1}: {result.label}", collapsible=False,
+                       width=470, css_classes=["segslip-pin-card"])
+
+
+def controls_changed(old: DesignControls, new: DesignControls) -> str:
+    """The controls that differ, as "stiffness r 20 (now 15), ..." (empty when none do)."""
+    labels = {name: label for name, (label, _, _) in CONTROLS.items()}
+    return ", ".join(f"{labels.get(name, name)} {_fmt(getattr(old, name))} (now {_fmt(getattr(new, name))})"
+                     for name in DesignControls.__dataclass_fields__ if getattr(old, name) != getattr(new, name))
 
 
 # ---------------------------------------------------------------------- tables
@@ -557,8 +789,9 @@ SI_ROWS = (("leg_stiffness_n_per_m", "leg stiffness k [N/m]"), ("thigh_m", "thig
 def _row(key: str, label: str, value: Any) -> str:
     shown = _fmt(value)
     exact = repr(value) if isinstance(value, float) else shown
+    # the hover (title) gives the full double: what a copy or a recomputation needs
     return (f"<tr><td>{label}</td><td class='segslip-value' data-key='{key}' data-value='{exact}' "
-            f"style='text-align:right'>{shown}</td></tr>")
+            f"title='{exact}' style='text-align:right'>{shown}</td></tr>")
 
 
 def numbers_html(result: DesignResult, generation: int | None, *, compact: bool = False) -> str:
@@ -585,7 +818,7 @@ def si_html(result: DesignResult) -> str:
 
 
 def create_app(plane: Plane | None = None, *, process_pool=None, workers=None, sessions: list | None = None,
-               live_axes: dict | None = None):
+               live_axes: dict | None = None, stopping: threading.Event | None = None):
     """A Panel app factory for ``pn.serve``: a new ``ExploreSession`` per tab.
 
     Parameters
@@ -598,6 +831,8 @@ def create_app(plane: Plane | None = None, *, process_pool=None, workers=None, s
         Collects the sessions (the tests and the load check read them).
     live_axes : dict, optional
         Axes of live planes (default: the paper's).
+    stopping : threading.Event, optional
+        Set when the server stops (see ``ExploreSession``).
 
     Returns
     -------
@@ -606,7 +841,7 @@ def create_app(plane: Plane | None = None, *, process_pool=None, workers=None, s
     """
     def app():
         session = ExploreSession(plane, process_pool=process_pool, workers=workers, live_axes=live_axes,
-                                 document=pn.state.curdoc)
+                                 document=pn.state.curdoc, stopping=stopping)
         if sessions is not None:
             sessions.append(session)
         return session.layout()

@@ -22,14 +22,33 @@ from ..model import validate as check
 
 #: map quantities: key -> (dataset variable or derived name, label, optimum: "min" | "max" | None)
 MAP_QUANTITIES: dict[str, tuple[str, str, str | None]] = {
-    "e*": ("cost_of_locomotion", "cost of locomotion e*", "min"),
-    "mobility": ("mobility", "mobility omega", "max"),
-    "PI": ("performance_index", "performance index PI (least is best)", "min"),
-    "eigenvalue": ("eigenvalue", "eigenvalue of the return map", None),
+    "e*": ("cost_of_locomotion", "cost of locomotion e* [dimensionless]", "min"),
+    "mobility": ("mobility", "mobility omega [dimensionless]", "max"),
+    "PI": ("performance_index", "performance index PI [dimensionless, least is best]", "min"),
+    "eigenvalue": ("eigenvalue", "eigenvalue of the return map [dimensionless]", None),
     "stable": ("stable", "self-stable (|eigenvalue| < 1)", None),
-    "stable window": ("stability_window_width", "stable-window width [deg]", "max"),
-    "peak knee torque": ("peak_knee_torque", "peak knee torque [m g l0]", "min"),
 }
+#: optional outputs where more is better (the rest are loads: less is better)
+_MAXIMISED_OUTPUTS = ("stable_window_deg",)
+
+
+def _optional_quantities() -> dict[str, tuple[str, str, str | None]]:
+    """A map quantity per optional sweep output a store may hold (``sweep._outputs``, so
+    the names cannot drift from what stores write), except the SI companions: the map is
+    dimensionless like its axes. Key: the output's name in words, without its unit."""
+    from ..sweep._outputs import OPTIONAL_OUTPUTS, SI_OUTPUTS
+
+    out = {}
+    for name, declared in OPTIONAL_OUTPUTS.items():
+        if name in SI_OUTPUTS or not declared.dtype.startswith("float"):
+            continue
+        key = name.removesuffix("_deg").replace("_", " ")
+        label = f"{declared.long_name} [{declared.units}]" if declared.units else declared.long_name
+        out[key] = (name, label, "max" if name in _MAXIMISED_OUTPUTS else "min")
+    return out
+
+
+MAP_QUANTITIES.update(_optional_quantities())
 #: the leg kinds with a knee: the plane is segment_ratio x knee_angle
 PLANE_KINDS = tuple(kind for kind, cls in LEGS.items() if cls.segmented)
 #: the controls checked by their setting's declaration, in the order of the page
@@ -67,6 +86,8 @@ class DesignControls:
         Mobility options (eq. 18).
     robot_mass, robot_leg_length : float
         The robot the SI values are for [kg], [m]; its leg stiffness follows from r.
+    robot_gravity : float
+        The robot's gravitational acceleration [m/s^2] (a store's ``[robot] gravity``).
 
     Examples
     --------
@@ -91,6 +112,7 @@ class DesignControls:
     omega_units: str = field(default_factory=lambda: _default("omega_units"))
     robot_mass: float = 30.0
     robot_leg_length: float = 0.5
+    robot_gravity: float = field(default_factory=lambda: _default("gravity"))
 
     def leg(self, segment_ratio: float, knee_angle: float):
         """The leg at one cell; the leg classes' ValueError names a bad parameter."""
@@ -110,10 +132,12 @@ class DesignControls:
                       storage=self.ground_storage)
 
     def robot(self) -> Robot:
-        """The robot in SI: the given mass and leg length, leg stiffness k = r m g / l0 (eq. 8)."""
+        """The robot in SI: the given mass, leg length and gravity, leg stiffness k = r m g / l0 (eq. 8)."""
         mass = check.positive("robot mass", self.robot_mass)
         length = check.positive("robot leg length", self.robot_leg_length)
-        return Robot(mass=mass, leg_length=length, leg_stiffness=self.stiffness * mass * 9.81 / length)
+        gravity = check.positive("robot gravity", self.robot_gravity)
+        return Robot(mass=mass, leg_length=length, leg_stiffness=self.stiffness * mass * gravity / length,
+                     gravity=gravity)
 
     def validate(self) -> None:
         """Raise the library's ValueError for the first bad value: each setting checked by
@@ -181,8 +205,9 @@ class DesignResult:
 
     @property
     def label(self) -> str:
-        """Short name of the design: lambda and phi0."""
-        return f"lambda {self.segment_ratio:.3g}, phi0 {self.knee_angle:.4g} deg"
+        """Short name of the design: lambda and phi0 to 6 figures (a design recomputed from
+        the name is the cell's to 1e-6; 3 figures put phi0 up to 0.008 deg off)."""
+        return f"lambda {self.segment_ratio:.6g}, phi0 {self.knee_angle:.6g} deg"
 
 
 def _finite_or_none(value) -> float | None:
