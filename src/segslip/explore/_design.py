@@ -36,7 +36,7 @@ def _optional_quantities() -> dict[str, tuple[str, str, str | None]]:
     """A map quantity per optional sweep output a store may hold (``sweep._outputs``, so
     the names cannot drift from what stores write), except the SI companions: the map is
     dimensionless like its axes. Key: the output's name in words, without its unit."""
-    from ..sweep._outputs import OPTIONAL_OUTPUTS, SI_OUTPUTS
+    from ..sweep import OPTIONAL_OUTPUTS, SI_OUTPUTS
 
     out = {}
     for name, declared in OPTIONAL_OUTPUTS.items():
