@@ -33,10 +33,10 @@ PLANE = """
 kind = "linear-knee"
 attachment = [0.3, 0.6]
 [axes]
-segment_ratio = { start = 0.5, stop = 2.0, num = 100 }
-knee_angle = { start = 70, stop = 150, num = 100 }
+segment_ratio = { start = 0.5, stop = 2.0, num = 150 }
+knee_angle = { start = 70, stop = 150, num = 150 }
 """
-CHUNK = 50  # 10,000 points in 200 chunks: many moments between two finished chunks
+CHUNK = 50  # 22,500 points in 450 chunks: many moments between two finished chunks, and more than 20 kills need
 #: how long a command may take to end after a signal, and its processes to be gone
 #: after a kill (the issue's bound; the watchdog's own deadline is 2 s)
 BOUND = 3.0

@@ -307,9 +307,7 @@ def given_values(raw: Mapping[str, Optional[str]]) -> Given:
     for name, text in raw.items():
         if text is None:
             continue
-        flag = typed_flag(flags_of(name))
-        # a setting is named by the flag and its TOML key; a limit is the command line's own
-        named = label(flag, name) if name in settings.SETTINGS else flag
+        named = label(typed_flag(flags_of(name)), name if name in settings.SETTINGS else LIMITS[name].keyword)
         typed[name] = named
         if name in settings.SETTINGS:
             setting = settings.SETTINGS[name]

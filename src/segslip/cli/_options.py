@@ -81,6 +81,10 @@ class Limit:
         Whether ``low`` itself is excluded.
     flags : tuple of str
         The flag and its aliases (default: ``--`` and the name with dashes).
+    python_name : str, optional
+        The keyword of the Python call the value goes to, which errors name beside the
+        flag when it is spelled otherwise (default: the name; another limit's name may
+        take the keyword, as ``strides`` of ``animate`` does for ``robustness``).
     """
 
     name: str
@@ -92,6 +96,12 @@ class Limit:
     high: float = math.inf
     low_open: bool = False
     flags: tuple[str, ...] = field(default=())
+    python_name: str | None = None
+
+    @property
+    def keyword(self) -> str:
+        """The Python keyword errors name beside the flag."""
+        return self.python_name or self.name
 
     @property
     def flag(self) -> str:
@@ -133,7 +143,7 @@ class Limit:
             ...
         ValueError: --dpi must be in [1, 1200], got 100000 (the command line's limit)
         """
-        name = typed or label(self.flag, self.name)
+        name = typed or label(self.flag, self.keyword)
         number = parse_number(name, value)
         shown = value if isinstance(value, str) else repr(value)
         if self.integer and number != int(number):
@@ -171,7 +181,7 @@ LIMITS: dict[str, Limit] = {limit.name: limit for limit in (
     Limit("zetas", None, "Each leg damping ratio of the passive check (the actuated check's integration stiffens "
           "with the damper: --zetas 1e6 ran for minutes).", low=0.0, high=2.0),
     Limit("survive_strides", 50, "Strides the runner must complete after the step of the ground.", integer=True,
-          low=1, high=10_000, flags=("--strides",)),
+          low=1, high=10_000, flags=("--strides",), python_name="strides"),
     Limit("chunk_size", 1024, "Points per chunk (the unit of work and of resume).", integer=True, low=1,
           high=10_000_000),
 )}
