@@ -15,6 +15,7 @@ orphans included, are found by their session id, and a signal to its process gro
 reaches none of the test's.
 """
 
+import contextlib
 import os
 import random
 import signal
@@ -75,11 +76,35 @@ def _markers(store: Path) -> int:
         return 0
 
 
+#: the sessions this module's commands run in: a test that fails before its command ends
+#: must not leave it running (``_end_sessions``)
+_SESSIONS: list[int] = []
+
+
+@pytest.fixture(autouse=True)
+def _end_sessions():
+    """SIGKILL whatever is left of the sessions a test started, after it: a failed
+    assertion in the middle of a test would otherwise leave its server or sweep running
+    (a SIGINT the test sent is ignored when the suite itself was started without it)."""
+    yield
+    while _SESSIONS:
+        session = _SESSIONS.pop()
+        for pid in _session_members(session):
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
+
+
+def _popen(command: list, stderr) -> subprocess.Popen:
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=stderr, start_new_session=True)
+    _SESSIONS.append(process.pid)
+    return process
+
+
 def _sweep(spec: Path, store: Path, err: Path) -> subprocess.Popen:
     command = [sys.executable, "-m", "segslip", "sweep", str(spec), "--out", str(store), "--processes", "2",
                "--chunk-size", str(CHUNK), "--resume"]
     with open(err, "wb") as stderr:
-        return subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=stderr, start_new_session=True)
+        return _popen(command, stderr)
 
 
 @pytest.fixture(scope="module")
@@ -255,8 +280,7 @@ def test_a_second_live_writer_is_refused_cleanly_on_the_command_line(tmp_path, p
 def _start(args: list, tmp_path: Path, name: str) -> tuple[subprocess.Popen, Path]:
     err = tmp_path / name
     with open(err, "wb") as stderr:
-        process = subprocess.Popen([sys.executable, "-m", "segslip", *args], stdout=subprocess.DEVNULL,
-                                   stderr=stderr, start_new_session=True)
+        process = _popen([sys.executable, "-m", "segslip", *args], stderr)
     return process, err
 
 
