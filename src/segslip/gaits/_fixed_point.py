@@ -29,7 +29,7 @@ from ..stride_map import (BACKENDS, DEFAULT_TOLERANCES, Tolerances, check_ground
                           cost_of_locomotion, ground_loss, packed_for, stride_reference)
 from ._request import GaitRequest, resolve_request
 from ._result import (FixedPoint, GaitSearch, _fixed_point_from_out, _no_fixed_point_reason, _options, check_root,
-                      root_summary, with_root)
+                      with_root)
 
 #: bounds on the work one call may ask for, read at call time (raise one here for more):
 #: scan points of a search (a stride each), touchdown angles
@@ -359,9 +359,8 @@ def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=No
                 return with_root(found, root, near)
             if found is not None:  # the others listed by the thorough search; the gait stays the fast route's
                 others = search_fixed_points(leg, speed=speed, height=height, touchdown_angle=touchdown_angle,
-                                             energy=energy, ground=ground, tolerances=tolerances).points
-                roots = tuple(root_summary(point) for point in others) if len(others) > 1 else ()
-                return with_root(dataclasses.replace(found, roots=roots), root, near)
+                                             energy=energy, ground=ground, tolerances=tolerances)
+                return with_root(dataclasses.replace(found, roots=others.roots), root, near)
     search = search_fixed_points(leg, speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy,
                                  ground=ground, backend=backend, tolerances=tolerances, scan_points=scan_points)
     return search.pick(root, near)

@@ -253,11 +253,24 @@ class GaitSearch:
         """
         if self.points:
             return self.points[0]
-        return FixedPoint(status=Status.NO_FIXED_POINT.value,
-                          reason=f"{Status.NO_FIXED_POINT.message}: {self.reason}",
-                          touchdown_angle_deg=None, apex_height=None, apex_speed=None, energy=None,
-                          eigenvalue=None, stable=None, residual=None, speed_mismatch=None, iterations=0,
-                          n_solutions=0, stride=None, inputs=dict(self.request.given), options=self.options)
+        return self._no_gait(f"{Status.NO_FIXED_POINT.message}: {self.reason}")
+
+    def _no_gait(self, reason: str, roots: tuple = ()) -> FixedPoint:
+        """A ``no_fixed_point`` record of this request, naming the roots it passed over."""
+        return FixedPoint(status=Status.NO_FIXED_POINT.value, reason=reason, touchdown_angle_deg=None,
+                          apex_height=None, apex_speed=None, energy=None, eigenvalue=None, stable=None,
+                          residual=None, speed_mismatch=None, iterations=0, n_solutions=len(roots), stride=None,
+                          inputs=dict(self.request.given), options=self.options, roots=roots)
+
+    @property
+    def roots(self) -> tuple:
+        """Every gait as ``FixedPoint.roots`` lists it, when there are several; else empty.
+
+        Returns
+        -------
+        tuple of dict
+        """
+        return tuple(root_summary(point) for point in self.points) if len(self.points) > 1 else ()
 
     def pick(self, root: str = "smallest", root_near: float | None = None) -> FixedPoint:
         """The gait the ``root`` setting picks (docs/model.md "Return map and fixed
@@ -285,7 +298,7 @@ class GaitSearch:
         points = self.points
         if not points:
             return self.best
-        roots = tuple(root_summary(point) for point in points) if len(points) > 1 else ()
+        roots = self.roots
         if root == "smallest":
             return dataclasses.replace(points[0], roots=roots)
         if root == "closest":
@@ -295,12 +308,9 @@ class GaitSearch:
             stable = [k for k, point in enumerate(points) if point.stable]
             if not stable:
                 listed = ", ".join(f"{p.touchdown_angle_deg:.4f} deg (eigenvalue {p.eigenvalue:.4g})" for p in points)
-                return dataclasses.replace(
-                    self.best, status=Status.NO_FIXED_POINT.value, reason=f"no self-stable periodic gait for this "
-                    f"request (root='stable'); the {len(points)} found: {listed}", touchdown_angle_deg=None,
-                    apex_height=None, apex_speed=None, energy=None, eigenvalue=None, stable=None, residual=None,
-                    speed_mismatch=None, iterations=0, stride=None, jacobian=None, n_solutions=len(points),
-                    roots=tuple(root_summary(point) for point in points))
+                return self._no_gait(f"no self-stable periodic gait for this request (root='stable'); the "
+                                     f"{len(points)} found: {listed}",
+                                     tuple(root_summary(point) for point in points))  # a lone root is named too
             pick = stable[0]
             how = "the first self-stable one"
         point = points[pick]
