@@ -252,3 +252,12 @@ def test_a_robot_over_a_spec_warns_of_each_si_gait_value_it_makes_another(tmp_pa
         with pytest.warns(StaleSIWarning) as caught:
             load_spec(spec_path, overrides={"robot": new, "gait": {"height_m": 0.4725}})
     assert [str(w.message).split()[1] for w in caught] == ["speed_mps"]
+    # a spec whose [robot] has no leg length of its own: its SI values meant nothing before
+    # the command line's robot, so nothing went stale (and nothing fails)
+    partial = tmp_path / "partial.toml"
+    partial.write_text('[robot]\nmass = 20.0\n[leg]\nkind = "straight"\n[gait]\nspeed_mps = 3.5\nheight_m = 0.525\n'
+                       "[axes]\ndamping_ratio = [0.1, 0.2]\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        spec = load_spec(partial, overrides={"robot": {"leg_length": 0.5, "leg_stiffness": 7848.0}})
+    assert spec.fixed_values["height"] == pytest.approx(0.525 / 0.5, rel=1e-15)

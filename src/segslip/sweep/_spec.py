@@ -722,10 +722,12 @@ def _warn_stale_si_gait(own: Mapping[str, Mapping], data: Mapping[str, Mapping],
                         labels: Mapping[str, str]) -> None:
     """Warn, naming the key and the value used, for each of the spec's own ``speed_mps``
     and ``height_m`` values that the overriding robot makes another speed or height
-    (its leg length or gravity changed); the spec has been validated, so the robot tables
-    are complete."""
+    (its leg length or gravity changed). The merged robot has been validated; the
+    spec's own table may lack what the command line supplies."""
     before, after = own.get("robot"), data.get("robot")
     if not overrides.get("robot") or not isinstance(before, Mapping) or not isinstance(after, Mapping):
+        return
+    if "leg_length" not in before:  # the spec's SI values had no length unit of their own to go stale
         return
     old, new = _robot_scales(before), _robot_scales(after)
     for si_name, (name, quantity) in options.SI_GAIT.items():
