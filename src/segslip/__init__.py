@@ -27,7 +27,7 @@ __getattr__, __dir__, _names = _lazy.attach(
     __name__,
     submodules=["cost", "gaits", "model", "plots", "stride_map", "studies", "sweep"],
     submod_attrs={
-        "cost": ["CostRecord", "PerformanceIndex", "cost_of", "knee_angle_load_table", "mobility_of", "peak_loads",
+        "cost": ["ActuatedGait", "CostRecord", "PerformanceIndex", "actuated_gait", "cost_of", "knee_angle_load_table", "mobility_of", "peak_loads",
                  "performance_index"],
         "gaits": ["FixedPoint", "GaitSearch", "GaitTable", "StabilityWindows", "eigenvalue_map", "family",
                   "fixed_point", "fixed_point_batch", "fixed_point_grid", "fixed_points", "robustness",

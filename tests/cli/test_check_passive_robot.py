@@ -24,7 +24,8 @@ DESIGN = ["--leg", "linear-knee", "--segment-ratio", "0.956", "--knee-angle", "1
 
 def test_work_and_power_in_si_from_the_unit_definitions():
     result = runner.invoke(app, ["check-passive", *DESIGN, *ROBOT, "--speed-mps", "3.5", "--height-m", "0.525",
-                                 "--zetas", "0.1", "--ground-stiffness-ratios", "100", "--json"])
+                                 "--zetas", "0.1", "--ground-stiffness-ratios", "100", "--actuators", "hip_torque",
+                                 "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     (row,) = data["rows"]
@@ -37,14 +38,13 @@ def test_work_and_power_in_si_from_the_unit_definitions():
     # the same check through the API at the converted apex: the same numbers
     leg = LinearKneeLeg(K * LEG / (MASS * G), 0.956, 105.9, damping_ratio=0.1)
     check = passive_check(leg, data["options"]["speed"], data["options"]["height"])
-    assert check.actuated["actuator_work"] == pytest.approx(row["actuator_work"], rel=1e-9)
+    assert check.actuated["positive_work"] == pytest.approx(row["actuator_work"], rel=1e-9)
     # periodic: the actuator replaces what the damper and the ground took (the balance's 1e-9)
-    stride = check.actuated
-    losses = stride["leg_loss"] + stride["ground_damping_loss"] + stride["ground_stored"] + \
-        stride["leg_spring_at_liftoff"]
-    assert stride["actuator_work"] == pytest.approx(losses + stride["energy_change"], rel=1e-9)
+    gait = check.actuated
+    losses = gait["leg_loss"] + gait["ground_damping_loss"] + gait["ground_stored"] + gait["leg_spring_at_liftoff"]
+    assert gait["positive_work"] - gait["negative_work"] == pytest.approx(losses, rel=1e-9)
     text = runner.invoke(app, ["check-passive", *DESIGN, *ROBOT, "--speed-mps", "3.5", "--height-m", "0.525",
-                               "--zetas", "0.1", "--ground-stiffness-ratios", "100"]).stdout
+                               "--zetas", "0.1", "--ground-stiffness-ratios", "100", "--actuators", "hip_torque"]).stdout
     assert "[J], [W]" in text and f"{row['mean_actuator_power_w']:.6g}" in text
 
 
@@ -54,8 +54,9 @@ def test_a_row_that_is_not_ok_says_why():
     result = runner.invoke(app, ["check-passive", "--leg", "linear-knee", "--mass", "12", "--leg-length", "0.45",
                                  "--leg-stiffness", "9000", "--segment-ratio", "1.0553", "--knee-angle", "93.51",
                                  "--speed-mps", "2.5", "--height-m", "0.43264", "--zetas", "0.1",
-                                 "--ground-stiffness-ratios", "100"])
+                                 "--ground-stiffness-ratios", "100", "--actuators", "leg_thrust"])
     assert result.exit_code == 0, result.output
     last = result.stdout.strip().splitlines()[-1]
-    assert last.startswith("# zeta 0.1, rg/r 100: not_converged: the actuated lossy gait did not become periodic")
+    assert last.startswith("# leg_thrust, zeta 0.1, rg/r 100: not_converged: the actuated lossy gait did not become "
+                           "periodic")
     assert "eigenvalue -705" in last

@@ -17,7 +17,7 @@ from segslip._core import actuated as ac
 def test_actuated_stride_energy_balance(leg):
     """Apex energy gained = actuator work - damper losses - energy left in the ground
     and leg springs at liftoff (conservation of energy, integrated separately)."""
-    result = cost.actuated_stride(leg, 1.05, 1.6, 25.0, 0.5)
+    result = cost.actuated_stride(leg, 1.05, 1.6, 25.0, 0.5, actuator="leg_thrust")
     assert result.ok
     balance = result.actuator_work - result.total_loss
     # Radau at rtol 1e-10 on energies of order 0.3

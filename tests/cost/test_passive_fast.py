@@ -13,15 +13,25 @@ CASES = [(segslip.StraightLeg(20.0, damping_ratio=0.1), segslip.Ground(stiffness
 IDS = ["straight-0.1-100", "linear-0.2-1000", "rotational-0.05-20"]
 
 
+MAGNITUDES = {"hip_torque": 0.1, "leg_thrust": 0.1, "rest_length": 0.02}
+
+
+@pytest.mark.parametrize("actuator", sorted(MAGNITUDES))
 @pytest.mark.parametrize("leg,ground", CASES, ids=IDS)
-def test_compiled_stride_equals_radau(leg, ground):
+def test_compiled_stride_equals_radau(leg, ground, actuator):
     """Independent route: scipy's Radau (an implicit method, another step sequence and
     event locator) at the same rtol 1e-10, atol 1e-12."""
-    fast = cost.actuated_stride(leg, 1.05, 1.6, 26.0, 0.1, ground).to_dict()
-    reference = cost.actuated_stride(leg, 1.05, 1.6, 26.0, 0.1, ground, integrator="radau").to_dict()
+    angle = 30.0  # a stride that completes for every leg and actuator here
+    fast = cost.actuated_stride(leg, 1.05, 1.6, angle, MAGNITUDES[actuator], ground, actuator=actuator).to_dict()
+    reference = cost.actuated_stride(leg, 1.05, 1.6, angle, MAGNITUDES[actuator], ground, integrator="radau",
+                                     actuator=actuator).to_dict()
     assert fast["status"] == reference["status"] == "ok"
     for name, value in reference.items():
-        if isinstance(value, float):
+        if name in ("peak_actuator", "peak_actuator_power"):
+            # sampled maxima: 16 Hermite points a step against 2,001 points of Radau's dense
+            # output a phase; both within ~2e-5 of a 200,001-point scan of DOP853 at rtol 1e-13
+            assert fast[name] == pytest.approx(value, rel=1e-4), name
+        elif isinstance(value, float):
             # both integrate to atol 1e-12 / rtol 1e-10 over ~100 steps: measured differences
             # are <= 1e-10 absolute (against Radau at rtol 1e-13); 1e-9 leaves a factor 10
             assert fast[name] == pytest.approx(value, rel=1e-8, abs=1e-9), name
@@ -56,8 +66,10 @@ def test_table_reports_progress_per_case():
     """Independent route: the contract, one call per case with done counting up to the total."""
     calls = []
     rows = cost.passive_check_table(damping_ratios=(0.05, 0.1), ground_stiffness_ratios=(100.0,),
-                                    progress=lambda done, total, row: calls.append((done, total, row["zeta"])))
-    assert calls == [(1, 2, 0.05), (2, 2, 0.1)] and len(rows) == 2
+                                    progress=lambda done, total, row: calls.append((done, total, row["zeta"])),
+                                    actuators=("hip_torque", "rest_length"))
+    assert calls == [(1, 4, 0.05), (2, 4, 0.1), (3, 4, 0.05), (4, 4, 0.1)] and len(rows) == 4
+    assert [row["actuator"] for row in rows] == ["hip_torque", "hip_torque", "rest_length", "rest_length"]
 
 
 def test_unknown_integrator_is_refused_by_name():

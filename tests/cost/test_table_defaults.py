@@ -79,7 +79,8 @@ def test_a_passive_check_table_row_is_its_own_case():
     import segslip
 
     knee = {"segment_ratio": 1.2, "knee_angle": 100.0, "attachment": (0.3, 0.6)}
-    (row,) = cost.passive_check_table("linear-knee", 20.0, (0.1,), (100.0,), 0.5, 1.6, 1.05, **knee)
+    (row,) = cost.passive_check_table("linear-knee", 20.0, (0.1,), (100.0,), 0.5, 1.6, 1.05, actuators=("hip_torque",),
+                                      **knee)
     leg = segslip.LinearKneeLeg(20.0, damping_ratio=0.1, **knee)
     ground = segslip.Ground(stiffness_ratio=100.0, damping_ratio=0.5)
     gait = segslip.fixed_point(leg, speed=1.6, height=1.05, ground=ground)

@@ -9,21 +9,24 @@ mildly stiff at the grounds segslip allows (time constant (b_eff + bg)/rg of 0.0
 more against stances of ~0.4), so an explicit method is the faster one at rtol 1e-10.
 
 Phases: 0 compression (until the hip velocity turns away from the foot, ``EV_TURN``),
-then 1 decompression (the actuator on), each ended by its first terminal event.
+then 1 decompression, each ended by its first terminal event; the clock state restarts
+at each phase. The actuator's peak output and power are the largest over the accepted
+steps' ends, the events and ``a[A_SAMPLES]`` points inside each step on the cubic
+Hermite interpolant of the step (``sample_peaks``; 0 while a search iterates).
 """
 
 import numpy as np
 
 from . import dop853 as rk
-from .actuated import N_STATE, actuated_rhs, contact_force, leg_length
+from .actuated import A_SAMPLES, N_STATE, S_CLOCK, actuated_rhs, peaks_at, spring_length, liftoff_value
 from .illinois import illinois_point, illinois_update
 from .jit import jit
 from .legforce import P_L_MAX, P_L_MIN
 
-EV_LIFTOFF = 0  # contact force G falls through zero
+EV_LIFTOFF = 0  # the vertical ground reaction falls through zero
 EV_HIP_GROUND = 1  # hip height falls through zero
-EV_FOLD = 2  # l falls through the folded length |l1 - l2|
-EV_OVEREXTEND = 3  # l rises through the straight length l1 + l2
+EV_FOLD = 2  # the spring leg's length falls through the folded length |l1 - l2|
+EV_OVEREXTEND = 3  # it rises through the straight length l1 + l2
 EV_TURN = 4  # X Xd + Y Yd rises through zero (deepest compression): phase 0 only
 N_EVENTS = 5
 NO_EVENT = -1  # the time bound was reached
@@ -34,16 +37,16 @@ FIRST_STEP = 1e-3  # the controller grows it within a few steps (stances last ~0
 
 
 @jit
-def event_value(event, z, p, gain, phase):
+def event_value(event, z, p, a, phase):
     """g(z) of one actuated-stance event."""
     if event == EV_LIFTOFF:
-        return contact_force(z, p, gain, phase)
+        return liftoff_value(z, p, a, phase)
     if event == EV_HIP_GROUND:
         return z[1]
     if event == EV_FOLD:
-        return leg_length(z) - p[P_L_MIN]
+        return spring_length(z, a, phase) - p[P_L_MIN]
     if event == EV_OVEREXTEND:
-        return leg_length(z) - p[P_L_MAX]
+        return spring_length(z, a, phase) - p[P_L_MAX]
     return z[0] * z[2] + z[1] * z[3]
 
 
@@ -56,23 +59,23 @@ def crossed(event, g_old, g_new):
 
 
 @jit
-def rhs_into(p, gain, phase, z, K, row):
-    actuated_rhs(z, p, gain, phase, K[row])
+def rhs_into(p, a, phase, z, K, row):
+    actuated_rhs(z, p, a, phase, K[row])
 
 
 @jit
-def dop_step(p, gain, phase, t, z, h, K, z_new, work):
+def dop_step(p, a, phase, t, z, h, K, z_new, work):
     """One DOP853 step from z with K[0] = f(z): stages into K, solution into z_new,
     f(z_new) into K[12]."""
     for s in range(1, rk.N_STAGES):
         rk.stage_state(z, K, s, h, work)
-        rhs_into(p, gain, phase, work, K, s)
+        rhs_into(p, a, phase, work, K, s)
     rk.solution_update(z, K, h, z_new)
-    rhs_into(p, gain, phase, z_new, K, rk.N_STAGES)
+    rhs_into(p, a, phase, z_new, K, rk.N_STAGES)
 
 
 @jit
-def locate(event, z, Q, p, gain, phase, g_old, g_new, work):
+def locate(event, z, Q, p, a, phase, g_old, g_new, work):
     """Step fraction of the crossing on the continuous extension (Illinois regula falsi
     to double precision; scipy uses Brent on the same interpolant)."""
     lo, hi, g_lo, g_hi, side = 0.0, 1.0, g_old, g_new, 0
@@ -81,7 +84,7 @@ def locate(event, z, Q, p, gain, phase, g_old, g_new, work):
             break
         theta = illinois_point(lo, hi, g_lo, g_hi)
         rk.dense_eval(z, Q, theta, work, N_STATE)
-        g = event_value(event, work, p, gain, phase)
+        g = event_value(event, work, p, a, phase)
         if g == 0.0:
             return theta
         lo, hi, g_lo, g_hi, side = illinois_update(theta, g, (g > 0.0) == (g_hi > 0.0), lo, hi, g_lo, g_hi, side)
@@ -89,22 +92,47 @@ def locate(event, z, Q, p, gain, phase, g_old, g_new, work):
 
 
 @jit
-def first_event(p, gain, phase, z, Q, g_old, g_new, work, n_events):
+def first_event(p, a, phase, z, Q, g_old, g_new, work, n_events):
     """(event, step fraction) of the earliest crossed event of the step, or (-1, 1)."""
     found = NO_EVENT
     best = 1.0
     for e in range(n_events):
         if crossed(e, g_old[e], g_new[e]):
-            theta = locate(e, z, Q, p, gain, phase, g_old[e], g_new[e], work)
+            theta = locate(e, z, Q, p, a, phase, g_old[e], g_new[e], work)
             if found == NO_EVENT or theta < best:
                 found, best = e, theta
     return found, best
 
 
 @jit
-def integrate_phase(p, gain, phase, z, t, max_time, rtol, atol, h):
+def track_peaks(z, p, a, phase, peaks):
+    """peaks[0], peaks[1]: the largest |actuator output| and actuator power so far."""
+    output, power = peaks_at(z, p, a, phase)
+    peaks[0] = max(peaks[0], abs(output))
+    peaks[1] = max(peaks[1], power)
+
+
+@jit
+def sample_peaks(z0, z1, f0, f1, h, end, p, a, phase, peaks, work):
+    """track_peaks at a[A_SAMPLES] points inside [0, end] of the step, on the cubic
+    Hermite through (z0, f0) and (z1, f1) (4th order; no stage evaluated)."""
+    samples = int(a[A_SAMPLES])
+    for i in range(1, samples + 1):
+        s = end * i / (samples + 1)
+        h00 = (1.0 + 2.0 * s) * (1.0 - s) ** 2
+        h10 = s * (1.0 - s) ** 2
+        h01 = s * s * (3.0 - 2.0 * s)
+        h11 = s * s * (s - 1.0)
+        for k in range(N_STATE):
+            work[k] = h00 * z0[k] + h10 * h * f0[k] + h01 * z1[k] + h11 * h * f1[k]
+        track_peaks(work, p, a, phase, peaks)
+
+
+@jit
+def integrate_phase(p, a, phase, z, t, max_time, rtol, atol, h, peaks):
     """Integrate one phase from (t, z) to its first terminal event; z is updated in
-    place. Returns (event or NO_EVENT / STEP_UNDERFLOW, end time, last step size)."""
+    place, peaks (``track_peaks``) too. Returns (event or NO_EVENT / STEP_UNDERFLOW, end
+    time, last step size)."""
     n_events = N_EVENTS if phase == 0.0 else N_EVENTS - 1
     K = np.zeros((rk.N_STAGES_EXTENDED, N_STATE))
     Q = np.zeros((rk.INTERPOLATOR_POWER, N_STATE))
@@ -113,12 +141,12 @@ def integrate_phase(p, gain, phase, z, t, max_time, rtol, atol, h):
     g_old = np.empty(N_EVENTS)
     g_new = np.empty(N_EVENTS)
     for e in range(n_events):
-        g_old[e] = event_value(e, z, p, gain, phase)
-    rhs_into(p, gain, phase, z, K, np.int64(0))  # int64, as its other calls: one version
+        g_old[e] = event_value(e, z, p, a, phase)
+    rhs_into(p, a, phase, z, K, np.int64(0))  # int64, as its other calls: one version
     steps = 0
     while t < max_time and steps < MAX_STEPS:
         h = min(h, max_time - t + 1e-12)
-        dop_step(p, gain, phase, t, z, h, K, z_new, work)
+        dop_step(p, a, phase, t, z, h, K, z_new, work)
         error = rk.error_norm(z, z_new, K, h, N_STATE, rtol, atol, N_STATE, N_STATE, rtol, atol)
         if not (error <= 1.0):  # NaN too: a stage past a fold of the force law
             h = h * max(rk.MIN_FACTOR, rk.SAFETY * error**rk.ERROR_EXPONENT) if error == error else 0.25 * h
@@ -128,19 +156,23 @@ def integrate_phase(p, gain, phase, z, t, max_time, rtol, atol, h):
         steps += 1
         any_event = False
         for e in range(n_events):
-            g_new[e] = event_value(e, z_new, p, gain, phase)
+            g_new[e] = event_value(e, z_new, p, a, phase)
             any_event = any_event or crossed(e, g_old[e], g_new[e])
         if any_event:
             for s in range(rk.N_STAGES + 1, rk.N_STAGES_EXTENDED):
                 rk.stage_state(z, K, s, h, work)
-                rhs_into(p, gain, phase, work, K, s)
+                rhs_into(p, a, phase, work, K, s)
             rk.dense_coefficients(z, z_new, K, h, Q)
-            event, theta = first_event(p, gain, phase, z, Q, g_old, g_new, work, n_events)
+            event, theta = first_event(p, a, phase, z, Q, g_old, g_new, work, n_events)
             if event != NO_EVENT:
+                sample_peaks(z, z_new, K[0], K[rk.N_STAGES], h, theta, p, a, phase, peaks, work)
                 rk.dense_eval(z, Q, theta, work, N_STATE)
                 z[:] = work
+                track_peaks(z, p, a, phase, peaks)
                 return event, t + theta * h, h
+        sample_peaks(z, z_new, K[0], K[rk.N_STAGES], h, 1.0, p, a, phase, peaks, work)
         z[:] = z_new
+        track_peaks(z, p, a, phase, peaks)
         K[0, :] = K[rk.N_STAGES, :]
         g_old[:n_events] = g_new[:n_events]
         t += h
@@ -149,15 +181,19 @@ def integrate_phase(p, gain, phase, z, t, max_time, rtol, atol, h):
 
 
 @jit
-def actuated_stance(p, gain, z, max_time, rtol, atol):
+def actuated_stance(p, a, z, max_time, rtol, atol, peaks):
     """Compression then decompression from the touchdown state z (updated in place to
-    the state at the stance's end). Returns (event that ended it, stance time):
-    ``EV_LIFTOFF`` for a completed stance, another event for a failure, or
-    NO_EVENT / STEP_UNDERFLOW."""
+    the state at the stance's end; peaks as ``track_peaks``, from zero). Returns (event
+    that ended it, stance time): ``EV_LIFTOFF`` for a completed stance, another event
+    for a failure, or NO_EVENT / STEP_UNDERFLOW."""
     h = FIRST_STEP
     t = 0.0
+    peaks[0] = 0.0
+    peaks[1] = 0.0
     for phase in (0.0, 1.0):  # each phase bounded by max_time, as solve_ivp's span per phase
-        event, t, h = integrate_phase(p, gain, phase, z, t, t + max_time, rtol, atol, h)
+        z[S_CLOCK] = 0.0
+        track_peaks(z, p, a, phase, peaks)
+        event, t, h = integrate_phase(p, a, phase, z, t, t + max_time, rtol, atol, h, peaks)
         if event != EV_TURN:
             return event, t
     return NO_EVENT, t

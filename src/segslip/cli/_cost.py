@@ -1,4 +1,5 @@
-"""Commands of segslip.cost: ``check-passive``."""
+"""Commands of segslip.cost: ``actuated`` (the actuated gait and what its motors pay)
+and ``check-passive`` (the passive estimate against it, for every actuator)."""
 
 from __future__ import annotations
 
@@ -9,13 +10,17 @@ from typing import Annotated, Iterator
 
 import typer
 
+from ..model import options as settings
+from ..model.options import ACTUATORS
 from ._given import number_list, with_options
-from ._group import add_command
-from ._options import ROBOT, SI_GAIT, JsonOpt
+from ._group import EXIT_NO_FIXED_POINT, add_command
+from ._io import print_table
+from ._options import GROUND, LEG, ROBOT, SI_GAIT, JsonOpt
 
 _LEG_OPTIONS = ("leg", "stiffness", "segment_ratio", "knee_angle", "p1", "p2", "normalization", "damping")
 _DEFAULT_ZETAS = "0.02,0.05,0.1,0.2"
 _DEFAULT_GROUND_RATIOS = "20,100,1000"
+_ACTUATED_SETTINGS = ("actuator", "regeneration_efficiency", "thrust_time")
 
 
 def _shown(value) -> str:
@@ -35,18 +40,20 @@ def _print_rows(rows: list[dict], leg, given, speed: float, height: float, robot
                    f"{robot.to_si(speed, 'speed'):.4g} m/s")
     typer.echo("# relative_error = (e*_passive - e_actuated) / e_actuated; work per stride and mean power of "
                "the actuator" + (" [J], [W]" if robot is not None else " [m g l0], [m g sqrt(g l0)]"))
-    header = ("zeta", "rg/r", "status", "e*_passive", "e_actuated", "rel_error", "d_angle_deg", "work", "power")
+    header = ("actuator", "zeta", "rg/r", "status", "e*_passive", "e_actuated", "rel_error", "d_angle_deg", "work",
+              "power")
     typer.echo("  ".join(f"{h:>12}" for h in header))
     work, power = ("actuator_work_j", "mean_actuator_power_w") if robot is not None else ("actuator_work",
                                                                                           "mean_actuator_power")
     for row in rows:
-        values = (row["zeta"], row["ground_stiffness_ratio"], row["status"], row["passive_cost"],
+        values = (row["actuator"], row["zeta"], row["ground_stiffness_ratio"], row["status"], row["passive_cost"],
                   row["actuated_cost"], row["relative_error"], row["touchdown_angle_shift_deg"], row[work],
                   row[power])
         typer.echo("  ".join(f"{_shown(v):>12}" for v in values))
     failed = [row for row in rows if row["status"] != "ok"]
     for row in failed:
-        typer.echo(f"# zeta {row['zeta']:g}, rg/r {row['ground_stiffness_ratio']:g}: {row['status']}: {row['reason']}")
+        typer.echo(f"# {row['actuator']}, zeta {row['zeta']:g}, rg/r {row['ground_stiffness_ratio']:g}: "
+                   f"{row['status']}: {row['reason']}")
 
 
 @contextmanager
@@ -83,7 +90,7 @@ def case_progress(total: int, enabled: bool | None = None) -> Iterator:
     task = bar.add_task("solving", total=total)
 
     def progress(done: int, total: int, row: dict) -> None:
-        bar.update(task, completed=done, description=f"zeta {row['zeta']:g}, rg/r {row['ground_stiffness_ratio']:g}: "
+        bar.update(task, completed=done, description=f"{row['actuator']}, zeta {row['zeta']:g}, rg/r {row['ground_stiffness_ratio']:g}: "
                    f"{row['status']}")
 
     with bar:
@@ -99,12 +106,15 @@ def check_passive_command(
     ground_ratios: Annotated[str, typer.Option("--ground-stiffness-ratios", metavar="LIST",
                                                help="Ground stiffness ratios rg/r, comma-separated.")]
     = _DEFAULT_GROUND_RATIOS,
+    actuators: Annotated[str, typer.Option("--actuators", metavar="LIST", help="Actuators, comma-separated, each one "
+                                           "of the actuator setting's: " + ", ".join(ACTUATORS) + ". Default: all.",
+                                           show_default=False)] = ",".join(ACTUATORS),
     as_json: JsonOpt = False,
 ) -> None:
-    """Passive estimate e* vs the actuator work per distance of the real lossy gait
-    (damper and ground in the dynamics): relative error by damping ratio and ground
-    stiffness, each row's actuator work per stride and mean actuator power, and the
-    reason of every row that is not ok. With a robot (--mass --leg-length
+    """Passive estimate e* vs what the motors pay in the actuated gait (damper and ground
+    acting on the motion; see segslip actuated), for every actuator: relative error by
+    actuator, damping ratio and ground stiffness, each row's positive actuator work per
+    stride and mean actuator power, and the reason of every row that is not ok. With a robot (--mass --leg-length
     --leg-stiffness, optional --gravity) the apex may be given in SI (--speed-mps,
     --height-m), r follows from the robot, and the work [J] and power [W] are in SI. A
     progress bar on stderr when it is a terminal.
@@ -116,6 +126,8 @@ def check_passive_command(
         The leg (its damping ratio comes from --zetas), the ground damping, the apex.
     zetas : str
         Comma-separated leg damping ratios.
+    actuators : str
+        Comma-separated actuators.
     ground_ratios : str
         Comma-separated ground stiffness ratios.
     as_json : bool
@@ -127,6 +139,10 @@ def check_passive_command(
     """
     from ..cost import passive_check_table
 
+    names = [name.strip() for name in actuators.split(",") if name.strip()]
+    if not names:
+        raise ValueError(f"--actuators must name at least one of {', '.join(ACTUATORS)}, got {actuators!r}")
+    chosen = [settings.check("actuator", name, "--actuators") for name in names]
     damping_ratios = number_list("--zetas", zetas, "damping_ratio", limit="zetas")
     ground_stiffness_ratios = number_list("--ground-stiffness-ratios", ground_ratios, "ground_stiffness_ratio")
     leg = given.leg()  # validates every leg option; the table rebuilds it at each damping ratio
@@ -134,9 +150,10 @@ def check_passive_command(
                if key not in ("kind", "stiffness", "damping_ratio", "damper")}
     speed, height = given.model_value("speed"), given.model_value("height")  # --speed-mps/--height-m converted
     robot = given.robot()
-    with case_progress(len(damping_ratios) * len(ground_stiffness_ratios)) as progress:
+    with case_progress(len(chosen) * len(damping_ratios) * len(ground_stiffness_ratios)) as progress:
         rows = passive_check_table(leg.kind, leg.stiffness, damping_ratios, ground_stiffness_ratios,
-                                   given.get("ground_damping_ratio"), speed, height, progress=progress, **options)
+                                   given.get("ground_damping_ratio"), speed, height, progress=progress,
+                                   actuators=chosen, **options)
     if robot is not None:
         rows = [{**row, "actuator_work_j": _si(robot, row["actuator_work"], "energy"),
                  "mean_actuator_power_w": _si(robot, row["mean_actuator_power"], "power")} for row in rows]
@@ -151,12 +168,77 @@ def check_passive_command(
     _print_rows(rows, leg, given, speed, height, robot)
 
 
+def actuated_report(gait) -> dict:
+    """The actuated gait as ``segslip actuated`` prints it: ``to_dict`` without the
+    options and inputs, the eigenvalues as text, the SI companions inline.
+
+    Parameters
+    ----------
+    gait : segslip.cost.ActuatedGait
+
+    Returns
+    -------
+    dict
+    """
+    data = gait.to_dict()
+    for key in ("options", "inputs", "si"):
+        data.pop(key)
+    data.update(gait.inputs)
+    if gait.si:
+        data.update(gait.si)
+    return data
+
+
+@with_options(*LEG, *GROUND, "speed", "height", *_ACTUATED_SETTINGS, *ROBOT, *SI_GAIT)
+def actuated_command(given, as_json: JsonOpt = False) -> None:
+    """The actuated gait: the lossy runner (its leg damper and the ground acting on the
+    motion) made periodic at the apex by solving its touchdown angle and the actuator's
+    magnitude together, and what the motors pay: the actuator's positive and negative
+    work per stride, each loss, the peak torque or force and power, actuated_cost
+    (positive work / stride length) and actuated_cost_regen (with
+    --regeneration-efficiency), the eigenvalues of the 2-D return map, and the passive
+    estimate e* beside it. --actuator: hip_torque (a constant hip torque in stance, the
+    paper's eq. 1), leg_thrust or rest_length. With a robot (--mass --leg-length
+    --leg-stiffness) the apex may be given in SI and the work, torque, force and power are
+    also in J, N m, N and W. Exit 3 when there is no actuated gait (its status and reason
+    are printed).
+
+    \f
+    Parameters
+    ----------
+    given : Given
+        Leg, ground, apex, actuator and robot options.
+    as_json : bool
+        Print JSON.
+
+    Examples
+    --------
+    ``segslip actuated --leg linear-knee --actuator hip_torque``
+    """
+    from ..cost import actuated_gait
+
+    gait = actuated_gait(given.leg(), given.model_value("speed"), given.model_value("height"),
+                         given.get("actuator"), given.ground(), given.get("regeneration_efficiency"),
+                         given.get("thrust_time"), robot=given.robot())
+    data = actuated_report(gait)
+    if as_json:
+        typer.echo(json.dumps(data, indent=2))
+    else:
+        if data["eigenvalues"] is not None:
+            data["eigenvalues"] = ", ".join(f"{complex(re, im):.6g}" if im else f"{re:.6g}"
+                                            for re, im in data["eigenvalues"])
+        print_table(data)
+    if not gait.ok:
+        raise typer.Exit(EXIT_NO_FIXED_POINT)
+
+
 def register(app: typer.Typer) -> None:
-    """Add ``check-passive`` to the app.
+    """Add ``actuated`` and ``check-passive`` to the app.
 
     Parameters
     ----------
     app : typer.Typer
         The ``segslip`` app.
     """
+    add_command(app, "actuated", actuated_command)
     add_command(app, "check-passive", check_passive_command)

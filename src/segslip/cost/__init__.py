@@ -6,7 +6,9 @@ Modules: ``_gait`` (what is read from a gait), ``_losses`` (``CostRecord``, ``co
 eqs. 15 and 17, ``ground_loss`` and ``cost_of_locomotion``, which a stride's record needs and
 so are defined in ``segslip.stride_map``, the lowest layer that uses them),
 ``_mobility`` (eqs. 18-19, one implementation for one gait and for arrays), ``_forces``
-(internal forces and their peaks), ``_passive`` (the actuated lossy gait, the passive check).
+(internal forces and their peaks), ``_actuated`` (the actuated gait: its actuators, one
+stride, the periodic gait and what the motors pay), ``_passive`` (the check of the
+passive premise, a view of the actuated gait).
 """
 
 from ._forces import (
@@ -33,18 +35,20 @@ from ._mobility import (
     performance_index,
     performance_index_array,
 )
-from ._passive import (
+from ._actuated import (
     ACTUATED_ATOL,
     ACTUATED_RTOL,
+    ACTUATORS,
+    ActuatedGait,
     ActuatedStride,
-    PassiveCheck,
+    Actuator,
+    actuated_gait,
     actuated_stride,
-    passive_check,
-    passive_check_table,
     periodic_actuated_gait,
 )
+from ._passive import PassiveCheck, passive_check, passive_check_table
 
-__all__ = ["ACTUATED_ATOL", "ACTUATED_RTOL", "LOAD_PEAKS", "OMEGA_AT", "OMEGA_UNITS", "PEAK_KEYS", "PI_FORMS", "ActuatedStride",
+__all__ = ["ACTUATED_ATOL", "ACTUATED_RTOL", "ACTUATORS", "ActuatedGait", "Actuator", "actuated_gait", "LOAD_PEAKS", "OMEGA_AT", "OMEGA_UNITS", "PEAK_KEYS", "PI_FORMS", "ActuatedStride",
            "CostRecord", "PassiveCheck", "PerformanceIndex", "actuated_stride", "cost_of", "cost_of_locomotion", "find_fixed_point",
            "gait_extras", "ground_loss", "internal_forces", "knee_angle_load_table", "mobility_array", "mobility_of",
            "passive_check", "passive_check_table", "peak_internal_forces", "peak_knee_torque", "peak_loads",

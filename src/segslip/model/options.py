@@ -37,9 +37,12 @@ OMEGA_AT = ("stance_min", "touchdown", "stance_mean")
 OMEGA_UNITS = ("reach", "leg_length")
 PI_FORMS = ("signed", "literal")
 ROOTS = ("smallest", "stable", "closest")
+#: the actuators of the actuated gait (docs/model.md "Actuated gait"; segslip.cost.ACTUATORS)
+ACTUATORS = ("hip_torque", "leg_thrust", "rest_length")
 
 #: ``outputs``: optional sweep outputs (TOML ``[options]`` of a sweep spec, like ``index``)
-GROUPS = ("leg", "gait", "ground", "index", "outputs", "robot")
+#: ``actuator``: the actuated gait's settings (also in ``[options]``)
+GROUPS = ("leg", "gait", "ground", "index", "outputs", "actuator", "robot")
 
 
 @dataclass(frozen=True)
@@ -275,6 +278,15 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
     Setting("internal_loads", False, "outputs", "Also store peak_knee_torque, peak_thigh_axial and "
             "peak_shank_axial, the peak internal loads over the stance (docs/model.md \"Internal forces\").",
             kind="bool"),
+    # ---- the actuated gait (docs/model.md "Actuated gait"): what the motors pay
+    Setting("actuator", "hip_torque", "actuator", "Actuator of the actuated gait: a constant hip torque in stance "
+            "(the paper's eq. 1), a thrust scaling the leg force in decompression, or a series actuator "
+            "lengthening the spring's rest length in decompression.", kind="choice", choices=ACTUATORS),
+    Setting("regeneration_efficiency", 0.0, "actuator", "Share eta of the actuator's negative work the motor "
+            "recovers: actuated_cost_regen = (positive work - eta negative work) / stride length.",
+            low=0.0, high=1.0, low_open=False, high_open=False),
+    Setting("thrust_time", 0.1, "actuator", "Time over which the rest_length actuator extends, from the deepest "
+            "compression (a half-cosine ramp).", unit="sqrt(l0/g)", low=0.0),
     # ---- the robot in SI (docs/model.md "Units"): optional; with it the gait may be given
     # in SI and results carry SI companions. r = leg_stiffness * leg_length / (mass * gravity).
     Setting("mass", None, "robot", "Robot body mass (with leg_length and leg_stiffness: the robot).",

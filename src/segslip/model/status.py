@@ -54,6 +54,11 @@ class Status(enum.Enum):
     )
     NO_FIXED_POINT = ("no_fixed_point", 100, "no periodic gait exists for this request")
     NOT_CONVERGED = ("not_converged", 101, "the Newton iteration did not converge")
+    NO_ACTUATED_GAIT = (
+        "no_actuated_gait",
+        104,
+        "no magnitude of the actuator within its bounds makes the lossy runner return to the same apex",
+    )
     # the stride completed, but what it reports is not physically valid: never "ok"
     LOSSES_EXCEED_ENERGY = (
         "losses_exceed_energy",
