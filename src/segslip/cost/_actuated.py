@@ -25,7 +25,8 @@ from ..model import Ground, Status, StatusRecord
 from ..model import options as settings
 from ..model import validate as check
 from ..stride_map import check_apex, check_ground, check_leg
-from ._gait import _field, find_fixed_point
+from ..gaits import fixed_point
+from ._gait import _field, _gait_ok
 from ._losses import cost_of
 
 ACTUATED_RTOL = 1e-10
@@ -50,6 +51,8 @@ class Actuator:
         The compiled core's code (``segslip._core.actuated``).
     magnitude : str
         What its one magnitude per gait is.
+    short : str
+        Its short name.
     unit, quantity : str
         Its dimensionless unit and the ``Robot.unit`` quantity of it ("" for a pure number).
     output, output_unit, output_quantity : str
@@ -64,6 +67,7 @@ class Actuator:
     name: str
     code: int
     magnitude: str
+    short: str
     unit: str
     quantity: str
     output: str
@@ -81,13 +85,13 @@ def _spring_energy_guess(loss, angle, passive, p):
 
 #: the actuators, in the order of ``segslip.model.options.ACTUATORS``
 ACTUATORS: dict[str, Actuator] = {a.name: a for a in (
-    Actuator("hip_torque", ac.HIP_TORQUE, "hip torque tau* = tau / (m g l0)", "m g l0", "torque",
+    Actuator("hip_torque", ac.HIP_TORQUE, "hip torque tau* = tau / (m g l0)", "the hip torque tau*", "m g l0", "torque",
              "hip torque", "m g l0", "torque", (-1.0, 1.0),
              # tau* over the leg's sweep (about twice the touchdown angle) does the work
              lambda loss, angle, passive, p: loss / max(2.0 * abs(angle), 1e-3)),
-    Actuator("leg_thrust", ac.LEG_THRUST, "gain u: the leg force is (1 + u) F_s in decompression", "", "",
+    Actuator("leg_thrust", ac.LEG_THRUST, "gain u: the leg force is (1 + u) F_s in decompression", "the gain u", "", "",
              "thrust force u F_s", "m g", "force", (0.0, 5.0), _spring_energy_guess),
-    Actuator("rest_length", ac.REST_LENGTH, "stroke delta of the spring's rest point", "l0", "length",
+    Actuator("rest_length", ac.REST_LENGTH, "stroke delta of the spring's rest point", "the stroke delta", "l0", "length",
              "series actuator force", "m g", "force", (-0.3, 0.3),
              # the stroke times the peak leg force does the work
              lambda loss, angle, passive, p: loss / max(float(_field(passive, "peak_force")), 1e-6)),
@@ -550,21 +554,27 @@ def actuated_gait(leg, speed: float = settings.SETTINGS["speed"].default,
                "solver": f"Newton (forward differences, Broyden updates), apex miss <= {APEX_TOLERANCE:g}"}
     if robot is not None:
         options["robot"] = robot.si_record()
-    passive = passive_gait if passive_gait is not None else find_fixed_point(leg, speed, height, ground)
+    passive = passive_gait if passive_gait is not None else fixed_point(leg, speed=speed, height=height,
+                                                                        ground=ground)
     passive_cost = passive_angle = None
-    if passive is not None:
+    if passive is not None and _gait_ok(passive):
         passive_cost = float(cost_of(passive).cost_of_locomotion)
+    # the passive motion starts the search even when its losses are not physical
+    # (losses_exceed_energy): the actuated gait may then still fail, by name
+    stride = getattr(passive, "stride", passive)
+    if getattr(stride, "leg_loss", None) is not None:
         passive_angle = float(_field(passive, "touchdown_angle_deg"))
     if start is None:
-        if passive is None:
+        if passive_angle is None:
             return ActuatedGait(Status.NO_FIXED_POINT.value, "no passive gait at this apex to start the actuated "
                                 "gait's search from: give start=(touchdown angle, magnitude)", chosen.name,
                                 inputs=inputs, options=options)
-        loss = float(cost_of(passive).total_loss)
+        loss = float(stride.leg_loss + stride.ground_damping_loss + stride.ground_stored)
         angle0 = math.radians(passive_angle)
         u0 = chosen.first_guess(loss, angle0, passive, p)
     else:
         angle0, u0 = math.radians(check.real("start angle", start[0])), check.real("start magnitude", start[1])
+    u0 = min(max(float(u0), chosen.bounds[0]), chosen.bounds[1])
     low, high = chosen.bounds
     a = _drive(chosen, 0.0, thrust_time, samples=0)  # no peaks while Newton iterates
     out = np.zeros(ag.N_R)
@@ -577,7 +587,7 @@ def actuated_gait(leg, speed: float = settings.SETTINGS["speed"].default,
         code = ag.OK
     if code != ag.OK:
         if code == ag.NO_ACTUATED_GAIT:
-            reason = (f"{Status.NO_ACTUATED_GAIT.message}: the search pushed the {chosen.magnitude} to its bound "
+            reason = (f"{Status.NO_ACTUATED_GAIT.message}: the search pushed {chosen.short} to its bounds "
                       f"[{low:g}, {high:g}] {chosen.unit}".rstrip() + f" (apex miss {miss:.3g}); the losses are "
                       "too large for this actuator at this apex, or it cannot inject energy here")
             return ActuatedGait(Status.NO_ACTUATED_GAIT.value, reason, **common)
