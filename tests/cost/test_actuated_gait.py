@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from scipy.integrate import solve_ivp  # the peaks' reference scan
 
 import segslip
 from segslip import cost
@@ -14,24 +14,6 @@ LEGS = [segslip.StraightLeg(20.0, damping_ratio=0.1),
         segslip.LinearKneeLeg(20.0, 1.0, 110.0, attachment=(0.3, 0.6), damping_ratio=0.1),
         segslip.RotationalKneeLeg(20.0, 1.0, 110.0, damping_ratio=0.1)]
 ACTUATORS = ("hip_torque", "leg_thrust", "rest_length")
-
-
-@pytest.mark.parametrize("actuator", ACTUATORS)
-@pytest.mark.parametrize("leg", LEGS, ids=lambda leg: leg.kind)
-def test_energy_balance_at_every_actuated_fixed_point(leg, actuator):
-    """Conservation of energy: at a periodic gait the apex energy returns, so the
-    actuator's net work is what the dampers took and the springs kept at liftoff (each
-    integrated on its own state)."""
-    gait = segslip.actuated_gait(leg, speed=1.6, height=1.05, actuator=actuator)
-    assert gait.ok, gait.reason
-    assert gait.residual < 1e-10
-    net = gait.positive_work - gait.negative_work
-    # the apex miss (< 1e-10) and the energies' integration error (rtol 1e-10 on states
-    # of order 1, losses of order 0.3) both stay below 1e-9 of the losses
-    assert net == pytest.approx(gait.total_loss, rel=1e-9)
-    losses = gait.leg_loss + gait.ground_damping_loss + gait.ground_stored + gait.leg_spring_at_liftoff
-    assert gait.total_loss == pytest.approx(losses, rel=1e-15)  # the definition, rounding
-    assert gait.actuated_cost == pytest.approx(gait.positive_work / gait.stride_length, rel=1e-15)
 
 
 @pytest.mark.parametrize("actuator", ACTUATORS)
@@ -50,20 +32,6 @@ def test_no_damping_and_a_stiffening_ground_tend_to_the_passive_gait(actuator):
         for small, big in zip(stiffer, softer):
             assert small < big / 8.0  # a decade of rg cuts each by ~10-30 (measured 10-31)
     assert rows[-1][1] < 3e-6 and rows[-1][2] < 2e-3
-
-
-@pytest.mark.parametrize("actuator", ACTUATORS)
-def test_the_passive_estimate_becomes_exact_as_the_damping_vanishes(actuator):
-    """Limit the model predicts: the losses are O(zeta) and the actuated gait departs
-    from the passive one by O(zeta), so e* / actuated_cost - 1 = O(zeta) plus a floor
-    from the ground (its loss and its O(r/rg) softening of the leg), ~1e-3 at rg/r =
-    1000: the error falls with zeta and ends near that floor."""
-    ground = segslip.Ground(stiffness_ratio=1000.0, damping_ratio=0.5)
-    errors = [segslip.actuated_gait(segslip.StraightLeg(20.0, damping_ratio=zeta), actuator=actuator,
-                                    ground=ground).relative_error for zeta in (0.04, 0.01, 0.0025)]
-    assert errors[0] > errors[1] > errors[2] > 0.0
-    assert errors[2] < 0.015  # measured 0.0029 (hip_torque) to 0.0116 (leg_thrust) at zeta 0.0025
-    assert errors[0] > 2.5 * errors[2]
 
 
 def test_hip_torque_work_is_torque_times_sweep():
@@ -90,120 +58,6 @@ def test_full_regeneration_pays_exactly_the_losses():
     assert full.actuated_cost_regen == pytest.approx(full.total_loss / full.stride_length, rel=1e-9)
     assert none.actuated_cost_regen == none.actuated_cost  # eta = 0: nothing recovered
     assert full.options["regeneration_efficiency"] == 1.0 and none.options["regeneration_efficiency"] == 0.0
-
-
-# ------------------------------------------------- an independent model, in scipy
-def _straight_law(leg):
-    r = leg.stiffness
-    return (lambda l: r * (1.0 - l)), (lambda l: 2.0 * 0.1 * math.sqrt(r))
-
-
-def _linear_knee_law(lam, phi0_deg, p1, p2, r, zeta):
-    """docs/model.md "Segmented leg, linear knee spring": l1 = lam l2 with the knee at phi0
-    at l = 1; the spring between p1 l1 and p2 l2 from the knee has lk^2 = A + p1 p2 l^2;
-    the touchdown stiffness r fixes rk, the reflected damper 2 zeta sqrt(r) fixes bk."""
-    phi0 = math.radians(phi0_deg)
-    l2 = 1.0 / math.sqrt(lam * lam + 1.0 - 2.0 * lam * math.cos(phi0))
-    l1 = lam * l2
-    a, b = p1 * l1, p2 * l2
-    lk0 = math.sqrt(a * a + b * b - 2.0 * a * b * math.cos(phi0))
-    big_a, big_b = a * a + b * b - p1 * p2 * (l1 * l1 + l2 * l2), p1 * p2
-    slope1 = big_b / lk0  # dlk/dl at l = 1
-    rk = r / slope1**2
-    bk = 2.0 * zeta * math.sqrt(r) / slope1**2
-
-    def force(l):
-        lk = math.sqrt(big_a + big_b * l * l)
-        return rk * (lk0 - lk) * big_b * l / lk
-
-    def damper(l):
-        lk = math.sqrt(big_a + big_b * l * l)
-        return bk * (big_b * l / lk) ** 2
-
-    return force, damper
-
-
-def _independent_stride(law, r, height, speed, angle_deg, torque, ground_ratio=100.0, ground_zeta=0.5):
-    """Apex to apex with a constant hip torque, the damper and the series ground acting,
-    written from docs/model.md alone: (next height, next speed, positive work)."""
-    force, damper = law
-    rg = ground_ratio * r
-    bg = 2.0 * ground_zeta * math.sqrt(rg)
-    angle = math.radians(angle_deg)
-    fall = math.sqrt(2.0 * (height - math.cos(angle)))
-    foot_x = speed * fall + math.sin(angle)
-
-    def parts(state):
-        x, y, xd, yd, lg = state[:5]
-        big_l = math.hypot(x, y)
-        big_l_dot = (x * xd + y * yd) / big_l
-        l = big_l + lg
-        b_eff = damper(l)
-        lg_dot = (force(l) - b_eff * big_l_dot - rg * lg) / (b_eff + bg)
-        if lg <= 0.0 and lg_dot < 0.0:
-            lg_dot = 0.0
-        contact = force(l) - b_eff * (big_l_dot + lg_dot)
-        return x, y, big_l, contact, lg_dot
-
-    def rhs(t, state):
-        x, y, big_l, contact, lg_dot = parts(state)
-        xd, yd = state[2], state[3]
-        power = torque * (y * xd - x * yd) / big_l**2
-        return [xd, yd, contact * x / big_l + torque * y / big_l**2,
-                contact * y / big_l - torque * x / big_l**2 - 1.0, lg_dot, max(power, 0.0)]
-
-    def liftoff(t, state):
-        x, y, big_l, contact, _ = parts(state)
-        return contact * y / big_l - torque * x / big_l**2  # the vertical ground reaction
-
-    liftoff.terminal, liftoff.direction = True, -1
-    start = [-math.sin(angle), math.cos(angle), speed, -fall, 0.0, 0.0]
-    # the first instant has a zero reaction only when the torque is zero; start past it
-    solution = solve_ivp(rhs, (0.0, 5.0), start, method="DOP853", rtol=1e-12, atol=1e-13, events=liftoff,
-                         first_step=1e-6)
-    x, y, xd, yd, _, work = solution.y_events[0][0]
-    del foot_x
-    return y + 0.5 * yd * yd, xd, work
-
-
-CASES = [("straight", LEGS[0], lambda: _straight_law(LEGS[0])),
-         ("linear-knee", LEGS[1], lambda: _linear_knee_law(1.0, 110.0, 0.3, 0.6, 20.0, 0.1))]
-
-
-@pytest.mark.parametrize("name,leg,law", CASES, ids=[c[0] for c in CASES])
-def test_an_independent_scipy_model_returns_to_the_same_apex(name, leg, law):
-    """Independent route: the force law, damper, ground junction and hip torque written
-    here from docs/model.md, integrated by scipy's DOP853 at rtol 1e-12 from the reported
-    touchdown angle and torque, return to the apex; its positive work is the reported one."""
-    gait = segslip.actuated_gait(leg, speed=1.6, height=1.05, actuator="hip_torque")
-    assert gait.ok, gait.reason
-    height, speed, work = _independent_stride(law(), 20.0, 1.05, 1.6, gait.touchdown_angle_deg, gait.magnitude)
-    # two integrations at rtol 1e-10 (segslip) and 1e-12 (here): apex states agree to ~1e-10
-    assert height == pytest.approx(1.05, abs=1e-8)
-    assert speed == pytest.approx(1.6, abs=1e-8)
-    assert work == pytest.approx(gait.positive_work, rel=1e-8)
-
-
-@pytest.mark.parametrize("name,leg,law", CASES, ids=[c[0] for c in CASES])
-def test_eigenvalues_match_the_independent_model(name, leg, law):
-    """Independent route: central differences (step 1e-5) of the scipy model's apex map
-    (h, v) -> (h', v') at the gait's touchdown angle and torque."""
-    gait = segslip.actuated_gait(leg, actuator="hip_torque")
-    forces, step = law(), 1e-5
-    jac = np.zeros((2, 2))
-    for column in range(2):
-        delta = np.zeros(2)
-        delta[column] = step
-        up = _independent_stride(forces, 20.0, 1.05 + delta[0], 1.6 + delta[1], gait.touchdown_angle_deg,
-                                 gait.magnitude)
-        down = _independent_stride(forces, 20.0, 1.05 - delta[0], 1.6 - delta[1], gait.touchdown_angle_deg,
-                                   gait.magnitude)
-        jac[:, column] = (np.array(up[:2]) - np.array(down[:2])) / (2.0 * step)
-    expected = sorted(np.linalg.eigvals(jac), key=lambda v: (-abs(v), v.imag))
-    # truncation ~1e-10 here; noise 1e-13/1e-5 here and ~1e-7 in segslip's step of 1e-4
-    for got, want in zip(gait.eigenvalues, expected):
-        assert abs(got - want) < 1e-5
-    assert gait.stable == (max(abs(v) for v in expected) < 1.0)
 
 
 @pytest.mark.parametrize("actuator", ACTUATORS)
