@@ -31,11 +31,12 @@ def main() -> None:
     leg = segslip.build_leg()
     ground = segslip.Ground()
     start = time.perf_counter()
-    cost.actuated_stride(leg, 1.05, 1.6, 26.0, 0.1, ground)
+    cost.actuated_stride(leg, 1.05, 1.6, 26.0, 0.1, ground, actuator="leg_thrust")
     print(f"compile / cache load of the compiled stance: {time.perf_counter() - start:.2f} s (not timed below)")
 
-    fast = best(lambda: cost.actuated_stride(leg, 1.05, 1.6, 26.0, 0.1, ground), 20)
-    slow = best(lambda: cost.actuated_stride(leg, 1.05, 1.6, 26.0, 0.1, ground, integrator="radau"), 3)
+    fast = best(lambda: cost.actuated_stride(leg, 1.05, 1.6, 26.0, 0.1, ground, actuator="leg_thrust"), 20)
+    slow = best(lambda: cost.actuated_stride(leg, 1.05, 1.6, 26.0, 0.1, ground, integrator="radau",
+                                             actuator="leg_thrust"), 3)
     print(f"one actuated stride: compiled {fast * 1e3:.3f} ms, radau {slow * 1e3:.1f} ms, ratio {slow / fast:.0f}x")
 
     grid = [(zeta, ratio) for zeta in (0.02, 0.05, 0.1, 0.2) for ratio in (20.0, 100.0, 1000.0)]
@@ -47,7 +48,8 @@ def main() -> None:
         results = {}
 
         def run(integrator):
-            results[integrator] = cost.passive_check(case_leg, ground=case_ground, integrator=integrator)
+            results[integrator] = cost.passive_check(case_leg, ground=case_ground, integrator=integrator,
+                                                     actuator="leg_thrust")
 
         fast_total += best(lambda: run("compiled"), 3)
         slow_total += best(lambda: run("radau"), 1)
@@ -55,8 +57,8 @@ def main() -> None:
         worst = max(worst, abs(a - b) / abs(b))
     print(f"passive_check, {args.cases} cases: compiled {fast_total:.3f} s, radau {slow_total:.2f} s, "
           f"ratio {slow_total / fast_total:.0f}x; largest actuated-cost difference {worst:.1e} (relative)")
-    table = best(lambda: cost.passive_check_table("linear-knee"), 2)
-    print(f"the default check-passive table (12 cases), compiled: {table:.2f} s "
+    table = best(lambda: cost.passive_check_table("linear-knee", actuators=("leg_thrust",)), 2)
+    print(f"the default check-passive table for one actuator ({len(grid)} cases), compiled: {table:.2f} s "
           f"(radau, extrapolated from the cases above: {slow_total / args.cases * len(grid):.0f} s)")
 
 

@@ -35,7 +35,7 @@ reference route.
 
 import math
 
-from .jit import jit
+from .jit import jit_inline
 from .legforce import (
     LINEAR_KNEE,
     P_DAMPER,
@@ -76,25 +76,26 @@ N_ACTUATOR = 4
 PEAK_SAMPLES = 16
 
 
-@jit
+@jit_inline
 def drive(a, phase, clock):
-    """(gain, delta, delta_dot, hip torque) of the actuator a in a phase."""
+    """(gain, delta, delta_dot, hip torque) of the actuator a in a phase (0 compression,
+    1 decompression; under REST_LENGTH 1 the ramp and 2 the hold)."""
     kind = int(a[A_KIND])
     u = a[A_MAGNITUDE]
     if kind == LEG_THRUST:
-        return 1.0 + u * phase, 0.0, 0.0, 0.0
+        return 1.0 + u * min(phase, 1.0), 0.0, 0.0, 0.0
     if kind == HIP_TORQUE:
         return 1.0, 0.0, 0.0, u
     if phase == 0.0:
         return 1.0, 0.0, 0.0, 0.0
     period = a[A_THRUST_TIME]
-    if clock >= period:
+    if phase == 2.0 or clock >= period:
         return 1.0, u, 0.0, 0.0
     angle = math.pi * clock / period
     return 1.0, 0.5 * u * (1.0 - math.cos(angle)), 0.5 * u * math.pi / period * math.sin(angle), 0.0
 
 
-@jit
+@jit_inline
 def junction(z, p, gain, delta, delta_dot):
     """(G contact force, lg_dot, l_dot, b_eff, F_s) at state z."""
     x = z[0]
@@ -115,7 +116,7 @@ def junction(z, p, gain, delta, delta_dot):
     return contact, lg_dot, l_dot, b_eff, spring
 
 
-@jit
+@jit_inline
 def actuator_power(z, a, gain, delta_dot, torque, contact, spring, l_dot):
     """Power the actuator delivers to the runner."""
     kind = int(a[A_KIND])
@@ -128,7 +129,7 @@ def actuator_power(z, a, gain, delta_dot, torque, contact, spring, l_dot):
     return contact * delta_dot
 
 
-@jit
+@jit_inline
 def actuator_output(a, gain, torque, contact, spring):
     """The actuator's force [m g] (LEG_THRUST, REST_LENGTH: it carries G in series) or
     torque [m g l0] (HIP_TORQUE)."""
@@ -140,7 +141,7 @@ def actuator_output(a, gain, torque, contact, spring):
     return contact
 
 
-@jit
+@jit_inline
 def actuated_rhs(z, p, a, phase, out):
     """Right-hand side of the lossy, actuated stance; phase 1 = decompression."""
     gain, delta, delta_dot, torque = drive(a, phase, z[S_CLOCK])
@@ -162,7 +163,7 @@ def actuated_rhs(z, p, a, phase, out):
     out[S_CLOCK] = 1.0
 
 
-@jit
+@jit_inline
 def liftoff_value(z, p, a, phase):
     """The liftoff test: the ground's vertical reaction on the foot (the leg is
     massless) under a hip torque, else the contact force G along the leg (the same zero
@@ -177,7 +178,7 @@ def liftoff_value(z, p, a, phase):
     return contact * y / math.sqrt(big_l2) - torque * x / big_l2
 
 
-@jit
+@jit_inline
 def peaks_at(z, p, a, phase):
     """(actuator output, actuator power) at state z."""
     gain, delta, delta_dot, torque = drive(a, phase, z[S_CLOCK])
@@ -186,14 +187,14 @@ def peaks_at(z, p, a, phase):
             actuator_power(z, a, gain, delta_dot, torque, contact, spring, l_dot))
 
 
-@jit
+@jit_inline
 def spring_length(z, a, phase):
     """The spring leg's own length l = L + lg - delta."""
     delta = drive(a, phase, z[S_CLOCK])[1]
     return math.sqrt(z[0] * z[0] + z[1] * z[1]) + z[S_LG] - delta
 
 
-@jit
+@jit_inline
 def spring_energy(p, l):
     """Energy in the leg spring at length l: r(1-l)^2/2, rk(lk-lk0)^2/2 or c(phi0-phi)^2/2."""
     kind = int(p[P_KIND])

@@ -73,7 +73,7 @@ def stride(p, a, height, speed, angle, rtol, atol, max_time, out):
     z[2] = speed
     z[3] = -fall_time
     peaks = np.zeros(2)
-    event, stance_time = ast.actuated_stance(p, a, z, max_time, rtol, atol, peaks)
+    event, stance_time, phase = ast.actuated_stance(p, a, z, max_time, rtol, atol, peaks)
     out[R_STANCE_TIME] = stance_time  # also where a failure ended the stance
     if event != ast.EV_LIFTOFF:
         if event == ast.EV_HIP_GROUND:
@@ -101,7 +101,7 @@ def stride(p, a, height, speed, angle, rtol, atol, max_time, out):
     out[R_LEG_LOSS] = z[ac.S_LEG_LOSS]
     out[R_GROUND_LOSS] = z[ac.S_GROUND_LOSS]
     out[R_GROUND_STORED] = 0.5 * p[P_GROUND_STIFFNESS] * lg * lg
-    out[R_SPRING_LEFT] = ac.spring_energy(p, ac.spring_length(z, a, 1.0))
+    out[R_SPRING_LEFT] = ac.spring_energy(p, ac.spring_length(z, a, phase))
     out[R_PEAK_OUTPUT] = peaks[0]
     out[R_PEAK_POWER] = peaks[1]
     out[R_SWEEP] = math.atan2(x_lo, y_lo) + angle

@@ -9,8 +9,8 @@ mildly stiff at the grounds segslip allows (time constant (b_eff + bg)/rg of 0.0
 more against stances of ~0.4), so an explicit method is the faster one at rtol 1e-10.
 
 Phases: 0 compression (until the hip velocity turns away from the foot, ``EV_TURN``),
-then 1 decompression, each ended by its first terminal event; the clock state restarts
-at each phase. The actuator's peak output and power are the largest over the accepted
+then 1 decompression (under ``REST_LENGTH``: 1 the ramp, 2 the hold), each ended by its
+first terminal event; the clock state restarts at the turn. The actuator's peak output and power are the largest over the accepted
 steps' ends, the events and ``a[A_SAMPLES]`` points inside each step on the cubic
 Hermite interpolant of the step (``sample_peaks``; 0 while a search iterates).
 """
@@ -18,9 +18,9 @@ Hermite interpolant of the step (``sample_peaks``; 0 while a search iterates).
 import numpy as np
 
 from . import dop853 as rk
-from .actuated import A_SAMPLES, N_STATE, S_CLOCK, actuated_rhs, peaks_at, spring_length, liftoff_value
+from .actuated import A_KIND, A_SAMPLES, A_THRUST_TIME, N_STATE, REST_LENGTH, S_CLOCK, actuated_rhs, peaks_at, spring_length, liftoff_value
 from .illinois import illinois_point, illinois_update
-from .jit import jit
+from .jit import jit, jit_inline, jit_no_refcount
 from .legforce import P_L_MAX, P_L_MIN
 
 EV_LIFTOFF = 0  # the vertical ground reaction falls through zero
@@ -36,7 +36,7 @@ MIN_STEP = 1e-14
 FIRST_STEP = 1e-3  # the controller grows it within a few steps (stances last ~0.4)
 
 
-@jit
+@jit_inline
 def event_value(event, z, p, a, phase):
     """g(z) of one actuated-stance event."""
     if event == EV_LIFTOFF:
@@ -50,7 +50,7 @@ def event_value(event, z, p, a, phase):
     return z[0] * z[2] + z[1] * z[3]
 
 
-@jit
+@jit_inline
 def crossed(event, g_old, g_new):
     """solve_ivp's test: g reached zero in the event's direction over the step."""
     if event == EV_OVEREXTEND or event == EV_TURN:
@@ -58,12 +58,12 @@ def crossed(event, g_old, g_new):
     return g_old >= 0.0 and g_new <= 0.0
 
 
-@jit
+@jit_inline
 def rhs_into(p, a, phase, z, K, row):
     actuated_rhs(z, p, a, phase, K[row])
 
 
-@jit
+@jit_no_refcount
 def dop_step(p, a, phase, t, z, h, K, z_new, work):
     """One DOP853 step from z with K[0] = f(z): stages into K, solution into z_new,
     f(z_new) into K[12]."""
@@ -74,7 +74,7 @@ def dop_step(p, a, phase, t, z, h, K, z_new, work):
     rhs_into(p, a, phase, z_new, K, rk.N_STAGES)
 
 
-@jit
+@jit_inline
 def locate(event, z, Q, p, a, phase, g_old, g_new, work):
     """Step fraction of the crossing on the continuous extension (Illinois regula falsi
     to double precision; scipy uses Brent on the same interpolant)."""
@@ -91,7 +91,7 @@ def locate(event, z, Q, p, a, phase, g_old, g_new, work):
     return hi
 
 
-@jit
+@jit_inline
 def first_event(p, a, phase, z, Q, g_old, g_new, work, n_events):
     """(event, step fraction) of the earliest crossed event of the step, or (-1, 1)."""
     found = NO_EVENT
@@ -104,7 +104,7 @@ def first_event(p, a, phase, z, Q, g_old, g_new, work, n_events):
     return found, best
 
 
-@jit
+@jit_inline
 def track_peaks(z, p, a, phase, peaks):
     """peaks[0], peaks[1]: the largest |actuator output| and actuator power so far."""
     output, power = peaks_at(z, p, a, phase)
@@ -112,7 +112,7 @@ def track_peaks(z, p, a, phase, peaks):
     peaks[1] = max(peaks[1], power)
 
 
-@jit
+@jit_inline
 def sample_peaks(z0, z1, f0, f1, h, end, p, a, phase, peaks, work):
     """track_peaks at a[A_SAMPLES] points inside [0, end] of the step, on the cubic
     Hermite through (z0, f0) and (z1, f1) (4th order; no stage evaluated)."""
@@ -128,18 +128,13 @@ def sample_peaks(z0, z1, f0, f1, h, end, p, a, phase, peaks, work):
         track_peaks(work, p, a, phase, peaks)
 
 
-@jit
-def integrate_phase(p, a, phase, z, t, max_time, rtol, atol, h, peaks):
+@jit_no_refcount
+def integrate_phase(p, a, phase, z, t, max_time, rtol, atol, h, peaks, K, Q, z_new, work, g_old, g_new):
     """Integrate one phase from (t, z) to its first terminal event; z is updated in
-    place, peaks (``track_peaks``) too. Returns (event or NO_EVENT / STEP_UNDERFLOW, end
-    time, last step size)."""
+    place, peaks (``track_peaks``) too; K, Q, z_new, work, g_old, g_new are the caller's
+    scratch (no allocation here: the loop runs without reference counting, see ``jit``).
+    Returns (event or NO_EVENT / STEP_UNDERFLOW, end time, last step size)."""
     n_events = N_EVENTS if phase == 0.0 else N_EVENTS - 1
-    K = np.zeros((rk.N_STAGES_EXTENDED, N_STATE))
-    Q = np.zeros((rk.INTERPOLATOR_POWER, N_STATE))
-    z_new = np.empty(N_STATE)
-    work = np.empty(N_STATE)
-    g_old = np.empty(N_EVENTS)
-    g_new = np.empty(N_EVENTS)
     for e in range(n_events):
         g_old[e] = event_value(e, z, p, a, phase)
     rhs_into(p, a, phase, z, K, np.int64(0))  # int64, as its other calls: one version
@@ -167,14 +162,17 @@ def integrate_phase(p, a, phase, z, t, max_time, rtol, atol, h, peaks):
             if event != NO_EVENT:
                 sample_peaks(z, z_new, K[0], K[rk.N_STAGES], h, theta, p, a, phase, peaks, work)
                 rk.dense_eval(z, Q, theta, work, N_STATE)
-                z[:] = work
+                for k in range(N_STATE):
+                    z[k] = work[k]
                 track_peaks(z, p, a, phase, peaks)
                 return event, t + theta * h, h
         sample_peaks(z, z_new, K[0], K[rk.N_STAGES], h, 1.0, p, a, phase, peaks, work)
-        z[:] = z_new
+        for k in range(N_STATE):
+            z[k] = z_new[k]
+            K[0, k] = K[rk.N_STAGES, k]
         track_peaks(z, p, a, phase, peaks)
-        K[0, :] = K[rk.N_STAGES, :]
-        g_old[:n_events] = g_new[:n_events]
+        for e in range(n_events):
+            g_old[e] = g_new[e]
         t += h
         h *= rk.step_factor(error)
     return NO_EVENT, t, h
@@ -182,18 +180,40 @@ def integrate_phase(p, a, phase, z, t, max_time, rtol, atol, h, peaks):
 
 @jit
 def actuated_stance(p, a, z, max_time, rtol, atol, peaks):
-    """Compression then decompression from the touchdown state z (updated in place to
+    """Compression, then decompression, from the touchdown state z (updated in place to
     the state at the stance's end; peaks as ``track_peaks``, from zero). Returns (event
-    that ended it, stance time): ``EV_LIFTOFF`` for a completed stance, another event
-    for a failure, or NO_EVENT / STEP_UNDERFLOW."""
+    that ended it, stance time, the phase it ended in): ``EV_LIFTOFF`` for a completed
+    stance, another event for a failure, or NO_EVENT / STEP_UNDERFLOW.
+
+    Under REST_LENGTH the decompression is two phases, the ramp (1, for the time
+    ``a[A_THRUST_TIME]``) and the hold (2): the ramp's end is a jump of the stroke's
+    second derivative, which a step across it would resolve only by many rejections."""
     h = FIRST_STEP
     t = 0.0
     peaks[0] = 0.0
     peaks[1] = 0.0
-    for phase in (0.0, 1.0):  # each phase bounded by max_time, as solve_ivp's span per phase
-        z[S_CLOCK] = 0.0
+    K = np.zeros((rk.N_STAGES_EXTENDED, N_STATE))
+    Q = np.zeros((rk.INTERPOLATOR_POWER, N_STATE))
+    z_new = np.empty(N_STATE)
+    work = np.empty(N_STATE)
+    g_old = np.empty(N_EVENTS)
+    g_new = np.empty(N_EVENTS)
+    ramped = int(a[A_KIND]) == REST_LENGTH
+    for phase_index in range(3 if ramped else 2):
+        phase = float(phase_index)
+        if phase_index < 2:
+            z[S_CLOCK] = 0.0
         track_peaks(z, p, a, phase, peaks)
-        event, t, h = integrate_phase(p, a, phase, z, t, t + max_time, rtol, atol, h, peaks)
-        if event != EV_TURN:
-            return event, t
-    return NO_EVENT, t
+        # each phase bounded by max_time, as solve_ivp's span per phase; the ramp by its time
+        ramp = ramped and phase_index == 1
+        bound = t + (a[A_THRUST_TIME] if ramp else max_time)
+        event, t, h = integrate_phase(p, a, phase, z, t, bound, rtol, atol, h, peaks, K, Q, z_new, work,
+                                      g_old, g_new)
+        if phase_index == 0:
+            if event != EV_TURN:
+                return event, t, phase
+        elif ramp and event == NO_EVENT and t >= bound - 1e-9:
+            continue  # the ramp ran its time: hold
+        else:
+            return event, t, phase
+    return NO_EVENT, t, 2.0

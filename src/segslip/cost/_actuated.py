@@ -231,7 +231,8 @@ _IN_STANCE = (ag.HIP_HITS_GROUND, ag.LEG_FOLDED, ag.LEG_OVEREXTENDED)
 
 
 def _stance_radau(p, a, z):
-    """(status or None at liftoff, stance time, end state, peaks): scipy Radau (the reference)."""
+    """(status or None at liftoff, stance time, end state, peaks, the phase it ended in):
+    scipy Radau (the reference), one phase for the whole decompression."""
     from scipy.integrate import solve_ivp
 
     l_min, l_max = p[core.P_L_MIN], p[core.P_L_MAX]
@@ -269,7 +270,7 @@ def _stance_radau(p, a, z):
                              atol=ACTUATED_ATOL, events=events, dense_output=True)
         hits = [i for i in range(len(events)) if solution.t_events[i].size]
         if not hits:
-            return (Status.NO_LIFTOFF if solution.status == 0 else Status.STEP_SIZE_UNDERFLOW), t0, z, peaks
+            return (Status.NO_LIFTOFF if solution.status == 0 else Status.STEP_SIZE_UNDERFLOW), t0, z, peaks, phase
         first = min(hits, key=lambda i: solution.t_events[i][0])
         t_end = float(solution.t_events[first][0])
         for t in np.linspace(t0, t_end, 2001):  # the peaks on a fine grid of the dense output
@@ -279,10 +280,10 @@ def _stance_radau(p, a, z):
         t0 = t_end
         z = solution.y_events[first][0].copy()
         if first in (1, 2, 3):
-            return (Status.HIP_HITS_GROUND, Status.LEG_FOLDED, Status.LEG_OVEREXTENDED)[first - 1], t0, z, peaks
+            return (Status.HIP_HITS_GROUND, Status.LEG_FOLDED, Status.LEG_OVEREXTENDED)[first - 1], t0, z, peaks, phase
         if first == 0:
             break  # liftoff (possibly before the turn when the gait barely compresses)
-    return None, t0, z, peaks
+    return None, t0, z, peaks, phase
 
 
 def _radau_stride(p, a, height, speed, angle) -> ActuatedStride:
@@ -293,7 +294,7 @@ def _radau_stride(p, a, height, speed, angle) -> ActuatedStride:
     foot_x = speed * fall_time + math.sin(angle)
     z = np.zeros(ac.N_STATE)
     z[:4] = (-math.sin(angle), math.cos(angle), speed, -fall_time)
-    failure, t0, z, peaks = _stance_radau(p, a, z)
+    failure, t0, z, peaks, phase = _stance_radau(p, a, z)
     if failure is not None:
         where = f" (at stance time {t0:.6g})" if failure.code in _IN_STANCE else ""
         return ActuatedStride(failure.value, failure.message + where)
@@ -313,7 +314,7 @@ def _radau_stride(p, a, height, speed, angle) -> ActuatedStride:
     out[ag.R_LEG_LOSS] = z[ac.S_LEG_LOSS]
     out[ag.R_GROUND_LOSS] = z[ac.S_GROUND_LOSS]
     out[ag.R_GROUND_STORED] = 0.5 * p[core.P_GROUND_STIFFNESS] * z[ac.S_LG] ** 2
-    out[ag.R_SPRING_LEFT] = ac.spring_energy(p, ac.spring_length(z, a, 1.0))
+    out[ag.R_SPRING_LEFT] = ac.spring_energy(p, ac.spring_length(z, a, phase))
     out[ag.R_PEAK_OUTPUT], out[ag.R_PEAK_POWER] = peaks
     out[ag.R_SWEEP] = math.atan2(x_lo, y_lo) + angle
     return _stride_record(out, height, speed)
