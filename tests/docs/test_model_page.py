@@ -129,14 +129,18 @@ def test_the_attachment_range_is_the_options():
 
 
 def test_the_actuated_gait_balances_its_energy():
-    """ActuatedStride: apex energy change = actuator work - the four losses (the page's
-    balance); to 1e-9 of the losses, the actuated integrator's rtol 1e-10 over a stride."""
-    _says(r"\(\Delta E = W - (\text{the four losses})\)", "scaled by \\(g = 1\\) in compression and \\(g = 1 + u\\)")
+    """ActuatedStride: apex energy change = positive - negative actuator work - the four
+    losses (the page's balance), for every actuator the page's table lists; to 1e-9 of
+    the losses, the actuated integrator's rtol 1e-10 over a stride."""
+    _says(r"\[ \Delta E = W^+ - W^- - (E_{leg} + E_{g,damper} + \tfrac12 r_g l_g^2 + V(l)\big|_{liftoff}) , \]",
+          "| `hip_torque` (default) |", "| `leg_thrust` | gain: \\(g = 1 + u\\) |", "| `rest_length` |")
     leg = segslip.StraightLeg(20.0)
-    for gain in (0.0, 0.1):
-        result = segslip.cost.actuated_stride(leg, 1.05, 1.6, 27.0, gain)
+    for actuator, magnitude in (("hip_torque", 0.0), ("hip_torque", 0.1), ("leg_thrust", 0.1),
+                                ("rest_length", 0.02)):
+        result = segslip.cost.actuated_stride(leg, 1.05, 1.6, 27.0, magnitude, actuator=actuator)
         assert result.ok
-        assert (result.actuator_work == 0.0) == (gain == 0.0)
-        assert result.energy_change == pytest.approx(result.actuator_work - result.total_loss,
-                                                     abs=1e-9 * result.total_loss)
+        assert (result.positive_work == 0.0) == (magnitude == 0.0)
+        net = result.positive_work - result.negative_work
+        assert result.actuator_work == net
+        assert result.energy_change == pytest.approx(net - result.total_loss, abs=1e-9 * result.total_loss)
     assert np.isfinite(result.stride_length)
