@@ -73,8 +73,10 @@ def _optimum_in_si(spec, result) -> dict:
 
 
 #: the spec options a command line may set over the spec's ``[options]``
-_SWEEP_OPTIONS = ("require_stable", "stability_margin", "stable_window", "internal_loads")
-_OPTIMIZE_OPTIONS = ("require_stable", "stability_margin")
+_ACTUATOR = ("actuator", "regeneration_efficiency", "thrust_time")
+_SWEEP_OPTIONS = ("require_stable", "stability_margin", "cost", "stable_window", "internal_loads", "actuated",
+                  *_ACTUATOR)
+_OPTIMIZE_OPTIONS = ("require_stable", "stability_margin", "cost", *_ACTUATOR)
 
 
 def _with_command_options(spec, given):
@@ -226,7 +228,8 @@ def optimize_command(
         return
     shown = {"objective": result.objective}
     shown.update({f"optimum {k}": v for k, v in result.parameters.items()})
-    shown.update({"value": result.value, "cost_of_locomotion": result.cost_of_locomotion,
+    ranked = "actuated_cost" if result.options.get("cost") == "actuated" else "cost_of_locomotion"
+    shown.update({"value": result.value, ranked: result.cost_of_locomotion,
                   "mobility": result.mobility, "eigenvalue": result.eigenvalue,
                   "stable": "-" if result.stable is None else str(result.stable),
                   "require_stable": str(result.options["require_stable"]),

@@ -575,15 +575,51 @@ def actuated_gait(leg, speed: float = settings.SETTINGS["speed"].default,
         u0 = chosen.first_guess(loss, angle0, passive, p)
     else:
         angle0, u0 = math.radians(check.real("start angle", start[0])), check.real("start magnitude", start[1])
-    u0 = min(max(float(u0), chosen.bounds[0]), chosen.bounds[1])
+    common = {"actuator": chosen.name, "magnitude_unit": chosen.unit, "inputs": inputs, "options": options,
+              "passive_cost": passive_cost, "passive_touchdown_angle_deg": passive_angle}
+    status, reason, gait = solve_actuated(p, chosen, height, speed, angle0, u0, eta, thrust_time)
+    common["iterations"] = gait.pop("iterations")
+    if status != Status.OK:
+        return ActuatedGait(status.value, reason, **common)
+    error = None
+    if passive_cost is not None and gait["actuated_cost"] > 0.0:
+        error = (passive_cost - gait["actuated_cost"]) / gait["actuated_cost"]
+    return ActuatedGait(Status.OK.value, reason, **{**common, **gait}, relative_error=error,
+                        si=None if robot is None else _si(robot, gait, chosen))
+
+
+def solve_actuated(p: np.ndarray, chosen: Actuator, height: float, speed: float, angle0: float, u0: float,
+                   eta: float, thrust_time: float) -> tuple[Status, str, dict]:
+    """The periodic actuated gait from a first guess, on packed parameters (the core of
+    ``actuated_gait``, and of the sweeps' actuated outputs).
+
+    Parameters
+    ----------
+    p : numpy.ndarray
+        The leg and ground, packed (``leg.packed(ground)``; a ground damper > 0).
+    chosen : Actuator
+        The actuator.
+    height, speed : float
+        The apex.
+    angle0, u0 : float
+        First guess: touchdown angle [rad] and magnitude (clamped to the bounds).
+    eta, thrust_time : float
+        ``regeneration_efficiency`` and ``thrust_time``, already checked.
+
+    Returns
+    -------
+    (Status, str, dict)
+        The status, its reason, and the gait's numbers (``ActuatedGait``'s fields;
+        only ``iterations`` unless ok).
+    """
     low, high = chosen.bounds
+    u0 = min(max(float(u0), low), high)
     a = _drive(chosen, 0.0, thrust_time, samples=0)  # no peaks while Newton iterates
     out = np.zeros(ag.N_R)
     code, angle, u, miss, iterations, pushed = ag.periodic_gait(
-        p, a, height, speed, angle0, float(u0), low, high, APEX_TOLERANCE, MAX_ITERATIONS, ACTUATED_RTOL,
+        p, a, height, speed, angle0, u0, low, high, APEX_TOLERANCE, MAX_ITERATIONS, ACTUATED_RTOL,
         ACTUATED_ATOL, st.MAX_STANCE_TIME, out)
-    common = {"actuator": chosen.name, "magnitude_unit": chosen.unit, "inputs": inputs, "options": options,
-              "passive_cost": passive_cost, "passive_touchdown_angle_deg": passive_angle, "iterations": int(iterations)}
+    numbers: dict[str, Any] = {"iterations": int(iterations)}
     if code == ag.NOT_CONVERGED and miss <= ACCEPTED_MISS:
         code = ag.OK
     if code != ag.OK:
@@ -591,13 +627,13 @@ def actuated_gait(leg, speed: float = settings.SETTINGS["speed"].default,
             reason = (f"{Status.NO_ACTUATED_GAIT.message}: the search pushed {chosen.short} to its bounds "
                       f"[{low:g}, {high:g}] {chosen.unit}".rstrip() + f" (apex miss {miss:.3g}); the losses are "
                       "too large for this actuator at this apex, or it cannot inject energy here")
-            return ActuatedGait(Status.NO_ACTUATED_GAIT.value, reason, **common)
+            return Status.NO_ACTUATED_GAIT, reason, numbers
         if code == ag.NOT_CONVERGED:
-            return ActuatedGait(Status.NOT_CONVERGED.value, "the actuated lossy gait did not become periodic: Newton "
-                                f"stalled at apex miss {miss:.3g} after {iterations} iterations", **common)
+            return Status.NOT_CONVERGED, ("the actuated lossy gait did not become periodic: Newton stalled at apex "
+                                          f"miss {miss:.3g} after {iterations} iterations"), numbers
         status = _FAILURES[code]
-        return ActuatedGait(status.value, f"{status.message} (at the first guess: touchdown angle "
-                            f"{math.degrees(angle0):.4g} deg, magnitude {u0:.4g})", **common)
+        return status, (f"{status.message} (at the first guess: touchdown angle {math.degrees(angle0):.4g} deg, "
+                        f"magnitude {u0:.4g})"), numbers
     a[ac.A_MAGNITUDE] = u
     a[ac.A_SAMPLES] = ac.PEAK_SAMPLES  # the reported stride, its peaks sampled inside every step
     ag.stride(p, a, height, speed, angle, ACTUATED_RTOL, ACTUATED_ATOL, st.MAX_STANCE_TIME, out)
@@ -613,26 +649,23 @@ def actuated_gait(leg, speed: float = settings.SETTINGS["speed"].default,
         radius = float(max(abs(values)))
         stable = bool(radius < 1.0)
     length = record["stride_length"]
-    gait = {"magnitude": float(u), "touchdown_angle_deg": float(math.degrees(angle)),
-            "positive_work": record["positive_work"], "negative_work": record["negative_work"],
-            "total_loss": record["total_loss"], "leg_loss": record["leg_loss"],
-            "ground_damping_loss": record["ground_damping_loss"], "ground_stored": record["ground_stored"],
-            "leg_spring_at_liftoff": record["leg_spring_at_liftoff"],
-            "actuated_cost": record["positive_work"] / length,
-            "actuated_cost_regen": (record["positive_work"] - eta * record["negative_work"]) / length,
-            "peak_actuator": record["peak_actuator"], "peak_actuator_power": record["peak_actuator_power"],
-            "eigenvalues": eigenvalues, "spectral_radius": radius, "stable": stable,
-            "stance_time": record["stance_time"], "stride_time": record["stride_time"], "stride_length": length,
-            "residual": float(miss)}
-    if not all(math.isfinite(v) for v in (gait["actuated_cost"], gait["total_loss"], gait["peak_actuator"])):
-        return ActuatedGait(Status.NON_FINITE.value, Status.NON_FINITE.message, **common)
-    error = None
-    if passive_cost is not None and gait["actuated_cost"] > 0.0:
-        error = (passive_cost - gait["actuated_cost"]) / gait["actuated_cost"]
+    numbers.update({
+        "magnitude": float(u), "touchdown_angle_deg": float(math.degrees(angle)),
+        "positive_work": record["positive_work"], "negative_work": record["negative_work"],
+        "total_loss": record["total_loss"], "leg_loss": record["leg_loss"],
+        "ground_damping_loss": record["ground_damping_loss"], "ground_stored": record["ground_stored"],
+        "leg_spring_at_liftoff": record["leg_spring_at_liftoff"],
+        "actuated_cost": record["positive_work"] / length,
+        "actuated_cost_regen": (record["positive_work"] - eta * record["negative_work"]) / length,
+        "peak_actuator": record["peak_actuator"], "peak_actuator_power": record["peak_actuator_power"],
+        "eigenvalues": eigenvalues, "spectral_radius": radius, "stable": stable,
+        "stance_time": record["stance_time"], "stride_time": record["stride_time"], "stride_length": length,
+        "residual": float(miss)})
+    if not all(math.isfinite(numbers[k]) for k in ("actuated_cost", "total_loss", "peak_actuator")):
+        return Status.NON_FINITE, Status.NON_FINITE.message, {"iterations": int(iterations)}
     reason = GAIT_OK if stable is not None else (
         GAIT_OK + "; the return map's eigenvalues are unknown: a stride 1e-4 off the apex failed")
-    return ActuatedGait(Status.OK.value, reason, **{**common, **gait}, relative_error=error,
-                        si=None if robot is None else _si(robot, gait, chosen))
+    return Status.OK, reason, numbers
 
 
 def periodic_actuated_gait(leg, speed: float, height: float, ground: Ground | None = None,

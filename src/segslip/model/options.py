@@ -37,6 +37,9 @@ OMEGA_AT = ("stance_min", "touchdown", "stance_mean")
 OMEGA_UNITS = ("reach", "leg_length")
 PI_FORMS = ("signed", "literal")
 ROOTS = ("smallest", "stable", "closest")
+#: what the performance index ranks as the cost: e* of the passive gait, or what the
+#: actuated gait's motors pay (actuated_cost)
+COSTS = ("passive", "actuated")
 #: the actuators of the actuated gait (docs/model.md "Actuated gait"; segslip.cost.ACTUATORS)
 ACTUATORS = ("hip_torque", "leg_thrust", "rest_length")
 
@@ -270,11 +273,18 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
     # ---- stability in design (docs/model.md "Stability in design")
     Setting("require_stable", False, "index", "Rank only self-stable designs: the index, the best cell and the "
             "optimiser skip a design whose |eigenvalue| is not below 1 - stability_margin.", kind="bool"),
+    Setting("cost", "passive", "index", "The cost the index ranks: e* of the passive gait (the paper's), or "
+            "actuated_cost, the positive work per distance of the actuated gait under the actuator settings "
+            "(needs the actuated outputs).", kind="choice", choices=COSTS),
     Setting("stability_margin", 0.0, "index", "Margin of require_stable: a design counts when |eigenvalue| <= "
             "1 - margin (|eigenvalue| < 1 at margin 0).", low=0.0, high=1.0, low_open=False),
     # ---- optional sweep outputs (segslip.sweep.OPTIONAL_OUTPUTS says which setting adds which output)
     Setting("stable_window", False, "outputs", "Also store stable_window_deg, the width of the self-stable "
             "touchdown-angle window at the gait's energy (a scan of touchdown angles per design).", kind="bool"),
+    Setting("actuated", False, "outputs", "Also store the actuated gait of every design under the actuator "
+            "settings (docs/model.md \"Actuated gait\"): actuated_status, actuated_cost, actuated_cost_regen, "
+            "actuator_magnitude, actuator_peak, actuator_peak_power, actuated_spectral_radius, actuated_stable.",
+            kind="bool"),
     Setting("internal_loads", False, "outputs", "Also store peak_knee_torque, peak_thigh_axial and "
             "peak_shank_axial, the peak internal loads over the stance (docs/model.md \"Internal forces\").",
             kind="bool"),

@@ -13,6 +13,7 @@ import itertools
 import math
 import os
 import time
+from types import SimpleNamespace
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
@@ -20,10 +21,11 @@ import numpy as np
 from .._core import legforce as core
 from .._core import stance as st
 from ..cost import LOAD_PEAKS, cost_of_locomotion, ground_loss, mobility_array, peak_loads_array, performance_index_array
+from ..cost._actuated import ACTUATORS, solve_actuated
 from ..gaits import fixed_point_batch, stable_window_widths
-from ..model import LEGS, build_ground, build_leg, leg_class, options
+from ..model import LEGS, Status, build_ground, build_leg, leg_class, options
 from ..stride_map import DEFAULT_TOLERANCES, OK_FIELDS, REACHED_FIELDS, core_parameters
-from ._outputs import OPTIONAL_OUTPUTS, OUTPUTS, SI_OUTPUTS, dataset_attributes, fill_value
+from ._outputs import ACTUATED_OUTPUTS, OPTIONAL_OUTPUTS, OUTPUTS, SI_OUTPUTS, dataset_attributes, fill_value
 from ._si import si_outputs
 from ._spec import BOUNDARY_STEPS, OUTPUT_SETTINGS, SCAN_POINTS, WINDOW_SCAN, SweepSpec
 
@@ -228,6 +230,12 @@ def admissible(spec: SweepSpec, eigenvalue) -> np.ndarray:
         return size < 1.0 if margin == 0.0 else size <= 1.0 - margin
 
 
+def ranked_cost(spec: SweepSpec, arrays: Mapping[str, Any]):
+    """The cost the index ranks (setting ``cost``): ``cost_of_locomotion`` (e*), or
+    ``actuated_cost`` of the actuated outputs."""
+    return arrays["actuated_cost" if spec.option_values.get("cost") == "actuated" else "cost_of_locomotion"]
+
+
 def index_of(spec: SweepSpec, cost, omega, eigenvalue=None) -> np.ndarray:
     """The performance index (eq. 19) over the whole grid under the spec's options.
 
@@ -282,10 +290,49 @@ def _internal_loads(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows: 
     return peak_loads_array(rows, shortest, tuple(LOAD_PEAKS))
 
 
+#: actuated output -> the ``solve_actuated`` number it stores
+_ACTUATED_NUMBERS = {"actuated_touchdown_angle_deg": "touchdown_angle_deg", "actuator_magnitude": "magnitude",
+                     "actuated_positive_work": "positive_work", "actuated_cost": "actuated_cost",
+                     "actuated_cost_regen": "actuated_cost_regen", "actuator_peak": "peak_actuator",
+                     "actuator_peak_power": "peak_actuator_power", "actuated_spectral_radius": "spectral_radius",
+                     "actuated_stable": "stable"}
+
+
+def _actuated(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows: np.ndarray,
+              data: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The actuated gait of every design with a passive gait (``segslip.cost.solve_actuated``,
+    started from the passive gait's touchdown angle and losses, as ``actuated_gait``
+    starts), under the spec's actuator settings; ``actuated_status`` says why where it is
+    not ok, and the numbers are the fill value there."""
+    opts = spec.option_values
+    chosen = ACTUATORS[opts["actuator"]]
+    out = {name: np.full(len(points), fill_value(OPTIONAL_OUTPUTS[name].dtype), dtype=OPTIONAL_OUTPUTS[name].dtype)
+           for name in ACTUATED_OUTPUTS}
+    status = np.asarray(data["status"])
+    for i, point in enumerate(points):
+        if status[i] != st.OK:
+            out["actuated_status"][i] = Status.NO_FIXED_POINT.code  # no passive gait to start from
+            continue
+        angle = math.radians(float(data["touchdown_angle_deg"][i]))
+        loss = float(data["leg_loss"][i] + data["ground_damping_loss"][i] + data["ground_stored"][i])
+        passive = SimpleNamespace(min_leg_length=float(data["min_leg_length"][i]),
+                                  peak_force=float(data["peak_force"][i]))
+        u0 = chosen.first_guess(loss, angle, passive, rows[i])
+        found, _, numbers = solve_actuated(rows[i], chosen, float(point["height"]), float(point["speed"]), angle, u0,
+                                           opts["regeneration_efficiency"], opts["thrust_time"])
+        out["actuated_status"][i] = found.code
+        if found.code == st.OK:
+            for name, key in _ACTUATED_NUMBERS.items():
+                value = numbers[key]
+                out[name][i] = fill_value(OPTIONAL_OUTPUTS[name].dtype) if value is None else value
+    return out
+
+
 #: optional output name -> the function computing it (see ``OPTIONAL_OUTPUTS``)
 OPTIONAL_COMPUTE: dict[str, Callable[..., dict[str, np.ndarray]]] = {
     "stable_window_deg": _stable_window,
     **{name: _internal_loads for name in LOAD_PEAKS},  # one call gives all three
+    **{name: _actuated for name in ACTUATED_OUTPUTS},  # one solve gives them all
     **{name: si_outputs for name in SI_OUTPUTS},  # the SI companions: one call gives them all
 }
 
@@ -350,7 +397,7 @@ def with_options(spec: SweepSpec, dataset, **options) -> tuple[SweepSpec, Any]:
                                                     "stance_mobility_integral", "stance_time")}
     mobility = mobility_array(data, rest_knee_angles(spec), opts["omega_at"], opts["omega_units"])
     eigenvalue = dataset["eigenvalue"].values if "eigenvalue" in dataset.data_vars else None  # needed by require_stable
-    index = index_of(new_spec, dataset["cost_of_locomotion"].values, mobility, eigenvalue)
+    index = index_of(new_spec, np.asarray(ranked_cost(new_spec, dataset)), mobility, eigenvalue)
     new = dataset.copy()
     new["mobility"] = (dataset["mobility"].dims, mobility, dataset["mobility"].attrs)
     new["performance_index"] = (dataset["performance_index"].dims, index, dataset["performance_index"].attrs)

@@ -24,7 +24,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from ._chunks import auto_chunk_size, block_size, chunk_blocks, chunk_shape_for
-from ._evaluate import compute_block, index_of
+from ._evaluate import compute_block, index_of, ranked_cost
 from ._outputs import fill_value, make_dataset, outputs_for, status_counts
 from .._process import end_workers, start_workers, watch_parent
 from ._spec import SweepSpec
@@ -373,10 +373,10 @@ def _run(spec: SweepSpec, store, workers: int, chunk_size: int, client, executor
     finally:
         bar.close()
     if store is not None:
-        status = store.finalize(lambda ds: index_of(spec, ds["cost_of_locomotion"], ds["mobility"], ds["eigenvalue"]))
+        status = store.finalize(lambda ds: index_of(spec, ranked_cost(spec, ds), ds["mobility"], ds["eigenvalue"]))
         dataset = functools.partial(open_store, store.path)  # read on first use, when the lock may be gone: verified then
     else:
-        arrays["performance_index"] = index_of(spec, arrays["cost_of_locomotion"], arrays["mobility"],
+        arrays["performance_index"] = index_of(spec, ranked_cost(spec, arrays), arrays["mobility"],
                                                arrays["eigenvalue"])
         dataset = make_dataset(spec, arrays)
         status = arrays["status"]

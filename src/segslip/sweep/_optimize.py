@@ -12,7 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import options
-from ._evaluate import admissible, index_of, point_rows, solve_points
+from ._evaluate import _actuated as actuated_outputs
+from ._evaluate import admissible, index_of, point_rows, ranked_cost, solve_points
 from ._execute import run_sweep
 from ._nothing import explain
 from ._spec import OUTPUT_SETTINGS, SweepSpec
@@ -48,7 +49,8 @@ class OptimumResult:
     parameters : dict
         The refined point (axis name -> value).
     value, cost_of_locomotion, mobility : float or None
-        The objective, e* and omega there.
+        The objective, the ranked cost (e*, or actuated_cost under the option ``cost =
+        "actuated"``) and omega there.
     grid_parameters : dict
         The best grid cell.
     grid_value : float or None
@@ -163,7 +165,9 @@ class _Objective:
             data = solve_points(rows, speeds, heights, np.array([storages[0] == "lost"]), self.opts["omega_at"],
                                 self.opts["omega_units"], self.memo)
             self.count += 1
-            cost, omega = float(data["cost_of_locomotion"][0]), float(data["mobility"][0])
+            if self.opts["cost"] == "actuated":  # ranked by what the motors pay
+                data = {**data, **actuated_outputs(self.spec, [point], rows, data)}
+            cost, omega = float(ranked_cost(self.spec, data)[0]), float(data["mobility"][0])
             eigenvalue = float(data["eigenvalue"][0])
             value = cost if self.objective == "cost_of_locomotion" else (
                 self.opts["w_omega"] * omega / self.max_omega + self.opts["w_e"] * cost / self.min_cost)
@@ -209,9 +213,9 @@ def _grid_objective(spec: SweepSpec, dataset, objective: str) -> tuple[np.ndarra
     else:
         eigenvalue = np.asarray(dataset["eigenvalue"].values, dtype=float)
     if objective == "performance_index":  # under this spec's options, whatever the dataset's were
-        values = index_of(spec, dataset["cost_of_locomotion"].values, dataset["mobility"].values, eigenvalue)
-    else:
-        values = np.asarray(dataset[objective].values, dtype=float)
+        values = index_of(spec, np.asarray(ranked_cost(spec, dataset)), dataset["mobility"].values, eigenvalue)
+    else:  # the ranked cost: e*, or actuated_cost under cost = "actuated"
+        values = np.asarray(ranked_cost(spec, dataset), dtype=float)
     if not required:
         return values, np.zeros(values.shape, dtype=bool)
     keep = admissible(spec, eigenvalue)
@@ -262,10 +266,10 @@ def _ties(spec: SweepSpec, values: np.ndarray, best: tuple, objective: str) -> d
             "description": _describe_ties(spec, cells), "cells": listed}
 
 
-def _normalisers(dataset, excluded: np.ndarray) -> tuple[float, float]:
-    """min(e*) and max(omega) over the cells the index uses (excluded cells left out, as
+def _normalisers(spec: SweepSpec, dataset, excluded: np.ndarray) -> tuple[float, float]:
+    """min(cost) (the ranked cost, e* by default) and max(omega) over the cells the index uses (excluded cells left out, as
     in ``index_of``)."""
-    cost = np.asarray(dataset["cost_of_locomotion"].values, dtype=float)
+    cost = np.asarray(ranked_cost(spec, dataset), dtype=float)
     omega = np.asarray(dataset["mobility"].values, dtype=float)
     usable = np.isfinite(cost) & np.isfinite(omega) & ~excluded
     if not usable.any():
@@ -346,7 +350,7 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
                              opts, excluded_cells=int(excluded.sum()), nothing_admissible=why)
     best = np.unravel_index(int(np.nanargmin(values)), values.shape)
     grid_parameters = {a.name: a.values[i] for a, i in zip(spec.axes, best)}
-    min_cost, max_omega = _normalisers(dataset, excluded)
+    min_cost, max_omega = _normalisers(spec, dataset, excluded)
     goal = _Objective(spec, best, objective, min_cost, max_omega, memo)
     z_best, found, converged, message = _search(goal, goal.unit(grid_parameters), float(values[best]), xatol,
                                                 fatol, max_evaluations)
@@ -397,6 +401,7 @@ def optimize(spec: SweepSpec, objective: str = "performance_index", *, workers: 
     (True, 1)
     """
     _check_objective(objective)
+    # the grid stores no optional output (but the actuated ones when the index ranks by them)
     grid_spec = spec.replace(options={name: False for name in OUTPUT_SETTINGS})
     run = run_sweep(grid_spec, None, workers=workers, chunk_size=chunk_size, client=client, progress=progress)
     return refine_optimum(spec, run.dataset, objective)

@@ -84,6 +84,13 @@ class OptionalOutput:
         return bool(spec.option_values.get(self.enabled_by, False))
 
 
+def _actuated_wanted(spec) -> bool:
+    """The actuated outputs are stored with ``actuated = true``, and when the index ranks
+    by them (``cost = "actuated"``)."""
+    values = spec.option_values
+    return bool(values.get("actuated", False)) or values.get("cost") == "actuated"
+
+
 #: Optional outputs, stored only when the spec asks for them (``outputs_for``).
 #:
 #: Adding one takes two steps:
@@ -110,7 +117,28 @@ OPTIONAL_OUTPUTS: dict[str, OptionalOutput] = {
     "peak_knee_torque": OptionalOutput("float64", "peak knee torque over the stance", "m g l0", "internal_loads"),
     "peak_thigh_axial": OptionalOutput("float64", "peak thigh axial force over the stance", "m g", "internal_loads"),
     "peak_shank_axial": OptionalOutput("float64", "peak shank axial force over the stance", "m g", "internal_loads"),
+    # the actuated gait under the spec's actuator settings (segslip.cost.solve_actuated;
+    # docs/model.md "Actuated gait"): its status code, then NaN where it is not ok
+    "actuated_status": OptionalOutput("int16", "status code of the actuated gait (see the status_table attribute)",
+                                      "", _actuated_wanted),
+    "actuated_touchdown_angle_deg": OptionalOutput("float64", "touchdown angle of the actuated gait", "deg",
+                                                   _actuated_wanted),
+    "actuator_magnitude": OptionalOutput("float64", "the actuator's magnitude (hip torque [m g l0], gain, or "
+                                         "stroke [l0])", "", _actuated_wanted),
+    "actuated_positive_work": OptionalOutput("float64", "the actuator's positive work per stride", "m g l0",
+                                             _actuated_wanted),
+    "actuated_cost": OptionalOutput("float64", "actuated cost: positive actuator work / stride length", "",
+                                    _actuated_wanted),
+    "actuated_cost_regen": OptionalOutput("float64", "(positive - eta negative actuator work) / stride length", "",
+                                          _actuated_wanted),
+    "actuator_peak": OptionalOutput("float64", "peak actuator torque [m g l0] or force [m g]", "", _actuated_wanted),
+    "actuator_peak_power": OptionalOutput("float64", "peak actuator power", "m g sqrt(g l0)", _actuated_wanted),
+    "actuated_spectral_radius": OptionalOutput("float64", "largest |eigenvalue| of the actuated 2-D return map", "",
+                                               _actuated_wanted),
+    "actuated_stable": OptionalOutput("bool", "the actuated gait is stable (spectral radius < 1)", "", _actuated_wanted),
 }
+#: the actuated outputs, one computation
+ACTUATED_OUTPUTS = tuple(name for name, extra in OPTIONAL_OUTPUTS.items() if extra.enabled_by is _actuated_wanted)
 
 
 def _has_robot(spec) -> bool:

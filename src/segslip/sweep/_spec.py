@@ -87,10 +87,13 @@ MAX_SPEC_BYTES = 8 * 2**20
 
 GAIT_SETTINGS = ("speed", "height")
 GROUND_SETTINGS = ("ground_stiffness_ratio", "ground_damping_ratio", "ground_storage")
-INDEX_SETTINGS = ("omega_at", "omega_units", "w_e", "w_omega", "form", "require_stable", "stability_margin")
+INDEX_SETTINGS = ("omega_at", "omega_units", "w_e", "w_omega", "form", "cost", "require_stable", "stability_margin")
 #: the optional-output requests (settings of group ``outputs``), also in ``[options]``
 OUTPUT_SETTINGS = tuple(s.name for s in options.SETTINGS.values() if s.group == "outputs")
-SPEC_OPTIONS = INDEX_SETTINGS + OUTPUT_SETTINGS
+#: the actuated gait's settings (group ``actuator``), also in ``[options]``; they shape the
+#: ``actuated`` outputs
+ACTUATOR_SETTINGS = tuple(s.name for s in options.SETTINGS.values() if s.group == "actuator")
+SPEC_OPTIONS = INDEX_SETTINGS + OUTPUT_SETTINGS + ACTUATOR_SETTINGS
 #: the touchdown-angle scan of the ``stable_window_deg`` output: the defaults of
 #: ``segslip.stability_windows`` (angles [deg], step [deg], apex-height scan points)
 WINDOW_SCAN = {"angles": (1.0, 89.0), "step": 0.5, "scan_points": 121}
@@ -277,7 +280,8 @@ def _index_options(given: Mapping[str, Any], typed: Mapping[str, str]) -> dict[s
     if unknown:
         raise ValueError(f"unknown option(s) {unknown} (valid: {', '.join(SPEC_OPTIONS)})")
     chosen = {name: given.get(name, options.SETTINGS[name].default) for name in SPEC_OPTIONS}
-    for name in ("omega_at", "omega_units", "form", "require_stable", "stability_margin", *OUTPUT_SETTINGS):
+    for name in ("omega_at", "omega_units", "form", "cost", "require_stable", "stability_margin", *OUTPUT_SETTINGS,
+                 *ACTUATOR_SETTINGS):
         chosen[name] = options.check(name, chosen[name], typed=typed.get(name))
     if chosen["stability_margin"] > 0.0 and not chosen["require_stable"]:
         margin = typed.get("stability_margin", "stability_margin")
@@ -610,6 +614,13 @@ class SweepSpec:
             values[axis.name] = axis.values[int(i)]
         return values
 
+    def values_of(self, name: str) -> list:
+        """The values a setting takes over the grid: its axis's, or its fixed value."""
+        for axis in self.axes:
+            if axis.name == name:
+                return list(axis.values)
+        return [self.fixed_values[name]]
+
     def validate(self, typed: Mapping[str, str] | None = None) -> None:
         """Build the leg and the ground (``segslip.model.build_leg``/``build_ground``) at
         every corner of the grid, so that combinations no single range check sees (a
@@ -632,6 +643,12 @@ class SweepSpec:
                     # a check across settings names no single key: name the TOML table
                     text = str(error) if not labels or str(error).startswith("[") else f"{table} {error}"
                     raise ValueError(text + (f" (at the grid corner {where})" if where else "")) from None
+        if self.option_values.get("actuated") or self.option_values.get("cost") == "actuated":
+            zetas = self.values_of("ground_damping_ratio")
+            if not np.all(np.asarray(zetas, dtype=float) > 0.0):
+                named = labels.get("ground_damping_ratio", "ground_damping_ratio")
+                raise ValueError(f"{named} must be > 0 with the actuated outputs (the actuated gait's massless "
+                                 f"junction needs a ground damper), got {min(zetas):g}")
 
 
 def _leg_table(kind: str, leg: dict) -> tuple[dict[str, Any], dict[str, str]]:
