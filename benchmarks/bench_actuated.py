@@ -6,7 +6,9 @@ the three actuators at the default apex (speed 1.6, height 1.05), prints the bes
 of ``segslip.actuated_gait`` (which solves the passive gait first, for its first guess,
 plus Newton on the actuated strides, one more stride for the peaks and four for the
 return map's eigenvalues) beside ``segslip.fixed_point``, and their ratio; then the same
-gait by the reference route (scipy's hybrid Powell root on Radau strides) for one case.
+gait by the reference route (scipy's hybrid Powell root on Radau strides) for one case;
+then the tutorial's 31 x 36 plane (``examples/tutorial_20kg_robot.toml``) swept without
+and with the ``actuated`` outputs, on 2 processes (issue 25: at most 60 s).
 
 Numba compile (or cache load) time is measured first and reported on its own, outside
 every timed region. Times are wall clock (``time.perf_counter``), best of repeats.
@@ -15,6 +17,7 @@ every timed region. Times are wall clock (``time.perf_counter``), best of repeat
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import segslip
 from _timing import best  # benchmarks/ is on the path when a benchmark runs as a script
@@ -48,6 +51,24 @@ def main() -> None:
     fast = best(lambda: segslip.actuated_gait(leg, actuator="hip_torque"), 10)
     print(f"linear-knee hip_torque: compiled Newton {fast * 1e3:.2f} ms, scipy root on Radau strides "
           f"{reference:.2f} s, ratio {reference / fast:.0f}x")
+    plane()
+
+
+def plane() -> None:
+    from segslip.sweep import load_spec, run_sweep
+
+    spec = load_spec(Path(__file__).resolve().parents[1] / "examples" / "tutorial_20kg_robot.toml")
+    for options in ({}, {"actuated": True}):
+        chosen = spec.replace(options=options) if options else spec
+        start = time.perf_counter()
+        run = run_sweep(chosen, None, workers=2)
+        elapsed = time.perf_counter() - start
+        extra = ""
+        if options:
+            codes = run.dataset["actuated_status"].values
+            extra = f"; actuated gaits ok: {int((codes == 0).sum())} of {codes.size}"
+        print(f"31 x 36 tutorial plane, 2 processes, {'with' if options else 'without'} the actuated outputs: "
+              f"{elapsed:.1f} s{extra}")
 
 
 if __name__ == "__main__":
