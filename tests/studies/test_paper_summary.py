@@ -330,14 +330,18 @@ def test_passive_figure_marks_both_best_cells_on_the_index_panel(study):
                                      "gait": paper.DEFAULT_GAIT})
     data = result["dataset"]
     fig = paper.passive_map_figure(data, "t")
-    error_ax, index_ax = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
-    assert not [line for line in error_ax.get_lines() if line.get_gid() in ("optimum", "passive_optimum")]
-    for gid, variable in (("optimum", "actuated_performance_index"), ("passive_optimum", "performance_index")):
-        values = data[variable].values
-        i, j = np.unravel_index(int(np.nanargmin(values)), values.shape)
-        marker = next(line for line in index_ax.get_lines() if line.get_gid() == gid)
-        np.testing.assert_array_equal(marker.get_xydata(), [[float(data["segment_ratio"][i]),
-                                                             float(data["knee_angle"][j])]])
+    panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    actuators = segslip.model.options.ACTUATORS
+    assert len(panels) == 2 * len(actuators)  # the error row, then the index row
+    for column, name in enumerate(actuators):
+        error_ax, index_ax = panels[column], panels[len(actuators) + column]
+        assert not [line for line in error_ax.get_lines() if line.get_gid() in ("optimum", "passive_optimum")]
+        for gid, variable in (("optimum", f"{name}_performance_index"), ("passive_optimum", "performance_index")):
+            values = data[variable].values
+            i, j = np.unravel_index(int(np.nanargmin(values)), values.shape)
+            marker = next(line for line in index_ax.get_lines() if line.get_gid() == gid)
+            np.testing.assert_array_equal(marker.get_xydata(), [[float(data["segment_ratio"][i]),
+                                                                 float(data["knee_angle"][j])]])
     assert summary["passive_map"]["cells"] == result["cells"]
 
 
@@ -372,3 +376,28 @@ def test_first_screen_gives_the_design_in_si_its_stability_and_its_cost(study):
     placement = next(line for line in (out / "summary.md").read_text().splitlines()
                      if line.startswith("- **Spring placement:**"))
     assert "so it names no placement" in placement and "best placement" not in placement
+
+
+def test_every_actuator_at_the_recommended_leg_is_its_own_passive_check(study):
+    """Route: ``segslip.cost.passive_check`` with each actuator, called in the test on the
+    default optimum's leg; the first screen names the cheapest of them and by how much."""
+    from segslip.cost import passive_check
+
+    out, summary = study
+    rows = summary["passive_check"]["actuators"]
+    optimum = summary["default_optimum"]["linear_lambda_phi0"]["optimum"]
+    leg = segslip.LinearKneeLeg(20.0, segment_ratio=optimum["segment_ratio"], knee_angle=optimum["knee_angle"],
+                                attachment=(0.3, 0.6), damping_ratio=0.1)
+    costs = {}
+    for name in segslip.model.options.ACTUATORS:
+        check = passive_check(leg, speed=1.6, height=1.05, actuator=name)
+        # the same deterministic solve on the same inputs: equal to rounding
+        assert rows[name]["actuated_cost"] == pytest.approx(check.actuated_cost, rel=1e-12)
+        costs[name] = check.actuated_cost
+    cheapest = min(costs, key=costs.get)
+    assert f"the cheapest actuator is {cheapest}" in _first_screen(out)
+    for name, row in summary["passive_map"]["actuators"].items():
+        errors = [c["actuators"][name]["relative_error"] for c in summary["passive_map"]["cells"]
+                  if c["actuators"][name]["relative_error"] is not None and c["mobility"] is not None]
+        assert row["relative_error_min"] == pytest.approx(min(errors), rel=1e-12)  # min over the cells, rounding
+        assert row["relative_error_max"] == pytest.approx(max(errors), rel=1e-12)

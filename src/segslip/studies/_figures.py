@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model import Status
+from ..model.options import ACTUATORS
 from ..plots import colour_note, field_spread, new_figure, plot_sweep, save_all, style
 from ._output import save_figure
 from ._words import DAMPING_WORDS, NORMALIZATION_WORDS
@@ -202,40 +203,43 @@ def dynamics_figure(datasets: dict, title: str):
 
 
 def passive_map_figure(dataset, title: str):
-    """The passive premise over a coarse lambda x phi0 map: the passive estimate's error
-    against the actuated lossy gait, and PI with the actuated cost, its best cell
-    starred and the passive PI's best cell circled (does the design answer survive?).
+    """The passive premise over a coarse lambda x phi0 map, for every actuator (one
+    column each, ``segslip.cost.ACTUATORS``): top, the passive estimate's error against
+    what the motors pay; bottom, PI ranked by that actuated cost, its best cell starred
+    and the passive PI's best cell circled (does the design answer survive?).
 
     Parameters
     ----------
     dataset : xarray.Dataset
-        ``passive_error_percent``, ``actuated_performance_index``, ``performance_index``
-        and ``status`` over ``segment_ratio`` x ``knee_angle``.
+        ``<actuator>_error_percent``, ``<actuator>_performance_index``,
+        ``performance_index`` and ``status`` over ``segment_ratio`` x ``knee_angle``.
     title : str
         The figure's title.
 
     Returns
     -------
     matplotlib.figure.Figure
-        Two panels; gids ``optimum`` (actuated PI's best cell, right panel) and
-        ``passive_optimum`` (passive PI's best cell, right panel).
+        Two rows of panels; on each bottom panel the gids ``optimum`` (that actuator's
+        PI's best cell) and ``passive_optimum`` (the passive PI's best cell).
     """
 
     with style():
-        fig = new_figure((10.5, 4.4))
-        error_ax, index_ax = fig.subplots(1, 2)
-        plot_sweep(dataset, "passive_error_percent", x="segment_ratio", y="knee_angle", ax=error_ax, optimum=None,
-                   cmap="magma", title="passive e* / actuated e* - 1 [%]")
-        plot_sweep(dataset, "actuated_performance_index", x="segment_ratio", y="knee_angle", ax=index_ax,
-                   optimum="min", title="PI with the actuated cost (least is best)")
+        fig = new_figure((4.2 * len(ACTUATORS), 8.0))
+        axes = fig.subplots(2, len(ACTUATORS), squeeze=False)
         passive = _least_cell(dataset, "performance_index")
-        if passive is not None:
-            (marker,) = index_ax.plot([passive[0]], [passive[1]], marker="o", ms=11, mfc="none", mec="#D55E00",
-                                      mew=2.0, ls="none", zorder=7, label="best cell of PI with the passive cost")
-            marker.set_gid("passive_optimum")
-            handles = list(index_ax.get_legend().legend_handles) if index_ax.get_legend() else []
-            index_ax.legend(handles=handles + [marker], loc="upper center", bbox_to_anchor=(0.5, -0.18),
-                            frameon=False, fontsize=7)
+        for column, name in enumerate(ACTUATORS):
+            error_ax, index_ax = axes[0][column], axes[1][column]
+            plot_sweep(dataset, f"{name}_error_percent", x="segment_ratio", y="knee_angle", ax=error_ax,
+                       optimum=None, cmap="magma", title=f"{name}: passive e* / actuated cost - 1 [%]")
+            plot_sweep(dataset, f"{name}_performance_index", x="segment_ratio", y="knee_angle", ax=index_ax,
+                       optimum="min", title=f"{name}: PI ranked by what the motors pay")
+            if passive is not None:
+                (marker,) = index_ax.plot([passive[0]], [passive[1]], marker="o", ms=11, mfc="none", mec="#D55E00",
+                                          mew=2.0, ls="none", zorder=7, label="best cell of PI with the passive e*")
+                marker.set_gid("passive_optimum")
+                handles = list(index_ax.get_legend().legend_handles) if index_ax.get_legend() else []
+                index_ax.legend(handles=handles + [marker], loc="upper center", bbox_to_anchor=(0.5, -0.18),
+                                frameon=False, fontsize=7)
         fig.suptitle(title)
     return fig
 

@@ -143,14 +143,45 @@ def _first_screen(s: dict) -> list[str]:
                         if rec["stable"] else "not self-stable: it needs control to keep running."))
     if rec.get("mean_power_w") is not None:
         passive = s.get("passive_check") or {}
-        over = (f" The passive estimate overstates the actuated gait's cost by "
-                f"{abs(100 * passive['relative_error']):.2g} %, so the motors pay less (Passive premise, below)."
+        over = (f" The passive estimate overstates what the motors pay ({passive.get('actuator', 'hip_torque')}) by "
+                f"{abs(100 * passive['relative_error']):.2g} % (Passive premise, below)."
                 if passive.get("relative_error") is not None else "")
         lines.append(f"**Cost:** e* = {_fmt(rec['cost_of_locomotion'])}: {rec['mean_power_w']:.1f} W on average and "
                      f"{rec['energy_per_stride_j']:.1f} J lost per stride for that robot, with a peak knee torque of "
                      f"{rec['peak_knee_torque_nm']:.0f} N m.{over}")
+    motors = _motors_line(s)
+    if motors:
+        lines.append(motors)
     lines.append(f"**The paper's headline:** {s['headline']}")
     return lines
+
+
+def _motors_line(s: dict) -> str:
+    """Which actuator is cheapest for the recommended leg, by how much, and whether the
+    recommended leg changes when ranked by what its motors pay (the coarse map)."""
+    passive = s.get("passive_check") or {}
+    rows = {name: row for name, row in (passive.get("actuators") or {}).items() if row.get("actuated_cost")}
+    if not rows:
+        return ""
+    order = sorted(rows, key=lambda name: rows[name]["actuated_cost"])
+    cheapest = order[0]
+    others = ", ".join(f"{name} {_fmt(rows[name]['actuated_cost'])} "
+                       f"(+{100 * (rows[name]['actuated_cost'] / rows[cheapest]['actuated_cost'] - 1):.2g} %)"
+                       for name in order[1:])
+    m = (s.get("passive_map") or {}).get("actuators") or {}
+    moved = [name for name, row in m.items() if row.get("best_pi") is not None and not row["pi_answer_survives"]]
+    grid = (s.get("passive_map") or {}).get("grid", "coarse")
+    verdict = ("the recommended leg does not change: PI ranked by each actuator's cost picks the passive ranking's "
+               f"cell of the {grid} map" if not moved else
+               "the recommended leg moves when ranked by what " + ", ".join(moved) + " pays: "
+               + "; ".join(f"{name} picks {_where(m[name]['best_pi'])}" for name in moved)
+               + f" on the {grid} map (the passive ranking: {_where(s['passive_map']['best_cells']['passive_pi'])})")
+    stable = [name for name in order if rows[name].get("stable")]
+    steady = (f" Open loop, the actuated gait is stable with {', '.join(stable)} only (spectral radius of its 2-D "
+              "return map < 1)." if stable else " Open loop, no actuator's gait is stable here: it needs control.")
+    return (f"**What the motors pay:** for this leg the cheapest actuator is {cheapest}, actuated cost "
+            f"{_fmt(rows[cheapest]['actuated_cost'])} (positive work per distance, no energy recovered), against "
+            f"{others}; {verdict} (fig_passive_premise).{steady}")
 
 
 def _caveats(s: dict) -> list[str]:
@@ -260,21 +291,25 @@ def _passive_line(s: dict) -> str:
     return (f"- **Passive premise:** at the default damping ratio {passive['damping_ratio']:g} the passive estimate "
             f"e* = {_fmt(passive['passive_cost'])} of this design {verb} the cost of the actuated lossy gait "
             f"({_fmt(passive['actuated_cost'])}) by {abs(100 * passive['relative_error']):.2g} %{beside} "
-            "(segslip.cost.passive_check); every map here ranks designs by the passive e*." + _survives(s))
+            "(segslip.cost.passive_check, actuator " + str(passive.get("actuator", "hip_torque")) + "); every map here "
+            "ranks designs by the passive e*." + _survives(s))
 
 
 def _survives(s: dict) -> str:
-    """The coarse map's verdict: the error's range and whether the best cell moves."""
+    """The coarse map's verdict: the error's range and whether the best cell moves, for
+    the default actuator, then the range for each actuator."""
     m = s.get("passive_map")
     if not m or m.get("relative_error_min") is None:
         return ""
+    each = "; ".join(f"{name} {100 * row['relative_error_min']:.3g} % to {100 * row['relative_error_max']:.3g} %"
+                     for name, row in (m.get("actuators") or {}).items() if row.get("relative_error_min") is not None)
     best = m["best_cells"]
     verdict = ("the design answer survives: PI with the actuated cost picks the same cell"
                if m["pi_answer_survives"] else
                f"the design answer moves: PI with the actuated cost picks {_where(best['actuated_pi'])} instead")
     return (f" Over a coarse {m['grid']} map the error lies between {100 * m['relative_error_min']:.3g} % and "
             f"{100 * m['relative_error_max']:.3g} %, and {verdict} ({_where(best['passive_pi'])} with the passive "
-            "cost; fig_passive_premise).")
+            f"cost; fig_passive_premise). By actuator: {each}.")
 
 
 def _pi_line(s: dict) -> str:
@@ -437,12 +472,27 @@ def _passive_table(s: dict) -> list[str]:
     for lam in lambdas:
         cells = [error.get((lam, a)) for a in angles]
         lines.append(f"| {lam:.3g} | " + " | ".join("-" if e is None else f"{100 * e:.2f}" for e in cells) + " |")
+    each = m.get("actuators") or {}
+    if each:
+        lines += ["", f"Each actuator over the same cells (the table above is {m.get('actuator', 'hip_torque')}'s): "
+                  "the passive estimate's error, and the best cells when designs are ranked by what its motors "
+                  "pay (docs/model.md \"Actuated gait\").", "",
+                  "| actuator | error min [%] | median [%] | max [%] | least actuated cost | PI best cell | "
+                  "same as passive PI | least-cost cell |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+        for name, row in each.items():
+            if row.get("relative_error_min") is None:
+                lines.append(f"| {name} | - | - | - | - | - | - | - |")
+                continue
+            lines.append(f"| {name} | {100 * row['relative_error_min']:.3g} | {100 * row['relative_error_median']:.3g} "
+                         f"| {100 * row['relative_error_max']:.3g} | {_fmt(row['cost_min'])} | {_where(row['best_pi'])} "
+                         f"| {'yes' if row['pi_answer_survives'] else 'no'} | {_where(row['best_cost'])} |")
     return lines
 
 
 FILES = [
-    "- `fig_passive_premise` (.png, .pdf): the passive estimate's error against the actuated lossy gait on the coarse "
-    "map, and PI with the actuated cost (star = its best cell, circle = the passive PI's best cell).",
+    "- `fig_passive_premise` (.png, .pdf): for each actuator (columns), the passive estimate's error against what "
+    "the motors pay on the coarse map (top), and PI ranked by that cost (bottom; star = its best cell, circle = "
+    "the passive PI's best cell).",
     "- `fig_linear_lambda_phi0`, `fig_linear_p1_p2`, `fig_rotational_lambda_phi0` (.png, .pdf): e*, omega and PI "
     "maps under the default options; star = best cell of that map (dots and the word 'ties' where several cells "
     "are equal to rounding), circle = refined PI optimum (PI map only); grey = no gait (count and reasons in the "

@@ -19,6 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from ..cost import cost_of, mobility_of, passive_check, performance_index_array
+from ..model import options
+from ..model.options import ACTUATORS
 from ..gaits import fixed_point
 from ..model import Status, build_ground, build_leg
 from ..sweep import SweepSpec, refine_optimum, run_sweep, with_options
@@ -99,14 +101,25 @@ def passive_error(kind: str, leg_values: dict, gait: dict) -> dict:
     -------
     dict
         ``passive_cost``, ``actuated_cost``, ``relative_error`` (passive / actuated - 1),
-        ``status`` and ``reason``.
+        ``status`` and ``reason`` under the default actuator, and ``actuators``: the
+        same (and the magnitude, peak output and power, stability) for every actuator.
     """
     leg = build_leg({"leg": kind, "stiffness": gait["stiffness"], "damping_ratio": gait["damping_ratio"],
                      **leg_values})
-    check = passive_check(leg, speed=gait["speed"], height=gait["height"], ground=build_ground(gait))
-    return {"leg": leg.to_dict(), "status": check.status, "reason": check.reason,
+    ground = build_ground(gait)
+    passive = fixed_point(leg, speed=gait["speed"], height=gait["height"], ground=ground)
+    checks = {name: passive_check(leg, speed=gait["speed"], height=gait["height"], ground=ground, actuator=name,
+                                  passive_gait=passive if passive.ok else None) for name in ACTUATORS}
+    check = checks[options.SETTINGS["actuator"].default]
+    return {"leg": leg.to_dict(), "status": check.status, "reason": check.reason, "actuator": check.actuator,
             "damping_ratio": gait["damping_ratio"], "passive_cost": check.passive_cost,
-            "actuated_cost": check.actuated_cost, "relative_error": check.relative_error}
+            "actuated_cost": check.actuated_cost, "relative_error": check.relative_error,
+            "actuators": {name: {"status": c.status, "reason": c.reason, "actuated_cost": c.actuated_cost,
+                                 "relative_error": c.relative_error, "magnitude": c.magnitude,
+                                 "peak_actuator": (c.actuated or {}).get("peak_actuator"),
+                                 "peak_actuator_power": (c.actuated or {}).get("peak_actuator_power"),
+                                 "stable": (c.actuated or {}).get("stable")}
+                          for name, c in checks.items()}}
 
 
 def plane_task(job: dict) -> dict:
@@ -298,7 +311,9 @@ def _passive_cell(spec: SweepSpec, index: tuple, gait: dict) -> dict:
     check = passive_error(spec.kind, {**values, **where}, gait)
     return {"index": list(index), **where, "status": check["status"], "gait_status": point.status,
             "passive_cost": check["passive_cost"], "actuated_cost": check["actuated_cost"],
-            "relative_error": check["relative_error"], "mobility": omega}
+            "relative_error": check["relative_error"], "mobility": omega,
+            "actuators": {name: {k: row[k] for k in ("status", "actuated_cost", "relative_error")}
+                          for name, row in check["actuators"].items()}}
 
 
 def _passive_dataset(spec: SweepSpec, cells: list[dict]):
@@ -327,7 +342,25 @@ def _passive_dataset(spec: SweepSpec, cells: list[dict]):
     index = {name: performance_index_array(cost, omega, opts["w_e"], opts["w_omega"], opts["form"])
              for name, cost in (("passive", passive), ("actuated", actuated))}
     error = np.where(ok, grid("relative_error"), np.nan)
-    return xr.Dataset({
+    per_actuator = {}
+    for name in ACTUATORS:  # each actuator's cost and error (NaN where its gait is not ok)
+        def of(key, name=name):
+            values = np.full(spec.shape, np.nan)
+            for cell in cells:
+                value = cell["actuators"][name][key]
+                if value is not None and np.isfinite(omega[tuple(cell["index"])]):
+                    values[tuple(cell["index"])] = value
+            return values
+
+        cost = of("actuated_cost")
+        per_actuator[f"{name}_cost"] = (dims, cost, {"long_name": f"actuated cost, {name}", "units": "-"})
+        per_actuator[f"{name}_error_percent"] = (dims, 100.0 * of("relative_error"),
+                                                 {"long_name": f"passive e* / actuated cost - 1, {name}",
+                                                  "units": "%"})
+        per_actuator[f"{name}_performance_index"] = (
+            dims, performance_index_array(cost, omega, opts["w_e"], opts["w_omega"], opts["form"]),
+            {"long_name": f"PI with the actuated cost, {name}", "units": "-"})
+    return xr.Dataset({**per_actuator,
         "status": (dims, status),
         "cost_of_locomotion": (dims, passive, {"long_name": "passive cost of locomotion e*", "units": "-"}),
         "mobility": (dims, omega, {"long_name": "mobility omega of the passive gait", "units": "-"}),

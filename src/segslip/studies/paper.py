@@ -39,6 +39,7 @@ import numpy as np
 
 from .._version import __version__
 from ..model import options
+from ..model.options import ACTUATORS
 from ..sweep import SweepSpec, local_workers, process_pool
 from ._output import MANIFEST, begin, check_output_folder, manifest_record, write_file
 from ._figures import PANELS, dynamics_figure, passive_map_figure, plane_figure  # noqa: F401 (public here)
@@ -58,13 +59,15 @@ P_PLANE_AT = {"segment_ratio": 1.0, "knee_angle": 110.0}  # the paper's claimed 
 #: the recommended plane also stores the internal loads (peak knee torque, segment axial forces)
 LOAD_OPTIONS = {"internal_loads": True}
 
+#: the actuator of the premise's headline numbers (every actuator is in the passive map)
+DEFAULT_ACTUATOR = options.SETTINGS["actuator"].default
 GRIDS = {
     # lambda log-spaced symmetric about 1 (0.4 = 1/2.5), so lambda -> 1/lambda maps the grid onto itself
     # the planes of the other dynamics options (other_*) and the sensitivity grid only start their
     # refinements and normalise their PI: on coarser grids the refined optima agree with the finer grids'
     # to about 3 digits and every headline count is the same, so finer grids would only cost time
     "default": {"lambda": 31, "phi0": 45, "p": 20, "other_lambda": 21, "other_phi0": 23, "other_p": 14,
-                "sensitivity_lambda": 15, "sensitivity_phi0": 17, "passive": 8},
+                "sensitivity_lambda": 15, "sensitivity_phi0": 17, "passive": 10},
     "small": {"lambda": 5, "phi0": 5, "p": 4, "other_lambda": 4, "other_phi0": 4, "other_p": 3,
               "sensitivity_lambda": 3, "sensitivity_phi0": 3, "passive": 3},
 }
@@ -373,8 +376,8 @@ def _passive_map_job(scheduler: _Scheduler, out: Path, sizes: dict) -> None:
     axes = {"segment_ratio": {"start": LAMBDA_RANGE[0], "stop": LAMBDA_RANGE[1], "num": n, "scale": "log"},
             "knee_angle": {"start": PHI0_RANGE[0], "stop": PHI0_RANGE[1], "num": n}}
     fixed = {**DEFAULT_GAIT, "p1": DEFAULT_ATTACHMENT[0], "p2": DEFAULT_ATTACHMENT[1]}
-    title = (f"Passive premise on a coarse {n} x {n} map: the passive estimate against the actuated lossy gait at "
-             f"the same apex\nlinear knee, p1 = {DEFAULT_ATTACHMENT[0]:g}, p2 = {DEFAULT_ATTACHMENT[1]:g}; gait r = "
+    title = (f"Passive premise on a coarse {n} x {n} map: the passive estimate against what the motors pay, by "
+             f"actuator, at the same apex\nlinear knee, p1 = {DEFAULT_ATTACHMENT[0]:g}, p2 = {DEFAULT_ATTACHMENT[1]:g}; gait r = "
              f"{DEFAULT_GAIT['stiffness']:g}, apex speed {DEFAULT_GAIT['speed']:g}, apex height "
              f"{DEFAULT_GAIT['height']:g}, damping ratio {DEFAULT_GAIT['damping_ratio']:g}")
     # first, beside the slowest plane: on a cold numba cache the two workers then compile different parts
@@ -548,7 +551,25 @@ def _passive_map_summary(result: dict, sizes: dict) -> dict:
             "relative_error_max": float(finite.max()) if finite.size else None, "best_cells": best,
             "pi_answer_survives": best["passive_pi"] == best["actuated_pi"] and best["passive_pi"] is not None,
             "cost_answer_survives": best["passive_cost"] == best["actuated_cost"] and best["passive_cost"] is not None,
-            "mobility": "of the passive gait in both indices (the same apex)"}
+            "mobility": "of the passive gait in both indices (the same apex)",
+            "actuator": DEFAULT_ACTUATOR, "actuators": {name: _actuator_map(data, name, best) for name in ACTUATORS}}
+
+
+def _actuator_map(data, name: str, best: dict) -> dict:
+    """One actuator over the coarse map: the passive estimate's error range, the best
+    cells of PI and of the cost when ranked by what its motors pay, and whether they are
+    the passive ranking's."""
+    error = np.asarray(data[f"{name}_error_percent"].values, dtype=float) / 100.0
+    cost = np.asarray(data[f"{name}_cost"].values, dtype=float)
+    finite = error[np.isfinite(error)]
+    pi_cell, cost_cell = best_cell(data, f"{name}_performance_index"), best_cell(data, f"{name}_cost")
+    return {"checked": int(finite.size), "relative_error_min": float(finite.min()) if finite.size else None,
+            "relative_error_max": float(finite.max()) if finite.size else None,
+            "relative_error_median": float(np.median(finite)) if finite.size else None,
+            "cost_min": float(np.nanmin(cost)) if np.isfinite(cost).any() else None,
+            "best_pi": pi_cell, "best_cost": cost_cell,
+            "pi_answer_survives": pi_cell == best["passive_pi"] and pi_cell is not None,
+            "cost_answer_survives": cost_cell == best["passive_cost"] and cost_cell is not None}
 
 
 def _run_tasks(executor: _Executor, workers: int, out: Path, sizes: dict, grid: str, say) -> tuple[dict, list]:
