@@ -151,4 +151,6 @@ def test_every_setting_flag_shows_the_declared_range_and_default():
     # every leg, gait, ground and robot setting is on the command line, and the spec
     # options that segslip sweep/optimize take over a spec's [options]
     stability = {"require_stable", "stability_margin", "stable_window", "internal_loads"}
-    assert seen == leg_gait_ground | stability
+    # and the actuated gait's settings (segslip actuated, check-passive, sweep, optimize)
+    actuated = {s.name for s in options.SETTINGS.values() if s.group == "actuator"} | {"actuated", "cost"}
+    assert seen == leg_gait_ground | stability | actuated

@@ -97,4 +97,4 @@ def test_check_passive_progress_stays_off_stdout():
     with case_progress(2, enabled=False) as progress:
         assert progress is None
     with case_progress(2, enabled=True) as progress:  # draws on stderr; must accept the table's calls
-        progress(1, 2, {"zeta": 0.1, "ground_stiffness_ratio": 100.0, "status": "ok"})
+        progress(1, 2, {"actuator": "hip_torque", "zeta": 0.1, "ground_stiffness_ratio": 100.0, "status": "ok"})

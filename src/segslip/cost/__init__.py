@@ -45,6 +45,7 @@ from ._actuated import (
     actuated_gait,
     actuated_stride,
     periodic_actuated_gait,
+    solve_actuated,
 )
 from ._passive import PassiveCheck, passive_check, passive_check_table
 
@@ -53,4 +54,4 @@ __all__ = ["ACTUATED_ATOL", "ACTUATED_RTOL", "ACTUATORS", "ActuatedGait", "Actua
            "gait_extras", "ground_loss", "internal_forces", "knee_angle_load_table", "mobility_array", "mobility_of",
            "passive_check", "passive_check_table", "peak_internal_forces", "peak_knee_torque", "peak_loads",
            "peak_loads_array", "performance_index",
-           "performance_index_array", "periodic_actuated_gait"]
+           "performance_index_array", "periodic_actuated_gait", "solve_actuated"]

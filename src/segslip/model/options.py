@@ -275,7 +275,7 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
             "optimiser skip a design whose |eigenvalue| is not below 1 - stability_margin.", kind="bool"),
     Setting("cost", "passive", "index", "The cost the index ranks: e* of the passive gait (the paper's), or "
             "actuated_cost, the positive work per distance of the actuated gait under the actuator settings "
-            "(needs the actuated outputs).", kind="choice", choices=COSTS),
+            "(its outputs are then stored too).", kind="choice", choices=COSTS),
     Setting("stability_margin", 0.0, "index", "Margin of require_stable: a design counts when |eigenvalue| <= "
             "1 - margin (|eigenvalue| < 1 at margin 0).", low=0.0, high=1.0, low_open=False),
     # ---- optional sweep outputs (segslip.sweep.OPTIONAL_OUTPUTS says which setting adds which output)

@@ -21,7 +21,7 @@ import numpy as np
 from .._core import legforce as core
 from .._core import stance as st
 from ..cost import LOAD_PEAKS, cost_of_locomotion, ground_loss, mobility_array, peak_loads_array, performance_index_array
-from ..cost._actuated import ACTUATORS, solve_actuated
+from ..cost import ACTUATORS, solve_actuated
 from ..gaits import fixed_point_batch, stable_window_widths
 from ..model import LEGS, Status, build_ground, build_leg, leg_class, options
 from ..stride_map import DEFAULT_TOLERANCES, OK_FIELDS, REACHED_FIELDS, core_parameters
