@@ -126,7 +126,7 @@ def test_tutorial_blocks_print_what_the_page_shows(tmp_path, capsys):
     """Every tutorial code block followed by a text block prints exactly that text: the
     page shows the output a reader gets, not a number copied by hand."""
     pairs = re.findall(r"```python\n(.*?)```\n\n```text\n(.*?)```", TUTORIAL, flags=re.S)
-    assert len(pairs) == 4
+    assert len(pairs) == 5
     blocks = _blocks(TUTORIAL, "python")
     namespace: dict = {}
     cwd = os.getcwd()

@@ -72,3 +72,14 @@ def test_bad_actuator_options_name_the_key():
     with pytest.raises(ValueError, match=r"\[options\] cost must be one of 'passive', 'actuated'"):
         SweepSpec.from_dict({"leg": {"kind": "straight"}, "axes": {"stiffness": [10, 20]},
                              "options": {"cost": "motor"}})
+
+
+def test_explore_maps_the_actuated_outputs_of_a_store(plane):
+    """The explorer's map quantities come from the declared outputs: a store with the
+    actuated outputs offers their maps, each the stored values (knee_angle x segment_ratio)."""
+    from segslip.explore._plane import plane_from_dataset
+
+    _spec, data = plane
+    shown = plane_from_dataset(data)
+    for quantity, variable in (("actuated cost", "actuated_cost"), ("actuator peak", "actuator_peak")):
+        np.testing.assert_array_equal(shown.values[quantity], data[variable].values.T)  # the same numbers
