@@ -171,3 +171,24 @@ def test_the_command_prints_the_gait_and_refuses_bad_input():
                           (["--thrust-time", "0"], "--thrust-time")):
         bad = runner.invoke(app, ["actuated", *args])
         assert bad.exit_code == 2 and message in bad.stderr and "Traceback" not in bad.output
+
+
+def test_two_actuators_pay_for_their_own_losses():
+    """Same physics, two actuators (energy conservation): a hip torque and a series
+    actuator drive different gaits with different losses, and each delivers exactly the
+    net work its own losses take; so their net works differ by their losses' difference,
+    and with the losses equal (vanishing damping and a stiff ground) both tend to the
+    same passive gait's losses."""
+    leg = segslip.LinearKneeLeg(20.0, damping_ratio=0.1)
+    torque = segslip.actuated_gait(leg, actuator="hip_torque")
+    series = segslip.actuated_gait(leg, actuator="rest_length")
+    net = {g.actuator: g.positive_work - g.negative_work for g in (torque, series)}
+    # each balance holds to ~1e-10 of losses of ~0.35 (row A1 of docs/validation.md)
+    assert net["hip_torque"] - net["rest_length"] == pytest.approx(torque.total_loss - series.total_loss, abs=1e-9)
+    ground = segslip.Ground(stiffness_ratio=1e4, damping_ratio=0.5)
+    light = [segslip.actuated_gait(segslip.LinearKneeLeg(20.0, damping_ratio=1e-3), actuator=name, ground=ground)
+             for name in ("hip_torque", "rest_length")]
+    works = [g.positive_work - g.negative_work for g in light]
+    # both replace the same O(zeta) loss of the passive gait, to first order: measured
+    # 0.3 % apart at zeta = 1e-3
+    assert works[0] == pytest.approx(works[1], rel=0.02)
