@@ -108,7 +108,7 @@ def test_peaks_against_a_fine_scan(actuator):
         end = min(times[0] for times in solution.t_events if len(times))
         states = solution.sol(np.linspace(0.0, end, 200_001))
         for state in states.T:
-            output, power = ac.peaks_at(state, p, a, phase)
+            output, power, _ = ac.peaks_at(state, p, a, phase)
             best = [max(best[0], abs(output)), max(best[1], power)]
         z = solution.sol(end).copy()
     stride = cost.actuated_stride(leg, 1.05, 1.6, 26.0, magnitude, ground, actuator=actuator)
@@ -192,3 +192,42 @@ def test_two_actuators_pay_for_their_own_losses():
     # both replace the same O(zeta) loss of the passive gait, to first order: measured
     # 0.3 % apart at zeta = 1e-3
     assert works[0] == pytest.approx(works[1], rel=0.02)
+
+
+def test_peak_knee_speed_from_the_law_of_cosines():
+    """Independent route: the knee angle of the two-segment leg from the law of cosines,
+    cos phi = (l1^2 + l2^2 - l^2) / (2 l1 l2), differentiated in time along a scipy DOP853
+    solution (rtol 1e-13) of the hip-torque stance, its largest |phi_dot| over 200,001
+    points; and 0 on a straight leg."""
+    from segslip._core import actuated as ac
+    from segslip.cost._actuated import ACTUATORS as TABLE
+    from segslip.cost._actuated import _drive
+
+    leg, ground = segslip.LinearKneeLeg(20.0, 1.2, 110.0, damping_ratio=0.1), segslip.Ground()
+    l1, l2 = leg.segment_lengths
+    p, a = leg.packed(ground), _drive(TABLE["hip_torque"], 0.3, 0.1)
+    angle = math.radians(30.0)
+    z = np.zeros(ac.N_STATE)
+    z[:4] = (-math.sin(angle), math.cos(angle), 1.6, -math.sqrt(2.0 * (1.05 - math.cos(angle))))
+    buffer = np.empty(ac.N_STATE)
+
+    def rhs(t, state):
+        ac.actuated_rhs(state, p, a, 0.0, buffer)
+        return buffer.copy()
+
+    def liftoff(t, state):
+        return ac.liftoff_value(state, p, a, 0.0)
+
+    liftoff.terminal, liftoff.direction = True, -1
+    solution = solve_ivp(rhs, (0.0, 5.0), z, method="DOP853", rtol=1e-13, atol=1e-14, events=liftoff,
+                         dense_output=True)
+    times = np.linspace(0.0, solution.t_events[0][0], 200_001)
+    states = solution.sol(times)
+    length = np.hypot(states[0], states[1]) + states[4]
+    phi = np.arccos((l1 * l1 + l2 * l2 - length**2) / (2.0 * l1 * l2))
+    expected = np.max(np.abs(np.gradient(phi, times)))
+    stride = cost.actuated_stride(leg, 1.05, 1.6, 30.0, 0.3, ground, actuator="hip_torque")
+    # the scan's second-order differences on a 200,001-point grid: ~1e-7 relative
+    assert stride.peak_knee_speed == pytest.approx(expected, rel=1e-4)
+    straight = cost.actuated_stride(segslip.StraightLeg(20.0), 1.05, 1.6, 30.0, 0.3, actuator="hip_torque")
+    assert straight.peak_knee_speed == 0.0

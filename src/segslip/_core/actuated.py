@@ -49,6 +49,7 @@ from .legforce import (
     P_SPRING,
     STRAIGHT,
     knee_angle,
+    knee_rate_factor,
     leg_force,
     spring_rate_factor,
 )
@@ -180,11 +181,16 @@ def liftoff_value(z, p, a, phase):
 
 @jit_inline
 def peaks_at(z, p, a, phase):
-    """(actuator output, actuator power) at state z."""
+    """(actuator output, actuator power, knee angular speed) at state z (the knee's 0 on
+    a straight leg)."""
     gain, delta, delta_dot, torque = drive(a, phase, z[S_CLOCK])
     contact, lg_dot, l_dot, b_eff, spring = junction(z, p, gain, delta, delta_dot)
+    knee_speed = 0.0
+    if int(p[P_KIND]) != STRAIGHT:
+        l = math.sqrt(z[0] * z[0] + z[1] * z[1]) + z[S_LG] - delta
+        knee_speed = knee_rate_factor(p, l) * l_dot
     return (actuator_output(a, gain, torque, contact, spring),
-            actuator_power(z, a, gain, delta_dot, torque, contact, spring, l_dot))
+            actuator_power(z, a, gain, delta_dot, torque, contact, spring, l_dot), knee_speed)
 
 
 @jit_inline

@@ -49,7 +49,8 @@ R_SPRING_LEFT = 10
 R_PEAK_OUTPUT = 11
 R_PEAK_POWER = 12
 R_SWEEP = 13  # leg angle swept in stance [rad]: theta at liftoff - theta at touchdown
-N_R = 14
+R_PEAK_KNEE_SPEED = 14  # largest |d phi / dt| [rad / sqrt(l0/g)]; 0 on a straight leg
+N_R = 15
 
 NOT_CONVERGED = 101  # segslip.model.Status codes
 NO_ACTUATED_GAIT = 104
@@ -72,7 +73,7 @@ def stride(p, a, height, speed, angle, rtol, atol, max_time, out):
     z[1] = math.cos(angle)
     z[2] = speed
     z[3] = -fall_time
-    peaks = np.zeros(2)
+    peaks = np.zeros(3)
     event, stance_time, phase = ast.actuated_stance(p, a, z, max_time, rtol, atol, peaks)
     out[R_STANCE_TIME] = stance_time  # also where a failure ended the stance
     if event != ast.EV_LIFTOFF:
@@ -105,6 +106,7 @@ def stride(p, a, height, speed, angle, rtol, atol, max_time, out):
     out[R_PEAK_OUTPUT] = peaks[0]
     out[R_PEAK_POWER] = peaks[1]
     out[R_SWEEP] = math.atan2(x_lo, y_lo) + angle
+    out[R_PEAK_KNEE_SPEED] = peaks[2]
     return OK
 
 

@@ -106,10 +106,12 @@ def first_event(p, a, phase, z, Q, g_old, g_new, work, n_events):
 
 @jit_inline
 def track_peaks(z, p, a, phase, peaks):
-    """peaks[0], peaks[1]: the largest |actuator output| and actuator power so far."""
-    output, power = peaks_at(z, p, a, phase)
+    """peaks[0], peaks[1], peaks[2]: the largest |actuator output|, actuator power and
+    |knee angular speed| so far."""
+    output, power, knee_speed = peaks_at(z, p, a, phase)
     peaks[0] = max(peaks[0], abs(output))
     peaks[1] = max(peaks[1], power)
+    peaks[2] = max(peaks[2], abs(knee_speed))
 
 
 @jit_inline
@@ -192,6 +194,7 @@ def actuated_stance(p, a, z, max_time, rtol, atol, peaks):
     t = 0.0
     peaks[0] = 0.0
     peaks[1] = 0.0
+    peaks[2] = 0.0
     K = np.zeros((rk.N_STAGES_EXTENDED, N_STATE))
     Q = np.zeros((rk.INTERPOLATOR_POWER, N_STATE))
     z_new = np.empty(N_STATE)

@@ -148,6 +148,8 @@ class ActuatedStride(StatusRecord):
         The actuator's largest torque [m g l0] or force [m g], and power [m g sqrt(g l0)].
     leg_sweep_deg : float or None
         The leg angle swept in stance.
+    peak_knee_speed : float or None
+        The largest knee angular speed [rad / sqrt(l0/g)] (0 on a straight leg).
 
     Examples
     --------
@@ -176,6 +178,7 @@ class ActuatedStride(StatusRecord):
     peak_actuator: float | None = None
     peak_actuator_power: float | None = None
     leg_sweep_deg: float | None = None
+    peak_knee_speed: float | None = None
 
     @property
     def total_loss(self) -> float | None:
@@ -218,7 +221,7 @@ def _stride_record(out: np.ndarray, height: float, speed: float) -> ActuatedStri
         float(out[ag.R_LEG_LOSS]), float(out[ag.R_GROUND_LOSS]), float(out[ag.R_GROUND_STORED]),
         float(out[ag.R_SPRING_LEFT]), float(energy_change), float(out[ag.R_POSITIVE_WORK]),
         float(out[ag.R_NEGATIVE_WORK]), float(out[ag.R_PEAK_OUTPUT]), float(out[ag.R_PEAK_POWER]),
-        float(math.degrees(out[ag.R_SWEEP])))
+        float(math.degrees(out[ag.R_SWEEP])), float(out[ag.R_PEAK_KNEE_SPEED]))
 
 
 def _failed(code: int, stance_time: float | None = None) -> ActuatedStride:
@@ -238,7 +241,7 @@ def _stance_radau(p, a, z):
     l_min, l_max = p[core.P_L_MIN], p[core.P_L_MAX]
     buffer = np.empty(ac.N_STATE)
     t0 = 0.0
-    peaks = np.zeros(2)
+    peaks = np.zeros(3)
     for phase in (0.0, 1.0):
         z = z.copy()
         z[ac.S_CLOCK] = 0.0
@@ -274,9 +277,10 @@ def _stance_radau(p, a, z):
         first = min(hits, key=lambda i: solution.t_events[i][0])
         t_end = float(solution.t_events[first][0])
         for t in np.linspace(t0, t_end, 2001):  # the peaks on a fine grid of the dense output
-            output, power = ac.peaks_at(solution.sol(t), p, a, phase)
+            output, power, knee_speed = ac.peaks_at(solution.sol(t), p, a, phase)
             peaks[0] = max(peaks[0], abs(output))
             peaks[1] = max(peaks[1], power)
+            peaks[2] = max(peaks[2], abs(knee_speed))
         t0 = t_end
         z = solution.y_events[first][0].copy()
         if first in (1, 2, 3):
@@ -315,7 +319,7 @@ def _radau_stride(p, a, height, speed, angle) -> ActuatedStride:
     out[ag.R_GROUND_LOSS] = z[ac.S_GROUND_LOSS]
     out[ag.R_GROUND_STORED] = 0.5 * p[core.P_GROUND_STIFFNESS] * z[ac.S_LG] ** 2
     out[ag.R_SPRING_LEFT] = ac.spring_energy(p, ac.spring_length(z, a, phase))
-    out[ag.R_PEAK_OUTPUT], out[ag.R_PEAK_POWER] = peaks
+    out[ag.R_PEAK_OUTPUT], out[ag.R_PEAK_POWER], out[ag.R_PEAK_KNEE_SPEED] = peaks
     out[ag.R_SWEEP] = math.atan2(x_lo, y_lo) + angle
     return _stride_record(out, height, speed)
 
@@ -405,6 +409,9 @@ class ActuatedGait(StatusRecord):
         positive work / stride length, and (positive - eta negative) / stride length.
     peak_actuator, peak_actuator_power : float or None
         The largest actuator torque [m g l0] or force [m g] and power [m g sqrt(g l0)].
+    peak_knee_speed : float or None
+        The largest knee angular speed [rad / sqrt(l0/g)] (0 on a straight leg): what
+        a knee motor or gearbox must turn at.
     eigenvalues : tuple of complex or None
         Of the 2-D return map (h, v) -> (h', v') at fixed touchdown angle and magnitude.
     spectral_radius : float or None
@@ -451,6 +458,7 @@ class ActuatedGait(StatusRecord):
     actuated_cost_regen: float | None = None
     peak_actuator: float | None = None
     peak_actuator_power: float | None = None
+    peak_knee_speed: float | None = None
     eigenvalues: tuple | None = None
     spectral_radius: float | None = None
     stable: bool | None = None
@@ -488,6 +496,7 @@ def _si(robot, gait: dict, actuator: Actuator) -> dict:
     out["peak_actuator_" + {"torque": "nm", "force": "n"}[actuator.output_quantity]] = (
         gait["peak_actuator"] * unit(actuator.output_quantity))
     out["peak_actuator_power_w"] = gait["peak_actuator_power"] * unit("power")
+    out["peak_knee_speed_rad_per_s"] = gait["peak_knee_speed"] / unit("time")
     for name in ("positive_work", "negative_work", "total_loss", "leg_loss", "ground_damping_loss", "ground_stored",
                  "leg_spring_at_liftoff"):
         out[name + "_j"] = gait[name] * unit("energy")
@@ -658,7 +667,7 @@ def solve_actuated(p: np.ndarray, chosen: Actuator, height: float, speed: float,
         "actuated_cost": record["positive_work"] / length,
         "actuated_cost_regen": (record["positive_work"] - eta * record["negative_work"]) / length,
         "peak_actuator": record["peak_actuator"], "peak_actuator_power": record["peak_actuator_power"],
-        "eigenvalues": eigenvalues, "spectral_radius": radius, "stable": stable,
+        "peak_knee_speed": record["peak_knee_speed"], "eigenvalues": eigenvalues, "spectral_radius": radius, "stable": stable,
         "stance_time": record["stance_time"], "stride_time": record["stride_time"], "stride_length": length,
         "residual": float(miss)})
     if not all(math.isfinite(numbers[k]) for k in ("actuated_cost", "total_loss", "peak_actuator")):
