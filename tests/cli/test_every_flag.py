@@ -150,5 +150,6 @@ def test_every_setting_flag_shows_the_declared_range_and_default():
     leg_gait_ground = {s.name for s in options.SETTINGS.values() if s.group in ("leg", "gait", "ground", "robot")}
     # every leg, gait, ground and robot setting is on the command line, and the spec
     # options that segslip sweep/optimize take over a spec's [options]
-    stability = {"require_stable", "stability_margin", "stable_window", "internal_loads"}
+    stability = {"require_stable", "stability_margin", "stable_window", "internal_loads", "robustness",
+                 "robustness_heights", "robustness_angles"}
     assert seen == leg_gait_ground | stability

@@ -233,7 +233,9 @@ def _help(text: str, unit: str, range_text: str, default: Any, legs: Sequence[st
 
 
 def _metavar(setting: settings.Setting) -> str:
-    return "[" + "|".join(setting.choices) + "]" if setting.kind == "choice" else "FLOAT"
+    if setting.kind == "choice":
+        return "[" + "|".join(setting.choices) + "]"
+    return "INTEGER" if setting.integer else "FLOAT"
 
 
 def setting_option(name: str, default_text: Any = None, help_text: str | None = None) -> Any:

@@ -73,13 +73,15 @@ def _optimum_in_si(spec, result) -> dict:
 
 
 #: the spec options a command line may set over the spec's ``[options]``
-_SWEEP_OPTIONS = ("require_stable", "stability_margin", "stable_window", "internal_loads")
+_SWEEP_OPTIONS = ("require_stable", "stability_margin", "stable_window", "internal_loads", "robustness",
+                  "robustness_heights", "robustness_angles")
 _OPTIMIZE_OPTIONS = ("require_stable", "stability_margin")
 
 
 def _with_command_options(spec, given):
     """The spec with the spec options typed on the command line (``--require-stable``,
-    ``--stability-margin``, ``--stable-window``, ``--internal-loads``) over its ``[options]``."""
+    ``--stability-margin``, ``--stable-window``, ``--internal-loads``, ``--robustness``,
+    ``--robustness-heights``, ``--robustness-angles``) over its ``[options]``."""
     chosen = {name: given.values[name] for name in _SWEEP_OPTIONS if name in given.values}
     if not chosen:
         return spec
@@ -88,6 +90,10 @@ def _with_command_options(spec, given):
         named = given.typed.get("stability_margin", "[options] stability_margin")
         raise ValueError(f"{named} {merged['stability_margin']:g} applies only with --require-stable (or [options] "
                          "require_stable = true): give both")
+    for name in ("robustness_heights", "robustness_angles"):
+        if name in chosen and not merged["robustness"]:
+            raise ValueError(f"{given.typed[name]} {chosen[name]} applies only with --robustness (or [options] "
+                             "robustness = true): give both")
     return spec.replace(options=chosen)
 
 

@@ -14,7 +14,7 @@ from ._fixed_point import LIMITS, fixed_point, fixed_point_batch, fixed_points, 
 from ._grid import GAIT_FIELDS, fixed_point_grid
 from ._request import MODE_NAMES, GaitRequest, resolve_request
 from ._result import FixedPoint, GaitSearch
-from ._robustness import Robustness, robustness
+from ._robustness import Robustness, gait_steps, robustness, viability_at
 from ._stability import STABILITY_COLUMNS, StabilityWindows, eigenvalue_map, stability_windows
 from ._table import GaitTable
 from ._viability import viability, viability_kernel
@@ -23,4 +23,5 @@ from ._windows import stable_window_widths
 __all__ = ["LIMITS", "GAIT_FIELDS", "fixed_point_grid", "FAMILY_COLUMNS", "GAIT_PARAMETERS", "LEG_PARAMETERS", "MODE_NAMES", "STABILITY_COLUMNS", "VARY",
            "FixedPoint", "GaitRequest", "Robustness", "robustness", "GaitSearch", "GaitTable", "StabilityWindows", "eigenvalue_map",
            "family", "fixed_point", "fixed_point_batch", "fixed_points", "resolve_request",
-           "search_fixed_points", "stability_windows", "stable_window_widths", "viability", "viability_kernel"]
+           "search_fixed_points", "stability_windows", "stable_window_widths", "viability", "viability_kernel",
+           "gait_steps", "viability_at"]

@@ -262,14 +262,54 @@ def _steps_to_recover(p, gait, angle: float) -> tuple[float, str]:
     return math.inf, f"not back within {RECOVERED:g} after {RECOVER_LIMIT:,} strides"
 
 
-def _viability_at(leg, gait, ground, tolerances, heights, touchdown_angles) -> tuple[float, float]:
-    from ._viability import viability
+def viability_at(leg, energy: float, apex_height: float, ground, tolerances, heights=None, touchdown_angles=None,
+                 parallel: bool = True) -> tuple[float, float]:
+    """(measure at ``apex_height``, the kernel's share of the grid) of the viability
+    kernel at ``energy`` (``segslip.viability``'s route): the measure linear between the
+    two grid heights around ``apex_height``.
 
-    data = viability(leg, energy=gait.energy, heights=heights, touchdown_angles=touchdown_angles, ground=ground,
-                     tolerances=tolerances)
-    grid = data.height.values
-    measure = float(np.interp(gait.apex_height, grid, data.measure.values))
-    return measure, float(data.attrs["viable_fraction"])
+    Examples
+    --------
+    >>> import segslip
+    >>> from segslip.stride_map import check_ground, check_tolerances
+    >>> measure, share = viability_at(segslip.StraightLeg(20.0), 2.33, 1.05, check_ground(None),
+    ...                               check_tolerances(None), 20, 17)
+    >>> 0.0 <= measure <= 1.0 and 0.0 <= share <= 1.0
+    True
+    """
+    from ._viability import kernel_on_grid
+
+    grid, angles, _, _, _, viable, _ = kernel_on_grid(leg, energy, heights, touchdown_angles, ground, tolerances,
+                                                      parallel)
+    measure = float(np.interp(apex_height, grid, viable.sum(axis=1) / angles.size))
+    return measure, float(viable.mean())
+
+
+def gait_steps(leg, ground, tolerances, height: float, speed: float, touchdown_angle_deg: float,
+               strides: int = STRIDES, step_tolerance: float = STEP_TOLERANCE,
+               step_down_limit: float = STEP_DOWN_LIMIT) -> tuple[tuple, tuple]:
+    """``largest_step`` down and up from one gait's apex (``robustness``'s route; the
+    design sweeps' ``max_step_down`` and ``max_step_up``), the touchdown angle held.
+
+    Returns
+    -------
+    tuple
+        (down, up), each (survived step, failed step or None, failed run's code or None) [l0].
+
+    Examples
+    --------
+    >>> import segslip
+    >>> from segslip.stride_map import check_ground, check_tolerances
+    >>> down, up = gait_steps(segslip.StraightLeg(20.0), check_ground(None), check_tolerances(None), 1.05, 1.6,
+    ...                       27.0803)
+    >>> down[0] > up[0] >= 0.0
+    True
+    """
+    angle = math.radians(touchdown_angle_deg)
+    p = packed_for(leg, ground, tolerances, losses=False)
+    down = largest_step(p, height, speed, angle, strides, "down", step_down_limit, step_tolerance)
+    up = largest_step(p, height, speed, angle, strides, "up", height - math.cos(angle), step_tolerance)
+    return down, up
 
 
 def robustness(leg, *, speed=None, height=None, touchdown_angle=None, energy=None, ground=None,
@@ -364,12 +404,13 @@ def robustness(leg, *, speed=None, height=None, touchdown_angle=None, energy=Non
     angle = math.radians(gait.touchdown_angle_deg)
     p = packed_for(leg, ground, tolerances, losses=False)
     h, v = gait.apex_height, gait.apex_speed
-    down = largest_step(p, h, v, angle, strides, "down", step_down_limit, step_tolerance)
-    up = largest_step(p, h, v, angle, strides, "up", h - math.cos(angle), step_tolerance)
+    down, up = gait_steps(leg, ground, tolerances, h, v, gait.touchdown_angle_deg, strides, step_tolerance,
+                          step_down_limit)
     recover, note = _steps_to_recover(p, gait, angle)
     measure = fraction = None
     if viability:
-        measure, fraction = _viability_at(leg, gait, ground, tolerances, viability_heights, viability_angles)
+        measure, fraction = viability_at(leg, gait.energy, h, ground, tolerances, viability_heights,
+                                         viability_angles)
     name = (lambda code: None if code is None else Status.from_code(code).value)
     in_metres = (lambda x: None if robot is None else float(robot.to_si(x, "length")))
     return Robustness(

@@ -185,6 +185,57 @@ def viability_kernel(heights: np.ndarray, next_height: np.ndarray, failed: np.nd
         viable = kept
 
 
+def kernel_on_grid(leg, energy: float, heights, touchdown_angles, ground, tolerances, parallel: bool = True):
+    """The grid, the apex map on it and its viability kernel: ``viability``'s numbers
+    without the dataset (the robustness of a gait and the sweeps' robustness outputs use
+    this one route).
+
+    Parameters
+    ----------
+    leg, ground, tolerances
+        Checked already.
+    energy : float
+        E = height + speed^2/2 (checked positive).
+    heights, touchdown_angles
+        As ``viability`` takes them (None, a count or the values).
+    parallel : bool
+        Rows on all cores (numba threads) or on one; the same numbers either way.
+
+    Returns
+    -------
+    tuple
+        (heights, angles [deg], status codes, next height, next speed, viable pairs, sweeps).
+
+    Raises
+    ------
+    ValueError
+        As ``viability``: an energy at or below every touchdown height, a bad or too large grid.
+
+    Examples
+    --------
+    >>> import segslip
+    >>> from segslip.stride_map import check_ground, check_tolerances
+    >>> grid = kernel_on_grid(segslip.StraightLeg(20.0), 2.33, 20, 17, check_ground(None), check_tolerances(None))
+    >>> grid[5].shape
+    (20, 17)
+    """
+    angles = _grid("touchdown_angles", touchdown_angles, ANGLE_SPAN_DEG, ANGLE_POINTS, TOUCHDOWN_ANGLE_RANGE,
+                   high_open=True)
+    lowest = float(np.min(np.cos(np.radians(angles))))  # the lowest touchdown height of the angles
+    if not energy > lowest:
+        raise ValueError(f"energy must exceed the lowest touchdown height of the touchdown angles, cos(max |angle|) "
+                         f"= {lowest:.6g}, or no apex lands (valid range: ({lowest:.6g}, inf)); got {energy!r}")
+    heights = _grid("heights", heights, (lowest, energy), HEIGHT_POINTS, (0.0, energy), high_open=False)
+    cells = heights.size * angles.size
+    if cells > LIMITS["viability_cells"]:
+        raise ValueError(f"heights x touchdown_angles must have at most {LIMITS['viability_cells']:,} cells, got "
+                         f"{heights.size:,} x {angles.size:,} = {cells:,} (raise "
+                         "segslip.gaits.LIMITS['viability_cells'] for more)")
+    codes, next_height, next_speed = apex_map(leg, energy, heights, angles, ground, tolerances, parallel)
+    viable, sweeps = viability_kernel(heights, next_height, codes != st.OK)
+    return heights, angles, codes, next_height, next_speed, viable, sweeps
+
+
 def viability(leg, *, energy=None, speed=None, height=None, heights=None, touchdown_angles=None, ground=None,
               tolerances=None, parallel: bool = True):
     """The viability kernel of the passive runner at one energy (docs/model.md
@@ -248,21 +299,9 @@ def viability(leg, *, energy=None, speed=None, height=None, heights=None, touchd
     tolerances = check_tolerances(tolerances)
     parallel = check.boolean("parallel", parallel)
     energy, given = _energy(energy, speed, height)
-    angles = _grid("touchdown_angles", touchdown_angles, ANGLE_SPAN_DEG, ANGLE_POINTS, TOUCHDOWN_ANGLE_RANGE,
-                   high_open=True)
-    lowest = float(np.min(np.cos(np.radians(angles))))  # the lowest touchdown height of the angles
-    if not energy > lowest:
-        raise ValueError(f"energy must exceed the lowest touchdown height of the touchdown angles, cos(max |angle|) "
-                         f"= {lowest:.6g}, or no apex lands (valid range: ({lowest:.6g}, inf)); got {energy!r}")
-    heights = _grid("heights", heights, (lowest, energy), HEIGHT_POINTS, (0.0, energy), high_open=False)
-    cells = heights.size * angles.size
-    if cells > LIMITS["viability_cells"]:
-        raise ValueError(f"heights x touchdown_angles must have at most {LIMITS['viability_cells']:,} cells, got "
-                         f"{heights.size:,} x {angles.size:,} = {cells:,} (raise "
-                         "segslip.gaits.LIMITS['viability_cells'] for more)")
-    codes, next_height, next_speed = apex_map(leg, energy, heights, angles, ground, tolerances, parallel)
+    heights, angles, codes, next_height, next_speed, viable, sweeps = kernel_on_grid(
+        leg, energy, heights, touchdown_angles, ground, tolerances, parallel)
     failed = codes != st.OK
-    viable, sweeps = viability_kernel(heights, next_height, failed)
     viable_height = viable.any(axis=1)
     dims = ("height", "touchdown_angle")
     coords = {"height": ("height", heights, {"units": "l0", "long_name": "apex height"}),

@@ -71,6 +71,9 @@ class Setting:
         Leg kinds the setting applies to (all of them by default).
     aliases : tuple of str
         Older command-line spellings still accepted.
+    integer : bool
+        A real setting that must be a whole number (a count): checked as one and
+        returned as an ``int``.
     """
 
     name: str
@@ -86,6 +89,7 @@ class Setting:
     choices: tuple[str, ...] = ()
     legs: tuple[str, ...] = LEG_KINDS
     aliases: tuple[str, ...] = field(default=())
+    integer: bool = False
 
     @property
     def flag(self) -> str:
@@ -142,6 +146,10 @@ class Setting:
                 relation = "> 0" if self.low_open else ">= 0"
                 raise ValueError(f"{label} must be {relation}, got {value!r} (valid range: {self.range_text})")
             raise ValueError(f"{label} must be in {self.range_text}, got {value!r}")
+        if self.integer:
+            if not float(number).is_integer():
+                raise ValueError(f"{label} must be a whole number in {self.range_text}, got {value!r}")
+            return int(number)
         return number
 
 
@@ -275,6 +283,17 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
     Setting("internal_loads", False, "outputs", "Also store peak_knee_torque, peak_thigh_axial and "
             "peak_shank_axial, the peak internal loads over the stance (docs/model.md \"Internal forces\").",
             kind="bool"),
+    # the robustness outputs run one viability kernel per design: at segslip.viability's
+    # 180 x 161 grid that is ~0.2 s a design, so the tutorial's 1116-design plane would take
+    # minutes; 60 x 81 (1 deg apart) moves the measure by about 0.01 (benchmarks/bench_sweep_robustness.py)
+    Setting("robustness", False, "outputs", "Also store max_step_down, max_step_up, viability_measure and "
+            "viable_fraction: each design's step tolerance and viability (docs/model.md \"Robustness in design\").",
+            kind="bool"),
+    Setting("robustness_heights", 60, "outputs", "Apex heights of the viability grid of the robustness outputs "
+            "(segslip.viability's default: 180).", low=2, high=1000, low_open=False, high_open=False, integer=True),
+    Setting("robustness_angles", 81, "outputs", "Touchdown angles of the viability grid of the robustness outputs, "
+            "over -10 to 70 deg (segslip.viability's default: 161).", low=2, high=1000, low_open=False,
+            high_open=False, integer=True),
     # ---- the robot in SI (docs/model.md "Units"): optional; with it the gait may be given
     # in SI and results carry SI companions. r = leg_stiffness * leg_length / (mass * gravity).
     Setting("mass", None, "robot", "Robot body mass (with leg_length and leg_stiffness: the robot).",

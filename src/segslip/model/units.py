@@ -165,6 +165,8 @@ SI_COMPANIONS: dict[str, tuple[str, str]] = {
     "peak_leg_force": ("peak_leg_force_n", "force"),
     "peak_thigh_axial": ("peak_thigh_axial_n", "force"),
     "peak_shank_axial": ("peak_shank_axial_n", "force"),
+    "max_step_down": ("max_step_down_m", "length"),
+    "max_step_up": ("max_step_up_m", "length"),
     "peak_knee_joint_force": ("peak_knee_joint_force_n", "force"),
 }
 #: companions derived from two outputs: the energy lost per stride (leg + ground, eq. 17's

@@ -24,6 +24,7 @@ from ..gaits import fixed_point_batch, stable_window_widths
 from ..model import LEGS, build_ground, build_leg, leg_class, options
 from ..stride_map import DEFAULT_TOLERANCES, OK_FIELDS, REACHED_FIELDS, core_parameters
 from ._outputs import OPTIONAL_OUTPUTS, OUTPUTS, SI_OUTPUTS, dataset_attributes, fill_value
+from ._robust import ROBUSTNESS_OUTPUTS, robustness_outputs
 from ._si import si_outputs
 from ._spec import BOUNDARY_STEPS, OUTPUT_SETTINGS, SCAN_POINTS, WINDOW_SCAN, SweepSpec
 
@@ -286,6 +287,7 @@ def _internal_loads(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows: 
 OPTIONAL_COMPUTE: dict[str, Callable[..., dict[str, np.ndarray]]] = {
     "stable_window_deg": _stable_window,
     **{name: _internal_loads for name in LOAD_PEAKS},  # one call gives all three
+    **{name: robustness_outputs for name in ROBUSTNESS_OUTPUTS},  # one call gives all four
     **{name: si_outputs for name in SI_OUTPUTS},  # the SI companions: one call gives them all
 }
 

@@ -365,6 +365,13 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
                          int(excluded.sum()))
 
 
+def _without_outputs() -> dict:
+    """The options of a sweep that stores no optional output: every request off, the
+    settings of an output at their defaults."""
+    return {name: False if options.SETTINGS[name].kind == "bool" else options.SETTINGS[name].default
+            for name in OUTPUT_SETTINGS}
+
+
 def optimize(spec: SweepSpec, objective: str = "performance_index", *, workers: int | None = None,
              chunk_size: int | None = None, client=None, progress: bool | None = False) -> OptimumResult:
     """The bounded continuous optimum of a spec: its grid is swept (the start point and
@@ -397,6 +404,6 @@ def optimize(spec: SweepSpec, objective: str = "performance_index", *, workers: 
     (True, 1)
     """
     _check_objective(objective)
-    grid_spec = spec.replace(options={name: False for name in OUTPUT_SETTINGS})
+    grid_spec = spec.replace(options=_without_outputs())
     run = run_sweep(grid_spec, None, workers=workers, chunk_size=chunk_size, client=client, progress=progress)
     return refine_optimum(spec, run.dataset, objective)

@@ -110,6 +110,16 @@ OPTIONAL_OUTPUTS: dict[str, OptionalOutput] = {
     "peak_knee_torque": OptionalOutput("float64", "peak knee torque over the stance", "m g l0", "internal_loads"),
     "peak_thigh_axial": OptionalOutput("float64", "peak thigh axial force over the stance", "m g", "internal_loads"),
     "peak_shank_axial": OptionalOutput("float64", "peak shank axial force over the stance", "m g", "internal_loads"),
+    # the robustness of each design's gait (segslip.robustness's numbers, docs/model.md
+    # "Robustness in design"), its viability grid set by robustness_heights x robustness_angles
+    "max_step_down": OptionalOutput("float64", "largest step down survived for 50 strides, open loop", "l0",
+                                    "robustness"),
+    "max_step_up": OptionalOutput("float64", "largest step up survived for 50 strides, open loop", "l0",
+                                  "robustness"),
+    "viability_measure": OptionalOutput("float64", "fraction of touchdown angles keeping the gait's apex viable",
+                                        "", "robustness"),
+    "viable_fraction": OptionalOutput("float64", "viability kernel's share of the height x angle grid at the "
+                                      "gait's energy", "", "robustness"),
 }
 
 

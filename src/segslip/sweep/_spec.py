@@ -32,6 +32,9 @@ The TOML form (every key optional)::
     stability_margin = 0.0        # with require_stable: |eigenvalue| <= 1 - margin
     stable_window = false         # also store stable_window_deg (optional outputs: OPTIONAL_OUTPUTS)
     internal_loads = false        # also store peak_knee_torque, peak_thigh_axial, peak_shank_axial
+    robustness = false            # also store max_step_down, max_step_up, viability_measure, viable_fraction
+    robustness_heights = 60       # with robustness: the viability grid's apex heights
+    robustness_angles = 81        # ... and touchdown angles over [-10, 70] deg
     [axes]                        # any numeric setting by its name
     segment_ratio = { start = 0.4, stop = 2.5, num = 40, scale = "log" }
     knee_angle = { start = 60, stop = 170, num = 45 }
@@ -94,6 +97,13 @@ SPEC_OPTIONS = INDEX_SETTINGS + OUTPUT_SETTINGS
 #: the touchdown-angle scan of the ``stable_window_deg`` output: the defaults of
 #: ``segslip.stability_windows`` (angles [deg], step [deg], apex-height scan points)
 WINDOW_SCAN = {"angles": (1.0, 89.0), "step": 0.5, "scan_points": 121}
+#: the robustness outputs' fixed settings (docs/model.md "Robustness in design"): those of
+#: ``segslip.robustness`` (strides after the step, bisection resolution and search range of a
+#: step [l0]) and the touchdown angles [deg] the viability grid spans
+#: (``robustness_angles`` of them; ``robustness_heights`` apex heights over the feasible range)
+ROBUSTNESS_SCAN = {"strides": 50, "step_tolerance": 1e-4, "step_down_limit": 5.0, "angles": (-10.0, 70.0)}
+#: the settings of the robustness outputs' grid, which apply only with ``robustness``
+ROBUSTNESS_GRID = ("robustness_heights", "robustness_angles")
 SECTIONS = ("leg", "gait", "ground", "options", "axes", "robot")
 #: the gait in SI (``[gait] speed_mps``, ``height_m``; with a ``[robot]`` only)
 SI_GAIT_SETTINGS = tuple(options.SI_GAIT)
@@ -284,6 +294,12 @@ def _index_options(given: Mapping[str, Any], typed: Mapping[str, str]) -> dict[s
         switch = typed.get("require_stable") or ("[options] require_stable" if margin.startswith("[options]")
                                                  else "require_stable")
         raise ValueError(f"{margin} = {chosen['stability_margin']:g} applies only with {switch} = true: give both")
+    for name in ROBUSTNESS_GRID:
+        # (a value equal to the default is no request: ``replace`` passes every option on)
+        if chosen[name] != options.SETTINGS[name].default and not chosen["robustness"]:
+            named = typed.get(name, name)
+            switch = "[options] robustness" if named.startswith("[options]") else "robustness"
+            raise ValueError(f"{named} = {chosen[name]} applies only with {switch} = true: give both")
     if chosen["w_omega"] is None:
         chosen["w_omega"] = -1.0 if chosen["form"] == "signed" else 1.0
     for name in ("w_e", "w_omega"):
@@ -552,7 +568,9 @@ class SweepSpec:
                 "solver": {"scan_points": SCAN_POINTS, "boundary_steps": BOUNDARY_STEPS,
                            "tolerances": DEFAULT_TOLERANCES.to_dict(),
                            **({"stable_window": {**WINDOW_SCAN, "angles": list(WINDOW_SCAN["angles"])}}
-                              if "stable_window_deg" in self.outputs else {})},
+                              if "stable_window_deg" in self.outputs else {}),
+                           **({"robustness": {**ROBUSTNESS_SCAN, "angles": list(ROBUSTNESS_SCAN["angles"])}}
+                              if "max_step_down" in self.outputs else {})},
                 **_robot_record(self)}
 
     def canonical_json(self) -> str:
