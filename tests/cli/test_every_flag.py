@@ -151,5 +151,5 @@ def test_every_setting_flag_shows_the_declared_range_and_default():
     # every leg, gait, ground and robot setting is on the command line, and the spec
     # options that segslip sweep/optimize take over a spec's [options]
     stability = {"require_stable", "stability_margin", "stable_window", "internal_loads", "robustness",
-                 "robustness_heights", "robustness_angles"}
+                 "robustness_heights", "robustness_angles", "min_step_down", "min_step_down_m"}
     assert seen == leg_gait_ground | stability

@@ -87,7 +87,9 @@ def test_outputs_grid_and_its_record_follow_the_spec(tmp_path):
     asked = plain.replace(options={"robustness": True, "robustness_heights": 12})
     assert plain.outputs == tuple(OUTPUTS)
     assert asked.outputs == (*OUTPUTS, *ROBUST)
-    assert all(OPTIONAL_OUTPUTS[name].enabled_by == "robustness" for name in ROBUST)
+    assert all(OPTIONAL_OUTPUTS[name].enabled(asked) and not OPTIONAL_OUTPUTS[name].enabled(plain) for name in ROBUST)
+    # a minimum step down in the index stores the steps it reads, and not the kernel's numbers
+    assert plain.replace(options={"min_step_down": 0.1}).outputs == (*OUTPUTS, "max_step_down", "max_step_up")
     assert plain.spec_hash() != asked.spec_hash() != asked.replace(options={"robustness_heights": 13}).spec_hash()
     record = asked.to_dict()["solver"]["robustness"]
     assert record == {"strides": 50, "step_tolerance": 1e-4, "step_down_limit": 5.0, "angles": [-10.0, 70.0]}

@@ -73,9 +73,9 @@ def _optimum_in_si(spec, result) -> dict:
 
 
 #: the spec options a command line may set over the spec's ``[options]``
-_SWEEP_OPTIONS = ("require_stable", "stability_margin", "stable_window", "internal_loads", "robustness",
-                  "robustness_heights", "robustness_angles")
-_OPTIMIZE_OPTIONS = ("require_stable", "stability_margin")
+_SWEEP_OPTIONS = ("require_stable", "stability_margin", "min_step_down", "min_step_down_m", "stable_window",
+                  "internal_loads", "robustness", "robustness_heights", "robustness_angles")
+_OPTIMIZE_OPTIONS = ("require_stable", "stability_margin", "min_step_down", "min_step_down_m")
 
 
 def _with_command_options(spec, given):
@@ -90,6 +90,15 @@ def _with_command_options(spec, given):
         named = given.typed.get("stability_margin", "[options] stability_margin")
         raise ValueError(f"{named} {merged['stability_margin']:g} applies only with --require-stable (or [options] "
                          "require_stable = true): give both")
+    steps = [name for name in ("min_step_down", "min_step_down_m") if name in chosen]
+    if len(steps) == 2:
+        raise ValueError(f"give {given.typed['min_step_down']} [l0] or {given.typed['min_step_down_m']} [m], not both")
+    if steps:  # the command line's minimum replaces the spec's, in either unit
+        other = "min_step_down_m" if steps[0] == "min_step_down" else "min_step_down"
+        chosen[other] = None
+        if steps[0] == "min_step_down_m" and spec.robot is None:
+            raise ValueError(f"{given.typed['min_step_down_m']} is in metres and needs the robot (--mass "
+                             "--leg-length --leg-stiffness, or the spec's [robot]): give it, or --min-step-down")
     for name in ("robustness_heights", "robustness_angles"):
         if name in chosen and not merged["robustness"]:
             raise ValueError(f"{given.typed[name]} {chosen[name]} applies only with --robustness (or [options] "
@@ -212,7 +221,7 @@ def optimize_command(
 
     ``segslip optimize spec.toml --require-stable --stability-margin 0.02``
     """
-    from ..sweep import optimize
+    from ..sweep import optimize, step_threshold
 
     if objective not in _OBJECTIVES:
         raise ValueError(f"--objective must be one of {', '.join(_OBJECTIVES)}, got {objective!r}")
@@ -238,6 +247,14 @@ def optimize_command(
                   "require_stable": str(result.options["require_stable"]),
                   "stability_margin": result.options["stability_margin"],
                   "excluded cells (not stable enough)": result.excluded_cells})
+    if result.max_step_down is not None:  # under min_step_down: the constraint and the optimum's step
+        threshold = step_threshold(spec)
+        shown.update({"min_step_down": threshold, "max_step_down": result.max_step_down})
+        if spec.robot is not None:
+            shown.update({"min_step_down_m": spec.robot.to_si(threshold, "length"),
+                          "max_step_down_m": spec.robot.to_si(result.max_step_down, "length")})
+        shown["excluded cells (not stable enough or below min_step_down)"] = shown.pop(
+            "excluded cells (not stable enough)")
     shown.update({f"best cell {k}": v for k, v in result.grid_parameters.items()})
     shown.update({"best cell value": result.grid_value, "grid fixed points": result.grid_points,
                   "optimizer fixed points": result.fixed_points,

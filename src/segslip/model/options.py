@@ -277,6 +277,13 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
             "optimiser skip a design whose |eigenvalue| is not below 1 - stability_margin.", kind="bool"),
     Setting("stability_margin", 0.0, "index", "Margin of require_stable: a design counts when |eigenvalue| <= "
             "1 - margin (|eigenvalue| < 1 at margin 0).", low=0.0, high=1.0, low_open=False),
+    # ---- robustness in design (docs/model.md "Robustness in design"): a constraint, not a
+    # weight in eq. 19, so the index keeps its meaning and a designer's minimum is a minimum
+    Setting("min_step_down", None, "index", "Rank only designs whose gait survives a step down of at least this "
+            "for 50 strides, open loop (max_step_down >= min_step_down): the index, the best cell and the "
+            "optimiser skip the others.", unit="l0", low=0.0, high=5.0, low_open=False, high_open=False),
+    Setting("min_step_down_m", None, "index", "min_step_down in metres (needs the robot; divided by its leg "
+            "length).", unit="m", low=0.0, low_open=False),
     # ---- optional sweep outputs (segslip.sweep.OPTIONAL_OUTPUTS says which setting adds which output)
     Setting("stable_window", False, "outputs", "Also store stable_window_deg, the width of the self-stable "
             "touchdown-angle window at the gait's energy (a scan of touchdown angles per design).", kind="bool"),

@@ -7,7 +7,8 @@ outputs, the dataset), ``_evaluate`` (points and their outputs), ``_chunks`` (ho
 store: ``_store`` (creating, resuming, writing chunks), ``_ownership`` (what is
 segslip's, the lock, no link followed), ``_verify`` (SHA-256 checks), ``_read`` (the
 verifying reader), ``_layout`` (its Zarr v3 arrays); ``_files`` (durable writes that
-follow no link), ``_optimize`` (the bounded optimiser).
+follow no link), ``_optimize`` (the bounded optimiser), ``_nothing`` (why nothing is
+admissible), ``_robust`` (the robustness outputs).
 """
 
 from ._chunks import DEFAULT_CHUNK_SIZE, auto_chunk_size, chunk_blocks, chunk_shape_for
@@ -18,7 +19,7 @@ from ._optimize import OBJECTIVES, OptimumResult, optimize, refine_optimum
 from ._outputs import OPTIONAL_OUTPUTS, OUTPUTS, SI_OUTPUTS, OptionalOutput, make_dataset, outputs_for
 from ._si import optimum_in_si
 from ._spec import (MAX_AXIS_VALUES, MAX_GRID_POINTS, MAX_SPEC_BYTES, Axis, SweepSpec, load_spec, make_axis,
-                    max_grid_points)
+                    max_grid_points, step_threshold)
 from ._files import read_plain, sha256_of, write_new
 from ._ownership import BOOKKEEPING, check_removable, chunk_name
 from ._read import open_store
@@ -31,5 +32,5 @@ __all__ = ["BOOKKEEPING", "DEFAULT_CHUNK_SIZE", "MAX_AXIS_VALUES", "MAX_GRID_POI
            "chunk_blocks", "chunk_name", "chunk_shape_for", "limit_threads", "load_spec", "local_workers",
            "make_axis", "make_dataset", "max_grid_points", "mobility_from", "open_store", "optimize",
            "optimum_in_si", "outputs_for", "performance_index_array", "process_pool", "read_plain", "refine_optimum",
-           "rest_knee_angles", "run_sweep", "sha256_of", "stop_pool", "verify_store", "with_options",
+           "rest_knee_angles", "run_sweep", "sha256_of", "step_threshold", "stop_pool", "verify_store", "with_options",
            "worker_context", "write_new"]

@@ -26,7 +26,7 @@ from ..stride_map import DEFAULT_TOLERANCES, OK_FIELDS, REACHED_FIELDS, core_par
 from ._outputs import OPTIONAL_OUTPUTS, OUTPUTS, SI_OUTPUTS, dataset_attributes, fill_value
 from ._robust import ROBUSTNESS_OUTPUTS, robustness_outputs
 from ._si import si_outputs
-from ._spec import BOUNDARY_STEPS, OUTPUT_SETTINGS, SCAN_POINTS, WINDOW_SCAN, SweepSpec
+from ._spec import BOUNDARY_STEPS, OUTPUT_SETTINGS, SCAN_POINTS, WINDOW_SCAN, SweepSpec, step_threshold
 
 # the stored outputs read from one core slot each (``segslip._core.layouts.STRIDE_OUTPUTS``),
 # in slot order: those of the stride's fields a sweep stores (``OUTPUTS``), but the gait's
@@ -202,39 +202,58 @@ def compute_block(spec: SweepSpec, slices: Sequence[slice]) -> dict[str, np.ndar
     return {name: values.reshape(block_shape) for name, values in data.items()}
 
 
-def admissible(spec: SweepSpec, eigenvalue) -> np.ndarray:
+def admissible(spec: SweepSpec, eigenvalue, max_step_down=None) -> np.ndarray:
     """Which designs the spec lets the index, the best cell and the optimiser consider
-    (docs/model.md "Stability in design"): every design (a failed one is left out by its
-    NaN objective), or with ``require_stable`` only the self-stable ones, |eigenvalue| <=
-    1 - stability_margin (|eigenvalue| < 1 at margin 0). Under the requirement a design
-    without an eigenvalue is not admissible, and at margin 0 one on the edge
-    (|eigenvalue| = 1) is not either.
+    (docs/model.md "Stability in design", "Robustness in design"): every design (a failed
+    one is left out by its NaN objective); with ``require_stable`` only the self-stable
+    ones, |eigenvalue| <= 1 - stability_margin (|eigenvalue| < 1 at margin 0); with
+    ``min_step_down`` (or ``min_step_down_m``) only those whose ``max_step_down`` reaches
+    it. Under a requirement a design without the number it needs is not admissible, and
+    at margin 0 one on the edge (|eigenvalue| = 1) is not either.
 
     Parameters
     ----------
     spec : SweepSpec
-    eigenvalue : array_like
-        The energy-level eigenvalue per design (NaN where no gait).
+    eigenvalue : array_like or None
+        The energy-level eigenvalue per design (NaN where no gait); needed with
+        ``require_stable``.
+    max_step_down : array_like, optional
+        The largest step down per design [l0] (NaN where no gait); needed with ``min_step_down``.
 
     Returns
     -------
     numpy.ndarray of bool
     """
     opts = spec.option_values
-    size = np.abs(np.asarray(eigenvalue, dtype=float))
+    threshold = step_threshold(spec)
+    if opts["require_stable"] and eigenvalue is None:
+        raise ValueError("require_stable needs the eigenvalue of every design")
+    if threshold is not None and max_step_down is None:
+        raise ValueError("min_step_down needs the max_step_down of every design")
+    shape = np.shape(eigenvalue if eigenvalue is not None else max_step_down)
+    keep = np.ones(shape, dtype=bool)
     with np.errstate(invalid="ignore"):
-        if not opts["require_stable"]:
-            return np.ones(size.shape, dtype=bool)
-        margin = float(opts["stability_margin"])
-        return size < 1.0 if margin == 0.0 else size <= 1.0 - margin
+        if opts["require_stable"]:
+            size = np.abs(np.asarray(eigenvalue, dtype=float))
+            margin = float(opts["stability_margin"])
+            keep &= size < 1.0 if margin == 0.0 else size <= 1.0 - margin
+        if threshold is not None:
+            keep &= np.asarray(max_step_down, dtype=float) >= threshold
+    return keep
 
 
-def index_of(spec: SweepSpec, cost, omega, eigenvalue=None) -> np.ndarray:
+def constrained(spec: SweepSpec) -> bool:
+    """Whether the spec's index excludes designs (``require_stable`` or ``min_step_down``)."""
+    return bool(spec.option_values["require_stable"]) or step_threshold(spec) is not None
+
+
+def index_of(spec: SweepSpec, cost, omega, eigenvalue=None, max_step_down=None) -> np.ndarray:
     """The performance index (eq. 19) over the whole grid under the spec's options.
 
-    With ``require_stable`` a design that is not self-stable (``admissible``) is treated
-    like a failed one: its index is NaN, and it takes no part in the normalisers min(e*)
-    and max(omega) either, so the index ranks the admissible designs among themselves.
+    With ``require_stable`` or ``min_step_down`` a design that is not admissible
+    (``admissible``) is treated like a failed one: its index is NaN, and it takes no part
+    in the normalisers min(e*) and max(omega) either, so the index ranks the admissible
+    designs among themselves.
 
     Parameters
     ----------
@@ -243,6 +262,8 @@ def index_of(spec: SweepSpec, cost, omega, eigenvalue=None) -> np.ndarray:
         e* and omega per design.
     eigenvalue : array_like, optional
         Needed with ``require_stable``.
+    max_step_down : array_like, optional
+        Needed with ``min_step_down``.
 
     Returns
     -------
@@ -251,10 +272,8 @@ def index_of(spec: SweepSpec, cost, omega, eigenvalue=None) -> np.ndarray:
     opts = spec.option_values
     cost = np.asarray(cost, dtype=float)
     omega = np.asarray(omega, dtype=float)
-    if opts["require_stable"]:
-        if eigenvalue is None:
-            raise ValueError("require_stable needs the eigenvalue of every design")
-        keep = admissible(spec, eigenvalue)
+    if constrained(spec):
+        keep = admissible(spec, eigenvalue, max_step_down)
         cost, omega = np.where(keep, cost, np.nan), np.where(keep, omega, np.nan)
     return performance_index_array(cost, omega, opts["w_e"], opts["w_omega"], opts["form"])
 
@@ -283,11 +302,19 @@ def _internal_loads(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows: 
     return peak_loads_array(rows, shortest, tuple(LOAD_PEAKS))
 
 
+def _robustness(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows: np.ndarray,
+                data: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The robustness outputs the spec stores (``_robust.robustness_outputs``): all four
+    with ``robustness``, the steps alone when only ``min_step_down`` asks for them."""
+    found = robustness_outputs(spec, points, rows, data, viability=bool(spec.option_values["robustness"]))
+    return {name: values for name, values in found.items() if name in spec.outputs}
+
+
 #: optional output name -> the function computing it (see ``OPTIONAL_OUTPUTS``)
 OPTIONAL_COMPUTE: dict[str, Callable[..., dict[str, np.ndarray]]] = {
     "stable_window_deg": _stable_window,
     **{name: _internal_loads for name in LOAD_PEAKS},  # one call gives all three
-    **{name: robustness_outputs for name in ROBUSTNESS_OUTPUTS},  # one call gives all four
+    **{name: _robustness for name in ROBUSTNESS_OUTPUTS},  # one call gives all four
     **{name: si_outputs for name in SI_OUTPUTS},  # the SI companions: one call gives them all
 }
 
@@ -352,7 +379,11 @@ def with_options(spec: SweepSpec, dataset, **options) -> tuple[SweepSpec, Any]:
                                                     "stance_mobility_integral", "stance_time")}
     mobility = mobility_array(data, rest_knee_angles(spec), opts["omega_at"], opts["omega_units"])
     eigenvalue = dataset["eigenvalue"].values if "eigenvalue" in dataset.data_vars else None  # needed by require_stable
-    index = index_of(new_spec, dataset["cost_of_locomotion"].values, mobility, eigenvalue)
+    steps = dataset["max_step_down"].values if "max_step_down" in dataset.data_vars else None  # by min_step_down
+    if steps is None and step_threshold(new_spec) is not None:
+        raise ValueError("min_step_down needs each design's max_step_down, which this sweep did not store: run the "
+                         "sweep with min_step_down (or robustness = true)")
+    index = index_of(new_spec, dataset["cost_of_locomotion"].values, mobility, eigenvalue, steps)
     new = dataset.copy()
     new["mobility"] = (dataset["mobility"].dims, mobility, dataset["mobility"].attrs)
     new["performance_index"] = (dataset["performance_index"].dims, index, dataset["performance_index"].attrs)

@@ -373,11 +373,12 @@ def _run(spec: SweepSpec, store, workers: int, chunk_size: int, client, executor
     finally:
         bar.close()
     if store is not None:
-        status = store.finalize(lambda ds: index_of(spec, ds["cost_of_locomotion"], ds["mobility"], ds["eigenvalue"]))
+        status = store.finalize(lambda ds: index_of(spec, ds["cost_of_locomotion"], ds["mobility"], ds["eigenvalue"],
+                                                    ds.get("max_step_down")))
         dataset = functools.partial(open_store, store.path)  # read on first use, when the lock may be gone: verified then
     else:
         arrays["performance_index"] = index_of(spec, arrays["cost_of_locomotion"], arrays["mobility"],
-                                               arrays["eigenvalue"])
+                                               arrays["eigenvalue"], arrays.get("max_step_down"))
         dataset = make_dataset(spec, arrays)
         status = arrays["status"]
     return SweepRun(dataset, status_counts(status), len(tasks), len(blocks) - len(tasks),

@@ -42,7 +42,8 @@ def _eigen_sizes(spec, point: dict, name: str, values: np.ndarray) -> np.ndarray
 
 
 def _admitted(spec, sizes: np.ndarray) -> np.ndarray:
-    return admissible(spec, sizes) & np.isfinite(sizes)
+    """The stability rule alone (any ``min_step_down`` is judged apart: ``_explain_steps``)."""
+    return admissible(spec, sizes, np.full(np.shape(sizes), np.inf)) & np.isfinite(sizes)
 
 
 def _boundary(spec, point: dict, name: str, inside: float, outside: float) -> float:
@@ -138,7 +139,49 @@ def _why_not_finite(spec, dataset, status: np.ndarray, objective: str) -> str:
     return f" ({' and '.join(missing)} undefined on every gait){hint}"
 
 
-def explain(spec, dataset, values: np.ndarray, excluded: np.ndarray, objective: str) -> dict[str, Any]:
+def _step_words(spec, value: float) -> str:
+    """A step [l0] as the spec's user gave the minimum: also in metres with a robot."""
+    if spec.robot is None:
+        return f"{value:.4g} l0"
+    return f"{value:.4g} l0 ({spec.robot.to_si(value, 'length'):.4g} m)"
+
+
+def _explain_steps(spec, dataset, found: dict, excluded: np.ndarray, steps: np.ndarray, status_size: int,
+                   with_gait: int, failures: str) -> dict[str, Any]:
+    """The line when ``min_step_down`` excludes every design that the stability rule
+    (if any) admits: the counts by rule, the largest step down reached and where, and
+    the minimum that would admit it."""
+    from ._spec import step_threshold
+
+    opts = spec.option_values
+    threshold = step_threshold(spec)
+    ok = np.asarray(dataset["status"].values) == Status.OK.code
+    stable = ok.copy()
+    if opts["require_stable"]:
+        stable &= admissible(spec, np.asarray(dataset["eigenvalue"].values, dtype=float),
+                             np.full(ok.shape, np.inf))
+    by_stability = int((ok & ~stable).sum())
+    short = stable & ~(np.nan_to_num(steps, nan=-np.inf) >= threshold)
+    found["excluded_by"] = {"require_stable": by_stability, "min_step_down": int(short.sum())}
+    candidates = np.where(stable, np.nan_to_num(steps, nan=-np.inf), -np.inf)
+    index = np.unravel_index(int(np.argmax(candidates)), candidates.shape)
+    best = float(steps[index])
+    cell = {a.name: a.values[int(i)] for a, i in zip(spec.axes, index)}
+    found["closest"] = {"parameters": cell, "max_step_down": best}
+    named = "min_step_down" if opts.get("min_step_down") is not None else "min_step_down_m"
+    where = ", ".join(f"{k}={v:.4g}" for k, v in cell.items()) or "the one design"
+    not_gait = f" ({status_size - with_gait:,} without a gait: {failures})" if failures else ""
+    stability = (f", {by_stability:,} by require_stable" if opts["require_stable"] else "")
+    found["line"] = (f"nothing admissible: all {with_gait:,} cells with a gait of {status_size:,} are excluded"
+                     f"{not_gait}: {int(short.sum()):,} by {named} = {_step_words(spec, threshold)} "
+                     f"(max_step_down >= it){stability}; the largest max_step_down"
+                     f"{' of a self-stable design' if opts['require_stable'] else ''} is {_step_words(spec, best)}, "
+                     f"at {where}: lower {named} to at most that, or change the gait or the axes' ranges")
+    return found
+
+
+def explain(spec, dataset, values: np.ndarray, excluded: np.ndarray, objective: str,
+            steps: np.ndarray | None = None) -> dict[str, Any]:
     """Why no cell of a sweep is admissible, as data and as one line.
 
     Parameters
@@ -151,14 +194,18 @@ def explain(spec, dataset, values: np.ndarray, excluded: np.ndarray, objective: 
     excluded : numpy.ndarray of bool
         Cells with a gait that the stability requirement excluded.
     objective : str
+    steps : numpy.ndarray, optional
+        Each cell's ``max_step_down`` [l0], with ``min_step_down``.
 
     Returns
     -------
     dict
         ``cells``, ``with_gait``, ``failed`` (status name -> count), ``excluded``
-        (by ``require_stable``), ``closest`` (the design nearest to admissible: its axis
-        values and |eigenvalue|, or None), ``advice`` (the probes: setting, given value,
-        admissible ``low``/``high``) and ``line`` (all of it in words).
+        (by the requirements), ``closest`` (the design nearest to admissible: its axis
+        values and |eigenvalue|, or with ``min_step_down`` the one with the largest step
+        down, or None), ``advice`` (the probes: setting, given value, admissible
+        ``low``/``high``), ``excluded_by`` (with ``min_step_down``: cells per rule) and
+        ``line`` (all of it in words).
     """
     opts = spec.option_values
     status = np.asarray(dataset["status"].values)
@@ -176,6 +223,11 @@ def explain(spec, dataset, values: np.ndarray, excluded: np.ndarray, objective: 
         found["line"] = (f"nothing admissible: {with_gait:,} of {status.size:,} cells have a gait but no finite "
                          f"{objective}{_why_not_finite(spec, dataset, status, objective)}")
         return found
+    if steps is not None:
+        eigen_ok = (np.ones(status.shape, dtype=bool) if not opts["require_stable"] else
+                    admissible(spec, np.asarray(dataset["eigenvalue"].values, dtype=float), np.full(status.shape, np.inf)))
+        if np.any(eigen_ok & (status == Status.OK.code)):  # the step is what excludes the stable designs
+            return _explain_steps(spec, dataset, found, excluded, steps, int(status.size), with_gait, failures)
     margin = float(opts["stability_margin"])
     rule = "|eigenvalue| < 1" if margin == 0.0 else f"|eigenvalue| <= {1.0 - margin:g}"
     sizes = np.abs(np.asarray(dataset["eigenvalue"].values, dtype=float))

@@ -12,10 +12,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import options
-from ._evaluate import admissible, index_of, point_rows, solve_points
+from ._evaluate import admissible, constrained, index_of, point_rows, solve_points
 from ._execute import run_sweep
 from ._nothing import explain
-from ._spec import OUTPUT_SETTINGS, SweepSpec
+from ._robust import robustness_outputs
+from ._spec import OUTPUT_SETTINGS, SweepSpec, step_threshold
 
 OBJECTIVES = ("performance_index", "cost_of_locomotion")
 #: the settings a design's packed row, gait and storage rule depend on (not the index options)
@@ -74,12 +75,16 @@ class OptimumResult:
         ``count``, ``rtol``, ``description`` (in words, e.g. "the whole p1 = p2 diagonal
         ties (9 cells)") and ``cells`` (the first ``TIES_LISTED``, axis name -> value).
     excluded_cells : int
-        Grid cells with a gait that the stability requirement excluded.
+        Grid cells with a gait that the requirements (``require_stable``,
+        ``min_step_down``) excluded.
     nothing_admissible : dict or None
         When no cell is admissible: why, and what to change (``_nothing.explain``:
         the counts by rule, the design closest to admissible, the gait values where it is
         admissible, and ``line``, all of it in words, also the ``message``). None when an
         optimum was found.
+    max_step_down : float or None
+        With ``min_step_down``: the largest step down [l0] the refined optimum's gait
+        survives (``segslip.robustness``'s route); None otherwise.
     """
 
     objective: str
@@ -100,6 +105,7 @@ class OptimumResult:
     ties: dict = dataclasses.field(default_factory=dict)
     excluded_cells: int = 0
     nothing_admissible: dict | None = None
+    max_step_down: float | None = None
 
     def to_dict(self) -> dict:
         """Every field as a plain dict."""
@@ -132,6 +138,7 @@ class _Objective:
         highs = np.array([math.log(max(a.values)) if lg else max(a.values) for a, lg in zip(self.axes, self.logs)])
         self.span = np.where(highs > self.lows, highs - self.lows, 1.0)
         self.count = 0
+        self.threshold = step_threshold(spec)
         self._cache: dict = {}
 
     def unit(self, parameters: dict) -> np.ndarray:
@@ -165,19 +172,33 @@ class _Objective:
             self.count += 1
             cost, omega = float(data["cost_of_locomotion"][0]), float(data["mobility"][0])
             eigenvalue = float(data["eigenvalue"][0])
+            step = math.nan
+            if self.threshold is not None:  # the step of this design's gait, by the sweep's own route
+                step = float(robustness_outputs(self.spec, [point], rows, data, viability=False)["max_step_down"][0])
             value = cost if self.objective == "cost_of_locomotion" else (
                 self.opts["w_omega"] * omega / self.max_omega + self.opts["w_e"] * cost / self.min_cost)
             self._cache[key] = {"value": value, "cost": cost, "omega": omega, "point": point,
-                                "eigenvalue": eigenvalue, "admissible": bool(admissible(self.spec, [eigenvalue])[0])}
+                                "eigenvalue": eigenvalue, "max_step_down": step,
+                                "admissible": bool(admissible(self.spec, [eigenvalue], [step])[0])}
         return self._cache[key]
 
     def scalar(self, z) -> float:
         found = self.evaluate(z)
         if not math.isfinite(found["value"]):
             return FAILED_VALUE  # a failed design is worse than any gait
-        if not found["admissible"]:  # excluded by require_stable: worse than any admissible design
-            return EXCLUDED_VALUE + abs(found["eigenvalue"])
+        if not found["admissible"]:  # excluded by a requirement: worse than any admissible design
+            return EXCLUDED_VALUE + self.shortfall(found)
         return found["value"]
+
+    def shortfall(self, found: dict) -> float:
+        """How far an excluded design is from admissible, so the search is pushed back:
+        |eigenvalue| under require_stable, plus the missing step [l0] under min_step_down."""
+        penalty = abs(found["eigenvalue"]) if self.opts["require_stable"] else 0.0
+        if self.threshold is not None:
+            step = found["max_step_down"]
+            penalty += self.threshold - step if math.isfinite(step) and step < self.threshold else (
+                0.0 if math.isfinite(step) else self.threshold)
+        return penalty
 
 
 def _minimize(goal: _Objective, z0: np.ndarray, xatol: float, fatol: float, max_evaluations: int):
@@ -196,11 +217,29 @@ def _minimize(goal: _Objective, z0: np.ndarray, xatol: float, fatol: float, max_
     return np.clip(result.x, 0.0, 1.0), bool(result.success), str(result.message)
 
 
-def _grid_objective(spec: SweepSpec, dataset, objective: str) -> tuple[np.ndarray, np.ndarray]:
-    """The objective over the grid with the cells the stability requirement excludes set
-    to NaN (treated like failed cells), and the mask of the excluded cells that have a
-    gait. A dataset without ``eigenvalue`` is accepted when the spec does not require
-    stability (nothing is excluded)."""
+def grid_steps(spec: SweepSpec, dataset) -> np.ndarray:
+    """``max_step_down`` of every design of a sweep [l0]: the stored output, or, for a
+    dataset without it, computed here by the sweep's own route (``_robust``) on the
+    designs with a gait (NaN elsewhere)."""
+    if "max_step_down" in dataset.data_vars:
+        return np.asarray(dataset["max_step_down"].values, dtype=float)
+    status = np.asarray(dataset["status"].values)
+    angles = np.asarray(dataset["touchdown_angle_deg"].values, dtype=float)
+    steps = np.full(status.shape, np.nan)
+    cells = np.argwhere(status == 0)
+    if len(cells):
+        points = [spec.point(tuple(cell)) for cell in cells]
+        data = {"status": status[tuple(cells.T)], "touchdown_angle_deg": angles[tuple(cells.T)]}
+        steps[tuple(cells.T)] = robustness_outputs(spec, points, None, data, viability=False)["max_step_down"]
+    return steps
+
+
+def _grid_objective(spec: SweepSpec, dataset, objective: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """The objective over the grid with the cells the requirements (``require_stable``,
+    ``min_step_down``) exclude set to NaN (treated like failed cells), the mask of the
+    excluded cells that have a gait, and the steps down (None without ``min_step_down``).
+    A dataset without ``eigenvalue`` is accepted when the spec does not require
+    stability; one without ``max_step_down`` gets it computed (``grid_steps``)."""
     required = spec.option_values["require_stable"]
     if "eigenvalue" not in dataset.data_vars:
         if required:
@@ -208,14 +247,16 @@ def _grid_objective(spec: SweepSpec, dataset, objective: str) -> tuple[np.ndarra
         eigenvalue = None
     else:
         eigenvalue = np.asarray(dataset["eigenvalue"].values, dtype=float)
+    steps = grid_steps(spec, dataset) if step_threshold(spec) is not None else None
     if objective == "performance_index":  # under this spec's options, whatever the dataset's were
-        values = index_of(spec, dataset["cost_of_locomotion"].values, dataset["mobility"].values, eigenvalue)
+        values = index_of(spec, dataset["cost_of_locomotion"].values, dataset["mobility"].values, eigenvalue, steps)
     else:
         values = np.asarray(dataset[objective].values, dtype=float)
-    if not required:
-        return values, np.zeros(values.shape, dtype=bool)
-    keep = admissible(spec, eigenvalue)
-    return np.where(keep, values, np.nan), ~keep & np.isfinite(eigenvalue)
+    if not constrained(spec):
+        return values, np.zeros(values.shape, dtype=bool), steps
+    keep = admissible(spec, eigenvalue, steps)
+    with_gait = np.asarray(dataset["status"].values) == 0
+    return np.where(keep, values, np.nan), ~keep & with_gait, steps
 
 
 def _tie_scale(spec: SweepSpec, objective: str, best: float) -> float:
@@ -339,9 +380,9 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
     """
     _check_objective(objective)
     opts = spec.option_values
-    values, excluded = _grid_objective(spec, dataset, objective)
+    values, excluded, steps = _grid_objective(spec, dataset, objective)
     if not np.any(np.isfinite(values)):
-        why = explain(spec, dataset, values, excluded, objective)
+        why = explain(spec, dataset, values, excluded, objective, steps)
         return OptimumResult(objective, {}, None, None, None, {}, None, 0, int(values.size), [], False, why["line"],
                              opts, excluded_cells=int(excluded.sum()), nothing_admissible=why)
     best = np.unravel_index(int(np.nanargmin(values)), values.shape)
@@ -362,7 +403,7 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
                          goal.count, int(values.size), edge, converged, message,
                          {**opts, "min_cost_of_grid": min_cost, "max_mobility_of_grid": max_omega},
                          eigenvalue, None if eigenvalue is None else abs(eigenvalue) < 1.0, ties,
-                         int(excluded.sum()))
+                         int(excluded.sum()), None, _finite_or_none(found["max_step_down"]))
 
 
 def _without_outputs() -> dict:

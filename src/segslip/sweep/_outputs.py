@@ -111,16 +111,25 @@ OPTIONAL_OUTPUTS: dict[str, OptionalOutput] = {
     "peak_thigh_axial": OptionalOutput("float64", "peak thigh axial force over the stance", "m g", "internal_loads"),
     "peak_shank_axial": OptionalOutput("float64", "peak shank axial force over the stance", "m g", "internal_loads"),
     # the robustness of each design's gait (segslip.robustness's numbers, docs/model.md
-    # "Robustness in design"), its viability grid set by robustness_heights x robustness_angles
+    # "Robustness in design"), its viability grid set by robustness_heights x robustness_angles;
+    # the steps also when the index requires a minimum step down (min_step_down)
     "max_step_down": OptionalOutput("float64", "largest step down survived for 50 strides, open loop", "l0",
-                                    "robustness"),
+                                    lambda spec: _steps_asked(spec)),
     "max_step_up": OptionalOutput("float64", "largest step up survived for 50 strides, open loop", "l0",
-                                  "robustness"),
+                                  lambda spec: _steps_asked(spec)),
     "viability_measure": OptionalOutput("float64", "fraction of touchdown angles keeping the gait's apex viable",
                                         "", "robustness"),
     "viable_fraction": OptionalOutput("float64", "viability kernel's share of the height x angle grid at the "
                                       "gait's energy", "", "robustness"),
 }
+
+
+def _steps_asked(spec) -> bool:
+    """Whether a sweep of ``spec`` stores the steps: with the robustness outputs, or when
+    its index requires a minimum step down."""
+    opts = spec.option_values
+    return bool(opts.get("robustness")) or any(opts.get(name) is not None
+                                               for name in ("min_step_down", "min_step_down_m"))
 
 
 def _has_robot(spec) -> bool:

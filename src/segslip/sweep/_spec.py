@@ -30,6 +30,7 @@ The TOML form (every key optional)::
     form = "signed"               # signed | literal
     require_stable = false        # rank only self-stable designs (docs/model.md "Stability in design")
     stability_margin = 0.0        # with require_stable: |eigenvalue| <= 1 - margin
+    min_step_down = 0.02          # rank only designs surviving this step down [l0] (or min_step_down_m [m])
     stable_window = false         # also store stable_window_deg (optional outputs: OPTIONAL_OUTPUTS)
     internal_loads = false        # also store peak_knee_torque, peak_thigh_axial, peak_shank_axial
     robustness = false            # also store max_step_down, max_step_up, viability_measure, viable_fraction
@@ -90,7 +91,8 @@ MAX_SPEC_BYTES = 8 * 2**20
 
 GAIT_SETTINGS = ("speed", "height")
 GROUND_SETTINGS = ("ground_stiffness_ratio", "ground_damping_ratio", "ground_storage")
-INDEX_SETTINGS = ("omega_at", "omega_units", "w_e", "w_omega", "form", "require_stable", "stability_margin")
+INDEX_SETTINGS = ("omega_at", "omega_units", "w_e", "w_omega", "form", "require_stable", "stability_margin",
+                  "min_step_down", "min_step_down_m")
 #: the optional-output requests (settings of group ``outputs``), also in ``[options]``
 OUTPUT_SETTINGS = tuple(s.name for s in options.SETTINGS.values() if s.group == "outputs")
 SPEC_OPTIONS = INDEX_SETTINGS + OUTPUT_SETTINGS
@@ -279,7 +281,27 @@ def _plain(value):
 
 
 # --------------------------------------------------------------------------- the spec
-def _index_options(given: Mapping[str, Any], typed: Mapping[str, str]) -> dict[str, Any]:
+def step_threshold(spec) -> float | None:
+    """The spec's ``min_step_down`` in leg lengths: as given, or ``min_step_down_m`` over
+    the robot's leg length; None when the spec sets neither (docs/model.md "Robustness in
+    design").
+
+    Examples
+    --------
+    >>> spec = SweepSpec.create(options={"min_step_down_m": 0.01}, robot={"mass": 20.0, "leg_length": 0.5,
+    ...                                                                  "leg_stiffness": 7848.0})
+    >>> step_threshold(spec)
+    0.02
+    """
+    opts = spec.option_values
+    if opts.get("min_step_down") is not None:
+        return float(opts["min_step_down"])
+    if opts.get("min_step_down_m") is not None:
+        return float(spec.robot.from_si(opts["min_step_down_m"], "length"))
+    return None
+
+
+def _index_options(given: Mapping[str, Any], typed: Mapping[str, str], robot=None) -> dict[str, Any]:
     """The performance-index options (docs/model.md "Mobility and performance index",
     "Stability in design") and the optional-output requests, defaults filled in from
     ``segslip.model.options``, each validated."""
@@ -289,6 +311,15 @@ def _index_options(given: Mapping[str, Any], typed: Mapping[str, str]) -> dict[s
     chosen = {name: given.get(name, options.SETTINGS[name].default) for name in SPEC_OPTIONS}
     for name in ("omega_at", "omega_units", "form", "require_stable", "stability_margin", *OUTPUT_SETTINGS):
         chosen[name] = options.check(name, chosen[name], typed=typed.get(name))
+    for name in ("min_step_down", "min_step_down_m"):
+        if chosen[name] is not None:
+            chosen[name] = options.check(name, chosen[name], typed=typed.get(name))
+    if chosen["min_step_down"] is not None and chosen["min_step_down_m"] is not None:
+        raise ValueError(f"give {typed.get('min_step_down', 'min_step_down')} [l0] or "
+                         f"{typed.get('min_step_down_m', 'min_step_down_m')} [m], not both")
+    if chosen["min_step_down_m"] is not None and robot is None:
+        raise ValueError(f"{typed.get('min_step_down_m', 'min_step_down_m')} is in metres and needs the robot "
+                         "([robot] mass, leg_length, leg_stiffness): give it, or min_step_down in leg lengths")
     if chosen["stability_margin"] > 0.0 and not chosen["require_stable"]:
         margin = typed.get("stability_margin", "stability_margin")
         switch = typed.get("require_stable") or ("[options] require_stable" if margin.startswith("[options]")
@@ -450,7 +481,7 @@ class SweepSpec:
         robot, fixed, axes, si_gait = _robot_inputs(kind, robot, fixed, axes, typed)
         axis_list = _axes_of(kind, axes, typed)
         resolved = _fixed_settings(kind, dict(fixed or {}), [a.name for a in axis_list], typed)
-        index = _index_options(dict(options or {}), typed)
+        index = _index_options(dict(options or {}), typed, robot)
         spec = cls(kind, tuple(sorted((k, _plain(v)) for k, v in resolved.items())), tuple(axis_list),
                    tuple(sorted(index.items())), robot, si_gait)
         spec.validate(typed)

@@ -297,7 +297,10 @@ class SweepStore:
             raise ValueError(f"the store {str(self.path)!r} was not laid out by this segslip: recompute it with "
                              f"{overwrite_hint(self.path)}")
         blocks = chunk_blocks(self.spec.shape, self.chunk_shape)
-        inputs = {name: self._read_whole(name, blocks) for name in ("cost_of_locomotion", "mobility", "eigenvalue")}
+        # the index's inputs: its terms, and what its requirements read (max_step_down when stored)
+        needed = ("cost_of_locomotion", "mobility", "eigenvalue",
+                  *(("max_step_down",) if "max_step_down" in self.spec.outputs else ()))
+        inputs = {name: self._read_whole(name, blocks) for name in needed}
         values = np.asarray(index_function(inputs), dtype=float)
         files = {}
         for index, slices in blocks:
