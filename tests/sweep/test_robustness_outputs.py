@@ -143,3 +143,20 @@ def test_cli_flags_and_bad_input(tmp_path):
                                   *flags])
         assert bad.exit_code == 2 and words in bad.output, bad.output
         assert len(bad.output.strip().splitlines()) == 1 and "Traceback" not in bad.output
+
+
+def test_explore_offers_the_robustness_maps_of_a_store():
+    """Route: the stored outputs themselves: ``segslip explore``'s plane from a sweep with
+    the robustness outputs holds each of them as a map (its optimum the largest), cell for
+    cell the stored values (NaN where there is no gait)."""
+    from segslip.explore import plane_from_dataset
+    from segslip.explore._design import MAP_QUANTITIES
+
+    spec = SweepSpec.create("linear-knee", axes={"segment_ratio": [0.8, 1.25], "knee_angle": [100.0, 140.0]},
+                            options={"robustness": True, **GRID})
+    data = run_sweep(spec, workers=1, progress=False).dataset
+    plane = plane_from_dataset(data)
+    for name in ROBUST:
+        key = name.replace("_", " ")
+        assert MAP_QUANTITIES[key][0] == name and MAP_QUANTITIES[key][2] == "max"
+        np.testing.assert_array_equal(plane.values[key], data[name].transpose("knee_angle", "segment_ratio").values)

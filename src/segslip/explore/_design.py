@@ -28,8 +28,9 @@ MAP_QUANTITIES: dict[str, tuple[str, str, str | None]] = {
     "eigenvalue": ("eigenvalue", "eigenvalue of the return map [dimensionless]", None),
     "stable": ("stable", "self-stable (|eigenvalue| < 1)", None),
 }
-#: optional outputs where more is better (the rest are loads: less is better)
-_MAXIMISED_OUTPUTS = ("stable_window_deg",)
+#: optional outputs where more is better (the rest are loads: less is better): the stable
+#: window and the robustness outputs (a larger step survived, a larger viable share)
+_MAXIMISED_OUTPUTS = ("stable_window_deg", "max_step_down", "max_step_up", "viability_measure", "viable_fraction")
 
 
 def _optional_quantities() -> dict[str, tuple[str, str, str | None]]:

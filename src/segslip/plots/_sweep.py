@@ -13,7 +13,9 @@ from ..model import Status
 from ._style import FAILURE_COLOR, label, new_figure, style
 
 #: variables whose best value is the largest one (all others: the smallest)
-MAXIMISED = ("mobility", "stable_window_deg")  # larger is better: the star marks the largest
+#: larger is better: the star marks the largest (mobility, the stable window, the robustness outputs)
+MAXIMISED = ("mobility", "stable_window_deg", "max_step_down", "max_step_up", "viability_measure", "viable_fraction",
+             "max_step_down_m", "max_step_up_m")
 #: cells within this fraction of the field's largest magnitude of the best value tie
 #: (the p1 = p2 diagonal ties to ~1e-14; distinct designs differ by far more than 1e-9)
 TIE_RELATIVE = 1e-9
@@ -313,7 +315,7 @@ def plot_sweep(dataset, variable: str, *, x: str | None = None, y: str | None = 
     kind : {"heatmap", "contour"}
         Cell colours, or filled contours.
     optimum : {"auto", "min", "max", None}
-        Mark the best cell (``auto``: max for mobility and the stable window, min otherwise) with a star (gid
+        Mark the best cell (``auto``: max for ``MAXIMISED``, min otherwise) with a star (gid
         ``optimum``); when several cells tie to rounding they are dotted instead (gid
         ``ties``) and the legend says "ties".
     cmap : str
