@@ -69,3 +69,33 @@ def test_bad_input_from_a_real_process_has_no_traceback():
     assert process.returncode == 2
     assert process.stderr.strip().count("\n") == 0 and "damping_ratio" in process.stderr
     assert "Traceback" not in process.stderr
+
+
+def test_negative_touchdown_angles_run_and_fail_by_name():
+    """``segslip stride`` takes the angles ``segslip.stride`` takes, (-90, 90): a negative
+    one puts the foot behind the hip. Routes: the API call for the same stride (JSON
+    round-trips floats exactly); the lossless stride from rest at -5 deg conserves the
+    energy E = h + v^2/2 (an identity of the passive map), while +5 deg from rest runs
+    backwards and fails by name; the fixed-point command keeps its own range [0, 90),
+    where a solved gait's angle lies."""
+    from segslip import StraightLeg
+
+    leg = StraightLeg(20.0)
+    shown = json.loads(runner.invoke(app, ["stride", "--leg", "straight", "--speed", "0", "--touchdown-angle", "-5",
+                                           "--json"]).output)
+    api = stride(leg, 1.05, 0.0, -5.0)
+    assert shown["status"] == api.status == "ok" and shown["apex_height"] == api.apex_height
+    mirrored = stride(leg, 1.05, 0.0, -5.0, losses=False)
+    forward = stride(leg, 1.05, 0.0, 5.0, losses=False)  # runs backwards: the failure bounces_backward
+    assert forward.status == "bounces_backward" and mirrored.ok
+    # 1e-9: the integrator's tolerance on the energy level (tests/gaits/test_viability.py, identity d)
+    assert abs(mirrored.apex_height + 0.5 * mirrored.apex_speed ** 2 - 1.05) < 1e-9
+    failed = json.loads(runner.invoke(app, ["stride", "--leg", "straight", "--speed", "0.5", "--touchdown-angle",
+                                            "-1", "--json"]).output)
+    assert failed["status"] == stride(leg, 1.05, 0.5, -1.0).status == "liftoff_descending"
+    assert failed["apex_height"] is None and failed["reason"]
+    for command, flags, valid in ((["stride"], ["--touchdown-angle", "-90"], "(-90, 90)"),
+                                  (["fixedpoint"], ["--touchdown-angle", "-5", "--energy", "2.33"], "[0, 90)")):
+        bad = runner.invoke(app, [*command, *flags])
+        assert bad.exit_code == 2 and valid in bad.output, bad.output
+        assert len(bad.output.strip().splitlines()) == 1

@@ -130,7 +130,8 @@ def test_the_tree_has_the_flags_of_issue_9():
 def test_every_setting_flag_shows_the_declared_range_and_default():
     """Each option of a model setting (matched by its flag in the click tree) shows the
     range and the default declared in segslip.model.options, read here directly; only
-    `stride`'s touchdown angle has its own documented default (25 deg)."""
+    `stride`'s touchdown angle has its own documented default (25 deg) and range
+    (segslip.stride's, which takes negative angles)."""
     from segslip.model import options
 
     by_flag = {setting.flag: setting for setting in options.SETTINGS.values()}
@@ -141,10 +142,15 @@ def test_every_setting_flag_shows_the_declared_range_and_default():
             continue
         seen.add(setting.name)
         assert set(param.opts) | set(param.secondary_opts) >= {setting.flag, *setting.aliases}
-        assert f"Valid: {setting.range_text}." in param.help, (path, spelling, param.help)
         if path == ("stride",) and setting.name == "touchdown_angle":
+            # segslip.stride's own range: the foot may be behind the hip (issue 24)
+            from segslip.stride_map import TOUCHDOWN_ANGLE_RANGE
+
+            assert f"Valid: ({TOUCHDOWN_ANGLE_RANGE[0]:g}, {TOUCHDOWN_ANGLE_RANGE[1]:g})." in param.help
             assert "Default: 25." in param.help
-        elif setting.default is not None:
+            continue
+        assert f"Valid: {setting.range_text}." in param.help, (path, spelling, param.help)
+        if setting.default is not None:
             default = f"{setting.default:g}" if isinstance(setting.default, float) else str(setting.default)
             assert f"Default: {default}." in param.help, (path, spelling, param.help)
     leg_gait_ground = {s.name for s in options.SETTINGS.values() if s.group in ("leg", "gait", "ground", "robot")}

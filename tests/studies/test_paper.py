@@ -146,6 +146,53 @@ def test_internal_loads_of_the_recommended_plane(paper_out):
     assert "Internal loads" in (out / "summary.md").read_text()
 
 
+def test_robustness_section_against_the_public_calls(paper_out):
+    """Route: ``segslip.robustness`` called here on legs built in the test (the straight
+    leg, the recommended design, each plane's most robust cell) on the section's viability
+    grid; the counts against the straight leg recomputed from the plane's best and median
+    as reported; the figure and the words in summary.md."""
+    import numpy as np
+
+    import segslip
+    from segslip.studies._robustness import MEASURES, ROBUST_GRIDS
+    from segslip.studies.paper import DEFAULT_ATTACHMENT, DEFAULT_GAIT
+
+    out, _ = paper_out
+    summary = json.loads((out / "summary.json").read_text())
+    section = summary["robustness"]
+    grid = ROBUST_GRIDS["small"]
+    angles = np.linspace(-10.0, 70.0, grid["angles"])
+
+    def public(leg):
+        ground = segslip.Ground(DEFAULT_GAIT["ground_stiffness_ratio"], DEFAULT_GAIT["ground_damping_ratio"],
+                                storage=DEFAULT_GAIT["ground_storage"])
+        found = segslip.robustness(leg, speed=DEFAULT_GAIT["speed"], height=DEFAULT_GAIT["height"], ground=ground,
+                                   viability_heights=grid["heights"], viability_angles=angles)
+        return {"max_step_down": found.max_step_down, "max_step_up": found.max_step_up,
+                "viability_measure": found.measure, "viable_fraction": found.viable_fraction}
+
+    def knee(point):
+        return segslip.LinearKneeLeg(DEFAULT_GAIT["stiffness"], point["segment_ratio"], point["knee_angle"],
+                                     attachment=DEFAULT_ATTACHMENT, damping_ratio=DEFAULT_GAIT["damping_ratio"])
+
+    straight = public(segslip.StraightLeg(DEFAULT_GAIT["stiffness"], damping_ratio=DEFAULT_GAIT["damping_ratio"]))
+    assert all(section["straight"][name] == straight[name] for name in MEASURES)  # the same call: equal exactly
+    recommended = section["recommended"]
+    assert recommended["point"] == summary["recommendation"]["point"]
+    by_hand = public(knee(recommended["point"]))
+    assert all(recommended[name] == by_hand[name] for name in MEASURES)
+    best = section["planes"]["linear-knee"]["max_step_down"]
+    # the plane's best cell is a grid design: its public call gives the reported best value
+    assert public(knee(best["best"]))["max_step_down"] == best["best_value"]
+    assert best["min"] <= best["median"] <= best["max"] == best["best_value"]
+    assert section["verdict"]["linear-knee"]["overall"] in ("holds", "does not hold", "mixed")
+    manifest = json.loads((out / "paper-manifest.json").read_text())
+    assert {"fig_robustness.png", "fig_robustness.pdf"} <= set(manifest["files"])
+    text = (out / "summary.md").read_text()
+    assert "## Robustness: are segmented legs more robust?" in text and "**Robustness:**" in text
+    assert "Rummel & Seyfarth's claim" in text
+
+
 # ------------------------------------------------------------------ --out writes only its own files
 def _paper(out):
     return CliRunner().invoke(app, ["paper", "--out", str(out), "--grid", "small", "--processes", "2"])

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
+import dataclasses
 import functools
 import inspect
 from dataclasses import dataclass
@@ -281,7 +282,7 @@ def fill_gait(given: Mapping[str, float], solved: Sequence[str] = ()) -> dict:
     return {name: value for name, value in keywords.items() if name not in solved}
 
 
-def given_values(raw: Mapping[str, Optional[str]]) -> Given:
+def given_values(raw: Mapping[str, Optional[str]], own: Mapping[str, "settings.Setting"] | None = None) -> Given:
     """Convert and validate what the user typed for settings and limits.
 
     Parameters
@@ -310,7 +311,7 @@ def given_values(raw: Mapping[str, Optional[str]]) -> Given:
         named = label(typed_flag(flags_of(name)), name if name in settings.SETTINGS else LIMITS[name].keyword)
         typed[name] = named
         if name in settings.SETTINGS:
-            setting = settings.SETTINGS[name]
+            setting = (own or {}).get(name) or settings.SETTINGS[name]
             value = text if setting.kind in ("choice", "bool") else parse_number(named, text)
             values[name] = setting.check(value, named)
         else:
@@ -319,7 +320,8 @@ def given_values(raw: Mapping[str, Optional[str]]) -> Given:
 
 
 def with_options(*names: str, defaults: Mapping[str, Any] | None = None,
-                 helps: Mapping[str, str] | None = None) -> Callable:
+                 helps: Mapping[str, str] | None = None,
+                 ranges: Mapping[str, tuple[float, float]] | None = None) -> Callable:
     """Give a command the options of ``names`` (settings of ``segslip.model.options``
     and ``LIMITS``); the command declares a ``given`` parameter and receives them as one
     validated ``Given``.
@@ -333,6 +335,12 @@ def with_options(*names: str, defaults: Mapping[str, Any] | None = None,
         one (the command applies it).
     helps : mapping, optional
         Name -> the command's own description of a setting.
+    ranges : mapping, optional
+        Name -> the open range (low, high) the command accepts when it differs from the
+        declared one because the function it calls takes more (``segslip stride``'s
+        touchdown angle: ``segslip.stride`` takes the foot behind the hip, negative
+        angles, which a fixed point's solved angle never is); the help and the check both
+        show it.
 
     Returns
     -------
@@ -348,24 +356,27 @@ def with_options(*names: str, defaults: Mapping[str, Any] | None = None,
     ['stiffness', 'dpi', 'as_json']
     """
     shown, described = dict(defaults or {}), dict(helps or {})
+    own = {name: dataclasses.replace(settings.SETTINGS[name], low=float(low), high=float(high), low_open=True,
+                                     high_open=True) for name, (low, high) in (ranges or {}).items()}
 
     def decorate(command: Callable) -> Callable:
-        own = inspect.signature(command, eval_str=True)
+        signature = inspect.signature(command, eval_str=True)
         kept = [parameter.replace(kind=inspect.Parameter.KEYWORD_ONLY)
-                for key, parameter in own.parameters.items() if key != "given"]
+                for key, parameter in signature.parameters.items() if key != "given"]
         added = [inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=None,
-                                   annotation=setting_option(name, shown.get(name), described.get(name))
+                                   annotation=setting_option(name, shown.get(name), described.get(name),
+                                                             own.get(name))
                                    if name in settings.SETTINGS
                                    else limit_option(name))
                  for name in names]
 
         @functools.wraps(command)
         def wrapper(**arguments: Any) -> Any:
-            given = given_values({name: arguments.pop(name) for name in names})
+            given = given_values({name: arguments.pop(name) for name in names}, own)
             return command(given=given, **arguments)
 
         parameters = [*added, *kept]
-        wrapper.__signature__ = own.replace(parameters=parameters)  # type: ignore[attr-defined]
+        wrapper.__signature__ = signature.replace(parameters=parameters)  # type: ignore[attr-defined]
         wrapper.__annotations__ = {parameter.name: parameter.annotation for parameter in parameters}
         del wrapper.__wrapped__  # typer must read the new signature, not the command's own
         return wrapper

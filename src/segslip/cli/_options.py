@@ -238,7 +238,8 @@ def _metavar(setting: settings.Setting) -> str:
     return "INTEGER" if setting.integer else "FLOAT"
 
 
-def setting_option(name: str, default_text: Any = None, help_text: str | None = None) -> Any:
+def setting_option(name: str, default_text: Any = None, help_text: str | None = None,
+                   setting: settings.Setting | None = None) -> Any:
     """The typer option of the model's setting ``name`` (read as text, converted by
     ``given_values``): flag and aliases, metavar, and help with unit, range and default.
 
@@ -250,6 +251,9 @@ def setting_option(name: str, default_text: Any = None, help_text: str | None = 
         The default the help shows when the command's differs from the setting's.
     help_text : str, optional
         The command's own description of the setting (default: the setting's help).
+    setting : Setting, optional
+        The command's own version of the declared setting (its range: ``with_options``'s
+        ``ranges``).
 
     Returns
     -------
@@ -262,7 +266,7 @@ def setting_option(name: str, default_text: Any = None, help_text: str | None = 
     >>> option.default, option.param_decls, option.metavar
     ('--damping-ratio', ('--zeta',), 'FLOAT')
     """
-    setting = settings.SETTINGS[name]
+    setting = setting or settings.SETTINGS[name]
     default = setting.default if default_text is None else default_text
     shown = _help(help_text or setting.help, setting.unit, setting.range_text, default, setting.legs)
     if setting.kind == "bool":  # a switch: --name / --no-name, None when neither is typed

@@ -315,7 +315,8 @@ def gait_steps(leg, ground, tolerances, height: float, speed: float, touchdown_a
 def robustness(leg, *, speed=None, height=None, touchdown_angle=None, energy=None, ground=None,
                strides: int = STRIDES, tolerances=None, robot=None, step_tolerance: float = STEP_TOLERANCE,
                step_down_limit: float = STEP_DOWN_LIMIT, viability: bool = True, viability_heights=None,
-               viability_angles=None, root: str = "smallest", root_near: float | None = None) -> Robustness:
+               viability_angles=None, root: str = "smallest", root_near: float | None = None,
+               parallel: bool = True) -> Robustness:
     """How robust one gait is (docs/model.md "Robustness of one gait"; issue 24).
 
     The gait is ``fixed_point``'s for the same request. Then, with its touchdown angle
@@ -358,6 +359,9 @@ def robustness(leg, *, speed=None, height=None, touchdown_angle=None, energy=Non
         The kernel's grid, as ``segslip.viability``'s ``heights`` and ``touchdown_angles``.
     root, root_near
         Which gait, as ``fixed_point``.
+    parallel : bool
+        The viability kernel's rows on all cores (numba threads) or on one: the same
+        numbers either way (one on one core in a process that forks workers later).
 
     Returns
     -------
@@ -410,7 +414,7 @@ def robustness(leg, *, speed=None, height=None, touchdown_angle=None, energy=Non
     measure = fraction = None
     if viability:
         measure, fraction = viability_at(leg, gait.energy, h, ground, tolerances, viability_heights,
-                                         viability_angles)
+                                         viability_angles, parallel=check.boolean("parallel", parallel))
     name = (lambda code: None if code is None else Status.from_code(code).value)
     in_metres = (lambda x: None if robot is None else float(robot.to_si(x, "length")))
     return Robustness(

@@ -4,6 +4,7 @@ target")."""
 
 from __future__ import annotations
 
+from ._robustness import robustness_lines
 from ._words import WORDS
 
 AXIS_WORDS = {"segment_ratio": "thigh/shank", "knee_angle": "knee angle", "p1": "thigh attachment",
@@ -149,8 +150,21 @@ def _first_screen(s: dict) -> list[str]:
         lines.append(f"**Cost:** e* = {_fmt(rec['cost_of_locomotion'])}: {rec['mean_power_w']:.1f} W on average and "
                      f"{rec['energy_per_stride_j']:.1f} J lost per stride for that robot, with a peak knee torque of "
                      f"{rec['peak_knee_torque_nm']:.0f} N m.{over}")
+    robust = s.get("robustness") or {}
+    if (robust.get("recommended") or {}).get("max_step_down") is not None:
+        rec_r, straight_r = robust["recommended"], robust["straight"]
+        answer = (robust["verdict"].get("linear-knee") or {}).get("overall", "undecided")
+        lines.append(f"**Robustness:** it survives a step down of {rec_r['max_step_down']:.2g} and up of "
+                     f"{rec_r['max_step_up']:.2g} leg lengths without control (the straight leg "
+                     f"{straight_r['max_step_down']:.2g} and {straight_r['max_step_up']:.2g}); \"segmented legs are "
+                     f"more robust\" {_CLAIM_WORDS.get(answer, answer)} for the linear knee in this model "
+                     "(Robustness, below).")
     lines.append(f"**The paper's headline:** {s['headline']}")
     return lines
+
+
+_CLAIM_WORDS = {"holds": "holds", "does not hold": "does not hold", "mixed": "holds only in part",
+                "undecided": "cannot be decided"}
 
 
 def _caveats(s: dict) -> list[str]:
@@ -449,6 +463,9 @@ FILES = [
     "legend); a nearly flat map's colour bar gives its range and spread.",
     "- `fig_linear_cost_by_option` (.png, .pdf): e* over lambda x phi0 under the four damping x normalisation "
     "options, one colour scale.",
+    "- `fig_robustness` (.png, .pdf): the largest step down and up survived for 50 strides and the viability "
+    "measure and kernel share over both knee legs' lambda x phi0 planes (coarse grid); star = most robust cell, "
+    "white bar = the straight leg, circle = the recommended design.",
     "- `stores/*.zarr`: the default-option sweeps (xarray/Zarr; `segslip plot sweep STORE VAR`); `specs/*.toml`: "
     "their specs (`segslip optimize specs/linear_lambda_phi0.toml` reproduces the optimum and its PI).",
     "- `summary.json`: everything above as data; `paper-manifest.json`: every output file.",
@@ -476,5 +493,7 @@ def markdown(s: dict) -> str:
               "sweep on the coarser grid, its PI normalised over that grid.", ""] + _sensitivity_table(s)
     lines += ["", "## Self-stable optimum (linear knee, lambda x phi0, default options)", ""] + _stability_table(s)
     lines += ["", "## The passive premise on a coarse map", ""] + _passive_table(s)
+    lines += ["", "## Robustness: are segmented legs more robust? (Rummel & Seyfarth 2008)", ""] + \
+        robustness_lines(s.get("robustness"))
     lines += ["", "## Files", ""] + FILES + [""]
     return "\n".join(lines)

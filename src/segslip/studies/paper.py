@@ -12,7 +12,10 @@ optimum (w_omega = 0), the straight leg at the same gait, and the error of the p
 estimate against the actuated lossy gait (``segslip.cost.passive_check``), at the
 optimum and over a coarse lambda x phi0 map (does the design answer survive on the
 actuated cost?); the sensitivity also varies r (eq. 8) and the spring placement; the
-self-stable optimum (|eigenvalue| < 1) is reported beside the unconstrained one.
+self-stable optimum (|eigenvalue| < 1) is reported beside the unconstrained one; the
+robustness section (``_robustness``) maps the step tolerance and viability of both knee
+legs' lambda x phi0 planes on a coarse grid and tests Rummel & Seyfarth's (2008) claim
+that segmented legs are more robust against the straight leg at the same gait.
 
 Speed: every task (a whole sweep with its refinements and, for a stored plane, its
 figure; a sensitivity row; the passive map) goes to one process pool at once, largest
@@ -42,6 +45,9 @@ from ..model import options
 from ..sweep import SweepSpec, local_workers, process_pool
 from ._output import MANIFEST, begin, check_output_folder, manifest_record, write_file
 from ._figures import PANELS, dynamics_figure, passive_map_figure, plane_figure  # noqa: F401 (public here)
+from ._robustness import (KINDS as ROBUST_KINDS, ROBUST_GRIDS, design_robustness, recommended_point,
+                          recommended_task, robustness_figures, robustness_options, robustness_summary,
+                          robustness_task)
 from ._summary import headline_sentence, markdown, plane_title
 from ._tasks import (best_cell, dynamics_figures, passive_map_figures, passive_map_task, plane_figures, plane_task,
                      sensitivity_task, sweep_task, tie_words)
@@ -384,6 +390,31 @@ def _passive_map_job(scheduler: _Scheduler, out: Path, sizes: dict) -> None:
                   first=True)
 
 
+#: rough CPU seconds of one design of a robustness plane (its steps and one coarse kernel)
+ROBUST_POINT_SECONDS = 0.03
+
+
+def _robustness_jobs(scheduler: _Scheduler, grid: str) -> None:
+    """The robustness section (``_robustness``): each knee leg's coarse lambda x phi0 plane
+    with the robustness outputs, and the straight leg on the same viability grid."""
+    sizes = ROBUST_GRIDS[grid]
+    axes = {"segment_ratio": {"start": LAMBDA_RANGE[0], "stop": LAMBDA_RANGE[1], "num": sizes["lambda"],
+                              "scale": "log"},
+            "knee_angle": {"start": PHI0_RANGE[0], "stop": PHI0_RANGE[1], "num": sizes["phi0"]}}
+    for kind in ROBUST_KINDS:
+        fixed = {**DEFAULT_GAIT, **({"p1": DEFAULT_ATTACHMENT[0], "p2": DEFAULT_ATTACHMENT[1]}
+                                   if kind == "linear-knee" else {})}
+        job = {"kind": kind, "fixed": fixed, "axes": axes, "options": robustness_options(sizes)}
+        scheduler.add(("robustness", kind), robustness_task, job, sizes["lambda"] * sizes["phi0"] * ROBUST_POINT_SECONDS)
+    scheduler.add(("robustness_straight",), _call, (design_robustness, "straight", {}, DEFAULT_GAIT, sizes), 0.05)
+
+
+ROBUSTNESS_TITLE = (f"Robustness over lambda x phi0 (larger is better): steps of the ground survived for 50 strides\n"
+                    f"open loop, and viability; gait r = {DEFAULT_GAIT['stiffness']:g}, apex speed "
+                    f"{DEFAULT_GAIT['speed']:g}, apex height {DEFAULT_GAIT['height']:g}; linear knee p1 = "
+                    f"{DEFAULT_ATTACHMENT[0]:g}, p2 = {DEFAULT_ATTACHMENT[1]:g}")
+
+
 def _facts_job(scheduler: _Scheduler) -> None:
     axes = {"segment_ratio": {"start": LAMBDA_RANGE[0], "stop": LAMBDA_RANGE[1], "num": 5, "scale": "log"},
             "knee_angle": {"start": PHI0_RANGE[0], "stop": PHI0_RANGE[1], "num": 5}}
@@ -560,7 +591,10 @@ def _run_tasks(executor: _Executor, workers: int, out: Path, sizes: dict, grid: 
     _passive_map_job(scheduler, out, sizes)
     _facts_job(scheduler)
     _small_jobs(scheduler)
+    _robustness_jobs(scheduler, grid)
     linear = [("plane", "linear_lambda_phi0", *key) for key in itertools.product(DAMPING, NORMALIZATION)]
+    main_plane = ("plane", "linear_lambda_phi0", DEFAULT_OPTIONS["damping"], DEFAULT_OPTIONS["normalization"])
+    robust = [("robustness", kind) for kind in ROBUST_KINDS] + [("robustness_straight",), main_plane]
 
     def on_result(key, result):
         if key[0] == "plane":
@@ -571,16 +605,25 @@ def _run_tasks(executor: _Executor, workers: int, out: Path, sizes: dict, grid: 
                 and result["optima"][0][1].parameters:  # the passive check at the default optimum
             leg = {**result["optima"][0][1].parameters, "p1": DEFAULT_ATTACHMENT[0], "p2": DEFAULT_ATTACHMENT[1]}
             scheduler.add(("passive_optimum",), _call, (passive_error, "linear-knee", leg, DEFAULT_GAIT), 0.01)
+        if key == main_plane and (chosen := recommended_point(result)) is not None:  # its robustness, in a worker
+            scheduler.add(("robustness_recommended",), recommended_task,
+                          (chosen["point"], {**DEFAULT_GAIT, "p1": DEFAULT_ATTACHMENT[0], "p2": DEFAULT_ATTACHMENT[1]},
+                           ROBUST_GRIDS[grid]), 0.05, first=True)
         if key in linear and all(k in scheduler.results for k in linear):  # the last of the four
             datasets = {k[1:]: (None, scheduler.results[k]["dataset"][["cost_of_locomotion", "status"]], None)
                         for k in linear}
             drawer.draw(("dynamics",), dynamics_figures, {"out": out, "datasets": datasets, "title": DYNAMICS_TITLE})
+        if key in robust and all(k in scheduler.results for k in robust):  # the robustness maps, once all are in
+            drawer.draw(("robustness_figure",), robustness_figures, {
+                "out": out, "title": ROBUSTNESS_TITLE, "straight": scheduler.results[("robustness_straight",)],
+                "recommended": recommended_point(scheduler.results[main_plane]),
+                "datasets": {kind: scheduler.results[("robustness", kind)]["dataset"] for kind in ROBUST_KINDS}})
 
     with _Drawer(threaded=executor.pool is not None) as drawer:
         results = scheduler.run(on_result)
         drawn = drawer.files()
     for key, written in drawn.items():
-        if key == ("dynamics",):
+        if key in (("dynamics",), ("robustness_figure",)):
             results[key] = written
         else:
             results[key]["files"] = written
@@ -624,7 +667,7 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
     summary = _summary(results, sizes, grid, workers)
     summary["seconds"] = round(time.perf_counter() - started, 2)
     files += [f for key, result in results.items() if key[0] in ("plane", "passive_map")
-              for f in result.get("files", [])] + list(results[("dynamics",)])
+              for f in result.get("files", [])] + list(results[("dynamics",)]) + list(results[("robustness_figure",)])
     files.append(write_file(out / "summary.json", json.dumps(summary, indent=1, default=_json_default).encode()))
     files.append(write_file(out / "summary.md", markdown(summary).encode()))
     _write_manifest(out, files, grid, __version__)
@@ -647,7 +690,8 @@ def _summary(results: dict, sizes: dict, grid: str, workers: int) -> dict:
                         if k != "performance_index"} for name in PLANES}
     passive_map = results[("passive_map",)]
     fixed_points += (count + sum(p["points"] for p in planes.values()) + results[("p1_equals_p2",)]["points"]
-                     + sum(c["optimizer_fixed_points"] for c in cost_only.values()) + passive_map["points"])
+                     + sum(c["optimizer_fixed_points"] for c in cost_only.values()) + passive_map["points"]
+                     + sum(results[("robustness", kind)]["points"] for kind in ROBUST_KINDS))
     sentence, emerged = headline_sentence(combos, DEFAULT_OPTIONS)
     return {
         "study": "segslip paper: Chatzakos & Papadopoulos Fig. 2 analogues (docs/model.md)",
@@ -664,7 +708,12 @@ def _summary(results: dict, sizes: dict, grid: str, workers: int) -> dict:
                             for name in PLANES},
         "cost_only_optimum": cost_only,
         "stability": main.get("stable"),
-        "recommendation": recommendation(best["linear_lambda_phi0"], main.get("stable")),
+        "recommendation": (rec := recommendation(best["linear_lambda_phi0"], main.get("stable"))),
+        "robustness": robustness_summary({kind: results[("robustness", kind)] for kind in ROBUST_KINDS},
+                                         {"point": rec["point"], "which": rec["which"]},
+                                         {**DEFAULT_GAIT, "p1": DEFAULT_ATTACHMENT[0], "p2": DEFAULT_ATTACHMENT[1]},
+                                         grid, results[("robustness_straight",)],
+                                         results.get(("robustness_recommended",))),
         "internal_loads": main.get("loads"),
         "straight_baseline": results[("baseline",)],
         "passive_check": results.get(("passive_optimum",)),
