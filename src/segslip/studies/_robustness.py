@@ -23,13 +23,13 @@ import numpy as np
 
 from ..gaits import robustness
 from ..model import Status, build_ground, build_leg
-from ..sweep import SweepSpec, run_sweep
+from ..sweep import ROBUSTNESS_SCAN, SweepSpec, run_sweep
 
 #: the robustness planes' grids: lambda x phi0 designs and the viability grid of each
 #: (apex heights x touchdown angles over -10..70 deg); coarse, so the section adds a few
 #: seconds to the study: its maps show where the robust designs lie, and the recommended
 #: design and the straight leg are compared on the same viability grid
-ROBUST_GRIDS = {"default": {"lambda": 11, "phi0": 12, "heights": 40, "angles": 41},
+ROBUST_GRIDS = {"default": {"lambda": 9, "phi0": 12, "heights": 30, "angles": 33},
                 "small": {"lambda": 3, "phi0": 3, "heights": 12, "angles": 9}}
 #: the four measures, all larger-is-better, and their words
 MEASURES = {"max_step_down": "largest step down survived [l0]", "max_step_up": "largest step up survived [l0]",
@@ -39,6 +39,8 @@ MEASURES = {"max_step_down": "largest step down survived [l0]", "max_step_up": "
 #: viability of the gait's own state (the kernel's share says more about the energy level)
 VERDICT_MEASURES = ("max_step_down", "max_step_up", "viability_measure")
 KINDS = ("linear-knee", "rotational-knee")
+#: the measures the figure maps
+FIGURE_MEASURES = VERDICT_MEASURES
 
 
 def robustness_options(grid: dict) -> dict:
@@ -98,9 +100,26 @@ def design_robustness(kind: str, values: dict, gait: dict, grid: dict) -> dict:
             "touchdown_angle_deg": found.touchdown_angle_deg}
 
 
-def _plane_facts(dataset, straight: dict) -> dict:
+def resolutions(grid: dict) -> dict:
+    """The smallest difference of each measure that the computation resolves: a step's
+    bisection tolerance (1e-4 l0), one touchdown angle of the viability grid for the
+    measure, one cell of it for the kernel's share. A design beats the straight leg only
+    by more than that (``_plane_facts``): a smaller difference is a tie of the grid.
+
+    Examples
+    --------
+    >>> resolutions({"heights": 10, "angles": 20})["viability_measure"]
+    0.05
+    """
+    return {"max_step_down": ROBUSTNESS_SCAN["step_tolerance"], "max_step_up": ROBUSTNESS_SCAN["step_tolerance"],
+            "viability_measure": 1.0 / grid["angles"], "viable_fraction": 1.0 / (grid["heights"] * grid["angles"])}
+
+
+def _plane_facts(dataset, straight: dict, grid: dict) -> dict:
     """Per measure: the best cell and its value, the range and median over the designs
-    with a gait, and how many of them beat the straight leg."""
+    with a gait, and how many of them beat the straight leg by more than the measure's
+    resolution (``resolutions``)."""
+    resolution = resolutions(grid)
     ok = np.asarray(dataset["status"].values) == Status.OK.code
     facts = {"designs": int(ok.size), "with_gait": int(ok.sum())}
     for name in MEASURES:
@@ -114,15 +133,16 @@ def _plane_facts(dataset, straight: dict) -> dict:
         reference = straight.get(name)
         facts[name] = {"best": best, "best_value": float(values[index]), "min": float(finite.min()),
                        "median": float(np.median(finite)), "max": float(finite.max()),
-                       "above_straight": None if reference is None else int((finite > reference).sum()),
-                       "designs": int(finite.size)}
+                       "above_straight": None if reference is None else int((finite > reference + resolution[name]).sum()),
+                       "below_straight": None if reference is None else int((finite < reference - resolution[name]).sum()),
+                       "resolution": resolution[name], "designs": int(finite.size)}
     return facts
 
 
 def verdict(facts: dict, straight: dict) -> dict:
     """Does "segmented legs are more robust" (Rummel & Seyfarth 2008) hold on a plane?
     Per measure of ``VERDICT_MEASURES`` it holds when most of the plane's designs with a
-    gait beat the straight leg; overall "holds" when it holds on every one, "does not
+    gait beat the straight leg by more than the measure's resolution; overall "holds" when it holds on every one, "does not
     hold" on none, "mixed" otherwise.
 
     Examples
@@ -144,7 +164,8 @@ def verdict(facts: dict, straight: dict) -> dict:
     overall = ("holds" if known and all(known) else "does not hold" if known and not any(known) else
                "mixed" if known else "undecided")
     return {"per_measure": per, "overall": overall,
-            "rule": "per measure, most designs with a gait beat the straight leg at the same gait"}
+            "rule": "per measure, most designs with a gait beat the straight leg at the same gait by more than the "
+                    "measure's resolution (a step: 1e-4 l0; the measure: one touchdown angle of the grid)"}
 
 
 def robustness_summary(results: dict, recommended: dict | None, gait: dict, grid_name: str,
@@ -173,7 +194,7 @@ def robustness_summary(results: dict, recommended: dict | None, gait: dict, grid
     grid = ROBUST_GRIDS[grid_name]
     if straight is None:
         straight = design_robustness("straight", {}, gait, grid)
-    planes = {kind: _plane_facts(result["dataset"], straight) for kind, result in results.items()}
+    planes = {kind: _plane_facts(result["dataset"], straight, grid) for kind, result in results.items()}
     out = {"grid": f"{grid['lambda']} x {grid['phi0']} designs, viability grid {grid['heights']} x {grid['angles']}",
            "measures": MEASURES, "strides": 50, "straight": straight, "planes": planes,
            "verdict": {kind: verdict(facts, straight) for kind, facts in planes.items()},
@@ -209,8 +230,9 @@ def recommended_point(plane_result: dict) -> dict | None:
 
 # ------------------------------------------------------------------------ figure
 def robustness_figure(datasets: dict, straight: dict, recommended: dict | None, title: str):
-    """The four measures over each knee leg's lambda x phi0 plane (rows: legs; columns:
-    ``MEASURES``), each map's largest cell starred (``plot_sweep``), the straight leg's
+    """The verdict's three measures over each knee leg's lambda x phi0 plane (rows: legs;
+    columns: ``FIGURE_MEASURES``; the kernel's share, which hardly varies over a plane,
+    is in the summary's table only), each map's largest cell starred (``plot_sweep``), the straight leg's
     value as a white bar on each colour bar (gid ``straight_baseline``) and the
     recommended design circled on the linear knee's maps (gid ``refined_optimum``).
 
@@ -222,10 +244,10 @@ def robustness_figure(datasets: dict, straight: dict, recommended: dict | None, 
     from ._figures import _mark_refined
 
     with style():
-        fig = new_figure((18.0, 4.3 * len(datasets)))
-        axes = np.atleast_2d(fig.subplots(len(datasets), len(MEASURES)))
+        fig = new_figure((13.5, 4.3 * len(datasets)))
+        axes = np.atleast_2d(fig.subplots(len(datasets), len(FIGURE_MEASURES)))
         for row, (kind, dataset) in zip(axes, datasets.items()):
-            for ax, name in zip(row, MEASURES):
+            for ax, name in zip(row, FIGURE_MEASURES):
                 plot_sweep(dataset, name, x="segment_ratio", y="knee_angle", ax=ax, title=f"{kind}: {MEASURES[name]}",
                            stability=False)
                 if straight.get(name) is not None:
@@ -297,15 +319,25 @@ def robustness_lines(r: dict | None) -> list[str]:
         if not down:
             continue
         lines.append(f"**{kind}:** of its {facts['with_gait']} designs with a gait, {down['above_straight']} "
-                     f"survive a larger step down than the straight leg, {up['above_straight']} a larger step up and "
-                     f"{measure['above_straight']} have a larger viability measure. The largest step down, "
+                     f"survive a larger step down than the straight leg ({down['below_straight']} a smaller one), "
+                     f"{up['above_straight']} a larger step up ({up['below_straight']} a smaller one) and "
+                     f"{measure['above_straight']} have a larger viability measure by more than one touchdown angle "
+                     f"of the grid ({measure['below_straight']} a smaller one). The largest step down, "
                      f"{down['best_value']:.3g}, is at {_cell(down['best'])}; the largest step up, "
                      f"{up['best_value']:.2g}, at {_cell(up['best'])}; the largest measure, "
                      f"{measure['best_value']:.2f}, at {_cell(measure['best'])}.")
     answer = ", ".join(f"{words[verdicts[k]['overall']]} for the {k} leg" for k in KINDS if k in verdicts)
+    named = {"max_step_down": "the step down", "max_step_up": "the step up", "viability_measure": "the measure"}
+    parts = []
+    for kind in KINDS:
+        per = (verdicts.get(kind) or {}).get("per_measure") or {}
+        better = [named[m] for m, v in per.items() if v]
+        if per:
+            parts.append(f"the {kind} leg is more robust on {', '.join(better) or 'none of them'}")
     lines.append(f"**Rummel & Seyfarth's claim** that segmented legs are more robust {answer} in this model "
-                 f"(passive, lossless apex map, open loop, at the study's gait); the rule: on each of the step down, "
-                 f"the step up and the viability measure, most designs beat the straight leg.")
+                 f"(passive, lossless apex map, open loop, at the study's gait): {'; '.join(parts)}. The rule: on each "
+                 "of the step down, the step up and the viability measure, most designs beat the straight leg by "
+                 "more than the measure's resolution.")
     if linear:
         lines += ["", "| measure (larger is better) | straight leg | recommended design | linear knee: median "
                       "(best) | rotational knee: median (best) |", "| --- | --- | --- | --- | --- |"]
@@ -316,5 +348,6 @@ def robustness_lines(r: dict | None) -> list[str]:
                          f"{_fmt(lin.get('median'))} ({_fmt(lin.get('best_value'))}) | "
                          f"{_fmt(rt.get('median'))} ({_fmt(rt.get('best_value'))}) |")
     lines += ["", f"Grid: {r['grid']} (coarse: each design costs one viability kernel); "
-                  "`fig_robustness` maps the four measures, with the straight leg as a white bar on each colour bar."]
+                  "`fig_robustness` maps the step down, the step up and the measure, with the straight leg as a white bar on "
+                  "each colour bar and the recommended design circled."]
     return lines

@@ -464,7 +464,7 @@ FILES = [
     "- `fig_linear_cost_by_option` (.png, .pdf): e* over lambda x phi0 under the four damping x normalisation "
     "options, one colour scale.",
     "- `fig_robustness` (.png, .pdf): the largest step down and up survived for 50 strides and the viability "
-    "measure and kernel share over both knee legs' lambda x phi0 planes (coarse grid); star = most robust cell, "
+    "measure over both knee legs' lambda x phi0 planes (coarse grid); star = most robust cell, "
     "white bar = the straight leg, circle = the recommended design.",
     "- `stores/*.zarr`: the default-option sweeps (xarray/Zarr; `segslip plot sweep STORE VAR`); `specs/*.toml`: "
     "their specs (`segslip optimize specs/linear_lambda_phi0.toml` reproduces the optimum and its PI).",

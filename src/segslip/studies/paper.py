@@ -391,7 +391,7 @@ def _passive_map_job(scheduler: _Scheduler, out: Path, sizes: dict) -> None:
 
 
 #: rough CPU seconds of one design of a robustness plane (its steps and one coarse kernel)
-ROBUST_POINT_SECONDS = 0.03
+ROBUST_POINT_SECONDS = 0.02
 
 
 def _robustness_jobs(scheduler: _Scheduler, grid: str) -> None:

@@ -18,8 +18,8 @@ from ._execute import (SweepRun, WorkerLost, limit_threads, local_workers, proce
 from ._optimize import OBJECTIVES, OptimumResult, optimize, refine_optimum
 from ._outputs import OPTIONAL_OUTPUTS, OUTPUTS, SI_OUTPUTS, OptionalOutput, make_dataset, outputs_for
 from ._si import optimum_in_si
-from ._spec import (MAX_AXIS_VALUES, MAX_GRID_POINTS, MAX_SPEC_BYTES, Axis, SweepSpec, load_spec, make_axis,
-                    max_grid_points, step_threshold)
+from ._spec import (MAX_AXIS_VALUES, MAX_GRID_POINTS, MAX_SPEC_BYTES, ROBUSTNESS_SCAN, Axis, SweepSpec, load_spec,
+                    make_axis, max_grid_points, step_threshold)
 from ._files import read_plain, sha256_of, write_new
 from ._ownership import BOOKKEEPING, check_removable, chunk_name
 from ._read import open_store
@@ -27,7 +27,7 @@ from ._store import SweepStore, check_target
 from ._verify import StoreReport, verify_store
 
 __all__ = ["BOOKKEEPING", "DEFAULT_CHUNK_SIZE", "MAX_AXIS_VALUES", "MAX_GRID_POINTS", "MAX_SPEC_BYTES", "OBJECTIVES",
-           "OPTIONAL_OUTPUTS", "OUTPUTS", "SI_OUTPUTS", "Axis", "OptimumResult", "OptionalOutput", "StoreReport",
+           "OPTIONAL_OUTPUTS", "OUTPUTS", "ROBUSTNESS_SCAN", "SI_OUTPUTS", "Axis", "OptimumResult", "OptionalOutput", "StoreReport",
            "SweepRun", "SweepSpec", "SweepStore", "WorkerLost", "auto_chunk_size", "check_removable", "check_target",
            "chunk_blocks", "chunk_name", "chunk_shape_for", "limit_threads", "load_spec", "local_workers",
            "make_axis", "make_dataset", "max_grid_points", "mobility_from", "open_store", "optimize",
