@@ -233,10 +233,13 @@ def _help(text: str, unit: str, range_text: str, default: Any, legs: Sequence[st
 
 
 def _metavar(setting: settings.Setting) -> str:
-    return "[" + "|".join(setting.choices) + "]" if setting.kind == "choice" else "FLOAT"
+    if setting.kind == "choice":
+        return "[" + "|".join(setting.choices) + "]"
+    return "INTEGER" if setting.integer else "FLOAT"
 
 
-def setting_option(name: str, default_text: Any = None, help_text: str | None = None) -> Any:
+def setting_option(name: str, default_text: Any = None, help_text: str | None = None,
+                   setting: settings.Setting | None = None) -> Any:
     """The typer option of the model's setting ``name`` (read as text, converted by
     ``given_values``): flag and aliases, metavar, and help with unit, range and default.
 
@@ -248,6 +251,9 @@ def setting_option(name: str, default_text: Any = None, help_text: str | None = 
         The default the help shows when the command's differs from the setting's.
     help_text : str, optional
         The command's own description of the setting (default: the setting's help).
+    setting : Setting, optional
+        The command's own version of the declared setting (its range: ``with_options``'s
+        ``ranges``).
 
     Returns
     -------
@@ -260,7 +266,7 @@ def setting_option(name: str, default_text: Any = None, help_text: str | None = 
     >>> option.default, option.param_decls, option.metavar
     ('--damping-ratio', ('--zeta',), 'FLOAT')
     """
-    setting = settings.SETTINGS[name]
+    setting = setting or settings.SETTINGS[name]
     default = setting.default if default_text is None else default_text
     shown = _help(help_text or setting.help, setting.unit, setting.range_text, default, setting.legs)
     if setting.kind == "bool":  # a switch: --name / --no-name, None when neither is typed

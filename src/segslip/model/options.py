@@ -77,6 +77,9 @@ class Setting:
         Leg kinds the setting applies to (all of them by default).
     aliases : tuple of str
         Older command-line spellings still accepted.
+    integer : bool
+        A real setting that must be a whole number (a count): checked as one and
+        returned as an ``int``.
     """
 
     name: str
@@ -92,6 +95,7 @@ class Setting:
     choices: tuple[str, ...] = ()
     legs: tuple[str, ...] = LEG_KINDS
     aliases: tuple[str, ...] = field(default=())
+    integer: bool = False
 
     @property
     def flag(self) -> str:
@@ -148,6 +152,10 @@ class Setting:
                 relation = "> 0" if self.low_open else ">= 0"
                 raise ValueError(f"{label} must be {relation}, got {value!r} (valid range: {self.range_text})")
             raise ValueError(f"{label} must be in {self.range_text}, got {value!r}")
+        if self.integer:
+            if not float(number).is_integer():
+                raise ValueError(f"{label} must be a whole number in {self.range_text}, got {value!r}")
+            return int(number)
         return number
 
 
@@ -278,6 +286,13 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
             "(its outputs are then stored too).", kind="choice", choices=COSTS),
     Setting("stability_margin", 0.0, "index", "Margin of require_stable: a design counts when |eigenvalue| <= "
             "1 - margin (|eigenvalue| < 1 at margin 0).", low=0.0, high=1.0, low_open=False),
+    # ---- robustness in design (docs/model.md "Robustness in design"): a constraint, not a
+    # weight in eq. 19, so the index keeps its meaning and a designer's minimum is a minimum
+    Setting("min_step_down", None, "index", "Rank only designs whose gait survives a step down of at least this "
+            "for 50 strides, open loop (max_step_down >= min_step_down): the index, the best cell and the "
+            "optimiser skip the others.", unit="l0", low=0.0, high=5.0, low_open=False, high_open=False),
+    Setting("min_step_down_m", None, "index", "min_step_down in metres (needs the robot; divided by its leg "
+            "length).", unit="m", low=0.0, low_open=False),
     # ---- optional sweep outputs (segslip.sweep.OPTIONAL_OUTPUTS says which setting adds which output)
     Setting("stable_window", False, "outputs", "Also store stable_window_deg, the width of the self-stable "
             "touchdown-angle window at the gait's energy (a scan of touchdown angles per design).", kind="bool"),
@@ -297,6 +312,17 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
             low=0.0, high=1.0, low_open=False, high_open=False),
     Setting("thrust_time", 0.1, "actuator", "Time over which the rest_length actuator extends, from the deepest "
             "compression (a half-cosine ramp).", unit="sqrt(l0/g)", low=0.0),
+    # the robustness outputs run one viability kernel per design: at segslip.viability's
+    # 180 x 161 grid that is ~0.2 s a design, so the tutorial's 1116-design plane would take
+    # minutes; 60 x 81 (1 deg apart) moves the measure by about 0.01 (benchmarks/bench_sweep_robustness.py)
+    Setting("robustness", False, "outputs", "Also store max_step_down, max_step_up, viability_measure and "
+            "viable_fraction: each design's step tolerance and viability (docs/model.md \"Robustness in design\").",
+            kind="bool"),
+    Setting("robustness_heights", 60, "outputs", "Apex heights of the viability grid of the robustness outputs "
+            "(segslip.viability's default: 180).", low=2, high=1000, low_open=False, high_open=False, integer=True),
+    Setting("robustness_angles", 81, "outputs", "Touchdown angles of the viability grid of the robustness outputs, "
+            "over -10 to 70 deg (segslip.viability's default: 161).", low=2, high=1000, low_open=False,
+            high_open=False, integer=True),
     # ---- the robot in SI (docs/model.md "Units"): optional; with it the gait may be given
     # in SI and results carry SI companions. r = leg_stiffness * leg_length / (mass * gravity).
     Setting("mass", None, "robot", "Robot body mass (with leg_length and leg_stiffness: the robot).",

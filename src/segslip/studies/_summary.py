@@ -4,6 +4,7 @@ target")."""
 
 from __future__ import annotations
 
+from ._robustness import robustness_lines
 from ._words import WORDS
 
 AXIS_WORDS = {"segment_ratio": "thigh/shank", "knee_angle": "knee angle", "p1": "thigh attachment",
@@ -152,6 +153,15 @@ def _first_screen(s: dict) -> list[str]:
     motors = _motors_line(s)
     if motors:
         lines.append(motors)
+    robust = s.get("robustness") or {}
+    if (robust.get("recommended") or {}).get("max_step_down") is not None:
+        rec_r, straight_r = robust["recommended"], robust["straight"]
+        answer = (robust["verdict"].get("linear-knee") or {}).get("overall", "undecided")
+        lines.append(f"**Robustness:** it survives a step down of {rec_r['max_step_down']:.2g} and up of "
+                     f"{rec_r['max_step_up']:.2g} leg lengths without control (the straight leg "
+                     f"{straight_r['max_step_down']:.2g} and {straight_r['max_step_up']:.2g}); \"segmented legs are "
+                     f"more robust\" {_CLAIM_WORDS.get(answer, answer)} for the linear knee in this model "
+                     "(Robustness, below).")
     lines.append(f"**The paper's headline:** {s['headline']}")
     return lines
 
@@ -182,6 +192,8 @@ def _motors_line(s: dict) -> str:
     return (f"**What the motors pay:** for this leg the cheapest actuator is {cheapest}, actuated cost "
             f"{_fmt(rows[cheapest]['actuated_cost'])} (positive work per distance, no energy recovered), against "
             f"{others}; {verdict} (fig_passive_premise).{steady}")
+_CLAIM_WORDS = {"holds": "holds", "does not hold": "does not hold", "mixed": "holds only in part",
+                "undecided": "cannot be decided"}
 
 
 def _caveats(s: dict) -> list[str]:
@@ -499,6 +511,9 @@ FILES = [
     "legend); a nearly flat map's colour bar gives its range and spread.",
     "- `fig_linear_cost_by_option` (.png, .pdf): e* over lambda x phi0 under the four damping x normalisation "
     "options, one colour scale.",
+    "- `fig_robustness` (.png, .pdf): the largest step down and up survived for 50 strides and the viability "
+    "measure over both knee legs' lambda x phi0 planes (coarse grid); star = most robust cell, "
+    "white bar = the straight leg, circle = the recommended design.",
     "- `stores/*.zarr`: the default-option sweeps (xarray/Zarr; `segslip plot sweep STORE VAR`); `specs/*.toml`: "
     "their specs (`segslip optimize specs/linear_lambda_phi0.toml` reproduces the optimum and its PI).",
     "- `summary.json`: everything above as data; `paper-manifest.json`: every output file.",
@@ -526,5 +541,7 @@ def markdown(s: dict) -> str:
               "sweep on the coarser grid, its PI normalised over that grid.", ""] + _sensitivity_table(s)
     lines += ["", "## Self-stable optimum (linear knee, lambda x phi0, default options)", ""] + _stability_table(s)
     lines += ["", "## The passive premise on a coarse map", ""] + _passive_table(s)
+    lines += ["", "## Robustness: are segmented legs more robust? (Rummel & Seyfarth 2008)", ""] + \
+        robustness_lines(s.get("robustness"))
     lines += ["", "## Files", ""] + FILES + [""]
     return "\n".join(lines)

@@ -136,9 +136,28 @@ OPTIONAL_OUTPUTS: dict[str, OptionalOutput] = {
     "actuated_spectral_radius": OptionalOutput("float64", "largest |eigenvalue| of the actuated 2-D return map", "",
                                                _actuated_wanted),
     "actuated_stable": OptionalOutput("bool", "the actuated gait is stable (spectral radius < 1)", "", _actuated_wanted),
+    # the robustness of each design's gait (segslip.robustness's numbers, docs/model.md
+    # "Robustness in design"), its viability grid set by robustness_heights x robustness_angles;
+    # the steps also when the index requires a minimum step down (min_step_down)
+    "max_step_down": OptionalOutput("float64", "largest step down survived for 50 strides, open loop", "l0",
+                                    lambda spec: _steps_asked(spec)),
+    "max_step_up": OptionalOutput("float64", "largest step up survived for 50 strides, open loop", "l0",
+                                  lambda spec: _steps_asked(spec)),
+    "viability_measure": OptionalOutput("float64", "fraction of touchdown angles keeping the gait's apex viable",
+                                        "", "robustness"),
+    "viable_fraction": OptionalOutput("float64", "viability kernel's share of the height x angle grid at the "
+                                      "gait's energy", "", "robustness"),
 }
 #: the actuated outputs, one computation
 ACTUATED_OUTPUTS = tuple(name for name, extra in OPTIONAL_OUTPUTS.items() if extra.enabled_by is _actuated_wanted)
+
+
+def _steps_asked(spec) -> bool:
+    """Whether a sweep of ``spec`` stores the steps: with the robustness outputs, or when
+    its index requires a minimum step down."""
+    opts = spec.option_values
+    return bool(opts.get("robustness")) or any(opts.get(name) is not None
+                                               for name in ("min_step_down", "min_step_down_m"))
 
 
 def _has_robot(spec) -> bool:

@@ -30,8 +30,12 @@ The TOML form (every key optional)::
     form = "signed"               # signed | literal
     require_stable = false        # rank only self-stable designs (docs/model.md "Stability in design")
     stability_margin = 0.0        # with require_stable: |eigenvalue| <= 1 - margin
+    min_step_down = 0.02          # rank only designs surviving this step down [l0] (or min_step_down_m [m])
     stable_window = false         # also store stable_window_deg (optional outputs: OPTIONAL_OUTPUTS)
     internal_loads = false        # also store peak_knee_torque, peak_thigh_axial, peak_shank_axial
+    robustness = false            # also store max_step_down, max_step_up, viability_measure, viable_fraction
+    robustness_heights = 60       # with robustness: the viability grid's apex heights
+    robustness_angles = 81        # ... and touchdown angles over [-10, 70] deg
     [axes]                        # any numeric setting by its name
     segment_ratio = { start = 0.4, stop = 2.5, num = 40, scale = "log" }
     knee_angle = { start = 60, stop = 170, num = 45 }
@@ -87,7 +91,8 @@ MAX_SPEC_BYTES = 8 * 2**20
 
 GAIT_SETTINGS = ("speed", "height")
 GROUND_SETTINGS = ("ground_stiffness_ratio", "ground_damping_ratio", "ground_storage")
-INDEX_SETTINGS = ("omega_at", "omega_units", "w_e", "w_omega", "form", "cost", "require_stable", "stability_margin")
+INDEX_SETTINGS = ("omega_at", "omega_units", "w_e", "w_omega", "form", "cost", "require_stable", "stability_margin",
+                  "min_step_down", "min_step_down_m")
 #: the optional-output requests (settings of group ``outputs``), also in ``[options]``
 OUTPUT_SETTINGS = tuple(s.name for s in options.SETTINGS.values() if s.group == "outputs")
 #: the actuated gait's settings (group ``actuator``), also in ``[options]``; they shape the
@@ -97,6 +102,13 @@ SPEC_OPTIONS = INDEX_SETTINGS + OUTPUT_SETTINGS + ACTUATOR_SETTINGS
 #: the touchdown-angle scan of the ``stable_window_deg`` output: the defaults of
 #: ``segslip.stability_windows`` (angles [deg], step [deg], apex-height scan points)
 WINDOW_SCAN = {"angles": (1.0, 89.0), "step": 0.5, "scan_points": 121}
+#: the robustness outputs' fixed settings (docs/model.md "Robustness in design"): those of
+#: ``segslip.robustness`` (strides after the step, bisection resolution and search range of a
+#: step [l0]) and the touchdown angles [deg] the viability grid spans
+#: (``robustness_angles`` of them; ``robustness_heights`` apex heights over the feasible range)
+ROBUSTNESS_SCAN = {"strides": 50, "step_tolerance": 1e-4, "step_down_limit": 5.0, "angles": (-10.0, 70.0)}
+#: the settings of the robustness outputs' grid, which apply only with ``robustness``
+ROBUSTNESS_GRID = ("robustness_heights", "robustness_angles")
 SECTIONS = ("leg", "gait", "ground", "options", "axes", "robot")
 #: the gait in SI (``[gait] speed_mps``, ``height_m``; with a ``[robot]`` only)
 SI_GAIT_SETTINGS = tuple(options.SI_GAIT)
@@ -272,7 +284,27 @@ def _plain(value):
 
 
 # --------------------------------------------------------------------------- the spec
-def _index_options(given: Mapping[str, Any], typed: Mapping[str, str]) -> dict[str, Any]:
+def step_threshold(spec) -> float | None:
+    """The spec's ``min_step_down`` in leg lengths: as given, or ``min_step_down_m`` over
+    the robot's leg length; None when the spec sets neither (docs/model.md "Robustness in
+    design").
+
+    Examples
+    --------
+    >>> spec = SweepSpec.create(options={"min_step_down_m": 0.01}, robot={"mass": 20.0, "leg_length": 0.5,
+    ...                                                                  "leg_stiffness": 7848.0})
+    >>> step_threshold(spec)
+    0.02
+    """
+    opts = spec.option_values
+    if opts.get("min_step_down") is not None:
+        return float(opts["min_step_down"])
+    if opts.get("min_step_down_m") is not None:
+        return float(spec.robot.from_si(opts["min_step_down_m"], "length"))
+    return None
+
+
+def _index_options(given: Mapping[str, Any], typed: Mapping[str, str], robot=None) -> dict[str, Any]:
     """The performance-index options (docs/model.md "Mobility and performance index",
     "Stability in design") and the optional-output requests, defaults filled in from
     ``segslip.model.options``, each validated."""
@@ -283,11 +315,26 @@ def _index_options(given: Mapping[str, Any], typed: Mapping[str, str]) -> dict[s
     for name in ("omega_at", "omega_units", "form", "cost", "require_stable", "stability_margin", *OUTPUT_SETTINGS,
                  *ACTUATOR_SETTINGS):
         chosen[name] = options.check(name, chosen[name], typed=typed.get(name))
+    for name in ("min_step_down", "min_step_down_m"):
+        if chosen[name] is not None:
+            chosen[name] = options.check(name, chosen[name], typed=typed.get(name))
+    if chosen["min_step_down"] is not None and chosen["min_step_down_m"] is not None:
+        raise ValueError(f"give {typed.get('min_step_down', 'min_step_down')} [l0] or "
+                         f"{typed.get('min_step_down_m', 'min_step_down_m')} [m], not both")
+    if chosen["min_step_down_m"] is not None and robot is None:
+        raise ValueError(f"{typed.get('min_step_down_m', 'min_step_down_m')} is in metres and needs the robot "
+                         "([robot] mass, leg_length, leg_stiffness): give it, or min_step_down in leg lengths")
     if chosen["stability_margin"] > 0.0 and not chosen["require_stable"]:
         margin = typed.get("stability_margin", "stability_margin")
         switch = typed.get("require_stable") or ("[options] require_stable" if margin.startswith("[options]")
                                                  else "require_stable")
         raise ValueError(f"{margin} = {chosen['stability_margin']:g} applies only with {switch} = true: give both")
+    for name in ROBUSTNESS_GRID:
+        # (a value equal to the default is no request: ``replace`` passes every option on)
+        if chosen[name] != options.SETTINGS[name].default and not chosen["robustness"]:
+            named = typed.get(name, name)
+            switch = "[options] robustness" if named.startswith("[options]") else "robustness"
+            raise ValueError(f"{named} = {chosen[name]} applies only with {switch} = true: give both")
     if chosen["w_omega"] is None:
         chosen["w_omega"] = -1.0 if chosen["form"] == "signed" else 1.0
     for name in ("w_e", "w_omega"):
@@ -438,7 +485,7 @@ class SweepSpec:
         robot, fixed, axes, si_gait = _robot_inputs(kind, robot, fixed, axes, typed)
         axis_list = _axes_of(kind, axes, typed)
         resolved = _fixed_settings(kind, dict(fixed or {}), [a.name for a in axis_list], typed)
-        index = _index_options(dict(options or {}), typed)
+        index = _index_options(dict(options or {}), typed, robot)
         spec = cls(kind, tuple(sorted((k, _plain(v)) for k, v in resolved.items())), tuple(axis_list),
                    tuple(sorted(index.items())), robot, si_gait)
         spec.validate(typed)
@@ -556,7 +603,9 @@ class SweepSpec:
                 "solver": {"scan_points": SCAN_POINTS, "boundary_steps": BOUNDARY_STEPS,
                            "tolerances": DEFAULT_TOLERANCES.to_dict(),
                            **({"stable_window": {**WINDOW_SCAN, "angles": list(WINDOW_SCAN["angles"])}}
-                              if "stable_window_deg" in self.outputs else {})},
+                              if "stable_window_deg" in self.outputs else {}),
+                           **({"robustness": {**ROBUSTNESS_SCAN, "angles": list(ROBUSTNESS_SCAN["angles"])}}
+                              if "max_step_down" in self.outputs else {})},
                 **_robot_record(self)}
 
     def canonical_json(self) -> str:
