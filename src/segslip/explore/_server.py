@@ -74,6 +74,16 @@ class Running:
     def stop(self) -> None:
         """Stop the server and its pools."""
         self.stopping.set()  # first: work that the pools' shutdown breaks is then dropped quietly
+        previous = threading.excepthook
+
+        def quiet(args) -> None:
+            # the server's thread (panel's) can raise from a loop stopped under it, once seen
+            # after a Ctrl-C on loaded cores: the command has said it stopped, and the
+            # process ends; a traceback there would only be noise
+            if not self.stopping.is_set():
+                previous(args)
+
+        threading.excepthook = quiet
         try:
             self.server.stop()
         finally:
