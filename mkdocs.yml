@@ -12,6 +12,7 @@ theme:
 nav:
   - Getting started: index.md
   - Tutorial: tutorial.md
+  - From design to simulator: simulator.md
   - The model: model.md
   - Validation: validation.md
   - Explore: explore.md

@@ -147,8 +147,9 @@ def test_every_setting_flag_shows_the_declared_range_and_default():
         elif setting.default is not None:
             default = f"{setting.default:g}" if isinstance(setting.default, float) else str(setting.default)
             assert f"Default: {default}." in param.help, (path, spelling, param.help)
-    leg_gait_ground = {s.name for s in options.SETTINGS.values() if s.group in ("leg", "gait", "ground", "robot")}
-    # every leg, gait, ground and robot setting is on the command line, and the spec
+    leg_gait_ground = {s.name for s in options.SETTINGS.values()
+                       if s.group in ("leg", "gait", "ground", "robot", "simulator")}
+    # every leg, gait, ground, robot and simulator setting is on the command line, and the spec
     # options that segslip sweep/optimize take over a spec's [options]
     stability = {"require_stable", "stability_margin", "stable_window", "internal_loads"}
     assert seen == leg_gait_ground | stability

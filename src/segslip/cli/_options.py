@@ -163,6 +163,8 @@ LIMITS: dict[str, Limit] = {limit.name: limit for limit in (
           low_open=True),
     Limit("strides", 3, "Strides to show (the stride repeated, shifted by its length).", integer=True, low=1,
           high=50),
+    Limit("mujoco_strides", 20, "Strides to run in MuJoCo from the fixed point's apex.", integer=True, low=1,
+          high=1000, flags=("--strides",)),
     Limit("frames_per_stride", 40, "Frames per stride.", integer=True, low=2, high=500),
     Limit("fps", 25.0, "Frames per second.", low=0.0, high=120.0, low_open=True),
     Limit("deflection_scale", 1.0, "Exaggerate the drawn ground deflection by this factor.", low=0.0,

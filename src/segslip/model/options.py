@@ -39,7 +39,8 @@ PI_FORMS = ("signed", "literal")
 ROOTS = ("smallest", "stable", "closest")
 
 #: ``outputs``: optional sweep outputs (TOML ``[options]`` of a sweep spec, like ``index``)
-GROUPS = ("leg", "gait", "ground", "index", "outputs", "robot")
+#: ``simulator``: settings of the exported simulator model only (``segslip.export``)
+GROUPS = ("leg", "gait", "ground", "index", "outputs", "robot", "simulator")
 
 
 @dataclass(frozen=True)
@@ -284,6 +285,14 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
             "constant with normalization=knee); gives r = k l0/(m g).", unit="N/m", low=0.0),
     Setting("gravity", 9.81, "robot", "Gravitational acceleration g of the robot's world.", unit="m/s^2",
             low=0.0),
+    # ---- the exported simulator model (docs/simulator.md): segslip's leg is massless, a
+    # simulator's segments need mass. 1e-4: on stiff contact (ground_stiffness_ratio 1e6)
+    # MuJoCo's gait then stays within 0.8 % of segslip's fixed point over 10 strides, and
+    # 1e-3 drifts by 2-3 % (docs/validation.md); lighter costs nothing more there (the
+    # contact, not the segments, sets the time step) but gains little. Above 0.5 a segment
+    # would outweigh half the body.
+    Setting("segment_mass_ratio", 1e-4, "simulator", "Mass of each leg segment over the body's, in the exported "
+            "simulator model (segslip's own leg is massless).", low=0.0, high=0.5, high_open=False),
 )}
 
 #: the default gait: apex speed and height (the study's; the paper states none)

@@ -1,0 +1,144 @@
+"""Commands of segslip.export: ``export`` (the design as a MuJoCo model) and ``mujoco``
+(the design run in MuJoCo beside segslip's fixed point).
+
+Both take the design flags of ``fixedpoint`` and need the robot in SI (``--mass
+--leg-length --leg-stiffness``): a simulator model has metres and kilograms.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from ._given import with_options
+from ._group import EXIT_NO_FIXED_POINT, add_command
+from ._io import check_output_file, print_json, print_table
+from ._options import GAIT, GROUND, LEG, ROBOT, SI_GAIT, JsonOpt
+
+_DESIGN = (*LEG, *GROUND, *GAIT, "root", "root_near", *ROBOT, *SI_GAIT, "segment_mass_ratio")
+
+ModelOut = Annotated[str, typer.Option("--out", "--output", "-o", metavar="PATH",
+                                       help="File to write (.xml, MJCF). Default: robot.xml.", show_default=False)]
+VideoOut = Annotated[str | None, typer.Option("--video", metavar="PATH",
+                                              help="Also write MuJoCo's offscreen rendering of the run: .gif, or "
+                                                   ".png for numbered frames (needs MUJOCO_GL=egl or osmesa "
+                                                   "without a display).", show_default=False)]
+FigureOut = Annotated[str | None, typer.Option("--figure", metavar="PATH",
+                                               help="Also draw MuJoCo's strides beside segslip's fixed point "
+                                                    "(.png, .pdf, .svg).", show_default=False)]
+
+
+def _design(given):
+    """The leg, ground, robot and segslip's gait of the flags; no gait is exit 3 with its
+    status and reason (as ``fixedpoint``)."""
+    from ..gaits import search_fixed_points
+
+    robot = given.robot()
+    if robot is None:
+        raise ValueError("--mass, --leg-length and --leg-stiffness are needed: the simulator model is in SI")
+    leg, ground = given.leg(), given.ground()
+    point = search_fixed_points(leg, ground=ground, **given.gait()).pick(given.get("root"), given.get("root_near"))
+    if not point.ok:
+        print_table({"status": point.status, "reason": f"the design has no gait to export: {point.reason}"})
+        raise typer.Exit(EXIT_NO_FIXED_POINT)
+    return leg, ground, robot, point
+
+
+@with_options(*_DESIGN)
+def export_command(given, fmt: Annotated[str, typer.Option("--format", metavar="[mjcf]",
+                                                           help="Model format: mjcf (MuJoCo). Default: mjcf.",
+                                                           show_default=False)] = "mjcf",
+                   out: ModelOut = "robot.xml") -> None:
+    """The design as a planar MuJoCo model (MJCF, SI): body on slide joints rootx and
+    rootz, hinge hip, the leg with its spring and damper, foot geom "foot", the ground as
+    the foot's contact, the position servo hip_servo and the keyframe "apex" at segslip's
+    fixed point (docs/simulator.md). Exit 3 when the design has no gait.
+
+    \f
+    Parameters
+    ----------
+    given : Given
+        The design: leg, ground, gait, robot, segment_mass_ratio.
+    fmt : str
+        The model format (mjcf).
+    out : str
+        The file to write.
+    """
+    from ..export import to_mjcf
+
+    if fmt != "mjcf":
+        raise ValueError(f"--format must be mjcf, got {fmt!r}")
+    path = check_output_file("--out", out, (".xml",))
+    leg, ground, robot, point = _design(given)
+    xml = to_mjcf(leg, robot, point, ground, segment_mass_ratio=given.get("segment_mass_ratio"))
+    path.write_text(xml, encoding="utf-8")
+    print_table({"wrote": str(path), "touchdown_angle_deg": point.touchdown_angle_deg,
+                 "segment_mass_ratio": given.get("segment_mass_ratio")})
+
+
+def _require_mujoco():
+    from ..export import require_mujoco
+
+    try:
+        return require_mujoco()
+    except ModuleNotFoundError as error:
+        raise ValueError(str(error)) from None
+
+
+@with_options(*_DESIGN, "mujoco_strides")
+def mujoco_command(given, figure: FigureOut = None, video: VideoOut = None, as_json: JsonOpt = False) -> None:
+    """The design run in MuJoCo from segslip's fixed point's apex, --strides strides, the
+    hip servo holding the touchdown angle in flight and off in stance. Prints, stride by
+    stride, MuJoCo's apex height and speed, stance time, peak ground force and energy lost,
+    and segslip's fixed point beside them, labelled (docs/simulator.md). Needs the extra
+    segslip[mujoco]. Exit 3 when the design has no gait.
+
+    \f
+    Parameters
+    ----------
+    given : Given
+        The design and --strides.
+    figure : str, optional
+        A figure of the strides.
+    video : str, optional
+        MuJoCo's rendering of the run.
+    as_json : bool
+        Print JSON.
+    """
+    _require_mujoco()
+    path = None if figure is None else check_output_file("--figure", figure, (".png", ".pdf", ".svg"))
+    movie = None if video is None else check_output_file("--video", video, (".gif", ".png"))
+    from ..export import simulate_mujoco
+
+    leg, ground, robot, point = _design(given)
+    run = simulate_mujoco(leg, robot, point, ground, segment_mass_ratio=given.get("segment_mass_ratio"),
+                          strides=given.get("mujoco_strides"))
+    if path is not None:
+        from ..export import run_figure
+
+        run_figure(run).savefig(path, dpi=150)
+    if movie is not None:
+        from ..export import render_frames, write_video
+
+        try:
+            frames = render_frames(run)
+        except RuntimeError as error:
+            raise ValueError(f"--video: {error}") from None
+        write_video(frames, movie)
+    if as_json:
+        print_json(run.to_dict())
+    else:
+        typer.echo(f"# segslip fixed point (not MuJoCo): {run.segslip}")
+        typer.echo("stride  apex_height_m  apex_speed_mps  stance_time_s  peak_force_n  energy_lost_j   (MuJoCo)")
+        for row in run.strides:
+            typer.echo(f"{row['stride']:6d}  {row['apex_height_m']:13.6f}  {row['apex_speed_mps']:14.6f}  "
+                       f"{row['stance_time_s']:13.6f}  {row['peak_force_n']:12.3f}  {row['energy_lost_j']:13.6f}")
+        print_table({"status": run.status, "reason": run.reason or "-",
+                     **{f"max_rel_difference_{k}": v for k, v in run.difference.items()}})
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``export`` and ``mujoco`` to the app."""
+    add_command(app, "export", export_command)
+    add_command(app, "mujoco", mujoco_command)
