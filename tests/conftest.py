@@ -36,6 +36,11 @@ import segslip
 if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
     signal.signal(signal.SIGINT, signal.default_int_handler)
 
+# MuJoCo picks its OpenGL when first imported: without a display, its offscreen EGL, so
+# that tests/export/test_pictures.py renders headless (it skips where EGL is missing too)
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
 settings.register_profile("ci", derandomize=True, database=None, deadline=None, max_examples=30,
                           print_blob=True)
 settings.register_profile("dev", deadline=None, max_examples=150, print_blob=True)

@@ -206,3 +206,17 @@ def test_segment_mass_ratio_is_the_declared_setting():
     assert model.body("thigh").mass[0] == pytest.approx(setting.default * M, rel=RTOL)
     with pytest.raises(ValueError, match=r"segment_mass_ratio must be in \(0, 0.5\], got 0.7"):
         to_mjcf(_leg("straight", {}), ROBOT, segment_mass_ratio=0.7)
+
+
+def test_the_file_records_what_produced_it():
+    """Every result records its options: the XML's comment holds the leg, ground, robot and
+    segment mass ratio as JSON, the leg's equal to the design's own record."""
+    import json
+    import re
+
+    leg = _leg("linear-knee", {})
+    xml = to_mjcf(leg, ROBOT, None, Ground(stiffness_ratio=1e4), segment_mass_ratio=3e-4)
+    record = json.loads(re.search(r"<!-- (.*) -->", xml).group(1))
+    assert record["leg"] == json.loads(json.dumps(leg.to_dict()))
+    assert record["ground"]["stiffness_ratio"] == 1e4 and record["segment_mass_ratio"] == pytest.approx(3e-4)
+    assert record["robot"] == ROBOT.si_record()

@@ -251,6 +251,7 @@ def to_mjcf(leg, robot: Robot, gait=None, ground: Ground | None = None, *,
     tiny = 1e-9 * d.mass * l0**2  # inertia of the body about its (locked) pitch axes
     lines = [
         f'<mujoco model={quoteattr("segslip " + d.kind + " leg")}>',
+        f'  <!-- {_provenance(leg, robot, gait, ground, d)} -->',
         '  <compiler angle="radian" autolimits="true"/>',
         # noslip: MuJoCo's soft friction lets a light foot creep by millimetres per stance,
         # which cost 0.3 % of the gait's energy per stride; the segslip foot is pinned
@@ -364,6 +365,19 @@ def to_mjcf(leg, robot: Robot, gait=None, ground: Ground | None = None, *,
         lines += _keyframe(d, gait, leg, angle)
     lines.append('</mujoco>')
     return "\n".join(lines) + "\n"
+
+
+def _provenance(leg, robot: Robot, gait, ground: Ground | None, d: MjcfDesign) -> str:
+    """What produced the model, as JSON for an XML comment (every result records its options)."""
+    import json
+
+    from .._version import __version__
+
+    record = {"segslip": __version__, "leg": leg.to_dict(), "ground": (ground or Ground()).to_dict(),
+              "robot": robot.si_record(), "segment_mass_ratio": d.segment_mass / d.mass,
+              "gait": None if gait is None else {"touchdown_angle_deg": gait.touchdown_angle_deg,
+                                                 "apex_height": gait.apex_height, "apex_speed": gait.apex_speed}}
+    return json.dumps(record, default=float).replace("--", "- -")  # "--" may not appear in a comment
 
 
 def _rod_inertia(mass: float, length: float, ex: float, ez: float) -> str:
