@@ -18,7 +18,7 @@ from ..model.units import Robot, design_in_si
 
 #: the foot's contact sphere, in leg lengths. The contact is at its bottom, so at a
 #: touchdown angle theta the foot lands ``radius (1 - cos theta)`` early and rolls by
-#: ``radius`` per radian of shank rotation: 2e-3 keeps both below 0.1 % of l0 at 30 deg.
+#: ``radius`` per radian of shank rotation: 2e-3 keeps both about 0.2 % of l0 or less.
 FOOT_RADIUS = 2e-3
 #: MuJoCo's constraint impedance of the foot's contact (solimp dmin = dmax). Measured
 #: (docs/simulator.md "The ground"): 0.99 ran every test design for 10 strides; 0.999,
@@ -27,14 +27,16 @@ FOOT_RADIUS = 2e-3
 CONTACT_IMPEDANCE = 0.99
 #: steps per contact time constant: MuJoCo asks for timeconst >= 2 timesteps
 STEPS_PER_CONTACT_TIME = 4
-#: Coulomb friction of the foot: the passive gait's foot is pinned, and the tangential
-#: over the normal ground force is tan(leg angle) <= 1.2 up to 50 deg; 2 never slips there.
-FOOT_FRICTION = 2.0
+#: Coulomb friction of the foot: segslip's foot is pinned. In the stance the tangential
+#: over the normal force is tan(leg angle), 1.2 at 50 deg, but the light foot's impact at
+#: touchdown needs more: at 2 the rotational knee's foot (landing at 53 deg) slid and the
+#: free hip let the leg kick forward off the floor; 5 holds it (docs/validation.md).
+FOOT_FRICTION = 5.0
 #: the hip servo's natural frequency in sqrt(g/l0): critically damped, it settles in
 #: about 5/30 of a time unit, a third of the shortest flight of the study's gaits.
 SERVO_FREQUENCY = 30.0
-#: steps per period of the fastest oscillation of the model (the ground, the segments on
-#: the leg spring, the servo); MuJoCo's semi-implicit Euler needs omega dt well below 1.
+#: steps per period of the fastest oscillation of the model (a segment ringing on the leg
+#: spring, or the servo); MuJoCo's semi-implicit Euler needs omega dt well below 1.
 STEPS_PER_PERIOD = 60
 #: MuJoCo's actuator group of the hip servo: ``simulate_mujoco`` disables the group
 #: in stance (``opt.disableactuator``), so that the stance stays passive.
