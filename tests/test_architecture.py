@@ -136,13 +136,15 @@ _DISTRIBUTIONS = {"PIL": "pillow", "tomli_w": "tomli-w", "lazy_loader": "lazy-lo
 
 def test_every_third_party_import_is_a_declared_dependency():
     """Route: each module's syntax tree (every ``import``, at any depth) against the
-    ``dependencies`` of ``pyproject.toml``, read with tomllib; the standard library by
-    ``sys.stdlib_module_names``."""
+    ``dependencies`` of ``pyproject.toml`` and its optional extras of one feature each
+    (``mujoco``; not ``test``, which the package never imports), read with tomllib; the
+    standard library by ``sys.stdlib_module_names``."""
     import re
     import tomllib
 
     project = tomllib.loads((PACKAGE_DIR.parents[1] / "pyproject.toml").read_text())["project"]
-    declared = {re.split(r"[<>=!~\[ ;]", d, maxsplit=1)[0].lower() for d in project["dependencies"]}
+    extras = [d for name, group in project.get("optional-dependencies", {}).items() if name != "test" for d in group]
+    declared = {re.split(r"[<>=!~\[ ;]", d, maxsplit=1)[0].lower() for d in [*project["dependencies"], *extras]}
     missing = set()
     for path in PACKAGE_DIR.rglob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
