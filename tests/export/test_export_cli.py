@@ -85,3 +85,33 @@ def test_mujoco_not_installed_names_the_extra(monkeypatch):
     assert "segslip[mujoco]" in message and "\n" not in message and "Traceback" not in message
     # exporting needs no MuJoCo
     assert runner.invoke(app, ["export", "--help"]).exit_code == 0
+
+
+def test_from_optimize_to_mujoco_in_two_commands(tmp_path):
+    """`segslip optimize SPEC --json` then `segslip export --spec SPEC --optimum OPT`: the
+    model of the optimum's design (the spec's leg with the optimum's axis values), at the
+    spec's gait, written as the library writes it."""
+    spec = tmp_path / "spec.toml"
+    spec.write_text('[leg]\nkind = "linear-knee"\n[robot]\nmass = 20.0\nleg_length = 0.5\nleg_stiffness = 7848.0\n'
+                    '[gait]\nspeed_mps = 3.5\nheight_m = 0.525\n[axes]\nknee_angle = [100.0, 110.0, 120.0]\n')
+    optimized = runner.invoke(app, ["optimize", str(spec), "--json"])
+    assert optimized.exit_code == 0, optimized.output
+    optimum = json.loads(optimized.output)
+    (tmp_path / "opt.json").write_text(optimized.output)
+    out = tmp_path / "robot.xml"
+    result = runner.invoke(app, ["export", "--spec", str(spec), "--optimum", str(tmp_path / "opt.json"),
+                                 "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    leg = build_leg({"leg": "linear-knee", "stiffness": ROBOT.relative_stiffness,
+                     "knee_angle": optimum["parameters"]["knee_angle"]})
+    gait = segslip.fixed_point(leg, speed=ROBOT.from_si(3.5, "speed"), height=0.525 / 0.5)
+    assert out.read_text() == to_mjcf(leg, ROBOT, gait)
+    # the optimum's gait, as optimize reported it in SI
+    assert gait.touchdown_angle_deg == pytest.approx(optimum["si"]["touchdown_angle_deg"], rel=1e-12)
+
+
+def test_spec_without_optimum_is_one_line():
+    result = runner.invoke(app, ["export", "--spec", "spec.toml", "--out", "robot.xml"])
+    assert result.exit_code == 2
+    assert result.output.strip() == ("segslip: error: --spec and --optimum go together: the optimised spec and its "
+                                     "`segslip optimize --json`")

@@ -13,11 +13,18 @@ import typer
 
 from ._given import with_options
 from ._group import EXIT_NO_FIXED_POINT, add_command
-from ._io import check_output_file, print_json, print_table
+from ._io import check_input_file, check_output_file, print_json, print_table
 from ._options import GAIT, GROUND, LEG, ROBOT, SI_GAIT, JsonOpt
 
 _DESIGN = (*LEG, *GROUND, *GAIT, "root", "root_near", *ROBOT, *SI_GAIT, "segment_mass_ratio")
 
+SpecOpt = Annotated[str | None, typer.Option("--spec", metavar="PATH",
+                                             help="The sweep spec (TOML) that `segslip optimize` optimised; with "
+                                                  "--optimum, the design instead of the design flags.",
+                                             show_default=False)]
+OptimumOpt = Annotated[str | None, typer.Option("--optimum", metavar="PATH",
+                                                help="The output of `segslip optimize SPEC --json` (a file), "
+                                                     "with --spec.", show_default=False)]
 ModelOut = Annotated[str, typer.Option("--out", "--output", "-o", metavar="PATH",
                                        help="File to write (.xml, MJCF). Default: robot.xml.", show_default=False)]
 VideoOut = Annotated[str | None, typer.Option("--video", metavar="PATH",
@@ -29,16 +36,52 @@ FigureOut = Annotated[str | None, typer.Option("--figure", metavar="PATH",
                                                     "(.png, .pdf, .svg).", show_default=False)]
 
 
-def _design(given):
-    """The leg, ground, robot and segslip's gait of the flags; no gait is exit 3 with its
-    status and reason (as ``fixedpoint``)."""
+def _optimum_design(spec_path: str, optimum_path: str, given):
+    """The leg, ground and robot of an optimum of ``segslip optimize SPEC --json``: the
+    spec's fixed values and kind with the optimum's parameters over them (as
+    ``segslip.sweep.optimum_in_si``), and the gait keywords at the spec's speed and height."""
+    import json
+
+    from ..model import build_ground, build_leg
+    from ..sweep import load_spec
+
+    typed = [name for name in given.values if name not in ("segment_mass_ratio", "mujoco_strides")]
+    if typed:
+        raise ValueError(f"--spec and --optimum give the design: drop {', '.join(given.typed.get(n, n) for n in typed)}")
+    spec = load_spec(check_input_file("--spec", spec_path))
+    try:
+        result = json.loads(check_input_file("--optimum", optimum_path).read_text())
+        parameters = {**result["grid_parameters"], **result["parameters"]}
+    except (ValueError, KeyError, TypeError) as error:
+        raise ValueError(f"--optimum {optimum_path!r}: not the JSON of `segslip optimize --json` ({error})") from None
+    unknown = sorted(set(parameters) - {axis.name for axis in spec.axes})
+    if unknown:
+        raise ValueError(f"--optimum {optimum_path!r}: its parameters {unknown} are not axes of --spec {spec_path!r}")
+    if spec.robot is None:
+        raise ValueError(f"--spec {spec_path!r} has no [robot]: the simulator model is in SI")
+    point = {**spec.fixed_values, **parameters}
+    values = {"leg": spec.kind, **{k: v for k, v in point.items() if v is not None}}
+    leg, ground = build_leg(values), build_ground(values)
+    return leg, ground, spec.robot, {"speed": point["speed"], "height": point["height"]}
+
+
+def _design(given, spec_path=None, optimum_path=None):
+    """The leg, ground, robot and segslip's gait of the flags, or of --spec and
+    --optimum; no gait is exit 3 with its status and reason (as ``fixedpoint``)."""
     from ..gaits import search_fixed_points
 
-    robot = given.robot()
-    if robot is None:
-        raise ValueError("--mass, --leg-length and --leg-stiffness are needed: the simulator model is in SI")
-    leg, ground = given.leg(), given.ground()
-    point = search_fixed_points(leg, ground=ground, **given.gait()).pick(given.get("root"), given.get("root_near"))
+    if (spec_path is None) != (optimum_path is None):
+        raise ValueError("--spec and --optimum go together: the optimised spec and its `segslip optimize --json`")
+    if spec_path is not None:
+        leg, ground, robot, gait = _optimum_design(spec_path, optimum_path, given)
+        point = search_fixed_points(leg, ground=ground, **gait).pick("smallest", None)
+    else:
+        robot = given.robot()
+        if robot is None:
+            raise ValueError("--mass, --leg-length and --leg-stiffness are needed: the simulator model is in SI")
+        leg, ground = given.leg(), given.ground()
+        point = search_fixed_points(leg, ground=ground, **given.gait()).pick(given.get("root"),
+                                                                             given.get("root_near"))
     if not point.ok:
         print_table({"status": point.status, "reason": f"the design has no gait to export: {point.reason}"})
         raise typer.Exit(EXIT_NO_FIXED_POINT)
@@ -49,11 +92,13 @@ def _design(given):
 def export_command(given, fmt: Annotated[str, typer.Option("--format", metavar="[mjcf]",
                                                            help="Model format: mjcf (MuJoCo). Default: mjcf.",
                                                            show_default=False)] = "mjcf",
-                   out: ModelOut = "robot.xml") -> None:
+                   spec: SpecOpt = None, optimum: OptimumOpt = None, out: ModelOut = "robot.xml") -> None:
     """The design as a planar MuJoCo model (MJCF, SI): body on slide joints rootx and
     rootz, hinge hip, the leg with its spring and damper, foot geom "foot", the ground as
     the foot's contact, the position servo hip_servo and the keyframe "apex" at segslip's
-    fixed point (docs/simulator.md). Exit 3 when the design has no gait.
+    fixed point (docs/simulator.md). The design is the flags, or an optimum:
+    --spec SPEC.toml --optimum OPT.json (the output of segslip optimize SPEC.toml --json).
+    Exit 3 when the design has no gait.
 
     \f
     Parameters
@@ -62,6 +107,8 @@ def export_command(given, fmt: Annotated[str, typer.Option("--format", metavar="
         The design: leg, ground, gait, robot, segment_mass_ratio.
     fmt : str
         The model format (mjcf).
+    spec, optimum : str, optional
+        An optimised spec and its ``segslip optimize --json`` output.
     out : str
         The file to write.
     """
@@ -70,7 +117,7 @@ def export_command(given, fmt: Annotated[str, typer.Option("--format", metavar="
     if fmt != "mjcf":
         raise ValueError(f"--format must be mjcf, got {fmt!r}")
     path = check_output_file("--out", out, (".xml",))
-    leg, ground, robot, point = _design(given)
+    leg, ground, robot, point = _design(given, spec, optimum)
     xml = to_mjcf(leg, robot, point, ground, segment_mass_ratio=given.get("segment_mass_ratio"))
     path.write_text(xml, encoding="utf-8")
     print_table({"wrote": str(path), "touchdown_angle_deg": point.touchdown_angle_deg,
@@ -87,18 +134,22 @@ def _require_mujoco():
 
 
 @with_options(*_DESIGN, "mujoco_strides")
-def mujoco_command(given, figure: FigureOut = None, video: VideoOut = None, as_json: JsonOpt = False) -> None:
+def mujoco_command(given, spec: SpecOpt = None, optimum: OptimumOpt = None, figure: FigureOut = None,
+                   video: VideoOut = None, as_json: JsonOpt = False) -> None:
     """The design run in MuJoCo from segslip's fixed point's apex, --strides strides, the
     hip servo holding the touchdown angle in flight and off in stance. Prints, stride by
     stride, MuJoCo's apex height and speed, stance time, peak ground force and energy lost,
     and segslip's fixed point beside them, labelled (docs/simulator.md). Needs the extra
-    segslip[mujoco]. Exit 3 when the design has no gait.
+    segslip[mujoco]. The design is the flags, or --spec with --optimum (as export).
+    Exit 3 when the design has no gait.
 
     \f
     Parameters
     ----------
     given : Given
         The design and --strides.
+    spec, optimum : str, optional
+        An optimised spec and its ``segslip optimize --json`` output.
     figure : str, optional
         A figure of the strides.
     video : str, optional
@@ -111,7 +162,7 @@ def mujoco_command(given, figure: FigureOut = None, video: VideoOut = None, as_j
     movie = None if video is None else check_output_file("--video", video, (".gif", ".png"))
     from ..export import simulate_mujoco
 
-    leg, ground, robot, point = _design(given)
+    leg, ground, robot, point = _design(given, spec, optimum)
     run = simulate_mujoco(leg, robot, point, ground, segment_mass_ratio=given.get("segment_mass_ratio"),
                           strides=given.get("mujoco_strides"))
     if path is not None:
