@@ -43,3 +43,7 @@ def test_mujocos_frames_show_the_robot(run, tmp_path):
     from PIL import Image
 
     assert Image.open(written[0]).n_frames == 2
+    # no video encoder for .png: numbered frames, each the frame rendered
+    pngs = write_video(frames, tmp_path / "run.png")
+    assert [p.name for p in pngs] == ["run_0000.png", "run_0001.png"]
+    assert np.array_equal(np.asarray(Image.open(pngs[1])), frames[1])

@@ -28,9 +28,10 @@ OptimumOpt = Annotated[str | None, typer.Option("--optimum", metavar="PATH",
 ModelOut = Annotated[str, typer.Option("--out", "--output", "-o", metavar="PATH",
                                        help="File to write (.xml, MJCF). Default: robot.xml.", show_default=False)]
 VideoOut = Annotated[str | None, typer.Option("--video", metavar="PATH",
-                                              help="Also write MuJoCo's offscreen rendering of the run: .gif, or "
-                                                   ".png for numbered frames (needs MUJOCO_GL=egl or osmesa "
-                                                   "without a display).", show_default=False)]
+                                              help="Also write MuJoCo's offscreen rendering of the run: .gif, .mp4 "
+                                                   "(with ffmpeg; numbered .png frames without it), or .png for "
+                                                   "numbered frames (needs MUJOCO_GL=egl or osmesa without a "
+                                                   "display).", show_default=False)]
 FigureOut = Annotated[str | None, typer.Option("--figure", metavar="PATH",
                                                help="Also draw MuJoCo's strides beside segslip's fixed point "
                                                     "(.png, .pdf, .svg).", show_default=False)]
@@ -159,7 +160,7 @@ def mujoco_command(given, spec: SpecOpt = None, optimum: OptimumOpt = None, figu
     """
     _require_mujoco()
     path = None if figure is None else check_output_file("--figure", figure, (".png", ".pdf", ".svg"))
-    movie = None if video is None else check_output_file("--video", video, (".gif", ".png"))
+    movie = None if video is None else check_output_file("--video", video, (".gif", ".mp4", ".png"))
     from ..export import simulate_mujoco
 
     leg, ground, robot, point = _design(given, spec, optimum)
@@ -176,7 +177,10 @@ def mujoco_command(given, spec: SpecOpt = None, optimum: OptimumOpt = None, figu
             frames = render_frames(run)
         except RuntimeError as error:
             raise ValueError(f"--video: {error}") from None
-        write_video(frames, movie)
+        written = write_video(frames, movie)
+        if written and written[0] != movie:
+            typer.echo(f"# --video: {len(written)} frames {written[0].name} ... (no video encoder for "
+                       f"{movie.suffix}: ffmpeg is not on the PATH)", err=True)
     if as_json:
         print_json(run.to_dict())
     else:

@@ -68,14 +68,18 @@ def render_frames(run: MujocoRun, *, width: int = 640, height: int = 360, every:
 
 
 def write_video(frames, path: str | Path, fps: float = 25.0) -> list[Path]:
-    """The frames as a GIF (Pillow), or, for any other suffix, as numbered PNG frames
-    next to ``path`` (``path``'s stem + ``_0000.png``, ...).
+    """The frames as a GIF (Pillow), an MP4 (ffmpeg, where it is on the PATH), or
+    otherwise as numbered PNG frames next to ``path`` (its stem + ``_0000.png``, ...): a
+    ``.mp4`` without ffmpeg is written as frames too.
 
     Returns
     -------
     list of Path
         The files written.
     """
+    import shutil
+    import subprocess
+
     from PIL import Image
 
     path = Path(path)
@@ -84,6 +88,14 @@ def write_video(frames, path: str | Path, fps: float = 25.0) -> list[Path]:
         return []
     if path.suffix.lower() == ".gif":
         images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
+        return [path]
+    ffmpeg = shutil.which("ffmpeg")
+    if path.suffix.lower() == ".mp4" and ffmpeg is not None:
+        height, width = frames[0].shape[:2]
+        command = [ffmpeg, "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s",
+                   f"{width}x{height}", "-r", f"{fps:g}", "-i", "-", "-pix_fmt", "yuv420p", "-vf",
+                   "pad=ceil(iw/2)*2:ceil(ih/2)*2", str(path)]
+        subprocess.run(command, input=b"".join(np.ascontiguousarray(f).tobytes() for f in frames), check=True)
         return [path]
     written = []
     for k, image in enumerate(images):
