@@ -83,3 +83,22 @@ def test_explore_maps_the_actuated_outputs_of_a_store(plane):
     shown = plane_from_dataset(data)
     for quantity, variable in (("actuated cost", "actuated_cost"), ("actuator peak", "actuator_peak")):
         np.testing.assert_array_equal(shown.values[quantity], data[variable].values.T)  # the same numbers
+
+
+def test_optimize_ranks_by_what_the_motors_pay():
+    """Route: the refined optimum under cost = "actuated" is a design whose reported cost
+    is ``segslip.actuated_gait``'s actuated_cost there (the same solve), and no grid cell
+    has a lower actuated cost under the objective cost_of_locomotion."""
+    from segslip.sweep import optimize
+
+    spec = SweepSpec.create("linear-knee", axes={"segment_ratio": [0.8, 1.0, 1.25], "knee_angle": [100.0, 115.0]},
+                            options={"cost": "actuated", "actuator": "leg_thrust"})
+    found = optimize(spec, "cost_of_locomotion", workers=1)
+    leg = segslip.LinearKneeLeg(20.0, found.parameters["segment_ratio"], found.parameters["knee_angle"],
+                                damping_ratio=0.1)
+    gait = segslip.actuated_gait(leg, actuator="leg_thrust")
+    # the same compiled solve from the same passive start: equal to rounding of the store
+    assert found.cost_of_locomotion == pytest.approx(gait.actuated_cost, rel=1e-9)
+    assert found.options["cost"] == "actuated"
+    grid = run_sweep(spec, None, workers=1).dataset
+    assert found.cost_of_locomotion <= float(np.nanmin(grid["actuated_cost"].values)) + 1e-12
