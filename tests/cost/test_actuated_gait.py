@@ -168,7 +168,8 @@ def test_the_command_prints_the_gait_and_refuses_bad_input():
     assert data["actuated_cost"] == pytest.approx(api.actuated_cost, rel=1e-12)  # the same call
     for args, message in ((["--actuator", "knee"], "--actuator must be one of"),
                           (["--regeneration-efficiency", "2"], "regeneration_efficiency must be in [0, 1]"),
-                          (["--thrust-time", "0"], "--thrust-time")):
+                          (["--thrust-time", "0"], "--thrust-time"),
+                          (["--ground-damping-ratio", "0"], "--ground-damping-ratio")):
         bad = runner.invoke(app, ["actuated", *args])
         assert bad.exit_code == 2 and message in bad.stderr and "Traceback" not in bad.output
 

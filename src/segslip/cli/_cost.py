@@ -143,6 +143,7 @@ def check_passive_command(
     if not names:
         raise ValueError(f"--actuators must name at least one of {', '.join(ACTUATORS)}, got {actuators!r}")
     chosen = [settings.check("actuator", name, "--actuators") for name in names]
+    _need_ground_damper(given)
     damping_ratios = number_list("--zetas", zetas, "damping_ratio", limit="zetas")
     ground_stiffness_ratios = number_list("--ground-stiffness-ratios", ground_ratios, "ground_stiffness_ratio")
     leg = given.leg()  # validates every leg option; the table rebuilds it at each damping ratio
@@ -166,6 +167,15 @@ def check_passive_command(
         typer.echo(json.dumps(data, indent=2))
         return
     _print_rows(rows, leg, given, speed, height, robot)
+
+
+def _need_ground_damper(given) -> None:
+    """Refuse a ground without damper by the flag typed: the actuated gait's massless
+    junction of leg and ground needs one (docs/model.md "Actuated gait")."""
+    if not given.get("ground_damping_ratio") > 0.0:
+        named = given.typed.get("ground_damping_ratio", "--ground-damping-ratio")
+        raise ValueError(f"{named} must be > 0 for the actuated gait (the massless junction of leg and ground needs "
+                         f"a ground damper), got {given.get('ground_damping_ratio'):g}")
 
 
 def actuated_report(gait) -> dict:
@@ -217,6 +227,7 @@ def actuated_command(given, as_json: JsonOpt = False) -> None:
     """
     from ..cost import actuated_gait
 
+    _need_ground_damper(given)
     gait = actuated_gait(given.leg(), given.model_value("speed"), given.model_value("height"),
                          given.get("actuator"), given.ground(), given.get("regeneration_efficiency"),
                          given.get("thrust_time"), robot=given.robot())
