@@ -115,3 +115,23 @@ def test_spec_without_optimum_is_one_line():
     assert result.exit_code == 2
     assert result.output.strip() == ("segslip: error: --spec and --optimum go together: the optimised spec and its "
                                      "`segslip optimize --json`")
+
+
+def test_export_takes_a_design_pinned_in_explore(tmp_path):
+    """Independent route: the explorer's design download (``design_toml`` of a solved
+    design) exported with the robot flags is the model the library writes for that leg
+    and gait; a robot of another r, or none, is one line naming --design."""
+    from segslip.explore._design import DesignControls, design_toml, solve_design
+
+    design = tmp_path / "design.toml"
+    design.write_text(design_toml(solve_design(DesignControls(), 0.956, 105.9)))
+    out = tmp_path / "pinned.xml"
+    result = runner.invoke(app, ["export", "--design", str(design), *ROBOT_FLAGS, "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    leg = segslip.LinearKneeLeg(20.0, 0.956, 105.9, attachment=(0.3, 0.6), damping_ratio=0.1)
+    gait = segslip.fixed_point(leg, speed=1.6, height=1.05)
+    assert out.read_text() == to_mjcf(leg, ROBOT, gait, Ground())
+    for flags, message in ((["--mass", "20", "--leg-length", "0.5", "--leg-stiffness", "5000"], "give a robot of"),
+                           ([], "has no [robot]"), ([*ROBOT_FLAGS, "--knee-angle", "100"], "--design gives the design")):
+        bad = runner.invoke(app, ["export", "--design", str(design), *flags, "--out", str(tmp_path / "x.xml")])
+        assert bad.exit_code == 2 and message in bad.stderr and "Traceback" not in bad.output

@@ -25,6 +25,11 @@ SpecOpt = Annotated[str | None, typer.Option("--spec", metavar="PATH",
 OptimumOpt = Annotated[str | None, typer.Option("--optimum", metavar="PATH",
                                                 help="The output of `segslip optimize SPEC --json` (a file), "
                                                      "with --spec.", show_default=False)]
+DesignOpt = Annotated[str | None, typer.Option("--design", metavar="PATH",
+                                               help="A design downloaded from segslip explore (its design.toml), "
+                                                    "or any spec without axes: the design instead of the design "
+                                                    "flags; the robot is its [robot], or --mass --leg-length "
+                                                    "--leg-stiffness.", show_default=False)]
 ModelOut = Annotated[str, typer.Option("--out", "--output", "-o", metavar="PATH",
                                        help="File to write (.xml, MJCF). Default: robot.xml.", show_default=False)]
 VideoOut = Annotated[str | None, typer.Option("--video", metavar="PATH",
@@ -66,14 +71,46 @@ def _optimum_design(spec_path: str, optimum_path: str, given):
     return leg, ground, spec.robot, {"speed": point["speed"], "height": point["height"]}
 
 
-def _design(given, spec_path=None, optimum_path=None):
-    """The leg, ground, robot and segslip's gait of the flags, or of --spec and
-    --optimum; no gait is exit 3 with its status and reason (as ``fixedpoint``)."""
+def _file_design(design_path: str, given):
+    """The leg, ground, robot and gait of a design file (``segslip explore``'s design.toml:
+    a spec without axes), the robot from its [robot] or the robot flags, whose r must be
+    the design's."""
+    import math
+
+    from ..model import build_ground, build_leg
+    from ..sweep import load_spec
+
+    typed = [name for name in given.values if name not in ("segment_mass_ratio", "mujoco_strides", *ROBOT)]
+    if typed:
+        raise ValueError(f"--design gives the design: drop {', '.join(given.typed.get(n, n) for n in typed)}")
+    spec = load_spec(check_input_file("--design", design_path))
+    if spec.axes and spec.shape != ():
+        raise ValueError(f"--design {design_path!r} sweeps {', '.join(spec.axis_names)}: give one design (the "
+                         "design.toml of segslip explore), or --spec with --optimum for an optimised sweep")
+    robot = spec.robot if spec.robot is not None else given.robot()
+    if robot is None:
+        raise ValueError(f"--design {design_path!r} has no [robot]: give --mass, --leg-length and --leg-stiffness "
+                         "(the simulator model is in SI)")
+    values = {"leg": spec.kind, **{k: v for k, v in spec.fixed_values.items() if v is not None}}
+    if spec.robot is None and not math.isclose(robot.relative_stiffness, values["stiffness"], rel_tol=1e-9):
+        raise ValueError(f"--design {design_path!r} has stiffness r = {values['stiffness']:g}, but the robot flags "
+                         f"give r = k l0 / (m g) = {robot.relative_stiffness:.6g}: give a robot of that r")
+    return build_leg(values), build_ground(values), robot, {"speed": values["speed"], "height": values["height"]}
+
+
+def _design(given, spec_path=None, optimum_path=None, design_path=None):
+    """The leg, ground, robot and segslip's gait of the flags, of --spec and --optimum, or
+    of --design; no gait is exit 3 with its status and reason (as ``fixedpoint``)."""
     from ..gaits import search_fixed_points
 
     if (spec_path is None) != (optimum_path is None):
         raise ValueError("--spec and --optimum go together: the optimised spec and its `segslip optimize --json`")
-    if spec_path is not None:
+    if design_path is not None and spec_path is not None:
+        raise ValueError("give --design, or --spec with --optimum, not both")
+    if design_path is not None:
+        leg, ground, robot, gait = _file_design(design_path, given)
+        point = search_fixed_points(leg, ground=ground, **gait).pick("smallest", None)
+    elif spec_path is not None:
         leg, ground, robot, gait = _optimum_design(spec_path, optimum_path, given)
         point = search_fixed_points(leg, ground=ground, **gait).pick("smallest", None)
     else:
@@ -93,12 +130,14 @@ def _design(given, spec_path=None, optimum_path=None):
 def export_command(given, fmt: Annotated[str, typer.Option("--format", metavar="[mjcf]",
                                                            help="Model format: mjcf (MuJoCo). Default: mjcf.",
                                                            show_default=False)] = "mjcf",
-                   spec: SpecOpt = None, optimum: OptimumOpt = None, out: ModelOut = "robot.xml") -> None:
+                   spec: SpecOpt = None, optimum: OptimumOpt = None, design: DesignOpt = None,
+                   out: ModelOut = "robot.xml") -> None:
     """The design as a planar MuJoCo model (MJCF, SI): body on slide joints rootx and
     rootz, hinge hip, the leg with its spring and damper, foot geom "foot", the ground as
     the foot's contact, the position servo hip_servo and the keyframe "apex" at segslip's
     fixed point (docs/simulator.md). The design is the flags, or an optimum:
-    --spec SPEC.toml --optimum OPT.json (the output of segslip optimize SPEC.toml --json).
+    --spec SPEC.toml --optimum OPT.json (the output of segslip optimize SPEC.toml --json),
+    or a design pinned in segslip explore: --design design.toml (its download).
     Exit 3 when the design has no gait.
 
     \f
@@ -110,6 +149,8 @@ def export_command(given, fmt: Annotated[str, typer.Option("--format", metavar="
         The model format (mjcf).
     spec, optimum : str, optional
         An optimised spec and its ``segslip optimize --json`` output.
+    design : str, optional
+        A design file (``segslip explore``'s design.toml).
     out : str
         The file to write.
     """
@@ -118,7 +159,7 @@ def export_command(given, fmt: Annotated[str, typer.Option("--format", metavar="
     if fmt != "mjcf":
         raise ValueError(f"--format must be mjcf, got {fmt!r}")
     path = check_output_file("--out", out, (".xml",))
-    leg, ground, robot, point = _design(given, spec, optimum)
+    leg, ground, robot, point = _design(given, spec, optimum, design)
     xml = to_mjcf(leg, robot, point, ground, segment_mass_ratio=given.get("segment_mass_ratio"))
     path.write_text(xml, encoding="utf-8")
     print_table({"wrote": str(path), "touchdown_angle_deg": point.touchdown_angle_deg,
@@ -135,13 +176,14 @@ def _require_mujoco():
 
 
 @with_options(*_DESIGN, "mujoco_strides")
-def mujoco_command(given, spec: SpecOpt = None, optimum: OptimumOpt = None, figure: FigureOut = None,
-                   video: VideoOut = None, as_json: JsonOpt = False) -> None:
+def mujoco_command(given, spec: SpecOpt = None, optimum: OptimumOpt = None, design: DesignOpt = None,
+                   figure: FigureOut = None, video: VideoOut = None, as_json: JsonOpt = False) -> None:
     """The design run in MuJoCo from segslip's fixed point's apex, --strides strides, the
     hip servo holding the touchdown angle in flight and off in stance. Prints, stride by
     stride, MuJoCo's apex height and speed, stance time, peak ground force and energy lost,
     and segslip's fixed point beside them, labelled (docs/simulator.md). Needs the extra
-    segslip[mujoco]. The design is the flags, or --spec with --optimum (as export).
+    segslip[mujoco]. The design is the flags, --spec with --optimum, or --design (as
+    export).
     Exit 3 when the design has no gait.
 
     \f
@@ -151,6 +193,8 @@ def mujoco_command(given, spec: SpecOpt = None, optimum: OptimumOpt = None, figu
         The design and --strides.
     spec, optimum : str, optional
         An optimised spec and its ``segslip optimize --json`` output.
+    design : str, optional
+        A design file (``segslip explore``'s design.toml).
     figure : str, optional
         A figure of the strides.
     video : str, optional
@@ -163,7 +207,7 @@ def mujoco_command(given, spec: SpecOpt = None, optimum: OptimumOpt = None, figu
     movie = None if video is None else check_output_file("--video", video, (".gif", ".mp4", ".png"))
     from ..export import simulate_mujoco
 
-    leg, ground, robot, point = _design(given, spec, optimum)
+    leg, ground, robot, point = _design(given, spec, optimum, design)
     run = simulate_mujoco(leg, robot, point, ground, segment_mass_ratio=given.get("segment_mass_ratio"),
                           strides=given.get("mujoco_strides"))
     if path is not None:
