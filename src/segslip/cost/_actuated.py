@@ -18,7 +18,6 @@ import numpy as np
 
 from .._core import actuated as ac
 from .._core import actuated_gait as ag
-from .._core import actuated_stance as ast
 from .._core import legforce as core
 from .._core import stance as st
 from ..model import Ground, Status, StatusRecord

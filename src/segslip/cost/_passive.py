@@ -124,7 +124,7 @@ def passive_check(leg, speed: float = 1.6, height: float = 1.05, ground: Ground 
     options = {"leg": leg.to_dict(), "ground": ground.to_dict(), "actuator": actuator,
                "thrust_time": settings.check("thrust_time", thrust_time),
                "integrator": f"{_INTEGRATOR_NAMES[route]} rtol={ACTUATED_RTOL:g} atol={ACTUATED_ATOL:g}"}
-    _actuated_parameters(leg, ground)  # validates the ground damper
+    p = _actuated_parameters(leg, ground)  # validates the ground damper
     passive = passive_gait if passive_gait is not None else find_fixed_point(leg, speed, height, ground)
     if passive is None or not _gait_ok(passive):
         return PassiveCheck(Status.NO_FIXED_POINT.value, "no passive fixed point at this apex", actuator, None, None,
@@ -149,7 +149,7 @@ def passive_check(leg, speed: float = 1.6, height: float = 1.05, ground: Ground 
                             gait.magnitude, gait.residual, gait.to_dict(), inputs, options)
     # the reference route, from the same first guess as actuated_gait's
     chosen = ACTUATORS[actuator]
-    guess = chosen.first_guess(float(record.total_loss), math.radians(passive_angle), passive, leg._p)
+    guess = chosen.first_guess(float(record.total_loss), math.radians(passive_angle), passive, p)
     found = periodic_actuated_gait(leg, speed, height, ground, (passive_angle, guess), "radau", actuator,
                                    thrust_time)
     if found is None or found[3] > tolerance:

@@ -70,6 +70,8 @@ def straight_baseline(gait: dict) -> dict:
     ----------
     gait : dict
         Flat gait, leg and ground values (``paper.DEFAULT_GAIT``).
+    passive : FixedPoint, optional
+        The passive gait of this leg at this apex, if the caller has solved it.
 
     Returns
     -------
@@ -84,7 +86,7 @@ def straight_baseline(gait: dict) -> dict:
             "eigenvalue": point.eigenvalue if point.ok else None}
 
 
-def passive_error(kind: str, leg_values: dict, gait: dict) -> dict:
+def passive_error(kind: str, leg_values: dict, gait: dict, passive=None) -> dict:
     """The passive estimate e* against the actuated lossy gait at the same apex
     (``segslip.cost.passive_check``) for one design.
 
@@ -107,7 +109,8 @@ def passive_error(kind: str, leg_values: dict, gait: dict) -> dict:
     leg = build_leg({"leg": kind, "stiffness": gait["stiffness"], "damping_ratio": gait["damping_ratio"],
                      **leg_values})
     ground = build_ground(gait)
-    passive = fixed_point(leg, speed=gait["speed"], height=gait["height"], ground=ground)
+    if passive is None:
+        passive = fixed_point(leg, speed=gait["speed"], height=gait["height"], ground=ground)
     checks = {name: passive_check(leg, speed=gait["speed"], height=gait["height"], ground=ground, actuator=name,
                                   passive_gait=passive if passive.ok else None) for name in ACTUATORS}
     check = checks[options.SETTINGS["actuator"].default]
@@ -308,7 +311,7 @@ def _passive_cell(spec: SweepSpec, index: tuple, gait: dict) -> dict:
     point = fixed_point(leg, speed=gait["speed"], height=gait["height"], ground=build_ground(gait))
     opts = spec.option_values
     omega = mobility_of(leg, point, omega_at=opts["omega_at"], omega_units=opts["omega_units"]) if point.ok else None
-    check = passive_error(spec.kind, {**values, **where}, gait)
+    check = passive_error(spec.kind, {**values, **where}, gait, point)  # the gait solved above, not again
     return {"index": list(index), **where, "status": check["status"], "gait_status": point.status,
             "passive_cost": check["passive_cost"], "actuated_cost": check["actuated_cost"],
             "relative_error": check["relative_error"], "mobility": omega,
