@@ -108,11 +108,13 @@ def test_cli_optimize_constraint_and_its_errors(tmp_path, steps):
 
 
 def test_spec_keys_name_themselves():
-    with pytest.raises(ValueError, match=r"\[options\] min_step_down must be in \[0, 5\], got -1"):
-        SweepSpec.from_dict({"options": {"min_step_down": -1}})
-    with pytest.raises(ValueError, match=r"\[options\] min_step_down_m is in metres and needs the robot"):
-        SweepSpec.from_dict({"options": {"min_step_down_m": 0.01}})
+    with pytest.raises(ValueError, match=r"\[constraints\] min_step_down must be in \[0, 5\], got -1"):
+        SweepSpec.from_dict({"constraints": {"min_step_down": -1}})
+    with pytest.raises(ValueError, match=r"\[constraints\] min_step_down_m is in SI and needs the robot"):
+        SweepSpec.from_dict({"constraints": {"min_step_down_m": 0.01}})
     with pytest.raises(ValueError, match="not both"):
-        SweepSpec.from_dict({"robot": ROBOT, "options": {"min_step_down": 0.01, "min_step_down_m": 0.01}})
-    spec = SweepSpec.from_dict({"robot": ROBOT, "options": {"min_step_down_m": 0.01}})
+        SweepSpec.from_dict({"robot": ROBOT, "constraints": {"min_step_down": 0.01, "min_step_down_m": 0.01}})
+    with pytest.raises(ValueError, match=r"^\[options\] min_step_down is a constraint: give it in \[constraints\]$"):
+        SweepSpec.from_dict({"options": {"min_step_down": 0.01}})
+    spec = SweepSpec.from_dict({"robot": ROBOT, "constraints": {"min_step_down_m": 0.01}})
     assert math.isclose(segslip.sweep.step_threshold(spec), 0.02, rel_tol=1e-15)  # 0.01 m / 0.5 m, one division

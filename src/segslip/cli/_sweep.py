@@ -12,6 +12,7 @@ import typer
 from ._given import command_again, with_options
 from ._group import EXIT_NOTHING_ADMISSIBLE, add_command
 from ._io import check_input_file, check_output_folder, print_json, print_table
+from ..model.options import SETTINGS
 from ._options import ROBOT, SI_GAIT, JsonOpt
 
 _OBJECTIVES = ("performance_index", "cost_of_locomotion")
@@ -74,37 +75,35 @@ def _optimum_in_si(spec, result) -> dict:
 
 #: the spec options a command line may set over the spec's ``[options]``
 _ACTUATOR = ("actuator", "regeneration_efficiency", "thrust_time")
-_SWEEP_OPTIONS = ("require_stable", "stability_margin", "min_step_down", "min_step_down_m", "cost", "stable_window",
-                  "internal_loads", "robustness", "robustness_heights", "robustness_angles", "actuated", *_ACTUATOR)
-_OPTIMIZE_OPTIONS = ("require_stable", "stability_margin", "min_step_down", "min_step_down_m", "cost", *_ACTUATOR)
+#: the constraints (segslip.sweep.CONSTRAINTS), each a flag over the spec's [constraints]
+CONSTRAINT_FLAGS = tuple(name for name, setting in SETTINGS.items() if setting.group == "constraints")
+_SWEEP_OPTIONS = ("require_stable", "stability_margin", "cost", "stable_window", "internal_loads", "robustness",
+                  "robustness_heights", "robustness_angles", "actuated", *_ACTUATOR, *CONSTRAINT_FLAGS)
+_OPTIMIZE_OPTIONS = ("require_stable", "stability_margin", "cost", *_ACTUATOR, *CONSTRAINT_FLAGS)
 
 
 def _with_command_options(spec, given):
     """The spec with the spec options typed on the command line (``--require-stable``,
     ``--stability-margin``, ``--stable-window``, ``--internal-loads``, ``--robustness``,
     ``--robustness-heights``, ``--robustness-angles``) over its ``[options]``."""
-    chosen = {name: given.values[name] for name in _SWEEP_OPTIONS if name in given.values}
-    if not chosen:
+    from ..sweep._constraints import with_constraints
+
+    limits = {name: given.values[name] for name in CONSTRAINT_FLAGS if name in given.values}
+    chosen = {name: given.values[name] for name in _SWEEP_OPTIONS if name in given.values and name not in limits}
+    if not chosen and not limits:
         return spec
     merged = {**spec.option_values, **chosen}
     if merged["stability_margin"] > 0.0 and not merged["require_stable"]:
         named = given.typed.get("stability_margin", "[options] stability_margin")
         raise ValueError(f"{named} {merged['stability_margin']:g} applies only with --require-stable (or [options] "
                          "require_stable = true): give both")
-    steps = [name for name in ("min_step_down", "min_step_down_m") if name in chosen]
-    if len(steps) == 2:
-        raise ValueError(f"give {given.typed['min_step_down']} [l0] or {given.typed['min_step_down_m']} [m], not both")
-    if steps:  # the command line's minimum replaces the spec's, in either unit
-        other = "min_step_down_m" if steps[0] == "min_step_down" else "min_step_down"
-        chosen[other] = None
-        if steps[0] == "min_step_down_m" and spec.robot is None:
-            raise ValueError(f"{given.typed['min_step_down_m']} is in metres and needs the robot (--mass "
-                             "--leg-length --leg-stiffness, or the spec's [robot]): give it, or --min-step-down")
     for name in ("robustness_heights", "robustness_angles"):
-        if name in chosen and not merged["robustness"]:
+        if name in chosen and not merged["robustness"] and "min_viability_measure" not in {**merged, **limits}:
             raise ValueError(f"{given.typed[name]} {chosen[name]} applies only with --robustness (or [options] "
                              "robustness = true): give both")
-    return spec.replace(options=chosen)
+    spec = spec.replace(options=chosen) if chosen else spec
+    # a limit typed in one unit replaces the spec's in the other (segslip.sweep.with_constraints)
+    return with_constraints(spec, limits, given.typed)
 
 
 def _refuse_early(spec, out, resume: bool, overwrite: bool, chunk_size: int) -> None:
@@ -222,7 +221,7 @@ def optimize_command(
 
     ``segslip optimize spec.toml --require-stable --stability-margin 0.02``
     """
-    from ..sweep import optimize, step_threshold
+    from ..sweep import optimize
 
     if objective not in _OBJECTIVES:
         raise ValueError(f"--objective must be one of {', '.join(_OBJECTIVES)}, got {objective!r}")
@@ -249,14 +248,19 @@ def optimize_command(
                   "require_stable": str(result.options["require_stable"]),
                   "stability_margin": result.options["stability_margin"],
                   "excluded cells (not stable enough)": result.excluded_cells})
-    if result.max_step_down is not None:  # under min_step_down: the constraint and the optimum's step
-        threshold = step_threshold(spec)
-        shown.update({"min_step_down": threshold, "max_step_down": result.max_step_down})
-        if spec.robot is not None:
-            shown.update({"min_step_down_m": spec.robot.to_si(threshold, "length"),
-                          "max_step_down_m": spec.robot.to_si(result.max_step_down, "length")})
-        shown["excluded cells (not stable enough or below min_step_down)"] = shown.pop(
-            "excluded cells (not stable enough)")
+    for entry in result.constraints:  # each limit at the optimum: its value, slack and whether it binds
+        state = "active" if entry["active"] else "inactive"
+        shown[f"constraint {entry['setting']} {'<=' if entry['side'] == 'upper' else '>='} {entry['limit']:g}"] = (
+            f"{entry['quantity']} {entry['value']:.6g}, slack {entry['slack']:.3g}, {state}")
+        if entry["without_it"] is not None:
+            other = entry["without_it"]
+            shown[f"without {entry['setting']}"] = (
+                f"best cell {', '.join(f'{k}={v:g}' for k, v in other['parameters'].items())}: "
+                f"cost {other['cost']:.6g}, {entry['quantity']} {other[entry['quantity']]:.6g}")
+    if result.constraints:
+        shown["excluded cells (by require_stable or a constraint)"] = shown.pop("excluded cells (not stable enough)")
+    shown.update({f"optimum {name}": value for name, value in result.quantities.items()
+                  if not name.endswith("_si") and name not in ("cost_of_locomotion", "mobility")})
     shown.update({f"best cell {k}": v for k, v in result.grid_parameters.items()})
     shown.update({"best cell value": result.grid_value, "grid fixed points": result.grid_points,
                   "optimizer fixed points": result.fixed_points,

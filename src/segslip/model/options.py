@@ -45,8 +45,9 @@ ACTUATORS = ("hip_torque", "leg_thrust", "rest_length")
 
 #: ``outputs``: optional sweep outputs (TOML ``[options]`` of a sweep spec, like ``index``)
 #: ``actuator``: the actuated gait's settings (also in ``[options]``)
+#: ``constraints``: limits a design must meet to be ranked (TOML ``[constraints]``)
 #: ``simulator``: settings of the exported simulator model only (``segslip.export``)
-GROUPS = ("leg", "gait", "ground", "index", "outputs", "actuator", "robot", "simulator")
+GROUPS = ("leg", "gait", "ground", "index", "outputs", "actuator", "constraints", "robot", "simulator")
 
 
 @dataclass(frozen=True)
@@ -287,13 +288,36 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
             "(its outputs are then stored too).", kind="choice", choices=COSTS),
     Setting("stability_margin", 0.0, "index", "Margin of require_stable: a design counts when |eigenvalue| <= "
             "1 - margin (|eigenvalue| < 1 at margin 0).", low=0.0, high=1.0, low_open=False),
-    # ---- robustness in design (docs/model.md "Robustness in design"): a constraint, not a
-    # weight in eq. 19, so the index keeps its meaning and a designer's minimum is a minimum
-    Setting("min_step_down", None, "index", "Rank only designs whose gait survives a step down of at least this "
-            "for 50 strides, open loop (max_step_down >= min_step_down): the index, the best cell and the "
-            "optimiser skip the others.", unit="l0", low=0.0, high=5.0, low_open=False, high_open=False),
-    Setting("min_step_down_m", None, "index", "min_step_down in metres (needs the robot; divided by its leg "
-            "length).", unit="m", low=0.0, low_open=False),
+    # ---- constraints in design (docs/model.md "Constraints in design"): limits, not weights
+    # in eq. 19, so the index keeps its meaning and a designer's limit is a limit. Each is
+    # given dimensionless or in SI (the _nm, _n, _w, _m twin: needs the robot), not both; a
+    # design beyond one is excluded as an unstable one is under require_stable
+    # (segslip.sweep.CONSTRAINTS says which output each limits and which option adds it)
+    Setting("max_knee_torque", None, "constraints", "Admit only designs whose peak knee torque over the stance "
+            "(from the internal loads) is at most this.", unit="m g l0", low=0.0),
+    Setting("max_knee_torque_nm", None, "constraints", "max_knee_torque in N m (needs the robot).", unit="N m",
+            low=0.0),
+    Setting("max_leg_force", None, "constraints", "Admit only designs whose peak leg force over the stance is at "
+            "most this.", unit="m g", low=0.0),
+    Setting("max_leg_force_n", None, "constraints", "max_leg_force in N (needs the robot).", unit="N", low=0.0),
+    Setting("max_mean_power", None, "constraints", "Admit only designs whose mean power lost (leg and ground "
+            "losses per stride over the stride time: what an actuator must supply on average) is at most this.",
+            unit="m g sqrt(g l0)", low=0.0),
+    Setting("max_mean_power_w", None, "constraints", "max_mean_power in W (needs the robot).", unit="W", low=0.0),
+    Setting("min_step_down", None, "constraints", "Admit only designs whose gait survives a step down of at least "
+            "this for 50 strides, open loop (max_step_down >= min_step_down).", unit="l0", low=0.0, high=5.0,
+            low_open=False, high_open=False),
+    Setting("min_step_down_m", None, "constraints", "min_step_down in metres (needs the robot).", unit="m",
+            low=0.0, low_open=False),
+    Setting("min_viability_measure", None, "constraints", "Admit only designs whose viability measure (the share "
+            "of touchdown angles keeping the gait's apex viable) is at least this.", low=0.0, high=1.0,
+            low_open=False, high_open=False),
+    Setting("max_actuated_cost", None, "constraints", "Admit only designs whose actuated cost (the actuator's "
+            "positive work per distance, under the actuator settings) is at most this.", low=0.0),
+    Setting("max_actuator_power", None, "constraints", "Admit only designs whose actuated gait's peak actuator "
+            "power is at most this.", unit="m g sqrt(g l0)", low=0.0),
+    Setting("max_actuator_power_w", None, "constraints", "max_actuator_power in W (needs the robot).", unit="W",
+            low=0.0),
     # ---- optional sweep outputs (segslip.sweep.OPTIONAL_OUTPUTS says which setting adds which output)
     Setting("stable_window", False, "outputs", "Also store stable_window_deg, the width of the self-stable "
             "touchdown-angle window at the gait's energy (a scan of touchdown angles per design).", kind="bool"),

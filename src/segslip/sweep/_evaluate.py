@@ -28,7 +28,8 @@ from ..stride_map import DEFAULT_TOLERANCES, OK_FIELDS, REACHED_FIELDS, core_par
 from ._outputs import ACTUATED_OUTPUTS, OPTIONAL_OUTPUTS, OUTPUTS, SI_OUTPUTS, dataset_attributes, fill_value
 from ._robust import ROBUSTNESS_OUTPUTS, robustness_outputs
 from ._si import si_outputs
-from ._spec import BOUNDARY_STEPS, OUTPUT_SETTINGS, SCAN_POINTS, WINDOW_SCAN, SweepSpec, step_threshold
+from ._constraints import limits, meets_all, require_outputs
+from ._spec import BOUNDARY_STEPS, OUTPUT_SETTINGS, SCAN_POINTS, WINDOW_SCAN, SweepSpec
 
 # the stored outputs read from one core slot each (``segslip._core.layouts.STRIDE_OUTPUTS``),
 # in slot order: those of the stride's fields a sweep stores (``OUTPUTS``), but the gait's
@@ -204,44 +205,46 @@ def compute_block(spec: SweepSpec, slices: Sequence[slice]) -> dict[str, np.ndar
     return {name: values.reshape(block_shape) for name, values in data.items()}
 
 
-def admissible(spec: SweepSpec, eigenvalue, max_step_down=None) -> np.ndarray:
+def admissible(spec: SweepSpec, arrays: Mapping[str, Any]) -> np.ndarray:
     """Which designs the spec lets the index, the best cell and the optimiser consider
-    (docs/model.md "Stability in design", "Robustness in design"): every design (a failed
+    (docs/model.md "Stability in design", "Constraints in design"): every design (a failed
     one is left out by its NaN objective); with ``require_stable`` only the self-stable
     ones, |eigenvalue| <= 1 - stability_margin (|eigenvalue| < 1 at margin 0); with
-    ``min_step_down`` (or ``min_step_down_m``) only those whose ``max_step_down`` reaches
-    it. Under a requirement a design without the number it needs is not admissible, and
-    at margin 0 one on the edge (|eigenvalue| = 1) is not either.
+    constraints (``segslip.sweep.CONSTRAINTS``: ``max_knee_torque``, ``min_step_down``,
+    ...) only those within every limit. Under a requirement a design without the number
+    it needs is not admissible, and at margin 0 one on the edge (|eigenvalue| = 1) is not
+    either.
 
     Parameters
     ----------
     spec : SweepSpec
-    eigenvalue : array_like or None
-        The energy-level eigenvalue per design (NaN where no gait); needed with
-        ``require_stable``.
-    max_step_down : array_like, optional
-        The largest step down per design [l0] (NaN where no gait); needed with ``min_step_down``.
+    arrays : mapping
+        The designs' outputs (a dataset, or output name -> array): ``eigenvalue`` with
+        ``require_stable``, and what each constraint's quantity is computed from.
 
     Returns
     -------
     numpy.ndarray of bool
+
+    Raises
+    ------
+    ValueError
+        An output a requirement needs is missing: the message names the sweep option
+        that stores it.
     """
     opts = spec.option_values
-    threshold = step_threshold(spec)
-    if opts["require_stable"] and eigenvalue is None:
+    names = set(arrays.keys())
+    if opts["require_stable"] and "eigenvalue" not in names:
         raise ValueError("require_stable needs the eigenvalue of every design")
-    if threshold is not None and max_step_down is None:
-        raise ValueError("min_step_down needs the max_step_down of every design")
-    shape = np.shape(eigenvalue if eigenvalue is not None else max_step_down)
+    require_outputs(spec, names)
+    shape = np.shape(np.asarray(getattr(arrays["status"], "values", arrays["status"])))
     keep = np.ones(shape, dtype=bool)
-    with np.errstate(invalid="ignore"):
-        if opts["require_stable"]:
-            size = np.abs(np.asarray(eigenvalue, dtype=float))
+    if opts["require_stable"]:
+        with np.errstate(invalid="ignore"):
+            size = np.abs(np.asarray(getattr(arrays["eigenvalue"], "values", arrays["eigenvalue"]), dtype=float))
             margin = float(opts["stability_margin"])
             keep &= size < 1.0 if margin == 0.0 else size <= 1.0 - margin
-        if threshold is not None:
-            keep &= np.asarray(max_step_down, dtype=float) >= threshold
-    return keep
+    return keep & meets_all(spec, arrays, shape)
 
 
 def ranked_cost(spec: SweepSpec, arrays: Mapping[str, Any]):
@@ -251,14 +254,14 @@ def ranked_cost(spec: SweepSpec, arrays: Mapping[str, Any]):
 
 
 def constrained(spec: SweepSpec) -> bool:
-    """Whether the spec's index excludes designs (``require_stable`` or ``min_step_down``)."""
-    return bool(spec.option_values["require_stable"]) or step_threshold(spec) is not None
+    """Whether the spec's index excludes designs (``require_stable`` or a constraint)."""
+    return bool(spec.option_values["require_stable"]) or bool(limits(spec))
 
 
-def index_of(spec: SweepSpec, cost, omega, eigenvalue=None, max_step_down=None) -> np.ndarray:
+def index_of(spec: SweepSpec, cost, omega, arrays: Mapping[str, Any] | None = None) -> np.ndarray:
     """The performance index (eq. 19) over the whole grid under the spec's options.
 
-    With ``require_stable`` or ``min_step_down`` a design that is not admissible
+    With ``require_stable`` or a constraint a design that is not admissible
     (``admissible``) is treated like a failed one: its index is NaN, and it takes no part
     in the normalisers min(e*) and max(omega) either, so the index ranks the admissible
     designs among themselves.
@@ -268,10 +271,8 @@ def index_of(spec: SweepSpec, cost, omega, eigenvalue=None, max_step_down=None) 
     spec : SweepSpec
     cost, omega : array_like
         e* and omega per design.
-    eigenvalue : array_like, optional
-        Needed with ``require_stable``.
-    max_step_down : array_like, optional
-        Needed with ``min_step_down``.
+    arrays : mapping, optional
+        The designs' outputs ``admissible`` reads; needed with a requirement.
 
     Returns
     -------
@@ -281,7 +282,7 @@ def index_of(spec: SweepSpec, cost, omega, eigenvalue=None, max_step_down=None) 
     cost = np.asarray(cost, dtype=float)
     omega = np.asarray(omega, dtype=float)
     if constrained(spec):
-        keep = admissible(spec, eigenvalue, max_step_down)
+        keep = admissible(spec, arrays)
         cost, omega = np.where(keep, cost, np.nan), np.where(keep, omega, np.nan)
     return performance_index_array(cost, omega, opts["w_e"], opts["w_omega"], opts["form"])
 
@@ -351,8 +352,9 @@ def _actuated(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows: np.nda
 def _robustness(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows: np.ndarray,
                 data: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     """The robustness outputs the spec stores (``_robust.robustness_outputs``): all four
-    with ``robustness``, the steps alone when only ``min_step_down`` asks for them."""
-    found = robustness_outputs(spec, points, rows, data, viability=bool(spec.option_values["robustness"]))
+    with ``robustness``, the steps alone when only ``min_step_down`` asks for them, the
+    viability alone under ``min_viability_measure``."""
+    found = robustness_outputs(spec, points, rows, data, viability="viability_measure" in spec.outputs)
     return {name: values for name, values in found.items() if name in spec.outputs}
 
 
@@ -425,12 +427,8 @@ def with_options(spec: SweepSpec, dataset, **options) -> tuple[SweepSpec, Any]:
     data = {name: dataset[name].values for name in ("status", "thigh_length", "shank_length", "min_leg_length",
                                                     "stance_mobility_integral", "stance_time")}
     mobility = mobility_array(data, rest_knee_angles(spec), opts["omega_at"], opts["omega_units"])
-    eigenvalue = dataset["eigenvalue"].values if "eigenvalue" in dataset.data_vars else None  # needed by require_stable
-    steps = dataset["max_step_down"].values if "max_step_down" in dataset.data_vars else None  # by min_step_down
-    if steps is None and step_threshold(new_spec) is not None:
-        raise ValueError("min_step_down needs each design's max_step_down, which this sweep did not store: run the "
-                         "sweep with min_step_down (or robustness = true)")
-    index = index_of(new_spec, np.asarray(ranked_cost(new_spec, dataset)), mobility, eigenvalue, steps)
+    require_outputs(new_spec, set(dataset.data_vars), "this sweep")
+    index = index_of(new_spec, np.asarray(ranked_cost(new_spec, dataset)), mobility, dataset)
     new = dataset.copy()
     new["mobility"] = (dataset["mobility"].dims, mobility, dataset["mobility"].attrs)
     new["performance_index"] = (dataset["performance_index"].dims, index, dataset["performance_index"].attrs)

@@ -373,12 +373,10 @@ def _run(spec: SweepSpec, store, workers: int, chunk_size: int, client, executor
     finally:
         bar.close()
     if store is not None:
-        status = store.finalize(lambda ds: index_of(spec, ranked_cost(spec, ds), ds["mobility"], ds["eigenvalue"],
-                                                    ds.get("max_step_down")))
+        status = store.finalize(lambda ds: index_of(spec, ranked_cost(spec, ds), ds["mobility"], ds))
         dataset = functools.partial(open_store, store.path)  # read on first use, when the lock may be gone: verified then
     else:
-        arrays["performance_index"] = index_of(spec, ranked_cost(spec, arrays), arrays["mobility"],
-                                               arrays["eigenvalue"], arrays.get("max_step_down"))
+        arrays["performance_index"] = index_of(spec, ranked_cost(spec, arrays), arrays["mobility"], arrays)
         dataset = make_dataset(spec, arrays)
         status = arrays["status"]
     return SweepRun(dataset, status_counts(status), len(tasks), len(blocks) - len(tasks),

@@ -1,9 +1,10 @@
 """Why no design of a sweep is admissible, and what would make one so.
 
 When every cell fails or is excluded by ``require_stable`` (docs/model.md "Stability in
-design"), the optimiser has no answer; this module says why in one line: how many cells
-each rule excluded, the best value reached (the design closest to self-stable and its
-|eigenvalue|), and which gait setting to change. The advice is measured, not guessed:
+design") or a constraint ("Constraints in design"), the optimiser has no answer; this
+module says why in one line: how many cells each rule excluded, the best value reached
+(the design closest to self-stable and its |eigenvalue|, or each limit's best value
+among the designs meeting the other rules), and which setting to change. The advice is measured, not guessed:
 the closest design's gait is solved again along the apex speed and along the apex
 height (the spec's other values fixed) with the sweep's own solver (``point_rows`` and
 ``solve_points``, so the same root as the map), and the nearest admissible value on
@@ -17,6 +18,8 @@ from typing import Any
 import numpy as np
 
 from ..model import Status
+from ..model.units import SI_UNITS
+from ._constraints import given_constraints, limits
 from ._evaluate import admissible, point_rows, solve_points
 from ._outputs import status_counts
 
@@ -42,8 +45,10 @@ def _eigen_sizes(spec, point: dict, name: str, values: np.ndarray) -> np.ndarray
 
 
 def _admitted(spec, sizes: np.ndarray) -> np.ndarray:
-    """The stability rule alone (any ``min_step_down`` is judged apart: ``_explain_steps``)."""
-    return admissible(spec, sizes, np.full(np.shape(sizes), np.inf)) & np.isfinite(sizes)
+    """The stability rule alone (the constraints are judged apart: ``_explain_limits``)."""
+    stability = spec.replace(options={name: None for name in given_constraints(spec.option_values)})
+    sizes = np.asarray(sizes, dtype=float)
+    return admissible(stability, {"status": sizes, "eigenvalue": sizes}) & np.isfinite(sizes)
 
 
 def _boundary(spec, point: dict, name: str, inside: float, outside: float) -> float:
@@ -139,49 +144,84 @@ def _why_not_finite(spec, dataset, status: np.ndarray, objective: str) -> str:
     return f" ({' and '.join(missing)} undefined on every gait){hint}"
 
 
-def _step_words(spec, value: float) -> str:
-    """A step [l0] as the spec's user gave the minimum: also in metres with a robot."""
-    if spec.robot is None:
-        return f"{value:.4g} l0"
-    return f"{value:.4g} l0 ({spec.robot.to_si(value, 'length'):.4g} m)"
+def _quantity_words(spec, limit, value: float) -> str:
+    """A value of a limited quantity as the user gave its limit: in the model's unit, and
+    in SI beside it with a robot (SI first when the limit was given in SI)."""
+    quantity = limit.constraint.of
+    own = f"{value:.4g}{' ' + quantity.unit if quantity.unit else ''}"
+    if spec.robot is None or quantity.si is None:
+        return own
+    si = f"{spec.robot.to_si(value, quantity.si):.4g} {SI_UNITS[quantity.si]}"
+    return f"{si} ({own})" if limit.given_name != limit.name else f"{own} ({si})"
 
 
-def _explain_steps(spec, dataset, found: dict, excluded: np.ndarray, steps: np.ndarray, status_size: int,
-                   with_gait: int, failures: str) -> dict[str, Any]:
-    """The line when ``min_step_down`` excludes every design that the stability rule
-    (if any) admits: the counts by rule, the largest step down reached and where, and
-    the minimum that would admit it."""
-    from ._spec import step_threshold
+def _limit_words(spec, limit) -> str:
+    """e.g. ``min_step_down = 2 l0 (1 m)`` or ``max_knee_torque_nm = 40 N m (0.4077 m g l0)``."""
+    return f"{limit.given_name} = {_quantity_words(spec, limit, limit.value)}"
 
+
+def _explain_limits(spec, dataset, found: dict, status: np.ndarray, with_gait: int,
+                    failures: str) -> dict[str, Any]:
+    """The line when the constraints exclude every design the stability rule (if any)
+    admits: the cells each rule excludes, and for each limit the best value of its
+    quantity among the designs that meet every other rule (or, when no design meets the
+    others, among the self-stable ones), where, and the limit that would admit it."""
     opts = spec.option_values
-    threshold = step_threshold(spec)
-    ok = np.asarray(dataset["status"].values) == Status.OK.code
+    ok = status == Status.OK.code
     stable = ok.copy()
     if opts["require_stable"]:
-        stable &= admissible(spec, np.asarray(dataset["eigenvalue"].values, dtype=float),
-                             np.full(ok.shape, np.inf))
-    by_stability = int((ok & ~stable).sum())
-    short = stable & ~(np.nan_to_num(steps, nan=-np.inf) >= threshold)
-    found["excluded_by"] = {"require_stable": by_stability, "min_step_down": int(short.sum())}
-    candidates = np.where(stable, np.nan_to_num(steps, nan=-np.inf), -np.inf)
-    index = np.unravel_index(int(np.argmax(candidates)), candidates.shape)
-    best = float(steps[index])
-    cell = {a.name: a.values[int(i)] for a, i in zip(spec.axes, index)}
-    found["closest"] = {"parameters": cell, "max_step_down": best}
-    named = "min_step_down" if opts.get("min_step_down") is not None else "min_step_down_m"
-    where = ", ".join(f"{k}={v:.4g}" for k, v in cell.items()) or "the one design"
-    not_gait = f" ({status_size - with_gait:,} without a gait: {failures})" if failures else ""
-    stability = (f", {by_stability:,} by require_stable" if opts["require_stable"] else "")
-    found["line"] = (f"nothing admissible: all {with_gait:,} cells with a gait of {status_size:,} are excluded"
-                     f"{not_gait}: {int(short.sum()):,} by {named} = {_step_words(spec, threshold)} "
-                     f"(max_step_down >= it){stability}; the largest max_step_down"
-                     f"{' of a self-stable design' if opts['require_stable'] else ''} is {_step_words(spec, best)}, "
-                     f"at {where}: lower {named} to at most that, or change the gait or the axes' ranges")
+        stable &= _stability_rule(spec, dataset)
+    given = limits(spec)
+    values = {limit.name: limit.constraint.of.values(dataset) for limit in given}
+    meets = {limit.name: limit.constraint.meets(values[limit.name], limit.value) for limit in given}
+    found["excluded_by"] = {"require_stable": int((ok & ~stable).sum()),
+                            **{limit.name: int((stable & ~meets[limit.name]).sum()) for limit in given}}
+    clauses, found["limits"] = [], []
+    for limit in given:
+        others = stable.copy()
+        for other in given:
+            if other.name != limit.name:
+                others &= meets[other.name]
+        pool, among = (others, "of a design meeting the other rules") if others.any() and len(given) > 1 else (
+            stable, "of a self-stable design" if opts["require_stable"] else "of any design")
+        if not pool.any():
+            continue
+        upper = limit.constraint.side == "upper"
+        score = np.where(pool & np.isfinite(values[limit.name]), values[limit.name], np.inf if upper else -np.inf)
+        flat = int(np.argmin(score) if upper else np.argmax(score))
+        index = np.unravel_index(flat, score.shape)
+        best = float(values[limit.name][index])
+        if not np.isfinite(best):
+            continue
+        cell = {a.name: a.values[int(i)] for a, i in zip(spec.axes, index)}
+        quantity = limit.constraint.quantity
+        found["limits"].append({"setting": limit.given_name, "quantity": quantity, "best": best,
+                                "parameters": cell, "among": among})
+        where = ", ".join(f"{k}={v:.4g}" for k, v in cell.items()) or "the one design"
+        move = "raise" if upper else "lower"
+        bound = "at least" if upper else "at most"
+        clauses.append(f"the {'lowest' if upper else 'largest'} {quantity} {among} is "
+                       f"{_quantity_words(spec, limit, best)}, at {where}: {move} {limit.given_name} to {bound} that")
+    if found["limits"]:
+        first = found["limits"][0]
+        found["closest"] = {"parameters": first["parameters"], first["quantity"]: first["best"]}
+    counts = ", ".join(f"{found['excluded_by'][limit.name]:,} by {_limit_words(spec, limit)}" for limit in given)
+    stability = f", {found['excluded_by']['require_stable']:,} by require_stable" if opts["require_stable"] else ""
+    not_gait = f" ({status.size - with_gait:,} without a gait: {failures})" if failures else ""
+    found["line"] = (f"nothing admissible: all {with_gait:,} cells with a gait of {status.size:,} are excluded"
+                     f"{not_gait}: {counts}{stability}; {'; '.join(clauses) or 'no design has the numbers'}; "
+                     "or change the gait or the axes' ranges")
     return found
 
 
-def explain(spec, dataset, values: np.ndarray, excluded: np.ndarray, objective: str,
-            steps: np.ndarray | None = None) -> dict[str, Any]:
+def _stability_rule(spec, dataset) -> np.ndarray:
+    """The stability rule alone over a dataset (every design without ``require_stable``)."""
+    sizes = np.asarray(dataset["eigenvalue"].values if hasattr(dataset["eigenvalue"], "values")
+                       else dataset["eigenvalue"], dtype=float)
+    return _admitted(spec, sizes)
+
+
+def explain(spec, dataset, values: np.ndarray, excluded: np.ndarray, objective: str) -> dict[str, Any]:
     """Why no cell of a sweep is admissible, as data and as one line.
 
     Parameters
@@ -194,18 +234,17 @@ def explain(spec, dataset, values: np.ndarray, excluded: np.ndarray, objective: 
     excluded : numpy.ndarray of bool
         Cells with a gait that the stability requirement excluded.
     objective : str
-    steps : numpy.ndarray, optional
-        Each cell's ``max_step_down`` [l0], with ``min_step_down``.
 
     Returns
     -------
     dict
         ``cells``, ``with_gait``, ``failed`` (status name -> count), ``excluded``
         (by the requirements), ``closest`` (the design nearest to admissible: its axis
-        values and |eigenvalue|, or with ``min_step_down`` the one with the largest step
-        down, or None), ``advice`` (the probes: setting, given value, admissible
-        ``low``/``high``), ``excluded_by`` (with ``min_step_down``: cells per rule) and
-        ``line`` (all of it in words).
+        values and |eigenvalue|, or with a constraint the one nearest its limit, or
+        None), ``advice`` (the probes: setting, given value, admissible ``low``/``high``),
+        ``excluded_by`` (with constraints: cells per rule), ``limits`` (with constraints:
+        each limit's best value reached, where, and among which designs) and ``line``
+        (all of it in words).
     """
     opts = spec.option_values
     status = np.asarray(dataset["status"].values)
@@ -223,11 +262,10 @@ def explain(spec, dataset, values: np.ndarray, excluded: np.ndarray, objective: 
         found["line"] = (f"nothing admissible: {with_gait:,} of {status.size:,} cells have a gait but no finite "
                          f"{objective}{_why_not_finite(spec, dataset, status, objective)}")
         return found
-    if steps is not None:
-        eigen_ok = (np.ones(status.shape, dtype=bool) if not opts["require_stable"] else
-                    admissible(spec, np.asarray(dataset["eigenvalue"].values, dtype=float), np.full(status.shape, np.inf)))
-        if np.any(eigen_ok & (status == Status.OK.code)):  # the step is what excludes the stable designs
-            return _explain_steps(spec, dataset, found, excluded, steps, int(status.size), with_gait, failures)
+    if limits(spec):
+        eigen_ok = np.ones(status.shape, dtype=bool) if not opts["require_stable"] else _stability_rule(spec, dataset)
+        if np.any(eigen_ok & (status == Status.OK.code)):  # the limits are what exclude the stable designs
+            return _explain_limits(spec, dataset, found, status, with_gait, failures)
     margin = float(opts["stability_margin"])
     rule = "|eigenvalue| < 1" if margin == 0.0 else f"|eigenvalue| <= {1.0 - margin:g}"
     sizes = np.abs(np.asarray(dataset["eigenvalue"].values, dtype=float))

@@ -12,12 +12,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import options
+from ._constraints import QUANTITIES, limits, with_constraints
 from ._evaluate import _actuated as actuated_outputs
+from ._evaluate import _internal_loads as load_outputs
 from ._evaluate import admissible, constrained, index_of, point_rows, ranked_cost, solve_points
 from ._execute import run_sweep
 from ._nothing import explain
+from ._outputs import ACTUATED_OUTPUTS
 from ._robust import robustness_outputs
-from ._spec import OUTPUT_SETTINGS, SweepSpec, step_threshold
+from ._spec import OUTPUT_SETTINGS, SweepSpec
 
 OBJECTIVES = ("performance_index", "cost_of_locomotion")
 #: the settings a design's packed row, gait and storage rule depend on (not the index options)
@@ -87,6 +90,17 @@ class OptimumResult:
     max_step_down : float or None
         With ``min_step_down``: the largest step down [l0] the refined optimum's gait
         survives (``segslip.robustness``'s route); None otherwise.
+    constraints : list of dict
+        Each constraint given (``segslip.sweep.CONSTRAINTS``), at the refined optimum:
+        ``setting`` and ``limit`` as given, ``quantity``, its ``value`` there (in the
+        limit's units), ``slack`` (how far inside the limit, >= 0), ``active`` (whether
+        the grid's best design without this constraint breaks it: the constraint changes
+        the answer) and, when active, ``without_it``: that design (its cell, objective,
+        ranked cost, mobility and value of the quantity), what relaxing it would buy.
+    quantities : dict
+        The refined optimum's value of every quantity a constraint can limit
+        (``segslip.sweep.QUANTITIES``, model units; ``<name>_si`` beside it with a robot),
+        whether or not a constraint was given (None where undefined, e.g. no knee).
     """
 
     objective: str
@@ -108,6 +122,8 @@ class OptimumResult:
     excluded_cells: int = 0
     nothing_admissible: dict | None = None
     max_step_down: float | None = None
+    constraints: list = dataclasses.field(default_factory=list)
+    quantities: dict = dataclasses.field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """Every field as a plain dict."""
@@ -140,7 +156,7 @@ class _Objective:
         highs = np.array([math.log(max(a.values)) if lg else max(a.values) for a, lg in zip(self.axes, self.logs)])
         self.span = np.where(highs > self.lows, highs - self.lows, 1.0)
         self.count = 0
-        self.threshold = step_threshold(spec)
+        self.limits = limits(spec)
         self._cache: dict = {}
 
     def unit(self, parameters: dict) -> np.ndarray:
@@ -172,18 +188,19 @@ class _Objective:
             data = solve_points(rows, speeds, heights, np.array([storages[0] == "lost"]), self.opts["omega_at"],
                                 self.opts["omega_units"], self.memo)
             self.count += 1
+            needed = {name for limit in self.limits for name in limit.constraint.of.needs}
             if self.opts["cost"] == "actuated":  # ranked by what the motors pay
-                data = {**data, **actuated_outputs(self.spec, [point], rows, data)}
+                needed.add("actuated_cost")
+            data = design_outputs(self.spec, point, rows, data, needed)
             cost, omega = float(ranked_cost(self.spec, data)[0]), float(data["mobility"][0])
             eigenvalue = float(data["eigenvalue"][0])
-            step = math.nan
-            if self.threshold is not None:  # the step of this design's gait, by the sweep's own route
-                step = float(robustness_outputs(self.spec, [point], rows, data, viability=False)["max_step_down"][0])
             value = cost if self.objective == "cost_of_locomotion" else (
                 self.opts["w_omega"] * omega / self.max_omega + self.opts["w_e"] * cost / self.min_cost)
+            measured = {limit.name: float(limit.constraint.of.values(data)[0]) for limit in self.limits}
             self._cache[key] = {"value": value, "cost": cost, "omega": omega, "point": point,
-                                "eigenvalue": eigenvalue, "max_step_down": step,
-                                "admissible": bool(admissible(self.spec, [eigenvalue], [step])[0])}
+                                "eigenvalue": eigenvalue, "limited": measured, "data": data,
+                                "max_step_down": measured.get("min_step_down", math.nan),
+                                "admissible": bool(admissible(self.spec, data)[0])}
         return self._cache[key]
 
     def scalar(self, z) -> float:
@@ -196,13 +213,25 @@ class _Objective:
 
     def shortfall(self, found: dict) -> float:
         """How far an excluded design is from admissible, so the search is pushed back:
-        |eigenvalue| under require_stable, plus the missing step [l0] under min_step_down."""
+        |eigenvalue| under require_stable, plus each constraint's relative shortfall."""
         penalty = abs(found["eigenvalue"]) if self.opts["require_stable"] else 0.0
-        if self.threshold is not None:
-            step = found["max_step_down"]
-            penalty += self.threshold - step if math.isfinite(step) and step < self.threshold else (
-                0.0 if math.isfinite(step) else self.threshold)
+        for limit in self.limits:
+            penalty += limit.constraint.shortfall(found["limited"][limit.name], limit.value)
         return penalty
+
+
+def design_outputs(spec: SweepSpec, point: dict, rows, data: dict, needed) -> dict:
+    """One design's standard outputs with the optional ones ``needed`` added, each by
+    the sweep's own route (so a refined design is judged as a cell is): the actuated gait,
+    the internal loads, the steps and (only when needed) the viability kernel."""
+    data = dict(data)
+    if needed & set(ACTUATED_OUTPUTS):
+        data.update(actuated_outputs(spec, [point], rows, data))
+    if "peak_knee_torque" in needed:
+        data.update(load_outputs(spec, [point], rows, data))
+    if needed & {"max_step_down", "viability_measure"}:
+        data.update(robustness_outputs(spec, [point], rows, data, viability="viability_measure" in needed))
+    return data
 
 
 def _minimize(goal: _Objective, z0: np.ndarray, xatol: float, fatol: float, max_evaluations: int):
@@ -221,47 +250,23 @@ def _minimize(goal: _Objective, z0: np.ndarray, xatol: float, fatol: float, max_
     return np.clip(result.x, 0.0, 1.0), bool(result.success), str(result.message)
 
 
-def grid_steps(spec: SweepSpec, dataset) -> np.ndarray:
-    """``max_step_down`` of every design of a sweep [l0]: the stored output, or, for a
-    dataset without it, computed here by the sweep's own route (``_robust``) on the
-    designs with a gait (NaN elsewhere)."""
-    if "max_step_down" in dataset.data_vars:
-        return np.asarray(dataset["max_step_down"].values, dtype=float)
-    status = np.asarray(dataset["status"].values)
-    angles = np.asarray(dataset["touchdown_angle_deg"].values, dtype=float)
-    steps = np.full(status.shape, np.nan)
-    cells = np.argwhere(status == 0)
-    if len(cells):
-        points = [spec.point(tuple(cell)) for cell in cells]
-        data = {"status": status[tuple(cells.T)], "touchdown_angle_deg": angles[tuple(cells.T)]}
-        steps[tuple(cells.T)] = robustness_outputs(spec, points, None, data, viability=False)["max_step_down"]
-    return steps
-
-
-def _grid_objective(spec: SweepSpec, dataset, objective: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+def _grid_objective(spec: SweepSpec, dataset, objective: str) -> tuple[np.ndarray, np.ndarray]:
     """The objective over the grid with the cells the requirements (``require_stable``,
-    ``min_step_down``) exclude set to NaN (treated like failed cells), the mask of the
-    excluded cells that have a gait, and the steps down (None without ``min_step_down``).
-    A dataset without ``eigenvalue`` is accepted when the spec does not require
-    stability; one without ``max_step_down`` gets it computed (``grid_steps``)."""
-    required = spec.option_values["require_stable"]
-    if "eigenvalue" not in dataset.data_vars:
-        if required:
-            raise ValueError("require_stable needs the sweep's eigenvalue, which the dataset does not hold")
-        eigenvalue = None
-    else:
-        eigenvalue = np.asarray(dataset["eigenvalue"].values, dtype=float)
-    steps = grid_steps(spec, dataset) if step_threshold(spec) is not None else None
+    the constraints) exclude set to NaN (treated like failed cells), and the mask of the
+    excluded cells that have a gait. A dataset without ``eigenvalue`` is accepted when
+    the spec does not require stability; one without an output a constraint limits is
+    refused, naming the sweep option that stores it."""
+    if spec.option_values["require_stable"] and "eigenvalue" not in dataset.data_vars:
+        raise ValueError("require_stable needs the sweep's eigenvalue, which the dataset does not hold")
     if objective == "performance_index":  # under this spec's options, whatever the dataset's were
-        values = index_of(spec, np.asarray(ranked_cost(spec, dataset)), dataset["mobility"].values, eigenvalue,
-                          steps)
+        values = index_of(spec, np.asarray(ranked_cost(spec, dataset)), dataset["mobility"].values, dataset)
     else:  # the ranked cost: e*, or actuated_cost under cost = "actuated"
         values = np.asarray(ranked_cost(spec, dataset), dtype=float)
     if not constrained(spec):
-        return values, np.zeros(values.shape, dtype=bool), steps
-    keep = admissible(spec, eigenvalue, steps)
+        return values, np.zeros(values.shape, dtype=bool)
+    keep = admissible(spec, dataset)
     with_gait = np.asarray(dataset["status"].values) == 0
-    return np.where(keep, values, np.nan), ~keep & with_gait, steps
+    return np.where(keep, values, np.nan), ~keep & with_gait
 
 
 def _tie_scale(spec: SweepSpec, objective: str, best: float) -> float:
@@ -335,7 +340,7 @@ def _search(goal: _Objective, z0: np.ndarray, best_value: float, xatol: float, f
 
 def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index", *,
                    xatol: float = 1e-4, fatol: float = 1e-9, max_evaluations: int = 400,
-                   memo: dict | None = None) -> OptimumResult:
+                   memo: dict | None = None, **constraints) -> OptimumResult:
     """Refine the best cell of a finished sweep with a bounded continuous optimiser.
 
     ``scipy.optimize.minimize`` (Nelder-Mead with bounds: derivative-free, so failed
@@ -368,6 +373,8 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
         (``with_options``) that share it solve each design once, since a gait does not
         depend on the index options. Counts (``fixed_points``) are of the designs
         evaluated, whether solved here or before.
+    **constraints
+        Constraints over the spec's, as for ``optimize``.
 
     Returns
     -------
@@ -384,10 +391,11 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
     True
     """
     _check_objective(objective)
+    spec = with_constraints(spec, constraints)
     opts = spec.option_values
-    values, excluded, steps = _grid_objective(spec, dataset, objective)
+    values, excluded = _grid_objective(spec, dataset, objective)
     if not np.any(np.isfinite(values)):
-        why = explain(spec, dataset, values, excluded, objective, steps)
+        why = explain(spec, dataset, values, excluded, objective)
         return OptimumResult(objective, {}, None, None, None, {}, None, 0, int(values.size), [], False, why["line"],
                              opts, excluded_cells=int(excluded.sum()), nothing_admissible=why)
     best = np.unravel_index(int(np.nanargmin(values)), values.shape)
@@ -402,24 +410,99 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
         message = f"{message}; not a unique optimum: {ties['description']}"
     edge = [a.name for a, z in zip(goal.axes, z_best) if z <= 1e-3 or z >= 1.0 - 1e-3]
     eigenvalue = _finite_or_none(found["eigenvalue"])
+    report = _constraint_report(spec, dataset, objective, found)
+    quantities = optimum_quantities(spec, found)
     return OptimumResult(objective, {a.name: found["point"][a.name] for a in goal.axes},
                          _finite_or_none(found["value"]), _finite_or_none(found["cost"]),
                          _finite_or_none(found["omega"]), grid_parameters, _finite_or_none(values[best]),
                          goal.count, int(values.size), edge, converged, message,
                          {**opts, "min_cost_of_grid": min_cost, "max_mobility_of_grid": max_omega},
                          eigenvalue, None if eigenvalue is None else abs(eigenvalue) < 1.0, ties,
-                         int(excluded.sum()), None, _finite_or_none(found["max_step_down"]))
+                         int(excluded.sum()), None, _finite_or_none(found["max_step_down"]), report, quantities)
 
 
-def _without_outputs() -> dict:
-    """The options of a sweep that stores no optional output: every request off, the
-    settings of an output at their defaults."""
-    return {name: False if options.SETTINGS[name].kind == "bool" else options.SETTINGS[name].default
+def _given_units(spec: SweepSpec, limit, value: float) -> float:
+    """A value of a limited quantity in the units its limit was given in."""
+    if limit.given_name == limit.name or value is None or not math.isfinite(value):
+        return value
+    return float(spec.robot.to_si(value, limit.constraint.of.si))
+
+
+def _constraint_report(spec: SweepSpec, dataset, objective: str, found: dict) -> list[dict]:
+    """Each constraint at the refined optimum: its value and slack there, and whether it
+    is active, i.e. whether the grid's best design without it (the other rules kept)
+    breaks it, with that design's numbers (what relaxing the limit would buy)."""
+    report = []
+    for limit in limits(spec):
+        c = limit.constraint
+        value = found["limited"][limit.name]
+        slack = (limit.value - value) if c.side == "upper" else (value - limit.value)
+        entry = {"setting": limit.given_name, "limit": limit.given_value, "quantity": c.quantity,
+                 "side": c.side, "value": _finite_or_none(_given_units(spec, limit, value)),
+                 "slack": _finite_or_none(_given_units(spec, limit, slack) if limit.given_name == limit.name
+                                          else slack * spec.robot.unit(c.of.si)),
+                 "active": False, "without_it": None}
+        loose = spec.replace(options={limit.given_name: None})
+        others, _ = _grid_objective(loose, dataset, objective)
+        if np.any(np.isfinite(others)):
+            best = np.unravel_index(int(np.nanargmin(others)), others.shape)
+            there = float(c.of.values(dataset)[best])
+            if not bool(c.meets(np.array([there]), limit.value)[0]):
+                entry["active"] = True
+                entry["without_it"] = {"parameters": {a.name: a.values[i] for a, i in zip(spec.axes, best)},
+                                       "value": _finite_or_none(others[best]),
+                                       "cost": _finite_or_none(np.asarray(ranked_cost(spec, dataset))[best]),
+                                       "mobility": _finite_or_none(dataset["mobility"].values[best]),
+                                       c.quantity: _finite_or_none(_given_units(spec, limit, there))}
+        report.append(entry)
+    return report
+
+
+def optimum_quantities(spec: SweepSpec, found: dict) -> dict:
+    """Every quantity of ``QUANTITIES`` at one evaluated design (``_Objective.evaluate``'s
+    record), computed by the sweep's routes where the evaluation did not need it: the
+    actuated gait (when the ground has a damper), the internal loads (knee legs), the
+    steps and the viability. Model units, with ``<name>_si`` beside them under a robot."""
+    data = found.get("data")
+    if not data or int(np.asarray(data["status"])[0]) != 0:
+        return {}
+    point = found["point"]
+    rows = point_rows(spec, [point])[0]
+    needed = {"max_step_down", "viability_measure"}
+    if spec.kind != "straight":
+        needed.add("peak_knee_torque")
+    if float(point.get("ground_damping_ratio") or 0.0) > 0.0:
+        needed.update(ACTUATED_OUTPUTS)
+    # what the evaluation computed (a step search without the kernel leaves the viability NaN)
+    have = {name for name, values in data.items() if np.isfinite(np.asarray(values, dtype=float)).all()}
+    data = design_outputs(spec, point, rows, data, needed - have)
+    out: dict = {}
+    for name, quantity in QUANTITIES.items():
+        try:
+            value = _finite_or_none(quantity.values(data)[0])
+        except KeyError:  # not defined for this design (no knee, no actuated gait)
+            value = None
+        out[name] = value
+        if spec.robot is not None and quantity.si is not None:
+            out[f"{name}_si"] = None if value is None else float(spec.robot.to_si(value, quantity.si))
+    return out
+
+
+def _without_outputs(spec: SweepSpec) -> dict:
+    """The options of a sweep that stores no optional output but those the spec's index
+    needs (its constraints' and its ranked cost's, which those settings add by
+    themselves): every request off, the settings of an output at their defaults, but the
+    viability grid's when a constraint reads the viability."""
+    keep = {"robustness_heights", "robustness_angles"} if "viability_measure" in spec.outputs else set()
+    opts = spec.option_values
+    return {name: opts[name] if name in keep else
+            False if options.SETTINGS[name].kind == "bool" else options.SETTINGS[name].default
             for name in OUTPUT_SETTINGS}
 
 
 def optimize(spec: SweepSpec, objective: str = "performance_index", *, workers: int | None = None,
-             chunk_size: int | None = None, client=None, progress: bool | None = False) -> OptimumResult:
+             chunk_size: int | None = None, client=None, progress: bool | None = False,
+             **constraints) -> OptimumResult:
     """The bounded continuous optimum of a spec: its grid is swept (the start point and
     the index's normalisers), then the best cell is refined (``refine_optimum``), under
     the spec's ``require_stable`` and ``stability_margin`` (docs/model.md "Stability in
@@ -434,6 +517,9 @@ def optimize(spec: SweepSpec, objective: str = "performance_index", *, workers: 
     objective : {"performance_index", "cost_of_locomotion"}
     workers, chunk_size, client, progress
         As for ``run_sweep``.
+    **constraints
+        Constraints over the spec's (``segslip.sweep.CONSTRAINTS``: ``max_knee_torque``,
+        ``max_knee_torque_nm``, ``min_step_down``, ...; None drops one).
 
     Returns
     -------
@@ -450,6 +536,7 @@ def optimize(spec: SweepSpec, objective: str = "performance_index", *, workers: 
     (True, 1)
     """
     _check_objective(objective)
-    grid_spec = spec.replace(options=_without_outputs())
+    spec = with_constraints(spec, constraints)
+    grid_spec = spec.replace(options=_without_outputs(spec))
     run = run_sweep(grid_spec, None, workers=workers, chunk_size=chunk_size, client=client, progress=progress)
     return refine_optimum(spec, run.dataset, objective)

@@ -13,6 +13,7 @@ import numpy as np
 from .._version import __version__
 from ..model import Status
 from ..model.units import DERIVED_COMPANIONS, SI_COMPANIONS, SI_UNITS
+from ._constraints import wants
 
 # (no import of ._spec here, not even for type hints: _spec imports this module; a
 # ``spec`` argument is a segslip.sweep.SweepSpec)
@@ -88,7 +89,22 @@ def _actuated_wanted(spec) -> bool:
     """The actuated outputs are stored with ``actuated = true``, and when the index ranks
     by them (``cost = "actuated"``)."""
     values = spec.option_values
-    return bool(values.get("actuated", False)) or values.get("cost") == "actuated"
+    return (bool(values.get("actuated", False)) or values.get("cost") == "actuated"
+            or wants(values, "actuated_cost") or wants(values, "actuator_peak_power"))
+
+
+def _loads_wanted(spec) -> bool:
+    """The internal loads are stored with ``internal_loads = true``, and when a constraint
+    limits the knee torque."""
+    values = spec.option_values
+    return bool(values.get("internal_loads", False)) or wants(values, "peak_knee_torque")
+
+
+def _viability_wanted(spec) -> bool:
+    """The viability outputs are stored with ``robustness = true``, and when a constraint
+    limits the viability measure."""
+    values = spec.option_values
+    return bool(values.get("robustness", False)) or wants(values, "viability_measure")
 
 
 #: Optional outputs, stored only when the spec asks for them (``outputs_for``).
@@ -114,9 +130,9 @@ OPTIONAL_OUTPUTS: dict[str, OptionalOutput] = {
     # (segslip.stability_windows' scan; docs/model.md "Stability in design")
     "stable_window_deg": OptionalOutput("float64", "self-stable touchdown-angle window", "deg", "stable_window"),
     # the internal loads (segslip.cost.LOAD_PEAKS, written out here: this module loads no numba)
-    "peak_knee_torque": OptionalOutput("float64", "peak knee torque over the stance", "m g l0", "internal_loads"),
-    "peak_thigh_axial": OptionalOutput("float64", "peak thigh axial force over the stance", "m g", "internal_loads"),
-    "peak_shank_axial": OptionalOutput("float64", "peak shank axial force over the stance", "m g", "internal_loads"),
+    "peak_knee_torque": OptionalOutput("float64", "peak knee torque over the stance", "m g l0", _loads_wanted),
+    "peak_thigh_axial": OptionalOutput("float64", "peak thigh axial force over the stance", "m g", _loads_wanted),
+    "peak_shank_axial": OptionalOutput("float64", "peak shank axial force over the stance", "m g", _loads_wanted),
     # the actuated gait under the spec's actuator settings (segslip.cost.solve_actuated;
     # docs/model.md "Actuated gait"): its status code, then NaN where it is not ok
     "actuated_status": OptionalOutput("int16", "status code of the actuated gait (see the status_table attribute)",
@@ -144,9 +160,9 @@ OPTIONAL_OUTPUTS: dict[str, OptionalOutput] = {
     "max_step_up": OptionalOutput("float64", "largest step up survived for 50 strides, open loop", "l0",
                                   lambda spec: _steps_asked(spec)),
     "viability_measure": OptionalOutput("float64", "fraction of touchdown angles keeping the gait's apex viable",
-                                        "", "robustness"),
+                                        "", _viability_wanted),
     "viable_fraction": OptionalOutput("float64", "viability kernel's share of the height x angle grid at the "
-                                      "gait's energy", "", "robustness"),
+                                      "gait's energy", "", _viability_wanted),
 }
 #: the actuated outputs, one computation
 ACTUATED_OUTPUTS = tuple(name for name, extra in OPTIONAL_OUTPUTS.items() if extra.enabled_by is _actuated_wanted)
@@ -156,8 +172,7 @@ def _steps_asked(spec) -> bool:
     """Whether a sweep of ``spec`` stores the steps: with the robustness outputs, or when
     its index requires a minimum step down."""
     opts = spec.option_values
-    return bool(opts.get("robustness")) or any(opts.get(name) is not None
-                                               for name in ("min_step_down", "min_step_down_m"))
+    return bool(opts.get("robustness")) or wants(opts, "max_step_down")
 
 
 def _has_robot(spec) -> bool:

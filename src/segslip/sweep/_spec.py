@@ -30,12 +30,14 @@ The TOML form (every key optional)::
     form = "signed"               # signed | literal
     require_stable = false        # rank only self-stable designs (docs/model.md "Stability in design")
     stability_margin = 0.0        # with require_stable: |eigenvalue| <= 1 - margin
-    min_step_down = 0.02          # rank only designs surviving this step down [l0] (or min_step_down_m [m])
     stable_window = false         # also store stable_window_deg (optional outputs: OPTIONAL_OUTPUTS)
     internal_loads = false        # also store peak_knee_torque, peak_thigh_axial, peak_shank_axial
     robustness = false            # also store max_step_down, max_step_up, viability_measure, viable_fraction
     robustness_heights = 60       # with robustness: the viability grid's apex heights
     robustness_angles = 81        # ... and touchdown angles over [-10, 70] deg
+    [constraints]                 # limits a ranked design must meet (segslip.sweep.CONSTRAINTS)
+    max_knee_torque_nm = 40.0     # or max_knee_torque [m g l0]; SI twins need the [robot]
+    min_step_down = 0.02          # survive this step down [l0] (or min_step_down_m [m])
     [axes]                        # any numeric setting by its name
     segment_ratio = { start = 0.4, stop = 2.5, num = 40, scale = "log" }
     knee_angle = { start = 60, stop = 170, num = 45 }
@@ -67,6 +69,7 @@ from ..model import Robot, build_ground, build_leg, options
 from ..model import validate as check
 from ..model.units import model_values, robot_from_settings
 from ..stride_map import DEFAULT_TOLERANCES
+from ._constraints import CONSTRAINT_SETTINGS, check_given, limits
 from ._outputs import outputs_for
 
 _settings = options  # the module, under a name the parameter ``options`` of create() does not hide
@@ -91,8 +94,7 @@ MAX_SPEC_BYTES = 8 * 2**20
 
 GAIT_SETTINGS = ("speed", "height")
 GROUND_SETTINGS = ("ground_stiffness_ratio", "ground_damping_ratio", "ground_storage")
-INDEX_SETTINGS = ("omega_at", "omega_units", "w_e", "w_omega", "form", "cost", "require_stable", "stability_margin",
-                  "min_step_down", "min_step_down_m")
+INDEX_SETTINGS = ("omega_at", "omega_units", "w_e", "w_omega", "form", "cost", "require_stable", "stability_margin")
 #: the optional-output requests (settings of group ``outputs``), also in ``[options]``
 OUTPUT_SETTINGS = tuple(s.name for s in options.SETTINGS.values() if s.group == "outputs")
 #: the actuated gait's settings (group ``actuator``), also in ``[options]``; they shape the
@@ -109,7 +111,7 @@ WINDOW_SCAN = {"angles": (1.0, 89.0), "step": 0.5, "scan_points": 121}
 ROBUSTNESS_SCAN = {"strides": 50, "step_tolerance": 1e-4, "step_down_limit": 5.0, "angles": (-10.0, 70.0)}
 #: the settings of the robustness outputs' grid, which apply only with ``robustness``
 ROBUSTNESS_GRID = ("robustness_heights", "robustness_angles")
-SECTIONS = ("leg", "gait", "ground", "options", "axes", "robot")
+SECTIONS = ("leg", "gait", "ground", "options", "constraints", "axes", "robot")
 #: the gait in SI (``[gait] speed_mps``, ``height_m``; with a ``[robot]`` only)
 SI_GAIT_SETTINGS = tuple(options.SI_GAIT)
 
@@ -296,34 +298,26 @@ def step_threshold(spec) -> float | None:
     >>> step_threshold(spec)
     0.02
     """
-    opts = spec.option_values
-    if opts.get("min_step_down") is not None:
-        return float(opts["min_step_down"])
-    if opts.get("min_step_down_m") is not None:
-        return float(spec.robot.from_si(opts["min_step_down_m"], "length"))
-    return None
+    return next((limit.value for limit in limits(spec) if limit.name == "min_step_down"), None)
 
 
 def _index_options(given: Mapping[str, Any], typed: Mapping[str, str], robot=None) -> dict[str, Any]:
     """The performance-index options (docs/model.md "Mobility and performance index",
     "Stability in design") and the optional-output requests, defaults filled in from
     ``segslip.model.options``, each validated."""
-    unknown = sorted(set(given) - set(SPEC_OPTIONS))
+    unknown = sorted(set(given) - set(SPEC_OPTIONS) - set(CONSTRAINT_SETTINGS))
     if unknown:
-        raise ValueError(f"unknown option(s) {unknown} (valid: {', '.join(SPEC_OPTIONS)})")
+        raise ValueError(f"unknown option(s) {unknown} (valid: {', '.join(SPEC_OPTIONS)}; constraints: "
+                         f"{', '.join(CONSTRAINT_SETTINGS)})")
     chosen = {name: given.get(name, options.SETTINGS[name].default) for name in SPEC_OPTIONS}
     for name in ("omega_at", "omega_units", "form", "cost", "require_stable", "stability_margin", *OUTPUT_SETTINGS,
                  *ACTUATOR_SETTINGS):
         chosen[name] = options.check(name, chosen[name], typed=typed.get(name))
-    for name in ("min_step_down", "min_step_down_m"):
-        if chosen[name] is not None:
-            chosen[name] = options.check(name, chosen[name], typed=typed.get(name))
-    if chosen["min_step_down"] is not None and chosen["min_step_down_m"] is not None:
-        raise ValueError(f"give {typed.get('min_step_down', 'min_step_down')} [l0] or "
-                         f"{typed.get('min_step_down_m', 'min_step_down_m')} [m], not both")
-    if chosen["min_step_down_m"] is not None and robot is None:
-        raise ValueError(f"{typed.get('min_step_down_m', 'min_step_down_m')} is in metres and needs the robot "
-                         "([robot] mass, leg_length, leg_stiffness): give it, or min_step_down in leg lengths")
+    # a constraint is recorded only when given (None: no limit), so a spec without one keeps its form
+    for name in CONSTRAINT_SETTINGS:
+        if given.get(name) is not None:
+            chosen[name] = options.check(name, given[name], typed=typed.get(name))
+    check_given(chosen, typed, robot)
     if chosen["stability_margin"] > 0.0 and not chosen["require_stable"]:
         margin = typed.get("stability_margin", "stability_margin")
         switch = typed.get("require_stable") or ("[options] require_stable" if margin.startswith("[options]")
@@ -331,7 +325,8 @@ def _index_options(given: Mapping[str, Any], typed: Mapping[str, str], robot=Non
         raise ValueError(f"{margin} = {chosen['stability_margin']:g} applies only with {switch} = true: give both")
     for name in ROBUSTNESS_GRID:
         # (a value equal to the default is no request: ``replace`` passes every option on)
-        if chosen[name] != options.SETTINGS[name].default and not chosen["robustness"]:
+        if (chosen[name] != options.SETTINGS[name].default and not chosen["robustness"]
+                and chosen.get("min_viability_measure") is None):
             named = typed.get(name, name)
             switch = "[options] robustness" if named.startswith("[options]") else "robustness"
             raise ValueError(f"{named} = {chosen[name]} applies only with {switch} = true: give both")
@@ -540,6 +535,13 @@ class SweepSpec:
             fixed[name], typed[name] = value, f"[ground] {key}"
         index = dict(data.get("options", {}))
         typed.update({key: f"[options] {key}" for key in index})
+        misplaced = sorted(set(index) & set(CONSTRAINT_SETTINGS))
+        if misplaced:
+            raise ValueError(f"[options] {misplaced[0]} is a constraint: give it in [constraints]")
+        for key, value in data.get("constraints", {}).items():
+            if key not in CONSTRAINT_SETTINGS:
+                raise ValueError(f"[constraints] unknown key {key!r} (valid: {', '.join(CONSTRAINT_SETTINGS)})")
+            index[key], typed[key] = value, f"[constraints] {key}"
         axes = dict(data.get("axes", {}))
         typed.update({key: f"[axes] {key}" for key in axes})
         robot = _robot_table(data.get("robot"), typed)

@@ -36,6 +36,7 @@ from typing import TYPE_CHECKING, Callable, Sequence
 import numpy as np
 
 from ._chunks import chunk_blocks
+from ._constraints import limits
 from ._files import links_on_the_way, os_errors, read_plain, sha256_of, sync_filesystem, write_new
 from ._layout import chunk_key, decode_chunk, direct_encoders, encode_chunk, write_layout
 from ._outputs import GRID_OUTPUT, chunk_outputs, fill_value, output_table
@@ -297,9 +298,11 @@ class SweepStore:
             raise ValueError(f"the store {str(self.path)!r} was not laid out by this segslip: recompute it with "
                              f"{overwrite_hint(self.path)}")
         blocks = chunk_blocks(self.spec.shape, self.chunk_shape)
-        # the index's inputs: its terms, and what its requirements read (max_step_down when stored)
-        needed = ("cost_of_locomotion", "mobility", "eigenvalue",
-                  *(("max_step_down",) if "max_step_down" in self.spec.outputs else ()))
+        # the index's inputs: its terms (the ranked cost: e*, or actuated_cost), and what its
+        # requirements read (each constraint's quantity: _constraints.QUANTITIES' needs)
+        needed = {"status", "cost_of_locomotion", "mobility", "eigenvalue",
+                  *(("actuated_cost",) if "actuated_cost" in self.spec.outputs else ()),
+                  *(name for limit in limits(self.spec) for name in limit.constraint.of.needs)}
         inputs = {name: self._read_whole(name, blocks) for name in needed}
         values = np.asarray(index_function(inputs), dtype=float)
         files = {}
