@@ -19,12 +19,12 @@ from typing import Sequence
 import typer
 
 from .._version import __version__
-from . import _cost, _export, _gaits, _loads, _plots, _robustness, _stride, _sweep, _viability
+from . import _cost, _export, _front, _gaits, _loads, _plots, _robustness, _stride, _sweep, _viability
 from ._group import command_group
 
 #: the modules whose ``register(app)`` adds the app's commands, in the order
 #: ``segslip --help`` lists them
-COMMAND_MODULES = (_stride, _gaits, _cost, _loads, _sweep, _viability, _robustness, _plots, _export)
+COMMAND_MODULES = (_stride, _gaits, _cost, _loads, _sweep, _front, _viability, _robustness, _plots, _export)
 
 
 def _version_callback(value: bool) -> None:
