@@ -99,6 +99,7 @@ def _base(path: tuple, folder) -> list[str]:
         ("family",): ["--vary", "touchdown_angle", "--from", "24", "--to", "30", "--out", str(folder / "f.csv")],
         ("sweep",): [str(folder / "spec.toml"), "--out", str(folder / "new.zarr")],
         ("optimize",): [str(folder / "spec.toml")],
+        ("front",): [str(folder / "spec.toml"), "--out", str(folder / "front-out")],
         ("plot", "family"): [str(folder / "family.csv")],
         ("plot", "sweep"): [str(folder / "store.zarr"), "cost_of_locomotion"],
     }
@@ -158,7 +159,9 @@ def test_every_setting_flag_shows_the_declared_range_and_default():
     # every leg, gait, ground, robot and simulator setting is on the command line, and the spec
     # options that segslip sweep/optimize take over a spec's [options]
     stability = {"require_stable", "stability_margin", "stable_window", "internal_loads", "robustness",
-                 "robustness_heights", "robustness_angles", "min_step_down", "min_step_down_m"}
+                 "robustness_heights", "robustness_angles"}
+    # every constraint (segslip sweep, optimize, front)
+    stability |= {s.name for s in options.SETTINGS.values() if s.group == "constraints"}
     # and the actuated gait's settings (segslip actuated, check-passive, sweep, optimize)
     actuated = {s.name for s in options.SETTINGS.values() if s.group == "actuator"} | {"actuated", "cost"}
     assert seen == leg_gait_ground | stability | actuated

@@ -18,7 +18,7 @@ from ._given import with_options
 from ._group import EXIT_NOTHING_ADMISSIBLE, add_command
 from ._io import check_output_folder, print_json, print_table
 from ._options import ROBOT, SI_GAIT, JsonOpt
-from ._sweep import CONSTRAINT_FLAGS, _load_spec, _with_command_options
+from ._sweep import CONSTRAINT_FLAGS, _as_flags, _load_spec, _with_command_options
 
 _INDEX = ("require_stable", "stability_margin", "cost", "actuator", "regeneration_efficiency", "thrust_time")
 #: the objectives, listed for --help (segslip.sweep.FRONT_OBJECTIVES; not imported here: --help stays quick)
@@ -105,12 +105,9 @@ def front_command(
         front = pareto_front(spec, chosen, workers=given.values.get("processes"), refine=refine,
                              population=population, generations=generations)
     if not front.rows:
-        line = (f"nothing admissible: none of the {front.cells:,} cells is admissible with every objective defined"
-                + (f" (constraints: {'; '.join(front.options['constraints'])})" if front.options["constraints"]
-                   else "") + ": run segslip optimize with the same options for the reason and what to change")
         if as_json:
-            print_json({**front.to_dict(), "nothing_admissible": line})
-        typer.echo(f"segslip front: {line}", err=True)
+            print_json(front.to_dict())
+        typer.echo(f"segslip front: {_as_flags(front.nothing_admissible)}", err=True)
         raise typer.Exit(EXIT_NOTHING_ADMISSIBLE)
     folder.mkdir(exist_ok=True)
     from ..model.files import written_whole

@@ -86,7 +86,7 @@ def _with_command_options(spec, given):
     """The spec with the spec options typed on the command line (``--require-stable``,
     ``--stability-margin``, ``--stable-window``, ``--internal-loads``, ``--robustness``,
     ``--robustness-heights``, ``--robustness-angles``) over its ``[options]``."""
-    from ..sweep._constraints import with_constraints
+    from ..sweep import with_constraints
 
     limits = {name: given.values[name] for name in CONSTRAINT_FLAGS if name in given.values}
     chosen = {name: given.values[name] for name in _SWEEP_OPTIONS if name in given.values and name not in limits}
@@ -252,7 +252,7 @@ def optimize_command(
         state = "active" if entry["active"] else "inactive"
         shown[f"constraint {entry['setting']} {'<=' if entry['side'] == 'upper' else '>='} {entry['limit']:g}"] = (
             f"{entry['quantity']} {entry['value']:.6g}, slack {entry['slack']:.3g}, {state}")
-        if entry["without_it"] is not None:
+        if entry["without_it"] is not None:  # the grid's best without the limit: what relaxing it buys
             other = entry["without_it"]
             shown[f"without {entry['setting']}"] = (
                 f"best cell {', '.join(f'{k}={v:g}' for k, v in other['parameters'].items())}: "

@@ -9,7 +9,7 @@ drawn), ``_gait`` (``plot_gait``), ``_legs`` (``plot_legs``), ``_loads``
 """
 
 from ._animate import animate, animation_frames
-from ._front import plot_front
+from ._front import front_figure, plot_front
 from ._family import family_markers, family_stability, plot_family, read_family
 from ._gait import plot_gait, stance_instants
 from ._leg import knee_position, leg_drawing
@@ -21,7 +21,7 @@ from ._sweep import colour_note, field_spread, plot_sweep, robust_range, sweep_s
 from ._viability import plot_viability
 
 __all__ = ["FAILURE_COLOR", "KNEE_SIDES", "LABELS", "LIMITS", "PALETTE", "STABLE_COLOR", "UNSTABLE_COLOR", "animate",
-           "animation_frames", "colour_note", "family_markers", "family_stability", "field_spread", "knee_position",
+           "animation_frames", "colour_note", "family_markers", "family_stability", "field_spread", "front_figure", "knee_position",
            "leg_drawing", "new_figure", "plot_family", "plot_front", "plot_gait", "plot_knee_angle_loads", "plot_legs", "plot_sweep",
            "plot_viability", "read_family", "robust_range", "save",
            "save_all", "stance_instants", "style",

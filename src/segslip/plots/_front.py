@@ -63,7 +63,8 @@ def _reference(ax, front, x: str, y: str, si: bool) -> None:
 
 
 def plot_front(front, path, *, si: bool = True, title: str | None = None, dpi: int = 150) -> Path:
-    """Draw the front to ``path`` (PNG, PDF or SVG by its suffix), written whole.
+    """Draw the front (``front_figure``) to ``path`` (PNG, PDF or SVG by its suffix),
+    written whole.
 
     Parameters
     ----------
@@ -78,6 +79,24 @@ def plot_front(front, path, *, si: bool = True, title: str | None = None, dpi: i
     Returns
     -------
     Path
+    """
+    with style():
+        fig = front_figure(front, si=si, title=title)
+        with written_whole(path) as tmp:
+            save(fig, tmp, dpi=dpi)
+    return Path(path)
+
+
+def front_figure(front, *, si: bool = True, title: str | None = None):
+    """The front's figure (see the module): a ``matplotlib.figure.Figure``.
+
+    Parameters
+    ----------
+    front : segslip.sweep.Front
+    si : bool
+        Axes in SI where the front has SI values.
+    title : str, optional
+        The title (default: what it shows).
     """
     quantities = list(front.quantities)
     pairs = list(itertools.combinations(quantities, 2))
@@ -117,8 +136,6 @@ def plot_front(front, path, *, si: bool = True, title: str | None = None, dpi: i
             for setter, name in ((ax.set_xlabel, x), (ax.set_ylabel, y), (ax.set_zlabel, z)):
                 setter(name.replace("_", " "), fontsize=8)
             ax.set_title("the front in 3-D", fontsize=9)
-        fig.suptitle(title or f"Trade-off front: {', '.join(front.objectives)} ({len(front.rows)} designs no other "
-                              "admissible design beats in all)", fontsize=10)
-        with written_whole(path) as tmp:
-            save(fig, tmp, dpi=dpi)
-    return Path(path)
+        fig.suptitle(title or f"Trade-off front: {', '.join(front.objectives)}\n{len(front.rows)} designs no other "
+                              "admissible design beats in all (blue), the other admissible designs (grey)", fontsize=10)
+    return fig

@@ -4,6 +4,7 @@ target")."""
 
 from __future__ import annotations
 
+from ._front import front_lines
 from ._robustness import robustness_lines
 from ._words import WORDS
 
@@ -514,6 +515,9 @@ FILES = [
     "- `fig_robustness` (.png, .pdf): the largest step down and up survived for 50 strides and the viability "
     "measure over both knee legs' lambda x phi0 planes (coarse grid); star = most robust cell, "
     "white bar = the straight leg, circle = the recommended design.",
+    "- `fig_front` (.png, .pdf): the trade-off front of the linear-knee lambda x phi0 plane: e*, mobility and peak "
+    "knee torque in pairs and in 3-D; grey = the other designs with a gait, star = best PI cell, dashed = the "
+    "straight leg's e*.",
     "- `stores/*.zarr`: the default-option sweeps (xarray/Zarr; `segslip plot sweep STORE VAR`); `specs/*.toml`: "
     "their specs (`segslip optimize specs/linear_lambda_phi0.toml` reproduces the optimum and its PI).",
     "- `summary.json`: everything above as data; `paper-manifest.json`: every output file.",
@@ -543,5 +547,7 @@ def markdown(s: dict) -> str:
     lines += ["", "## The passive premise on a coarse map", ""] + _passive_table(s)
     lines += ["", "## Robustness: are segmented legs more robust? (Rummel & Seyfarth 2008)", ""] + \
         robustness_lines(s.get("robustness"))
+    lines += ["", "## The trade-off front: cost, mobility and knee torque (linear knee, lambda x phi0)", ""] + \
+        front_lines(s.get("front"))
     lines += ["", "## Files", ""] + FILES + [""]
     return "\n".join(lines)

@@ -41,9 +41,10 @@ from typing import Any
 import numpy as np
 
 from .._version import __version__
-from ..model import options
+from ..model import Robot, options
 from ..model.options import ACTUATORS
 from ..sweep import SweepSpec, local_workers, process_pool
+from ._front import front_figures, front_summary
 from ._output import MANIFEST, begin, check_output_folder, manifest_record, write_file
 from ._figures import PANELS, dynamics_figure, passive_map_figure, plane_figure  # noqa: F401 (public here)
 from ._robustness import (KINDS as ROBUST_KINDS, ROBUST_GRIDS, design_robustness, recommended_point,
@@ -642,9 +643,15 @@ def _run_tasks(executor: _Executor, workers: int, out: Path, sizes: dict, grid: 
 
     with _Drawer(threaded=executor.pool is not None) as drawer:
         results = scheduler.run(on_result)
+        # the front of the default plane: its stored dataset, no new sweep (one straight-leg gait)
+        main_result = results[main_plane]
+        results[("front",)] = front_summary(main_result["spec"], main_result["dataset"], _optimum_quantities(
+            main_result), Robot(**SI_ROBOT).unit("torque"))
+        drawer.draw(("front_figure",), front_figures, {"out": out, "front": results[("front",)]["front"],
+                                                       "title": FRONT_TITLE})
         drawn = drawer.files()
     for key, written in drawn.items():
-        if key in (("dynamics",), ("robustness_figure",)):
+        if key in (("dynamics",), ("robustness_figure",), ("front_figure",)):
             results[key] = written
         else:
             results[key]["files"] = written
@@ -688,7 +695,8 @@ def run_paper(out_dir, *, grid: str = "default", workers: int | None = None, log
     summary = _summary(results, sizes, grid, workers)
     summary["seconds"] = round(time.perf_counter() - started, 2)
     files += [f for key, result in results.items() if key[0] in ("plane", "passive_map")
-              for f in result.get("files", [])] + list(results[("dynamics",)]) + list(results[("robustness_figure",)])
+              for f in result.get("files", [])] + list(results[("dynamics",)]) + list(results[("robustness_figure",)]) \
+        + list(results[("front_figure",)])
     files.append(write_file(out / "summary.json", json.dumps(summary, indent=1, default=_json_default).encode()))
     files.append(write_file(out / "summary.md", markdown(summary).encode()))
     _write_manifest(out, files, grid, __version__)
@@ -736,6 +744,7 @@ def _summary(results: dict, sizes: dict, grid: str, workers: int) -> dict:
                                          grid, results[("robustness_straight",)],
                                          results.get(("robustness_recommended",))),
         "internal_loads": main.get("loads"),
+        "front": {k: v for k, v in results[("front",)].items() if k != "front"},
         "straight_baseline": results[("baseline",)],
         "passive_check": results.get(("passive_optimum",)),
         "passive_check_straight": results[("passive_straight",)],
@@ -797,6 +806,32 @@ def recommendation(default: dict, stability: dict | None) -> dict:
                    energy_per_stride_j=record.si["energy_per_stride_j"],
                    peak_knee_torque_nm=robot.to_si(peak_knee_torque(leg, gait), "torque"))
     return out
+
+
+#: the front figure's title: what it shows
+FRONT_TITLE = ("Trade-off front of the linear-knee lambda x phi0 plane (default options): e*, mobility and peak "
+               "knee torque\nblue = designs no other beats in all three, grey = the others, star = best PI cell, "
+               "dashed = straight leg")
+
+
+def _optimum_quantities(plane: dict) -> dict | None:
+    """The refined PI optimum's cost, mobility and peak knee torque [m g l0] (its gait
+    solved again at the default gait, as the recommendation does)."""
+    from ..cost import peak_knee_torque
+    from ..gaits import fixed_point
+    from ..model import LinearKneeLeg
+
+    optimum = plane["optima"][0][1]
+    if not optimum.parameters:
+        return None
+    g = DEFAULT_GAIT
+    leg = LinearKneeLeg(g["stiffness"], optimum.parameters["segment_ratio"], optimum.parameters["knee_angle"],
+                        attachment=DEFAULT_ATTACHMENT, damping_ratio=g["damping_ratio"])
+    gait = fixed_point(leg, speed=g["speed"], height=g["height"])
+    if not gait.ok:
+        return None
+    return {"optimum": dict(optimum.parameters), "cost_of_locomotion": optimum.cost_of_locomotion,
+            "mobility": optimum.mobility, "peak_knee_torque": peak_knee_torque(leg, gait)}
 
 
 def _write_manifest(out: Path, files: list[Path], grid: str, version: str) -> None:

@@ -21,6 +21,7 @@ import numpy as np
 from ..model import Robot
 from ..model.units import SI_UNITS
 from ._constraints import QUANTITIES, limits, require_outputs, with_constraints
+from ._pareto import non_dominated, quantity_row
 from ._evaluate import admissible, index_of, point_rows, ranked_cost, solve_points
 from ._spec import Axis, SweepSpec
 
@@ -85,47 +86,6 @@ def front_spec(spec: SweepSpec, objectives: Sequence[str]) -> SweepSpec:
     return spec.replace(options=extra) if extra else spec
 
 
-def non_dominated(values: np.ndarray) -> np.ndarray:
-    """Which rows of ``values`` (designs x objectives, every objective minimised, all
-    finite) no other row dominates: no other row is <= in every objective and < in one.
-
-    Rows are taken in lexicographic order, so a row can be dominated only by one before
-    it; each is compared with the non-dominated rows found so far (the front, usually a
-    small share of the grid). Equal rows do not dominate each other: both are kept.
-
-    Parameters
-    ----------
-    values : numpy.ndarray
-        Shape (n, k).
-
-    Returns
-    -------
-    numpy.ndarray of bool
-        Shape (n,).
-
-    Examples
-    --------
-    >>> non_dominated(np.array([[1.0, 2.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]])).tolist()
-    [True, True, False, True]
-    """
-    values = np.asarray(values, dtype=float)
-    n = len(values)
-    keep = np.zeros(n, dtype=bool)
-    if n == 0:
-        return keep
-    order = np.lexsort(values.T[::-1])
-    front: list[int] = []
-    for i in order:
-        row = values[i]
-        if front:
-            kept = values[front]
-            if np.any(np.all(kept <= row, axis=1) & np.any(kept < row, axis=1)):
-                continue
-        front.append(int(i))
-        keep[i] = True
-    return keep
-
-
 @dataclass
 class Front:
     """The trade-off front of a sweep.
@@ -160,6 +120,9 @@ class Front:
         (for the figure's cloud).
     refined : dict or None
         With refinement: the optimiser, its settings and evaluations.
+    nothing_admissible : str or None
+        When no design is admissible with every objective defined: why, in one line
+        (the cells each rule excluded, the best value reached, what to change).
     """
 
     objectives: tuple[str, ...]
@@ -174,13 +137,15 @@ class Front:
     units: dict
     grid: dict = field(default_factory=dict)
     refined: dict | None = None
+    nothing_admissible: str | None = None
 
     def to_dict(self) -> dict:
         """Everything but the grid's cloud, as plain JSON-ready data."""
         return {"objectives": list(self.objectives), "quantities": list(self.quantities),
                 "better": list(self.better), "front": self.rows, "recommended": self.recommended,
                 "straight": self.straight, "cells": self.cells, "admissible_cells": self.admissible_cells,
-                "options": self.options, "units": self.units, "refined": self.refined}
+                "options": self.options, "units": self.units, "refined": self.refined,
+                "nothing_admissible": self.nothing_admissible}
 
     def columns(self) -> list[str]:
         """The table's columns, in order."""
@@ -215,18 +180,6 @@ def _plain(value):
 def _finite_or_none(value) -> float | None:
     value = float(value)
     return value if math.isfinite(value) else None
-
-
-def _row(spec: SweepSpec, quantities: Sequence[str], values: Mapping[str, float]) -> dict:
-    """A design's quantities in model units, with their SI values under a robot."""
-    out: dict = {}
-    for name in quantities:
-        value = _finite_or_none(values[name]) if values.get(name) is not None else None
-        out[name] = value
-        si = QUANTITIES[name].si
-        if spec.robot is not None and si is not None:
-            out[f"{name}_si"] = None if value is None else float(spec.robot.to_si(value, si))
-    return out
 
 
 def _units(spec: SweepSpec, quantities: Sequence[str]) -> dict:
@@ -266,7 +219,7 @@ def _straight_reference(spec: SweepSpec, quantities: Sequence[str], point: Mappi
                 else None
         except KeyError:
             values[name] = None
-    return {"leg": "straight", **_row(spec, quantities, values)}
+    return {"leg": "straight", **quantity_row(spec, quantities, values)}
 
 
 def pareto_front(source, objectives: str | Sequence[str] = DEFAULT_OBJECTIVES, *, workers: int | None = None,
@@ -356,7 +309,7 @@ def front_of(spec: SweepSpec, dataset, objectives: Sequence[str], *, refine: boo
         cell = np.unravel_index(int(flat), shape) if shape else ()
         point = {a.name: a.values[int(i)] for a, i in zip(spec.axes, cell)}
         rows.append({"source": "grid", **point,
-                     **_row(spec, quantities, dict(zip(quantities, values[flat]))),
+                     **quantity_row(spec, quantities, dict(zip(quantities, values[flat]))),
                      "performance_index": _finite_or_none(index[flat]),
                      "eigenvalue": _finite_or_none(eigenvalue[flat])})
     rows.sort(key=lambda row: tuple(row[q] * s for q, s in zip(quantities, signs)))
@@ -365,7 +318,7 @@ def front_of(spec: SweepSpec, dataset, objectives: Sequence[str], *, refine: boo
         best = int(np.nanargmin(index))
         cell = np.unravel_index(best, shape) if shape else ()
         recommended = {**{a.name: a.values[int(i)] for a, i in zip(spec.axes, cell)},
-                       **_row(spec, quantities, dict(zip(quantities, values[best]))),
+                       **quantity_row(spec, quantities, dict(zip(quantities, values[best]))),
                        "performance_index": _finite_or_none(index[best]), "on_front": bool(best in set(on_front))}
     # the straight leg at the recommended design's stiffness, damping, gait and ground
     anchor = int(np.nanargmin(index)) if np.any(np.isfinite(index)) else (int(cells[0]) if len(cells) else 0)
@@ -376,11 +329,30 @@ def front_of(spec: SweepSpec, dataset, objectives: Sequence[str], *, refine: boo
                   _units(spec, quantities),
                   {"axes": {a.name: list(a.values) for a in spec.axes},
                    "admissible": {q: values[cells, k].tolist() for k, q in enumerate(quantities)}})
-    if refine:
+    if not len(cells):
+        front.nothing_admissible = _why_empty(spec, dataset, objectives, quantities, values)
+    elif refine:
         from ._refine_front import refine_front
 
         refine_front(spec, front, population=population, generations=generations, seed=seed)
     return front
+
+
+def _why_empty(spec: SweepSpec, dataset, objectives, quantities, values: np.ndarray) -> str:
+    """The line when no cell is admissible with every objective defined: an objective
+    undefined wherever there is a gait, or the requirements' reasons (``_nothing``)."""
+    from ._nothing import explain
+
+    status = np.asarray(dataset["status"].values)
+    with_gait = status == 0
+    for k, (objective, quantity) in enumerate(zip(objectives, quantities)):
+        if with_gait.any() and not np.isfinite(values[with_gait.ravel(), k]).any():
+            hint = "; a straight leg has no knee" if spec.kind == "straight" and quantity in (
+                "mobility", "peak_knee_torque") else ""
+            return (f"nothing admissible: {int(with_gait.sum()):,} of {status.size:,} cells have a gait but "
+                    f"objective {objective!r} ({quantity}) is undefined on every one{hint}")
+    keep = admissible(spec, dataset)
+    return explain(spec, dataset, np.full(status.shape, np.nan), ~keep & with_gait, "performance_index")["line"]
 
 
 def spec_of(dataset) -> SweepSpec:
@@ -392,7 +364,9 @@ def spec_of(dataset) -> SweepSpec:
     except (KeyError, TypeError, ValueError):
         raise ValueError("the dataset is not a segslip sweep's (no recorded spec)") from None
     robot = Robot(**record["robot"]) if record.get("robot") else None
-    axes = [Axis(name, tuple(axis["values"]), axis["scale"]) for name, axis in record["axes"].items()]
+    # the canonical JSON sorts its keys: the axes' order is the dataset's dimensions'
+    order = list(dataset["status"].dims) if "status" in dataset.data_vars else list(record["axes"])
+    axes = [Axis(name, tuple(record["axes"][name]["values"]), record["axes"][name]["scale"]) for name in order]
     fixed = {k: v for k, v in record["fixed"].items() if v is not None}
     if robot is not None:
         fixed.pop("stiffness", None)  # the robot's r

@@ -40,6 +40,10 @@ TIES_LISTED = 20
 #: worse than any admissible design
 FAILED_VALUE = 2e6
 EXCLUDED_VALUE = 1e6
+#: a limit is active when the optimum's slack is within this share of the limit: the
+#: penalty search ends within ~1e-7 of a binding limit (its shortfall is relative), and a
+#: limit 0.1 % away from the optimum does not shape it
+ACTIVE_RTOL = 1e-3
 
 
 @dataclass(frozen=True)
@@ -93,10 +97,12 @@ class OptimumResult:
     constraints : list of dict
         Each constraint given (``segslip.sweep.CONSTRAINTS``), at the refined optimum:
         ``setting`` and ``limit`` as given, ``quantity``, its ``value`` there (in the
-        limit's units), ``slack`` (how far inside the limit, >= 0), ``active`` (whether
-        the grid's best design without this constraint breaks it: the constraint changes
-        the answer) and, when active, ``without_it``: that design (its cell, objective,
-        ranked cost, mobility and value of the quantity), what relaxing it would buy.
+        limit's units), ``slack`` (how far inside the limit, >= 0), ``active`` (the
+        optimum sits on the limit: slack within ``ACTIVE_RTOL`` of it) and
+        ``without_it``: when the grid's best design without this constraint breaks it
+        (the limit changes the grid's answer), that design (its cell, objective, ranked
+        cost, mobility and value of the quantity): what relaxing the limit would buy;
+        None otherwise.
     quantities : dict
         The refined optimum's value of every quantity a constraint can limit
         (``segslip.sweep.QUANTITIES``, model units; ``<name>_si`` beside it with a robot),
@@ -429,9 +435,10 @@ def _given_units(spec: SweepSpec, limit, value: float) -> float:
 
 
 def _constraint_report(spec: SweepSpec, dataset, objective: str, found: dict) -> list[dict]:
-    """Each constraint at the refined optimum: its value and slack there, and whether it
-    is active, i.e. whether the grid's best design without it (the other rules kept)
-    breaks it, with that design's numbers (what relaxing the limit would buy)."""
+    """Each constraint at the refined optimum: its value and slack there, whether it is
+    active (the optimum sits on the limit, within ``ACTIVE_RTOL``), and, when the grid's
+    best design without it (the other rules kept) breaks it, that design's numbers:
+    what relaxing the limit would buy."""
     report = []
     for limit in limits(spec):
         c = limit.constraint
@@ -441,14 +448,14 @@ def _constraint_report(spec: SweepSpec, dataset, objective: str, found: dict) ->
                  "side": c.side, "value": _finite_or_none(_given_units(spec, limit, value)),
                  "slack": _finite_or_none(_given_units(spec, limit, slack) if limit.given_name == limit.name
                                           else slack * spec.robot.unit(c.of.si)),
-                 "active": False, "without_it": None}
+                 "active": bool(math.isfinite(slack) and slack <= ACTIVE_RTOL * abs(limit.value)),
+                 "without_it": None}
         loose = spec.replace(options={limit.given_name: None})
         others, _ = _grid_objective(loose, dataset, objective)
         if np.any(np.isfinite(others)):
             best = np.unravel_index(int(np.nanargmin(others)), others.shape)
             there = float(c.of.values(dataset)[best])
-            if not bool(c.meets(np.array([there]), limit.value)[0]):
-                entry["active"] = True
+            if not bool(c.meets(np.array([there]), limit.value)[0]):  # the limit changes the grid's answer
                 entry["without_it"] = {"parameters": {a.name: a.values[i] for a, i in zip(spec.axes, best)},
                                        "value": _finite_or_none(others[best]),
                                        "cost": _finite_or_none(np.asarray(ranked_cost(spec, dataset))[best]),

@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from ._constraints import QUANTITIES, limits
+from ._pareto import non_dominated, quantity_row
 
 #: what a design without a gait scores in every objective: worse than any gait (NSGA-II
 #: needs a number; such a design also breaks every constraint)
@@ -45,7 +46,6 @@ def refine_front(spec, front, *, population: int = 24, generations: int = 8, see
     population, generations, seed : int
         NSGA-II's settings.
     """
-    from ._front import _row, non_dominated
     from ._optimize import _Objective, design_outputs
 
     if population < 4 or generations < 1:
@@ -114,7 +114,7 @@ def refine_front(spec, front, *, population: int = 24, generations: int = 8, see
             continue
         seen.add(key)
         front.rows.append({"source": "refined", **{a.name: record["point"][a.name] for a in spec.axes},
-                           **_row(spec, quantities, dict(zip(quantities, record["values"]))),
+                           **quantity_row(spec, quantities, dict(zip(quantities, record["values"]))),
                            "performance_index": None, "eigenvalue": record["eigenvalue"]})
     front.rows.sort(key=lambda row: tuple(row[q] * s for q, s in zip(quantities, signs)))
     front.refined = {"optimizer": "pymoo NSGA-II", "population": population, "generations": generations,
