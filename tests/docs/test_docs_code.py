@@ -126,7 +126,7 @@ def test_tutorial_blocks_print_what_the_page_shows(tmp_path, capsys):
     """Every tutorial code block followed by a text block prints exactly that text: the
     page shows the output a reader gets, not a number copied by hand."""
     pairs = re.findall(r"```python\n(.*?)```\n\n```text\n(.*?)```", TUTORIAL, flags=re.S)
-    assert len(pairs) == 5
+    assert len(pairs) == 6
     blocks = _blocks(TUTORIAL, "python")
     namespace: dict = {}
     cwd = os.getcwd()
@@ -214,19 +214,22 @@ def test_tutorial_recommended_leg_in_si(tutorial):
 
 
 def test_tutorial_shell_blocks_and_the_optimum(tutorial, tmp_path):
-    """Sections 5-6: every command runs; the optimiser's numbers and the optimum's gait
-    are those quoted."""
+    """Sections 5-6 and 9: every command runs; the optimiser's numbers and the optimum's
+    gait are those quoted, and the front's files are written."""
     shutil.copytree(ROOT / "examples", tmp_path / "examples")
     commands = [c for block in _blocks(TUTORIAL, "bash") for c in _segslip_commands(block)]
-    assert len(commands) == 6
+    assert len(commands) == 7
     outputs = {}
     for command in commands:
-        key = "optimize stable" if "--require-stable" in command else command.split()[1]
+        key = command.split()[1]
+        if key == "optimize" and "--require-stable" in command:
+            key = "optimize stable"
         if command.startswith("segslip optimize"):
             command += " --json"
         outputs[key] = _run_segslip(command, tmp_path)
     assert (tmp_path / "best.png").is_file() and (tmp_path / "best.gif").is_file()
     assert (tmp_path / "robot_pi.png").is_file()
+    _check_front(tmp_path / "robot-front")
     _check_stable_recommendation(tutorial, json.loads(outputs["optimize stable"]))
     optimum = json.loads(outputs["optimize"])
     ratio, knee = optimum["parameters"]["segment_ratio"], optimum["parameters"]["knee_angle"]
@@ -249,6 +252,17 @@ def test_tutorial_shell_blocks_and_the_optimum(tutorial, tmp_path):
                    f"touchdown angle of {gait.touchdown_angle_deg:.3f} deg",
                    f"**{gait.eigenvalue:.4f}: not self-stable**")
     assert not gait.stable
+
+
+def _check_front(folder) -> None:
+    """Section 9: the front's files, and the numbers the page quotes from them (the count
+    of self-stable designs within 150 N m, all on the front; the straight leg's e*)."""
+    front = json.loads((folder / "front.json").read_text())
+    assert (folder / "front.png").stat().st_size > 0 and (folder / "front.csv").read_text().startswith("source,")
+    assert all(row["peak_knee_torque_si"] <= 150.0 for row in front["front"])
+    _assert_quoted(TUTORIAL, f"the {front['admissible_cells']} self-stable designs within 150 N m")
+    assert len(front["front"]) == front["admissible_cells"]  # "every one of them is on the front"
+    _assert_quoted(TUTORIAL, f"(e* = {front['straight']['cost_of_locomotion']:.4f})")
 
 
 def _check_stable_recommendation(tutorial, optimum: dict) -> None:
