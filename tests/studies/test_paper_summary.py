@@ -401,3 +401,26 @@ def test_every_actuator_at_the_recommended_leg_is_its_own_passive_check(study):
                   if c["actuators"][name]["relative_error"] is not None and c["mobility"] is not None]
         assert row["relative_error_min"] == pytest.approx(min(errors), rel=1e-12)  # min over the cells, rounding
         assert row["relative_error_max"] == pytest.approx(max(errors), rel=1e-12)
+
+
+def test_front_section_against_brute_force_over_the_store(study):
+    """The study's front (cost, mobility, peak knee torque over the default plane) is
+    the set of stored cells no other stored cell beats in all three (an O(n^2) check
+    here), and the best PI cell of the store is on it, as the first screen says."""
+    out, summary = study
+    data = _store(out, "linear_lambda_phi0")
+    cost = data.cost_of_locomotion.values.ravel()
+    omega = data.mobility.values.ravel()
+    torque = data.peak_knee_torque.values.ravel()
+    rows = [(c, -w, t) for c, w, t in zip(cost, omega, torque) if np.isfinite([c, w, t]).all()]
+    size = sum(1 for a in rows if not any(all(b[k] <= a[k] for k in range(3)) and any(b[k] < a[k] for k in range(3))
+                                          for b in rows if b is not a))
+    front = summary["front"]
+    assert front["size"] == size and front["admissible"] == len(rows)
+    best = np.unravel_index(int(np.nanargmin(data.performance_index.values)), data.performance_index.shape)
+    cell = {name: float(data[name].values[i]) for name, i in zip(data.performance_index.dims, best)}
+    assert {k: front["recommended"][k] for k in cell} == cell
+    assert front["recommended"]["on_front"]
+    assert f"Its best grid cell is on it: {size} of the plane's {len(rows)} designs" in _first_screen(out)
+    manifest = json.loads((out / "paper-manifest.json").read_text())
+    assert {"fig_front.png", "fig_front.pdf"} <= set(manifest["files"])

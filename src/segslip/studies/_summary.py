@@ -104,6 +104,17 @@ def _thousands(value: float) -> str:
     return f"{value:,.0f}".replace(",", " ")
 
 
+def _front_words(s: dict) -> str:
+    """The first screen's words on the trade-off front: its size and the PI cell's place."""
+    front = s.get("front") or {}
+    if not front.get("size"):
+        return ""
+    rec = front.get("recommended") or {}
+    place = "on it" if rec.get("on_front") else "off it"
+    return (f" Its best grid cell is {place}: {front['size']} of the plane's {front['admissible']} designs trade "
+            "e*, mobility and knee torque with no design better in all three (Trade-off front, below).")
+
+
 def _first_screen(s: dict) -> list[str]:
     """The answer a designer reads first, in at most 8 lines of words: which leg to
     build (in the model's units and in SI for the tutorial's 20 kg robot), why, how
@@ -136,7 +147,7 @@ def _first_screen(s: dict) -> list[str]:
                  f"{100 * spread['relative_spread']:.2g} % over the plane, so the mobility (the leg's reach while "
                  f"compressed) decides: this leg keeps the most of it for its cost (PI = "
                  f"{_fmt(rec.get('performance_index', best['performance_index']))}, normalised over "
-                 f"{rec.get('normalised_over', 'the plane')}; least is best).{straight}")
+                 f"{rec.get('normalised_over', 'the plane')}; least is best).{straight}{_front_words(s)}")
     if rec.get("eigenvalue") is not None:
         margin = 1.0 - abs(rec["eigenvalue"])
         lines.append(f"**Stability:** its gait has eigenvalue {rec['eigenvalue']:.4f}, "
