@@ -275,3 +275,32 @@ def test_optimize_json_reports_every_limitable_quantity(spec_file):
     quantities = json.loads(shown.output)["quantities"]
     assert set(quantities) == set(segslip.sweep.QUANTITIES)
     assert all(quantities[name] is not None and math.isfinite(quantities[name]) for name in quantities)
+
+
+def test_a_limit_over_a_stored_sweep_is_the_limit_swept_with(store, data):
+    """``with_options`` under a limit (no new sweep) gives the index a sweep run with the
+    limit stores, bit for bit; and ``segslip sweep --max-knee-torque`` stores the loads
+    the limit reads, by itself."""
+    limit = float(np.nanmedian(data.peak_knee_torque.values))
+    spec = SweepSpec.create(fixed=FIXED, axes=AXES, options={"internal_loads": True})
+    _, again = segslip.sweep.with_options(spec, data, max_knee_torque=limit)
+    limited = run_sweep(SweepSpec.create(fixed=FIXED, axes=AXES, options={"max_knee_torque": limit}), workers=1,
+                        progress=False).dataset
+    np.testing.assert_array_equal(again.performance_index.values, limited.performance_index.values)
+    np.testing.assert_array_equal(limited.peak_knee_torque.values, data.peak_knee_torque.values)
+    assert json.loads(limited.attrs["options"])["max_knee_torque"] == limit  # the store records the limit
+
+
+def test_cheapest_robust_design_within_two_limits(data):
+    """A step and a torque limit together: the optimum meets both by the public calls."""
+    spec = SweepSpec.create(fixed=FIXED, axes=AXES)
+    limit = float(np.nanpercentile(data.peak_knee_torque.values, 60))
+    found = optimize(spec, "cost_of_locomotion", workers=1, max_knee_torque=limit, min_step_down=0.5)
+    assert found.nothing_admissible is None
+    leg = _linear_leg(found.parameters["segment_ratio"], found.parameters["knee_angle"])
+    gait = segslip.fixed_point(leg, speed=FIXED["speed"], height=FIXED["height"])
+    # tolerances as in the single-limit test: the solve and the peak search are far finer
+    assert segslip.cost.peak_knee_torque(leg, gait) <= limit * (1 + 1e-8)
+    step = segslip.robustness(leg, speed=FIXED["speed"], height=FIXED["height"], viability=False).max_step_down
+    assert step == found.quantities["max_step_down"] and step >= 0.5
+    assert [entry["setting"] for entry in found.constraints] == ["max_knee_torque", "min_step_down"]
