@@ -134,7 +134,8 @@ def front_figure(front, *, si: bool = True, title: str | None = None):
                 ax.scatter([front.recommended.get(_column(front, x, si))], [front.recommended.get(_column(front, y, si))],
                            [front.recommended.get(_column(front, z, si))], s=90, marker="*", color=_BEST)
             for setter, name in ((ax.set_xlabel, x), (ax.set_ylabel, y), (ax.set_zlabel, z)):
-                setter(name.replace("_", " "), fontsize=8)
+                unit = front.units.get(_column(front, name, si), "")
+                setter(name.replace("_", " ") + (f" [{unit}]" if unit else ""), fontsize=8)
             ax.set_title("the front in 3-D", fontsize=9)
         fig.suptitle(title or f"Trade-off front: {', '.join(front.objectives)}\n{len(front.rows)} designs no other "
                               "admissible design beats in all (blue), the other admissible designs (grey)", fontsize=10)
