@@ -61,7 +61,7 @@ def plane(num: int) -> SweepSpec:
                                   "knee_angle": {"start": 60, "stop": 170, "num": num}})
 
 
-def _rows(kernel, params, heights, speeds):
+def _rows(kernel, params, heights, speeds, count=True):
     n = heights.size
     modes = np.zeros(n, dtype=np.int64)
     bounds = np.array([fpc.angle_range(h) for h in heights.tolist()])
@@ -69,15 +69,16 @@ def _rows(kernel, params, heights, speeds):
               np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64),
               np.empty((n, st.N_OUT))]
     kernel(params, modes, heights, speeds, np.ascontiguousarray(bounds[:, 0]), np.ascontiguousarray(bounds[:, 1]),
-           SCAN, BOUNDARY, *result)
+           SCAN, BOUNDARY, count, *result)
     return result
 
 
 @jit
-def reference_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, status, x,
-                          residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
+def reference_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, count_solutions,
+                          status, x, residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
     """``solve_first_reference`` on every row, one thread: the rows loop of
-    ``firstgait.first_rows_serial`` around the reference (the route before it)."""
+    ``firstgait.first_rows_serial`` around the reference (the route before it, which
+    always counts: ``count_solutions`` is ignored)."""
     summary = np.empty(fpc.N_SUMMARY)
     for i in range(a_values.shape[0]):
         p = params[i] if params.shape[0] > 1 else params[0]
@@ -93,14 +94,15 @@ def reference_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_s
         evaluations[i] = int(summary[fpc.S_EVALUATIONS])
 
 
-ROUTES = (("reference: scan first, exact Newton", reference_rows_serial),
-          ("on demand (the package's route)", fg.first_rows_serial))
+ROUTES = (("reference: scan first, exact Newton", reference_rows_serial, True),
+          ("on demand, count_solutions (to the end)", fg.first_rows_serial, True),
+          ("on demand, first gait only (the default)", fg.first_rows_serial, False))
 
 
 def compile_all(params) -> float:
     start = time.perf_counter()
-    for _name, kernel in ROUTES:
-        _rows(kernel, params[:1], np.array([1.05]), np.array([1.6]))
+    for _name, kernel, count in ROUTES:
+        _rows(kernel, params[:1], np.array([1.05]), np.array([1.6]), count)
     return time.perf_counter() - start
 
 
@@ -108,11 +110,11 @@ def bench_search(label: str, params, heights, speeds) -> None:
     print(f"{label} ({heights.size} gaits), one core, gaits per CPU second:")
     base = None
     reference = None
-    for name, kernel in ROUTES:
+    for name, kernel, count in ROUTES:
         cpu = np.inf
         for _ in range(3):
             start = time.process_time()
-            result = _rows(kernel, params, heights, speeds)
+            result = _rows(kernel, params, heights, speeds, count)
             cpu = min(cpu, time.process_time() - start)
         rate = heights.size / cpu
         base = base or rate

@@ -57,9 +57,10 @@ FIRST_CASE = ({"leg": "straight", "stiffness": 20.0}, 1.6, 1.05, "ok")
 
 def _assert_row_equals_single(result: dict, i: int, leg, ground, speed: float, height: float):
     """Row ``i`` of a ``fixed_point_batch`` result equals ``fixed_point`` there, bit for bit."""
-    single = segslip.fixed_point(leg, ground=ground, speed=speed, height=height)
+    counted = "n_solutions" in result  # the batch counts the roots with count_solutions only
+    single = segslip.fixed_point(leg, ground=ground, speed=speed, height=height, count_solutions=counted)
     assert segslip.Status.from_code(int(result["status"][i])).value == single.status
-    assert result["n_solutions"][i] == single.n_solutions
+    assert result["n_solutions"][i] == single.n_solutions if counted else single.n_solutions is None
     assert result["iterations"][i] == single.iterations
     if single.touchdown_angle_deg is None:
         assert math.isnan(result["touchdown_angle"][i]) and np.all(np.isnan(result["stride_out"][i]))
@@ -94,7 +95,7 @@ def test_batch_rows_equal_fixed_point_on_fallback_cases(parallel):
     alone gives the same bits (row independence). Independent route: the single call."""
     cases = [FIRST_CASE, *FALLBACK_CASES]
     legs, grounds, params, speeds, heights = _batch_of(cases, parallel)
-    result = gaits.fixed_point_batch(params, speeds, heights, parallel=parallel)
+    result = gaits.fixed_point_batch(params, speeds, heights, parallel=parallel, count_solutions=True)
     first_only = gaits.fixed_point_batch(params, speeds, heights, parallel=parallel, fallback=False)
     # premise: the first row is the first-gait search's, the others need the fallback
     assert first_only["status"][0] == 0 and np.all(first_only["status"][1:] != 0)
@@ -102,7 +103,8 @@ def test_batch_rows_equal_fixed_point_on_fallback_cases(parallel):
     assert [segslip.Status.from_code(int(c)).value for c in result["status"]] == [case[3] for case in cases]
     for i, (leg, ground) in enumerate(zip(legs, grounds)):
         _assert_row_equals_single(result, i, leg, ground, speeds[i], heights[i])
-        alone = gaits.fixed_point_batch(params[i:i + 1], speeds[i:i + 1], heights[i:i + 1], parallel=parallel)
+        alone = gaits.fixed_point_batch(params[i:i + 1], speeds[i:i + 1], heights[i:i + 1], parallel=parallel,
+                                        count_solutions=True)
         for key, values in result.items():
             assert np.array_equal(values[i:i + 1], alone[key], equal_nan=True), key
 

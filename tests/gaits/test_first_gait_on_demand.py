@@ -17,6 +17,8 @@ where several roots exist or a root sits next to a failure boundary (each checke
 against an exhaustive fine scan), and drawn legs and gaits.
 """
 
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -60,8 +62,14 @@ def _assert_same_root(case, found, reference):
 
 def _assert_same(case, leg, **request):
     reference, ref_summary, _ref_out = _solve(solve_first_reference, leg, **request)
-    found, summary, out = _solve(fg.solve_first_on_demand, leg, **request)
+    found, summary, out = _solve(fg.solve_first_on_demand, leg, True, **request)  # count_solutions: as the reference
     _assert_same_root(case, found, reference)
+    # without the count the search stops at the first gait: the same gait, bit for bit
+    # (the intervals above it change nothing below), and the count left at -1 (not counted)
+    first, first_summary, first_out = _solve(fg.solve_first_on_demand, leg, False, **request)
+    np.testing.assert_array_equal(first, found, err_msg=str(case))
+    np.testing.assert_array_equal(first_out, out, err_msg=str(case))
+    assert first_summary[fpc.S_N_BRACKETS] == (-1 if found[0] != fpc.NO_FIXED_POINT else summary[fpc.S_N_BRACKETS])
     # the scan's bookkeeping: the same grid strides, brackets and statuses
     for slot in (fpc.S_STATUS, fpc.S_N_ROOTS, fpc.S_N_BRACKETS, fpc.S_OK_MIN, fpc.S_OK_MAX):
         assert summary[slot] == ref_summary[slot], (case, slot)
@@ -115,13 +123,13 @@ def test_drawn_legs_and_gaits(kind, stiffness, ratio, knee, speed, height):
     _assert_same((leg, speed, height), leg, speed=speed, height=height)
 
 
-def _batch(kernel, params, speeds, heights):
+def _batch(kernel, params, speeds, heights, count=True):
     n = speeds.size
     result = {"status": np.empty(n, dtype=np.int64), "touchdown_angle": np.full(n, np.nan),
               "eigenvalue": np.full(n, np.nan), "residual": np.full(n, np.nan),
               "iterations": np.zeros(n, dtype=np.int64), "n_solutions": np.zeros(n, dtype=np.int64),
               "evaluations": np.zeros(n, dtype=np.int64), "stride_out": np.empty((n, st.N_OUT))}
-    kernel(params, speeds, heights, SCAN_POINTS, BOUNDARY_STEPS, result["status"], result["touchdown_angle"],
+    kernel(params, speeds, heights, SCAN_POINTS, BOUNDARY_STEPS, count, result["status"], result["touchdown_angle"],
            result["eigenvalue"], result["residual"], result["iterations"], result["n_solutions"],
            result["evaluations"], result["stride_out"])
     return result
@@ -172,19 +180,20 @@ def test_batch_kernels_equal_the_search_row_by_row(parallel):
     """``firstgait.batch_*`` equals ``solve_first_on_demand`` run row by row, every output
     bit for bit (each row depends only on its inputs). Rows with gaits, without, and an
     invalid one (height 0: nothing run)."""
-    for leg in BATCH_LEGS:
+    for leg, count in itertools.product(BATCH_LEGS, (False, True)):
         params = _batch_params(leg)
         kernel = fg.batch_parallel if parallel else fg.batch_serial
-        batch = _batch(kernel, params, BATCH_SPEEDS, BATCH_HEIGHTS)
+        batch = _batch(kernel, params, BATCH_SPEEDS, BATCH_HEIGHTS, count)
         for i in range(BATCH_SPEEDS.size - 1):
             lower, upper = fpc.angle_range(BATCH_HEIGHTS[i])
             summary = np.empty(fpc.N_SUMMARY)
             out = np.empty(st.N_OUT)
             code, x, residual, _mismatch, eigenvalue, newton = fg.solve_first_on_demand(
                 params[i], fpc.MODE_ANGLE, BATCH_HEIGHTS[i], BATCH_SPEEDS[i], lower, upper, SCAN_POINTS,
-                BOUNDARY_STEPS, summary, out)
+                BOUNDARY_STEPS, count, summary, out)
             assert batch["status"][i] == code and batch["iterations"][i] == newton, leg
             assert batch["evaluations"][i] == int(summary[fpc.S_EVALUATIONS]), leg
+            assert batch["n_solutions"][i] == (int(summary[fpc.S_N_BRACKETS]) if code != fpc.NO_FIXED_POINT else 0)
             np.testing.assert_array_equal(batch["stride_out"][i], out, err_msg=str(leg))
             if code != fpc.NO_FIXED_POINT:
                 np.testing.assert_array_equal(batch["touchdown_angle"][i], x)
@@ -201,7 +210,8 @@ def test_fixed_point_batch_is_the_reference(parallel):
     for leg in BATCH_LEGS:
         params = _batch_params(leg)
         reference = _reference_rows(params, BATCH_SPEEDS, BATCH_HEIGHTS)
-        found = segslip.gaits.fixed_point_batch(params, BATCH_SPEEDS, BATCH_HEIGHTS, parallel=parallel)
+        found = segslip.gaits.fixed_point_batch(params, BATCH_SPEEDS, BATCH_HEIGHTS, parallel=parallel,
+                                                count_solutions=True)
         np.testing.assert_array_equal(found["status"], reference["status"], err_msg=str(leg))
         np.testing.assert_array_equal(found["n_solutions"], reference["n_solutions"], err_msg=str(leg))
         ok = reference["status"] == st.OK

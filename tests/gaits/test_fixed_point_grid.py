@@ -5,6 +5,7 @@ built by the per-point Python route, not by the grid's array arithmetic), field 
 failure statuses and reasons included.
 """
 
+import json
 import math
 
 import numpy as np
@@ -25,11 +26,16 @@ def _assert_point_equals_single(data, index, leg, **fixed):
     if "given_energy" in point.coords:
         request["energy"] = float(point["given_energy"])
     request.update(fixed)
-    single = segslip.fixed_point(leg, **request)
+    counted = json.loads(data.attrs["count_solutions"])
+    single = segslip.fixed_point(leg, count_solutions=counted, **request)
+    assert ("n_solutions" in data) == counted  # not counted: absent
     assert segslip.Status.from_code(int(point.status)).value == single.status, request
     assert str(point.reason.item()) == single.reason
     for name in gaits.GAIT_FIELDS:
         value = getattr(single, name)
+        if name == "n_solutions" and not counted:
+            assert value is None
+            continue
         got = point[name].item()
         if name == "stable":
             assert got == bool(value), name
@@ -50,9 +56,11 @@ def _assert_point_equals_single(data, index, leg, **fixed):
 
 @pytest.mark.parametrize("parallel", [True, False])
 def test_grid_of_speeds_equals_single_calls_including_failures(any_leg, parallel):
-    """Speeds from 0.2 (no gait at h = 0.95: the hip hits the ground) to 2.4."""
+    """Speeds from 0.2 (no gait at h = 0.95: the hip hits the ground) to 2.4 (counted on
+    the parallel route, not on the serial one: both settings are checked)."""
     speeds = np.array([0.2, 1.2, 1.6, 2.0, 2.4])
-    data = gaits.fixed_point_grid(any_leg, speed=speeds, height=0.95 + 0.0 * speeds, parallel=parallel)
+    data = gaits.fixed_point_grid(any_leg, speed=speeds, height=0.95 + 0.0 * speeds, parallel=parallel,
+                                  count_solutions=parallel)
     assert data.status.dims == ("dim_0",)
     assert int(data.status[0]) == segslip.Status.NO_FIXED_POINT.code
     for i in range(speeds.size):
@@ -71,7 +79,7 @@ def test_grid_modes_equal_single_calls(given, array):
     """Every mode of ``fixed_point``, with infeasible and no-gait points among them."""
     leg = segslip.StraightLeg(20.0)
     name, values = array
-    data = gaits.fixed_point_grid(leg, **given, **{name: values})
+    data = gaits.fixed_point_grid(leg, **given, **{name: values}, count_solutions=True)
     name = "given_energy" if name == "energy" else name
     assert data[name].dims == (name,)
     assert data.attrs["solved_for"] in gaits.MODE_NAMES.values()

@@ -145,8 +145,13 @@ def test_fixed_point_returns_the_first_and_counts_them():
     assert len(points) == 2
     heights = [p.apex_height for p in points]
     assert heights == sorted(heights) and heights[1] - heights[0] > 1e-3
-    first = gaits.fixed_point(leg, touchdown_angle=24.0, energy=2.33)
+    first = gaits.fixed_point(leg, touchdown_angle=24.0, energy=2.33, count_solutions=True)
     assert first.apex_height == points[0].apex_height and first.n_solutions == 2
+    assert first.options["count_solutions"] is True
+    # not asked to count: the same gait, and no count (absent, not a guess)
+    uncounted = gaits.fixed_point(leg, touchdown_angle=24.0, energy=2.33)
+    assert uncounted.apex_height == first.apex_height and uncounted.n_solutions is None and not uncounted.roots
+    assert uncounted.options["count_solutions"] is False and "one of" not in uncounted.reason
     data = first.to_dict()
     from segslip.stride_map import STRIDE_KEYS
 
@@ -203,10 +208,11 @@ def test_bad_requests_raise_clear_errors():
     (dict(touchdown_angle=28.0, energy=2.33), "never zero"),
 ])
 def test_infeasible_requests_say_why(request_, seen):
-    point = gaits.fixed_point(StraightLeg(20.0), **request_)
+    point = gaits.fixed_point(StraightLeg(20.0), count_solutions=True, **request_)
     assert point.status == "no_fixed_point"
     assert seen in point.reason
     assert point.n_solutions == 0 and point.touchdown_angle_deg is None
+    assert gaits.fixed_point(StraightLeg(20.0), **request_).n_solutions is None  # not counted
     assert gaits.fixed_points(StraightLeg(20.0), **request_) == []
 
 

@@ -35,7 +35,9 @@ SOLVER_OUTPUTS = {"status": "status", "touchdown_angle": "touchdown_angle_deg", 
 
 
 def _spec():
-    return SweepSpec.create("rotational-knee", fixed=FIXED, axes={"segment_ratio": RATIOS, "knee_angle": KNEES})
+    # counted (count_solutions): n_solutions is among the outputs compared
+    return SweepSpec.create("rotational-knee", fixed=FIXED, axes={"segment_ratio": RATIOS, "knee_angle": KNEES},
+                            options={"count_solutions": True})
 
 
 def _leg(ratio, knee):
@@ -50,7 +52,8 @@ def per_point():
     for i, ratio in enumerate(RATIOS):
         for j, knee in enumerate(KNEES):
             p = core_parameters(_leg(ratio, knee), segslip.Ground(), DEFAULT_TOLERANCES, sensitivity=True)
-            one = gaits.fixed_point_batch(p[None, :], np.array([1.6]), np.array([1.05]), parallel=False)
+            one = gaits.fixed_point_batch(p[None, :], np.array([1.6]), np.array([1.05]), parallel=False,
+                                          count_solutions=True)
             ok = one["status"][0] == 0
             for key, name in SOLVER_OUTPUTS.items():
                 value = float(one[key][0])

@@ -28,7 +28,9 @@ STRIDE_OUTPUTS = ("leg_loss", "stride_length", "stride_time", "peak_force", "ape
 
 
 def _spec():
-    return SweepSpec.create("linear-knee", fixed=FIXED, axes={"segment_ratio": RATIOS, "knee_angle": KNEES})
+    # counted (count_solutions): the stored n_solutions is compared with fixed_point's count
+    return SweepSpec.create("linear-knee", fixed=FIXED, axes={"segment_ratio": RATIOS, "knee_angle": KNEES},
+                            options={"count_solutions": True})
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +38,7 @@ def singles():
     """fixed_point at each point, indexed like the grid."""
     return {(i, j): segslip.fixed_point(segslip.LinearKneeLeg(20.0, ratio, knee, attachment=(0.3, 0.6),
                                                               damping_ratio=0.1, normalization="knee"),
-                                        speed=1.6, height=1.05)
+                                        speed=1.6, height=1.05, count_solutions=True)
             for i, ratio in enumerate(RATIOS) for j, knee in enumerate(KNEES)}
 
 

@@ -12,9 +12,11 @@ counts the roots the scan resolved.
 
 The scan's points are evaluated in increasing x only as the interval search reaches
 them (an interval reads grid points up to two beyond it); every scan point is a pure
-function of (leg, x), so the order of evaluation changes no number. The search goes on
-past the first gait to the end of the grid, for the count of brackets above it
-(``n_solutions``) and the statuses of those grid points.
+function of (leg, x), so the order of evaluation changes no number. The search stops once
+the first gait is proven (every interval below it examined); with ``count_solutions`` it
+goes on to the end of the grid, for the count of brackets above it (``n_solutions``) and
+the statuses of those grid points. Either way the first gait is the same bits: the
+intervals above it change nothing below.
 
 Each bracket is converged by ``_converge``: Illinois on the cheap strides, then
 Newton at the leg's tolerances with its second full-accuracy stride run without the
@@ -166,13 +168,16 @@ def _converge(p, p_apex, p_plain, q, mode, a, b, xl, rl, xh, rh, out, traj, subs
 
 
 @jit
-def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, summary, first_out):
+def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, count_solutions, summary, first_out):
     """The first (smallest-x) fixed point of ``mode`` with the unknown in [lower, upper]
     (the module docstring has the search).
 
     ``n_scan`` grid points, ``n_boundary`` halvings toward each failure boundary below the
-    first gait; ``summary`` (``layouts.SUMMARY``) as ``fixedpoint.solve`` fills it,
-    ``first_out`` (N_OUT) the stride at the root. Depends only on its arguments.
+    first gait; ``count_solutions`` (bool): scan on past the first gait to count the
+    brackets above it, else stop there and leave ``summary[S_N_BRACKETS]`` at -1 (not
+    counted) when a gait was found; ``summary`` (``layouts.SUMMARY``) as
+    ``fixedpoint.solve`` fills it, ``first_out`` (N_OUT) the stride at the root. Depends
+    only on its arguments.
 
     Returns (status, x, residual, speed mismatch, eigenvalue, strides at the leg's
     tolerances)."""
@@ -204,6 +209,8 @@ def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, summa
     newton = 0
     for i in range(n_scan - 1):
         searching = status == NO_FIXED_POINT
+        if not (searching or count_solutions):
+            break  # the first gait is proven: every interval below it was examined
         done = _scan_upto(q, mode, a, b, lower, upper, n_scan, i + 2, done, xs, codes, rs, summary, out, traj)
         count, used = _interval_brackets(q, mode, a, b, xs, codes, rs, i, n_scan, n_boundary, searching, out,
                                          traj, found)
@@ -229,7 +236,7 @@ def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, summa
                 status = NOT_CONVERGED
             for j in range(st.N_OUT):
                 first_out[j] = out[j]
-    summary[S_N_BRACKETS] = n_brackets
+    summary[S_N_BRACKETS] = n_brackets if (count_solutions or status == NO_FIXED_POINT) else -1
     summary[S_STATUS] = status
     summary[S_N_ROOTS] = 1 if status != NO_FIXED_POINT else 0
     summary[S_EVALUATIONS] = done + evaluations + newton
@@ -237,14 +244,14 @@ def solve_first_on_demand(p, mode, a, b, lower, upper, n_scan, n_boundary, summa
 
 
 @jit_inline
-def _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, status, x,
+def _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_solutions, status, x,
          residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
     # one leg for every row (params has one row) or one per row
     p = params[i] if params.shape[0] > 1 else params[0]
     summary = np.empty(N_SUMMARY)
     code, xi, ri, mi, eig, used = solve_first_on_demand(p, modes[i], a_values[i], b_values[i], lowers[i],
-                                                        uppers[i], n_scan, n_boundary, summary,
-                                                        outs[i])
+                                                        uppers[i], n_scan, n_boundary, count_solutions,
+                                                        summary, outs[i])
     status[i] = code
     x[i] = xi
     residual[i] = ri
@@ -256,28 +263,28 @@ def _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundar
 
 
 @jit_parallel
-def first_rows_parallel(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary,
+def first_rows_parallel(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, count_solutions,
                         status, x, residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
     """``solve_first_on_demand`` on every row (mode, a, b, range), rows in parallel;
     ``params`` has one row (one leg for all) or one per row. Each row depends only on its
     inputs. Outputs per row: status, x, residual, speed mismatch, eigenvalue,
     full-accuracy strides, brackets the scan resolved, all strides, the stride at x."""
     for i in prange(a_values.shape[0]):
-        _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, status, x,
+        _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_solutions, status, x,
              residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
 
 
 @jit
-def first_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary,
+def first_rows_serial(params, modes, a_values, b_values, lowers, uppers, n_scan, n_boundary, count_solutions,
                       status, x, residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs):
     """The same as ``first_rows_parallel`` on one thread."""
     for i in range(a_values.shape[0]):
-        _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, status, x,
+        _row(params, modes, a_values, b_values, lowers, uppers, i, n_scan, n_boundary, count_solutions, status, x,
              residual, mismatch, eigenvalue, strides, n_brackets, evaluations, outs)
 
 
 @jit_inline
-def _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, eigenvalue, residual,
+def _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_solutions, status, angle, eigenvalue, residual,
                iterations, n_solutions, evaluations, stride_out):
     """``solve_first_on_demand`` for the touchdown angle at the row's apex speed and
     height; an infeasible row (height <= 0 or speed < 0) is ``NO_FIXED_POINT``."""
@@ -294,9 +301,9 @@ def _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, ei
     # the mode as an int64, as the other callers pass it: a literal would compile the whole search again
     code, x, res, _mismatch, eig, newton = solve_first_on_demand(params[i], np.int64(MODE_ANGLE), height, speed,
                                                                  lower, upper, n_scan, n_boundary,
-                                                                 summary, stride_out[i])
+                                                                 count_solutions, summary, stride_out[i])
     status[i] = code
-    n_solutions[i] = int(summary[S_N_BRACKETS]) if code != NO_FIXED_POINT else 0
+    n_solutions[i] = int(summary[S_N_BRACKETS]) if code != NO_FIXED_POINT else 0  # -1: not counted
     evaluations[i] = int(summary[S_EVALUATIONS])
     iterations[i] = newton
     if code != NO_FIXED_POINT:
@@ -306,20 +313,20 @@ def _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, ei
 
 
 @jit_parallel
-def batch_parallel(params, speeds, heights, n_scan, n_boundary, status, angle, eigenvalue, residual,
+def batch_parallel(params, speeds, heights, n_scan, n_boundary, count_solutions, status, angle, eigenvalue, residual,
                    iterations, n_solutions, evaluations, stride_out):
     """Touchdown angle of the gait at each row's apex (speed, height), rows in parallel
     (``solve_first_on_demand``; ``params`` has one row per request); the kernel of
     ``segslip.gaits.fixed_point_batch``."""
     for i in prange(speeds.shape[0]):
-        _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, eigenvalue,
+        _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_solutions, status, angle, eigenvalue,
                    residual, iterations, n_solutions, evaluations, stride_out)
 
 
 @jit
-def batch_serial(params, speeds, heights, n_scan, n_boundary, status, angle, eigenvalue, residual,
+def batch_serial(params, speeds, heights, n_scan, n_boundary, count_solutions, status, angle, eigenvalue, residual,
                  iterations, n_solutions, evaluations, stride_out):
     """The same as ``batch_parallel`` on one thread."""
     for i in range(speeds.shape[0]):
-        _batch_row(params, speeds, heights, i, n_scan, n_boundary, status, angle, eigenvalue,
+        _batch_row(params, speeds, heights, i, n_scan, n_boundary, count_solutions, status, angle, eigenvalue,
                    residual, iterations, n_solutions, evaluations, stride_out)

@@ -49,11 +49,11 @@ def _show_points(search, leg, as_json: bool, given=None) -> None:
         print_table({"status": data["status"], "reason": data["reason"]})
 
 
-@with_options(*LEG, *GROUND, *GAIT, "root", "root_near", *ROBOT, *SI_GAIT)
+@with_options(*LEG, *GROUND, *GAIT, "root", "root_near", "count_solutions", *ROBOT, *SI_GAIT,
+              helps={"count_solutions": "Every fixed point, counted (n_solutions) and printed, as "
+                                             "{\"fixed_points\": [...]} (the setting count_solutions)."})
 def fixedpoint_command(
     given,
-    all_points: Annotated[bool, typer.Option("--all", help="Every fixed point, as {\"fixed_points\": [...]}.")]
-    = False,
     as_json: JsonOpt = False,
 ) -> None:
     """A periodic gait: give --speed and --height (or one with --energy) to solve the
@@ -65,14 +65,14 @@ def fixedpoint_command(
     SI values (keys ending _m, _s, _mps, _n, _j, _w, _mm, _n_per_m, ...). Of several
     gaits, --root picks the smallest touchdown angle (the default), the first
     self-stable one, or the one closest to --root-near DEG; "roots" lists them all.
+    n_solutions is counted with --all (--count-solutions) only.
 
     \f
     Parameters
     ----------
     given : Given
-        The leg, ground and gait options.
-    all_points : bool
-        Print every fixed point, not only the best.
+        The leg, ground and gait options; ``count_solutions`` (``--all``) prints every
+        fixed point, counted, not only the best.
     as_json : bool
         Print JSON.
 
@@ -93,11 +93,13 @@ def fixedpoint_command(
                          "this request has it")
     leg = given.leg()
     search = search_fixed_points(leg, ground=given.ground(), **gait)
+    all_points = bool(given.get("count_solutions"))
     if all_points:
         _show_points(search, leg, as_json, given)
     else:
         point = search.pick(root, near)
         shown = _point_json(point, leg, given)
+        shown["n_solutions"] = None  # not counted without --all (count_solutions), as fixed_point reports it
         if not as_json:
             shown["roots"] = ", ".join(f"{r['touchdown_angle_deg']:.6g} deg (eigenvalue {r['eigenvalue']:.4g})"
                                        for r in shown["roots"]) or "-"

@@ -273,7 +273,8 @@ def setting_option(name: str, default_text: Any = None, help_text: str | None = 
     shown = _help(help_text or setting.help, setting.unit, setting.range_text, default, setting.legs)
     if setting.kind == "bool":  # a switch: --name / --no-name, None when neither is typed
         off = "--no-" + setting.flag[2:]
-        return Annotated[Optional[bool], typer.Option(f"{setting.flag}/{off}", help=shown, show_default=False)]
+        return Annotated[Optional[bool], typer.Option(f"{setting.flag}/{off}", *setting.aliases, help=shown,
+                                                      show_default=False)]
     return Annotated[Optional[str], typer.Option(setting.flag, *setting.aliases, metavar=_metavar(setting),
                                                  help=shown, show_default=False)]
 

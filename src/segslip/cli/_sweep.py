@@ -75,7 +75,8 @@ def _optimum_in_si(spec, result) -> dict:
 #: the spec options a command line may set over the spec's ``[options]``
 _ACTUATOR = ("actuator", "regeneration_efficiency", "thrust_time")
 _SWEEP_OPTIONS = ("require_stable", "stability_margin", "min_step_down", "min_step_down_m", "cost", "stable_window",
-                  "internal_loads", "robustness", "robustness_heights", "robustness_angles", "actuated", *_ACTUATOR)
+                  "internal_loads", "robustness", "robustness_heights", "robustness_angles", "actuated", "count_solutions",
+                  *_ACTUATOR)
 _OPTIMIZE_OPTIONS = ("require_stable", "stability_margin", "min_step_down", "min_step_down_m", "cost", *_ACTUATOR)
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from typing import Callable
 
 import numpy as np
@@ -23,6 +24,7 @@ from .._core import firstgait as fg
 from .._core import fixedpoint as fpc
 from .._core import legforce as core
 from .._core import stance as st
+from ..model import options as model_options
 from ..model import physical_codes
 from ..model import validate as check
 from ..stride_map import (BACKENDS, DEFAULT_TOLERANCES, Tolerances, check_ground, check_leg, core_parameters,
@@ -94,7 +96,7 @@ def _solve_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances, s
         points.append(_fixed_point_from_out(leg, ground, out, request, x, roots[k, fpc.R_RESIDUAL],
                                             roots[k, fpc.R_SPEED_MISMATCH], int(roots[k, fpc.R_ITERATIONS]), roots[k, fpc.R_EIGENVALUE],
                                             int(roots[k, fpc.R_STATUS]), n, options))
-    first = _first_core(leg, ground, request, tolerances)
+    first = _first_core(leg, ground, request, tolerances, False)
     if first is not None and abs(first[1] - roots[0, fpc.R_X]) <= FIRST_SAME_ROOT * max(1.0, abs(first[1])):
         # the same root as fixed_point's route: report its bits, so that fixed_point() is
         # fixed_points()[0] exactly (the two Newton runs agree only to ~1e-15)
@@ -285,7 +287,8 @@ def fixed_points(leg, *, speed=None, height=None, touchdown_angle=None, energy=N
 
 def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=None, ground=None,
                 backend: str = "compiled", tolerances: Tolerances | None = None,
-                scan_points: int | None = None, root: str = "smallest", root_near: float | None = None) -> FixedPoint:
+                scan_points: int | None = None, root: str = "smallest", root_near: float | None = None,
+                count_solutions: bool = False) -> FixedPoint:
     """The gait for one request (docs/model.md "Return map and fixed points", paper eqs. 11-12).
 
     Give ``speed`` and ``height`` (or one of them with ``energy``) to solve the touchdown
@@ -299,17 +302,22 @@ def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=No
     scan of FIRST_SCAN_POINTS cheap strides, refined where the residual changes sign,
     where its parabola dips through zero between grid points, and beside failure
     boundaries below the first root; then Newton on the exact Jacobian (its second
-    full-accuracy stride without the variational equations). ``n_solutions`` then counts the
-    roots that scan resolved. When it finds none, the thorough search of
-    ``search_fixed_points`` runs (every root, or the reason there is none). With
-    ``scan_points`` given, or ``backend="scipy"``, the thorough search answers.
+    full-accuracy stride without the variational equations), and stops once that gait is
+    proven: no interval below it holds a root. With ``count_solutions=True`` the scan goes
+    on to its end and ``n_solutions`` counts the roots it resolved (the same gait, bit for
+    bit); without it ``n_solutions`` is None (not counted), whatever route answered. When
+    the first-gait search finds none, the thorough search of ``search_fixed_points`` runs
+    (every root, or the reason there is none). With ``scan_points`` given, or
+    ``backend="scipy"``, the thorough search answers.
 
     ``root`` chooses among several gaits (docs/model.md "Return map and fixed points"):
     ``"smallest"`` (the default, as above), ``"stable"`` (the first self-stable one, by
     touchdown angle; ``no_fixed_point`` naming every root when none is) or
     ``"closest"`` (the one whose touchdown angle is nearest ``root_near``). Either of
-    the last two runs the thorough search. When the request has several gaits, ``roots``
-    lists them all with their eigenvalues (the thorough search is run to list them).
+    the last two runs the thorough search. With ``count_solutions=True``, when the request
+    has several gaits, ``roots`` lists them all with their eigenvalues (the thorough search
+    is run to list them); without it ``roots`` lists them only where the thorough search
+    answered (it finds them all anyway).
 
     Parameters
     ----------
@@ -330,6 +338,9 @@ def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=No
         Error control of the compiled strides.
     scan_points : int, optional
         Grid of the thorough search (default 181 compiled, 41 scipy).
+    count_solutions : bool
+        Count every gait of the request (``n_solutions``, and ``roots`` when there are
+        several); default False: the search stops at the first gait.
 
     Returns
     -------
@@ -341,10 +352,30 @@ def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=No
     --------
     >>> import segslip
     >>> gait = segslip.fixed_point(segslip.StraightLeg(20.0), speed=1.6, height=1.05)
-    >>> gait.status, round(gait.touchdown_angle_deg, 4)
-    ('ok', 27.0803)
+    >>> gait.status, round(gait.touchdown_angle_deg, 4), gait.n_solutions
+    ('ok', 27.0803, None)
+    >>> segslip.fixed_point(segslip.StraightLeg(20.0), touchdown_angle=24.0, energy=2.33,
+    ...                     count_solutions=True).n_solutions
+    2
     """
     root, near = check_root(root, root_near, touchdown_angle is not None)
+    count = model_options.check("count_solutions", count_solutions)
+    point = _fixed_point(leg, speed, height, touchdown_angle, energy, ground, backend, tolerances, scan_points,
+                         root, near, count)
+    if count:
+        return dataclasses.replace(point, options={**point.options, "count_solutions": True})
+    return dataclasses.replace(point, n_solutions=None, reason=_uncounted_reason(point),
+                               options={**point.options, "count_solutions": False})
+
+
+def _uncounted_reason(point: FixedPoint) -> str:
+    """The reason without the count of the gaits (``count_solutions=False``)."""
+    return re.sub(r" \(one of \d+\)", "", point.reason, count=1)
+
+
+def _fixed_point(leg, speed, height, touchdown_angle, energy, ground, backend, tolerances, scan_points, root,
+                 near, count: bool) -> FixedPoint:
+    """``fixed_point`` before its ``count_solutions`` is recorded (see there)."""
     if backend == "compiled" and scan_points is None and root == "smallest":
         check_leg(leg)
         ground = check_ground(ground)
@@ -354,8 +385,8 @@ def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=No
             raise ValueError(f"tolerances must be a segslip.Tolerances, got {tolerances!r}")
         request = resolve_request(speed=speed, height=height, touchdown_angle=touchdown_angle, energy=energy)
         if not request.infeasible:
-            found = _first_compiled(leg, ground, request, tolerances)
-            if found is not None and found.n_solutions <= 1:
+            found = _first_compiled(leg, ground, request, tolerances, count)
+            if found is not None and (not count or found.n_solutions <= 1):
                 return with_root(found, root, near)
             if found is not None:  # the others listed by the thorough search; the gait stays the fast route's
                 others = search_fixed_points(leg, speed=speed, height=height, touchdown_angle=touchdown_angle,
@@ -366,36 +397,36 @@ def fixed_point(leg, *, speed=None, height=None, touchdown_angle=None, energy=No
     return search.pick(root, near)
 
 
-def _first_core(leg, ground, request: GaitRequest, tolerances: Tolerances):
+def _first_core(leg, ground, request: GaitRequest, tolerances: Tolerances, count: bool):
     """The first-gait search (``firstgait.solve_first_on_demand``) on one request: (status,
-    x, residual, speed mismatch, eigenvalue, strides, roots the scan resolved, stride at
-    x), or None when it converged on none."""
+    x, residual, speed mismatch, eigenvalue, strides, roots the scan resolved (-1 when not
+    ``count``), stride at x), or None when it converged on none."""
     p = packed_for(leg, ground, tolerances, sensitivity=True)
     summary = np.empty(fpc.N_SUMMARY)
     out = np.empty(st.N_OUT)
     code, x, residual, mismatch, eigenvalue, strides = fg.solve_first_on_demand(
         p, request.mode, request.a, request.b, request.lower, request.upper, FIRST_SCAN_POINTS,
-        FIRST_BOUNDARY_STEPS, summary, out)
+        FIRST_BOUNDARY_STEPS, bool(count), summary, out)
     if code != st.OK:
         return None
     return code, x, residual, mismatch, eigenvalue, strides, int(summary[fpc.S_N_BRACKETS]), out
 
 
-def _first_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances) -> FixedPoint | None:
+def _first_compiled(leg, ground, request: GaitRequest, tolerances: Tolerances, count: bool) -> FixedPoint | None:
     """The first gait by the first-gait search (``_first_core``); None when it converged on none."""
-    first = _first_core(leg, ground, request, tolerances)
+    first = _first_core(leg, ground, request, tolerances, count)
     if first is None:
         return None
-    code, x, residual, mismatch, eigenvalue, strides, count, out = first
-    options = _options(leg, ground, "compiled", tolerances, request, FIRST_SCAN_POINTS)
-    options["search"] = "first"
+    code, x, residual, mismatch, eigenvalue, strides, n, out = first
+    recorded = _options(leg, ground, "compiled", tolerances, request, FIRST_SCAN_POINTS)
+    recorded["search"] = "first"
     return _fixed_point_from_out(leg, ground, out, request, x, residual, mismatch, strides, eigenvalue, code,
-                                 count, options)
+                                 n if count else None, recorded)
 
 
 def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_points: int = 16,
                       boundary_steps: int = 10, fallback: bool = True,
-                      storage_lost=True) -> dict[str, np.ndarray]:
+                      storage_lost=True, count_solutions: bool = False) -> dict[str, np.ndarray]:
     """Touchdown angle of the gait at each row's apex speed and height, compiled (docs/model.md
     "Return map and fixed points"); the design sweeps' kernel.
 
@@ -430,6 +461,11 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
         the losses a row's gait is checked with: a gait whose losses exceed its energy gets
         ``losses_exceed_energy``, one with a number that is not finite ``non_finite``
         (``segslip.model.physical_codes``), as ``fixed_point`` reports them.
+    count_solutions : bool
+        Scan on past each row's first gait to count its roots (``n_solutions``, as
+        ``fixed_point(..., count_solutions=True)`` counts them); default False: each row's
+        search stops at its first gait and ``n_solutions`` is not returned. The gaits are
+        the same bits either way.
 
     Returns
     -------
@@ -439,7 +475,8 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
         search, or on a fallback row the thorough search's strides on the reported root,
         ``FixedPoint.iterations`` either way), ``evaluations`` (all strides of the row,
         both searches and the stride at the root on a fallback row), ``n_solutions``
-        (roots the search resolved, ``FixedPoint.n_solutions``), ``stride_out`` (N, N_OUT:
+        (with ``count_solutions`` only: roots the search resolved,
+        ``FixedPoint.n_solutions``), ``stride_out`` (N, N_OUT:
         the stride at the fixed point), ``fallback`` (bool: the thorough search answered).
 
     Examples
@@ -465,6 +502,7 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
         raise ValueError("params rows must request the Jacobian: core_parameters(..., sensitivity=True)")
     scan_points = check_scan_points(scan_points)
     boundary_steps = check.count("boundary_steps", boundary_steps, 0, 60)
+    count = model_options.check("count_solutions", count_solutions)
     status = np.empty(n, dtype=np.int64)
     angle = np.full(n, np.nan)
     eigenvalue = np.full(n, np.nan)
@@ -474,7 +512,7 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
     n_solutions = np.zeros(n, dtype=np.int64)
     stride_out = np.empty((n, st.N_OUT))
     kernel = fg.batch_parallel if parallel else fg.batch_serial
-    kernel(params, speeds, heights, int(scan_points), int(boundary_steps), status,
+    kernel(params, speeds, heights, int(scan_points), int(boundary_steps), count, status,
            angle, eigenvalue, residual, iterations, n_solutions, evaluations, stride_out)
     result = {"status": status, "touchdown_angle": angle, "eigenvalue": eigenvalue, "residual": residual,
               "iterations": iterations, "evaluations": evaluations, "n_solutions": n_solutions,
@@ -489,6 +527,8 @@ def fixed_point_batch(params, speeds, heights, *, parallel: bool = True, scan_po
     ground = ground_loss(out[:, st.O_GROUND_DAMPING_LOSS], out[:, st.O_GROUND_STORED], storage_lost)  # eq. 15
     with np.errstate(over="ignore"):
         cost = cost_of_locomotion(out[:, st.O_LEG_LOSS], ground, out[:, st.O_STRIDE_LENGTH])  # eq. 17
+    if not count:
+        del result["n_solutions"]  # not counted: absent, not a guess
     result["status"] = physical_codes(result["status"], out[:, st.O_LEG_LOSS], ground,
                                       0.5 * speeds ** 2 + heights, cost, out[:, st.O_APEX_HEIGHT],
                                       out[:, st.O_APEX_SPEED])

@@ -18,7 +18,7 @@ import numpy as np
 from .._core import firstgait as fg
 from .._core import fixedpoint as fpc
 from .._core import stance as st
-from ..model import Status, physical_codes
+from ..model import Status, options, physical_codes
 from ..stride_map import (
     DEFAULT_TOLERANCES,
     STRIDE_FIELDS,
@@ -99,7 +99,7 @@ def _gait_state(mode: int, x: np.ndarray, a: np.ndarray, b: np.ndarray):
     return b, x, a
 
 
-def _solve_rows(p, modes, a, b, lower, upper, parallel: bool) -> dict:
+def _solve_rows(p, modes, a, b, lower, upper, parallel: bool, count: bool) -> dict:
     n = a.size
     result = {"status": np.empty(n, dtype=np.int64), "x": np.empty(n), "residual": np.empty(n),
               "mismatch": np.empty(n), "eigenvalue": np.empty(n), "strides": np.empty(n, dtype=np.int64),
@@ -107,7 +107,7 @@ def _solve_rows(p, modes, a, b, lower, upper, parallel: bool) -> dict:
               "out": np.empty((n, st.N_OUT))}
     kernel = fg.first_rows_parallel if parallel else fg.first_rows_serial
     kernel(p[None, :], modes.astype(np.int64), a, b, lower, upper, FIRST_SCAN_POINTS, FIRST_BOUNDARY_STEPS,
-           result["status"], result["x"], result["residual"], result["mismatch"],
+           count, result["status"], result["x"], result["residual"], result["mismatch"],
            result["eigenvalue"], result["strides"], result["n_brackets"], result["evaluations"], result["out"])
     return result
 
@@ -132,6 +132,8 @@ def _fill_from_point(fields: dict, i: int, point) -> None:
     """Row ``i`` from a FixedPoint (None -> NaN; an undefined ``stable`` -> False)."""
     for name in GAIT_FIELDS:
         value = getattr(point, name)
+        if name == "n_solutions" and value is None:
+            continue  # not counted (the dataset leaves the variable out)
         fields[name][i] = (False if value is None else value) if name == "stable" else \
             (np.nan if value is None else value)
     for name in STRIDE_FIELDS:
@@ -142,7 +144,7 @@ def _fill_from_point(fields: dict, i: int, point) -> None:
 
 
 def fixed_point_grid(leg, *, speed=None, height=None, touchdown_angle=None, energy=None, ground=None,
-                     tolerances: Tolerances | None = None, parallel: bool = True):
+                     tolerances: Tolerances | None = None, parallel: bool = True, count_solutions: bool = False):
     """Gaits over arrays of requests, as one labelled dataset (docs/model.md "Return map
     and fixed points", paper eqs. 11-12).
 
@@ -159,12 +161,17 @@ def fixed_point_grid(leg, *, speed=None, height=None, touchdown_angle=None, ener
         Error control of the compiled strides.
     parallel : bool
         Rows on all cores (numba threads) or on one.
+    count_solutions : bool
+        Count every gait of each point (the ``n_solutions`` variable, as ``fixed_point``
+        counts them); default False: each point's search stops at its first gait and the
+        dataset has no ``n_solutions``.
 
     Returns
     -------
     xarray.Dataset
         ``status`` (codes; attribute ``status_table``), ``reason`` (str), FixedPoint's
-        fields (``GAIT_FIELDS``) and its stride's (``STRIDE_FIELDS``), NaN where undefined;
+        fields (``GAIT_FIELDS``, ``n_solutions`` only with ``count_solutions``) and its
+        stride's (``STRIDE_FIELDS``), NaN where undefined;
         the inputs as coordinates (named by keyword; a given energy as
         ``given_energy``, since ``energy`` is the gait's field); the options as
         attributes. Each point equals ``fixed_point`` at that point.
@@ -180,6 +187,7 @@ def fixed_point_grid(leg, *, speed=None, height=None, touchdown_angle=None, ener
 
     check_leg(leg)
     ground = check_ground(ground)
+    count = options.check("count_solutions", count_solutions)
     if tolerances is None:
         tolerances = DEFAULT_TOLERANCES
     elif not isinstance(tolerances, Tolerances):
@@ -194,13 +202,14 @@ def fixed_point_grid(leg, *, speed=None, height=None, touchdown_angle=None, ener
     mode = int(modes[0]) if modes.size else fpc.MODE_ANGLE
     p = packed_for(leg, ground, tolerances, sensitivity=True)
     rows = _solve_rows(p, modes, np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float),
-                       np.ascontiguousarray(lower), np.ascontiguousarray(upper), parallel)
+                       np.ascontiguousarray(lower), np.ascontiguousarray(upper), parallel, count)
     fields = _fields_from_rows(mode, a, b, rows, leg, ground)
     # a converged row whose stride is not physical (segslip.model.physical_codes), as fixed_point reports it
     status = physical_codes(rows["status"], fields["leg_loss"], fields["ground_loss"], fields["energy"],
                             fields["cost_of_locomotion"], fields["apex_height"], fields["apex_speed"]).astype(np.int16)
-    reason = np.array([f"fixed point of the apex map, {MODE_NAMES[mode]} solved (one of {n})"
-                       for n in rows["n_brackets"].tolist()], dtype=object)
+    solved = f"fixed point of the apex map, {MODE_NAMES[mode]} solved"
+    reason = (np.array([f"{solved} (one of {n})" for n in rows["n_brackets"].tolist()], dtype=object) if count
+              else np.full(status.shape, solved, dtype=object))
     for i in np.flatnonzero((status != st.OK) & (rows["status"] == st.OK)).tolist():
         energy = float(fields["energy"][i])
         message = Status.from_code(int(status[i])).message
@@ -211,7 +220,7 @@ def fixed_point_grid(leg, *, speed=None, height=None, touchdown_angle=None, ener
     # where the first-gait search converged on none, fixed_point's own answer (the
     # thorough search: a gait the coarse scan missed, or why there is none)
     for i in np.flatnonzero(infeasible | (rows["status"] != st.OK)).tolist():
-        point = fixed_point(leg, ground=ground, tolerances=tolerances,
+        point = fixed_point(leg, ground=ground, tolerances=tolerances, count_solutions=count,
                             **{name: float(values[i]) for name, values in flat.items()})
         status[i] = Status.from_name(point.status).code
         reason[i] = point.reason
@@ -219,9 +228,12 @@ def fixed_point_grid(leg, *, speed=None, height=None, touchdown_angle=None, ener
     variables = {"status": (dims, status.reshape(shape), status_attributes()),
                  "reason": (dims, reason.astype(str).reshape(shape))}
     for name in GAIT_FIELDS + tuple(k for k in STRIDE_FIELDS if k not in GAIT_FIELDS):
+        if name == "n_solutions" and not count:
+            continue  # not counted: absent, not a guess
         variables[name] = (dims, fields[name].reshape(shape))
     attrs = {"leg": json.dumps(leg.to_dict()), "ground": json.dumps(ground.to_dict()),
              "tolerances": json.dumps(tolerances.to_dict()), "backend": "compiled",
              "given": json.dumps(sorted(flat)), "solved_for": MODE_NAMES[mode], "search": "first",
-             "scan_points": FIRST_SCAN_POINTS, "boundary_steps": FIRST_BOUNDARY_STEPS}
+             "scan_points": FIRST_SCAN_POINTS, "boundary_steps": FIRST_BOUNDARY_STEPS,
+             "count_solutions": json.dumps(count)}
     return xr.Dataset(variables, coords=coords, attrs=attrs)

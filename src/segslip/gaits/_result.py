@@ -39,8 +39,9 @@ class FixedPoint(StatusRecord):
         |h' - h| and v' - v at the gait.
     iterations : int
         Strides at the leg's tolerances spent on this root.
-    n_solutions : int
-        Roots the search resolved (``fixed_points`` finds them all).
+    n_solutions : int or None
+        Roots the search resolved (``fixed_points`` finds them all); None when they were
+        not counted (``fixed_point`` without ``count_solutions=True``).
     stride : StrideResult or None
         The stride at the gait (losses, forces, times).
     inputs, options : dict
@@ -74,7 +75,7 @@ class FixedPoint(StatusRecord):
     residual: float | None
     speed_mismatch: float | None
     iterations: int
-    n_solutions: int
+    n_solutions: int | None
     stride: StrideResult | None
     inputs: dict
     options: dict
@@ -158,7 +159,8 @@ def _fixed_point_from_out(leg, ground, out: np.ndarray, request: GaitRequest, x:
         status = Status.from_name(stride_result.status)
         reason = f"fixed point of the apex map, {request.unknown} solved, but {stride_result.reason}"
     elif status is Status.OK:
-        reason = f"fixed point of the apex map, {request.unknown} solved (one of {n_solutions})"
+        counted = "" if n_solutions is None else f" (one of {n_solutions})"
+        reason = f"fixed point of the apex map, {request.unknown} solved{counted}"
     else:
         reason = (f"{status.message}: residual {residual:.3g} (bound {fpc.RESIDUAL_TOL:g}), speed mismatch "
                   f"{speed_mismatch:.3g} (bound {fpc.SPEED_MISMATCH_TOL:g}) after {iterations} strides")
@@ -175,7 +177,7 @@ def _fixed_point_from_out(leg, ground, out: np.ndarray, request: GaitRequest, x:
         residual=_finite(residual),
         speed_mismatch=_finite(speed_mismatch),
         iterations=int(iterations),
-        n_solutions=int(n_solutions),
+        n_solutions=None if n_solutions is None else int(n_solutions),
         stride=stride_result,
         inputs=dict(request.given),
         options=options,

@@ -324,6 +324,11 @@ SETTINGS: dict[str, Setting] = {s.name: s for s in (
     Setting("robustness_angles", 81, "outputs", "Touchdown angles of the viability grid of the robustness outputs, "
             "over -10 to 70 deg (segslip.viability's default: 161).", low=2, high=1000, low_open=False,
             high_open=False, integer=True),
+    # ---- counting every gait of a request (docs/model.md "The first gait"): the first-gait
+    # search stops once the smallest root is proven; the count needs the scan to its end
+    Setting("count_solutions", False, "outputs", "Count every fixed point of each request (n_solutions; a sweep "
+            "stores it): the search then scans past the first gait to the end of its grid. Without it n_solutions "
+            "is absent.", kind="bool", aliases=("--all",)),
     # ---- the robot in SI (docs/model.md "Units"): optional; with it the gait may be given
     # in SI and results carry SI companions. r = leg_stiffness * leg_length / (mass * gravity).
     Setting("mass", None, "robot", "Robot body mass (with leg_length and leg_stiffness: the robot).",

@@ -101,7 +101,8 @@ def point_rows(spec: SweepSpec, values_list: Sequence[Mapping[str, Any]]):
 
 
 def solve_points(rows: np.ndarray, speeds: np.ndarray, heights: np.ndarray, storage_lost: np.ndarray,
-                 omega_at: str, omega_units: str, gaits: dict | None = None) -> dict[str, np.ndarray]:
+                 omega_at: str, omega_units: str, gaits: dict | None = None,
+                 count_solutions: bool = False) -> dict[str, np.ndarray]:
     """Fixed points of many rows (serial compiled kernel, each row on its own) and their
     outputs (``CHUNK_OUTPUTS``).
 
@@ -111,7 +112,8 @@ def solve_points(rows: np.ndarray, speeds: np.ndarray, heights: np.ndarray, stor
     only enter the outputs computed from it here; the storage rule enters its status (a
     gait whose losses exceed its energy is ``losses_exceed_energy``, ``fixed_point_batch``).
     A row that is not ok, that one included, has NaN outputs: it takes no part in the
-    index or the optimum.
+    index or the optimum. ``count_solutions`` adds ``n_solutions`` (the optional output of
+    that name: each row's search then scans past its first gait).
 
     Returns
     -------
@@ -120,15 +122,17 @@ def solve_points(rows: np.ndarray, speeds: np.ndarray, heights: np.ndarray, stor
     storage_lost = np.broadcast_to(np.asarray(storage_lost, dtype=bool), speeds.shape)
     if gaits is None:
         result = fixed_point_batch(rows, speeds, heights, parallel=False, scan_points=SCAN_POINTS,
-                                   boundary_steps=BOUNDARY_STEPS, storage_lost=storage_lost)
+                                   boundary_steps=BOUNDARY_STEPS, storage_lost=storage_lost,
+                                   count_solutions=count_solutions)
         return outputs_from_batch(rows, result, storage_lost, omega_at, omega_units)
     # the storage rule is in the key: it decides whether the gait's losses exceed its energy
-    keys = [(row.tobytes(), float(speed), float(height), bool(lost))
+    keys = [(row.tobytes(), float(speed), float(height), bool(lost), bool(count_solutions))
             for row, speed, height, lost in zip(rows, speeds, heights, storage_lost)]
     new = [i for i, key in enumerate(keys) if key not in gaits]
     if new:
         solved = fixed_point_batch(rows[new], speeds[new], heights[new], parallel=False, scan_points=SCAN_POINTS,
-                                   boundary_steps=BOUNDARY_STEPS, storage_lost=storage_lost[new])
+                                   boundary_steps=BOUNDARY_STEPS, storage_lost=storage_lost[new],
+                                   count_solutions=count_solutions)
         for j, i in enumerate(new):  # one-row slices, joined below by one concatenate per output
             gaits[keys[i]] = {name: values[j:j + 1] for name, values in solved.items()}
     result = {name: np.concatenate([gaits[key][name] for key in keys]) for name in gaits[keys[0]]}
@@ -161,7 +165,8 @@ def outputs_from_batch(rows, result, storage_lost, omega_at: str, omega_units: s
     data["residual"] = np.where(ok, result["residual"], np.nan)
     data["iterations"] = result["iterations"].astype(np.int32)
     data["evaluations"] = result["evaluations"].astype(np.int32)
-    data["n_solutions"] = result["n_solutions"].astype(np.int16)
+    if "n_solutions" in result:  # counted (count_solutions)
+        data["n_solutions"] = result["n_solutions"].astype(np.int16)
     for name, index in _SLOTS:
         data[name] = slot(index)
     data["min_knee_angle_deg"] = np.degrees(slot(st.O_MIN_KNEE_ANGLE))
@@ -197,7 +202,7 @@ def compute_block(spec: SweepSpec, slices: Sequence[slice]) -> dict[str, np.ndar
     rows, speeds, heights, storages = point_rows(spec, points)
     opts = spec.option_values
     data = solve_points(rows, speeds, heights, np.array([s == "lost" for s in storages]), opts["omega_at"],
-                        opts["omega_units"])
+                        opts["omega_units"], count_solutions=bool(opts["count_solutions"]))
     data.update(optional_outputs(spec, points, rows, data))
     if delay > 0:
         time.sleep(delay)
@@ -356,8 +361,16 @@ def _robustness(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows: np.n
     return {name: values for name, values in found.items() if name in spec.outputs}
 
 
+def _n_solutions(spec: SweepSpec, points: Sequence[Mapping[str, Any]], rows: np.ndarray,
+                 data: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """``n_solutions``: counted by the fixed-point solve itself (``compute_block`` asks
+    ``solve_points`` for it under ``count_solutions``), so it is among ``data`` already."""
+    return {"n_solutions": data["n_solutions"]}
+
+
 #: optional output name -> the function computing it (see ``OPTIONAL_OUTPUTS``)
 OPTIONAL_COMPUTE: dict[str, Callable[..., dict[str, np.ndarray]]] = {
+    "n_solutions": _n_solutions,
     "stable_window_deg": _stable_window,
     **{name: _internal_loads for name in LOAD_PEAKS},  # one call gives all three
     **{name: _actuated for name in ACTUATED_OUTPUTS},  # one solve gives them all

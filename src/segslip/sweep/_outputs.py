@@ -29,7 +29,6 @@ OUTPUTS: dict[str, tuple[str, str, str]] = {
     "residual": ("float64", "fixed-point residual |h' - h|", "l0"),
     "iterations": ("int32", "full-accuracy strides of the Newton solve", ""),
     "evaluations": ("int32", "strides evaluated for the point", ""),
-    "n_solutions": ("int16", "fixed points the coarse scan resolved", ""),
     "fall_time": ("float64", "flight time apex to touchdown", "sqrt(l0/g)"),
     "stance_time": ("float64", "stance time", "sqrt(l0/g)"),
     "rise_time": ("float64", "flight time liftoff to apex", "sqrt(l0/g)"),
@@ -110,6 +109,9 @@ def _actuated_wanted(spec) -> bool:
 #: checks exactly the outputs a store records), resume (the spec's ``outputs`` are part
 #: of its hash, so a store made with other outputs is refused) and the dataset.
 OPTIONAL_OUTPUTS: dict[str, OptionalOutput] = {
+    # every fixed point of each design counted (the first-gait search then scans past the
+    # first gait to the end of its grid; docs/model.md "The first gait")
+    "n_solutions": OptionalOutput("int16", "fixed points the coarse scan resolved", "", "count_solutions"),
     # the total width of the self-stable touchdown-angle windows at the gait's energy
     # (segslip.stability_windows' scan; docs/model.md "Stability in design")
     "stable_window_deg": OptionalOutput("float64", "self-stable touchdown-angle window", "deg", "stable_window"),
