@@ -161,4 +161,5 @@ def test_every_setting_flag_shows_the_declared_range_and_default():
                  "robustness_heights", "robustness_angles", "min_step_down", "min_step_down_m"}
     # and the actuated gait's settings (segslip actuated, check-passive, sweep, optimize)
     actuated = {s.name for s in options.SETTINGS.values() if s.group == "actuator"} | {"actuated", "cost"}
-    assert seen == leg_gait_ground | stability | actuated
+    # and the count of every gait (segslip fixedpoint --all, segslip sweep --count-solutions)
+    assert seen == leg_gait_ground | stability | actuated | {"count_solutions"}
