@@ -60,10 +60,15 @@ def bench_grid(repeats: int) -> None:
         results = {}
         for label, count in ROUTES:
             seconds = best(lambda: gaits.fixed_point_grid(leg, **request, count_solutions=count), repeats)
-            results[count] = gaits.fixed_point_grid(leg, **request, count_solutions=count)
+            cpu = np.inf  # process CPU (both threads): robust to other load on the shared machine
+            for _ in range(repeats):
+                start = time.process_time()
+                results[count] = gaits.fixed_point_grid(leg, **request, count_solutions=count)
+                cpu = min(cpu, time.process_time() - start)
             rate = 2000 / seconds
-            base = base or rate
-            print(f"  {label:36s} {rate:9,.0f}  ({seconds:.3f} s)  ratio to the default {base / rate:4.2f}")
+            base = base or 2000 / cpu
+            print(f"  {label:36s} {rate:9,.0f} gaits/s ({seconds:.3f} s wall); {2000 / cpu:7,.0f} gaits per CPU "
+                  f"second, ratio default / this {base / (2000 / cpu):4.2f}")
         same = all(np.array_equal(results[False][v].values, results[True][v].values, equal_nan=True)
                    for v in results[False].data_vars if v != "reason")
         print(f"  every output but n_solutions and the reason equal bit for bit: {same}; "
