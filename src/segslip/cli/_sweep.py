@@ -78,7 +78,8 @@ _ACTUATOR = ("actuator", "regeneration_efficiency", "thrust_time")
 #: the constraints (segslip.sweep.CONSTRAINTS), each a flag over the spec's [constraints]
 CONSTRAINT_FLAGS = tuple(name for name, setting in SETTINGS.items() if setting.group == "constraints")
 _SWEEP_OPTIONS = ("require_stable", "stability_margin", "cost", "stable_window", "internal_loads", "robustness",
-                  "robustness_heights", "robustness_angles", "actuated", *_ACTUATOR, *CONSTRAINT_FLAGS)
+                  "robustness_heights", "robustness_angles", "actuated", "count_solutions", *_ACTUATOR,
+                  *CONSTRAINT_FLAGS)
 _OPTIMIZE_OPTIONS = ("require_stable", "stability_margin", "cost", *_ACTUATOR, *CONSTRAINT_FLAGS)
 
 
