@@ -32,6 +32,7 @@ from ..model import leg_class
 from ._design import MAP_QUANTITIES, PLANE_KINDS, DesignControls, DesignResult, design_json, design_toml, \
     solve_design
 from ._figures import animation_gif, gait_png
+from ._front import front_plot
 from ._plane import PAPER_AXES, Plane, compute_plane, describe
 
 LOG = logging.getLogger("segslip.explore")
@@ -197,6 +198,7 @@ class ExploreSession:
         self.closed = False  # set when the tab's document is gone
         self._build_widgets(plane.controls if plane is not None else DesignControls())
         self._build_map()
+        self.front = front_plot(self._on_front_pick)  # the trade-off front, under the map
         self._build_design_panel()
         if plane is not None:
             self._show_plane(plane)
@@ -341,7 +343,7 @@ class ExploreSession:
         template.sidebar.append(pn.pane.Markdown("**Robot (SI)**"))
         template.sidebar.extend(self.widgets[name] for name in ROBOT_CONTROLS)
         left = pn.Column(self.quantity, self.progress, self.message, pn.pane.Bokeh(self.figure), self.keys,
-                         self.status)
+                         self.status, pn.pane.Bokeh(self.front.figure))
         right = pn.Column(self.design_title, self.stale, pn.Row(self.numbers, self.si_numbers),
                           pn.Row(self.pin_button, self.animate_button, self.toml_download, self.json_download),
                           self.gait_image,
@@ -492,6 +494,7 @@ class ExploreSession:
         if self.quantity.value not in plane.quantities:
             self.quantity.value = plane.quantities[0]
         self._redraw_map()
+        self.front.show(plane)
         counts = describe(plane)
         if self.design is not None and plane is not self._design_plane:
             self.solve(self.design.segment_ratio, self.design.knee_angle)
@@ -589,6 +592,13 @@ class ExploreSession:
             return None
         index = int(inside[0])
         return self.click(int(data["row"][index]), int(data["col"][index]))
+
+    def _on_front_pick(self, index: int) -> Future | None:
+        """A click on the front plot: solve that design, as a click on its cell does."""
+        data = self.front.source.data
+        if self.plane is None or not 0 <= index < len(data["row"]):
+            return None
+        return self.click(int(data["row"][index]), int(data["column"][index]))
 
     def click(self, row: int, column: int) -> Future | None:
         """A click on cell (row, column): solve that design in the background."""
