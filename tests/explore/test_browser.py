@@ -452,3 +452,39 @@ def test_the_page_requests_nothing_beyond_127_0_0_1(browser, server):
     assert [url for url in urls if not url.startswith(LOCAL)] == []
     severe = [entry["message"] for entry in browser.get_log("browser") if entry["level"] == "SEVERE"]
     assert severe == []
+
+
+TITLE_JS = """
+function box(e) { const b = e.getBoundingClientRect(); return {left: b.left, top: b.top, right: b.right,
+                                                            bottom: b.bottom}; }
+const host = deepAll(document, '.segslip-map-title', [])[0];
+const text = host ? deepAll(host.shadowRoot || host, 'div', []).map(e => e.innerText).join(' ') : '';
+const inner = host ? (deepAll(host.shadowRoot || host, 'div', []).pop() || host) : null;
+const bars = deepAll(document, '.bk-Toolbar', []).filter(e => e.getBoundingClientRect().width > 0);
+return {title: host ? box(host) : null, text: text, clipped: inner ? inner.scrollWidth > inner.clientWidth + 1 : null,
+        toolbars: bars.map(box), bokeh_titles: deepAll(document, '.bk-Title', []).length};
+"""
+
+
+def _overlap(a: dict, b: dict) -> bool:
+    return a["left"] < b["right"] and b["left"] < a["right"] and a["top"] < b["bottom"] and b["top"] < a["bottom"]
+
+
+@pytest.mark.parametrize("size", [(1400, 1000), (1024, 768)], ids=["1400x1000", "1024x768"])
+def test_the_store_title_and_the_toolbar_do_not_overlap(browser, window_store, size):
+    """segslip explore STORE at 1400 x 1000 and 1024 x 768: the map's title (the store's
+    path and settings, the longest title the page shows) and the map's toolbar are
+    boxes that do not overlap, the title is all visible (wrapped, not clipped), and the
+    figure draws no title of its own on the toolbar's row (where it collided)."""
+    path, running = window_store
+    browser.set_window_size(*size)
+    try:
+        browser.get(running.url)
+        wait_for(lambda: (s := map_state(browser)) and s["n"] == 6, timeout=60, what="the store's 6 cells")
+        state = wait_for(lambda: (s := browser.execute_script(DEEP_QUERY + TITLE_JS)) and s["toolbars"]
+                         and str(path) in s["text"] and s, what="the map's title and toolbar")
+    finally:
+        browser.set_window_size(1600, 1500)
+    assert state["bokeh_titles"] == 0
+    assert not state["clipped"], state
+    assert not any(_overlap(state["title"], bar) for bar in state["toolbars"]), state

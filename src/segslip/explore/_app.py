@@ -39,6 +39,7 @@ FAILURE_COLOR = "#bdbdbd"  # grey: a cell without a gait
 #: the colours of a yes/no map (the "stable" quantity): two colours, not a continuous bar
 BOOLEAN_PALETTE = ("#e66101", "#5e3c99")
 MAX_PINS = 3
+MAP_WIDTH = 640  # px: the map figure and its title above it
 RESOLUTIONS = {"paper plane 40 x 45": (40, 45), "coarse 20 x 23": (20, 23)}
 #: controls: name -> (label, widget kind, choices); the label is the setting's name (as the errors say)
 CONTROLS: dict[str, tuple[str, str, tuple]] = {
@@ -245,14 +246,19 @@ class ExploreSession:
         self.picked_source = ColumnDataSource(data={"left": [], "right": [], "bottom": [], "top": []})
         self.cursor_source = ColumnDataSource(data={"left": [], "right": [], "bottom": [], "top": []})
         self.cursor: tuple[int, int] | None = None  # (row, column) of the keyboard cursor
-        self.keys = CellKeys(sizing_mode="stretch_width")
+        self.keys = CellKeys(width=MAP_WIDTH)
         self._keys_handled = 0
         self.keys.param.watch(self._on_keys, "pressed")
         self.pinned_source = ColumnDataSource(data={"x": [], "y": [], "label": []})
         self.mapper = LinearColorMapper(palette=Viridis256, nan_color=FAILURE_COLOR, low=0, high=1)
         x_scale, y_scale = self._axis_scales()
-        fig = figure(name="segslip-map", width=640, height=520, x_axis_type=x_scale, y_axis_type=y_scale,
-                     tools="pan,wheel_zoom,reset,save", toolbar_location="above",
+        # no title inside the figure: Bokeh draws it on the toolbar's row and clips it at the
+        # canvas, so a store's long title ran under the toolbar; the title is a wrapping line
+        # of text above the figure instead (``map_title``)
+        self.map_title = pn.pane.HTML("", css_classes=["segslip-map-title"], width=MAP_WIDTH,
+                                      styles={"font-weight": "bold", "font-size": "95%"})
+        fig = figure(name="segslip-map", width=MAP_WIDTH, height=520, x_axis_type=x_scale, y_axis_type=y_scale,
+                     tools="pan,wheel_zoom,reset,save", toolbar_location="above", title=None,
                      x_axis_label="segment ratio lambda = thigh / shank", y_axis_label="rest knee angle phi0 [deg]")
         cells = fig.quad(left="left", right="right", bottom="bottom", top="top", source=self.source,
                          fill_color={"field": "value", "transform": self.mapper},
@@ -340,7 +346,8 @@ class ExploreSession:
         template.sidebar.append(self.resolution)
         template.sidebar.append(pn.pane.Markdown("**Robot (SI)**"))
         template.sidebar.extend(self.widgets[name] for name in ROBOT_CONTROLS)
-        left = pn.Column(self.quantity, self.progress, self.message, pn.pane.Bokeh(self.figure), self.keys,
+        left = pn.Column(self.quantity, self.progress, self.message, self.map_title,
+                         pn.pane.Bokeh(self.figure, sizing_mode="fixed"), self.keys,
                          self.status)
         right = pn.Column(self.design_title, self.stale, pn.Row(self.numbers, self.si_numbers),
                           pn.Row(self.pin_button, self.animate_button, self.toml_download, self.json_download),
@@ -525,7 +532,7 @@ class ExploreSession:
         else:
             ratio, angle = plane.cell(*best)
             self.optimum_source.data = {"x": [ratio], "y": [angle], "label": [quantity]}
-        self.figure.title.text = f"{MAP_QUANTITIES[quantity][1]}: {plane.title}"
+        self.map_title.object = html.escape(f"{MAP_QUANTITIES[quantity][1]}: {plane.title}")
         self.figure.x_range = Range1d(data["left"][0], data["right"][len(plane.segment_ratios) - 1])
         self.figure.y_range = Range1d(min(data["bottom"]), max(data["top"]))
 
