@@ -78,9 +78,12 @@ def design_shown(driver) -> dict | None:
     if (!d) return null;
     const values = {};
     for (const el of d.querySelectorAll('.segslip-value')) values[el.dataset.key] = el.dataset.value;
-    const img = deepAll(document, 'img[alt="gait figure"]', []).find(i => i.offsetParent !== null && i.naturalWidth > 0);
+    // the gait view (Bokeh) holds the path of the design shown: tagged with its generation
+    const view = (window.Bokeh && Bokeh.index) ? Bokeh.index.query_one(v => v.model.name == 'segslip-gait-path') : null;
+    const path = view ? view.model.renderers[0].data_source : null;
+    const drawn = path && path.data.x.length > 0 && String(path.data.generation[0]) == d.dataset.generation && view.el.offsetParent !== null;
     return {ratio: d.dataset.ratio, angle: d.dataset.angle, ok: d.dataset.ok, generation: d.dataset.generation,
-            values: values, image: img ? img.src.length : 0};
+            values: values, image: drawn ? path.data.x.length : 0};
     """
     return driver.execute_script(script)
 
@@ -196,6 +199,17 @@ def test_control_change_redraws_the_map(page, server):
     np.testing.assert_array_equal(shown, expected)
 
 
+#: the animation plays: the leg drawn in the browser moves between two looks 0.2 s apart
+ANIMATION_PLAYS = """
+const v = Bokeh.index.query_one(v => v.model.name == 'segslip-animation');
+if (!v || v.el.offsetParent === null) return false;
+const bars = v.model.renderers.find(r => r.name == 'bars').data_source;
+if (!bars.data.x.length) return false;
+const first = Array.from(bars.data.x).join(',');
+return new Promise(done => setTimeout(() => done(Array.from(bars.data.x).join(',') != first), 200));
+"""
+
+
 def test_two_pinned_designs_are_shown_side_by_side(page, server, tmp_path):
     """Pin two designs: both cards are on the page with their own numbers; a screenshot is
     saved (test artefact; SEGSLIP_EXPLORE_SCREENSHOT=path also writes the docs' one)."""
@@ -212,7 +226,7 @@ def test_two_pinned_designs_are_shown_side_by_side(page, server, tmp_path):
         ratio, angle = cell_values(row, column)
         assert f"lambda {ratio:.6g}, phi0 {angle:.6g} deg" in text
     press(page, "segslip-animate")
-    wait_for(lambda: deep(page, 'img[alt="animation of a few strides"]'), timeout=60, what="the animation")
+    wait_for(lambda: page.execute_script(ANIMATION_PLAYS), timeout=60, what="the animation playing")
     time.sleep(0.5)
     page.save_screenshot(str(tmp_path / "explore.png"))
     docs_path = os.environ.get("SEGSLIP_EXPLORE_SCREENSHOT")
@@ -462,7 +476,8 @@ const text = host ? deepAll(host.shadowRoot || host, 'div', []).map(e => e.inner
 const inner = host ? (deepAll(host.shadowRoot || host, 'div', []).pop() || host) : null;
 const bars = deepAll(document, '.bk-Toolbar', []).filter(e => e.getBoundingClientRect().width > 0);
 return {title: host ? box(host) : null, text: text, clipped: inner ? inner.scrollWidth > inner.clientWidth + 1 : null,
-        toolbars: bars.map(box), bokeh_titles: deepAll(document, '.bk-Title', []).length};
+        toolbars: bars.map(box),
+        map_title: Bokeh.index.query_one(v => v.model.name == 'segslip-map').model.title};
 """
 
 
@@ -485,6 +500,6 @@ def test_the_store_title_and_the_toolbar_do_not_overlap(browser, window_store, s
                          and str(path) in s["text"] and s, what="the map's title and toolbar")
     finally:
         browser.set_window_size(1600, 1500)
-    assert state["bokeh_titles"] == 0
+    assert state["map_title"] is None
     assert not state["clipped"], state
     assert not any(_overlap(state["title"], bar) for bar in state["toolbars"]), state

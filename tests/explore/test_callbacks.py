@@ -68,12 +68,17 @@ def test_session_click_returns_gait_and_reason():
     assert (result.segment_ratio, result.knee_angle) == (ratio, angle)
     gait = segslip.fixed_point(DesignControls().leg(ratio, angle), speed=1.6, height=1.05)
     assert f"data-value='{gait.touchdown_angle_deg!r}'" in session.numbers.object
-    assert session.gait_image.object[:4] == b"\x89PNG"
+    # the gait view holds the clicked stride's hip path (route: segslip.stride from that fixed point)
+    drawn = segslip.stride(DesignControls().leg(ratio, angle), gait.apex_height, gait.apex_speed,
+                           gait.touchdown_angle_deg, trajectory=True)
+    assert session.gait_pane.visible
+    # the same stride integrated again from the same doubles: exact
+    assert session.gait_view.sources["path"].data["x"] == drawn.trajectory["x"].tolist()
 
     failing = ExploreSession(compute_plane(NO_GAIT, axes=axes))
     failing.click(0, 0).result(timeout=60)
     assert "No periodic gait" in failing.numbers.object and "no stride" in failing.numbers.object
-    assert not failing.gait_image.visible
+    assert not failing.gait_pane.visible
 
 
 @pytest.mark.parametrize("name, value, flag", [("stiffness", -1.0, "--stiffness"),

@@ -31,7 +31,8 @@ from panel.reactive import ReactiveHTML
 from ..model import leg_class
 from ._design import MAP_QUANTITIES, PLANE_KINDS, DesignControls, DesignResult, design_json, design_toml, \
     solve_design
-from ._figures import animation_gif, gait_png
+from ._figures import animation_view_data, gait_png, gait_view_data
+from ._gaitview import GaitView
 from ._plane import PAPER_AXES, Plane, compute_plane, describe
 
 LOG = logging.getLogger("segslip.explore")
@@ -321,8 +322,14 @@ class ExploreSession:
         self.stale = pn.pane.Alert("", alert_type="warning", visible=False, css_classes=["segslip-stale"])
         self.numbers = pn.pane.HTML("", css_classes=["segslip-numbers"], width=300)
         self.si_numbers = pn.pane.HTML("", css_classes=["segslip-si"], width=300)
-        self.gait_image = pn.pane.PNG(None, width=600, alt_text="gait figure", visible=False)
-        self.animation = pn.pane.GIF(None, width=360, alt_text="animation of a few strides", visible=False)
+        # drawn by Bokeh in the browser from the design's data: a click sends a few
+        # kilobytes instead of a PNG rendered on the server (about 0.5 s a click)
+        self.gait_view = GaitView()
+        # shown and hidden through a column around each: Panel's Bokeh pane fails when its
+        # own visibility changes over a Bokeh layout (it copies the layout's style sheets)
+        self.gait_pane = pn.Column(pn.pane.Bokeh(self.gait_view.layout), visible=False, css_classes=["segslip-gait"])
+        self.animation = pn.Column(pn.pane.Bokeh(self.gait_view.animation), visible=False,
+                                   css_classes=["segslip-animation"])
         self.animation_note = pn.pane.Markdown("", css_classes=["segslip-animation-note"])
         self.pin_button = pn.widgets.Button(label="Pin this design", color="primary", disabled=True,
                                             css_classes=["segslip-pin"])
@@ -351,7 +358,7 @@ class ExploreSession:
                          self.status)
         right = pn.Column(self.design_title, self.stale, pn.Row(self.numbers, self.si_numbers),
                           pn.Row(self.pin_button, self.animate_button, self.toml_download, self.json_download),
-                          self.gait_image,
+                          self.gait_pane,
                           self.animation_note, self.animation)
         # wraps: the design column goes under the map when the window is too narrow for both
         template.main.append(pn.FlexBox(left, right, flex_wrap="wrap", align_content="flex-start"))
@@ -652,9 +659,9 @@ class ExploreSession:
         return result
 
     def _draw_design(self, result: DesignResult, generation: int, plane: Plane | None = None) -> None:
-        picture = gait_png(result) if result.ok else None
+        view = gait_view_data(result) if result.ok else None
         if self._current("design", generation):
-            self._ui(self._show_design, result, picture, generation, plane)
+            self._ui(self._show_design, result, view, generation, plane)
 
     def animate(self) -> Future | None:
         """Draw the shown design's animation (a GIF of a few strides) in the background."""
@@ -662,13 +669,13 @@ class ExploreSession:
         if result is None or not result.ok:
             return None
         self.animate_button.disabled = True
-        self.animation_note.object = "*drawing the animation (a few seconds)...*"
+        self.animation_note.object = "*computing the frames...*"
         generation = self._generation["design"]
         return self._painter.submit(self._animation_task, result, generation)
 
     def _animation_task(self, result: DesignResult, generation: int) -> None:
         try:
-            movie = animation_gif(result)
+            frames = animation_view_data(result)
         except Exception:
             if self._failed_on_stop("the animation failed"):
                 return None
@@ -677,9 +684,9 @@ class ExploreSession:
             self._ui(self._say, "the animation could not be drawn (see the server log)")
             return
         if self._current("design", generation):
-            self._ui(self._show_animation, movie)
+            self._ui(self._show_animation, frames, generation)
 
-    def _show_design(self, result: DesignResult, picture: bytes | None, generation: int,
+    def _show_design(self, result: DesignResult, view: dict | None, generation: int,
                      plane: Plane | None = None) -> None:
         if not self._current("design", generation):  # a newer solve was asked for while this one was queued
             return
@@ -697,8 +704,11 @@ class ExploreSession:
                                     f"### {result.label}: no gait")
         self.numbers.object = numbers_html(result, generation)
         self.si_numbers.object = si_html(result)
-        self.gait_image.object = picture
-        self.gait_image.visible = picture is not None
+        if view is not None:
+            self.gait_view.show(view, generation)
+        else:
+            self.gait_view.clear()
+        self.gait_pane.visible = view is not None
         self.animation.visible = False
         self.animation_note.object = ""
         for button in (self.pin_button, self.toml_download, self.json_download):
@@ -706,8 +716,10 @@ class ExploreSession:
         self.animate_button.disabled = not result.ok
         self.picked_source.data = self._cell_box(result)
 
-    def _show_animation(self, movie: bytes) -> None:
-        self.animation.object = io.BytesIO(movie)
+    def _show_animation(self, frames: dict, generation: int) -> None:
+        if not self._current("design", generation):  # another design was shown meanwhile
+            return
+        self.gait_view.play(frames)
         self.animation.visible = True
         self.animate_button.disabled = False
         self.animation_note.object = "**A few strides** (the periodic gait repeated):"

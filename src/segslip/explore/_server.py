@@ -38,12 +38,16 @@ def _process_pool() -> ProcessPoolExecutor:
 
 
 def _warm_up() -> None:
-    """Solve and draw one design, so the imports and compiled kernels are loaded."""
+    """Solve and draw one design, so the imports and compiled kernels are loaded (the
+    PNG: a pinned design's card draws one)."""
     from ._design import DesignControls, solve_design
-    from ._figures import gait_png
+    from ._figures import animation_view_data, gait_png, gait_view_data
 
     try:
-        gait_png(solve_design(DesignControls(), 1.0, 110.0))
+        result = solve_design(DesignControls(), 1.0, 110.0)
+        gait_view_data(result)
+        animation_view_data(result)
+        gait_png(result)
     except Exception:  # only a warm-up: the first real click reports any problem itself
         pass
 
