@@ -10,6 +10,7 @@ shown; the old map stays until the new one arrives.
 
 from __future__ import annotations
 
+import dataclasses
 import html
 import io
 import logging
@@ -33,7 +34,7 @@ from ._design import MAP_QUANTITIES, PLANE_KINDS, DesignControls, DesignResult, 
     solve_design
 from ._figures import animation_view_data, gait_png, gait_view_data
 from ._gaitview import GaitView
-from ._plane import PAPER_AXES, Plane, compute_plane, describe
+from ._plane import PAPER_AXES, Plane, SharedPlanes, compiled_functions, describe
 
 LOG = logging.getLogger("segslip.explore")
 FAILURE_COLOR = "#bdbdbd"  # grey: a cell without a gait
@@ -163,6 +164,8 @@ class ExploreSession:
         The tab's page (the app factory passes it); without one, updates apply at once.
     stopping : threading.Event, optional
         Set when the server stops: work failing after it is dropped without a traceback.
+    planes : SharedPlanes, optional
+        Live planes shared by every tab (default: this session's own, in ``process_pool``).
 
     Examples
     --------
@@ -173,7 +176,7 @@ class ExploreSession:
 
     def __init__(self, plane: Plane | None = None, *, process_pool=None, workers: ThreadPoolExecutor | None = None,
                  live: bool = True, live_axes: dict | None = None, document=None,
-                 stopping: threading.Event | None = None) -> None:
+                 stopping: threading.Event | None = None, planes: SharedPlanes | None = None) -> None:
         # the page's document only when the server made this session for a tab: taken from
         # pn.state here, a session built outside a tab could pick up a running server's
         # document and send its updates to that page instead of its own panels
@@ -194,6 +197,9 @@ class ExploreSession:
         self.design: DesignResult | None = None
         self.pins: list[DesignResult] = []
         self._plane_job: Future | None = None
+        # live planes, shared by every tab when the server passes them
+        self._planes = planes if planes is not None else SharedPlanes(process_pool)
+        self._cold: bool | None = None  # whether the numba cache was empty when the first plane was asked
         self._design_plane: Plane | None = None  # the plane the shown design's PI is relative to
         self._pin_pictures: dict[int, bytes | None] = {}
         self.closed = False  # set when the tab's document is gone
@@ -455,45 +461,63 @@ class ExploreSession:
                 "knee_angle": {**PAPER_AXES["knee_angle"], "num": n_angle}}
 
     def request_plane(self) -> Future | None:
-        """Compute the live plane of the current controls in the background; the old map
-        stays until the new one arrives. A bad control value is shown, nothing computed."""
+        """Compute the live plane of the current controls in the background (shared by
+        every tab: ``SharedPlanes``); the old map stays until the new one arrives. A bad
+        control value is shown, nothing computed. The future is done once the plane is
+        handed to the page (or dropped as overtaken)."""
         controls = self.controls()
         try:
             controls.validate()
+            job = self._planes.get(controls, self._axes())
         except ValueError as error:
             self._say(str(error))
             return None
         self._say("")
         generation = self._next("plane")
-        self.progress.value, self.progress.visible = 0, True
+        if self._cold is None:  # looked up once: a compile in progress fills the cache
+            self._cold = compiled_functions() == 0
+        self.progress.value, self.progress.visible = int(100 * job.done / max(job.total, 1)), True
         self.status.object = "computing the plane..."
-        future = self._workers.submit(self._plane_task, controls, generation)
-        self._plane_job = future
-        return future
+        handed = Future()
+        job.listen(lambda job: self._current("plane", generation) and self._ui(self._plane_progress, job,
+                                                                                  generation))
+        job.future.add_done_callback(lambda future: self._plane_done(future, generation, handed))
+        self._plane_job = handed
+        return handed
 
-    def _plane_task(self, controls: DesignControls, generation: int) -> None:
-        if not self._current("plane", generation):  # overtaken while queued: the newer one will run
+    def _plane_progress(self, job, generation: int) -> None:
+        if not self._current("plane", generation) or job.future.done():
             return
+        self.progress.value = int(100 * job.done / max(job.total, 1))
+        if self._cold and job.done == 0:
+            # nothing else moves while numba compiles: say what runs, and how far it is
+            self.status.object = (f"<span class='segslip-compiling'><b>One-time compile</b> of segslip's numba "
+                                  f"core (a fresh install or an updated core): {compiled_functions()} compiled "
+                                  f"functions cached so far, {job.seconds:.0f} s. Later starts load them in "
+                                  f"seconds.</span>")
+        else:
+            self.status.object = f"computing the plane: {job.done} of {job.total} cells, {job.seconds:.0f} s"
 
-        def progress(done: int, total: int) -> None:
-            if self._current("plane", generation):
-                self._ui(self._set_progress, int(100 * done / max(total, 1)))
-
+    def _plane_done(self, future: Future, generation: int, handed: Future) -> None:
         try:
-            plane = compute_plane(controls, axes=self._axes(), executor=self._pool, progress=progress)
-        except ValueError as error:
-            self._ui(self._say, str(error))
-            return
-        except Exception:
-            if self._failed_on_stop("the plane failed"):
-                return None
-            self.counts["errors"] += 1
-            LOG.exception("segslip explore: the plane failed")
-            self._ui(self._say, "the plane could not be computed (see the server log)")
-            return
-        plane.generation = generation
-        if self._current("plane", generation):
-            self._ui(self._show_plane, plane)
+            if not self._current("plane", generation):  # overtaken: the newer request shows its own
+                return
+            try:
+                plane = future.result()
+            except ValueError as error:
+                self._ui(self._say, str(error))
+                return
+            except Exception:
+                if self._failed_on_stop("the plane failed"):
+                    return
+                self.counts["errors"] += 1
+                LOG.error("segslip explore: the plane failed", exc_info=future.exception())
+                self._ui(self._say, "the plane could not be computed (see the server log)")
+                return
+            # a copy: the plane is shared with other tabs, the generation is this tab's
+            self._ui(self._show_plane, dataclasses.replace(plane, generation=generation))
+        finally:
+            handed.set_result(None)
 
     def _set_progress(self, percent: int) -> None:
         self.progress.value = percent
@@ -837,7 +861,8 @@ def si_html(result: DesignResult) -> str:
 
 
 def create_app(plane: Plane | None = None, *, process_pool=None, workers=None, sessions: list | None = None,
-               live_axes: dict | None = None, stopping: threading.Event | None = None):
+               live_axes: dict | None = None, stopping: threading.Event | None = None,
+               planes: SharedPlanes | None = None):
     """A Panel app factory for ``pn.serve``: a new ``ExploreSession`` per tab.
 
     Parameters
@@ -852,15 +877,19 @@ def create_app(plane: Plane | None = None, *, process_pool=None, workers=None, s
         Axes of live planes (default: the paper's).
     stopping : threading.Event, optional
         Set when the server stops (see ``ExploreSession``).
+    planes : SharedPlanes, optional
+        Live planes shared by every tab (default: one set for this app, in ``process_pool``).
 
     Returns
     -------
     callable
         Makes one tab's page.
     """
+    shared = planes if planes is not None or plane is not None else SharedPlanes(process_pool)
+
     def app():
         session = ExploreSession(plane, process_pool=process_pool, workers=workers, live_axes=live_axes,
-                                 document=pn.state.curdoc, stopping=stopping)
+                                 document=pn.state.curdoc, stopping=stopping, planes=shared)
         if sessions is not None:
             sessions.append(session)
         return session.layout()

@@ -7,6 +7,7 @@ worker thread would freeze the page's server); progress is counted as chunks fin
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import threading
@@ -268,3 +269,117 @@ def describe(plane: Plane) -> dict[str, Any]:
     """Counts of the plane for the status line."""
     ok = int(np.sum(plane.reasons == ""))
     return {"cells": int(plane.reasons.size), "with_gait": ok, "without": int(plane.reasons.size) - ok}
+
+
+def compiled_functions() -> int:
+    """How many compiled functions the numba cache of the core holds (its index files):
+    0 on a cold cache, where the first plane waits for the one-time compile."""
+    from pathlib import Path
+
+    from .._core.jit import CACHE_DIR
+
+    return sum(1 for _ in Path(CACHE_DIR).rglob("*.nbi"))
+
+
+class _Job:
+    """One plane computed for every tab that asks for it: its future, the points done,
+    and who to tell (``listen``) as chunks finish and, every second, while it runs."""
+
+    def __init__(self, total: int) -> None:
+        self.total = total
+        self.done = 0
+        self.started = time.perf_counter()
+        self.future: Any = None
+        self._listeners: list[Callable[["_Job"], None]] = []
+        self._lock = threading.Lock()
+
+    def listen(self, listener: Callable[["_Job"], None]) -> None:
+        with self._lock:
+            self._listeners.append(listener)
+
+    def tell(self) -> None:
+        with self._lock:
+            listeners = list(self._listeners)
+        for listener in listeners:
+            listener(self)
+
+    @property
+    def seconds(self) -> float:
+        return time.perf_counter() - self.started
+
+
+class SharedPlanes:
+    """Live planes by their controls and axes, each computed once for every tab (the
+    last ``size`` kept): a tab that asks for a plane another tab or the server's start
+    already asked for waits for the same computation. ``prefetch`` starts planes before
+    anyone asks (the default plane, and the other leg kind's), so the first map and a
+    change of leg kind find them done or under way.
+
+    Examples
+    --------
+    >>> planes = SharedPlanes(executor=None)
+    >>> axes = {"segment_ratio": [0.8, 1.2], "knee_angle": [100.0, 120.0]}
+    >>> job = planes.get(DesignControls(), axes)
+    >>> job.future.result().values["e*"].shape, planes.get(DesignControls(), axes) is job
+    ((2, 2), True)
+    """
+
+    def __init__(self, executor=None, *, size: int = 8) -> None:
+        from collections import OrderedDict
+        from concurrent.futures import ThreadPoolExecutor
+
+        self._executor = executor
+        self._drivers = ThreadPoolExecutor(2, thread_name_prefix="segslip-explore-plane")
+        self._jobs: "OrderedDict[str, _Job]" = OrderedDict()
+        self._lock = threading.Lock()
+        self._size = size
+        self.first: _Job | None = None  # the plane started first (the server sets it)
+
+    def get(self, controls: DesignControls, axes: dict | None = None) -> _Job:
+        """The job of this plane: found, or started now (a bad control raises ValueError)."""
+        spec = plane_spec(controls, axes)  # validates first
+        # numbers as floats: a control typed as 20.0 asks for the plane of the default 20
+        values = {name: float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v
+                  for name, v in dataclasses.asdict(controls).items()}
+        key = json.dumps([values, axes or PAPER_AXES], sort_keys=True, default=str)
+        with self._lock:
+            job = self._jobs.get(key)
+            if job is not None and not (job.future.done() and job.future.exception() is not None):
+                self._jobs.move_to_end(key)
+                return job
+            job = _Job(spec.size)
+
+            def progress(done: int, total: int) -> None:
+                job.done = done
+                job.tell()
+
+            job.future = self._drivers.submit(self._compute, job, controls, axes, progress)
+            self._jobs[key] = job
+            while len(self._jobs) > self._size:
+                self._jobs.popitem(last=False)
+        return job
+
+    def _compute(self, job: _Job, controls, axes, progress) -> Plane:
+        ticking = threading.Event()
+
+        def tick() -> None:  # a word every second while it runs (a cold compile says nothing else)
+            while not ticking.wait(1.0):
+                job.tell()
+
+        threading.Thread(target=tick, daemon=True, name="segslip-explore-tick").start()
+        try:
+            return compute_plane(controls, axes=axes, executor=self._executor, progress=progress)
+        finally:
+            ticking.set()
+            job.tell()
+
+    def prefetch(self, controls: DesignControls, axes: dict | None = None) -> None:
+        """Start a plane nobody asked for yet (errors are the asker's, later)."""
+        try:
+            self.get(controls, axes)
+        except (ValueError, RuntimeError):  # a bad control; or the server stopped (no new work)
+            pass
+
+    def shutdown(self) -> None:
+        """Drop queued planes; running ones are not waited for."""
+        self._drivers.shutdown(wait=False, cancel_futures=True)

@@ -52,6 +52,34 @@ def _warm_up() -> None:
         pass
 
 
+def _prefetched_planes(pool, live_axes: dict | None):
+    """The live planes (``SharedPlanes`` in ``pool``), the page's default plane started
+    now and, once it is done, the other leg kind's (a change of kind then finds it)."""
+    from ._design import PLANE_KINDS, DesignControls
+    from ._plane import PAPER_AXES, SharedPlanes
+
+    planes = SharedPlanes(pool)
+    axes = live_axes or PAPER_AXES  # the page's default resolution is the paper's plane
+    first = planes.get(DesignControls(), axes)
+    others = [kind for kind in PLANE_KINDS if kind != DesignControls().kind]
+
+    def then(future) -> None:
+        if not future.cancelled() and future.exception() is None:
+            for kind in others:
+                planes.prefetch(DesignControls(kind=kind), axes)
+
+    first.future.add_done_callback(then)
+    planes.first = first
+    return planes
+
+
+def _submit_quietly(workers, function) -> None:
+    try:
+        workers.submit(function)
+    except RuntimeError:  # the server stopped first: nothing to warm up
+        pass
+
+
 def _wait_listening(port: int, seconds: float = 20.0) -> None:
     """Return once the server accepts connections (so the printed URL works)."""
     deadline = time.monotonic() + seconds
@@ -98,6 +126,8 @@ class Running:
             for pool in self.pools:
                 if isinstance(pool, ProcessPoolExecutor):
                     stop_pool(pool, wait_for_running=False)
+                elif hasattr(pool, "prefetch"):  # the shared planes
+                    pool.shutdown()
                 else:
                     pool.shutdown(wait=False, cancel_futures=True)
 
@@ -120,9 +150,6 @@ def start(store=None, *, port: int | None = None, open_browser: bool = False, th
     -------
     Running
     """
-    import panel as pn
-
-    from ._app import create_app
     from ._plane import open_plane
 
     plane = open_plane(store) if store is not None else None
@@ -131,17 +158,28 @@ def start(store=None, *, port: int | None = None, open_browser: bool = False, th
         raise ValueError(f"port must be in 1..65535, got {port}")
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:  # taken: OSError here, not in the thread
         probe.bind((HOST, port))
-    pool = _process_pool() if plane is None else None
+    pool = planes = None
+    if plane is None:
+        # the worker starts, and computes the default plane, while this process loads
+        # Panel and the browser opens the page: the first map is then done or under way
+        pool = _process_pool()
+        planes = _prefetched_planes(pool, live_axes)
+    import panel as pn
+
+    from ._app import create_app
     workers = ThreadPoolExecutor(2, thread_name_prefix="segslip-explore")
-    workers.submit(_warm_up)  # the first click should not pay for loading matplotlib and scipy
+    if planes is None:
+        workers.submit(_warm_up)  # the first click should not pay for loading matplotlib and scipy
+    else:  # after the first map: on a busy machine it would take the plane's core
+        planes.first.future.add_done_callback(lambda _: _submit_quietly(workers, _warm_up))
     sessions: list = []
     stopping = threading.Event()
     app = create_app(plane, process_pool=pool, workers=workers, sessions=sessions, live_axes=live_axes,
-                     stopping=stopping)
+                     stopping=stopping, planes=planes)
     server = pn.serve({"/": app}, port=port, address=HOST, websocket_origin=[f"{HOST}:{port}", f"localhost:{port}"],
                       show=open_browser, start=True, threaded=threaded, title="segslip explore",
                       print_url=False, verbose=False)
     url = f"http://{HOST}:{port}/"
     if threaded:
         _wait_listening(port)
-    return Running(url, port, server, sessions, tuple(p for p in (pool, workers) if p is not None), stopping)
+    return Running(url, port, server, sessions, tuple(p for p in (pool, workers, planes) if p is not None), stopping)
