@@ -86,8 +86,7 @@ const select = deepAll(host.shadowRoot || host, 'select', [])[0];
 select.value = arguments[1];
 select.dispatchEvent(new Event('change', {bubbles: true}));"""
 STATUS = DEEP + """
-return deepAll(document, '.segslip-status, .segslip-progress-note', []).map(e => e.innerText || '').join(' | ')
-       + ' | ' + deepAll(document, '.segslip-plane-generation', []).map(e => e.dataset.generation).join(',');"""
+return deepAll(document, '.segslip-compiling', []).map(e => e.textContent).join(' | ');"""
 
 
 def wait(condition, timeout: float, what: str):
@@ -177,15 +176,16 @@ def main() -> None:
         url = line.split("serving ")[1].split()[0]
         driver.get(url)
         notes = []
-        if args.cold:  # what the page says while the core compiles
-            time.sleep(5.0)
-            notes.append(driver.execute_script(STATUS))
+        if args.cold:  # what the page says while the core compiles (twice: its count moves on)
+            for _ in range(2):
+                notes.append(wait(lambda: driver.execute_script(STATUS), 120, "the compile note"))
+                time.sleep(10.0)
         state = wait(lambda: (s := driver.execute_script(MAP)) and s["n"] == 40 * 45 and s, 900, "the first map")
         first_map = time.perf_counter() - start
         print(f"command to serving line {served:.2f} s; command to first map (40 x 45) {first_map:.2f} s"
               + (" (cold numba cache)" if args.cold else ""))
-        if notes:
-            print(f"page while compiling: {notes[0]!r}")
+        for note in notes:
+            print(f"page while compiling: {note!r}")
         time.sleep(2.0)  # the warm-up of the first click
         cells = [(float(state["ratio"][i]), float(state["angle"][i])) for i in range(37, 1800, 1800 // args.clicks)][:args.clicks]
         bokeh_view = driver.execute_script(MARKS)

@@ -503,3 +503,53 @@ def test_the_store_title_and_the_toolbar_do_not_overlap(browser, window_store, s
     assert state["map_title"] is None
     assert not state["clipped"], state
     assert not any(_overlap(state["title"], bar) for bar in state["toolbars"]), state
+
+
+#: the element with the keyboard's focus, through the shadow roots
+FOCUSED_JS = """
+let a = document.activeElement;
+while (a && a.shadowRoot && a.shadowRoot.activeElement) a = a.shadowRoot.activeElement;
+if (!a) return null;
+const style = getComputedStyle(a);
+return {tag: a.tagName, cls: typeof a.className == 'string' ? a.className : '', text: (a.innerText || '').trim(),
+        outline: style.outlineStyle, outline_width: parseFloat(style.outlineWidth)};
+"""
+
+
+def _press_until(driver, key, wanted, most: int) -> int:
+    """Press ``key`` until the focused element is ``wanted(focused)``; how many presses."""
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.keys import Keys
+
+    seen = []
+    for count in range(1, most + 1):
+        if key.startswith(Keys.SHIFT):  # held while the key is pressed
+            ActionChains(driver).key_down(Keys.SHIFT).send_keys(key[1:]).key_up(Keys.SHIFT).perform()
+        else:
+            ActionChains(driver).send_keys(key).perform()
+        focused = driver.execute_script(FOCUSED_JS)
+        seen.append(focused and (focused["tag"], focused["cls"][:30], focused["text"][:20]))
+        if focused and wanted(focused):
+            return count
+    raise AssertionError(f"{key!r} {most} times never reached it: {seen}")
+
+
+def test_the_keyboard_skips_the_sidebar_and_the_quantity_shows_its_focus(browser, server):
+    """From a fresh page, a few Tab presses reach "Skip to the map" (the sidebar's controls
+    took 38), Enter puts the focus on the map's keyboard strip, and the quantity buttons,
+    reached from there with Shift+Tab, draw a visible focus ring (outline at least 2 px)."""
+    from selenium.webdriver.common.keys import Keys
+
+    open_page(browser, server)
+    browser.execute_script("document.activeElement && document.activeElement.blur(); window.focus();")
+    tabs = _press_until(browser, Keys.TAB, lambda f: "segslip-skip" in f["cls"], most=6)
+    assert tabs <= 3, tabs
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    ActionChains(browser).send_keys(Keys.ENTER).perform()
+    wait_for(lambda: "segslip-keys" in (browser.execute_script(FOCUSED_JS) or {}).get("cls", ""),
+             timeout=5, what="the focus on the map's keyboard strip")
+    names = set(page_session(server).quantity.options) if _PAGE_SESSION else {"e*", "mobility", "PI"}
+    _press_until(browser, Keys.SHIFT + Keys.TAB, lambda f: f["tag"] == "BUTTON" and f["text"] in names, most=20)
+    focused = browser.execute_script(FOCUSED_JS)
+    assert focused["outline"] != "none" and focused["outline_width"] >= 2, focused

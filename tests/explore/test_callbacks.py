@@ -262,6 +262,43 @@ def test_every_optional_output_of_a_store_can_be_mapped(tmp_path):
     np.testing.assert_array_equal(np.asarray(session.source.data["value"], float), expected)
 
 
+def test_every_optional_output_a_store_can_hold_can_be_chosen(tmp_path):
+    """A store swept with every optional output switched on (stable window, internal
+    loads, the actuated gait, robustness): each declared optional output it holds that is
+    a number or a yes/no (sweep._outputs; status codes and the SI companions aside) is a
+    map quantity, and choosing it maps the store's own array, NaN where the gait (and, for
+    an actuated output, the actuated gait) is not ok. Route: the store read here with
+    open_store."""
+    from segslip.explore import MAP_QUANTITIES, ExploreSession
+    from segslip.explore._plane import ACTUATED_OUTPUTS, open_plane
+    from segslip.model import Status
+    from segslip.sweep import SweepSpec, open_store, run_sweep
+    from segslip.sweep._outputs import OPTIONAL_OUTPUTS, SI_OUTPUTS
+
+    mappable = {name for name, output in OPTIONAL_OUTPUTS.items()
+                if name not in SI_OUTPUTS and (output.dtype.startswith("float") or output.dtype == "bool")}
+    # every declared one has its quantity, whether or not this store holds it
+    assert mappable <= {variable for variable, _, _ in MAP_QUANTITIES.values()}
+    # a coarse viability grid: the outputs exist, their accuracy is not what is tested
+    spec = SweepSpec.create("linear-knee", axes={"segment_ratio": [1.0, 1.2], "knee_angle": [110.0]},
+                            options={"stable_window": True, "internal_loads": True, "actuated": True,
+                                     "robustness": True, "robustness_heights": 5, "robustness_angles": 5})
+    run_sweep(spec, tmp_path / "all.zarr", workers=1, progress=False)
+    stored = open_store(tmp_path / "all.zarr").transpose("knee_angle", "segment_ratio")
+    held = mappable & set(stored.data_vars)
+    assert held == mappable  # this store holds them all
+    session = ExploreSession(open_plane(tmp_path / "all.zarr"))
+    by_variable = {MAP_QUANTITIES[key][0]: key for key in session.quantity.options}
+    ok = stored["status"].values == Status.OK.code
+    for variable in sorted(held):
+        session.quantity.value = by_variable[variable]
+        valid = ok & (stored["actuated_status"].values == Status.OK.code) if variable in ACTUATED_OUTPUTS else ok
+        expected = np.where(valid, stored[variable].values.astype(float), np.nan).ravel()
+        # read back from the same store: exact
+        np.testing.assert_array_equal(np.asarray(session.source.data["value"], float), expected,
+                                      err_msg=variable)
+
+
 def _wait(condition, timeout=60.0):
     import time
 

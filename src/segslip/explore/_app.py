@@ -30,7 +30,7 @@ from bokeh.plotting import figure
 from panel.reactive import ReactiveHTML
 
 from ..model import leg_class
-from ._design import MAP_QUANTITIES, PLANE_KINDS, DesignControls, DesignResult, design_json, design_toml, \
+from ._design import BOOLEAN_QUANTITIES, MAP_QUANTITIES, PLANE_KINDS, DesignControls, DesignResult, design_json, design_toml, \
     solve_design
 from ._figures import animation_view_data, gait_png, gait_view_data
 from ._gaitview import GaitView
@@ -104,6 +104,30 @@ class CellKeys(ReactiveHTML):
         data.pressed = [...data.pressed, event.key];"""}
 
 
+#: a ring round the focused quantity button (the default one was invisible on the filled button)
+FOCUS_RING = ".bk-btn:focus-visible { outline: 3px solid #d62728; outline-offset: 2px; z-index: 2; }"
+
+
+class SkipLink(ReactiveHTML):
+    """The page's first stop for the Tab key: "Skip to the map" moves the focus to the
+    map's keyboard strip, past the sidebar's controls (without it, 38 Tab presses)."""
+
+    _template = ("""<a id="link" class="segslip-skip" href="#" onclick="${script('go')}" """
+                 """style="font-size:90%">Skip to the map (keyboard)</a>""")
+    _scripts = {"go": """
+        event.preventDefault();
+        const find = (root) => {
+          const hit = root.querySelector('.segslip-keys');
+          if (hit) return hit;
+          for (const el of root.querySelectorAll('*')) {
+            if (el.shadowRoot) { const inner = find(el.shadowRoot); if (inner) return inner; }
+          }
+          return null;
+        };
+        const pad = find(document);
+        if (pad) pad.focus();"""}
+
+
 def _local_fast_design():
     """Panel's Fast design without its web font: the page loads nothing from outside
     127.0.0.1 (offline, Open Sans from Google failed and logged errors in the browser);
@@ -119,8 +143,8 @@ def color_bar_title(quantity: str) -> str:
     map beside it ("e* (no unit)", "stable window [deg]"); the map's title has the long name."""
     label = MAP_QUANTITIES[quantity][1]
     unit = label[label.rindex("[") + 1:label.rindex("]")].split(",")[0] if "[" in label else ""
-    if MAP_QUANTITIES[quantity][0] == "stable":
-        return "self-stable"
+    if MAP_QUANTITIES[quantity][0] in BOOLEAN_QUANTITIES:
+        return "self-stable" if quantity == "stable" else quantity
     return f"{quantity} (no unit)" if unit in ("", "dimensionless") else f"{quantity} [{unit}]"
 
 
@@ -239,7 +263,7 @@ class ExploreSession:
         # outlined buttons, the chosen one filled: the choice reads at a glance
         self.quantity = pn.widgets.RadioButtonGroup(options=list(MAP_QUANTITIES)[:1], value="e*",
                                                     color="primary", variant="outline",
-                                                    css_classes=["segslip-quantity"])
+                                                    css_classes=["segslip-quantity"], stylesheets=[FOCUS_RING])
         self.quantity.param.watch(lambda event: self._redraw_map(), "value")
         self.message = pn.pane.Alert("", alert_type="danger", visible=False, css_classes=["segslip-message"])
         self.progress = pn.indicators.Progress(value=0, max=100, width=320, visible=False, bar_color="primary")
@@ -353,6 +377,7 @@ class ExploreSession:
         """The page (a Panel template)."""
         template = pn.template.FastListTemplate(title="segslip explore: the design plane", sidebar_width=250,
                                                 accent="#1f77b4", theme_toggle=False, design=_local_fast_design())
+        template.sidebar.append(SkipLink())
         template.sidebar.append(pn.pane.Markdown("**Design**" if not self._stored else
                                                  "**Design** (fixed by the store)"))
         template.sidebar.extend(self.widgets[name] for name in CONTROLS if name not in ROBOT_CONTROLS)
@@ -545,7 +570,7 @@ class ExploreSession:
         quantity = self.quantity.value
         data = map_columns(plane, quantity)
         finite = [v for v in data["value"] if math.isfinite(v)]
-        if MAP_QUANTITIES[quantity][0] == "stable":  # yes/no: two colours, ticks named
+        if MAP_QUANTITIES[quantity][0] in BOOLEAN_QUANTITIES:  # yes/no: two colours, ticks named
             self.mapper.palette, self.mapper.low, self.mapper.high = list(BOOLEAN_PALETTE), -0.5, 1.5
             self.color_bar.ticker = FixedTicker(ticks=[0, 1])
             self.color_bar.major_label_overrides = {0: "no", 1: "yes"}

@@ -28,6 +28,8 @@ MAP_QUANTITIES: dict[str, tuple[str, str, str | None]] = {
     "eigenvalue": ("eigenvalue", "eigenvalue of the return map [dimensionless]", None),
     "stable": ("stable", "self-stable (|eigenvalue| < 1)", None),
 }
+#: the yes/no quantities (dataset variables): mapped in two colours, no optimum
+BOOLEAN_QUANTITIES = {"stable"}
 #: optional outputs where more is better (the rest are loads: less is better): the stable
 #: window and the robustness outputs (a larger step survived, a larger viable share)
 _MAXIMISED_OUTPUTS = ("stable_window_deg", "max_step_down", "max_step_up", "viability_measure", "viable_fraction")
@@ -41,11 +43,15 @@ def _optional_quantities() -> dict[str, tuple[str, str, str | None]]:
 
     out = {}
     for name, declared in OPTIONAL_OUTPUTS.items():
-        if name in SI_OUTPUTS or not declared.dtype.startswith("float"):
+        # status codes are no map (a grey cell gives its reason); yes/no outputs are, in two colours
+        if name in SI_OUTPUTS or not (declared.dtype.startswith("float") or declared.dtype == "bool"):
             continue
+        if declared.dtype == "bool":
+            BOOLEAN_QUANTITIES.add(name)
         key = name.removesuffix("_deg").replace("_", " ")
         label = f"{declared.long_name} [{declared.units}]" if declared.units else declared.long_name
-        out[key] = (name, label, "max" if name in _MAXIMISED_OUTPUTS else "min")
+        sense = None if declared.dtype == "bool" else "max" if name in _MAXIMISED_OUTPUTS else "min"
+        out[key] = (name, label, sense)
     return out
 
 

@@ -19,6 +19,11 @@ import numpy as np
 
 from ..cost import peak_loads_array
 from ..model import Status
+from ..sweep import OPTIONAL_OUTPUTS
+
+#: the outputs of the actuated gait: those enabled as its status is (one computation, sweep._outputs)
+ACTUATED_OUTPUTS = tuple(name for name, output in OPTIONAL_OUTPUTS.items()
+                         if output.enabled_by is OPTIONAL_OUTPUTS["actuated_status"].enabled_by)
 from ._design import MAP_QUANTITIES, PLANE_KINDS, DesignControls
 
 PLANE_AXES = ("segment_ratio", "knee_angle")
@@ -149,9 +154,15 @@ def plane_from_dataset(dataset, controls: DesignControls | None = None, *, title
     angles = np.asarray(data["knee_angle"].values, dtype=float)
     status = np.asarray(data["status"].values)
     values = {}
+    # an actuated output means something only where the actuated gait is ok too
+    actuated_ok = (np.asarray(data["actuated_status"].values) == Status.OK.code
+                   if "actuated_status" in data.data_vars else None)
     for key, (variable, _, _) in MAP_QUANTITIES.items():
         if variable in data.data_vars:
-            values[key] = np.where(status == Status.OK.code, np.asarray(data[variable].values, dtype=float), np.nan)
+            ok = status == Status.OK.code
+            if actuated_ok is not None and variable in ACTUATED_OUTPUTS:
+                ok = ok & actuated_ok
+            values[key] = np.where(ok, np.asarray(data[variable].values, dtype=float), np.nan)
     if "peak knee torque" not in values:  # a sweep with internal_loads stored it (the same function)
         values["peak knee torque"] = _peak_knee_torque(controls, ratios, angles,
                                                        np.where(status == Status.OK.code,
