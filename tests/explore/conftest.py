@@ -13,14 +13,29 @@ from .explore_helpers import CHROMEDRIVER, CHROMIUM, TEST_AXES
 
 
 class ErrorLog(logging.Handler):
-    """Collects every log record at ERROR or above (tornado, bokeh, panel, segslip)."""
+    """Collects every log record at ``level`` or above (ERROR: tornado, bokeh, panel,
+    segslip; or only from ``names``)."""
 
-    def __init__(self) -> None:
-        super().__init__(logging.ERROR)
+    def __init__(self, level: int = logging.ERROR, names: tuple[str, ...] = ()) -> None:
+        super().__init__(level)
+        self.names = names
         self.records: list[logging.LogRecord] = []
 
     def emit(self, record: logging.LogRecord) -> None:
-        self.records.append(record)
+        if not self.names or record.name.split(".")[0] in self.names:
+            self.records.append(record)
+
+
+#: the server's warnings while the browser tests ran (``pytest_warning_recorded``): a
+#: Python warning raised in the server's threads during a test (BokehUserWarning
+#: "reference already known" was one)
+SERVER_WARNINGS: list[str] = []
+
+
+def pytest_warning_recorded(warning_message, when, nodeid, location):
+    if "test_browser.py" in nodeid:
+        SERVER_WARNINGS.append(f"{nodeid}: {warning_message.category.__name__}: {warning_message.message} "
+                               f"({warning_message.filename}:{warning_message.lineno})")
 
 
 @pytest.fixture(scope="package")
@@ -32,7 +47,16 @@ def error_log():
 
 
 @pytest.fixture(scope="package")
-def server(error_log):
+def warning_log():
+    """Log records at WARNING or above from the server's libraries (not the test's client)."""
+    handler = ErrorLog(logging.WARNING, ("tornado", "bokeh", "panel", "param", "segslip", "py"))
+    logging.getLogger().addHandler(handler)
+    yield handler
+    logging.getLogger().removeHandler(handler)
+
+
+@pytest.fixture(scope="package")
+def server(error_log, warning_log):
     """The page on a free port of 127.0.0.1, live plane over ``TEST_AXES``."""
     from segslip.explore import DesignControls, compute_plane, solve_design
     from segslip.explore._server import start

@@ -553,3 +553,14 @@ def test_the_keyboard_skips_the_sidebar_and_the_quantity_shows_its_focus(browser
     _press_until(browser, Keys.SHIFT + Keys.TAB, lambda f: f["tag"] == "BUTTON" and f["text"] in names, most=20)
     focused = browser.execute_script(FOCUSED_JS)
     assert focused["outline"] != "none" and focused["outline_width"] >= 2, focused
+
+
+def test_the_server_logged_no_warning(page, server, warning_log):
+    """Last of this module: while every browser test above ran (clicks, pins, animation,
+    control changes, stores, both window sizes), the server raised no Python warning
+    (BokehUserWarning 'reference already known' was logged during pinning and animation)
+    and logged nothing at WARNING or above."""
+    from .conftest import SERVER_WARNINGS
+
+    assert SERVER_WARNINGS == []
+    assert [f"{r.name}: {r.getMessage()}" for r in warning_log.records] == []

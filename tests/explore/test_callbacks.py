@@ -416,3 +416,24 @@ def test_arrow_keys_move_over_the_map_and_enter_solves():
     assert (result.segment_ratio, result.knee_angle) == (1.0, 130.0)
     gait = segslip.fixed_point(DesignControls().leg(1.0, 130.0), speed=1.6, height=1.05)
     assert result.numbers["touchdown_angle_deg"] == gait.touchdown_angle_deg
+
+
+def test_a_cold_numba_cache_is_said_while_the_first_plane_waits():
+    """On an empty numba cache (SharedPlanes.cold, looked up before the worker starts),
+    a plane that has no cell done yet is shown as the one-time compile, with the seconds
+    it has run; on a warm cache as the plane's progress. Route: the status line's text."""
+    from concurrent.futures import Future
+
+    from segslip.explore import ExploreSession
+    from segslip.explore._plane import SharedPlanes, _Job
+
+    for cold, words in ((True, "One-time compile"), (False, "computing the plane: 0 of 1800 cells")):
+        session = ExploreSession(live=False, planes=SharedPlanes(cold=cold))
+        job = _Job(1800)
+        job.future = Future()  # still running
+        generation = session._next("plane")
+        session._plane_progress(job, generation)
+        assert words in session.status.object
+        job.done = 600
+        session._plane_progress(job, generation)
+        assert "600 of 1800" in session.status.object and session.progress.value == 33

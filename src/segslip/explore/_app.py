@@ -223,7 +223,6 @@ class ExploreSession:
         self._plane_job: Future | None = None
         # live planes, shared by every tab when the server passes them
         self._planes = planes if planes is not None else SharedPlanes(process_pool)
-        self._cold: bool | None = None  # whether the numba cache was empty when the first plane was asked
         self._design_plane: Plane | None = None  # the plane the shown design's PI is relative to
         self._pin_pictures: dict[int, bytes | None] = {}
         self.closed = False  # set when the tab's document is gone
@@ -499,8 +498,6 @@ class ExploreSession:
             return None
         self._say("")
         generation = self._next("plane")
-        if self._cold is None:  # looked up once: a compile in progress fills the cache
-            self._cold = compiled_functions() == 0
         self.progress.value, self.progress.visible = int(100 * job.done / max(job.total, 1)), True
         self.status.object = "computing the plane..."
         handed = Future()
@@ -514,7 +511,7 @@ class ExploreSession:
         if not self._current("plane", generation) or job.future.done():
             return
         self.progress.value = int(100 * job.done / max(job.total, 1))
-        if self._cold and job.done == 0:
+        if self._planes.cold and job.done == 0:
             # nothing else moves while numba compiles: say what runs, and how far it is
             self.status.object = (f"<span class='segslip-compiling'><b>One-time compile</b> of segslip's numba "
                                   f"core (a fresh install or an updated core): {compiled_functions()} compiled "

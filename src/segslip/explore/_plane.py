@@ -335,7 +335,7 @@ class SharedPlanes:
     ((2, 2), True)
     """
 
-    def __init__(self, executor=None, *, size: int = 8) -> None:
+    def __init__(self, executor=None, *, size: int = 8, cold: bool | None = None) -> None:
         from collections import OrderedDict
         from concurrent.futures import ThreadPoolExecutor
 
@@ -344,6 +344,9 @@ class SharedPlanes:
         self._jobs: "OrderedDict[str, _Job]" = OrderedDict()
         self._lock = threading.Lock()
         self._size = size
+        # whether the numba cache was empty before any plane ran (its worker then compiles the
+        # core first); looked up by the caller before starting the worker, or here
+        self.cold = compiled_functions() == 0 if cold is None else cold
         self.first: _Job | None = None  # the plane started first (the server sets it)
 
     def get(self, controls: DesignControls, axes: dict | None = None) -> _Job:

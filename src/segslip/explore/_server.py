@@ -52,13 +52,13 @@ def _warm_up() -> None:
         pass
 
 
-def _prefetched_planes(pool, live_axes: dict | None):
+def _prefetched_planes(pool, live_axes: dict | None, cold: bool):
     """The live planes (``SharedPlanes`` in ``pool``), the page's default plane started
     now and, once it is done, the other leg kind's (a change of kind then finds it)."""
     from ._design import PLANE_KINDS, DesignControls
     from ._plane import PAPER_AXES, SharedPlanes
 
-    planes = SharedPlanes(pool)
+    planes = SharedPlanes(pool, cold=cold)
     axes = live_axes or PAPER_AXES  # the page's default resolution is the paper's plane
     first = planes.get(DesignControls(), axes)
     others = [kind for kind in PLANE_KINDS if kind != DesignControls().kind]
@@ -162,8 +162,11 @@ def start(store=None, *, port: int | None = None, open_browser: bool = False, th
     if plane is None:
         # the worker starts, and computes the default plane, while this process loads
         # Panel and the browser opens the page: the first map is then done or under way
+        from ._plane import compiled_functions
+
+        cold = compiled_functions() == 0  # before the worker starts filling the cache
         pool = _process_pool()
-        planes = _prefetched_planes(pool, live_axes)
+        planes = _prefetched_planes(pool, live_axes, cold)
     import panel as pn
 
     from ._app import create_app
