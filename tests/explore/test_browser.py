@@ -78,9 +78,12 @@ def design_shown(driver) -> dict | None:
     if (!d) return null;
     const values = {};
     for (const el of d.querySelectorAll('.segslip-value')) values[el.dataset.key] = el.dataset.value;
-    const img = deepAll(document, 'img[alt="gait figure"]', []).find(i => i.offsetParent !== null && i.naturalWidth > 0);
+    // the gait view (Bokeh) holds the path of the design shown: tagged with its generation
+    const view = (window.Bokeh && Bokeh.index) ? Bokeh.index.query_one(v => v.model.name == 'segslip-gait-path') : null;
+    const path = view ? view.model.renderers[0].data_source : null;
+    const drawn = path && path.data.x.length > 0 && String(path.data.generation[0]) == d.dataset.generation && view.el.offsetParent !== null;
     return {ratio: d.dataset.ratio, angle: d.dataset.angle, ok: d.dataset.ok, generation: d.dataset.generation,
-            values: values, image: img ? img.src.length : 0};
+            values: values, image: drawn ? path.data.x.length : 0};
     """
     return driver.execute_script(script)
 
@@ -196,6 +199,17 @@ def test_control_change_redraws_the_map(page, server):
     np.testing.assert_array_equal(shown, expected)
 
 
+#: the animation plays: the leg drawn in the browser moves between two looks 0.2 s apart
+ANIMATION_PLAYS = """
+const v = Bokeh.index.query_one(v => v.model.name == 'segslip-animation');
+if (!v || v.el.offsetParent === null) return false;
+const bars = v.model.renderers.find(r => r.name == 'bars').data_source;
+if (!bars.data.x.length) return false;
+const first = Array.from(bars.data.x).join(',');
+return new Promise(done => setTimeout(() => done(Array.from(bars.data.x).join(',') != first), 200));
+"""
+
+
 def test_two_pinned_designs_are_shown_side_by_side(page, server, tmp_path):
     """Pin two designs: both cards are on the page with their own numbers; a screenshot is
     saved (test artefact; SEGSLIP_EXPLORE_SCREENSHOT=path also writes the docs' one)."""
@@ -212,7 +226,7 @@ def test_two_pinned_designs_are_shown_side_by_side(page, server, tmp_path):
         ratio, angle = cell_values(row, column)
         assert f"lambda {ratio:.6g}, phi0 {angle:.6g} deg" in text
     press(page, "segslip-animate")
-    wait_for(lambda: deep(page, 'img[alt="animation of a few strides"]'), timeout=60, what="the animation")
+    wait_for(lambda: page.execute_script(ANIMATION_PLAYS), timeout=60, what="the animation playing")
     time.sleep(0.5)
     page.save_screenshot(str(tmp_path / "explore.png"))
     docs_path = os.environ.get("SEGSLIP_EXPLORE_SCREENSHOT")
@@ -452,3 +466,101 @@ def test_the_page_requests_nothing_beyond_127_0_0_1(browser, server):
     assert [url for url in urls if not url.startswith(LOCAL)] == []
     severe = [entry["message"] for entry in browser.get_log("browser") if entry["level"] == "SEVERE"]
     assert severe == []
+
+
+TITLE_JS = """
+function box(e) { const b = e.getBoundingClientRect(); return {left: b.left, top: b.top, right: b.right,
+                                                            bottom: b.bottom}; }
+const host = deepAll(document, '.segslip-map-title', [])[0];
+const text = host ? deepAll(host.shadowRoot || host, 'div', []).map(e => e.innerText).join(' ') : '';
+const inner = host ? (deepAll(host.shadowRoot || host, 'div', []).pop() || host) : null;
+const bars = deepAll(document, '.bk-Toolbar', []).filter(e => e.getBoundingClientRect().width > 0);
+return {title: host ? box(host) : null, text: text, clipped: inner ? inner.scrollWidth > inner.clientWidth + 1 : null,
+        toolbars: bars.map(box),
+        map_title: Bokeh.index.query_one(v => v.model.name == 'segslip-map').model.title};
+"""
+
+
+def _overlap(a: dict, b: dict) -> bool:
+    return a["left"] < b["right"] and b["left"] < a["right"] and a["top"] < b["bottom"] and b["top"] < a["bottom"]
+
+
+@pytest.mark.parametrize("size", [(1400, 1000), (1024, 768)], ids=["1400x1000", "1024x768"])
+def test_the_store_title_and_the_toolbar_do_not_overlap(browser, window_store, size):
+    """segslip explore STORE at 1400 x 1000 and 1024 x 768: the map's title (the store's
+    path and settings, the longest title the page shows) and the map's toolbar are
+    boxes that do not overlap, the title is all visible (wrapped, not clipped), and the
+    figure draws no title of its own on the toolbar's row (where it collided)."""
+    path, running = window_store
+    browser.set_window_size(*size)
+    try:
+        browser.get(running.url)
+        wait_for(lambda: (s := map_state(browser)) and s["n"] == 6, timeout=60, what="the store's 6 cells")
+        state = wait_for(lambda: (s := browser.execute_script(DEEP_QUERY + TITLE_JS)) and s["toolbars"]
+                         and str(path) in s["text"] and s, what="the map's title and toolbar")
+    finally:
+        browser.set_window_size(1600, 1500)
+    assert state["map_title"] is None
+    assert not state["clipped"], state
+    assert not any(_overlap(state["title"], bar) for bar in state["toolbars"]), state
+
+
+#: the element with the keyboard's focus, through the shadow roots
+FOCUSED_JS = """
+let a = document.activeElement;
+while (a && a.shadowRoot && a.shadowRoot.activeElement) a = a.shadowRoot.activeElement;
+if (!a) return null;
+const style = getComputedStyle(a);
+return {tag: a.tagName, cls: typeof a.className == 'string' ? a.className : '', text: (a.innerText || '').trim(),
+        outline: style.outlineStyle, outline_width: parseFloat(style.outlineWidth)};
+"""
+
+
+def _press_until(driver, key, wanted, most: int) -> int:
+    """Press ``key`` until the focused element is ``wanted(focused)``; how many presses."""
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.keys import Keys
+
+    seen = []
+    for count in range(1, most + 1):
+        if key.startswith(Keys.SHIFT):  # held while the key is pressed
+            ActionChains(driver).key_down(Keys.SHIFT).send_keys(key[1:]).key_up(Keys.SHIFT).perform()
+        else:
+            ActionChains(driver).send_keys(key).perform()
+        focused = driver.execute_script(FOCUSED_JS)
+        seen.append(focused and (focused["tag"], focused["cls"][:30], focused["text"][:20]))
+        if focused and wanted(focused):
+            return count
+    raise AssertionError(f"{key!r} {most} times never reached it: {seen}")
+
+
+def test_the_keyboard_skips_the_sidebar_and_the_quantity_shows_its_focus(browser, server):
+    """From a fresh page, a few Tab presses reach "Skip to the map" (the sidebar's controls
+    took 38), Enter puts the focus on the map's keyboard strip, and the quantity buttons,
+    reached from there with Shift+Tab, draw a visible focus ring (outline at least 2 px)."""
+    from selenium.webdriver.common.keys import Keys
+
+    open_page(browser, server)
+    browser.execute_script("document.activeElement && document.activeElement.blur(); window.focus();")
+    tabs = _press_until(browser, Keys.TAB, lambda f: "segslip-skip" in f["cls"], most=6)
+    assert tabs <= 3, tabs
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    ActionChains(browser).send_keys(Keys.ENTER).perform()
+    wait_for(lambda: "segslip-keys" in (browser.execute_script(FOCUSED_JS) or {}).get("cls", ""),
+             timeout=5, what="the focus on the map's keyboard strip")
+    names = set(page_session(server).quantity.options) if _PAGE_SESSION else {"e*", "mobility", "PI"}
+    _press_until(browser, Keys.SHIFT + Keys.TAB, lambda f: f["tag"] == "BUTTON" and f["text"] in names, most=20)
+    focused = browser.execute_script(FOCUSED_JS)
+    assert focused["outline"] != "none" and focused["outline_width"] >= 2, focused
+
+
+def test_the_server_logged_no_warning(page, server, warning_log):
+    """Last of this module: while every browser test above ran (clicks, pins, animation,
+    control changes, stores, both window sizes), the server raised no Python warning
+    (BokehUserWarning 'reference already known' was logged during pinning and animation)
+    and logged nothing at WARNING or above."""
+    from .conftest import SERVER_WARNINGS
+
+    assert SERVER_WARNINGS == []
+    assert [f"{r.name}: {r.getMessage()}" for r in warning_log.records] == []

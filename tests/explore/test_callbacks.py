@@ -68,12 +68,17 @@ def test_session_click_returns_gait_and_reason():
     assert (result.segment_ratio, result.knee_angle) == (ratio, angle)
     gait = segslip.fixed_point(DesignControls().leg(ratio, angle), speed=1.6, height=1.05)
     assert f"data-value='{gait.touchdown_angle_deg!r}'" in session.numbers.object
-    assert session.gait_image.object[:4] == b"\x89PNG"
+    # the gait view holds the clicked stride's hip path (route: segslip.stride from that fixed point)
+    drawn = segslip.stride(DesignControls().leg(ratio, angle), gait.apex_height, gait.apex_speed,
+                           gait.touchdown_angle_deg, trajectory=True)
+    assert session.gait_pane.visible
+    # the same stride integrated again from the same doubles: exact
+    assert session.gait_view.sources["path"].data["x"] == drawn.trajectory["x"].tolist()
 
     failing = ExploreSession(compute_plane(NO_GAIT, axes=axes))
     failing.click(0, 0).result(timeout=60)
     assert "No periodic gait" in failing.numbers.object and "no stride" in failing.numbers.object
-    assert not failing.gait_image.visible
+    assert not failing.gait_pane.visible
 
 
 @pytest.mark.parametrize("name, value, flag", [("stiffness", -1.0, "--stiffness"),
@@ -257,6 +262,43 @@ def test_every_optional_output_of_a_store_can_be_mapped(tmp_path):
     np.testing.assert_array_equal(np.asarray(session.source.data["value"], float), expected)
 
 
+def test_every_optional_output_a_store_can_hold_can_be_chosen(tmp_path):
+    """A store swept with every optional output switched on (stable window, internal
+    loads, the actuated gait, robustness): each declared optional output it holds that is
+    a number or a yes/no (sweep._outputs; status codes and the SI companions aside) is a
+    map quantity, and choosing it maps the store's own array, NaN where the gait (and, for
+    an actuated output, the actuated gait) is not ok. Route: the store read here with
+    open_store."""
+    from segslip.explore import MAP_QUANTITIES, ExploreSession
+    from segslip.explore._plane import ACTUATED_OUTPUTS, open_plane
+    from segslip.model import Status
+    from segslip.sweep import SweepSpec, open_store, run_sweep
+    from segslip.sweep._outputs import OPTIONAL_OUTPUTS, SI_OUTPUTS
+
+    mappable = {name for name, output in OPTIONAL_OUTPUTS.items()
+                if name not in SI_OUTPUTS and (output.dtype.startswith("float") or output.dtype == "bool")}
+    # every declared one has its quantity, whether or not this store holds it
+    assert mappable <= {variable for variable, _, _ in MAP_QUANTITIES.values()}
+    # a coarse viability grid: the outputs exist, their accuracy is not what is tested
+    spec = SweepSpec.create("linear-knee", axes={"segment_ratio": [1.0, 1.2], "knee_angle": [110.0]},
+                            options={"stable_window": True, "internal_loads": True, "actuated": True,
+                                     "robustness": True, "robustness_heights": 5, "robustness_angles": 5})
+    run_sweep(spec, tmp_path / "all.zarr", workers=1, progress=False)
+    stored = open_store(tmp_path / "all.zarr").transpose("knee_angle", "segment_ratio")
+    held = mappable & set(stored.data_vars)
+    assert held == mappable  # this store holds them all
+    session = ExploreSession(open_plane(tmp_path / "all.zarr"))
+    by_variable = {MAP_QUANTITIES[key][0]: key for key in session.quantity.options}
+    ok = stored["status"].values == Status.OK.code
+    for variable in sorted(held):
+        session.quantity.value = by_variable[variable]
+        valid = ok & (stored["actuated_status"].values == Status.OK.code) if variable in ACTUATED_OUTPUTS else ok
+        expected = np.where(valid, stored[variable].values.astype(float), np.nan).ravel()
+        # read back from the same store: exact
+        np.testing.assert_array_equal(np.asarray(session.source.data["value"], float), expected,
+                                      err_msg=variable)
+
+
 def _wait(condition, timeout=60.0):
     import time
 
@@ -374,3 +416,24 @@ def test_arrow_keys_move_over_the_map_and_enter_solves():
     assert (result.segment_ratio, result.knee_angle) == (1.0, 130.0)
     gait = segslip.fixed_point(DesignControls().leg(1.0, 130.0), speed=1.6, height=1.05)
     assert result.numbers["touchdown_angle_deg"] == gait.touchdown_angle_deg
+
+
+def test_a_cold_numba_cache_is_said_while_the_first_plane_waits():
+    """On an empty numba cache (SharedPlanes.cold, looked up before the worker starts),
+    a plane that has no cell done yet is shown as the one-time compile, with the seconds
+    it has run; on a warm cache as the plane's progress. Route: the status line's text."""
+    from concurrent.futures import Future
+
+    from segslip.explore import ExploreSession
+    from segslip.explore._plane import SharedPlanes, _Job
+
+    for cold, words in ((True, "One-time compile"), (False, "computing the plane: 0 of 1800 cells")):
+        session = ExploreSession(live=False, planes=SharedPlanes(cold=cold))
+        job = _Job(1800)
+        job.future = Future()  # still running
+        generation = session._next("plane")
+        session._plane_progress(job, generation)
+        assert words in session.status.object
+        job.done = 600
+        session._plane_progress(job, generation)
+        assert "600 of 1800" in session.status.object and session.progress.value == 33

@@ -10,6 +10,7 @@ shown; the old map stays until the new one arrives.
 
 from __future__ import annotations
 
+import dataclasses
 import html
 import io
 import logging
@@ -29,17 +30,19 @@ from bokeh.plotting import figure
 from panel.reactive import ReactiveHTML
 
 from ..model import leg_class
-from ._design import MAP_QUANTITIES, PLANE_KINDS, DesignControls, DesignResult, design_json, design_toml, \
+from ._design import BOOLEAN_QUANTITIES, MAP_QUANTITIES, PLANE_KINDS, DesignControls, DesignResult, design_json, design_toml, \
     solve_design
-from ._figures import animation_gif, gait_png
+from ._figures import animation_view_data, gait_png, gait_view_data
 from ._front import front_plot
-from ._plane import PAPER_AXES, Plane, compute_plane, describe
+from ._gaitview import GaitView
+from ._plane import PAPER_AXES, Plane, SharedPlanes, compiled_functions, describe
 
 LOG = logging.getLogger("segslip.explore")
 FAILURE_COLOR = "#bdbdbd"  # grey: a cell without a gait
 #: the colours of a yes/no map (the "stable" quantity): two colours, not a continuous bar
 BOOLEAN_PALETTE = ("#e66101", "#5e3c99")
 MAX_PINS = 3
+MAP_WIDTH = 640  # px: the map figure and its title above it
 RESOLUTIONS = {"paper plane 40 x 45": (40, 45), "coarse 20 x 23": (20, 23)}
 #: controls: name -> (label, widget kind, choices); the label is the setting's name (as the errors say)
 CONTROLS: dict[str, tuple[str, str, tuple]] = {
@@ -102,6 +105,30 @@ class CellKeys(ReactiveHTML):
         data.pressed = [...data.pressed, event.key];"""}
 
 
+#: a ring round the focused quantity button (the default one was invisible on the filled button)
+FOCUS_RING = ".bk-btn:focus-visible { outline: 3px solid #d62728; outline-offset: 2px; z-index: 2; }"
+
+
+class SkipLink(ReactiveHTML):
+    """The page's first stop for the Tab key: "Skip to the map" moves the focus to the
+    map's keyboard strip, past the sidebar's controls (without it, 38 Tab presses)."""
+
+    _template = ("""<a id="link" class="segslip-skip" href="#" onclick="${script('go')}" """
+                 """style="font-size:90%">Skip to the map (keyboard)</a>""")
+    _scripts = {"go": """
+        event.preventDefault();
+        const find = (root) => {
+          const hit = root.querySelector('.segslip-keys');
+          if (hit) return hit;
+          for (const el of root.querySelectorAll('*')) {
+            if (el.shadowRoot) { const inner = find(el.shadowRoot); if (inner) return inner; }
+          }
+          return null;
+        };
+        const pad = find(document);
+        if (pad) pad.focus();"""}
+
+
 def _local_fast_design():
     """Panel's Fast design without its web font: the page loads nothing from outside
     127.0.0.1 (offline, Open Sans from Google failed and logged errors in the browser);
@@ -117,8 +144,8 @@ def color_bar_title(quantity: str) -> str:
     map beside it ("e* (no unit)", "stable window [deg]"); the map's title has the long name."""
     label = MAP_QUANTITIES[quantity][1]
     unit = label[label.rindex("[") + 1:label.rindex("]")].split(",")[0] if "[" in label else ""
-    if MAP_QUANTITIES[quantity][0] == "stable":
-        return "self-stable"
+    if MAP_QUANTITIES[quantity][0] in BOOLEAN_QUANTITIES:
+        return "self-stable" if quantity == "stable" else quantity
     return f"{quantity} (no unit)" if unit in ("", "dimensionless") else f"{quantity} [{unit}]"
 
 
@@ -162,6 +189,8 @@ class ExploreSession:
         The tab's page (the app factory passes it); without one, updates apply at once.
     stopping : threading.Event, optional
         Set when the server stops: work failing after it is dropped without a traceback.
+    planes : SharedPlanes, optional
+        Live planes shared by every tab (default: this session's own, in ``process_pool``).
 
     Examples
     --------
@@ -172,7 +201,7 @@ class ExploreSession:
 
     def __init__(self, plane: Plane | None = None, *, process_pool=None, workers: ThreadPoolExecutor | None = None,
                  live: bool = True, live_axes: dict | None = None, document=None,
-                 stopping: threading.Event | None = None) -> None:
+                 stopping: threading.Event | None = None, planes: SharedPlanes | None = None) -> None:
         # the page's document only when the server made this session for a tab: taken from
         # pn.state here, a session built outside a tab could pick up a running server's
         # document and send its updates to that page instead of its own panels
@@ -193,6 +222,8 @@ class ExploreSession:
         self.design: DesignResult | None = None
         self.pins: list[DesignResult] = []
         self._plane_job: Future | None = None
+        # live planes, shared by every tab when the server passes them
+        self._planes = planes if planes is not None else SharedPlanes(process_pool)
         self._design_plane: Plane | None = None  # the plane the shown design's PI is relative to
         self._pin_pictures: dict[int, bytes | None] = {}
         self.closed = False  # set when the tab's document is gone
@@ -233,7 +264,7 @@ class ExploreSession:
         # outlined buttons, the chosen one filled: the choice reads at a glance
         self.quantity = pn.widgets.RadioButtonGroup(options=list(MAP_QUANTITIES)[:1], value="e*",
                                                     color="primary", variant="outline",
-                                                    css_classes=["segslip-quantity"])
+                                                    css_classes=["segslip-quantity"], stylesheets=[FOCUS_RING])
         self.quantity.param.watch(lambda event: self._redraw_map(), "value")
         self.message = pn.pane.Alert("", alert_type="danger", visible=False, css_classes=["segslip-message"])
         self.progress = pn.indicators.Progress(value=0, max=100, width=320, visible=False, bar_color="primary")
@@ -247,14 +278,19 @@ class ExploreSession:
         self.picked_source = ColumnDataSource(data={"left": [], "right": [], "bottom": [], "top": []})
         self.cursor_source = ColumnDataSource(data={"left": [], "right": [], "bottom": [], "top": []})
         self.cursor: tuple[int, int] | None = None  # (row, column) of the keyboard cursor
-        self.keys = CellKeys(sizing_mode="stretch_width")
+        self.keys = CellKeys(width=MAP_WIDTH)
         self._keys_handled = 0
         self.keys.param.watch(self._on_keys, "pressed")
         self.pinned_source = ColumnDataSource(data={"x": [], "y": [], "label": []})
         self.mapper = LinearColorMapper(palette=Viridis256, nan_color=FAILURE_COLOR, low=0, high=1)
         x_scale, y_scale = self._axis_scales()
-        fig = figure(name="segslip-map", width=640, height=520, x_axis_type=x_scale, y_axis_type=y_scale,
-                     tools="pan,wheel_zoom,reset,save", toolbar_location="above",
+        # no title inside the figure: Bokeh draws it on the toolbar's row and clips it at the
+        # canvas, so a store's long title ran under the toolbar; the title is a wrapping line
+        # of text above the figure instead (``map_title``)
+        self.map_title = pn.pane.HTML("", css_classes=["segslip-map-title"], width=MAP_WIDTH,
+                                      styles={"font-weight": "bold", "font-size": "95%"})
+        fig = figure(name="segslip-map", width=MAP_WIDTH, height=520, x_axis_type=x_scale, y_axis_type=y_scale,
+                     tools="pan,wheel_zoom,reset,save", toolbar_location="above", title=None,
                      x_axis_label="segment ratio lambda = thigh / shank", y_axis_label="rest knee angle phi0 [deg]")
         cells = fig.quad(left="left", right="right", bottom="bottom", top="top", source=self.source,
                          fill_color={"field": "value", "transform": self.mapper},
@@ -317,8 +353,14 @@ class ExploreSession:
         self.stale = pn.pane.Alert("", alert_type="warning", visible=False, css_classes=["segslip-stale"])
         self.numbers = pn.pane.HTML("", css_classes=["segslip-numbers"], width=300)
         self.si_numbers = pn.pane.HTML("", css_classes=["segslip-si"], width=300)
-        self.gait_image = pn.pane.PNG(None, width=600, alt_text="gait figure", visible=False)
-        self.animation = pn.pane.GIF(None, width=360, alt_text="animation of a few strides", visible=False)
+        # drawn by Bokeh in the browser from the design's data: a click sends a few
+        # kilobytes instead of a PNG rendered on the server (about 0.5 s a click)
+        self.gait_view = GaitView()
+        # shown and hidden through a column around each: Panel's Bokeh pane fails when its
+        # own visibility changes over a Bokeh layout (it copies the layout's style sheets)
+        self.gait_pane = pn.Column(pn.pane.Bokeh(self.gait_view.layout), visible=False, css_classes=["segslip-gait"])
+        self.animation = pn.Column(pn.pane.Bokeh(self.gait_view.animation), visible=False,
+                                   css_classes=["segslip-animation"])
         self.animation_note = pn.pane.Markdown("", css_classes=["segslip-animation-note"])
         self.pin_button = pn.widgets.Button(label="Pin this design", color="primary", disabled=True,
                                             css_classes=["segslip-pin"])
@@ -336,17 +378,19 @@ class ExploreSession:
         """The page (a Panel template)."""
         template = pn.template.FastListTemplate(title="segslip explore: the design plane", sidebar_width=250,
                                                 accent="#1f77b4", theme_toggle=False, design=_local_fast_design())
+        template.sidebar.append(SkipLink())
         template.sidebar.append(pn.pane.Markdown("**Design**" if not self._stored else
                                                  "**Design** (fixed by the store)"))
         template.sidebar.extend(self.widgets[name] for name in CONTROLS if name not in ROBOT_CONTROLS)
         template.sidebar.append(self.resolution)
         template.sidebar.append(pn.pane.Markdown("**Robot (SI)**"))
         template.sidebar.extend(self.widgets[name] for name in ROBOT_CONTROLS)
-        left = pn.Column(self.quantity, self.progress, self.message, pn.pane.Bokeh(self.figure), self.keys,
-                         self.status, pn.pane.Bokeh(self.front.figure))
+        left = pn.Column(self.quantity, self.progress, self.message, self.map_title,
+                         pn.pane.Bokeh(self.figure, sizing_mode="fixed"), self.keys,
+                         self.status, pn.pane.Bokeh(self.front.figure, sizing_mode="fixed"))
         right = pn.Column(self.design_title, self.stale, pn.Row(self.numbers, self.si_numbers),
                           pn.Row(self.pin_button, self.animate_button, self.toml_download, self.json_download),
-                          self.gait_image,
+                          self.gait_pane,
                           self.animation_note, self.animation)
         # wraps: the design column goes under the map when the window is too narrow for both
         template.main.append(pn.FlexBox(left, right, flex_wrap="wrap", align_content="flex-start"))
@@ -443,45 +487,61 @@ class ExploreSession:
                 "knee_angle": {**PAPER_AXES["knee_angle"], "num": n_angle}}
 
     def request_plane(self) -> Future | None:
-        """Compute the live plane of the current controls in the background; the old map
-        stays until the new one arrives. A bad control value is shown, nothing computed."""
+        """Compute the live plane of the current controls in the background (shared by
+        every tab: ``SharedPlanes``); the old map stays until the new one arrives. A bad
+        control value is shown, nothing computed. The future is done once the plane is
+        handed to the page (or dropped as overtaken)."""
         controls = self.controls()
         try:
             controls.validate()
+            job = self._planes.get(controls, self._axes())
         except ValueError as error:
             self._say(str(error))
             return None
         self._say("")
         generation = self._next("plane")
-        self.progress.value, self.progress.visible = 0, True
+        self.progress.value, self.progress.visible = int(100 * job.done / max(job.total, 1)), True
         self.status.object = "computing the plane..."
-        future = self._workers.submit(self._plane_task, controls, generation)
-        self._plane_job = future
-        return future
+        handed = Future()
+        job.listen(lambda job: self._current("plane", generation) and self._ui(self._plane_progress, job,
+                                                                                  generation))
+        job.future.add_done_callback(lambda future: self._plane_done(future, generation, handed))
+        self._plane_job = handed
+        return handed
 
-    def _plane_task(self, controls: DesignControls, generation: int) -> None:
-        if not self._current("plane", generation):  # overtaken while queued: the newer one will run
+    def _plane_progress(self, job, generation: int) -> None:
+        if not self._current("plane", generation) or job.future.done():
             return
+        self.progress.value = int(100 * job.done / max(job.total, 1))
+        if self._planes.cold and job.done == 0:
+            # nothing else moves while numba compiles: say what runs, and how far it is
+            self.status.object = (f"<span class='segslip-compiling'><b>One-time compile</b> of segslip's numba "
+                                  f"core (a fresh install or an updated core): {compiled_functions()} compiled "
+                                  f"functions cached so far, {job.seconds:.0f} s. Later starts load them in "
+                                  f"seconds.</span>")
+        else:
+            self.status.object = f"computing the plane: {job.done} of {job.total} cells, {job.seconds:.0f} s"
 
-        def progress(done: int, total: int) -> None:
-            if self._current("plane", generation):
-                self._ui(self._set_progress, int(100 * done / max(total, 1)))
-
+    def _plane_done(self, future: Future, generation: int, handed: Future) -> None:
         try:
-            plane = compute_plane(controls, axes=self._axes(), executor=self._pool, progress=progress)
-        except ValueError as error:
-            self._ui(self._say, str(error))
-            return
-        except Exception:
-            if self._failed_on_stop("the plane failed"):
-                return None
-            self.counts["errors"] += 1
-            LOG.exception("segslip explore: the plane failed")
-            self._ui(self._say, "the plane could not be computed (see the server log)")
-            return
-        plane.generation = generation
-        if self._current("plane", generation):
-            self._ui(self._show_plane, plane)
+            if not self._current("plane", generation):  # overtaken: the newer request shows its own
+                return
+            try:
+                plane = future.result()
+            except ValueError as error:
+                self._ui(self._say, str(error))
+                return
+            except Exception:
+                if self._failed_on_stop("the plane failed"):
+                    return
+                self.counts["errors"] += 1
+                LOG.error("segslip explore: the plane failed", exc_info=future.exception())
+                self._ui(self._say, "the plane could not be computed (see the server log)")
+                return
+            # a copy: the plane is shared with other tabs, the generation is this tab's
+            self._ui(self._show_plane, dataclasses.replace(plane, generation=generation))
+        finally:
+            handed.set_result(None)
 
     def _set_progress(self, percent: int) -> None:
         self.progress.value = percent
@@ -510,7 +570,7 @@ class ExploreSession:
         quantity = self.quantity.value
         data = map_columns(plane, quantity)
         finite = [v for v in data["value"] if math.isfinite(v)]
-        if MAP_QUANTITIES[quantity][0] == "stable":  # yes/no: two colours, ticks named
+        if MAP_QUANTITIES[quantity][0] in BOOLEAN_QUANTITIES:  # yes/no: two colours, ticks named
             self.mapper.palette, self.mapper.low, self.mapper.high = list(BOOLEAN_PALETTE), -0.5, 1.5
             self.color_bar.ticker = FixedTicker(ticks=[0, 1])
             self.color_bar.major_label_overrides = {0: "no", 1: "yes"}
@@ -528,7 +588,7 @@ class ExploreSession:
         else:
             ratio, angle = plane.cell(*best)
             self.optimum_source.data = {"x": [ratio], "y": [angle], "label": [quantity]}
-        self.figure.title.text = f"{MAP_QUANTITIES[quantity][1]}: {plane.title}"
+        self.map_title.object = html.escape(f"{MAP_QUANTITIES[quantity][1]}: {plane.title}")
         self.figure.x_range = Range1d(data["left"][0], data["right"][len(plane.segment_ratios) - 1])
         self.figure.y_range = Range1d(min(data["bottom"]), max(data["top"]))
 
@@ -655,9 +715,9 @@ class ExploreSession:
         return result
 
     def _draw_design(self, result: DesignResult, generation: int, plane: Plane | None = None) -> None:
-        picture = gait_png(result) if result.ok else None
+        view = gait_view_data(result) if result.ok else None
         if self._current("design", generation):
-            self._ui(self._show_design, result, picture, generation, plane)
+            self._ui(self._show_design, result, view, generation, plane)
 
     def animate(self) -> Future | None:
         """Draw the shown design's animation (a GIF of a few strides) in the background."""
@@ -665,13 +725,13 @@ class ExploreSession:
         if result is None or not result.ok:
             return None
         self.animate_button.disabled = True
-        self.animation_note.object = "*drawing the animation (a few seconds)...*"
+        self.animation_note.object = "*computing the frames...*"
         generation = self._generation["design"]
         return self._painter.submit(self._animation_task, result, generation)
 
     def _animation_task(self, result: DesignResult, generation: int) -> None:
         try:
-            movie = animation_gif(result)
+            frames = animation_view_data(result)
         except Exception:
             if self._failed_on_stop("the animation failed"):
                 return None
@@ -680,9 +740,9 @@ class ExploreSession:
             self._ui(self._say, "the animation could not be drawn (see the server log)")
             return
         if self._current("design", generation):
-            self._ui(self._show_animation, movie)
+            self._ui(self._show_animation, frames, generation)
 
-    def _show_design(self, result: DesignResult, picture: bytes | None, generation: int,
+    def _show_design(self, result: DesignResult, view: dict | None, generation: int,
                      plane: Plane | None = None) -> None:
         if not self._current("design", generation):  # a newer solve was asked for while this one was queued
             return
@@ -700,8 +760,11 @@ class ExploreSession:
                                     f"### {result.label}: no gait")
         self.numbers.object = numbers_html(result, generation)
         self.si_numbers.object = si_html(result)
-        self.gait_image.object = picture
-        self.gait_image.visible = picture is not None
+        if view is not None:
+            self.gait_view.show(view, generation)
+        else:
+            self.gait_view.clear()
+        self.gait_pane.visible = view is not None
         self.animation.visible = False
         self.animation_note.object = ""
         for button in (self.pin_button, self.toml_download, self.json_download):
@@ -709,8 +772,10 @@ class ExploreSession:
         self.animate_button.disabled = not result.ok
         self.picked_source.data = self._cell_box(result)
 
-    def _show_animation(self, movie: bytes) -> None:
-        self.animation.object = io.BytesIO(movie)
+    def _show_animation(self, frames: dict, generation: int) -> None:
+        if not self._current("design", generation):  # another design was shown meanwhile
+            return
+        self.gait_view.play(frames)
         self.animation.visible = True
         self.animate_button.disabled = False
         self.animation_note.object = "**A few strides** (the periodic gait repeated):"
@@ -828,7 +893,8 @@ def si_html(result: DesignResult) -> str:
 
 
 def create_app(plane: Plane | None = None, *, process_pool=None, workers=None, sessions: list | None = None,
-               live_axes: dict | None = None, stopping: threading.Event | None = None):
+               live_axes: dict | None = None, stopping: threading.Event | None = None,
+               planes: SharedPlanes | None = None):
     """A Panel app factory for ``pn.serve``: a new ``ExploreSession`` per tab.
 
     Parameters
@@ -843,15 +909,19 @@ def create_app(plane: Plane | None = None, *, process_pool=None, workers=None, s
         Axes of live planes (default: the paper's).
     stopping : threading.Event, optional
         Set when the server stops (see ``ExploreSession``).
+    planes : SharedPlanes, optional
+        Live planes shared by every tab (default: one set for this app, in ``process_pool``).
 
     Returns
     -------
     callable
         Makes one tab's page.
     """
+    shared = planes if planes is not None or plane is not None else SharedPlanes(process_pool)
+
     def app():
         session = ExploreSession(plane, process_pool=process_pool, workers=workers, live_axes=live_axes,
-                                 document=pn.state.curdoc, stopping=stopping)
+                                 document=pn.state.curdoc, stopping=stopping, planes=shared)
         if sessions is not None:
             sessions.append(session)
         return session.layout()
