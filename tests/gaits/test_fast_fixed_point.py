@@ -183,7 +183,7 @@ def test_energy_mode_returns_the_lowest_root_of_a_fine_scan(leg, angle, energy, 
     here, so the heights agree within 1e-10."""
     lowest, found_count = smallest_height_by_fine_scan(leg, angle, energy)
     assert found_count == count
-    found = segslip.fixed_point(leg, touchdown_angle=angle, energy=energy)
+    found = segslip.fixed_point(leg, touchdown_angle=angle, energy=energy, count_solutions=True)
     assert found.apex_height == pytest.approx(lowest, abs=1e-10)
     assert found.n_solutions == count
 
