@@ -17,6 +17,7 @@ Numba compile (or the cache load) is timed first and kept out of the rest.
 from __future__ import annotations
 
 import argparse
+import resource
 import subprocess
 import sys
 import tempfile
@@ -82,6 +83,13 @@ def _command(spec_path: str, out: str) -> float:
     return time.perf_counter() - start
 
 
+def _cpu() -> float:
+    """CPU seconds of this process and its finished children (the pool's workers, reaped
+    when ``run_sweep`` ends): robust to other load on the shared machine."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
 def bench_sweep(num: int, repeats: int) -> None:
     size = num * num
     with tempfile.TemporaryDirectory() as folder:
@@ -92,15 +100,18 @@ def bench_sweep(num: int, repeats: int) -> None:
         print(f"the {num} x {num} linear-knee plane into a store, 2 workers, points/s (best of {repeats}):")
         for label, count in ROUTES:
             spec = plane(num, count)
-            wall = []
+            wall, cpu = [], []
             for k in range(repeats):
+                before = _cpu()
                 run = run_sweep(spec, f"{folder}/api{count}{k}.zarr", workers=2, progress=False)
                 wall.append(run.seconds)
+                cpu.append(_cpu() - before)
             path = Path(folder) / f"plane{count}.toml"
             path.write_text(plane_toml(num, count))
             command = min(_command(str(path), f"{folder}/cli{count}{k}.zarr") for k in range(repeats))
-            print(f"  {label:36s} run_sweep {size / min(wall):8,.0f} ({min(wall):.2f} s); segslip sweep "
-                  f"{size / command:8,.0f} ({command:.2f} s; less the start-up {size / (command - startup):8,.0f})")
+            print(f"  {label:36s} run_sweep {size / min(wall):8,.0f} ({min(wall):.2f} s; {size / min(cpu):6,.0f} per "
+                  f"CPU second of parent and workers); segslip sweep {size / command:8,.0f} ({command:.2f} s; less "
+                  f"the start-up {size / (command - startup):8,.0f})")
 
 
 def main() -> None:
