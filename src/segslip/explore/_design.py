@@ -245,7 +245,7 @@ def _gait_numbers(leg, gait, stride, controls: DesignControls, reference: dict |
                "apex_height": gait.apex_height, "apex_speed": gait.apex_speed,
                "stride_length": stride.stride_length, "stride_time": stride.stride_time,
                "peak_force": stride.peak_force, "min_leg_length": stride.min_leg_length,
-               "leg_loss": record.leg_loss, "ground_loss": record.ground_loss, "n_solutions": gait.n_solutions}
+               "leg_loss": record.leg_loss, "ground_loss": record.ground_loss}
     numbers.update(peak_internal_forces(leg, gait) or {})
     return {key: (_finite_or_none(v) if isinstance(v, float) else v) for key, v in numbers.items()}
 
