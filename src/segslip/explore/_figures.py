@@ -1,16 +1,15 @@
 """Pictures of a clicked design, drawn by ``segslip.plots`` (matplotlib, Agg) as bytes the
-page shows: the gait figure (hip path with the leg at touchdown, mid-stance and liftoff;
-force, knee angle and knee torque over the stride) and a GIF of a few strides; and the
-data of the same pictures for Bokeh in the browser (``gait_view_data``,
-``animation_view_data``), which the page draws: sending a few hundred numbers takes
-milliseconds where rendering the PNG took about half a second and the GIF seconds."""
+page shows on a pinned design's card: the gait figure (hip path with the leg at
+touchdown, mid-stance and liftoff; force, knee angle and knee torque over the stride);
+and the data of the gait figure and of an animation of a few strides for Bokeh in the
+browser (``gait_view_data``, ``animation_view_data``), which the page draws: sending a
+few hundred numbers takes milliseconds where rendering the PNG took about half a second
+and a GIF of the strides several seconds."""
 
 from __future__ import annotations
 
 import io
 import math
-import os
-import tempfile
 
 import numpy as np
 
@@ -49,27 +48,6 @@ def gait_png(result: DesignResult, *, dpi: int = 96) -> bytes:
     fig.savefig(buffer, format="png", dpi=dpi)
     plt.close(fig)
     return buffer.getvalue()
-
-
-def animation_gif(result: DesignResult, *, strides: int = ANIMATION_STRIDES, frames_per_stride: int = 24) -> bytes:
-    """A GIF of ``strides`` strides of the gait (``segslip.plots.animate``), as bytes."""
-    _agg()
-    import matplotlib.pyplot as plt
-
-    from ..plots import animate
-
-    if not result.ok:
-        raise ValueError(f"no gait to animate: {result.reason}")
-    handle, path = tempfile.mkstemp(suffix=".gif", prefix="segslip-explore-")
-    os.close(handle)
-    try:
-        fig = animate(result.leg, result.stride, path, strides=strides, frames_per_stride=frames_per_stride,
-                      size=(5.0, 1.9), dpi=72)
-        plt.close(fig)
-        with open(path, "rb") as stream:
-            return stream.read()
-    finally:
-        os.unlink(path)
 
 
 def _broken(*polylines) -> tuple[list[float], list[float]]:
