@@ -421,6 +421,7 @@ def test_front_section_against_brute_force_over_the_store(study):
     cell = {name: float(data[name].values[i]) for name, i in zip(data.performance_index.dims, best)}
     assert {k: front["recommended"][k] for k in cell} == cell
     assert front["recommended"]["on_front"]
-    assert f"Its best grid cell is on it: {size} of the plane's {len(rows)} designs" in _first_screen(out)
+    assert f"The index's best grid cell is on the trade-off front: {size} of the plane's {len(rows)} designs" \
+        in _first_screen(out)
     manifest = json.loads((out / "paper-manifest.json").read_text())
     assert {"fig_front.png", "fig_front.pdf"} <= set(manifest["files"])

@@ -110,9 +110,10 @@ def _front_words(s: dict) -> str:
     if not front.get("size"):
         return ""
     rec = front.get("recommended") or {}
-    place = "on it" if rec.get("on_front") else "off it"
-    return (f" Its best grid cell is {place}: {front['size']} of the plane's {front['admissible']} designs trade "
-            "e*, mobility and knee torque with no design better in all three (Trade-off front, below).")
+    place = "on" if rec.get("on_front") else "off"
+    return (f" The index's best grid cell is {place} the trade-off front: {front['size']} of the plane's "
+            f"{front['admissible']} designs trade e*, mobility and knee torque with no design better in all three "
+            "(Trade-off front, below).")
 
 
 def _first_screen(s: dict) -> list[str]:
