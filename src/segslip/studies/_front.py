@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..sweep import DEFAULT_OBJECTIVES, QUANTITIES, front_of, non_dominated
+from ..sweep import DEFAULT_OBJECTIVES, front_of, non_dominated
 
 
 def front_summary(spec, dataset, optimum: dict | None, robot_unit: float | None = None) -> dict:
@@ -47,12 +47,12 @@ def front_summary(spec, dataset, optimum: dict | None, robot_unit: float | None 
         row = pick(front.rows, key=lambda r: r[quantity])
         out["extremes"][quantity] = {k: row[k] for k in ("segment_ratio", "knee_angle", *quantities)}
     if optimum and all(optimum.get(q) is not None for q in quantities):
+        # a grid cell beats the optimum in all three only if a front cell does (dominance is
+        # transitive, and every dominated cell is dominated by one on the front)
         signs = np.array([1.0 if b == "lower" else -1.0 for b in front.better])
-        grid = np.array([QUANTITIES[q].values(dataset).ravel() for q in quantities]).T
-        grid = grid[np.all(np.isfinite(grid), axis=1)] * signs
+        rows = np.array([[row[q] for q in quantities] for row in front.rows]) * signs
         point = np.array([optimum[q] for q in quantities]) * signs
-        together = np.vstack([point, grid])
-        out["optimum_dominated"] = not bool(non_dominated(together)[0])
+        out["optimum_dominated"] = not bool(non_dominated(np.vstack([point, rows]))[0])
     return out
 
 

@@ -256,17 +256,10 @@ def with_constraints(spec, given: Mapping[str, Any], typed: Mapping[str, str] | 
         raise ValueError(f"unknown constraint(s) {unknown} (valid: {', '.join(CONSTRAINT_SETTINGS)})")
     if not given:
         return spec
+    check_given(given, typed, spec.robot)  # both units, or SI without a robot: refused by what was typed
     chosen = dict(given)
-    for c in CONSTRAINTS:
-        if c.si_name is None:
-            continue
-        named = [name for name in (c.name, c.si_name) if given.get(name) is not None]
-        if len(named) == 2:
-            raise ValueError(f"give {typed.get(c.name, c.name)} [{c.of.unit}] or {typed.get(c.si_name, c.si_name)} "
-                             "[SI], not both")
-        if named:
-            other = c.si_name if named[0] == c.name else c.name
-            chosen.setdefault(other, None)
-        if named == [c.si_name] and spec.robot is None:
-            check_given(given, typed, None)  # says so, naming what was typed
+    for c in CONSTRAINTS:  # a limit given in one unit replaces the spec's in the other
+        named = [name for name in (c.name, c.si_name) if name and given.get(name) is not None]
+        if c.si_name and named:
+            chosen.setdefault(c.si_name if named[0] == c.name else c.name, None)
     return spec.replace(options=chosen)

@@ -245,11 +245,17 @@ def admissible(spec: SweepSpec, arrays: Mapping[str, Any]) -> np.ndarray:
     shape = np.shape(np.asarray(getattr(arrays["status"], "values", arrays["status"])))
     keep = np.ones(shape, dtype=bool)
     if opts["require_stable"]:
-        with np.errstate(invalid="ignore"):
-            size = np.abs(np.asarray(getattr(arrays["eigenvalue"], "values", arrays["eigenvalue"]), dtype=float))
-            margin = float(opts["stability_margin"])
-            keep &= size < 1.0 if margin == 0.0 else size <= 1.0 - margin
+        keep &= stable_enough(spec, getattr(arrays["eigenvalue"], "values", arrays["eigenvalue"]))
     return keep & meets_all(spec, arrays, shape)
+
+
+def stable_enough(spec: SweepSpec, eigenvalue) -> np.ndarray:
+    """The stability rule of ``require_stable`` alone: |eigenvalue| <= 1 - stability_margin
+    (|eigenvalue| < 1 at margin 0); NaN never passes."""
+    size = np.abs(np.asarray(eigenvalue, dtype=float))
+    margin = float(spec.option_values["stability_margin"])
+    with np.errstate(invalid="ignore"):
+        return size < 1.0 if margin == 0.0 else size <= 1.0 - margin
 
 
 def ranked_cost(spec: SweepSpec, arrays: Mapping[str, Any]):

@@ -210,15 +210,10 @@ def _straight_reference(spec: SweepSpec, quantities: Sequence[str], point: Mappi
         return {"status": "no gait"}
     from ._optimize import design_outputs
 
-    needed = {name for q in quantities for name in QUANTITIES[q].needs} - {"peak_knee_torque", "mobility"}
+    no_knee = {"mobility", "peak_knee_torque"}  # a straight leg has neither
+    needed = {name for q in quantities if q not in no_knee for name in QUANTITIES[q].needs}
     data = design_outputs(straight, straight.point(()), rows, data, needed)
-    values = {}
-    for name in quantities:
-        try:
-            values[name] = float(QUANTITIES[name].values(data)[0]) if name not in ("mobility", "peak_knee_torque") \
-                else None
-        except KeyError:
-            values[name] = None
+    values = {name: None if name in no_knee else float(QUANTITIES[name].values(data)[0]) for name in quantities}
     return {"leg": "straight", **quantity_row(spec, quantities, values)}
 
 
@@ -313,7 +308,7 @@ def front_of(spec: SweepSpec, dataset, objectives: Sequence[str], *, refine: boo
                      "performance_index": _finite_or_none(index[flat]),
                      "eigenvalue": _finite_or_none(eigenvalue[flat])})
     rows.sort(key=lambda row: tuple(row[q] * s for q, s in zip(quantities, signs)))
-    recommended = None
+    recommended, best = None, None
     if np.any(np.isfinite(index)):
         best = int(np.nanargmin(index))
         cell = np.unravel_index(best, shape) if shape else ()
@@ -321,7 +316,7 @@ def front_of(spec: SweepSpec, dataset, objectives: Sequence[str], *, refine: boo
                        **quantity_row(spec, quantities, dict(zip(quantities, values[best]))),
                        "performance_index": _finite_or_none(index[best]), "on_front": bool(best in set(on_front))}
     # the straight leg at the recommended design's stiffness, damping, gait and ground
-    anchor = int(np.nanargmin(index)) if np.any(np.isfinite(index)) else (int(cells[0]) if len(cells) else 0)
+    anchor = best if best is not None else (int(cells[0]) if len(cells) else 0)
     reference_point = spec.point(np.unravel_index(anchor, shape) if shape else ())
     front = Front(objectives, quantities, better, rows, recommended,
                   _straight_reference(spec, quantities, reference_point), int(np.prod(shape, dtype=np.int64)),

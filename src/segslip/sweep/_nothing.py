@@ -4,11 +4,11 @@ When every cell fails or is excluded by ``require_stable`` (docs/model.md "Stabi
 design") or a constraint ("Constraints in design"), the optimiser has no answer; this
 module says why in one line: how many cells each rule excluded, the best value reached
 (the design closest to self-stable and its |eigenvalue|, or each limit's best value
-among the designs meeting the other rules), and which setting to change. The advice is measured, not guessed:
-the closest design's gait is solved again along the apex speed and along the apex
-height (the spec's other values fixed) with the sweep's own solver (``point_rows`` and
-``solve_points``, so the same root as the map), and the nearest admissible value on
-each side is found by bisection.
+among the designs meeting the other rules), and which setting to change. The advice is
+measured, not guessed: the closest design's gait is solved again along the apex speed
+and along the apex height (the spec's other values fixed) with the sweep's own solver
+(``point_rows`` and ``solve_points``, so the same root as the map), and the nearest
+admissible value on each side is found by bisection.
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ import numpy as np
 
 from ..model import Status
 from ..model.units import SI_UNITS
-from ._constraints import given_constraints, limits
-from ._evaluate import admissible, point_rows, solve_points
+from ._constraints import limits
+from ._evaluate import point_rows, solve_points, stable_enough
 from ._outputs import status_counts
 
 #: the apex speed and height probed around the spec's: factors of the given value,
@@ -45,10 +45,11 @@ def _eigen_sizes(spec, point: dict, name: str, values: np.ndarray) -> np.ndarray
 
 
 def _admitted(spec, sizes: np.ndarray) -> np.ndarray:
-    """The stability rule alone (the constraints are judged apart: ``_explain_limits``)."""
-    stability = spec.replace(options={name: None for name in given_constraints(spec.option_values)})
+    """The stability rule alone (the constraints are judged apart: ``_explain_limits``);
+    every design with a gait without ``require_stable``."""
     sizes = np.asarray(sizes, dtype=float)
-    return admissible(stability, {"status": sizes, "eigenvalue": sizes}) & np.isfinite(sizes)
+    rule = stable_enough(spec, sizes) if spec.option_values["require_stable"] else True
+    return rule & np.isfinite(sizes)
 
 
 def _boundary(spec, point: dict, name: str, inside: float, outside: float) -> float:

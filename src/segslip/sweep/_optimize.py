@@ -417,7 +417,7 @@ def refine_optimum(spec: SweepSpec, dataset, objective: str = "performance_index
     edge = [a.name for a, z in zip(goal.axes, z_best) if z <= 1e-3 or z >= 1.0 - 1e-3]
     eigenvalue = _finite_or_none(found["eigenvalue"])
     report = _constraint_report(spec, dataset, objective, found)
-    quantities = optimum_quantities(spec, found)
+    quantities = optimum_quantities(spec, found, goal._packed(found["point"])[0])
     return OptimumResult(objective, {a.name: found["point"][a.name] for a in goal.axes},
                          _finite_or_none(found["value"]), _finite_or_none(found["cost"]),
                          _finite_or_none(found["omega"]), grid_parameters, _finite_or_none(values[best]),
@@ -465,16 +465,16 @@ def _constraint_report(spec: SweepSpec, dataset, objective: str, found: dict) ->
     return report
 
 
-def optimum_quantities(spec: SweepSpec, found: dict) -> dict:
+def optimum_quantities(spec: SweepSpec, found: dict, rows) -> dict:
     """Every quantity of ``QUANTITIES`` at one evaluated design (``_Objective.evaluate``'s
     record), computed by the sweep's routes where the evaluation did not need it: the
     actuated gait (when the ground has a damper), the internal loads (knee legs), the
-    steps and the viability. Model units, with ``<name>_si`` beside them under a robot."""
+    steps and the viability. Model units, with ``<name>_si`` beside them under a robot.
+    ``rows``: the design packed for the solver (the objective's own, ``_Objective._packed``)."""
     data = found.get("data")
     if not data or int(np.asarray(data["status"])[0]) != 0:
         return {}
     point = found["point"]
-    rows = point_rows(spec, [point])[0]
     needed = {"max_step_down", "viability_measure"}
     if spec.kind != "straight":
         needed.add("peak_knee_torque")
